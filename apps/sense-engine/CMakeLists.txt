@@ -1,0 +1,11 @@
+# sense-engine: the CLI, thin over the engine (one file per subcommand).
+find_package(fmt REQUIRED)
+add_executable(sense-engine
+  main.cpp
+  cli.cpp
+  command_dump.cpp
+  command_set.cpp
+  text.cpp
+)
+target_link_libraries(sense-engine PRIVATE sense::engine Boost::program_options fmt::fmt)
+install(TARGETS sense-engine RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -1,0 +1,182 @@
+#include "cli.hpp"
+
+#include <sense/context.hpp>
+#include <sense/error.hpp>
+#include <sense/log.hpp>
+#include <sense/version.hpp>
+
+#include <fmt/format.h>
+
+#include <cstdio>
+#include <iostream>
+#include <sstream>
+
+namespace sense::cli {
+namespace {
+
+// Options every command accepts, before or after its name.
+po::options_description common_options() {
+  po::options_description d("Common options");
+  d.add_options()
+      ("help,h", "show this help and exit")
+      ("verbose,v", "report more (BDD garbage collections, statistics)")
+      ("quiet,q", "report nothing but errors")
+      ("json", "print a machine-readable JSON summary on stdout");
+  return d;
+}
+
+std::string global_help(const std::vector<std::unique_ptr<Command>>& commands) {
+  std::ostringstream out;
+  out << fmt::format("Usage: {} [options] <command> [command options]\n\n", program)
+      << "Correct-by-construction controller synthesis for networked control systems.\n\n"
+      << "Commands:\n";
+  std::size_t width = 4;
+  for (const auto& c : commands) width = std::max(width, c->name().size());
+  for (const auto& c : commands) out << fmt::format("  {:<{}}  {}\n", c->name(), width, c->summary());
+  out << fmt::format("  {:<{}}  {}\n", "help", width, "show the help of a command");
+  po::options_description shown = common_options();
+  shown.add_options()("version", "show the version and exit");
+  out << "\n" << shown << "\n"
+      << fmt::format("Run '{} <command> --help' for the options of a command.\n", program)
+      << "Exit codes: 0 success, 1 bad input, 2 usage error, 3 internal error.\n";
+  return out.str();
+}
+
+std::string command_help(Command& command) {
+  po::options_description visible(fmt::format("Options of '{}'", command.name()));
+  po::options_description hidden;
+  po::positional_options_description positional;
+  command.add_options(visible, hidden, positional);
+  std::ostringstream out;
+  out << fmt::format("Usage: {} {} {}\n\n{}\n\n", program, command.name(), command.usage(), command.description())
+      << visible << "\n" << common_options();
+  return out.str();
+}
+
+struct Parsed {
+  bool help = false;
+  bool verbose = false;
+  bool quiet = false;
+  bool json = false;
+};
+
+Parsed read_common(const po::variables_map& vm) {
+  return {vm.count("help") > 0, vm.count("verbose") > 0, vm.count("quiet") > 0, vm.count("json") > 0};
+}
+
+int usage_error(std::string_view command, const std::string& message) {
+  const std::string where = command.empty() ? std::string(program) : fmt::format("{} {}", program, command);
+  std::cerr << fmt::format("{}: {}\nTry '{} --help'.\n", where, message, where);
+  return exit_usage;
+}
+
+int run(int argc, char** argv) {
+  auto commands = make_commands();
+  std::vector<std::string> args(argv + 1, argv + argc);
+
+  // Split at the first word that is not an option (program_options would
+  // otherwise let global --help and -v swallow the command's own).
+  std::size_t split = 0;
+  while (split < args.size() && !args[split].empty() && args[split][0] == '-') ++split;
+  const std::vector<std::string> before(args.begin(), args.begin() + static_cast<long>(split));
+  Parsed global;
+  bool show_version = false;
+  {
+    po::options_description g = common_options();
+    g.add_options()("version", "show the version");
+    po::variables_map vm;
+    po::store(po::command_line_parser(before).options(g).run(), vm);
+    global = read_common(vm);
+    show_version = vm.count("version") > 0;
+  }
+  if (show_version) {
+    std::cout << fmt::format("{} {}\n", program, version_string);
+    return exit_ok;
+  }
+  if (split == args.size()) {
+    if (global.help) {
+      std::cout << global_help(commands);
+      return exit_ok;
+    }
+    std::cerr << global_help(commands);
+    return exit_usage;
+  }
+
+  std::string name = args[split];
+  std::vector<std::string> rest(args.begin() + static_cast<long>(split) + 1, args.end());
+  if (name == "help") {
+    if (rest.empty()) {
+      std::cout << global_help(commands);
+      return exit_ok;
+    }
+    name = rest.front();
+    rest = {"--help"};
+  }
+  Command* command = nullptr;
+  for (auto& c : commands) {
+    if (c->name() == name) command = c.get();
+  }
+  if (!command) return usage_error("", fmt::format("unknown command '{}'", name));
+
+  po::options_description visible, hidden;
+  po::positional_options_description positional;
+  command->add_options(visible, hidden, positional);
+  po::options_description all;
+  all.add(visible).add(hidden).add(common_options());
+  po::variables_map vm;
+  try {
+    po::store(po::command_line_parser(rest).options(all).positional(positional).run(), vm);
+    const Parsed local = read_common(vm);
+    if (global.help || local.help) {
+      std::cout << command_help(*command);
+      return exit_ok;
+    }
+    global.verbose |= local.verbose;
+    global.quiet |= local.quiet;
+    global.json |= local.json;
+    po::notify(vm);
+  } catch (const po::error& e) {
+    return usage_error(command->name(), e.what());
+  }
+
+  log::set_level(global.quiet ? log::Level::quiet : global.verbose ? log::Level::verbose : log::Level::normal);
+  ContextOptions options;
+  options.verbose = global.verbose;
+  Context::init(options);
+  try {
+    return command->run(vm, Globals{global.json});
+  } catch (const Error& e) {
+    if (e.category() == ErrorCategory::usage) return usage_error(command->name(), e.what());
+    std::cerr << fmt::format("{} {}: {}{}\n", program, command->name(),
+                             e.category() == ErrorCategory::internal ? "internal error: " : "", e.what());
+    return exit_code_for(e.category());
+  }
+}
+
+}  // namespace
+
+std::vector<std::unique_ptr<Command>> make_commands() {
+  std::vector<std::unique_ptr<Command>> out;
+  out.push_back(make_dump_command());
+  out.push_back(make_set_command());
+  return out;
+}
+
+int main(int argc, char** argv) {
+  try {
+    return run(argc, argv);
+  } catch (const po::error& e) {
+    return usage_error("", e.what());
+  } catch (const Error& e) {
+    std::cerr << fmt::format("{}: {}\n", program, e.what());
+    return exit_code_for(e.category());
+  } catch (const std::bad_alloc&) {
+    std::cerr << fmt::format("{}: out of memory\n", program);
+    return exit_bad_input;
+  } catch (const std::exception& e) {
+    std::cerr << fmt::format("{}: internal error: {}\n", program, e.what());
+    return exit_internal;
+  }
+}
+
+}  // namespace sense::cli

@@ -1,0 +1,46 @@
+#pragma once
+// The subcommand framework of sense-engine: each command describes its options
+// and runs; main() splits argv, dispatches and maps errors to exit codes.
+#include <boost/program_options.hpp>
+
+#include <memory>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace sense::cli {
+
+namespace po = boost::program_options;
+
+inline constexpr std::string_view program = "sense-engine";
+
+struct Globals {
+  bool json = false;
+};
+
+class Command {
+ public:
+  virtual ~Command() = default;
+  virtual std::string_view name() const = 0;
+  virtual std::string_view summary() const = 0;
+  virtual std::string_view usage() const = 0;        // after "sense-engine NAME "
+  virtual std::string_view description() const = 0;  // shown in --help
+  // Visible options (printed by --help), hidden ones (positionals) and the positional map.
+  virtual void add_options(po::options_description& visible, po::options_description& hidden,
+                           po::positional_options_description& positional) = 0;
+  virtual int run(const po::variables_map& vm, const Globals& globals) = 0;
+};
+
+std::vector<std::unique_ptr<Command>> make_commands();
+std::unique_ptr<Command> make_dump_command();
+std::unique_ptr<Command> make_set_command();
+
+// Exit codes (docs/cli.md).
+inline constexpr int exit_ok = 0;
+inline constexpr int exit_bad_input = 1;
+inline constexpr int exit_usage = 2;
+inline constexpr int exit_internal = 3;
+
+int main(int argc, char** argv);
+
+}  // namespace sense::cli

@@ -1,0 +1,39 @@
+# libsense-engine.so: the core. The only component that links BuDDy.
+find_package(fmt REQUIRED)
+
+configure_file(src/version.hpp.in "${CMAKE_CURRENT_BINARY_DIR}/generated/sense/version.hpp" @ONLY)
+
+add_library(sense_engine SHARED
+  src/archive.cpp
+  src/atomic_file.cpp
+  src/context.cpp
+  src/error.cpp
+  src/explicit_system.cpp
+  src/grid.cpp
+  src/layout.cpp
+  src/log.cpp
+  src/memory.cpp
+  src/relation.cpp
+  src/set.cpp
+  src/detail/bdd_walk.cpp
+  src/detail/space_codec.cpp
+)
+add_library(sense::engine ALIAS sense_engine)
+set_target_properties(sense_engine PROPERTIES
+  OUTPUT_NAME sense-engine
+  VERSION ${PROJECT_VERSION}
+  SOVERSION ${PROJECT_VERSION_MAJOR})
+target_include_directories(sense_engine
+  PUBLIC
+    $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+    $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/generated>
+    $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
+  PRIVATE
+    ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(sense_engine
+  PUBLIC buddy::buddy Boost::headers nlohmann_json::nlohmann_json
+  PRIVATE fmt::fmt)
+
+install(TARGETS sense_engine LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(DIRECTORY include/sense DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(FILES "${CMAKE_CURRENT_BINARY_DIR}/generated/sense/version.hpp" DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/sense)

@@ -1,0 +1,71 @@
+#pragma once
+// The .sense container (docs/file-format.md): magic, format version, total
+// length, metadata (JSON), named BDD payloads mapped through the layout's
+// variable table, and a CRC-32 of everything before it. Reading a truncated,
+// corrupted, foreign or newer file throws one precise sense::Error; writing is
+// atomic (temporary file + rename).
+#include <sense/export.hpp>
+#include <sense/layout.hpp>
+#include <sense/set.hpp>
+
+#include <nlohmann/json.hpp>
+
+#include <cstdint>
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <utility>
+#include <vector>
+
+namespace sense {
+
+class Context;
+
+inline constexpr std::uint32_t archive_format_version = 1;
+
+enum class ArtifactKind { plant, ncs, controller, set };
+SENSE_API std::string_view to_string(ArtifactKind kind);
+SENSE_API ArtifactKind artifact_kind_from(std::string_view name);  // throws on unknown
+
+struct Metadata {
+  ArtifactKind kind = ArtifactKind::set;
+  std::string tool_version;  // filled in by write_archive when empty
+  std::string created;       // ISO 8601 UTC; filled in by write_archive when empty
+  std::optional<double> tau;
+  std::optional<std::pair<int, int>> delays;  // (N, M)
+  std::string rule;
+  std::string spec;
+  nlohmann::json extra = nlohmann::json::object();  // stage-specific fields
+};
+
+struct Payload {
+  std::string name;
+  Set set;
+};
+
+struct SENSE_API Archive {
+  Metadata metadata;
+  std::shared_ptr<const Layout> layout;
+  std::vector<Payload> payloads;
+  std::uint32_t format_version = archive_format_version;  // as read from a file
+
+  const Payload* find(std::string_view name) const;
+  const Payload& at(std::string_view name) const;  // throws sense::Error if absent
+};
+
+// Bytes of the container; `encode` fills tool version and creation time if empty.
+SENSE_API std::string encode_archive(const Archive& archive);
+// `source` names the bytes in error messages (usually the file name). The
+// layout is rebuilt in `context` and every payload mapped onto it.
+SENSE_API Archive decode_archive(std::string_view bytes, std::string_view source, Context& context);
+
+SENSE_API void write_archive(const std::filesystem::path& path, const Archive& archive);
+SENSE_API Archive read_archive(const std::filesystem::path& path, Context& context);
+
+// The layout and grid parts of the metadata, as written in the file.
+SENSE_API nlohmann::json layout_to_json(const Layout& layout);
+SENSE_API nlohmann::json grid_to_json(const Grid& grid);
+
+}  // namespace sense

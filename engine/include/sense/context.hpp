@@ -1,0 +1,61 @@
+#pragma once
+// Context: the one owner of BuDDy in the process. It initialises the package
+// once, installs the hooks (errors become sense::BddError instead of exit(),
+// garbage collections are silent unless verbose), sizes the node table for
+// large runs and hands out BDD variables. Nothing else calls bdd_init,
+// bdd_setvarnum or bdd_done.
+#include <sense/export.hpp>
+
+#include <cstddef>
+#include <cstdint>
+
+namespace sense {
+
+struct ContextOptions {
+  std::size_t initial_nodes = std::size_t{1} << 20;  // node table at start (20 bytes a node)
+  std::size_t cache_size = std::size_t{1} << 18;     // entries per operator cache at start
+  int cache_ratio = 4;                               // caches grow with the table: nodes/ratio
+  std::size_t max_increase = std::size_t{1} << 23;   // nodes added per table resize at most
+  std::size_t node_limit = 0;                        // 0: unlimited
+  bool verbose = false;                              // report garbage collections on stderr
+};
+
+struct ContextStats {
+  std::size_t allocated_nodes = 0;  // node table size
+  std::size_t live_nodes = 0;       // nodes in use (including dead, uncollected ones)
+  std::size_t gc_count = 0;
+  int variables = 0;
+};
+
+class SENSE_API Context {
+ public:
+  // Initialises BuDDy with these options; throws if it was initialised before.
+  static Context& init(const ContextOptions& options = {});
+  // The context, initialised with default options on first use.
+  static Context& get();
+  static bool initialized() noexcept;
+
+  Context(const Context&) = delete;
+  Context& operator=(const Context&) = delete;
+  ~Context();
+
+  // Appends `count` fresh variables below all existing ones and returns the
+  // index of the first. The variable order is the index order: the engine
+  // never reorders, so a layout's order is fixed when it allocates.
+  int allocate_variables(int count);
+  int variable_count() const;
+
+  // A hard cap on the node table (0 = none). Hitting it raises a BddError with
+  // ErrorCategory::resource; the context stays usable afterwards.
+  void set_node_limit(std::size_t nodes);
+  std::size_t node_limit() const noexcept { return node_limit_; }
+
+  void set_verbose(bool verbose) noexcept;
+  ContextStats stats() const;
+
+ private:
+  explicit Context(const ContextOptions& options);
+  std::size_t node_limit_ = 0;
+};
+
+}  // namespace sense

@@ -1,0 +1,81 @@
+#include <sense/atomic_file.hpp>
+#include <sense/error.hpp>
+
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <fmt/format.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <ext/stdio_filebuf.h>
+#include <ostream>
+#include <string>
+
+namespace sense {
+namespace {
+
+std::string errno_text(int err) { return std::strerror(err); }
+
+// Removes the temporary unless released: every failure path cleans up.
+struct TemporaryFile {
+  std::string path;
+  int fd = -1;
+  bool keep = false;
+  ~TemporaryFile() {
+    if (fd >= 0) ::close(fd);
+    if (!keep && !path.empty()) ::unlink(path.c_str());
+  }
+};
+
+}  // namespace
+
+void write_file_atomically(const std::filesystem::path& path, const std::function<void(std::ostream&)>& write) {
+  const std::filesystem::path target = path.empty() ? path : std::filesystem::absolute(path);
+  if (target.empty() || target.filename().empty()) throw Error(fmt::format("cannot write '{}': not a file name", path.string()));
+  std::error_code ec;
+  if (std::filesystem::is_directory(target, ec)) {
+    throw Error(fmt::format("cannot write '{}': it is a directory", path.string()));
+  }
+
+  TemporaryFile temp;
+  temp.path = (target.parent_path() / ("." + target.filename().string() + ".tmp-XXXXXX")).string();
+  temp.fd = ::mkstemp(temp.path.data());
+  if (temp.fd < 0) {
+    const int err = errno;
+    temp.path.clear();
+    throw Error(fmt::format("cannot write '{}': {}", path.string(), errno_text(err)));
+  }
+  ::fchmod(temp.fd, 0644);
+
+  {
+    __gnu_cxx::stdio_filebuf<char> buffer(temp.fd, std::ios::out | std::ios::binary, 1 << 16);
+    std::ostream out(&buffer);
+    out.exceptions(std::ios::badbit | std::ios::failbit);
+    try {
+      write(out);
+      out.flush();
+    } catch (const std::ios_base::failure&) {
+      const int err = errno;
+      temp.fd = -1;  // the filebuf closes it
+      throw Error(fmt::format("cannot write '{}': {}", path.string(), errno_text(err != 0 ? err : EIO)));
+    } catch (...) {
+      temp.fd = -1;
+      throw;
+    }
+    if (::fsync(temp.fd) != 0) {
+      const int err = errno;
+      temp.fd = -1;
+      throw Error(fmt::format("cannot write '{}': {}", path.string(), errno_text(err)));
+    }
+    temp.fd = -1;  // closed by the filebuf's destructor
+  }
+  if (::rename(temp.path.c_str(), target.c_str()) != 0) {
+    const int err = errno;
+    throw Error(fmt::format("cannot write '{}': {}", path.string(), errno_text(err)));
+  }
+  temp.keep = true;
+}
+
+}  // namespace sense

@@ -1,0 +1,134 @@
+#include <sense/bdd.hpp>
+#include <sense/context.hpp>
+#include <sense/error.hpp>
+#include <sense/log.hpp>
+
+#include <fmt/format.h>
+
+#include <climits>
+#include <memory>
+
+namespace sense {
+namespace {
+
+std::unique_ptr<Context> instance;
+std::size_t gc_count = 0;
+bool verbose_gc = false;
+
+// BuDDy calls this instead of exit(). Throwing unwinds through BuDDy's C frames
+// (built with unwind tables on Debian); every BuDDy operation re-initialises
+// its internal reference stack on entry, so the package stays usable.
+void on_bdd_error(int code) {
+  const char* text = bdd_errstring(code);
+  switch (code) {
+    case BDD_NODENUM:
+      bdd_clear_error();  // also resets the operator caches
+      throw BddError(code,
+                     fmt::format("the BDD node limit ({} nodes) was reached; raise it or simplify the model",
+                                 instance ? instance->node_limit() : 0),
+                     ErrorCategory::resource);
+    case BDD_MEMORY:
+      bdd_clear_error();
+      throw BddError(code, "the BDD package ran out of memory", ErrorCategory::resource);
+    default:
+      throw BddError(code, fmt::format("BDD package error: {} (code {})", text ? text : "unknown", code),
+                     ErrorCategory::internal);
+  }
+}
+
+void on_bdd_gc(int pre, bddGbcStat* stat) {
+  if (pre) return;
+  ++gc_count;
+  if (verbose_gc && stat) {
+    log::detail(fmt::format("BDD garbage collection #{}: {} of {} nodes free, {} ms total", stat->num,
+                            stat->freenodes, stat->nodes, stat->sumtime * 1000 / CLOCKS_PER_SEC));
+  }
+}
+
+int checked_int(std::size_t value, const char* what) {
+  if (value > static_cast<std::size_t>(INT_MAX)) {
+    throw Error(fmt::format("{} of {} exceeds BuDDy's limit of {}", what, value, INT_MAX), ErrorCategory::usage);
+  }
+  return static_cast<int>(value);
+}
+
+}  // namespace
+
+Context& Context::init(const ContextOptions& options) {
+  if (instance || bdd_isrunning()) throw Error("the BDD package is already initialised", ErrorCategory::internal);
+  instance.reset(new Context(options));
+  return *instance;
+}
+
+Context& Context::get() {
+  if (!instance) return init();
+  return *instance;
+}
+
+bool Context::initialized() noexcept { return static_cast<bool>(instance); }
+
+Context::Context(const ContextOptions& options) {
+  const int nodes = checked_int(options.initial_nodes, "initial node table size");
+  const int cache = checked_int(options.cache_size, "cache size");
+  if (const int rc = bdd_init(nodes, cache); rc < 0) {
+    throw BddError(rc, fmt::format("cannot initialise the BDD package: {}", bdd_errstring(rc)),
+                   ErrorCategory::resource);
+  }
+  // Hooks must be installed after bdd_init, which installs BuDDy's defaults.
+  bdd_error_hook(&on_bdd_error);
+  bdd_gbc_hook(&on_bdd_gc);
+  bdd_resize_hook(nullptr);
+  bdd_setmaxincrease(checked_int(options.max_increase, "maximum table increase"));
+  if (options.cache_ratio > 0) bdd_setcacheratio(options.cache_ratio);
+  verbose_gc = options.verbose;
+  if (options.node_limit != 0) set_node_limit(options.node_limit);
+}
+
+Context::~Context() {
+  // bdd objects destroyed after this point are harmless (delref is a no-op
+  // once the package has stopped); Renaming checks bdd_isrunning().
+  bdd_done();
+}
+
+int Context::allocate_variables(int count) {
+  if (count < 0) throw Error("negative variable count", ErrorCategory::internal);
+  const int first = bdd_varnum();
+  if (count == 0) return first;
+  if (first + count > 0x1FFFFF) {
+    throw Error(fmt::format("the model needs {} BDD variables; BuDDy supports at most {}", first + count, 0x1FFFFF),
+                ErrorCategory::resource);
+  }
+  // bdd_setvarnum needs at least one variable; extvarnum appends below all others.
+  if (first == 0) {
+    if (const int rc = bdd_setvarnum(count); rc < 0) throw BddError(rc, bdd_errstring(rc), ErrorCategory::internal);
+  } else {
+    if (const int rc = bdd_extvarnum(count); rc < 0) throw BddError(rc, bdd_errstring(rc), ErrorCategory::internal);
+  }
+  return first;
+}
+
+int Context::variable_count() const { return bdd_varnum(); }
+
+void Context::set_node_limit(std::size_t nodes) {
+  const int limit = nodes == 0 ? 0 : checked_int(nodes, "node limit");
+  // BuDDy accepts only limits above the current table size.
+  if (limit != 0 && limit <= bdd_getallocnum()) {
+    throw Error(fmt::format("node limit {} must exceed the current node table size {}", limit, bdd_getallocnum()),
+                ErrorCategory::usage);
+  }
+  bdd_setmaxnodenum(limit);
+  node_limit_ = nodes;
+}
+
+void Context::set_verbose(bool verbose) noexcept { verbose_gc = verbose; }
+
+ContextStats Context::stats() const {
+  ContextStats s;
+  s.allocated_nodes = static_cast<std::size_t>(bdd_getallocnum());
+  s.live_nodes = static_cast<std::size_t>(bdd_getnodenum());
+  s.gc_count = gc_count;
+  s.variables = bdd_varnum();
+  return s;
+}
+
+}  // namespace sense

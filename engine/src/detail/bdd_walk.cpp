@@ -1,0 +1,132 @@
+#include "detail/bdd_walk.hpp"
+
+#include <sense/error.hpp>
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <unordered_map>
+
+namespace sense::detail {
+namespace {
+
+Count times_pow2(const Count& c, int k) {
+  if (c == 0 || k == 0) return c;
+  if (static_cast<int>(boost::multiprecision::msb(c)) + k >= 511) {
+    throw Error("count exceeds 2^511", ErrorCategory::resource);
+  }
+  return c << k;
+}
+
+[[noreturn]] void outside_support(int var) {
+  throw Error(fmt::format("internal: BDD depends on variable {} outside the expected space", var),
+              ErrorCategory::internal);
+}
+
+}  // namespace
+
+std::vector<int> sort_by_level(std::span<const int> vars) {
+  std::vector<int> out(vars.begin(), vars.end());
+  std::sort(out.begin(), out.end(), [](int a, int b) { return bdd_var2level(a) < bdd_var2level(b); });
+  out.erase(std::unique(out.begin(), out.end()), out.end());
+  return out;
+}
+
+std::vector<int> positions_by_level(std::span<const int> sorted_vars) {
+  std::vector<int> pos(static_cast<std::size_t>(bdd_varnum()) + 1, -1);
+  for (std::size_t i = 0; i < sorted_vars.size(); ++i) pos[static_cast<std::size_t>(bdd_var2level(sorted_vars[i]))] = static_cast<int>(i);
+  return pos;
+}
+
+namespace {
+
+struct Walker {
+  std::span<const int> vars;
+  std::vector<int> pos;
+  int n;
+
+  int position(int node) const {
+    if (node <= 1) return n;
+    const int var = bdd_var(node);
+    const int p = pos[static_cast<std::size_t>(bdd_var2level(var))];
+    if (p < 0) outside_support(var);
+    return p;
+  }
+};
+
+}  // namespace
+
+void for_each_minterm(const bdd& f, std::span<const int> sorted_vars,
+                      const std::function<bool(const std::vector<std::uint8_t>&)>& visit) {
+  Walker w{sorted_vars, positions_by_level(sorted_vars), static_cast<int>(sorted_vars.size())};
+  std::vector<std::uint8_t> bits(sorted_vars.size(), 0);
+  // Expands the don't-care positions [from, to) and continues at node.
+  std::function<bool(int, int)> walk;
+  std::function<bool(int, int, int)> expand = [&](int from, int to, int node) -> bool {
+    if (from == to) return walk(node, to);
+    bits[static_cast<std::size_t>(from)] = 0;
+    if (!expand(from + 1, to, node)) return false;
+    bits[static_cast<std::size_t>(from)] = 1;
+    if (!expand(from + 1, to, node)) return false;
+    return true;
+  };
+  walk = [&](int node, int p) -> bool {
+    if (node == 0) return true;
+    if (node == 1) {
+      if (p == w.n) return visit(bits);
+      return expand(p, w.n, 1);
+    }
+    const int q = w.position(node);
+    if (q > p) return expand(p, q, node);
+    bits[static_cast<std::size_t>(q)] = 0;
+    if (!walk(bdd_low(node), q + 1)) return false;
+    bits[static_cast<std::size_t>(q)] = 1;
+    return walk(bdd_high(node), q + 1);
+  };
+  walk(f.id(), 0);
+}
+
+Count count_minterms(const bdd& f, std::span<const int> sorted_vars) {
+  Walker w{sorted_vars, positions_by_level(sorted_vars), static_cast<int>(sorted_vars.size())};
+  std::unordered_map<int, Count> memo;
+  // Assignments of the variables at positions >= position(node).
+  std::function<Count(int)> count = [&](int node) -> Count {
+    if (node == 0) return 0;
+    if (node == 1) return 1;
+    if (const auto it = memo.find(node); it != memo.end()) return it->second;
+    const int p = w.position(node);
+    const int lo = bdd_low(node), hi = bdd_high(node);
+    Count c = times_pow2(count(lo), w.position(lo) - p - 1) + times_pow2(count(hi), w.position(hi) - p - 1);
+    memo.emplace(node, c);
+    return c;
+  };
+  const int root = f.id();
+  return times_pow2(count(root), w.position(root));
+}
+
+bdd build_from_sorted_keys(std::span<const Key> keys, std::span<const int> sorted_vars) {
+  const int n = static_cast<int>(sorted_vars.size());
+  if (n > 128) throw Error("bulk BDD construction supports at most 128 variables", ErrorCategory::internal);
+  auto bit = [n](Key k, int i) { return static_cast<int>((k >> (n - 1 - i)) & 1); };
+  // One key left: its remaining bits form a cube, built bottom-up.
+  auto cube_below = [&](Key k, int from) {
+    bdd out = bddtrue;
+    for (int i = n - 1; i >= from; --i) out = bdd_ite(bdd_ithvar(sorted_vars[static_cast<std::size_t>(i)]),
+                                                      bit(k, i) ? out : bdd(bddfalse), bit(k, i) ? bdd(bddfalse) : out);
+    return out;
+  };
+  // Keys in [begin, end) share their bits above position i.
+  std::function<bdd(const Key*, const Key*, int)> build = [&](const Key* begin, const Key* end, int i) -> bdd {
+    if (begin == end) return bddfalse;
+    if (i == n) return bddtrue;
+    if (*begin == *(end - 1)) return cube_below(*begin, i);
+    const Key* mid = std::partition_point(begin, end, [&](Key k) { return bit(k, i) == 0; });
+    const bdd low = build(begin, mid, i + 1);
+    const bdd high = build(mid, end, i + 1);
+    if (low == high) return low;
+    return bdd_ite(bdd_ithvar(sorted_vars[static_cast<std::size_t>(i)]), high, low);
+  };
+  return build(keys.data(), keys.data() + keys.size(), 0);
+}
+
+}  // namespace sense::detail

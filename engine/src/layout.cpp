@@ -1,0 +1,269 @@
+#include <sense/context.hpp>
+#include <sense/error.hpp>
+#include <sense/layout.hpp>
+
+#include <fmt/format.h>
+
+#include <algorithm>
+
+namespace sense {
+
+bdd Renaming::apply(const bdd& f) const {
+  if (!pair_) return f;
+  return bdd_replace(f, pair_.get());
+}
+
+std::optional<std::size_t> Layout::find_slot(std::string_view name) const {
+  for (std::size_t i = 0; i < slots_.size(); ++i) {
+    if (slots_[i].name == name) return i;
+  }
+  return std::nullopt;
+}
+
+std::size_t Layout::slot_index(std::string_view name) const {
+  if (const auto i = find_slot(name)) return *i;
+  std::string known;
+  for (const Slot& s : slots_) known += (known.empty() ? "" : ", ") + s.name;
+  throw Error(fmt::format("the layout has no slot '{}' (slots: {})", name, known));
+}
+
+std::string Layout::variable_name(std::size_t position) const {
+  const Variable& v = variables_.at(position);
+  return fmt::format("{}{}[{}].{}", slots_[v.slot].name, v.copy == Copy::next ? "'" : "", v.axis, v.bit);
+}
+
+std::string Layout::describe(SlotRef ref) const {
+  return slots_.at(ref.slot).name + (ref.copy == Copy::next ? "'" : "");
+}
+
+std::string Layout::describe(const Space& space) const {
+  std::string out;
+  for (const SlotRef& r : space) out += (out.empty() ? "" : ", ") + describe(r);
+  return out;
+}
+
+std::vector<int> Layout::vars(SlotRef ref) const {
+  const Slot& s = slots_.at(ref.slot);
+  if (ref.copy == Copy::next && !s.primed) throw Error(fmt::format("slot '{}' has no next copy", s.name));
+  std::vector<int> out;
+  for (const Domain& d : s.domains) {
+    const auto& v = d.vars(ref.copy);
+    out.insert(out.end(), v.begin(), v.end());
+  }
+  return out;
+}
+
+std::vector<int> Layout::vars(const Space& space) const {
+  std::vector<int> out;
+  for (const SlotRef& r : space) {
+    const auto v = vars(r);
+    out.insert(out.end(), v.begin(), v.end());
+  }
+  return out;
+}
+
+bdd Layout::cube(const Space& space) const {
+  std::vector<int> v = vars(space);
+  if (v.empty()) return bddtrue;
+  std::sort(v.begin(), v.end());
+  return bdd_makeset(v.data(), static_cast<int>(v.size()));
+}
+
+bdd Layout::interval(SlotRef ref, std::size_t axis, std::uint64_t lo, std::uint64_t hi) const {
+  const Slot& s = slots_.at(ref.slot);
+  const Domain& d = s.domains.at(axis);
+  const auto& v = d.vars(ref.copy);
+  if (v.empty()) throw Error(fmt::format("slot '{}' has no next copy", s.name));
+  if (lo > hi || hi >= d.size) return bddfalse;
+  // Comparators built from the least significant bit up: ge_j says that bits
+  // 0..j of the index are >= those of lo, le_j likewise for hi.
+  bdd ge = bddtrue, le = bddtrue;
+  for (int j = 0; j < d.bits; ++j) {
+    const bdd x = bdd_ithvar(v[j]);
+    ge = ((lo >> j) & 1) ? (x & ge) : (x | ge);
+    le = ((hi >> j) & 1) ? ((!x) | le) : ((!x) & le);
+  }
+  return ge & le;
+}
+
+bdd Layout::valid(SlotRef ref) const {
+  const Slot& s = slots_.at(ref.slot);
+  bdd out = bddtrue;
+  for (std::size_t a = 0; a < s.domains.size(); ++a) {
+    const Domain& d = s.domains[a];
+    if (d.size < (std::uint64_t{1} << d.bits)) out &= interval(ref, a, 0, d.size - 1);
+  }
+  return out;
+}
+
+bdd Layout::valid(const Space& space) const {
+  bdd out = bddtrue;
+  for (const SlotRef& r : space) out &= valid(r);
+  return out;
+}
+
+bdd Layout::point(SlotRef ref, std::span<const std::uint64_t> indices) const {
+  const Slot& s = slots_.at(ref.slot);
+  if (indices.size() != s.domains.size()) {
+    throw Error(fmt::format("slot '{}' has {} axes, got {} indices", s.name, s.domains.size(), indices.size()));
+  }
+  bdd out = bddtrue;
+  for (std::size_t a = 0; a < s.domains.size(); ++a) {
+    const Domain& d = s.domains[a];
+    if (indices[a] >= d.size) return bddfalse;
+    const auto& v = d.vars(ref.copy);
+    if (v.empty()) throw Error(fmt::format("slot '{}' has no next copy", s.name));
+    for (int j = d.bits - 1; j >= 0; --j) {
+      out &= ((indices[a] >> j) & 1) ? bdd_ithvar(v[j]) : bdd_nithvar(v[j]);
+    }
+  }
+  return out;
+}
+
+bdd Layout::box(SlotRef ref, std::span<const std::uint64_t> lo, std::span<const std::uint64_t> hi) const {
+  const Slot& s = slots_.at(ref.slot);
+  if (lo.size() != s.domains.size() || hi.size() != s.domains.size()) {
+    throw Error(fmt::format("slot '{}' has {} axes, got a box of {} and {} bounds", s.name, s.domains.size(),
+                            lo.size(), hi.size()));
+  }
+  bdd out = bddtrue;
+  for (std::size_t a = 0; a < s.domains.size(); ++a) out &= interval(ref, a, lo[a], hi[a]);
+  return out;
+}
+
+Renaming Layout::renaming(const std::vector<std::pair<SlotRef, SlotRef>>& map) const {
+  std::vector<int> from_vars, to_vars;
+  for (const auto& [from, to] : map) {
+    const Slot& a = slots_.at(from.slot);
+    const Slot& b = slots_.at(to.slot);
+    if (a.domains.size() != b.domains.size()) {
+      throw Error(fmt::format("cannot rename slot '{}' to '{}': different dimensions", a.name, b.name),
+                  ErrorCategory::internal);
+    }
+    for (std::size_t i = 0; i < a.domains.size(); ++i) {
+      if (a.domains[i].bits != b.domains[i].bits) {
+        throw Error(fmt::format("cannot rename slot '{}' to '{}': axis {} has {} and {} bits", a.name, b.name, i,
+                                a.domains[i].bits, b.domains[i].bits),
+                    ErrorCategory::internal);
+      }
+      const auto& fv = a.domains[i].vars(from.copy);
+      const auto& tv = b.domains[i].vars(to.copy);
+      if (fv.empty() || tv.empty()) throw Error("renaming a copy that does not exist", ErrorCategory::internal);
+      from_vars.insert(from_vars.end(), fv.begin(), fv.end());
+      to_vars.insert(to_vars.end(), tv.begin(), tv.end());
+    }
+  }
+  Renaming r;
+  if (from_vars.empty()) return r;
+  bddPair* p = bdd_newpair();
+  if (!p) throw Error("cannot allocate a BDD renaming", ErrorCategory::resource);
+  r.pair_ = std::shared_ptr<bddPair>(p, [](bddPair* q) {
+    if (bdd_isrunning()) bdd_freepair(q);  // bdd_done frees all pairs itself
+  });
+  bdd_setpairs(p, from_vars.data(), to_vars.data(), static_cast<int>(from_vars.size()));
+  return r;
+}
+
+bool Layout::same_structure(const Layout& other) const {
+  if (grids_ != other.grids_ || variables_ != other.variables_ || slots_.size() != other.slots_.size()) return false;
+  for (std::size_t i = 0; i < slots_.size(); ++i) {
+    const Slot& a = slots_[i];
+    const Slot& b = other.slots_[i];
+    if (a.name != b.name || a.group != b.group || a.grid_name != b.grid_name || a.primed != b.primed) return false;
+  }
+  return true;
+}
+
+LayoutBuilder& LayoutBuilder::grid(std::string name, Grid grid) {
+  for (const auto& [n, g] : grids_) {
+    if (n == name) throw Error(fmt::format("grid '{}' is defined twice", name), ErrorCategory::internal);
+  }
+  if (grid.dimension() == 0) throw Error(fmt::format("grid '{}' has no dimension", name), ErrorCategory::internal);
+  grids_.emplace_back(std::move(name), std::move(grid));
+  return *this;
+}
+
+LayoutBuilder& LayoutBuilder::slot(std::string name, std::string grid_name, SlotOptions options) {
+  if (name.empty()) throw Error("a slot needs a name", ErrorCategory::internal);
+  for (const PendingSlot& s : slots_) {
+    if (s.name == name) throw Error(fmt::format("slot '{}' is defined twice", name), ErrorCategory::internal);
+  }
+  find_grid(grid_name);
+  if (options.group.empty()) options.group = name;
+  slots_.push_back({std::move(name), std::move(grid_name), std::move(options)});
+  return *this;
+}
+
+const Grid& LayoutBuilder::find_grid(const std::string& name) const {
+  for (const auto& [n, g] : grids_) {
+    if (n == name) return g;
+  }
+  throw Error(fmt::format("no grid named '{}'", name), ErrorCategory::internal);
+}
+
+std::vector<Variable> LayoutBuilder::order() const {
+  std::vector<std::string> groups;
+  for (const PendingSlot& s : slots_) {
+    if (std::find(groups.begin(), groups.end(), s.options.group) == groups.end()) groups.push_back(s.options.group);
+  }
+  std::vector<Variable> order;
+  for (const std::string& group : groups) {
+    std::vector<std::size_t> members;
+    for (std::size_t i = 0; i < slots_.size(); ++i) {
+      if (slots_[i].options.group == group) members.push_back(i);
+    }
+    const std::size_t dims = find_grid(slots_[members.front()].grid_name).dimension();
+    for (std::size_t m : members) {
+      if (find_grid(slots_[m].grid_name).dimension() != dims) {
+        throw Error(fmt::format("slots of group '{}' differ in dimension", group), ErrorCategory::internal);
+      }
+    }
+    for (std::size_t axis = 0; axis < dims; ++axis) {
+      int max_bits = 0;
+      for (std::size_t m : members) max_bits = std::max(max_bits, find_grid(slots_[m].grid_name).axis(axis).bits);
+      for (int bit = max_bits - 1; bit >= 0; --bit) {
+        for (std::size_t m : members) {
+          if (find_grid(slots_[m].grid_name).axis(axis).bits <= bit) continue;
+          if (slots_[m].options.primed) order.push_back({m, axis, bit, Copy::next});
+          order.push_back({m, axis, bit, Copy::current});
+        }
+      }
+    }
+  }
+  return order;
+}
+
+std::shared_ptr<const Layout> LayoutBuilder::build(Context& context) const {
+  if (slots_.empty()) throw Error("a layout needs at least one slot", ErrorCategory::internal);
+  std::shared_ptr<Layout> layout(new Layout());
+  layout->grids_ = grids_;
+  layout->variables_ = order();
+  for (const PendingSlot& p : slots_) {
+    Slot s;
+    s.name = p.name;
+    s.group = p.options.group;
+    s.grid_name = p.grid_name;
+    s.grid = find_grid(p.grid_name);
+    s.primed = p.options.primed;
+    for (std::size_t a = 0; a < s.grid.dimension(); ++a) {
+      Domain d;
+      d.slot = layout->slots_.size();
+      d.axis = a;
+      d.size = s.grid.axis(a).points;
+      d.bits = s.grid.axis(a).bits;
+      d.current.assign(static_cast<std::size_t>(d.bits), -1);
+      if (s.primed) d.next.assign(static_cast<std::size_t>(d.bits), -1);
+      s.domains.push_back(std::move(d));
+    }
+    layout->slots_.push_back(std::move(s));
+  }
+  layout->first_var_ = context.allocate_variables(static_cast<int>(layout->variables_.size()));
+  for (std::size_t pos = 0; pos < layout->variables_.size(); ++pos) {
+    const Variable& v = layout->variables_[pos];
+    Domain& d = layout->slots_[v.slot].domains[v.axis];
+    (v.copy == Copy::current ? d.current : d.next)[static_cast<std::size_t>(v.bit)] = layout->variable(pos);
+  }
+  return layout;
+}
+
+}  // namespace sense

@@ -1,0 +1,5 @@
+find_package(GTest REQUIRED)
+find_package(fmt REQUIRED)
+include(GoogleTest)
+add_subdirectory(unit)
+add_subdirectory(integration)

@@ -1,0 +1,267 @@
+#include <sense/archive.hpp>
+#include <sense/atomic_file.hpp>
+#include <sense/context.hpp>
+#include <sense/error.hpp>
+#include <sense/explicit_system.hpp>
+
+#include "test_util.hpp"
+
+#include <boost/crc.hpp>
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <random>
+
+namespace sense {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Fixture {
+  std::shared_ptr<const Layout> layout;
+  Archive archive;
+};
+
+Fixture make_fixture() {
+  Fixture f;
+  const Grid x = Grid::from_bounds(std::vector<double>{0.6, 0.3}, std::vector<double>{3.4, 3.3},
+                                   std::vector<double>{0.2, 0.3});
+  const Grid u = Grid::from_bounds(std::vector<double>{0}, std::vector<double>{1}, std::vector<double>{0.3});
+  f.layout = test::plant_layout(x, u);
+  std::mt19937_64 rng(7);
+  const ExplicitSystem sys = test::random_system(rng, x.points(), u.points(), 2);
+  const Relation rel = sys.to_relation(f.layout, 0, 1, 0);
+  Archive& a = f.archive;
+  a.layout = f.layout;
+  a.metadata.kind = ArtifactKind::plant;
+  a.metadata.tau = 0.3;
+  a.metadata.delays = std::make_pair(2, 3);
+  a.metadata.rule = "prolonged";
+  a.metadata.spec = "reach";
+  a.metadata.extra = {{"note", "test"}, {"nint", 5}};
+  const std::uint64_t lo[] = {10, 5}, hi[] = {13, 9};
+  a.payloads.push_back({"target", Set::box(f.layout, {f.layout->ref("x")}, lo, hi)});
+  a.payloads.push_back({"transitions", rel.as_set()});
+  a.payloads.push_back({"nothing", Set::empty(f.layout, {f.layout->ref("u")})});
+  a.payloads.push_back({"inputs", Set::all(f.layout, {f.layout->ref("u")})});
+  return f;
+}
+
+std::string message_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "no error";
+}
+
+// Re-seals edited bytes: fixes the total length and the checksum.
+std::string reseal(std::string bytes) {
+  const std::uint64_t total = bytes.size();
+  for (int i = 0; i < 8; ++i) bytes[16 + i] = static_cast<char>(total >> (8 * i));
+  boost::crc_32_type crc;
+  crc.process_bytes(bytes.data(), bytes.size() - 8);
+  const std::uint32_t c = crc.checksum();
+  for (int i = 0; i < 4; ++i) bytes[bytes.size() - 8 + i] = static_cast<char>(c >> (8 * i));
+  return bytes;
+}
+
+// Replaces the metadata JSON (an edit of a valid file) and re-seals.
+std::string with_metadata(const std::string& bytes, const std::string& metadata) {
+  std::uint64_t len = 0;
+  for (int i = 0; i < 8; ++i) len |= std::uint64_t{static_cast<unsigned char>(bytes[24 + i])} << (8 * i);
+  std::string out = bytes.substr(0, 24);
+  for (int i = 0; i < 8; ++i) out.push_back(static_cast<char>(std::uint64_t{metadata.size()} >> (8 * i)));
+  out += metadata;
+  out += bytes.substr(32 + len);
+  return reseal(out);
+}
+
+std::string metadata_of(const std::string& bytes) {
+  std::uint64_t len = 0;
+  for (int i = 0; i < 8; ++i) len |= std::uint64_t{static_cast<unsigned char>(bytes[24 + i])} << (8 * i);
+  return bytes.substr(32, len);
+}
+
+TEST(Archive, RoundTripKeepsMetadataLayoutAndPayloads) {
+  Fixture f = make_fixture();
+  const std::string bytes = encode_archive(f.archive);
+  const Archive back = decode_archive(bytes, "memory", Context::get());
+  EXPECT_EQ(back.metadata.kind, ArtifactKind::plant);
+  EXPECT_EQ(back.metadata.tau, 0.3);
+  EXPECT_EQ(back.metadata.delays, std::make_pair(2, 3));
+  EXPECT_EQ(back.metadata.rule, "prolonged");
+  EXPECT_EQ(back.metadata.spec, "reach");
+  EXPECT_EQ(back.metadata.extra, f.archive.metadata.extra);
+  EXPECT_FALSE(back.metadata.created.empty());
+  EXPECT_EQ(back.metadata.tool_version.rfind("sense ", 0), 0u);
+  EXPECT_TRUE(back.layout->same_structure(*f.layout));
+  EXPECT_NE(back.layout->first_variable(), f.layout->first_variable());  // mapped onto fresh variables
+  EXPECT_EQ(back.layout->slot(0).grid.axis(0).first, 0.6000000000000001);  // doubles round-trip exactly
+  ASSERT_EQ(back.payloads.size(), f.archive.payloads.size());
+  for (std::size_t i = 0; i < back.payloads.size(); ++i) {
+    const Set& a = f.archive.payloads[i].set;
+    const Set& b = back.payloads[i].set;
+    EXPECT_EQ(back.payloads[i].name, f.archive.payloads[i].name);
+    EXPECT_EQ(b.space(), a.space());
+    EXPECT_EQ(b.count(), a.count());
+    EXPECT_EQ(b.nodes(), a.nodes());
+    EXPECT_EQ(b.elements(), a.elements());
+  }
+  EXPECT_EQ(back.at("target").set.count(), 20);
+  EXPECT_THROW(back.at("absent"), Error);
+  // Encoding is deterministic given the creation time.
+  Archive again = back;
+  again.metadata.created = f.archive.metadata.created = "2026-01-01T00:00:00Z";
+  again.metadata.tool_version.clear();
+  EXPECT_EQ(encode_archive(again), encode_archive(f.archive));
+}
+
+TEST(Archive, EveryTruncationIsACleanError) {
+  const std::string bytes = encode_archive(make_fixture().archive);
+  for (std::size_t n = 0; n < bytes.size(); ++n) {
+    try {
+      decode_archive(std::string_view(bytes).substr(0, n), "cut", Context::get());
+      ADD_FAILURE() << "truncation at " << n << " was accepted";
+    } catch (const Error& e) {
+      EXPECT_EQ(e.category(), ErrorCategory::input) << n;
+      if (n >= 8) {
+        EXPECT_NE(std::string(e.what()).find("truncated"), std::string::npos) << n << ": " << e.what();
+      }
+    }
+  }
+}
+
+TEST(Archive, EveryFlippedByteIsDetected) {
+  const std::string bytes = encode_archive(make_fixture().archive);
+  for (std::size_t i = 0; i < bytes.size(); ++i) {
+    for (unsigned char mask : {0x01, 0x80}) {
+      std::string bad = bytes;
+      bad[i] = static_cast<char>(bad[i] ^ mask);
+      EXPECT_THROW(decode_archive(bad, "flipped", Context::get()), Error) << "byte " << i;
+    }
+  }
+  std::string bad = bytes;
+  bad[bytes.size() / 2] ^= 0x10;
+  EXPECT_NE(message_of([&] { decode_archive(bad, "flipped", Context::get()); }).find("checksum mismatch"),
+            std::string::npos);
+}
+
+TEST(Archive, ForeignFilesAreNamedAsSuch) {
+  for (const std::string& foreign : {std::string(""), std::string("hello, world\n"), std::string("\x89PNG\r\n\x1a\n....."),
+                                    std::string(100, '\0'), std::string("#scots dimension: 2\n")}) {
+    const std::string m = message_of([&] { decode_archive(foreign, "foreign.bdd", Context::get()); });
+    EXPECT_NE(m.find("is not a sense file"), std::string::npos) << m;
+  }
+}
+
+TEST(Archive, NewerFormatVersionIsRefused) {
+  std::string bytes = encode_archive(make_fixture().archive);
+  bytes[8] = 2;
+  const std::string m = message_of([&] { decode_archive(reseal(bytes), "new.sense", Context::get()); });
+  EXPECT_NE(m.find("format version 2, written by a newer sense"), std::string::npos) << m;
+}
+
+TEST(Archive, MalformedMetadataIsACleanError) {
+  const std::string bytes = encode_archive(make_fixture().archive);
+  const std::string meta = metadata_of(bytes);
+  EXPECT_NE(message_of([&] { decode_archive(with_metadata(bytes, "{not json"), "m", Context::get()); })
+                .find("malformed metadata"),
+            std::string::npos);
+  EXPECT_NE(message_of([&] { decode_archive(with_metadata(bytes, "{}"), "m", Context::get()); }).find("corrupted"),
+            std::string::npos);
+  nlohmann::json j = nlohmann::json::parse(meta);
+  j["layout"]["variables"].erase(0);
+  EXPECT_NE(message_of([&] { decode_archive(with_metadata(bytes, j.dump()), "m", Context::get()); })
+                .find("variable table"),
+            std::string::npos);
+  j = nlohmann::json::parse(meta);
+  j["layout"]["grids"][0]["axes"][0]["bits"] = 9;
+  EXPECT_NE(message_of([&] { decode_archive(with_metadata(bytes, j.dump()), "m", Context::get()); }).find("corrupted"),
+            std::string::npos);
+  j = nlohmann::json::parse(meta);
+  j["kind"] = "spaceship";
+  EXPECT_NE(message_of([&] { decode_archive(with_metadata(bytes, j.dump()), "m", Context::get()); })
+                .find("unknown artifact kind"),
+            std::string::npos);
+  // A payload whose nodes use variables outside its declared space.
+  j = nlohmann::json::parse(meta);
+  j["payloads"][0]["space"] = nlohmann::json::array({"u"});
+  EXPECT_NE(message_of([&] { decode_archive(with_metadata(bytes, j.dump()), "m", Context::get()); })
+                .find("invalid node"),
+            std::string::npos);
+}
+
+class ArchiveFiles : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir = fs::temp_directory_path() / ("sense-archive-test-" + std::to_string(::getpid()));
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+  }
+  void TearDown() override {
+    std::error_code ec;
+    fs::permissions(dir, fs::perms::owner_all, ec);
+    fs::remove_all(dir, ec);
+  }
+  static std::string read(const fs::path& p) {
+    std::ifstream in(p, std::ios::binary);
+    return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+  }
+  std::size_t entries() const { return static_cast<std::size_t>(std::distance(fs::directory_iterator(dir), fs::directory_iterator())); }
+  fs::path dir;
+};
+
+TEST_F(ArchiveFiles, WriteThenReadFromDisk) {
+  const Fixture f = make_fixture();
+  write_archive(dir / "plant.sense", f.archive);
+  const Archive back = read_archive(dir / "plant.sense", Context::get());
+  EXPECT_EQ(back.at("transitions").set.count(), f.archive.at("transitions").set.count());
+  EXPECT_EQ(entries(), 1u);  // no temporary left behind
+}
+
+TEST_F(ArchiveFiles, MissingFileAndDirectory) {
+  EXPECT_NE(message_of([&] { read_archive(dir / "absent.sense", Context::get()); }).find("does not exist"),
+            std::string::npos);
+  EXPECT_NE(message_of([&] { read_archive(dir, Context::get()); }).find("is a directory"), std::string::npos);
+}
+
+TEST_F(ArchiveFiles, FailedWriteLeavesTheOldFileIntact) {
+  const fs::path target = dir / "out.sense";
+  { std::ofstream(target) << "old contents"; }
+  // A writer that fails half way, as a full disk would.
+  EXPECT_THROW(write_file_atomically(target,
+                                     [](std::ostream& out) {
+                                       out << "half of the new ";
+                                       throw Error("disk full (simulated)");
+                                     }),
+               Error);
+  EXPECT_EQ(read(target), "old contents");
+  EXPECT_EQ(entries(), 1u);
+}
+
+TEST_F(ArchiveFiles, UnwritableOutputDirectoryIsAnErrorAndKeepsTheOldFile) {
+  const Fixture f = make_fixture();
+  // A path through a regular file cannot be written, even by root.
+  { std::ofstream(dir / "plain") << "x"; }
+  const std::string m = message_of([&] { write_archive(dir / "plain" / "out.sense", f.archive); });
+  EXPECT_NE(m.find("cannot write"), std::string::npos) << m;
+  EXPECT_NE(message_of([&] { write_archive(dir / "no" / "such" / "dir.sense", f.archive); }).find("cannot write"),
+            std::string::npos);
+  // A read-only directory (only meaningful when not running as root).
+  const fs::path ro = dir / "ro";
+  fs::create_directories(ro);
+  { std::ofstream(ro / "out.sense") << "old"; }
+  fs::permissions(ro, fs::perms::owner_read | fs::perms::owner_exec);
+  if (::geteuid() != 0) {
+    EXPECT_THROW(write_archive(ro / "out.sense", f.archive), Error);
+    EXPECT_EQ(read(ro / "out.sense"), "old");
+  }
+  fs::permissions(ro, fs::perms::owner_all);
+}
+
+}  // namespace
+}  // namespace sense
