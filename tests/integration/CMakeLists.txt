@@ -1,0 +1,10 @@
+# End-to-end tests of the sense-engine CLI (exit codes, messages, golden outputs).
+add_executable(sense_cli_tests cli_test.cpp)
+target_link_libraries(sense_cli_tests PRIVATE GTest::gtest_main nlohmann_json::nlohmann_json)
+target_compile_definitions(sense_cli_tests PRIVATE
+  SENSE_ENGINE_EXE="$<TARGET_FILE:sense-engine>"
+  SENSE_GOLDEN_DIR="${PROJECT_SOURCE_DIR}/tests/golden")
+add_dependencies(sense_cli_tests sense-engine)
+gtest_discover_tests(sense_cli_tests
+  DISCOVERY_MODE PRE_TEST
+  PROPERTIES LABELS integration TIMEOUT 120)

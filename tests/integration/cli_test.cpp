@@ -1,0 +1,203 @@
+// End-to-end tests of the CLI: run sense-engine as a user would and check exit
+// codes, messages, files and golden outputs. SENSE_UPDATE_GOLDEN=1 rewrites
+// the golden files.
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Result {
+  int code = -1;
+  std::string out, err;
+};
+
+std::string read(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+class Cli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir = fs::temp_directory_path() / ("sense-cli-test-" + std::to_string(::getpid()));
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+  }
+  void TearDown() override { fs::remove_all(dir); }
+
+  // Runs sense-engine with `args` (shell words) in the test directory.
+  Result run(const std::string& args) const {
+    const std::string cmd = "cd '" + dir.string() + "' && SOURCE_DATE_EPOCH=0 '" SENSE_ENGINE_EXE "' " + args +
+                            " >stdout.txt 2>stderr.txt";
+    const int status = std::system(cmd.c_str());
+    Result r;
+    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    r.out = read(dir / "stdout.txt");
+    r.err = read(dir / "stderr.txt");
+    return r;
+  }
+
+  void expect_golden(const std::string& name, const std::string& actual) const {
+    const fs::path golden = fs::path(SENSE_GOLDEN_DIR) / name;
+    if (std::getenv("SENSE_UPDATE_GOLDEN")) {
+      std::ofstream(golden, std::ios::binary) << actual;
+      return;
+    }
+    ASSERT_TRUE(fs::exists(golden)) << golden << " is missing; run with SENSE_UPDATE_GOLDEN=1";
+    EXPECT_EQ(actual, read(golden)) << "output differs from " << golden;
+  }
+
+  static constexpr const char* robot_targets =
+      "set --lb 0,0 --ub 63,63 --eta 1,1 --box 5:15,45:55 --box 45:55,5:15 --name targets -o targets.sense";
+
+  fs::path dir;
+};
+
+TEST_F(Cli, HelpForTheProgramAndEveryCommand) {
+  Result r = run("--help");
+  EXPECT_EQ(r.code, 0);
+  EXPECT_NE(r.out.find("Usage: sense-engine"), std::string::npos);
+  for (const char* command : {"dump", "set"}) {
+    EXPECT_NE(r.out.find(std::string("  ") + command), std::string::npos) << command;
+    for (const std::string& form : {std::string(command) + " --help", std::string(command) + " -h",
+                                   std::string("help ") + command, std::string("--help ") + command}) {
+      const Result h = run(form);
+      EXPECT_EQ(h.code, 0) << form;
+      EXPECT_NE(h.out.find(std::string("Usage: sense-engine ") + command), std::string::npos) << form << h.out;
+      EXPECT_NE(h.out.find("--json"), std::string::npos) << form;
+    }
+  }
+}
+
+TEST_F(Cli, VersionAndUsageErrors) {
+  Result r = run("--version");
+  EXPECT_EQ(r.code, 0);
+  EXPECT_EQ(r.out.rfind("sense-engine 0.", 0), 0u) << r.out;
+
+  r = run("");
+  EXPECT_EQ(r.code, 2);
+  r = run("frobnicate");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("unknown command 'frobnicate'"), std::string::npos) << r.err;
+  r = run("dump --frobnicate x.sense");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("Try 'sense-engine dump --help'"), std::string::npos) << r.err;
+  r = run("set -o x.sense");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("is required but missing"), std::string::npos) << r.err;
+  r = run("set --lb 0,a --ub 1,1 --eta 1,1 -o x.sense");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("not a comma-separated list"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir / "x.sense"));
+}
+
+TEST_F(Cli, SetThenDumpMatchesGoldenText) {
+  Result r = run(robot_targets);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find("242 cells"), std::string::npos) << r.err;
+  r = run("dump targets.sense --limit 4");
+  ASSERT_EQ(r.code, 0) << r.err;
+  expect_golden("dump-robot-targets.txt", r.out);
+}
+
+TEST_F(Cli, DumpJsonHasKindGridsLayoutAndPayloadSizes) {
+  ASSERT_EQ(run(robot_targets).code, 0);
+  const Result r = run("dump --json targets.sense --limit 2");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["kind"], "set");
+  EXPECT_EQ(j["format_version"], 1);
+  EXPECT_EQ(j["grids"]["X"]["axes"][0]["points"], 64);
+  EXPECT_EQ(j["layout"]["variables"].size(), 12u);
+  ASSERT_EQ(j["payloads"].size(), 1u);
+  EXPECT_EQ(j["payloads"][0]["name"], "targets");
+  EXPECT_EQ(j["payloads"][0]["elements"], 242);
+  EXPECT_GT(j["payloads"][0]["nodes"].get<int>(), 0);
+  EXPECT_EQ(j["payloads"][0]["first"][0]["x"], nlohmann::json::array({5.0, 45.0}));
+  expect_golden("dump-robot-targets.json", r.out);
+  // --json before the command works too; -q silences the summary on stderr.
+  const Result q = run("--json -q dump targets.sense --payload targets");
+  EXPECT_EQ(q.code, 0);
+  EXPECT_EQ(nlohmann::json::parse(q.out)["payloads"][0]["elements"], 242);
+  const Result quiet = run(std::string("-q ") + robot_targets);
+  EXPECT_EQ(quiet.code, 0);
+  EXPECT_EQ(quiet.err, "");
+}
+
+TEST_F(Cli, SetsFromInnerBoxesPointsAndRemovals) {
+  // DI target: INNER [2.4, 3.4] x [1.5, 3.3] is 20 cells (CASES.md 1).
+  Result r = run("--json set --lb 0.6,0.3 --ub 3.4,3.3 --eta 0.2,0.3 --inner --box 2.4:3.4,1.5:3.3 -o di.sense");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(nlohmann::json::parse(r.out)["elements"], 20);
+  // robot64: the nine obstacles remove 656 cells, 3440 remain (CASES.md 3).
+  r = run("--json set --lb 0,0 --ub 63,63 --eta 1,1 --box 0:63,0:63 --remove 5:15,20:22 --remove 15:17,5:22 "
+          "--remove 48:50,45:60 --remove 51:58,45:47 --remove 27:36,20:45 --remove 44:49,27:36 "
+          "--remove 27:36,52:57 --remove 27:36,5:10 --remove 14:19,27:36 -o free.sense");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(nlohmann::json::parse(r.out)["elements"], 3440);
+  r = run("--json set --lb 0,0 --ub 63,63 --eta 1,1 --point 10,10 --point 10.4,9.6 --point 11,10 -o p.sense");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(nlohmann::json::parse(r.out)["elements"], 2);
+  r = run("set --lb 0,0 --ub 63,63 --eta 1,1 --point 70,10 -o p.sense");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("outside the grid"), std::string::npos) << r.err;
+}
+
+TEST_F(Cli, BadInputGetsOneMessageAndExitCodeOne) {
+  Result r = run("dump absent.sense");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("'absent.sense' does not exist"), std::string::npos) << r.err;
+
+  std::ofstream(dir / "foreign.bdd") << "#scots dimension: 2\n";
+  r = run("dump foreign.bdd");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("is not a sense file"), std::string::npos) << r.err;
+
+  ASSERT_EQ(run(robot_targets).code, 0);
+  const std::string bytes = read(dir / "targets.sense");
+  std::ofstream(dir / "cut.sense", std::ios::binary) << bytes.substr(0, bytes.size() / 2);
+  r = run("dump cut.sense");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("truncated"), std::string::npos) << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+
+  r = run("set --lb 1,0 --ub 0,1 --eta 1,1 -o bad.sense");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("upper bound 0 is below lower bound 1"), std::string::npos) << r.err;
+  r = run("set --lb 0 --ub 1 --eta 0 -o bad.sense");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("eta must be positive"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir / "bad.sense"));
+}
+
+TEST_F(Cli, UnwritableOutputKeepsTheOldFile) {
+  ASSERT_EQ(run(robot_targets).code, 0);
+  const std::string before = read(dir / "targets.sense");
+  // Fails before writing: the old file is untouched.
+  Result r = run("set --lb 0,0 --ub 63,63 --eta 1,1 --box 5:15 -o targets.sense");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(read(dir / "targets.sense"), before);
+  // An output path through a regular file cannot be written.
+  r = run("set --lb 0,0 --ub 63,63 --eta 1,1 --box 5:15,5:15 -o targets.sense/x.sense");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("cannot write 'targets.sense/x.sense'"), std::string::npos) << r.err;
+  EXPECT_EQ(read(dir / "targets.sense"), before);
+  // Overwriting goes through a temporary: nothing else is left in the directory.
+  r = run("set --lb 0,0 --ub 63,63 --eta 1,1 --box 5:6,5:6 -o targets.sense");
+  EXPECT_EQ(r.code, 0);
+  std::size_t files = 0;
+  for (const auto& e : fs::directory_iterator(dir)) files += e.path().extension() == ".sense" || e.path().filename().string().find(".tmp") != std::string::npos;
+  EXPECT_EQ(files, 1u);
+}
+
+}  // namespace
