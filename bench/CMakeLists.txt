@@ -1,1 +1,5 @@
-
+# Benchmarks (Google Benchmark). Not part of the test suite: timing never
+# decides a test. Run: build/release/bin/sense_bench (see bench/README.md).
+add_executable(sense_bench engine_bench.cpp)
+target_include_directories(sense_bench PRIVATE ${PROJECT_SOURCE_DIR}/engine/src)
+target_link_libraries(sense_bench PRIVATE sense::engine benchmark::benchmark)

@@ -5,6 +5,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <memory>
 #include <unordered_map>
 
 namespace sense::detail {
@@ -104,29 +105,74 @@ Count count_minterms(const bdd& f, std::span<const int> sorted_vars) {
   return times_pow2(count(root), w.position(root));
 }
 
-bdd build_from_sorted_keys(std::span<const Key> keys, std::span<const int> sorted_vars) {
-  const int n = static_cast<int>(sorted_vars.size());
-  if (n > 128) throw Error("bulk BDD construction supports at most 128 variables", ErrorCategory::internal);
-  auto bit = [n](Key k, int i) { return static_cast<int>((k >> (n - 1 - i)) & 1); };
-  // One key left: its remaining bits form a cube, built bottom-up.
-  auto cube_below = [&](Key k, int from) {
-    bdd out = bddtrue;
-    for (int i = n - 1; i >= from; --i) out = bdd_ite(bdd_ithvar(sorted_vars[static_cast<std::size_t>(i)]),
-                                                      bit(k, i) ? out : bdd(bddfalse), bit(k, i) ? bdd(bddfalse) : out);
-    return out;
-  };
-  // Keys in [begin, end) share their bits above position i.
-  std::function<bdd(const Key*, const Key*, int)> build = [&](const Key* begin, const Key* end, int i) -> bdd {
-    if (begin == end) return bddfalse;
-    if (i == n) return bddtrue;
+namespace {
+
+// Bottom-up construction on raw node indices with explicit reference counts:
+// the bdd class would add a refcount round trip per temporary, which doubles
+// the cost of the build. A result is unreferenced when returned; the caller
+// references it before the next node is created (only node creation can
+// trigger a garbage collection).
+class KeyBuilder {
+ public:
+  KeyBuilder(std::span<const int> vars) : vars_(vars), n_(static_cast<int>(vars.size())) {
+    // Variable nodes are permanently referenced, so their raw indices stay valid.
+    for (int v : vars) var_nodes_.push_back(bdd_ithvar(v).id());
+  }
+
+  BDD build(const Key* begin, const Key* end, int i) {
+    if (begin == end) return 0;
+    if (i == n_) return 1;
     if (*begin == *(end - 1)) return cube_below(*begin, i);
     const Key* mid = std::partition_point(begin, end, [&](Key k) { return bit(k, i) == 0; });
-    const bdd low = build(begin, mid, i + 1);
-    const bdd high = build(mid, end, i + 1);
-    if (low == high) return low;
-    return bdd_ite(bdd_ithvar(sorted_vars[static_cast<std::size_t>(i)]), high, low);
-  };
-  return build(keys.data(), keys.data() + keys.size(), 0);
+    const BDD low = bdd_addref(build(begin, mid, i + 1));
+    const BDD high = bdd_addref(build(mid, end, i + 1));
+    const BDD r = low == high ? low : (bdd_ite)(var_nodes_[static_cast<std::size_t>(i)], high, low);
+    bdd_addref(r);
+    bdd_delref(low);
+    bdd_delref(high);
+    bdd_delref(r);
+    return r;
+  }
+
+ private:
+  int bit(Key k, int i) const { return static_cast<int>((k >> (n_ - 1 - i)) & 1); }
+
+  // One key left: its remaining bits form a cube, built from the bottom.
+  BDD cube_below(Key k, int from) {
+    BDD out = 1;
+    for (int i = n_ - 1; i >= from; --i) {
+      bdd_addref(out);
+      const BDD v = var_nodes_[static_cast<std::size_t>(i)];
+      const BDD next = bit(k, i) ? (bdd_ite)(v, out, 0) : (bdd_ite)(v, 0, out);
+      bdd_delref(out);
+      out = next;
+    }
+    return out;
+  }
+
+  std::span<const int> vars_;
+  int n_;
+  std::vector<BDD> var_nodes_;
+};
+
+}  // namespace
+
+bdd build_from_sorted_keys(std::span<const Key> keys, std::span<const int> sorted_vars) {
+  if (sorted_vars.size() > 128) throw Error("bulk BDD construction supports at most 128 variables", ErrorCategory::internal);
+  KeyBuilder builder(sorted_vars);
+  const BDD root = bdd_addref(builder.build(keys.data(), keys.data() + keys.size(), 0));
+  if (root <= 1) {
+    bdd_delref(root);
+    return root ? bddtrue : bddfalse;
+  }
+  // The bdd class cannot adopt a raw root; composing a variable with it is
+  // the public way to obtain a handle on exactly that node.
+  const int var = sorted_vars[0];
+  std::unique_ptr<bddPair, void (*)(bddPair*)> pair(bdd_newpair(), [](bddPair* p) { bdd_freepair(p); });
+  bdd_setbddpair(pair.get(), var, root);
+  bdd handle = bdd_veccompose(bdd_ithvar(var), pair.get());
+  bdd_delref(root);
+  return handle;
 }
 
 }  // namespace sense::detail
