@@ -7,7 +7,9 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cstdio>
+#include <optional>
 #include <iostream>
 #include <sstream>
 
@@ -21,9 +23,15 @@ po::options_description common_options() {
       ("help,h", "show this help and exit")
       ("verbose,v", "report more (BDD garbage collections, statistics)")
       ("quiet,q", "report nothing but errors")
-      ("json", "print a machine-readable JSON summary on stdout");
+      ("json", "print a machine-readable JSON summary on stdout")
+      ("bdd-nodes", po::value<std::size_t>()->value_name("N"), "initial BDD node table size (default 1048576)")
+      ("bdd-limit", po::value<std::size_t>()->value_name("N"), "stop with an error beyond N BDD nodes (default: no limit)");
   return d;
 }
+
+// Common options that take a value: when looking for the command name, their
+// value is skipped too.
+bool takes_value(const std::string& arg) { return arg == "--bdd-nodes" || arg == "--bdd-limit"; }
 
 std::string global_help(const std::vector<std::unique_ptr<Command>>& commands) {
   std::ostringstream out;
@@ -58,10 +66,24 @@ struct Parsed {
   bool verbose = false;
   bool quiet = false;
   bool json = false;
+  std::optional<std::size_t> bdd_nodes;
+  std::optional<std::size_t> bdd_limit;
+
+  void merge(const Parsed& o) {
+    help |= o.help;
+    verbose |= o.verbose;
+    quiet |= o.quiet;
+    json |= o.json;
+    if (o.bdd_nodes) bdd_nodes = o.bdd_nodes;
+    if (o.bdd_limit) bdd_limit = o.bdd_limit;
+  }
 };
 
 Parsed read_common(const po::variables_map& vm) {
-  return {vm.count("help") > 0, vm.count("verbose") > 0, vm.count("quiet") > 0, vm.count("json") > 0};
+  Parsed p{vm.count("help") > 0, vm.count("verbose") > 0, vm.count("quiet") > 0, vm.count("json") > 0, {}, {}};
+  if (vm.count("bdd-nodes")) p.bdd_nodes = vm["bdd-nodes"].as<std::size_t>();
+  if (vm.count("bdd-limit")) p.bdd_limit = vm["bdd-limit"].as<std::size_t>();
+  return p;
 }
 
 int usage_error(std::string_view command, const std::string& message) {
@@ -77,7 +99,8 @@ int run(int argc, char** argv) {
   // Split at the first word that is not an option (program_options would
   // otherwise let global --help and -v swallow the command's own).
   std::size_t split = 0;
-  while (split < args.size() && !args[split].empty() && args[split][0] == '-') ++split;
+  while (split < args.size() && !args[split].empty() && args[split][0] == '-') split += takes_value(args[split]) ? 2 : 1;
+  split = std::min(split, args.size());
   const std::vector<std::string> before(args.begin(), args.begin() + static_cast<long>(split));
   Parsed global;
   bool show_version = false;
@@ -126,24 +149,23 @@ int run(int argc, char** argv) {
   po::variables_map vm;
   try {
     po::store(po::command_line_parser(rest).options(all).positional(positional).run(), vm);
-    const Parsed local = read_common(vm);
-    if (global.help || local.help) {
+    global.merge(read_common(vm));
+    if (global.help) {
       std::cout << command_help(*command);
       return exit_ok;
     }
-    global.verbose |= local.verbose;
-    global.quiet |= local.quiet;
-    global.json |= local.json;
     po::notify(vm);
   } catch (const po::error& e) {
     return usage_error(command->name(), e.what());
   }
 
   log::set_level(global.quiet ? log::Level::quiet : global.verbose ? log::Level::verbose : log::Level::normal);
-  ContextOptions options;
-  options.verbose = global.verbose;
-  Context::init(options);
   try {
+    ContextOptions options;
+    options.verbose = global.verbose;
+    if (global.bdd_nodes) options.initial_nodes = *global.bdd_nodes;
+    if (global.bdd_limit) options.node_limit = *global.bdd_limit;
+    Context::init(options);
     return command->run(vm, Globals{global.json});
   } catch (const Error& e) {
     if (e.category() == ErrorCategory::usage) return usage_error(command->name(), e.what());

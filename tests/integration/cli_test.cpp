@@ -101,6 +101,19 @@ TEST_F(Cli, VersionAndUsageErrors) {
   EXPECT_FALSE(fs::exists(dir / "x.sense"));
 }
 
+TEST_F(Cli, BddSizingOptionsBeforeOrAfterTheCommand) {
+  Result r = run(std::string("--bdd-nodes 5000 --bdd-limit 200000 ") + robot_targets);
+  EXPECT_EQ(r.code, 0) << r.err;
+  r = run("dump targets.sense --bdd-nodes=20000 --bdd-limit 400000 --json");
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(nlohmann::json::parse(r.out)["payloads"][0]["elements"], 242);
+  r = run("--bdd-limit 10 dump targets.sense");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("must exceed the current node table size"), std::string::npos) << r.err;
+  r = run("--bdd-limit");
+  EXPECT_EQ(r.code, 2);
+}
+
 TEST_F(Cli, SetThenDumpMatchesGoldenText) {
   Result r = run(robot_targets);
   ASSERT_EQ(r.code, 0) << r.err;
