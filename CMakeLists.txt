@@ -19,6 +19,7 @@ option(SENSE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitize
 
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 include(GNUInstallDirs)
+include(SensePlugin)
 
 # All dependencies are Debian 12 packages (scripts/install-deps.sh); nothing is downloaded.
 find_package(BuDDy REQUIRED)
@@ -40,6 +41,7 @@ set(CMAKE_LIBRARY_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/lib")
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/bin")
 
 add_subdirectory(engine)
+add_subdirectory(plants)
 add_subdirectory(apps)
 
 if(SENSE_BUILD_TESTS)

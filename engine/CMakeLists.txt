@@ -1,18 +1,27 @@
 # libsense-engine.so: the core. The only component that links BuDDy.
 find_package(fmt REQUIRED)
+find_package(muparser REQUIRED)
 
 configure_file(src/version.hpp.in "${CMAKE_CURRENT_BINARY_DIR}/generated/sense/version.hpp" @ONLY)
 
 add_library(sense_engine SHARED
+  src/abstraction.cpp
+  src/progress.cpp
   src/archive.cpp
   src/atomic_file.cpp
   src/context.cpp
   src/error.cpp
   src/explicit_system.cpp
+  src/expression_plant.cpp
   src/grid.cpp
   src/layout.cpp
   src/log.cpp
   src/memory.cpp
+  src/options.cpp
+  src/plant_model.cpp
+  src/plugin_interfaces.cpp
+  src/plugin_registry.cpp
+  src/problem.cpp
   src/relation.cpp
   src/set.cpp
   src/detail/bdd_walk.cpp
@@ -27,13 +36,17 @@ target_include_directories(sense_engine
   PUBLIC
     $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
     $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/generated>
+    $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/plugins/include>
     $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
   PRIVATE
     ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(sense_engine
-  PUBLIC buddy::buddy Boost::headers nlohmann_json::nlohmann_json
-  PRIVATE fmt::fmt)
+  PUBLIC buddy::buddy Boost::headers nlohmann_json::nlohmann_json Eigen3::Eigen ${CMAKE_DL_LIBS}
+  PRIVATE fmt::fmt muparser::muparser tomlplusplus::tomlplusplus)
+# Boost.DLL with std::filesystem, the same in every translation unit (host and plugins).
+target_compile_definitions(sense_engine PUBLIC BOOST_DLL_USE_STD_FS)
 
 install(TARGETS sense_engine LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(DIRECTORY include/sense DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/plugins/include/sense DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(FILES "${CMAKE_CURRENT_BINARY_DIR}/generated/sense/version.hpp" DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/sense)

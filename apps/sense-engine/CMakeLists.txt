@@ -5,6 +5,8 @@ add_executable(sense-engine
   cli.cpp
   command_dump.cpp
   command_set.cpp
+  command_abstract.cpp
+  command_plugins.cpp
   text.cpp
 )
 target_link_libraries(sense-engine PRIVATE sense::engine Boost::program_options fmt::fmt)

@@ -24,6 +24,9 @@ po::options_description common_options() {
       ("verbose,v", "report more (BDD garbage collections, statistics)")
       ("quiet,q", "report nothing but errors")
       ("json", "print a machine-readable JSON summary on stdout")
+      ("plugin-path", po::value<std::vector<std::string>>()->composing()->value_name("DIR"),
+       "search plugins in DIR first (repeatable, or colon-separated)")
+      ("plugins", po::value<std::string>()->value_name("NAME,..."), "load only these plugins")
       ("bdd-nodes", po::value<std::size_t>()->value_name("N"), "initial BDD node table size (default 1048576)")
       ("bdd-limit", po::value<std::size_t>()->value_name("N"), "stop with an error beyond N BDD nodes (default: no limit)");
   return d;
@@ -31,7 +34,9 @@ po::options_description common_options() {
 
 // Common options that take a value: when looking for the command name, their
 // value is skipped too.
-bool takes_value(const std::string& arg) { return arg == "--bdd-nodes" || arg == "--bdd-limit"; }
+bool takes_value(const std::string& arg) {
+  return arg == "--bdd-nodes" || arg == "--bdd-limit" || arg == "--plugin-path" || arg == "--plugins";
+}
 
 std::string global_help(const std::vector<std::unique_ptr<Command>>& commands) {
   std::ostringstream out;
@@ -68,8 +73,12 @@ struct Parsed {
   bool json = false;
   std::optional<std::size_t> bdd_nodes;
   std::optional<std::size_t> bdd_limit;
+  std::vector<std::string> plugin_paths;
+  std::optional<std::string> plugins;
 
   void merge(const Parsed& o) {
+    plugin_paths.insert(plugin_paths.end(), o.plugin_paths.begin(), o.plugin_paths.end());
+    if (o.plugins) plugins = o.plugins;
     help |= o.help;
     verbose |= o.verbose;
     quiet |= o.quiet;
@@ -83,6 +92,8 @@ Parsed read_common(const po::variables_map& vm) {
   Parsed p{vm.count("help") > 0, vm.count("verbose") > 0, vm.count("quiet") > 0, vm.count("json") > 0, {}, {}};
   if (vm.count("bdd-nodes")) p.bdd_nodes = vm["bdd-nodes"].as<std::size_t>();
   if (vm.count("bdd-limit")) p.bdd_limit = vm["bdd-limit"].as<std::size_t>();
+  if (vm.count("plugin-path")) p.plugin_paths = vm["plugin-path"].as<std::vector<std::string>>();
+  if (vm.count("plugins")) p.plugins = vm["plugins"].as<std::string>();
   return p;
 }
 
@@ -166,7 +177,31 @@ int run(int argc, char** argv) {
     if (global.bdd_nodes) options.initial_nodes = *global.bdd_nodes;
     if (global.bdd_limit) options.node_limit = *global.bdd_limit;
     Context::init(options);
-    return command->run(vm, Globals{global.json});
+    Globals globals;
+    globals.json = global.json;
+    globals.progress = !global.quiet && !global.json;
+    for (const std::string& entry : global.plugin_paths) {
+      std::size_t start = 0;
+      while (start <= entry.size()) {
+        const std::size_t colon = entry.find(':', start);
+        const std::string dir = entry.substr(start, colon == std::string::npos ? std::string::npos : colon - start);
+        if (!dir.empty()) globals.plugin_search.paths.emplace_back(dir);
+        if (colon == std::string::npos) break;
+        start = colon + 1;
+      }
+    }
+    if (global.plugins) {
+      std::size_t start = 0;
+      const std::string& list = *global.plugins;
+      while (start <= list.size()) {
+        const std::size_t comma = list.find(',', start);
+        const std::string name = list.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
+        if (!name.empty()) globals.plugin_search.selected.push_back(name);
+        if (comma == std::string::npos) break;
+        start = comma + 1;
+      }
+    }
+    return command->run(vm, globals);
   } catch (const Error& e) {
     if (e.category() == ErrorCategory::usage) return usage_error(command->name(), e.what());
     std::cerr << fmt::format("{} {}: {}{}\n", program, command->name(),
@@ -181,6 +216,8 @@ std::vector<std::unique_ptr<Command>> make_commands() {
   std::vector<std::unique_ptr<Command>> out;
   out.push_back(make_dump_command());
   out.push_back(make_set_command());
+  out.push_back(make_abstract_command());
+  out.push_back(make_plugins_command());
   return out;
 }
 

@@ -1,6 +1,8 @@
 #pragma once
 // The subcommand framework of sense-engine: each command describes its options
 // and runs; main() splits argv, dispatches and maps errors to exit codes.
+#include <sense/plugin_registry.hpp>
+
 #include <boost/program_options.hpp>
 
 #include <memory>
@@ -16,6 +18,8 @@ inline constexpr std::string_view program = "sense-engine";
 
 struct Globals {
   bool json = false;
+  bool progress = false;       // progress bars allowed (not quiet, not --json)
+  PluginSearch plugin_search;  // from --plugin-path and --plugins
 };
 
 class Command {
@@ -34,6 +38,8 @@ class Command {
 std::vector<std::unique_ptr<Command>> make_commands();
 std::unique_ptr<Command> make_dump_command();
 std::unique_ptr<Command> make_set_command();
+std::unique_ptr<Command> make_abstract_command();
+std::unique_ptr<Command> make_plugins_command();
 
 // Exit codes (docs/cli.md).
 inline constexpr int exit_ok = 0;

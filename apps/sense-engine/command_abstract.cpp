@@ -1,0 +1,76 @@
+// sense-engine abstract PROBLEM.toml -o plant.sense: the plant abstraction.
+#include "cli.hpp"
+#include "text.hpp"
+
+#include <sense/abstraction.hpp>
+#include <sense/context.hpp>
+#include <sense/log.hpp>
+#include <sense/plant_model.hpp>
+#include <sense/problem.hpp>
+
+#include <fmt/format.h>
+
+#include <iostream>
+
+namespace sense::cli {
+namespace {
+
+class AbstractCommand final : public Command {
+ public:
+  std::string_view name() const override { return "abstract"; }
+  std::string_view summary() const override { return "abstract the plant of a problem file into a symbolic model"; }
+  std::string_view usage() const override { return "PROBLEM.toml -o plant.sense [options]"; }
+  std::string_view description() const override {
+    return "Computes the plant's finite abstraction as SCOTS v0.2 does (growth bound, lround indexing,\n"
+           "pairs leaving the grid or touching a removed cell dropped), on several threads, and writes\n"
+           "it with the state set and the problem's named sets as a .sense file of kind 'plant'.";
+  }
+  void add_options(po::options_description& visible, po::options_description& hidden,
+                   po::positional_options_description& positional) override {
+    visible.add_options()
+        ("output,o", po::value<std::string>()->required()->value_name("FILE"), "the plant model to write")
+        ("threads,j", po::value<unsigned>()->default_value(0)->value_name("N"), "worker threads (0: all cores)");
+    hidden.add_options()("problem", po::value<std::string>()->required(), "the problem file");
+    positional.add("problem", 1);
+  }
+
+  int run(const po::variables_map& vm, const Globals& globals) override {
+    const Problem problem = load_problem(vm["problem"].as<std::string>());
+    for (const std::string& w : problem.warnings) log::warning(w);
+    const PluginRegistry registry(globals.plugin_search);
+    const auto plant = make_plant(problem, registry);
+    AbstractionOptions options;
+    options.threads = vm["threads"].as<unsigned>();
+    options.progress = globals.progress;
+    const PlantAbstraction a = abstract_plant(*plant, problem.states, problem.inputs, removed_cells(problem), options,
+                                              Context::get());
+    const std::string output = vm["output"].as<std::string>();
+    write_archive(output, plant_archive(problem, *plant, a));
+
+    const AbstractionStats& s = a.stats;
+    if (globals.json) {
+      nlohmann::json j = abstraction_summary(s);
+      j["file"] = output;
+      j["problem"] = problem.name;
+      std::cout << j.dump(2) << '\n';
+    } else {
+      std::cout << fmt::format("{}: plant abstraction of '{}' written to {}\n", program, problem.name, output)
+                << table({{"states", std::to_string(s.states) + (s.removed ? fmt::format(" ({} removed)", s.removed) : "")},
+                          {"inputs", std::to_string(s.inputs)},
+                          {"pairs", std::to_string(s.pairs)},
+                          {"transitions", s.transitions.str()},
+                          {"deterministic", s.deterministic ? "yes" : "no"},
+                          {"BDD nodes", std::to_string(s.bdd_nodes)},
+                          {"threads", std::to_string(s.threads)},
+                          {"seconds", fmt::format("{:.3f} ({:.3f} boxes, {:.3f} BDD)", s.seconds, s.seconds_explicit,
+                                                  s.seconds_bdd)}});
+    }
+    return exit_ok;
+  }
+};
+
+}  // namespace
+
+std::unique_ptr<Command> make_abstract_command() { return std::make_unique<AbstractCommand>(); }
+
+}  // namespace sense::cli

@@ -1,0 +1,58 @@
+#pragma once
+// The plant abstraction (DESIGN.md 3.2, SCOTS v0.2 bit for bit): for every
+// grid point x of the state set and every input u, the successor box of the
+// cell around x is computed from the plant's post and growth bound; pairs
+// whose box leaves the grid or touches a removed cell get no transition.
+// The explicit part runs on several threads; the relation is then built in
+// bulk, directly in the layout's variable order.
+#include <sense/count.hpp>
+#include <sense/export.hpp>
+#include <sense/grid.hpp>
+#include <sense/relation.hpp>
+#include <sense/set.hpp>
+#include <sense/plugin/plant.hpp>
+
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+namespace sense {
+
+class Context;
+
+struct AbstractionOptions {
+  unsigned threads = 0;   // 0: all hardware threads
+  bool progress = false;  // a progress bar on stderr for runs over a second
+};
+
+struct AbstractionStats {
+  std::uint64_t states = 0;       // grid points in the state set
+  std::uint64_t removed = 0;      // grid points removed from it (obstacles)
+  std::uint64_t inputs = 0;
+  std::uint64_t pairs = 0;        // state-input pairs with a transition
+  Count transitions = 0;          // |F|
+  bool deterministic = true;      // every pair has exactly one successor
+  std::size_t bdd_nodes = 0;
+  unsigned threads = 1;
+  double seconds_explicit = 0;    // successor boxes
+  double seconds_bdd = 0;         // bulk construction
+  double seconds = 0;
+};
+
+struct PlantAbstraction {
+  std::shared_ptr<const Layout> layout;  // slots x (with x'), u
+  Relation transitions;                  // F(x, u, x')
+  Set state_set;                         // over x
+  AbstractionStats stats;
+};
+
+// `removed` has one entry per state grid point (flat index, axis 0 fastest):
+// true for cells removed from the state set before the abstraction.
+SENSE_API PlantAbstraction abstract_plant(const Plant& plant, const Grid& states, const Grid& inputs,
+                                          const std::vector<bool>& removed, const AbstractionOptions& options,
+                                          Context& context);
+
+// The layout every plant model uses: x (state, primed) above u (input).
+SENSE_API std::shared_ptr<const Layout> plant_layout(const Grid& states, const Grid& inputs, Context& context);
+
+}  // namespace sense

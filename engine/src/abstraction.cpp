@@ -1,0 +1,369 @@
+#include <sense/abstraction.hpp>
+#include <sense/context.hpp>
+#include <sense/error.hpp>
+#include <sense/layout.hpp>
+#include <sense/memory.hpp>
+
+#include "detail/bdd_walk.hpp"
+#include "detail/space_codec.hpp"
+#include "progress.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <condition_variable>
+#include <mutex>
+#include <thread>
+
+namespace sense {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+
+std::string format_vector(const double* v, std::size_t n) {
+  std::string out;
+  for (std::size_t i = 0; i < n; ++i) out += (i ? ", " : "") + format_value(v[i]);
+  return "(" + out + ")";
+}
+
+// Counts removed cells in index boxes in O(2^d) with a summed-area table.
+class RemovedCounter {
+ public:
+  RemovedCounter(const Grid& g, const std::vector<bool>& removed) : d_(g.dimension()) {
+    std::size_t size = 1;
+    for (const Axis& a : g.axes()) {
+      stride_.push_back(size);
+      size *= a.points + 1;
+    }
+    require_memory(static_cast<double>(size) * sizeof(std::uint32_t), "the obstacle table");
+    table_.assign(size, 0);
+    std::vector<std::uint64_t> idx(d_);
+    for (std::uint64_t id = 0; id < removed.size(); ++id) {
+      if (!removed[id]) continue;
+      g.unflat(id, idx);
+      std::size_t at = 0;
+      for (std::size_t i = 0; i < d_; ++i) at += (idx[i] + 1) * stride_[i];
+      table_[at] = 1;
+    }
+    // Prefix sums along each axis in turn.
+    for (std::size_t axis = 0; axis < d_; ++axis) {
+      for (std::size_t at = 0; at < size; ++at) {
+        const std::size_t coordinate = (at / stride_[axis]) % (g.axis(axis).points + 1);
+        if (coordinate > 0) table_[at] += table_[at - stride_[axis]];
+      }
+    }
+  }
+  // Removed cells with lo_i <= idx_i <= hi_i.
+  std::int64_t count(const std::uint32_t* lo, const std::uint32_t* hi) const {
+    std::int64_t total = 0;
+    for (std::uint32_t corner = 0; corner < (1u << d_); ++corner) {
+      std::size_t at = 0;
+      int lows = 0;
+      for (std::size_t i = 0; i < d_; ++i) {
+        if ((corner >> i) & 1) {
+          at += (static_cast<std::size_t>(hi[i]) + 1) * stride_[i];
+        } else {
+          at += static_cast<std::size_t>(lo[i]) * stride_[i];
+          ++lows;
+        }
+      }
+      total += (lows % 2 ? -1 : 1) * static_cast<std::int64_t>(table_[at]);
+    }
+    return total;
+  }
+
+ private:
+  std::size_t d_;
+  std::vector<std::size_t> stride_;
+  std::vector<std::uint32_t> table_;
+};
+
+// The successor boxes found by one thread: pairs in state order, each with
+// 2d box bounds (lo then hi), and their number of successors.
+struct Chunk {
+  std::vector<std::uint64_t> states;
+  std::vector<std::uint32_t> inputs;
+  std::vector<std::uint32_t> boxes;
+  std::uint64_t transitions = 0;
+  bool deterministic = true;
+};
+
+struct FirstError {
+  std::mutex mutex;
+  std::exception_ptr error;
+  std::atomic<bool> failed{false};
+  void set(std::exception_ptr e) {
+    std::lock_guard lock(mutex);
+    if (!error) error = e;
+    failed = true;
+  }
+};
+
+}  // namespace
+
+std::shared_ptr<const Layout> plant_layout(const Grid& states, const Grid& inputs, Context& context) {
+  LayoutBuilder b;
+  b.grid("X", states).grid("U", inputs).slot("x", "X", {"state", true}).slot("u", "U", {"input", false});
+  return b.build(context);
+}
+
+PlantAbstraction abstract_plant(const Plant& plant, const Grid& xg, const Grid& ug, const std::vector<bool>& removed,
+                                const AbstractionOptions& options, Context& context) {
+  const auto start = Clock::now();
+  const std::size_t d = xg.dimension(), m = ug.dimension();
+  if (plant.state_dimension() != d) {
+    throw Error(fmt::format("the plant has {} state dimensions, the state grid {}", plant.state_dimension(), d));
+  }
+  if (plant.input_dimension() != m) {
+    throw Error(fmt::format("the plant has {} input dimensions, the input grid {}", plant.input_dimension(), m));
+  }
+  for (const Axis& a : xg.axes()) {
+    if (a.points > UINT32_MAX) throw Error("state grid axes of more than 2^32 points are not supported", ErrorCategory::resource);
+  }
+  const std::uint64_t n_states = xg.points(), n_inputs = ug.points();
+  if (n_inputs > UINT32_MAX) throw Error("more than 2^32 inputs are not supported", ErrorCategory::resource);
+  if (removed.size() != n_states) throw Error("internal: obstacle mask of the wrong size", ErrorCategory::internal);
+  const std::uint64_t kept = static_cast<std::uint64_t>(std::count(removed.begin(), removed.end(), false));
+
+  // Memory before starting: at most every pair gets a box.
+  const double pair_bytes = 8 + 4 + 8.0 * static_cast<double>(d);
+  require_memory(static_cast<double>(kept) * static_cast<double>(n_inputs) * pair_bytes,
+                 fmt::format("the successor boxes of {} states and {} inputs", kept, n_inputs));
+
+  unsigned threads = options.threads ? options.threads : std::max(1u, std::thread::hardware_concurrency());
+  threads = static_cast<unsigned>(std::min<std::uint64_t>(threads, std::max<std::uint64_t>(1, n_states / 64)));
+
+  // Inputs in user units and the reached radius per input (as in SCOTS, the
+  // growth bound depends on r and u only).
+  std::vector<double> input_values(n_inputs * m), radius(n_inputs * d, 0.0);
+  {
+    std::vector<std::uint64_t> idx(m);
+    for (std::uint64_t a = 0; a < n_inputs; ++a) {
+      ug.unflat(a, idx);
+      for (std::size_t j = 0; j < m; ++j) input_values[a * m + j] = ug.axis(j).value(idx[j]);
+    }
+    if (!plant.deterministic()) {
+      auto eval = plant.evaluator();
+      std::vector<double> r0(d);
+      for (std::size_t i = 0; i < d; ++i) r0[i] = xg.axis(i).radius();
+      for (std::uint64_t a = 0; a < n_inputs; ++a) {
+        eval->radius_post(r0.data(), &input_values[a * m], &radius[a * d]);
+        for (std::size_t i = 0; i < d; ++i) {
+          if (!std::isfinite(radius[a * d + i]) || radius[a * d + i] < 0) {
+            throw Error(fmt::format("the plant's growth bound gives radius {} for input {}",
+                                    format_vector(&radius[a * d], d), format_vector(&input_values[a * m], m)));
+          }
+        }
+      }
+    }
+  }
+
+  std::unique_ptr<RemovedCounter> obstacles;
+  if (kept < n_states) obstacles = std::make_unique<RemovedCounter>(xg, removed);
+
+  // Explicit part: successor boxes, threads over contiguous state ranges.
+  std::vector<Chunk> chunks(threads);
+  std::atomic<std::uint64_t> done{0};
+  FirstError first_error;
+  auto work = [&](unsigned t) {
+    try {
+      const std::uint64_t begin = n_states * t / threads, end = n_states * (t + 1) / threads;
+      Chunk& c = chunks[t];
+      auto eval = plant.evaluator();
+      std::vector<std::uint64_t> idx(d);
+      std::vector<double> x(d), next(d);
+      std::uint32_t lo[16], hi[16];
+      if (d > 16) throw Error("plants of more than 16 state dimensions are not supported", ErrorCategory::resource);
+      for (std::uint64_t s = begin; s < end; ++s) {
+        if ((s & 1023) == 0) {
+          if (first_error.failed) return;
+          done.fetch_add(std::min<std::uint64_t>(1024, end - s), std::memory_order_relaxed);
+        }
+        if (removed[s]) continue;
+        xg.unflat(s, idx);
+        for (std::size_t i = 0; i < d; ++i) x[i] = xg.axis(i).value(idx[i]);
+        for (std::uint64_t a = 0; a < n_inputs; ++a) {
+          const double* u = &input_values[a * m];
+          eval->post(x.data(), u, next.data());
+          const double* r = &radius[a * d];
+          bool inside = true;
+          std::uint64_t cells = 1;
+          for (std::size_t i = 0; i < d; ++i) {
+            if (!std::isfinite(next[i])) {
+              throw Error(fmt::format("the plant's dynamics give {} at state {} under input {}",
+                                      format_vector(next.data(), d), format_vector(x.data(), d), format_vector(u, m)));
+            }
+            const Axis& ax = xg.axis(i);
+            // SCOTS v0.2: lround((((x' -/+ r') -/+ z) - first)/eta), pair dropped outside the grid.
+            const long l = std::lround((((next[i] - r[i]) - ax.z) - ax.first) / ax.eta);
+            const long h = std::lround((((next[i] + r[i]) + ax.z) - ax.first) / ax.eta);
+            if (l < 0 || h >= static_cast<long>(ax.points) || h < l) {
+              inside = false;
+              break;
+            }
+            lo[i] = static_cast<std::uint32_t>(l);
+            hi[i] = static_cast<std::uint32_t>(h);
+            cells *= static_cast<std::uint64_t>(h - l + 1);
+          }
+          if (!inside) continue;
+          if (obstacles && obstacles->count(lo, hi) > 0) continue;  // the box touches a removed cell
+          c.states.push_back(s);
+          c.inputs.push_back(static_cast<std::uint32_t>(a));
+          c.boxes.insert(c.boxes.end(), lo, lo + d);
+          c.boxes.insert(c.boxes.end(), hi, hi + d);
+          c.transitions += cells;
+          if (cells != 1) c.deterministic = false;
+        }
+      }
+    } catch (...) {
+      first_error.set(std::current_exception());
+    }
+  };
+  {
+    detail::Progress progress("abstraction: successor boxes", n_states, options.progress);
+    std::mutex mutex;
+    std::condition_variable all_done;
+    unsigned finished = 0;
+    std::vector<std::thread> pool;
+    for (unsigned t = 0; t < threads; ++t) {
+      pool.emplace_back([&, t] {
+        work(t);
+        std::lock_guard lock(mutex);
+        if (++finished == threads) all_done.notify_one();
+      });
+    }
+    {
+      std::unique_lock lock(mutex);
+      while (!all_done.wait_for(lock, std::chrono::milliseconds(100), [&] { return finished == threads; })) {
+        progress.update(done.load());
+      }
+    }
+    for (std::thread& th : pool) th.join();
+  }
+  if (first_error.error) std::rethrow_exception(first_error.error);
+  const double seconds_explicit = since(start);
+
+  // Bulk part: every transition as a key in the variable order, sorted, then
+  // the BDD built in one pass.
+  const auto bdd_start = Clock::now();
+  auto layout = plant_layout(xg, ug, context);
+  const Space space{{0, Copy::current}, {1, Copy::current}, {0, Copy::next}};
+  const detail::SpaceCodec codec(*layout, space);
+  if (codec.sorted_vars().size() > 128) {
+    throw Error(fmt::format("the plant relation needs {} BDD variables; the bulk construction supports 128",
+                            codec.sorted_vars().size()),
+                ErrorCategory::resource);
+  }
+  std::uint64_t total = 0, pairs = 0;
+  bool deterministic = true;
+  std::vector<std::uint64_t> offset(threads + 1, 0);
+  for (unsigned t = 0; t < threads; ++t) {
+    offset[t + 1] = offset[t] + chunks[t].transitions;
+    pairs += chunks[t].states.size();
+    deterministic = deterministic && chunks[t].deterministic;
+  }
+  total = offset[threads];
+  require_memory(static_cast<double>(total) * sizeof(detail::Key) * 1.5,
+                 fmt::format("building the BDD of {} transitions", total));
+
+  // Key parts per axis value, per input and per successor axis value.
+  std::vector<std::vector<detail::Key>> x_part(d), next_part(d);
+  for (std::size_t i = 0; i < d; ++i) {
+    x_part[i].resize(xg.axis(i).points);
+    next_part[i].resize(xg.axis(i).points);
+    for (std::uint64_t k = 0; k < xg.axis(i).points; ++k) {
+      x_part[i][k] = codec.key_part(i, k);
+      next_part[i][k] = codec.key_part(d + m + i, k);
+    }
+  }
+  std::vector<detail::Key> input_part(n_inputs, 0);
+  {
+    std::vector<std::uint64_t> idx(m);
+    for (std::uint64_t a = 0; a < n_inputs; ++a) {
+      ug.unflat(a, idx);
+      for (std::size_t j = 0; j < m; ++j) input_part[a] |= codec.key_part(d + j, idx[j]);
+    }
+  }
+  std::vector<detail::Key> keys(total);
+  auto fill = [&](unsigned t) {
+    const Chunk& c = chunks[t];
+    detail::Key* out = keys.data() + offset[t];
+    std::vector<std::uint64_t> idx(d);
+    std::vector<std::uint32_t> cell(d);
+    for (std::size_t p = 0; p < c.states.size(); ++p) {
+      xg.unflat(c.states[p], idx);
+      detail::Key base = input_part[c.inputs[p]];
+      for (std::size_t i = 0; i < d; ++i) base |= x_part[i][idx[i]];
+      const std::uint32_t* lo = &c.boxes[p * 2 * d];
+      const std::uint32_t* hi = lo + d;
+      // Every cell of the box, odometer style.
+      for (std::size_t i = 0; i < d; ++i) cell[i] = lo[i];
+      while (true) {
+        detail::Key k = base;
+        for (std::size_t i = 0; i < d; ++i) k |= next_part[i][cell[i]];
+        *out++ = k;
+        std::size_t i = 0;
+        while (i < d && cell[i] == hi[i]) {
+          cell[i] = lo[i];
+          ++i;
+        }
+        if (i == d) break;
+        ++cell[i];
+      }
+    }
+    // Each thread sorts its own range; the ranges are merged below.
+    std::sort(keys.data() + offset[t], keys.data() + offset[t + 1]);
+  };
+  {
+    std::vector<std::thread> pool;
+    for (unsigned t = 0; t < threads; ++t) pool.emplace_back(fill, t);
+    for (std::thread& th : pool) th.join();
+  }
+  chunks.clear();
+  chunks.shrink_to_fit();
+  for (unsigned t = 1; t < threads; ++t) {
+    std::inplace_merge(keys.begin(), keys.begin() + static_cast<long>(offset[t]),
+                       keys.begin() + static_cast<long>(offset[t + 1]));
+  }
+  const bdd relation = detail::build_from_sorted_keys(keys, codec.sorted_vars());
+  keys.clear();
+  keys.shrink_to_fit();
+
+  // The state set: every grid point but the removed ones.
+  Set state_set = Set::all(layout, {{0, Copy::current}});
+  if (kept < n_states) {
+    const detail::SpaceCodec xcodec(*layout, {{0, Copy::current}});
+    std::vector<detail::Key> removed_keys;
+    std::vector<std::uint64_t> idx(d);
+    for (std::uint64_t s = 0; s < n_states; ++s) {
+      if (!removed[s]) continue;
+      xg.unflat(s, idx);
+      detail::Key k = 0;
+      for (std::size_t i = 0; i < d; ++i) k |= xcodec.key_part(i, idx[i]);
+      removed_keys.push_back(k);
+    }
+    std::sort(removed_keys.begin(), removed_keys.end());
+    state_set = state_set - Set(layout, {{0, Copy::current}}, detail::build_from_sorted_keys(removed_keys, xcodec.sorted_vars()));
+  }
+
+  Relation transitions(layout, {0}, {1}, {0}, relation);
+  AbstractionStats stats;
+  stats.states = kept;
+  stats.removed = n_states - kept;
+  stats.inputs = n_inputs;
+  stats.pairs = pairs;
+  stats.transitions = Count(total);
+  stats.deterministic = deterministic;
+  stats.bdd_nodes = transitions.nodes();
+  stats.threads = threads;
+  stats.seconds_explicit = seconds_explicit;
+  stats.seconds_bdd = since(bdd_start);
+  stats.seconds = since(start);
+  return PlantAbstraction{layout, std::move(transitions), std::move(state_set), stats};
+}
+
+}  // namespace sense

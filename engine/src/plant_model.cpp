@@ -1,0 +1,39 @@
+#include <sense/plant_model.hpp>
+
+#include <limits>
+
+namespace sense {
+
+nlohmann::json abstraction_summary(const AbstractionStats& s) {
+  nlohmann::json transitions = s.transitions <= Count(std::numeric_limits<std::uint64_t>::max())
+                                   ? nlohmann::json(s.transitions.convert_to<std::uint64_t>())
+                                   : nlohmann::json(s.transitions.str());
+  return {{"states", s.states},         {"removed", s.removed},
+          {"inputs", s.inputs},         {"pairs", s.pairs},
+          {"transitions", transitions}, {"deterministic", s.deterministic},
+          {"bdd_nodes", s.bdd_nodes},   {"threads", s.threads},
+          {"seconds_explicit", s.seconds_explicit}, {"seconds_bdd", s.seconds_bdd},
+          {"seconds", s.seconds}};
+}
+
+Archive plant_archive(const Problem& problem, const Plant& plant, const PlantAbstraction& a) {
+  Archive archive;
+  archive.layout = a.layout;
+  Metadata& m = archive.metadata;
+  m.kind = ArtifactKind::plant;
+  m.tau = problem.sampling.tau;
+  m.extra = {{"problem", problem.name},
+             {"plant", problem.plant.plugin.empty() ? "expressions" : problem.plant.plugin},
+             {"dynamics", plant.describe()},
+             {"nint", problem.sampling.nint},
+             {"abstraction", abstraction_summary(a.stats)}};
+  archive.payloads.push_back({"transitions", a.transitions.as_set()});
+  archive.payloads.push_back({"states", a.state_set});
+  archive.payloads.push_back({"obstacles", a.state_set.complement()});
+  for (const NamedSet& s : problem.sets) {
+    archive.payloads.push_back({"set:" + s.name, cells_of(s, a.layout, {0, Copy::current})});
+  }
+  return archive;
+}
+
+}  // namespace sense

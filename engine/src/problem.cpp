@@ -1,0 +1,324 @@
+#include <sense/error.hpp>
+#include <sense/log.hpp>
+#include <sense/plugin_registry.hpp>
+#include <sense/problem.hpp>
+
+#include <fmt/format.h>
+#include <toml++/toml.h>
+
+#include <fstream>
+#include <sstream>
+
+namespace sense {
+namespace {
+
+// Reads typed values out of a TOML table, with messages that name the file and key.
+class Reader {
+ public:
+  Reader(std::string file) : file_(std::move(file)) {}
+
+  [[noreturn]] void fail(const std::string& key, const std::string& what) const {
+    throw Error(fmt::format("{}: {}: {}", file_, key, what));
+  }
+
+  double number(const toml::node& n, const std::string& key) const {
+    if (const auto v = n.value<double>()) return *v;  // integers convert too
+    fail(key, "expected a number");
+  }
+
+  std::vector<double> numbers(const toml::node* n, const std::string& key) const {
+    if (!n) fail(key, "missing");
+    const toml::array* a = n->as_array();
+    if (!a) fail(key, "expected an array of numbers");
+    std::vector<double> out;
+    for (std::size_t i = 0; i < a->size(); ++i) out.push_back(number(*a->get(i), fmt::format("{}[{}]", key, i)));
+    return out;
+  }
+
+  std::string text(const toml::node* n, const std::string& key) const {
+    if (!n) fail(key, "missing");
+    if (const auto v = n->value<std::string>()) return *v;
+    fail(key, "expected a string");
+  }
+
+  std::vector<std::string> texts(const toml::node* n, const std::string& key) const {
+    if (!n) fail(key, "missing");
+    const toml::array* a = n->as_array();
+    if (!a) fail(key, "expected an array of strings");
+    std::vector<std::string> out;
+    for (std::size_t i = 0; i < a->size(); ++i) out.push_back(text(a->get(i), fmt::format("{}[{}]", key, i)));
+    return out;
+  }
+
+  Grid grid(const toml::table* t, const std::string& key) const {
+    if (!t) fail(key, "missing table");
+    for (const auto& [k, v] : *t) {
+      const std::string name(k.str());
+      if (name != "lb" && name != "ub" && name != "eta" && name != "z") {
+        fail(key + "." + name, "unknown key (expected lb, ub, eta, z)");
+      }
+    }
+    const auto lb = numbers(t->get("lb"), key + ".lb");
+    const auto ub = numbers(t->get("ub"), key + ".ub");
+    const auto eta = numbers(t->get("eta"), key + ".eta");
+    const auto z = t->contains("z") ? numbers(t->get("z"), key + ".z") : std::vector<double>{};
+    try {
+      return Grid::from_bounds(lb, ub, eta, z);
+    } catch (const Error& e) {
+      fail(key, e.what());
+    }
+  }
+
+  Box box(const toml::node* n, const std::string& key, std::size_t dims) const {
+    const toml::array* a = n ? n->as_array() : nullptr;
+    if (!a) fail(key, "expected a box [[lo, hi], ...]");
+    if (a->size() != dims) fail(key, fmt::format("the box has {} intervals, the state grid {} dimensions", a->size(), dims));
+    Box b;
+    for (std::size_t i = 0; i < a->size(); ++i) {
+      const auto iv = numbers(a->get(i), fmt::format("{}[{}]", key, i));
+      if (iv.size() != 2) fail(fmt::format("{}[{}]", key, i), "an interval is [lo, hi]");
+      if (iv[1] < iv[0]) fail(fmt::format("{}[{}]", key, i), fmt::format("hi {} is below lo {}", iv[1], iv[0]));
+      b.intervals.emplace_back(iv[0], iv[1]);
+    }
+    return b;
+  }
+
+  NamedSet named_set(const toml::table& t, const std::string& key, std::string name, std::size_t dims) const {
+    NamedSet s;
+    s.name = std::move(name);
+    for (const auto& [k, v] : t) {
+      const std::string field(k.str());
+      if (field != "box" && field != "boxes" && field != "mode" && field != "name") {
+        fail(key + "." + field, "unknown key (expected box, boxes, mode)");
+      }
+    }
+    if (t.contains("box")) s.boxes.push_back(box(t.get("box"), key + ".box", dims));
+    if (const toml::array* many = t["boxes"].as_array()) {
+      for (std::size_t i = 0; i < many->size(); ++i) s.boxes.push_back(box(many->get(i), fmt::format("{}.boxes[{}]", key, i), dims));
+    } else if (t.contains("boxes")) {
+      fail(key + ".boxes", "expected an array of boxes");
+    }
+    if (s.boxes.empty()) fail(key, "a set needs 'box' or 'boxes'");
+    if (t.contains("mode")) {
+      const std::string mode = text(t.get("mode"), key + ".mode");
+      if (mode == "outer") s.mode = BoxMode::outer;
+      else if (mode == "inner") s.mode = BoxMode::inner;
+      else fail(key + ".mode", "expected \"outer\" or \"inner\"");
+    }
+    return s;
+  }
+
+  OptionValue option(const toml::node& n, const std::string& key) const {
+    if (const auto v = n.as_integer()) return static_cast<std::int64_t>(v->get());
+    if (const auto v = n.as_floating_point()) return v->get();
+    if (const auto v = n.as_boolean()) return v->get();
+    if (const auto v = n.as_string()) return v->get();
+    if (n.is_array()) return numbers(&n, key);
+    fail(key, "unsupported option value");
+  }
+
+ private:
+  std::string file_;
+};
+
+}  // namespace
+
+const NamedSet* Problem::find_set(std::string_view name) const {
+  for (const NamedSet& s : sets) {
+    if (s.name == name) return &s;
+  }
+  return nullptr;
+}
+
+Problem parse_problem(std::string_view text, const std::filesystem::path& name) {
+  const std::string file = name.string();
+  toml::table root;
+  try {
+    root = toml::parse(text, file);
+  } catch (const toml::parse_error& e) {
+    throw Error(fmt::format("{}:{}:{}: {}", file, e.source().begin.line, e.source().begin.column, e.description()));
+  }
+  const Reader r(file);
+  Problem p;
+  p.file = name;
+  static const char* known[] = {"name", "description", "tau", "nint", "plant", "states", "inputs", "obstacles",
+                                "sets", "initial", "delays", "rule", "spec", "synthesis", "simulation"};
+  for (const auto& [k, v] : root) {
+    if (std::find(std::begin(known), std::end(known), k.str()) == std::end(known)) {
+      r.fail(std::string(k.str()), "unknown key");
+    }
+  }
+  p.name = root.contains("name") ? r.text(root.get("name"), "name") : name.stem().string();
+  if (root.contains("description")) p.description = r.text(root.get("description"), "description");
+  if (!root.contains("tau")) r.fail("tau", "missing (the sampling period)");
+  p.sampling.tau = r.number(*root.get("tau"), "tau");
+  if (!(p.sampling.tau > 0)) r.fail("tau", "must be positive");
+  if (root.contains("nint")) {
+    const auto n = root["nint"].value<std::int64_t>();
+    if (!n || *n < 1 || *n > 1000000) r.fail("nint", "expected a positive integer (RK4 sub-steps)");
+    p.sampling.nint = static_cast<int>(*n);
+  }
+  p.states = r.grid(root["states"].as_table(), "states");
+  p.inputs = r.grid(root["inputs"].as_table(), "inputs");
+
+  const toml::table* plant = root["plant"].as_table();
+  if (!plant) r.fail("plant", "missing table");
+  if (plant->contains("plugin")) {
+    p.plant.plugin = r.text(plant->get("plugin"), "plant.plugin");
+    for (const auto& [k, v] : *plant) {
+      if (k.str() != "plugin" && k.str() != "options") r.fail("plant." + std::string(k.str()), "unknown key for a plugin plant");
+    }
+    if (const toml::table* o = (*plant)["options"].as_table()) {
+      for (const auto& [k, v] : *o) p.plant.options[std::string(k.str())] = r.option(v, "plant.options." + std::string(k.str()));
+    }
+  } else {
+    ExpressionPlantSpec& e = p.plant.expressions;
+    for (const auto& [k, v] : *plant) {
+      const std::string key(k.str());
+      if (key != "dynamics" && key != "map" && key != "constants" && key != "growth" && key != "radius" && key != "matrix") {
+        r.fail("plant." + key, "unknown key (a plant is 'plugin' with 'options', or 'dynamics' with 'growth')");
+      }
+    }
+    if (!plant->contains("dynamics")) r.fail("plant", "needs 'plugin' or 'dynamics'");
+    e.dynamics = r.texts(plant->get("dynamics"), "plant.dynamics");
+    if (plant->contains("map")) {
+      const auto m = (*plant)["map"].value<bool>();
+      if (!m) r.fail("plant.map", "expected true or false");
+      e.one_step_map = *m;
+    }
+    if (const toml::table* c = (*plant)["constants"].as_table()) {
+      for (const auto& [k, v] : *c) e.constants[std::string(k.str())] = r.number(v, "plant.constants." + std::string(k.str()));
+    }
+    if (plant->contains("growth")) e.growth = r.text(plant->get("growth"), "plant.growth");
+    if (plant->contains("radius")) e.radius = r.texts(plant->get("radius"), "plant.radius");
+    if (const toml::array* rows = (*plant)["matrix"].as_array()) {
+      for (std::size_t i = 0; i < rows->size(); ++i) e.matrix.push_back(r.texts(rows->get(i), fmt::format("plant.matrix[{}]", i)));
+    }
+  }
+
+  const std::size_t dims = p.states.dimension();
+  if (const toml::array* obstacles = root["obstacles"].as_array()) {
+    for (std::size_t i = 0; i < obstacles->size(); ++i) {
+      const toml::table* t = obstacles->get(i)->as_table();
+      const std::string key = fmt::format("obstacles[{}]", i);
+      if (!t) r.fail(key, "expected a table");
+      const std::string oname = t->contains("name") ? r.text(t->get("name"), key + ".name") : fmt::format("O{}", i + 1);
+      NamedSet s = r.named_set(*t, key, oname, dims);
+      if (s.mode != BoxMode::outer) r.fail(key + ".mode", "obstacles are removed with the cells that touch them (outer)");
+      p.obstacles.push_back(std::move(s));
+    }
+  } else if (root.contains("obstacles")) {
+    r.fail("obstacles", "expected an array of tables ([[obstacles]])");
+  }
+  if (const toml::table* sets = root["sets"].as_table()) {
+    for (const auto& [k, v] : *sets) {
+      const std::string key = "sets." + std::string(k.str());
+      const toml::table* t = v.as_table();
+      if (!t) r.fail(key, "expected a table");
+      p.sets.push_back(r.named_set(*t, key, std::string(k.str()), dims));
+    }
+  }
+  // Obstacles outside the domain remove nothing: worth a warning, not an error.
+  for (const NamedSet& o : p.obstacles) {
+    for (const Box& b : o.boxes) {
+      bool touches = true;
+      for (std::size_t i = 0; i < dims; ++i) {
+        touches = touches && p.states.cell_range(i, b.intervals[i].first, b.intervals[i].second, BoxMode::outer).has_value();
+      }
+      if (!touches) p.warnings.push_back(fmt::format("{}: obstacle '{}' lies outside the state grid and removes nothing", file, o.name));
+    }
+  }
+  return p;
+}
+
+Problem load_problem(const std::filesystem::path& file) {
+  std::error_code ec;
+  if (!std::filesystem::exists(file, ec)) throw Error(fmt::format("'{}' does not exist", file.string()));
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw Error(fmt::format("cannot open '{}'", file.string()));
+  std::stringstream buffer;
+  buffer << in.rdbuf();
+  return parse_problem(buffer.str(), file);
+}
+
+std::vector<bool> removed_cells(const Problem& problem) {
+  const Grid& g = problem.states;
+  const std::uint64_t n = g.points();
+  std::vector<bool> removed(n, false);
+  const std::size_t d = g.dimension();
+  std::vector<std::uint64_t> idx(d);
+  for (const NamedSet& o : problem.obstacles) {
+    for (const Box& b : o.boxes) {
+      std::vector<std::uint64_t> lo(d), hi(d);
+      bool empty = false;
+      for (std::size_t i = 0; i < d; ++i) {
+        const auto range = g.cell_range(i, b.intervals[i].first, b.intervals[i].second, BoxMode::outer);
+        if (!range) {
+          empty = true;
+          break;
+        }
+        lo[i] = range->first;
+        hi[i] = range->second;
+      }
+      if (empty) continue;
+      idx = lo;
+      while (true) {
+        removed[g.flat(idx)] = true;
+        std::size_t i = 0;
+        while (i < d && idx[i] == hi[i]) {
+          idx[i] = lo[i];
+          ++i;
+        }
+        if (i == d) break;
+        ++idx[i];
+      }
+    }
+  }
+  return removed;
+}
+
+Set cells_of(const NamedSet& set, std::shared_ptr<const Layout> layout, SlotRef ref) {
+  const Grid& g = layout->slot(ref.slot).grid;
+  Set out = Set::empty(layout, {ref});
+  for (const Box& b : set.boxes) {
+    std::vector<std::uint64_t> lo(g.dimension()), hi(g.dimension());
+    bool empty = false;
+    for (std::size_t i = 0; i < g.dimension(); ++i) {
+      const auto range = g.cell_range(i, b.intervals[i].first, b.intervals[i].second, set.mode);
+      if (!range) {
+        empty = true;
+        break;
+      }
+      lo[i] = range->first;
+      hi[i] = range->second;
+    }
+    if (!empty) out = out | Set::box(layout, {ref}, lo, hi);
+  }
+  return out;
+}
+
+std::shared_ptr<Plant> make_plant(const Problem& problem, const PluginRegistry& registry) {
+  const std::string where = problem.file.string();
+  std::shared_ptr<Plant> plant;
+  if (problem.plant.plugin.empty()) {
+    plant = make_expression_plant(problem.plant.expressions, problem.states.dimension(), problem.inputs.dimension(),
+                                  problem.sampling, where);
+    plant->configure(problem.sampling, Options());
+    return plant;
+  }
+  plant = registry.create_as<Plant>(PluginKind::plant, problem.plant.plugin);
+  const Options options = Options::validate(plant->options(), problem.plant.options,
+                                            fmt::format("{}: plant '{}'", where, problem.plant.plugin));
+  if (plant->state_dimension() != problem.states.dimension()) {
+    throw Error(fmt::format("{}: plant '{}' has {} state dimensions, but [states] has {}", where, problem.plant.plugin,
+                            plant->state_dimension(), problem.states.dimension()));
+  }
+  if (plant->input_dimension() != problem.inputs.dimension()) {
+    throw Error(fmt::format("{}: plant '{}' has {} input dimensions, but [inputs] has {}", where, problem.plant.plugin,
+                            plant->input_dimension(), problem.inputs.dimension()));
+  }
+  plant->configure(problem.sampling, options);
+  return plant;
+}
+
+}  // namespace sense

@@ -1,0 +1,31 @@
+// Kinematic bicycle (CASES.md 8, 9, 11): SCOTS's HSCC'16 vehicle with its
+// closed-form growth bound r0' = r0 + c r2 tau, r1' = r1 + c r2 tau.
+#include <sense/plugin/ode_plant.hpp>
+#include <sense/plugin/register.hpp>
+
+#include <cmath>
+
+namespace {
+
+class Vehicle final : public sense::OdePlant<3, 2, Vehicle> {
+ public:
+  static constexpr sense::Growth growth = sense::Growth::closed;
+  State f(const State& x, const Input& u) const {
+    const double alpha = std::atan(std::tan(u[1]) / 2.0);
+    return State(u[0] * std::cos(alpha + x[2]) / std::cos(alpha), u[0] * std::sin(alpha + x[2]) / std::cos(alpha),
+                 u[0] * std::tan(u[1]));
+  }
+  State radius(const State& r, const Input& u) const {
+    const double c = std::fabs(u[0] * std::sqrt(std::tan(u[1]) * std::tan(u[1]) / 4.0 + 1));
+    const double tau = settings().tau;
+    return State(r[0] + c * r[2] * tau, r[1] + c * r[2] * tau, r[2]);
+  }
+  std::string describe() const override {
+    return "kinematic bicycle: dx = u0 cos(a + x2)/cos a, dy = u0 sin(a + x2)/cos a, dtheta = u0 tan u1, "
+           "a = atan(tan(u1)/2); growth r' = r + c r2 tau";
+  }
+};
+
+}  // namespace
+
+SENSE_REGISTER_PLUGIN(Vehicle, plant, "vehicle", "1.0", "kinematic bicycle (SCOTS HSCC'16 vehicle)")

@@ -1,0 +1,47 @@
+#pragma once
+// The plant plugin kind: a sampled system with a growth bound, as SCOTS v0.2
+// abstracts it (DESIGN.md 3.2). For a cell centre x and input u the plant
+// gives x' = phi(x, u), the state after one sampling period, and for the cell
+// radius r the reached radius r' (growth bound; zero for deterministic
+// abstractions). The abstraction engine calls these from several threads, one
+// PlantEvaluator per thread.
+#include <sense/export.hpp>
+#include <sense/plugin/plugin.hpp>
+
+#include <cstddef>
+#include <memory>
+#include <string>
+
+namespace sense {
+
+struct PlantSettings {
+  double tau = 1;  // sampling period
+  int nint = 5;    // RK4 sub-steps per period (unused by one-step maps)
+};
+
+class SENSE_API PlantEvaluator {
+ public:
+  virtual ~PlantEvaluator();
+  // x_next = phi(x, u) over one sampling period.
+  virtual void post(const double* x, const double* u, double* x_next) = 0;
+  // r_next = the growth bound over one period from radius r under input u.
+  // As in SCOTS, it depends on r and u only, so the engine calls it once per input.
+  virtual void radius_post(const double* r, const double* u, double* r_next) = 0;
+};
+
+class SENSE_API Plant : public Plugin {
+ public:
+  ~Plant() override;
+  PluginKind kind() const final { return PluginKind::plant; }
+  virtual std::size_t state_dimension() const = 0;
+  virtual std::size_t input_dimension() const = 0;
+  // No growth bound: every pair has the single successor cell of phi(x, u).
+  virtual bool deterministic() const = 0;
+  // A one-line description of the dynamics, for dump and the problem-file docs.
+  virtual std::string describe() const = 0;
+  // Called once before evaluators are made: sampling and the validated options.
+  virtual void configure(const PlantSettings& settings, const Options& options) = 0;
+  virtual std::unique_ptr<PlantEvaluator> evaluator() const = 0;
+};
+
+}  // namespace sense
