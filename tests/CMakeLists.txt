@@ -1,5 +1,6 @@
 find_package(GTest REQUIRED)
 find_package(fmt REQUIRED)
 include(GoogleTest)
+add_subdirectory(fixtures)
 add_subdirectory(unit)
 add_subdirectory(integration)

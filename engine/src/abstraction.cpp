@@ -126,13 +126,12 @@ PlantAbstraction abstract_plant(const Plant& plant, const Grid& xg, const Grid& 
   }
   const std::uint64_t n_states = xg.points(), n_inputs = ug.points();
   if (n_inputs > UINT32_MAX) throw Error("more than 2^32 inputs are not supported", ErrorCategory::resource);
-  if (removed.size() != n_states) throw Error("internal: obstacle mask of the wrong size", ErrorCategory::internal);
-  const std::uint64_t kept = static_cast<std::uint64_t>(std::count(removed.begin(), removed.end(), false));
-
   // Memory before starting: at most every pair gets a box.
   const double pair_bytes = 8 + 4 + 8.0 * static_cast<double>(d);
-  require_memory(static_cast<double>(kept) * static_cast<double>(n_inputs) * pair_bytes,
-                 fmt::format("the successor boxes of {} states and {} inputs", kept, n_inputs));
+  require_memory(static_cast<double>(n_states) * static_cast<double>(n_inputs) * pair_bytes,
+                 fmt::format("the successor boxes of {} states and {} inputs", n_states, n_inputs));
+  if (removed.size() != n_states) throw Error("internal: obstacle mask of the wrong size", ErrorCategory::internal);
+  const std::uint64_t kept = static_cast<std::uint64_t>(std::count(removed.begin(), removed.end(), false));
 
   unsigned threads = options.threads ? options.threads : std::max(1u, std::thread::hardware_concurrency());
   threads = static_cast<unsigned>(std::min<std::uint64_t>(threads, std::max<std::uint64_t>(1, n_states / 64)));

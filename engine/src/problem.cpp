@@ -1,5 +1,6 @@
 #include <sense/error.hpp>
 #include <sense/log.hpp>
+#include <sense/memory.hpp>
 #include <sense/plugin_registry.hpp>
 #include <sense/problem.hpp>
 
@@ -244,6 +245,7 @@ Problem load_problem(const std::filesystem::path& file) {
 std::vector<bool> removed_cells(const Problem& problem) {
   const Grid& g = problem.states;
   const std::uint64_t n = g.points();
+  require_memory(static_cast<double>(n) / 8, fmt::format("the state set of {} grid points", n));
   std::vector<bool> removed(n, false);
   const std::size_t d = g.dimension();
   std::vector<std::uint64_t> idx(d);

@@ -1,15 +1,24 @@
 add_executable(sense_unit_tests
   main.cpp
+  abstraction_test.cpp
   archive_test.cpp
   context_test.cpp
   explicit_test.cpp
   grid_test.cpp
   layout_test.cpp
+  plugin_registry_test.cpp
+  problem_test.cpp
   set_test.cpp
 )
 # Engine internals (detail/) are tested directly too.
 target_include_directories(sense_unit_tests PRIVATE ${PROJECT_SOURCE_DIR}/engine/src)
 target_link_libraries(sense_unit_tests PRIVATE sense::engine GTest::gtest fmt::fmt)
+target_compile_definitions(sense_unit_tests PRIVATE
+  SENSE_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples"
+  SENSE_FIXTURE_PLUGIN_DIR="${SENSE_FIXTURE_PLUGIN_DIR}")
+# The tests load the built-in plugins and the broken fixtures.
+add_dependencies(sense_unit_tests sense-plant-di sense-plant-robot sense-plant-tworobots sense-plant-jet
+  sense-plant-dcdc sense-plant-vehicle sense-plant-inver fixture-wrong_abi fixture-no_factory fixture-foreign)
 set(sanitizer_environment "")
 if(SENSE_SANITIZE)
   set(sanitizer_environment ENVIRONMENT

@@ -46,7 +46,7 @@ struct PlantSpec {
   ExpressionPlantSpec expressions;
 };
 
-struct Problem {
+struct SENSE_API Problem {
   std::filesystem::path file;
   std::string name;
   std::string description;

@@ -1,0 +1,120 @@
+#include <sense/context.hpp>
+#include <sense/error.hpp>
+#include <sense/plugin_registry.hpp>
+#include <sense/problem.hpp>
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+namespace sense {
+namespace {
+
+std::string message_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "no error";
+}
+
+const char* minimal = R"(
+tau = 0.3
+[plant]
+plugin = "di"
+[states]
+lb = [0.6, 0.3]
+ub = [3.4, 3.3]
+eta = [0.2, 0.3]
+[inputs]
+lb = [0]
+ub = [1]
+eta = [0.3]
+)";
+
+TEST(Problem, EveryExampleLoadsAndItsPlantIsMade) {
+  const PluginRegistry registry;
+  int files = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(SENSE_EXAMPLES_DIR)) {
+    if (entry.path().extension() != ".toml") continue;
+    ++files;
+    const Problem p = load_problem(entry.path());
+    EXPECT_TRUE(p.warnings.empty()) << entry.path();
+    const auto plant = make_plant(p, registry);
+    EXPECT_EQ(plant->state_dimension(), p.states.dimension()) << entry.path();
+  }
+  EXPECT_GE(files, 11);
+}
+
+TEST(Problem, ReadsGridsSamplingAndSets) {
+  const Problem p = parse_problem(std::string(minimal) + "[sets.T]\nbox = [[2.4, 3.4], [1.5, 3.3]]\nmode = \"inner\"\n",
+                                  "mini.toml");
+  EXPECT_EQ(p.name, "mini");
+  EXPECT_EQ(p.sampling.tau, 0.3);
+  EXPECT_EQ(p.sampling.nint, 5);
+  EXPECT_EQ(p.states.axis(0).first, 0.6000000000000001);
+  ASSERT_NE(p.find_set("T"), nullptr);
+  EXPECT_EQ(p.find_set("T")->mode, BoxMode::inner);
+}
+
+TEST(Problem, SyntaxErrorsNameFileLineAndColumn) {
+  const std::string m = message_of([] { parse_problem("tau = 0.3\n[plant\nplugin = 1\n", "bad.toml"); });
+  EXPECT_EQ(m.rfind("bad.toml:2:", 0), 0u) << m;
+}
+
+TEST(Problem, BadKeysAndValuesAreNamed) {
+  const std::string base = minimal;
+  EXPECT_NE(message_of([&] { parse_problem("speed = 3\n" + base, "p.toml"); }).find("p.toml: speed: unknown key"),
+            std::string::npos);
+  EXPECT_NE(message_of([] { parse_problem("[plant]\nplugin = \"di\"\n", "p.toml"); }).find("tau"), std::string::npos);
+  std::string bad_grid = base;
+  bad_grid.replace(bad_grid.find("ub = [1]"), 8, "ub = [-1]");
+  EXPECT_NE(message_of([&] { parse_problem(bad_grid, "p.toml"); }).find("p.toml: inputs: grid dimension 0: upper bound"),
+            std::string::npos);
+  EXPECT_NE(message_of([&] { parse_problem(base + "[sets.T]\nbox = [[1, 2]]\n", "p.toml"); })
+                .find("the box has 1 intervals, the state grid 2 dimensions"),
+            std::string::npos);
+  EXPECT_NE(message_of([&] { parse_problem(base + "[sets.T]\nbox = [[1, 2], [3, 4]]\nmode = \"middle\"\n", "p.toml"); })
+                .find("sets.T.mode"),
+            std::string::npos);
+}
+
+TEST(Problem, ObstaclesOutsideTheDomainWarn) {
+  const Problem p = parse_problem(std::string(minimal) + "[[obstacles]]\nbox = [[10, 11], [0, 1]]\n", "p.toml");
+  ASSERT_EQ(p.warnings.size(), 1u);
+  EXPECT_NE(p.warnings[0].find("outside the state grid"), std::string::npos);
+}
+
+TEST(Problem, PlantErrors) {
+  const PluginRegistry registry;
+  std::string unknown = minimal;
+  unknown.replace(unknown.find("\"di\""), 4, "\"warp-drive\"");
+  EXPECT_NE(message_of([&] { make_plant(parse_problem(unknown, "p.toml"), registry); }).find("unknown plant plugin 'warp-drive'"),
+            std::string::npos);
+  std::string robot = minimal;
+  robot.replace(robot.find("\"di\""), 4, "\"tworobots\"");
+  EXPECT_NE(message_of([&] { make_plant(parse_problem(robot, "p.toml"), registry); }).find("4 state dimensions"),
+            std::string::npos);
+  std::string option = minimal;
+  option.replace(option.find("plugin = \"di\""), 13, "plugin = \"jet\"\noptions = { omega = 2 }");
+  EXPECT_NE(message_of([&] { make_plant(parse_problem(option, "p.toml"), registry); }).find("unknown option 'omega'"),
+            std::string::npos);
+  // Expression plants: the key and the position of a parse error.
+  std::string expr = minimal;
+  expr.replace(expr.find("plugin = \"di\""), 13, "dynamics = [\"x1\", \"u0 + * 2\"]");
+  const std::string m = message_of([&] { make_plant(parse_problem(expr, "p.toml"), registry); });
+  EXPECT_NE(m.find("plant.dynamics[1]"), std::string::npos) << m;
+  EXPECT_NE(m.find("position"), std::string::npos) << m;
+  std::string count = minimal;
+  count.replace(count.find("plugin = \"di\""), 13, "dynamics = [\"x1\"]");
+  EXPECT_NE(message_of([&] { make_plant(parse_problem(count, "p.toml"), registry); }).find("1 expressions"),
+            std::string::npos);
+  std::string unknown_var = minimal;
+  unknown_var.replace(unknown_var.find("plugin = \"di\""), 13, "dynamics = [\"x1\", \"u7\"]");
+  EXPECT_NE(message_of([&] { make_plant(parse_problem(unknown_var, "p.toml"), registry); }).find("plant.dynamics[1]"),
+            std::string::npos);
+}
+
+}  // namespace
+}  // namespace sense
