@@ -3,8 +3,11 @@ add_executable(sense_cli_tests cli_test.cpp)
 target_link_libraries(sense_cli_tests PRIVATE GTest::gtest_main nlohmann_json::nlohmann_json)
 target_compile_definitions(sense_cli_tests PRIVATE
   SENSE_ENGINE_EXE="$<TARGET_FILE:sense-engine>"
-  SENSE_GOLDEN_DIR="${PROJECT_SOURCE_DIR}/tests/golden")
-add_dependencies(sense_cli_tests sense-engine)
+  SENSE_GOLDEN_DIR="${PROJECT_SOURCE_DIR}/tests/golden"
+  SENSE_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples"
+  SENSE_FIXTURE_PLUGIN_DIR="${SENSE_FIXTURE_PLUGIN_DIR}")
+add_dependencies(sense_cli_tests sense-engine sense-plant-robot sense-plant-di sense-plant-jet sense-plant-dcdc
+  fixture-wrong_abi fixture-no_factory fixture-foreign)
 gtest_discover_tests(sense_cli_tests
   DISCOVERY_MODE PRE_TEST
   PROPERTIES LABELS integration TIMEOUT 120)

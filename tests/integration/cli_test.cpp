@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <map>
 #include <string>
 
 namespace {
@@ -211,6 +212,79 @@ TEST_F(Cli, UnwritableOutputKeepsTheOldFile) {
   std::size_t files = 0;
   for (const auto& e : fs::directory_iterator(dir)) files += e.path().extension() == ".sense" || e.path().filename().string().find(".tmp") != std::string::npos;
   EXPECT_EQ(files, 1u);
+}
+
+}  // namespace
+
+namespace {
+
+class CliPipeline : public Cli {};
+
+TEST_F(CliPipeline, AbstractWritesAPlantModelWithItsSummary) {
+  const std::string problem = std::string(SENSE_EXAMPLES_DIR) + "/robot16.toml";
+  Result r = run("abstract --json '" + problem + "' -o plant.sense");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["states"], 240);
+  EXPECT_EQ(j["inputs"], 9);
+  EXPECT_EQ(j["pairs"], 1928);
+  EXPECT_EQ(j["transitions"], 1928);
+  EXPECT_EQ(j["deterministic"], true);
+  EXPECT_GT(j["bdd_nodes"].get<int>(), 0);
+  EXPECT_TRUE(j.contains("seconds"));
+  r = run("dump --json plant.sense --limit 1");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const nlohmann::json d = nlohmann::json::parse(r.out);
+  EXPECT_EQ(d["kind"], "plant");
+  EXPECT_EQ(d["tau"], 1.0);
+  std::map<std::string, nlohmann::json> payloads;
+  for (const auto& p : d["payloads"]) payloads[p["name"]] = p;
+  EXPECT_EQ(payloads["transitions"]["elements"], 1928);
+  EXPECT_EQ(payloads["states"]["elements"], 240);
+  EXPECT_EQ(payloads["obstacles"]["elements"], 16);
+  EXPECT_EQ(payloads["set:T1"]["elements"], 4);
+  EXPECT_EQ(payloads["set:targets"]["elements"], 8);
+  EXPECT_EQ(payloads["transitions"]["space"], nlohmann::json::array({"x", "u", "x'"}));
+  r = run("abstract '" + problem + "' -o plant2.sense --threads 1");
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("transitions    1928"), std::string::npos) << r.out;
+}
+
+TEST_F(CliPipeline, AbstractBadInput) {
+  std::ofstream(dir / "syntax.toml") << "tau = 0.3\n[plant\n";
+  Result r = run("abstract syntax.toml -o p.sense");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("syntax.toml:2:"), std::string::npos) << r.err;
+  std::ofstream(dir / "unknown.toml") << "tau = 1\n[plant]\nplugin = \"warp\"\n[states]\nlb = [0]\nub = [3]\neta = [1]\n"
+                                         "[inputs]\nlb = [0]\nub = [1]\neta = [1]\n";
+  r = run("abstract unknown.toml -o p.sense");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("unknown plant plugin 'warp'"), std::string::npos) << r.err;
+  r = run("abstract absent.toml -o p.sense");
+  EXPECT_EQ(r.code, 1);
+  r = run("abstract");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_FALSE(fs::exists(dir / "p.sense"));
+}
+
+TEST_F(CliPipeline, PluginsListsLoadedAndRefused) {
+  Result r = run("plugins");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("plant  dcdc"), std::string::npos) << r.out;
+  r = run("--json --plugin-path " SENSE_FIXTURE_PLUGIN_DIR " plugins");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  std::map<std::string, std::string> status;
+  for (const auto& p : j["plugins"]) status[p["name"]] = p["status"];
+  EXPECT_EQ(status["di"], "loaded");
+  EXPECT_EQ(status["wrongabi"], "refused");
+  EXPECT_EQ(status["nofactory"], "refused");
+  EXPECT_EQ(status["foreign"], "refused");
+  r = run("--plugin-path /no/such/dir plugins");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("does not exist"), std::string::npos) << r.err;
+  r = run("plugins --options");
+  EXPECT_NE(r.out.find("omega_squared"), std::string::npos) << r.out;
 }
 
 }  // namespace
