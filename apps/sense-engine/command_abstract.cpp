@@ -4,6 +4,7 @@
 
 #include <sense/abstraction.hpp>
 #include <sense/context.hpp>
+#include <sense/error.hpp>
 #include <sense/log.hpp>
 #include <sense/plant_model.hpp>
 #include <sense/problem.hpp>
@@ -29,7 +30,9 @@ class AbstractCommand final : public Command {
                    po::positional_options_description& positional) override {
     visible.add_options()
         ("output,o", po::value<std::string>()->required()->value_name("FILE"), "the plant model to write")
-        ("threads,j", po::value<unsigned>()->default_value(0)->value_name("N"), "worker threads (0: all cores)");
+        ("threads,j", po::value<unsigned>()->default_value(0)->value_name("N"), "worker threads (0: all cores)")
+        ("construction", po::value<std::string>()->default_value("auto")->value_name("HOW"),
+         "relation BDD from the boxes: auto, transitions (a key per transition) or bounds (a key per pair)");
     hidden.add_options()("problem", po::value<std::string>()->required(), "the problem file");
     positional.add("problem", 1);
   }
@@ -42,6 +45,10 @@ class AbstractCommand final : public Command {
     AbstractionOptions options;
     options.threads = vm["threads"].as<unsigned>();
     options.progress = globals.progress;
+    const std::string how = vm["construction"].as<std::string>();
+    if (how == "transitions") options.construction = BulkConstruction::transitions;
+    else if (how == "bounds") options.construction = BulkConstruction::bounds;
+    else if (how != "auto") throw Error("--construction must be auto, transitions or bounds", ErrorCategory::usage);
     const PlantAbstraction a = abstract_plant(*plant, problem.states, problem.inputs, removed_cells(problem), options,
                                               Context::get());
     const std::string output = vm["output"].as<std::string>();

@@ -103,6 +103,170 @@ struct FirstError {
   }
 };
 
+
+// The successor boxes of all threads, as the bulk constructions read them.
+struct BoxSource {
+  std::vector<Chunk>& chunks;
+  const Grid& xg;
+  const Grid& ug;
+  unsigned threads;
+  std::uint64_t transitions;
+  std::uint64_t pairs;
+};
+
+// Fills keys[offset[t]..offset[t+1]) on thread t with `emit(chunk, out)` and
+// sorts the whole array (each thread its part, then merges).
+template <class Emit>
+std::vector<detail::Key> parallel_keys(const BoxSource& src, const std::vector<std::uint64_t>& offset, const Emit& emit) {
+  std::vector<detail::Key> keys(offset.back());
+  std::vector<std::thread> pool;
+  for (unsigned t = 0; t < src.threads; ++t) {
+    pool.emplace_back([&, t] {
+      emit(src.chunks[t], keys.data() + offset[t]);
+      std::sort(keys.data() + offset[t], keys.data() + offset[t + 1]);
+    });
+  }
+  for (std::thread& th : pool) th.join();
+  for (unsigned t = 1; t < src.threads; ++t) {
+    std::inplace_merge(keys.begin(), keys.begin() + static_cast<long>(offset[t]),
+                       keys.begin() + static_cast<long>(offset[t + 1]));
+  }
+  return keys;
+}
+
+// Key parts of each value of each axis of a slot copy, and of each flat input.
+std::vector<std::vector<detail::Key>> axis_parts(const detail::SpaceCodec& codec, std::size_t first_component,
+                                                 const Grid& g) {
+  std::vector<std::vector<detail::Key>> out(g.dimension());
+  for (std::size_t i = 0; i < g.dimension(); ++i) {
+    out[i].resize(g.axis(i).points);
+    for (std::uint64_t k = 0; k < g.axis(i).points; ++k) out[i][k] = codec.key_part(first_component + i, k);
+  }
+  return out;
+}
+
+std::vector<detail::Key> input_parts(const detail::SpaceCodec& codec, std::size_t first_component, const Grid& ug) {
+  std::vector<detail::Key> out(ug.points(), 0);
+  std::vector<std::uint64_t> idx(ug.dimension());
+  for (std::uint64_t a = 0; a < ug.points(); ++a) {
+    ug.unflat(a, idx);
+    for (std::size_t j = 0; j < ug.dimension(); ++j) out[a] |= codec.key_part(first_component + j, idx[j]);
+  }
+  return out;
+}
+
+void require_key_width(const detail::SpaceCodec& codec) {
+  if (codec.sorted_vars().size() > 128) {
+    throw Error(fmt::format("the construction needs {} BDD variables in one key; at most 128 are supported",
+                            codec.sorted_vars().size()),
+                ErrorCategory::resource);
+  }
+}
+
+// One key per transition (x, u, x'), every cell of every box enumerated.
+bdd build_by_transitions(const BoxSource& src, const Layout& layout) {
+  const std::size_t d = src.xg.dimension(), m = src.ug.dimension();
+  const detail::SpaceCodec codec(layout, {{0, Copy::current}, {1, Copy::current}, {0, Copy::next}});
+  require_key_width(codec);
+  require_memory(static_cast<double>(src.transitions) * sizeof(detail::Key) * 1.5,
+                 fmt::format("building the BDD of {} transitions", src.transitions));
+  const auto x_part = axis_parts(codec, 0, src.xg);
+  const auto next_part = axis_parts(codec, d + m, src.xg);
+  const auto u_part = input_parts(codec, d, src.ug);
+  std::vector<std::uint64_t> offset(src.threads + 1, 0);
+  for (unsigned t = 0; t < src.threads; ++t) offset[t + 1] = offset[t] + src.chunks[t].transitions;
+  const auto keys = parallel_keys(src, offset, [&](const Chunk& c, detail::Key* out) {
+    std::vector<std::uint64_t> idx(d);
+    std::vector<std::uint32_t> cell(d);
+    for (std::size_t p = 0; p < c.states.size(); ++p) {
+      src.xg.unflat(c.states[p], idx);
+      detail::Key base = u_part[c.inputs[p]];
+      for (std::size_t i = 0; i < d; ++i) base |= x_part[i][idx[i]];
+      const std::uint32_t* lo = &c.boxes[p * 2 * d];
+      const std::uint32_t* hi = lo + d;
+      for (std::size_t i = 0; i < d; ++i) cell[i] = lo[i];
+      while (true) {  // every cell of the box, odometer style
+        detail::Key k = base;
+        for (std::size_t i = 0; i < d; ++i) k |= next_part[i][cell[i]];
+        *out++ = k;
+        std::size_t i = 0;
+        while (i < d && cell[i] == hi[i]) {
+          cell[i] = lo[i];
+          ++i;
+        }
+        if (i == d) break;
+        ++cell[i];
+      }
+    }
+  });
+  return detail::build_from_sorted_keys(keys, codec.sorted_vars());
+}
+
+// One key per pair: F(x, u, x') = exists l, h. B(x, u, l, h) and l <= x' <= h,
+// with the box bounds l and h as extra slots interleaved with x and x' bit by
+// bit (x', x, l, h), so that the comparator is linear in the bits. Thousands
+// of cells per box cost no more than one.
+bdd build_by_bounds(const BoxSource& src, const Layout& plant, Context& context) {
+  const std::size_t d = src.xg.dimension(), m = src.ug.dimension();
+  LayoutBuilder b;
+  b.grid("X", src.xg).grid("U", src.ug);
+  b.slot("x", "X", {"state", true}).slot("l", "X", {"state", false}).slot("h", "X", {"state", false});
+  b.slot("u", "U", {"input", false});
+  const auto work = b.build(context);
+  const std::size_t x = 0, l = 1, h = 2, u = 3;
+  const detail::SpaceCodec codec(*work, {{x, Copy::current}, {u, Copy::current}, {l, Copy::current}, {h, Copy::current}});
+  require_key_width(codec);
+  require_memory(static_cast<double>(src.pairs) * sizeof(detail::Key) * 1.5,
+                 fmt::format("building the BDD of {} state-input pairs", src.pairs));
+  const auto x_part = axis_parts(codec, 0, src.xg);
+  const auto u_part = input_parts(codec, d, src.ug);
+  const auto l_part = axis_parts(codec, d + m, src.xg);
+  const auto h_part = axis_parts(codec, 2 * d + m, src.xg);
+  std::vector<std::uint64_t> offset(src.threads + 1, 0);
+  for (unsigned t = 0; t < src.threads; ++t) offset[t + 1] = offset[t] + src.chunks[t].states.size();
+  const auto keys = parallel_keys(src, offset, [&](const Chunk& c, detail::Key* out) {
+    std::vector<std::uint64_t> idx(d);
+    for (std::size_t p = 0; p < c.states.size(); ++p) {
+      src.xg.unflat(c.states[p], idx);
+      detail::Key k = u_part[c.inputs[p]];
+      const std::uint32_t* lo = &c.boxes[p * 2 * d];
+      const std::uint32_t* hi = lo + d;
+      for (std::size_t i = 0; i < d; ++i) k |= x_part[i][idx[i]] | l_part[i][lo[i]] | h_part[i][hi[i]];
+      *out++ = k;
+    }
+  });
+  const bdd bounds = detail::build_from_sorted_keys(keys, codec.sorted_vars());
+
+  // l_i <= x'_i <= h_i per axis, built from the least significant bit up.
+  bdd within = bddtrue;
+  for (std::size_t i = 0; i < d; ++i) {
+    const Domain& dx = work->slot(x).domains[i];
+    const Domain& dl = work->slot(l).domains[i];
+    const Domain& dh = work->slot(h).domains[i];
+    bdd l_le = bddtrue, le_h = bddtrue;
+    for (int j = 0; j < dx.bits; ++j) {
+      const bdd xn = bdd_ithvar(dx.next[j]), lv = bdd_ithvar(dl.current[j]), hv = bdd_ithvar(dh.current[j]);
+      l_le = ((!lv) & xn) | (bdd_biimp(lv, xn) & l_le);
+      le_h = ((!xn) & hv) | (bdd_biimp(xn, hv) & le_h);
+    }
+    within &= l_le & le_h;
+  }
+  const bdd joined = bdd_appex(bounds, within, bddop_and, work->cube({{l, Copy::current}, {h, Copy::current}}));
+
+  // Onto the plant layout's variables: the relative order is the same, so the
+  // renaming is a cheap relabelling.
+  std::vector<int> from, to;
+  for (const auto& [wf, pf] : std::vector<std::pair<SlotRef, SlotRef>>{
+           {{x, Copy::current}, {0, Copy::current}}, {{x, Copy::next}, {0, Copy::next}}, {{u, Copy::current}, {1, Copy::current}}}) {
+    const auto a = work->vars(wf), c = plant.vars(pf);
+    from.insert(from.end(), a.begin(), a.end());
+    to.insert(to.end(), c.begin(), c.end());
+  }
+  std::unique_ptr<bddPair, void (*)(bddPair*)> pair(bdd_newpair(), [](bddPair* q) { bdd_freepair(q); });
+  bdd_setpairs(pair.get(), from.data(), to.data(), static_cast<int>(from.size()));
+  return bdd_replace(joined, pair.get());
+}
+
 }  // namespace
 
 std::shared_ptr<const Layout> plant_layout(const Grid& states, const Grid& inputs, Context& context) {
@@ -246,91 +410,27 @@ PlantAbstraction abstract_plant(const Plant& plant, const Grid& xg, const Grid& 
   if (first_error.error) std::rethrow_exception(first_error.error);
   const double seconds_explicit = since(start);
 
-  // Bulk part: every transition as a key in the variable order, sorted, then
-  // the BDD built in one pass.
+  // Bulk part: the relation BDD, directly in the plant layout's order.
   const auto bdd_start = Clock::now();
   auto layout = plant_layout(xg, ug, context);
-  const Space space{{0, Copy::current}, {1, Copy::current}, {0, Copy::next}};
-  const detail::SpaceCodec codec(*layout, space);
-  if (codec.sorted_vars().size() > 128) {
-    throw Error(fmt::format("the plant relation needs {} BDD variables; the bulk construction supports 128",
-                            codec.sorted_vars().size()),
-                ErrorCategory::resource);
-  }
   std::uint64_t total = 0, pairs = 0;
   bool deterministic = true;
-  std::vector<std::uint64_t> offset(threads + 1, 0);
-  for (unsigned t = 0; t < threads; ++t) {
-    offset[t + 1] = offset[t] + chunks[t].transitions;
-    pairs += chunks[t].states.size();
-    deterministic = deterministic && chunks[t].deterministic;
+  for (const Chunk& c : chunks) {
+    total += c.transitions;
+    pairs += c.states.size();
+    deterministic = deterministic && c.deterministic;
   }
-  total = offset[threads];
-  require_memory(static_cast<double>(total) * sizeof(detail::Key) * 1.5,
-                 fmt::format("building the BDD of {} transitions", total));
-
-  // Key parts per axis value, per input and per successor axis value.
-  std::vector<std::vector<detail::Key>> x_part(d), next_part(d);
-  for (std::size_t i = 0; i < d; ++i) {
-    x_part[i].resize(xg.axis(i).points);
-    next_part[i].resize(xg.axis(i).points);
-    for (std::uint64_t k = 0; k < xg.axis(i).points; ++k) {
-      x_part[i][k] = codec.key_part(i, k);
-      next_part[i][k] = codec.key_part(d + m + i, k);
-    }
+  BulkConstruction method = options.construction;
+  if (method == BulkConstruction::automatic) {
+    // Enumerating the cells of the boxes costs a key per transition; the
+    // bounds construction costs a key per pair and one relational product.
+    method = total > 2 * pairs ? BulkConstruction::bounds : BulkConstruction::transitions;
   }
-  std::vector<detail::Key> input_part(n_inputs, 0);
-  {
-    std::vector<std::uint64_t> idx(m);
-    for (std::uint64_t a = 0; a < n_inputs; ++a) {
-      ug.unflat(a, idx);
-      for (std::size_t j = 0; j < m; ++j) input_part[a] |= codec.key_part(d + j, idx[j]);
-    }
-  }
-  std::vector<detail::Key> keys(total);
-  auto fill = [&](unsigned t) {
-    const Chunk& c = chunks[t];
-    detail::Key* out = keys.data() + offset[t];
-    std::vector<std::uint64_t> idx(d);
-    std::vector<std::uint32_t> cell(d);
-    for (std::size_t p = 0; p < c.states.size(); ++p) {
-      xg.unflat(c.states[p], idx);
-      detail::Key base = input_part[c.inputs[p]];
-      for (std::size_t i = 0; i < d; ++i) base |= x_part[i][idx[i]];
-      const std::uint32_t* lo = &c.boxes[p * 2 * d];
-      const std::uint32_t* hi = lo + d;
-      // Every cell of the box, odometer style.
-      for (std::size_t i = 0; i < d; ++i) cell[i] = lo[i];
-      while (true) {
-        detail::Key k = base;
-        for (std::size_t i = 0; i < d; ++i) k |= next_part[i][cell[i]];
-        *out++ = k;
-        std::size_t i = 0;
-        while (i < d && cell[i] == hi[i]) {
-          cell[i] = lo[i];
-          ++i;
-        }
-        if (i == d) break;
-        ++cell[i];
-      }
-    }
-    // Each thread sorts its own range; the ranges are merged below.
-    std::sort(keys.data() + offset[t], keys.data() + offset[t + 1]);
-  };
-  {
-    std::vector<std::thread> pool;
-    for (unsigned t = 0; t < threads; ++t) pool.emplace_back(fill, t);
-    for (std::thread& th : pool) th.join();
-  }
+  const BoxSource source{chunks, xg, ug, threads, total, pairs};
+  const bdd relation = method == BulkConstruction::bounds ? build_by_bounds(source, *layout, context)
+                                                          : build_by_transitions(source, *layout);
   chunks.clear();
   chunks.shrink_to_fit();
-  for (unsigned t = 1; t < threads; ++t) {
-    std::inplace_merge(keys.begin(), keys.begin() + static_cast<long>(offset[t]),
-                       keys.begin() + static_cast<long>(offset[t + 1]));
-  }
-  const bdd relation = detail::build_from_sorted_keys(keys, codec.sorted_vars());
-  keys.clear();
-  keys.shrink_to_fit();
 
   // The state set: every grid point but the removed ones.
   Set state_set = Set::all(layout, {{0, Copy::current}});

@@ -215,10 +215,14 @@ TEST(Abstraction, AgreesWithBruteForceOnRandomPlants) {
     plant->configure(sampling, Options());
     AbstractionOptions o;
     o.threads = 1 + round % 2;
-    const PlantAbstraction a = abstract_plant(*plant, xg, ug, removed, o, Context::get());
     const ExplicitSystem expected = brute_force(rp, xg, ug, removed, sampling.tau, sampling.nint);
-    ASSERT_EQ(ExplicitSystem::from_relation(a.transitions), expected) << "round " << round;
-    EXPECT_EQ(a.stats.transitions, expected.transitions());
+    for (BulkConstruction how : {BulkConstruction::transitions, BulkConstruction::bounds}) {
+      o.construction = how;
+      const PlantAbstraction a = abstract_plant(*plant, xg, ug, removed, o, Context::get());
+      ASSERT_EQ(ExplicitSystem::from_relation(a.transitions), expected)
+          << "round " << round << (how == BulkConstruction::bounds ? " (bounds)" : " (transitions)");
+      EXPECT_EQ(a.stats.transitions, expected.transitions());
+    }
     nonempty += expected.transitions() > 0;
   }
   EXPECT_GT(nonempty, 20);  // the random plants are not all trivial

@@ -20,9 +20,17 @@ namespace sense {
 
 class Context;
 
+// How the relation BDD is built from the successor boxes (docs/performance.md).
+enum class BulkConstruction {
+  automatic,    // bounds when boxes average more than two cells, else transitions
+  transitions,  // one sorted key per transition (x, u, x')
+  bounds,       // one sorted key per pair (x, u, lo, hi), then exists lo, hi. lo <= x' <= hi
+};
+
 struct AbstractionOptions {
   unsigned threads = 0;   // 0: all hardware threads
   bool progress = false;  // a progress bar on stderr for runs over a second
+  BulkConstruction construction = BulkConstruction::automatic;
 };
 
 struct AbstractionStats {
