@@ -3,3 +3,7 @@
 add_executable(sense_bench engine_bench.cpp)
 target_include_directories(sense_bench PRIVATE ${PROJECT_SOURCE_DIR}/engine/src)
 target_link_libraries(sense_bench PRIVATE sense::engine benchmark::benchmark)
+
+find_package(fmt REQUIRED)
+add_executable(sense_bench_abstraction abstraction_bench.cpp)
+target_link_libraries(sense_bench_abstraction PRIVATE sense::engine fmt::fmt)

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Quick start, main job: installs what is missing, builds in release mode and
-# runs the robot example (for now: the robot arena's target set, written to a
-# .sense file and dumped; later stages extend it to the whole pipeline).
+# runs the robot example (examples/robot.toml) through the stages that exist:
+# today the plant abstraction, written to out/robot/plant.sense and dumped.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 ./scripts/install-deps.sh
@@ -11,10 +11,10 @@ engine=build/release/bin/sense-engine
 out=out/robot
 mkdir -p "$out"
 echo
-echo "sense: robot example (64 x 64 arena, targets T1 and T2 of examples/README.md)"
+echo "sense: robot example (64 x 64 arena, nine obstacles, targets T1 and T2; examples/robot.toml)"
 set -x
-"$engine" set --lb 0,0 --ub 63,63 --eta 1,1 --box 5:15,45:55 --box 45:55,5:15 --name targets -o "$out/targets.sense"
-"$engine" dump "$out/targets.sense" --limit 5
+"$engine" abstract examples/robot.toml -o "$out/plant.sense"
+"$engine" dump "$out/plant.sense" --limit 3
 { set +x; } 2>/dev/null
 echo
-echo "sense: wrote $out/targets.sense"
+echo "sense: wrote $out/plant.sense"
