@@ -44,6 +44,17 @@ add_subdirectory(engine)
 add_subdirectory(plants)
 add_subdirectory(apps)
 
+# The SDK as a CMake package: find_package(sense) gives sense::engine and
+# sense_add_plugin() to build plugins out of tree (docs/writing-a-plugin.md).
+include(CMakePackageConfigHelpers)
+set(SENSE_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/sense)
+install(EXPORT senseTargets NAMESPACE sense:: DESTINATION ${SENSE_CMAKE_DIR})
+configure_package_config_file(cmake/senseConfig.cmake.in "${CMAKE_BINARY_DIR}/senseConfig.cmake"
+  INSTALL_DESTINATION ${SENSE_CMAKE_DIR})
+write_basic_package_version_file("${CMAKE_BINARY_DIR}/senseConfigVersion.cmake" COMPATIBILITY SameMinorVersion)
+install(FILES "${CMAKE_BINARY_DIR}/senseConfig.cmake" "${CMAKE_BINARY_DIR}/senseConfigVersion.cmake"
+  cmake/FindBuDDy.cmake cmake/SensePlugin.cmake DESTINATION ${SENSE_CMAKE_DIR})
+
 if(SENSE_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)

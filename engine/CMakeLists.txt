@@ -30,6 +30,7 @@ add_library(sense_engine SHARED
 add_library(sense::engine ALIAS sense_engine)
 set_target_properties(sense_engine PROPERTIES
   OUTPUT_NAME sense-engine
+  EXPORT_NAME engine
   VERSION ${PROJECT_VERSION}
   SOVERSION ${PROJECT_VERSION_MAJOR})
 target_include_directories(sense_engine
@@ -46,7 +47,9 @@ target_link_libraries(sense_engine
 # Boost.DLL with std::filesystem, the same in every translation unit (host and plugins).
 target_compile_definitions(sense_engine PUBLIC BOOST_DLL_USE_STD_FS)
 
-install(TARGETS sense_engine LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(TARGETS sense_engine EXPORT senseTargets
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(DIRECTORY include/sense DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/plugins/include/sense DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(FILES "${CMAKE_CURRENT_BINARY_DIR}/generated/sense/version.hpp" DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/sense)
