@@ -17,6 +17,8 @@ add_library(sense_engine SHARED
   src/layout.cpp
   src/log.cpp
   src/memory.cpp
+  src/ncs_builder.cpp
+  src/ncs_model.cpp
   src/options.cpp
   src/plant_model.cpp
   src/plugin_interfaces.cpp
@@ -24,6 +26,7 @@ add_library(sense_engine SHARED
   src/problem.cpp
   src/relation.cpp
   src/set.cpp
+  src/transfer.cpp
   src/detail/bdd_walk.cpp
   src/detail/space_codec.cpp
 )

@@ -7,6 +7,7 @@ add_executable(sense-engine
   command_set.cpp
   command_abstract.cpp
   command_plugins.cpp
+  command_expand.cpp
   text.cpp
 )
 target_link_libraries(sense-engine PRIVATE sense::engine Boost::program_options fmt::fmt)

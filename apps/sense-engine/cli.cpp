@@ -89,7 +89,11 @@ struct Parsed {
 };
 
 Parsed read_common(const po::variables_map& vm) {
-  Parsed p{vm.count("help") > 0, vm.count("verbose") > 0, vm.count("quiet") > 0, vm.count("json") > 0, {}, {}};
+  Parsed p;
+  p.help = vm.count("help") > 0;
+  p.verbose = vm.count("verbose") > 0;
+  p.quiet = vm.count("quiet") > 0;
+  p.json = vm.count("json") > 0;
   if (vm.count("bdd-nodes")) p.bdd_nodes = vm["bdd-nodes"].as<std::size_t>();
   if (vm.count("bdd-limit")) p.bdd_limit = vm["bdd-limit"].as<std::size_t>();
   if (vm.count("plugin-path")) p.plugin_paths = vm["plugin-path"].as<std::vector<std::string>>();
@@ -214,9 +218,10 @@ int run(int argc, char** argv) {
 
 std::vector<std::unique_ptr<Command>> make_commands() {
   std::vector<std::unique_ptr<Command>> out;
+  out.push_back(make_abstract_command());
+  out.push_back(make_expand_command());
   out.push_back(make_dump_command());
   out.push_back(make_set_command());
-  out.push_back(make_abstract_command());
   out.push_back(make_plugins_command());
   return out;
 }

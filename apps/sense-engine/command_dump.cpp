@@ -126,10 +126,16 @@ class DumpCommand final : public Command {
     if (m.delays) info.push_back({"delays", fmt::format("({}, {})", m.delays->first, m.delays->second)});
     if (!m.rule.empty()) info.push_back({"rule", m.rule});
     if (!m.spec.empty()) info.push_back({"spec", m.spec});
-    out += table(info);
-    if (!m.extra.empty()) {
-      for (const auto& [key, value] : m.extra.items()) out += fmt::format("  {}  {}\n", key, value.dump());
+    for (const auto& [key, value] : m.extra.items()) {
+      if (value.is_object()) {
+        std::string fields;
+        for (const auto& [k, v] : value.items()) fields += (fields.empty() ? "" : ", ") + k + " " + (v.is_string() ? v.get<std::string>() : v.dump());
+        info.push_back({key, fields});
+      } else {
+        info.push_back({key, value.is_string() ? value.get<std::string>() : value.dump()});
+      }
     }
+    out += table(info);
     out += "\ngrids\n";
     for (const auto& [gname, grid] : layout.grids()) {
       out += fmt::format("  {} ({} axes, {} points)\n", gname, grid.dimension(), fmt::format("{:.0f}", grid.points_approx()));

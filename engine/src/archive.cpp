@@ -252,6 +252,7 @@ std::string encode_archive(const Archive& archive) {
     for (const SlotRef& r : p.set.space()) space.push_back(ref_name(layout, r));
     tables.push_back(node_table(layout, p.set.function()));
     payloads.push_back({{"name", p.name}, {"space", space}, {"nodes", tables.back().var.size()}});
+    if (p.set.is_raw()) payloads.back()["raw"] = true;
   }
   json j = metadata_to_json(meta);
   j["layout"] = layout_to_json(layout);
@@ -322,7 +323,12 @@ Archive decode_archive(std::string_view data, std::string_view source, Context& 
   Archive archive;
   archive.format_version = version;
   json j;
-  std::vector<std::pair<std::string, Space>> payload_spaces;
+  struct PayloadInfo {
+    std::string name;
+    Space space;
+    bool raw = false;
+  };
+  std::vector<PayloadInfo> payload_spaces;
   try {
     j = json::parse(metadata_text);
     Metadata& m = archive.metadata;
@@ -360,7 +366,7 @@ Archive decode_archive(std::string_view data, std::string_view source, Context& 
     for (const json& p : j.at("payloads")) {
       Space space;
       for (const json& ref : p.at("space")) space.push_back(parse_ref(*archive.layout, ref.get<std::string>(), source));
-      payload_spaces.emplace_back(p.at("name").get<std::string>(), std::move(space));
+      payload_spaces.push_back({p.at("name").get<std::string>(), std::move(space), p.value("raw", false)});
     }
   } catch (const nlohmann::json::exception& e) {
     throw Error(fmt::format("'{}' is corrupted: malformed metadata ({})", source, e.what()));
@@ -376,7 +382,7 @@ Archive decode_archive(std::string_view data, std::string_view source, Context& 
     throw Error(fmt::format("'{}' is corrupted: {} payloads stored, {} described", source, payload_count,
                             payload_spaces.size()));
   }
-  for (const auto& [name, space] : payload_spaces) {
+  for (const auto& [name, space, raw] : payload_spaces) {
     std::vector<bool> allowed(variable_count, false);
     for (int v : layout.vars(space)) allowed[static_cast<std::size_t>(v - layout.first_variable())] = true;
     const std::uint64_t nodes = r.u64("a payload's node count");
@@ -401,7 +407,8 @@ Archive decode_archive(std::string_view data, std::string_view source, Context& 
       built.push_back(bdd_ite(bdd_ithvar(layout.variable(var)), built[high], built[low]));
     }
     if (root >= built.size()) throw Error(fmt::format("'{}' is corrupted: invalid root of payload '{}'", source, name));
-    archive.payloads.push_back({name, Set(archive.layout, space, built[root])});
+    archive.payloads.push_back(
+        {name, raw ? Set::raw(archive.layout, space, built[root]) : Set(archive.layout, space, built[root])});
   }
   if (r.position() != body.size()) {
     throw Error(fmt::format("'{}' is corrupted: {} unexpected bytes after the payloads", source, body.size() - r.position()));

@@ -48,6 +48,17 @@ Set::Set(std::shared_ptr<const Layout> layout, Space space, bdd function)
   fn_ = function & layout_->valid(space_);
 }
 
+Set Set::raw(std::shared_ptr<const Layout> layout, Space space, bdd function) {
+  Set s(layout, space, bddfalse);
+  const bdd support = bdd_support(function);
+  if (support != bddfalse && bdd_exist(support, layout->cube(space)) != bddtrue) {
+    throw Error("internal: a raw set depends on variables outside its space", ErrorCategory::internal);
+  }
+  s.fn_ = function;
+  s.raw_ = true;
+  return s;
+}
+
 Set Set::empty(std::shared_ptr<const Layout> layout, Space space) {
   return Set(std::move(layout), std::move(space), bddfalse);
 }

@@ -24,6 +24,11 @@ class SENSE_API Set {
  public:
   Set(std::shared_ptr<const Layout> layout, Space space, bdd function);
 
+  // A set that keeps codes beyond the grid points: SENSE-compatible models
+  // count over all codes of their variables. Operations on it give ordinary sets.
+  static Set raw(std::shared_ptr<const Layout> layout, Space space, bdd function);
+  bool is_raw() const noexcept { return raw_; }
+
   static Set empty(std::shared_ptr<const Layout> layout, Space space);
   static Set all(std::shared_ptr<const Layout> layout, Space space);  // every valid element
   // A single element, given as indices over the whole space.
@@ -66,6 +71,7 @@ class SENSE_API Set {
   std::shared_ptr<const Layout> layout_;
   Space space_;
   bdd fn_;
+  bool raw_ = false;
 };
 
 // Exact number of satisfying assignments of f over the variables `vars`

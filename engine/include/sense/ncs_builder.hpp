@@ -1,0 +1,36 @@
+#pragma once
+// Building blocks for construction rules of the prolonged family (DESIGN.md
+// 4.1, 4.2): the NCS layout, the plant step on the current plant state, the
+// coherent-chain and channel-initialisation constraints. Rules compose them;
+// they live in the engine so that rules never depend on each other.
+#include <sense/export.hpp>
+#include <sense/ncs_model.hpp>
+
+namespace sense {
+
+class Context;
+
+struct NcsLayoutSpec {
+  std::size_t state_slots = 1;       // N
+  std::size_t input_slots = 1;       // M
+  bool flag_current_state = false;   // q1 too (SENSE compat); otherwise q2..qN
+  std::uint64_t sc_delay_values = 1; // > 1: delay slots Ñ1..ÑN with this many values
+  std::uint64_t ca_delay_values = 1; // > 1: delay slots N̂1..N̂M
+};
+
+// The layout and the slot bookkeeping (state, input, fresh, shift) of an NCS
+// model; C and G are left true. Order (top to bottom): x1..xN interleaved
+// bit by bit with their next copies, the q flags, the delay slots, then the
+// action a interleaved with u1..uM.
+SENSE_API NcsModel ncs_skeleton(const PlantModel& plant, const NcsLayoutSpec& spec, Context& context);
+
+// F(x1, u, x1') with the plant's input read from slot `u`.
+SENSE_API bdd plant_step(const NcsModel& m, const PlantModel& plant, std::size_t u);
+// π(F)(x_{i+1} -> x_i): some input leads from the older to the newer state (i is 0-based).
+SENSE_API bdd chain_link(const NcsModel& m, const PlantModel& plant, std::size_t i);
+// [q flag set] for flag k of m.q_slots.
+SENSE_API bdd flag(const NcsModel& m, std::size_t k);
+// [x slot = cell 0] (all index bits zero).
+SENSE_API bdd cell_zero(const NcsModel& m, SlotRef x);
+
+}  // namespace sense

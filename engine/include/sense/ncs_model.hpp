@@ -1,0 +1,86 @@
+#pragma once
+// NcsModel: a networked system's symbolic model in the partitioned form of
+// DESIGN.md 4.0,
+//   R(s, a, s') = C(s) ∧ G(s, a, s'_fresh) ∧ [s'_shift = σ(s, a)],
+// with C the valid states (coherent chains, channel initialisation, valid
+// codes), G the constraint on the fresh next slots (the plant step) and σ a
+// renaming that copies current slots and the action into the shifted next
+// slots. Rules build it; the engine stores it in this form and builds the
+// monolithic relation only on request.
+#include <sense/archive.hpp>
+#include <sense/bdd.hpp>
+#include <sense/count.hpp>
+#include <sense/export.hpp>
+#include <sense/layout.hpp>
+#include <sense/relation.hpp>
+#include <sense/set.hpp>
+
+#include <nlohmann/json.hpp>
+
+#include <memory>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace sense {
+
+struct DelayBounds {
+  int sc_min = 1, sc_max = 1;  // sensor-to-controller (state slots N = sc_max)
+  int ca_min = 1, ca_max = 1;  // controller-to-actuator (input slots M = ca_max)
+};
+
+class SENSE_API NcsModel {
+ public:
+  std::shared_ptr<const Layout> layout;
+  std::vector<std::size_t> state;     // slots of the NCS state, in layout order
+  std::size_t input = 0;              // the action (the relation's label)
+  std::vector<std::size_t> fresh;     // slots whose next copy G constrains
+  std::vector<std::pair<std::size_t, std::size_t>> shift;  // (source slot, target slot): target' := source
+  std::size_t plant_state = 0;        // x1: the current plant state, where plant sets are lifted
+  std::vector<std::size_t> x_slots;   // x1..xN
+  std::vector<std::size_t> q_slots;   // the "no packet yet" flag of x_slots[i + q_offset]
+  std::size_t q_offset = 1;           // 1: flags for x2..xN; 0 (SENSE compat): flags for x1..xN
+  std::vector<std::size_t> u_slots;   // u1..uM
+  std::vector<std::size_t> delay_slots;  // delay variables (time-varying rules)
+  bdd valid;                          // C, over the state
+  bdd step;                           // G, over the state, the action and the fresh next slots
+  bool raw_codes = false;             // count over all codes, not only grid points (SENSE compat)
+  std::string rule;
+  DelayBounds delays;
+
+  Space state_space() const;          // current copies of `state`
+  Space step_space() const;           // state, action, next copies of `fresh`
+  Space full_space() const;           // state, action, next copies of `state`
+
+  Count states() const;               // |C|
+  Count transitions() const;          // |R| = |C ∧ G|: σ is a function of (s, a)
+  std::size_t nodes() const;          // nodes of C and G together
+
+  bdd shift_constraint() const;       // [s'_shift = σ(s, a)]
+  bdd monolithic() const;             // C ∧ G ∧ shift
+  Relation relation() const;          // the monolithic relation (not for raw-code models)
+
+  // {s ∈ C : x1 ∈ S} for a plant set S given on x1's grid in `plant_layout`.
+  Set lift(const Set& plant_set) const;
+  // The initial states (x0, q, ..., q, u0, ..., u0, maximal delays), as grid indices.
+  Set initial(const std::vector<std::uint64_t>& x0, const std::vector<std::uint64_t>& u0) const;
+
+  nlohmann::json structure() const;   // the fields above (but the BDDs), for the archive
+};
+
+SENSE_API Archive ncs_archive(const NcsModel& model, const nlohmann::json& provenance,
+                              const std::vector<std::pair<std::string, Set>>& lifted_sets, bool with_monolithic);
+SENSE_API NcsModel ncs_model_from(const Archive& archive);
+
+// The plant part of a plant archive.
+struct PlantModel {
+  std::shared_ptr<const Layout> layout;  // slots x (with x'), u
+  Relation transitions;
+  Set states;
+  std::vector<std::pair<std::string, Set>> sets;  // "set:<name>" payloads, without the prefix
+  double tau = 0;
+};
+SENSE_API PlantModel plant_model_from(const Archive& archive);
+
+}  // namespace sense

@@ -1,0 +1,94 @@
+#include <sense/context.hpp>
+#include <sense/error.hpp>
+#include <sense/ncs_builder.hpp>
+#include <sense/transfer.hpp>
+
+#include <fmt/format.h>
+
+namespace sense {
+
+NcsModel ncs_skeleton(const PlantModel& plant, const NcsLayoutSpec& spec, Context& context) {
+  const std::size_t n = spec.state_slots, m = spec.input_slots;
+  if (n < 1 || m < 1) throw Error("an NCS model needs at least one state slot and one input slot");
+  const Grid& xg = plant.layout->slot(plant.layout->slot_index("x")).grid;
+  const Grid& ug = plant.layout->slot(plant.layout->slot_index("u")).grid;
+  LayoutBuilder b;
+  b.grid("X", xg).grid("U", ug).grid("Q", Grid::discrete(2));
+  if (spec.sc_delay_values > 1) b.grid("DSC", Grid::discrete(spec.sc_delay_values));
+  if (spec.ca_delay_values > 1) b.grid("DCA", Grid::discrete(spec.ca_delay_values));
+  for (std::size_t i = 1; i <= n; ++i) b.slot("x" + std::to_string(i), "X", {"x", true});
+  for (std::size_t i = spec.flag_current_state ? 1 : 2; i <= n; ++i) b.slot("q" + std::to_string(i), "Q", {"q", true});
+  if (spec.sc_delay_values > 1) {
+    for (std::size_t i = 1; i <= n; ++i) b.slot("dsc" + std::to_string(i), "DSC", {"dsc", true});
+  }
+  if (spec.ca_delay_values > 1) {
+    for (std::size_t i = 1; i <= m; ++i) b.slot("dca" + std::to_string(i), "DCA", {"dca", true});
+  }
+  b.slot("a", "U", {"u", false});
+  for (std::size_t i = 1; i <= m; ++i) b.slot("u" + std::to_string(i), "U", {"u", true});
+
+  NcsModel model;
+  model.layout = b.build(context);
+  const Layout& l = *model.layout;
+  auto idx = [&](const std::string& name) { return l.slot_index(name); };
+  for (std::size_t i = 1; i <= n; ++i) model.x_slots.push_back(idx("x" + std::to_string(i)));
+  model.q_offset = spec.flag_current_state ? 0 : 1;
+  for (std::size_t i = spec.flag_current_state ? 1 : 2; i <= n; ++i) model.q_slots.push_back(idx("q" + std::to_string(i)));
+  for (std::size_t i = 1; i <= m; ++i) model.u_slots.push_back(idx("u" + std::to_string(i)));
+  std::vector<std::size_t> dsc, dca;
+  if (spec.sc_delay_values > 1) {
+    for (std::size_t i = 1; i <= n; ++i) dsc.push_back(idx("dsc" + std::to_string(i)));
+  }
+  if (spec.ca_delay_values > 1) {
+    for (std::size_t i = 1; i <= m; ++i) dca.push_back(idx("dca" + std::to_string(i)));
+  }
+  model.delay_slots = dsc;
+  model.delay_slots.insert(model.delay_slots.end(), dca.begin(), dca.end());
+  model.input = idx("a");
+  model.plant_state = model.x_slots[0];
+  for (std::size_t s = 0; s < l.slots().size(); ++s) {
+    if (s != model.input) model.state.push_back(s);
+  }
+  // Fresh: the new plant state, the first flag (a new state is never q), the new delays.
+  model.fresh.push_back(model.x_slots[0]);
+  if (!model.q_slots.empty()) model.fresh.push_back(model.q_slots[0]);
+  if (!dsc.empty()) model.fresh.push_back(dsc[0]);
+  if (!dca.empty()) model.fresh.push_back(dca[0]);
+  // Shifted: x(i+1)' := xi, the flags and delays likewise, u1' := a, u(i+1)' := ui.
+  for (std::size_t i = 0; i + 1 < n; ++i) model.shift.emplace_back(model.x_slots[i], model.x_slots[i + 1]);
+  for (std::size_t k = 0; k + 1 < model.q_slots.size(); ++k) model.shift.emplace_back(model.q_slots[k], model.q_slots[k + 1]);
+  for (std::size_t i = 0; i + 1 < dsc.size(); ++i) model.shift.emplace_back(dsc[i], dsc[i + 1]);
+  for (std::size_t i = 0; i + 1 < dca.size(); ++i) model.shift.emplace_back(dca[i], dca[i + 1]);
+  model.shift.emplace_back(model.input, model.u_slots[0]);
+  for (std::size_t i = 0; i + 1 < m; ++i) model.shift.emplace_back(model.u_slots[i], model.u_slots[i + 1]);
+  model.valid = bddtrue;
+  model.step = bddtrue;
+  return model;
+}
+
+bdd plant_step(const NcsModel& m, const PlantModel& plant, std::size_t u) {
+  const Layout& pl = *plant.layout;
+  const std::size_t x = pl.slot_index("x"), pu = pl.slot_index("u");
+  return transfer(plant.transitions.function(), pl, *m.layout,
+                  {{{x, Copy::current}, {m.x_slots[0], Copy::current}},
+                   {{pu, Copy::current}, {u, Copy::current}},
+                   {{x, Copy::next}, {m.x_slots[0], Copy::next}}});
+}
+
+bdd chain_link(const NcsModel& m, const PlantModel& plant, std::size_t i) {
+  const Layout& pl = *plant.layout;
+  const std::size_t x = pl.slot_index("x"), pu = pl.slot_index("u");
+  const bdd projected = bdd_exist(plant.transitions.function(), pl.cube({{pu, Copy::current}}));
+  // x (older) -> x_{i+1}, x' (newer) -> x_i: the relative order (x' above x, x_i above x_{i+1}) is kept.
+  return transfer(projected, pl, *m.layout,
+                  {{{x, Copy::current}, {m.x_slots[i + 1], Copy::current}}, {{x, Copy::next}, {m.x_slots[i], Copy::current}}});
+}
+
+bdd flag(const NcsModel& m, std::size_t k) { return bdd_ithvar(m.layout->slot(m.q_slots.at(k)).domains[0].current[0]); }
+
+bdd cell_zero(const NcsModel& m, SlotRef x) {
+  const std::vector<std::uint64_t> zero(m.layout->slot(x.slot).domains.size(), 0);
+  return m.layout->point(x, zero);
+}
+
+}  // namespace sense

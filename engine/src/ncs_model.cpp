@@ -1,0 +1,193 @@
+#include <sense/error.hpp>
+#include <sense/ncs_model.hpp>
+#include <sense/transfer.hpp>
+
+#include <fmt/format.h>
+
+#include <algorithm>
+
+namespace sense {
+namespace {
+
+Space current(const std::vector<std::size_t>& slots) {
+  Space out;
+  for (std::size_t s : slots) out.push_back({s, Copy::current});
+  return out;
+}
+
+Count raw_count(const bdd& f, const Layout& layout, const Space& space) {
+  return count_assignments(f, layout.vars(space));
+}
+
+}  // namespace
+
+Space NcsModel::state_space() const { return current(state); }
+
+Space NcsModel::step_space() const {
+  Space s = state_space();
+  s.push_back({input, Copy::current});
+  for (std::size_t f : fresh) s.push_back({f, Copy::next});
+  return s;
+}
+
+Space NcsModel::full_space() const {
+  Space s = state_space();
+  s.push_back({input, Copy::current});
+  for (std::size_t x : state) s.push_back({x, Copy::next});
+  return s;
+}
+
+Count NcsModel::states() const {
+  const Space space = state_space();
+  return raw_codes ? raw_count(valid, *layout, space) : Set(layout, space, valid).count();
+}
+
+Count NcsModel::transitions() const {
+  const Space space = step_space();
+  const bdd product = valid & step;
+  return raw_codes ? raw_count(product, *layout, space) : Set(layout, space, product).count();
+}
+
+std::size_t NcsModel::nodes() const {
+  const bdd both[] = {valid, step};
+  return static_cast<std::size_t>(bdd_anodecount(both, 2));
+}
+
+bdd NcsModel::shift_constraint() const {
+  bdd out = bddtrue;
+  // Bottom-up keeps the intermediate conjunctions small.
+  for (auto it = shift.rbegin(); it != shift.rend(); ++it) {
+    out &= slots_equal(*layout, {it->first, Copy::current}, {it->second, Copy::next});
+  }
+  return out;
+}
+
+bdd NcsModel::monolithic() const { return valid & step & shift_constraint(); }
+
+Relation NcsModel::relation() const {
+  if (raw_codes) throw Error("the monolithic relation of a raw-code (SENSE compat) model is not a Relation", ErrorCategory::internal);
+  return Relation(layout, state, {input}, state, monolithic());
+}
+
+Set NcsModel::lift(const Set& plant_set) const {
+  if (plant_set.space().size() != 1) throw Error("internal: only state sets are lifted", ErrorCategory::internal);
+  const bdd on_x1 = transfer(plant_set.function(), *plant_set.layout(), *layout,
+                             {{plant_set.space()[0], {plant_state, Copy::current}}});
+  return Set(layout, state_space(), valid & on_x1);
+}
+
+Set NcsModel::initial(const std::vector<std::uint64_t>& x0, const std::vector<std::uint64_t>& u0) const {
+  bdd f = layout->point({x_slots.at(0), Copy::current}, x0);
+  for (std::size_t i = 0; i < q_slots.size(); ++i) {
+    const std::size_t x = x_slots.at(i + q_offset);
+    const std::uint64_t one[] = {1}, zero[] = {0};
+    const bool is_q = i + q_offset > 0;  // the current plant state is never q
+    f &= layout->point({q_slots[i], Copy::current}, is_q ? one : zero);
+    if (is_q) {
+      const std::vector<std::uint64_t> cell0(layout->slot(x).domains.size(), 0);
+      f &= layout->point({x, Copy::current}, cell0);
+    }
+  }
+  for (std::size_t u : u_slots) f &= layout->point({u, Copy::current}, u0);
+  for (std::size_t d : delay_slots) {
+    const std::uint64_t last[] = {layout->slot(d).domains[0].size - 1};
+    f &= layout->point({d, Copy::current}, last);
+  }
+  return Set(layout, state_space(), f & valid);
+}
+
+nlohmann::json NcsModel::structure() const {
+  auto names = [&](const std::vector<std::size_t>& slots) {
+    nlohmann::json a = nlohmann::json::array();
+    for (std::size_t s : slots) a.push_back(layout->slot(s).name);
+    return a;
+  };
+  nlohmann::json sh = nlohmann::json::array();
+  for (const auto& [from, to] : shift) sh.push_back({layout->slot(from).name, layout->slot(to).name});
+  return {{"state", names(state)},       {"input", layout->slot(input).name},
+          {"fresh", names(fresh)},       {"shift", sh},
+          {"plant_state", layout->slot(plant_state).name},
+          {"x_slots", names(x_slots)},   {"q_slots", names(q_slots)},
+          {"q_offset", q_offset},        {"u_slots", names(u_slots)},
+          {"delay_slots", names(delay_slots)}, {"raw_codes", raw_codes},
+          {"delay_bounds", {delays.sc_min, delays.sc_max, delays.ca_min, delays.ca_max}}};
+}
+
+Archive ncs_archive(const NcsModel& m, const nlohmann::json& provenance,
+                    const std::vector<std::pair<std::string, Set>>& lifted_sets, bool with_monolithic) {
+  Archive a;
+  a.layout = m.layout;
+  a.metadata.kind = ArtifactKind::ncs;
+  a.metadata.rule = m.rule;
+  a.metadata.delays = std::make_pair(m.delays.sc_max, m.delays.ca_max);
+  a.metadata.extra = provenance;
+  a.metadata.extra["ncs"] = m.structure();
+  // Payloads hold valid codes only for ordinary models; raw-code models keep theirs as built.
+  auto payload = [&](const std::string& name, const Space& space, const bdd& f) {
+    if (!m.raw_codes) return Payload{name, Set(m.layout, space, f)};
+    // A raw-code BDD may hold codes that are no grid points; Set would cut them, so
+    // the payload spans the same space but keeps the function as is.
+    return Payload{name, Set::raw(m.layout, space, f)};
+  };
+  a.payloads.push_back(payload("valid", m.state_space(), m.valid));
+  a.payloads.push_back(payload("step", m.step_space(), m.step));
+  if (with_monolithic) a.payloads.push_back(payload("monolithic", m.full_space(), m.monolithic()));
+  for (const auto& [name, set] : lifted_sets) a.payloads.push_back({"set:" + name, set});
+  return a;
+}
+
+NcsModel ncs_model_from(const Archive& a) {
+  if (a.metadata.kind != ArtifactKind::ncs) {
+    throw Error(fmt::format("expected an NCS model (kind ncs), got a file of kind {}", to_string(a.metadata.kind)));
+  }
+  NcsModel m;
+  m.layout = a.layout;
+  m.rule = a.metadata.rule;
+  try {
+    const nlohmann::json& s = a.metadata.extra.at("ncs");
+    auto slot = [&](const nlohmann::json& name) { return a.layout->slot_index(name.get<std::string>()); };
+    auto slots = [&](const nlohmann::json& names) {
+      std::vector<std::size_t> out;
+      for (const auto& n : names) out.push_back(slot(n));
+      return out;
+    };
+    m.state = slots(s.at("state"));
+    m.input = slot(s.at("input"));
+    m.fresh = slots(s.at("fresh"));
+    for (const auto& p : s.at("shift")) m.shift.emplace_back(slot(p.at(0)), slot(p.at(1)));
+    m.plant_state = slot(s.at("plant_state"));
+    m.x_slots = slots(s.at("x_slots"));
+    m.q_slots = slots(s.at("q_slots"));
+    m.q_offset = s.at("q_offset").get<std::size_t>();
+    m.u_slots = slots(s.at("u_slots"));
+    m.delay_slots = slots(s.at("delay_slots"));
+    m.raw_codes = s.at("raw_codes").get<bool>();
+    const auto& d = s.at("delay_bounds");
+    m.delays = {d.at(0).get<int>(), d.at(1).get<int>(), d.at(2).get<int>(), d.at(3).get<int>()};
+  } catch (const nlohmann::json::exception& e) {
+    throw Error(fmt::format("the NCS description of the file is malformed ({})", e.what()));
+  }
+  m.valid = a.at("valid").set.function();
+  m.step = a.at("step").set.function();
+  return m;
+}
+
+PlantModel plant_model_from(const Archive& a) {
+  if (a.metadata.kind != ArtifactKind::plant) {
+    throw Error(fmt::format("expected a plant model (kind plant), got a file of kind {}", to_string(a.metadata.kind)));
+  }
+  const Layout& l = *a.layout;
+  const auto x = l.find_slot("x"), u = l.find_slot("u");
+  if (!x || !u || !l.slot(*x).primed) throw Error("the plant model has no slots x (with x') and u");
+  const Payload& t = a.at("transitions");
+  const Space expected{{*x, Copy::current}, {*u, Copy::current}, {*x, Copy::next}};
+  if (t.set.space() != expected) throw Error("the plant model's transitions are not over (x, u, x')");
+  PlantModel p{a.layout, Relation(a.layout, {*x}, {*u}, {*x}, t.set.function()), a.at("states").set, {},
+               a.metadata.tau.value_or(0)};
+  for (const Payload& pl : a.payloads) {
+    if (pl.name.rfind("set:", 0) == 0) p.sets.emplace_back(pl.name.substr(4), pl.set);
+  }
+  return p;
+}
+
+}  // namespace sense

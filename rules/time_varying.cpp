@@ -1,0 +1,70 @@
+// Rule `time_varying` (DESIGN.md 4.2): the paper's operator L with delays in
+// [sc_min, sc_max] and [ca_min, ca_max]. The state also holds the delay each
+// buffered packet suffered; every successor is taken for every new delay, and
+// the plant moves from x1 with the newest action that has arrived. With
+// equal bounds there are no delay slots and the model is `prolonged`'s.
+#include <sense/error.hpp>
+#include <sense/ncs_builder.hpp>
+#include <sense/plugin/register.hpp>
+#include <sense/plugin/rule.hpp>
+
+namespace {
+
+using namespace sense;
+
+class TimeVarying final : public Rule {
+ public:
+  std::string describe() const override {
+    return "time-varying delays: bounded sensor and actuator delays, newest arrived action applied";
+  }
+
+  NcsModel expand(const ExpansionRequest& r, const Options&, Context& context) const override {
+    const DelayBounds& d = r.delays;
+    NcsLayoutSpec spec;
+    spec.state_slots = static_cast<std::size_t>(d.sc_max);
+    spec.input_slots = static_cast<std::size_t>(d.ca_max);
+    spec.sc_delay_values = static_cast<std::uint64_t>(d.sc_max - d.sc_min + 1);
+    spec.ca_delay_values = static_cast<std::uint64_t>(d.ca_max - d.ca_min + 1);
+    NcsModel m = ncs_skeleton(r.plant, spec, context);
+    m.rule = "time_varying";
+    m.delays = d;
+
+    // C: as prolonged (flags a suffix, flagged slots in cell 0, coherent chains).
+    bdd c = bddtrue;
+    const std::size_t flags = m.q_slots.size();
+    for (std::size_t k = flags; k-- > 0;) {
+      c &= flag(m, k) >> cell_zero(m, {m.x_slots[k + 1], Copy::current});
+      if (k + 1 < flags) c &= flag(m, k) >> flag(m, k + 1);
+    }
+    for (std::size_t i = m.x_slots.size() - 1; i-- > 0;) c &= (!flag(m, i)) >> chain_link(m, r.plant, i);
+    m.valid = Set(m.layout, m.state_space(), c).function();
+
+    // G: the plant moves with u_{i*}, i* = min{ i in [ca_min, ca_max] : N̂_i <= i }.
+    std::vector<std::size_t> dca;
+    for (std::size_t s : m.delay_slots) {
+      if (m.layout->slot(s).name.rfind("dca", 0) == 0) dca.push_back(s);
+    }
+    auto arrived = [&](int i) -> bdd {  // N̂_i <= i, with N̂_i = ca_min + code
+      if (dca.empty() || i >= d.ca_max) return bddtrue;
+      const std::uint64_t limit = static_cast<std::uint64_t>(i - d.ca_min);
+      return m.layout->interval({dca[static_cast<std::size_t>(i - 1)], Copy::current}, 0, 0, limit);
+    };
+    bdd moves = bddfalse, none_newer = bddtrue;
+    for (int i = d.ca_min; i <= d.ca_max; ++i) {
+      const bdd newest = none_newer & arrived(i);
+      moves |= newest & plant_step(m, r.plant, m.u_slots[static_cast<std::size_t>(i - 1)]);
+      none_newer &= !arrived(i);
+    }
+    bdd g = moves;
+    if (!m.q_slots.empty()) g &= !bdd_ithvar(m.layout->slot(m.q_slots[0]).domains[0].next[0]);
+    if (r.initial_input && !m.q_slots.empty()) {
+      g &= flag(m, flags - 1) >> m.layout->point({m.input, Copy::current}, *r.initial_input);
+    }
+    m.step = Set(m.layout, m.step_space(), g).function();
+    return m;
+  }
+};
+
+}  // namespace
+
+SENSE_REGISTER_PLUGIN(TimeVarying, rule, "time_varying", "1.0", "time-varying delays (the paper's operator L)")
