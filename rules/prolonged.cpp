@@ -62,7 +62,7 @@ class Prolonged final : public Rule {
     const std::size_t oldest_input = m.u_slots.back();
     if (compat == "sense") return sense_compat(std::move(m), r.plant);
 
-    m.valid = Set(m.layout, m.state_space(), valid_states(m, r.plant)).function();
+    m.valid = Set(m.layout, m.state_space(), valid_states(m, r.plant) & in_state_set(m, r.plant)).function();
     m.step = Set(m.layout, m.step_space(),
                  plant_step(m, r.plant, oldest_input) & first_flag_clear(m) & frozen_action(m, r))
                  .function();

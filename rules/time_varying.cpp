@@ -37,7 +37,7 @@ class TimeVarying final : public Rule {
       if (k + 1 < flags) c &= flag(m, k) >> flag(m, k + 1);
     }
     for (std::size_t i = m.x_slots.size() - 1; i-- > 0;) c &= (!flag(m, i)) >> chain_link(m, r.plant, i);
-    m.valid = Set(m.layout, m.state_space(), c).function();
+    m.valid = Set(m.layout, m.state_space(), c & in_state_set(m, r.plant)).function();
 
     // G: the plant moves with u_{i*}, i* = min{ i in [ca_min, ca_max] : N̂_i <= i }.
     std::vector<std::size_t> dca;

@@ -12,6 +12,17 @@ NcsModel ncs_skeleton(const PlantModel& plant, const NcsLayoutSpec& spec, Contex
   if (n < 1 || m < 1) throw Error("an NCS model needs at least one state slot and one input slot");
   const Grid& xg = plant.layout->slot(plant.layout->slot_index("x")).grid;
   const Grid& ug = plant.layout->slot(plant.layout->slot_index("u")).grid;
+  // Refuse a layout beyond BuDDy's variable limit before building anything.
+  auto bits_of = [](std::uint64_t values) { return values > 1 ? Grid::discrete(values).total_bits() : 0; };
+  const double variables = 2.0 * static_cast<double>(n) * xg.total_bits() + 2.0 * static_cast<double>(n) +
+                           (2.0 * static_cast<double>(m) + 1) * ug.total_bits() +
+                           2.0 * static_cast<double>(n) * bits_of(spec.sc_delay_values) +
+                           2.0 * static_cast<double>(m) * bits_of(spec.ca_delay_values);
+  if (variables > 0x1FFFFF - static_cast<double>(context.variable_count())) {
+    throw Error(fmt::format("{} state slots and {} input slots need about {:.0f} BDD variables; BuDDy supports {}", n, m,
+                            variables, 0x1FFFFF),
+                ErrorCategory::resource);
+  }
   LayoutBuilder b;
   b.grid("X", xg).grid("U", ug).grid("Q", Grid::discrete(2));
   if (spec.sc_delay_values > 1) b.grid("DSC", Grid::discrete(spec.sc_delay_values));
@@ -82,6 +93,11 @@ bdd chain_link(const NcsModel& m, const PlantModel& plant, std::size_t i) {
   // x (older) -> x_{i+1}, x' (newer) -> x_i: the relative order (x' above x, x_i above x_{i+1}) is kept.
   return transfer(projected, pl, *m.layout,
                   {{{x, Copy::current}, {m.x_slots[i + 1], Copy::current}}, {{x, Copy::next}, {m.x_slots[i], Copy::current}}});
+}
+
+bdd in_state_set(const NcsModel& m, const PlantModel& plant) {
+  const std::size_t x = plant.layout->slot_index("x");
+  return transfer(plant.states.function(), *plant.layout, *m.layout, {{{x, Copy::current}, {m.x_slots[0], Copy::current}}});
 }
 
 bdd flag(const NcsModel& m, std::size_t k) { return bdd_ithvar(m.layout->slot(m.q_slots.at(k)).domains[0].current[0]); }

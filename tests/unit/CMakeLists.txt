@@ -6,6 +6,7 @@ add_executable(sense_unit_tests
   explicit_test.cpp
   grid_test.cpp
   layout_test.cpp
+  ncs_test.cpp
   plugin_registry_test.cpp
   problem_test.cpp
   set_test.cpp
@@ -18,7 +19,8 @@ target_compile_definitions(sense_unit_tests PRIVATE
   SENSE_FIXTURE_PLUGIN_DIR="${SENSE_FIXTURE_PLUGIN_DIR}")
 # The tests load the built-in plugins and the broken fixtures.
 add_dependencies(sense_unit_tests sense-plant-di sense-plant-robot sense-plant-tworobots sense-plant-jet
-  sense-plant-dcdc sense-plant-vehicle sense-plant-inver fixture-wrong_abi fixture-no_factory fixture-foreign)
+  sense-plant-dcdc sense-plant-vehicle sense-plant-inver fixture-wrong_abi fixture-no_factory fixture-foreign
+  sense-rule-prolonged sense-rule-time_varying)
 set(sanitizer_environment "")
 if(SENSE_SANITIZE)
   set(sanitizer_environment ENVIRONMENT

@@ -28,6 +28,8 @@ SENSE_API NcsModel ncs_skeleton(const PlantModel& plant, const NcsLayoutSpec& sp
 SENSE_API bdd plant_step(const NcsModel& m, const PlantModel& plant, std::size_t u);
 // π(F)(x_{i+1} -> x_i): some input leads from the older to the newer state (i is 0-based).
 SENSE_API bdd chain_link(const NcsModel& m, const PlantModel& plant, std::size_t i);
+// x1 lies in the plant's state set (obstacle cells are no states).
+SENSE_API bdd in_state_set(const NcsModel& m, const PlantModel& plant);
 // [q flag set] for flag k of m.q_slots.
 SENSE_API bdd flag(const NcsModel& m, std::size_t k);
 // [x slot = cell 0] (all index bits zero).
