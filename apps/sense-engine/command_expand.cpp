@@ -121,7 +121,7 @@ class ExpandCommand final : public Command {
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 
     std::vector<std::pair<std::string, Set>> lifted;
-    for (const auto& [name, set] : plant.sets) lifted.emplace_back(name, model.lift(set));
+    for (const auto& [name, set] : plant.sets) lifted.emplace_back("set:" + name, model.lift(set));
     if (vm.count("initial-state")) {
       lifted.emplace_back("initial", model.initial(grid_indices(xgrid, vm["initial-state"].as<std::string>(), "--initial-state"), *u0));
     }

@@ -132,7 +132,7 @@ Archive ncs_archive(const NcsModel& m, const nlohmann::json& provenance,
   a.payloads.push_back(payload("valid", m.state_space(), m.valid));
   a.payloads.push_back(payload("step", m.step_space(), m.step));
   if (with_monolithic) a.payloads.push_back(payload("monolithic", m.full_space(), m.monolithic()));
-  for (const auto& [name, set] : lifted_sets) a.payloads.push_back({"set:" + name, set});
+  for (const auto& [name, set] : lifted_sets) a.payloads.push_back({name, set});
   return a;
 }
 

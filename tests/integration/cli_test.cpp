@@ -288,3 +288,68 @@ TEST_F(CliPipeline, PluginsListsLoadedAndRefused) {
 }
 
 }  // namespace
+
+namespace {
+
+class CliExpand : public Cli {
+ protected:
+  void SetUp() override {
+    Cli::SetUp();
+    ASSERT_EQ(run("abstract '" SENSE_EXAMPLES_DIR "/di.toml' -o di.sense").code, 0);
+  }
+};
+
+TEST_F(CliExpand, SenseCompatibleCountOfTheDoubleIntegrator) {
+  Result r = run("expand di.sense --rule prolonged --rule-option compat=sense --delays 2,2 -o ncs.sense --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["transitions"], 14096);
+  EXPECT_EQ(j["raw_codes"], true);
+  r = run("expand di.sense --rule prolonged --delays 3,2 --initial-input 0.3 --initial-state 0.6,0.6 --monolithic -o ncs.sense --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const nlohmann::json k = nlohmann::json::parse(r.out);
+  EXPECT_GT(k["monolithic_nodes"].get<int>(), 0);
+  r = run("dump --json ncs.sense --limit 1");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const nlohmann::json d = nlohmann::json::parse(r.out);
+  EXPECT_EQ(d["kind"], "ncs");
+  EXPECT_EQ(d["delays"], nlohmann::json::array({3, 2}));
+  std::map<std::string, nlohmann::json> payloads;
+  for (const auto& p : d["payloads"]) payloads[p["name"]] = p;
+  EXPECT_EQ(payloads["monolithic"]["elements"], k["transitions"]);
+  EXPECT_EQ(payloads["initial"]["elements"], 1);
+  EXPECT_GT(payloads["set:target"]["elements"].get<int>(), 0);
+  // time_varying with equal bounds counts like prolonged
+  r = run("expand di.sense --rule time_varying --delays 3,2 --initial-input 0.3 -o tv.sense --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(nlohmann::json::parse(r.out)["transitions"], k["transitions"]);
+}
+
+TEST_F(CliExpand, BadInput) {
+  Result r = run("expand di.sense --rule prolonged --delays 0,2 -o n.sense");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("at least 1"), std::string::npos) << r.err;
+  r = run("expand di.sense --rule time_varying --delays 3:2,1 -o n.sense");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("minimum exceeds its maximum"), std::string::npos) << r.err;
+  r = run("expand di.sense --rule prolonged --delays 1:2,1 -o n.sense");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("time_varying"), std::string::npos) << r.err;
+  r = run("expand di.sense --rule teleport --delays 2,2 -o n.sense");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("unknown rule plugin 'teleport'"), std::string::npos) << r.err;
+  r = run("expand di.sense --rule prolonged --rule-option speed=3 --delays 2,2 -o n.sense");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("unknown option 'speed'"), std::string::npos) << r.err;
+  r = run("expand di.sense --rule prolonged --delays 2,2 --initial-input 2.0 -o n.sense");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("not on the grid"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir / "n.sense"));
+  // An NCS file where a plant file is expected.
+  ASSERT_EQ(run("expand di.sense --rule prolonged --delays 2,2 -o ncs.sense").code, 0);
+  r = run("expand ncs.sense --rule prolonged --delays 2,2 -o n.sense");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("expected a plant model (kind plant), got a file of kind ncs"), std::string::npos) << r.err;
+}
+
+}  // namespace

@@ -34,4 +34,12 @@ run("${engine}" --plugin-path "${plugins}" abstract --json "${SOURCE_DIR}/tests/
 if(NOT out MATCHES "\"transitions\": 28" OR NOT out MATCHES "\"deterministic\": true")
   message(FATAL_ERROR "unexpected abstraction of the third-party plant:\n${out}")
 endif()
-message(STATUS "third-party plugin built against the installed SDK and used by the CLI")
+# The third-party rule expands the third-party plant: one state slot and one
+# input slot, state (x1, u1), the plant moving with u1; each of the plant's 28
+# transitions goes with any of the 3 new actions: 84.
+run("${engine}" --plugin-path "${plugins}" expand "${WORK_DIR}/drift.sense" --rule passthrough --delays 1,1
+    -o "${WORK_DIR}/drift-ncs.sense" --json)
+if(NOT out MATCHES "\"transitions\": 84")
+  message(FATAL_ERROR "unexpected expansion by the third-party rule:\n${out}")
+endif()
+message(STATUS "third-party plugins built against the installed SDK and used by the CLI")

@@ -69,8 +69,9 @@ class SENSE_API NcsModel {
   nlohmann::json structure() const;   // the fields above (but the BDDs), for the archive
 };
 
+// Payloads: "valid" (C), "step" (G), optionally "monolithic", then `sets` as named.
 SENSE_API Archive ncs_archive(const NcsModel& model, const nlohmann::json& provenance,
-                              const std::vector<std::pair<std::string, Set>>& lifted_sets, bool with_monolithic);
+                              const std::vector<std::pair<std::string, Set>>& sets, bool with_monolithic);
 SENSE_API NcsModel ncs_model_from(const Archive& archive);
 
 // The plant part of a plant archive.
