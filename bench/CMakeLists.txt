@@ -7,3 +7,6 @@ target_link_libraries(sense_bench PRIVATE sense::engine benchmark::benchmark)
 find_package(fmt REQUIRED)
 add_executable(sense_bench_abstraction abstraction_bench.cpp)
 target_link_libraries(sense_bench_abstraction PRIVATE sense::engine fmt::fmt)
+
+add_executable(sense_bench_table1 table1_bench.cpp)
+target_link_libraries(sense_bench_table1 PRIVATE sense::engine fmt::fmt)

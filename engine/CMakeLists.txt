@@ -20,6 +20,7 @@ add_library(sense_engine SHARED
   src/ncs_builder.cpp
   src/ncs_model.cpp
   src/options.cpp
+  src/plant_graph.cpp
   src/plant_model.cpp
   src/plugin_interfaces.cpp
   src/plugin_registry.cpp

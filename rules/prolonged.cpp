@@ -4,6 +4,7 @@
 // SENSE's relation and counts exactly (docs/rules.md).
 #include <sense/error.hpp>
 #include <sense/ncs_builder.hpp>
+#include <sense/plant_graph.hpp>
 #include <sense/plugin/register.hpp>
 #include <sense/plugin/rule.hpp>
 #include <sense/transfer.hpp>
@@ -12,18 +13,20 @@ namespace {
 
 using namespace sense;
 
-// Channel initialisation and coherent chains, our semantics: flags form a
-// suffix (x2..xN fill in order), a flagged slot holds cell 0, and every
-// unflagged older state has a plant transition to the next newer one.
-bdd valid_states(const NcsModel& m, const PlantModel& plant) {
-  bdd c = bddtrue;
+// Channel initialisation and coherent chains, our semantics, as the parts of
+// C: x1 is a plant state; the flags form a suffix (x2..xN fill in order) and
+// a flagged slot holds cell 0; every unflagged older state has a plant
+// transition to the next newer one (one part per link).
+std::vector<bdd> valid_states(const NcsModel& m, const PlantModel& plant) {
+  bdd flags_part = in_state_set(m, plant);
   const std::size_t flags = m.q_slots.size();
   for (std::size_t k = flags; k-- > 0;) {
-    c &= flag(m, k) >> cell_zero(m, {m.x_slots[k + 1], Copy::current});
-    if (k + 1 < flags) c &= flag(m, k) >> flag(m, k + 1);
+    flags_part &= flag(m, k) >> cell_zero(m, {m.x_slots[k + 1], Copy::current});
+    if (k + 1 < flags) flags_part &= flag(m, k) >> flag(m, k + 1);
   }
-  for (std::size_t i = m.x_slots.size() - 1; i-- > 0;) c &= (!flag(m, i)) >> chain_link(m, plant, i);
-  return c;
+  std::vector<bdd> parts{Set(m.layout, m.state_space(), flags_part).function()};
+  for (std::size_t i = 0; i + 1 < m.x_slots.size(); ++i) parts.push_back((!flag(m, i)) >> chain_link(m, plant, i));
+  return parts;
 }
 
 // While the controller has no measurement (xN is q) its action is u0.
@@ -35,6 +38,56 @@ bdd frozen_action(const NcsModel& m, const ExpansionRequest& r) {
 bdd first_flag_clear(const NcsModel& m) {
   if (m.q_slots.empty()) return bddtrue;
   return !bdd_ithvar(m.layout->slot(m.q_slots[0]).domains[0].next[0]);
+}
+
+Count sum(const std::vector<Count>& v) {
+  Count total = 0;
+  for (const Count& c : v) total += c;
+  return total;
+}
+
+// Counts as sums over chains of the explicit plant graph (DESIGN.md 4.0): with
+// v_1 = deg and v_{k+1} = A v_k, W_k = 1ᵀ v_k weighs the chains x_k -> ... -> x_1
+// by the plant transitions out of x1. Ours: |R| = |U|^(M-1) Σ_k a_k W_k with
+// a_k the actions allowed while k slots are filled; |C| = |U|^M Σ_k 1ᵀ A^(k-1) 1_S.
+// SENSE: 2^(Bu M) W_N + Σ_c [c = N-1 or 0 -> 0] (A^c deg)(cell 0).
+void count_explicitly(NcsModel& m, const PlantModel& plant, const ExpansionRequest& r, bool compat) {
+  const auto graph = plant_graph(plant);
+  if (!graph) return;  // too large to enumerate: counted on C ∧ G instead
+  const std::size_t n = m.x_slots.size(), inputs_m = m.u_slots.size();
+  const Grid& ug = m.layout->slot(m.input).grid;
+  const Count nu = Count(ug.points());
+  std::vector<Count> deg(graph->states), in_set(graph->states);
+  for (std::uint64_t x = 0; x < graph->states; ++x) {
+    deg[x] = graph->degree[x];
+    in_set[x] = graph->in_state_set[x] ? 1 : 0;
+  }
+  if (compat) {
+    std::vector<Count> w = deg;
+    const bool self_loop = graph->has_edge(0, 0);
+    Count q_part = 0;
+    for (std::size_t c = 0; c < n; ++c) {
+      if (c == n - 1 || self_loop) q_part += w[0];
+      if (c + 1 < n) w = graph->forward(w);
+    }
+    m.transition_count = (Count(1) << (ug.total_bits() * static_cast<int>(inputs_m))) * sum(w) + q_part;
+    return;
+  }
+  Count power = 1;
+  for (std::size_t i = 1; i < inputs_m; ++i) power *= nu;
+  std::vector<Count> w = deg, s = in_set;
+  Count transitions = 0, states = 0;
+  for (std::size_t k = 1; k <= n; ++k) {
+    const Count actions = (k == n || !r.initial_input) ? nu : Count(1);
+    transitions += actions * sum(w);
+    states += sum(s);
+    if (k < n) {
+      w = graph->forward(w);
+      s = graph->forward(s);
+    }
+  }
+  m.transition_count = power * transitions;
+  m.state_count = power * nu * states;
 }
 
 class Prolonged final : public Rule {
@@ -60,12 +113,17 @@ class Prolonged final : public Rule {
     m.rule = compat == "sense" ? "prolonged (compat sense)" : "prolonged";
     m.delays = d;
     const std::size_t oldest_input = m.u_slots.back();
-    if (compat == "sense") return sense_compat(std::move(m), r.plant);
+    if (compat == "sense") {
+      m = sense_compat(std::move(m), r.plant);
+      count_explicitly(m, r.plant, r, true);
+      return m;
+    }
 
-    m.valid = Set(m.layout, m.state_space(), valid_states(m, r.plant) & in_state_set(m, r.plant)).function();
+    m.valid_parts = valid_states(m, r.plant);
     m.step = Set(m.layout, m.step_space(),
                  plant_step(m, r.plant, oldest_input) & first_flag_clear(m) & frozen_action(m, r))
                  .function();
+    count_explicitly(m, r.plant, r, false);
     return m;
   }
 
@@ -75,8 +133,6 @@ class Prolonged final : public Rule {
   // input equal; counted over all codes of its variables.
   static NcsModel sense_compat(NcsModel m, const PlantModel& plant) {
     const std::size_t n = m.x_slots.size();
-    bdd links = bddtrue;
-    for (std::size_t i = n - 1; i-- > 0;) links &= chain_link(m, plant, i);
     bdd inputs_equal = bddtrue;
     for (std::size_t i = 0; i + 1 < m.u_slots.size(); ++i) {
       inputs_equal &= slots_equal(*m.layout, {m.u_slots[i], Copy::current}, {m.u_slots[i + 1], Copy::current});
@@ -92,7 +148,8 @@ class Prolonged final : public Rule {
       patterns |= p;
     }
     for (std::size_t k = 0; k < n; ++k) any_flag |= flag(m, k);
-    m.valid = links & patterns;
+    m.valid_parts = {patterns};
+    for (std::size_t i = 0; i + 1 < n; ++i) m.valid_parts.push_back(chain_link(m, plant, i));
     const bdd action_equal = slots_equal(*m.layout, {m.input, Copy::current}, {m.u_slots[0], Copy::current});
     m.step = plant_step(m, plant, m.u_slots.back()) & first_flag_clear(m) & (any_flag >> action_equal);
     m.raw_codes = true;

@@ -137,7 +137,8 @@ class ExpandCommand final : public Command {
                               {"states", count_json(states)},
                               {"transitions", count_json(transitions)},
                               {"bdd_nodes", model.nodes()},
-                              {"nodes_valid", bdd_nodecount(model.valid)},
+                              {"nodes_valid", model.nodes() - static_cast<std::size_t>(bdd_nodecount(model.step))},
+                              {"valid_parts", model.valid_parts.size()},
                               {"nodes_step", bdd_nodecount(model.step)},
                               {"raw_codes", model.raw_codes},
                               {"seconds", seconds}};
@@ -155,7 +156,7 @@ class ExpandCommand final : public Command {
           {"delays", fmt::format("sensor [{}, {}], actuator [{}, {}]", delays.sc_min, delays.sc_max, delays.ca_min, delays.ca_max)},
           {"states", states.str()},
           {"transitions", transitions.str()},
-          {"BDD nodes", fmt::format("{} (C {}, G {})", model.nodes(), bdd_nodecount(model.valid), bdd_nodecount(model.step))},
+          {"BDD nodes", fmt::format("{} (C in {} parts, G {})", model.nodes(), model.valid_parts.size(), bdd_nodecount(model.step))},
           {"BDD variables", std::to_string(model.layout->variables().size())},
           {"seconds", fmt::format("{:.3f}", seconds)}};
       if (monolithic) rows.push_back({"monolithic", std::to_string(summary["monolithic_nodes"].get<std::size_t>()) + " nodes"});

@@ -72,7 +72,6 @@ NcsModel ncs_skeleton(const PlantModel& plant, const NcsLayoutSpec& spec, Contex
   for (std::size_t i = 0; i + 1 < dca.size(); ++i) model.shift.emplace_back(dca[i], dca[i + 1]);
   model.shift.emplace_back(model.input, model.u_slots[0]);
   for (std::size_t i = 0; i + 1 < m; ++i) model.shift.emplace_back(model.u_slots[i], model.u_slots[i + 1]);
-  model.valid = bddtrue;
   model.step = bddtrue;
   return model;
 }

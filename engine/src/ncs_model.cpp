@@ -21,6 +21,12 @@ Count raw_count(const bdd& f, const Layout& layout, const Space& space) {
 
 }  // namespace
 
+bdd NcsModel::valid() const {
+  bdd out = bddtrue;
+  for (const bdd& part : valid_parts) out &= part;
+  return out;
+}
+
 Space NcsModel::state_space() const { return current(state); }
 
 Space NcsModel::step_space() const {
@@ -37,20 +43,25 @@ Space NcsModel::full_space() const {
   return s;
 }
 
-Count NcsModel::states() const {
+Count NcsModel::states() const { return state_count ? *state_count : states_symbolic(); }
+Count NcsModel::transitions() const { return transition_count ? *transition_count : transitions_symbolic(); }
+
+Count NcsModel::states_symbolic() const {
   const Space space = state_space();
-  return raw_codes ? raw_count(valid, *layout, space) : Set(layout, space, valid).count();
+  const bdd c = valid();
+  return raw_codes ? raw_count(c, *layout, space) : Set(layout, space, c).count();
 }
 
-Count NcsModel::transitions() const {
+Count NcsModel::transitions_symbolic() const {
   const Space space = step_space();
-  const bdd product = valid & step;
+  const bdd product = valid() & step;
   return raw_codes ? raw_count(product, *layout, space) : Set(layout, space, product).count();
 }
 
 std::size_t NcsModel::nodes() const {
-  const bdd both[] = {valid, step};
-  return static_cast<std::size_t>(bdd_anodecount(both, 2));
+  std::vector<bdd> all = valid_parts;
+  all.push_back(step);
+  return static_cast<std::size_t>(bdd_anodecount(all.data(), static_cast<int>(all.size())));
 }
 
 bdd NcsModel::shift_constraint() const {
@@ -62,7 +73,11 @@ bdd NcsModel::shift_constraint() const {
   return out;
 }
 
-bdd NcsModel::monolithic() const { return valid & step & shift_constraint(); }
+bdd NcsModel::monolithic() const {
+  bdd out = step & shift_constraint();
+  for (const bdd& part : valid_parts) out &= part;
+  return out;
+}
 
 Relation NcsModel::relation() const {
   if (raw_codes) throw Error("the monolithic relation of a raw-code (SENSE compat) model is not a Relation", ErrorCategory::internal);
@@ -73,7 +88,7 @@ Set NcsModel::lift(const Set& plant_set) const {
   if (plant_set.space().size() != 1) throw Error("internal: only state sets are lifted", ErrorCategory::internal);
   const bdd on_x1 = transfer(plant_set.function(), *plant_set.layout(), *layout,
                              {{plant_set.space()[0], {plant_state, Copy::current}}});
-  return Set(layout, state_space(), valid & on_x1);
+  return Set(layout, {{plant_state, Copy::current}}, on_x1);
 }
 
 Set NcsModel::initial(const std::vector<std::uint64_t>& x0, const std::vector<std::uint64_t>& u0) const {
@@ -93,7 +108,8 @@ Set NcsModel::initial(const std::vector<std::uint64_t>& x0, const std::vector<st
     const std::uint64_t last[] = {layout->slot(d).domains[0].size - 1};
     f &= layout->point({d, Copy::current}, last);
   }
-  return Set(layout, state_space(), f & valid);
+  for (const bdd& part : valid_parts) f &= part;  // a single state: each conjunction is small
+  return Set(layout, state_space(), f);
 }
 
 nlohmann::json NcsModel::structure() const {
@@ -129,7 +145,9 @@ Archive ncs_archive(const NcsModel& m, const nlohmann::json& provenance,
     // the payload spans the same space but keeps the function as is.
     return Payload{name, Set::raw(m.layout, space, f)};
   };
-  a.payloads.push_back(payload("valid", m.state_space(), m.valid));
+  for (std::size_t i = 0; i < m.valid_parts.size(); ++i) {
+    a.payloads.push_back(payload("valid:" + std::to_string(i), m.state_space(), m.valid_parts[i]));
+  }
   a.payloads.push_back(payload("step", m.step_space(), m.step));
   if (with_monolithic) a.payloads.push_back(payload("monolithic", m.full_space(), m.monolithic()));
   for (const auto& [name, set] : lifted_sets) a.payloads.push_back({name, set});
@@ -167,7 +185,9 @@ NcsModel ncs_model_from(const Archive& a) {
   } catch (const nlohmann::json::exception& e) {
     throw Error(fmt::format("the NCS description of the file is malformed ({})", e.what()));
   }
-  m.valid = a.at("valid").set.function();
+  for (std::size_t i = 0; a.find("valid:" + std::to_string(i)); ++i) {
+    m.valid_parts.push_back(a.at("valid:" + std::to_string(i)).set.function());
+  }
   m.step = a.at("step").set.function();
   return m;
 }
@@ -183,7 +203,7 @@ PlantModel plant_model_from(const Archive& a) {
   const Space expected{{*x, Copy::current}, {*u, Copy::current}, {*x, Copy::next}};
   if (t.set.space() != expected) throw Error("the plant model's transitions are not over (x, u, x')");
   PlantModel p{a.layout, Relation(a.layout, {*x}, {*u}, {*x}, t.set.function()), a.at("states").set, {},
-               a.metadata.tau.value_or(0)};
+               a.metadata.tau.value_or(0), nullptr};
   for (const Payload& pl : a.payloads) {
     if (pl.name.rfind("set:", 0) == 0) p.sets.emplace_back(pl.name.substr(4), pl.set);
   }

@@ -16,7 +16,7 @@ class Passthrough final : public sense::Rule {
     sense::NcsModel m = sense::ncs_skeleton(r.plant, spec, context);
     m.rule = "passthrough";
     m.delays = r.delays;
-    m.valid = sense::in_state_set(m, r.plant);
+    m.valid_parts = {sense::in_state_set(m, r.plant)};
     m.step = sense::plant_step(m, r.plant, m.u_slots.back());
     return m;
   }

@@ -67,7 +67,7 @@ Plant random_plant(std::mt19937_64& rng, std::vector<std::uint64_t> x_axes, std:
     xg.unflat(s, idx);
     states = states | Set::point(layout, {{0, Copy::current}}, idx);
   }
-  return Plant{PlantModel{layout, sys.to_relation(layout, 0, 1, 0), states, {}, 1.0}, sys, in_set, xg, ug};
+  return Plant{PlantModel{layout, sys.to_relation(layout, 0, 1, 0), states, {}, 1.0, nullptr}, sys, in_set, xg, ug};
 }
 
 // ---- the explicit NCS, from DESIGN.md 4.1 / 4.2, written out by hand ----
@@ -224,7 +224,10 @@ TEST(Ncs, ProlongedAgreesWithTheExplicitConstruction) {
       const NcsModel model = expand(p.model, "prolonged", constant(n, m), u0_idx);
       const auto expected = explicit_ncs(p, constant(n, m), u0);
       ASSERT_EQ(symbolic(model), expected) << "(N, M) = (" << n << ", " << m << "), variant " << variant;
-      EXPECT_EQ(model.transitions(), expected.size());  // counted without the monolithic relation
+      ASSERT_TRUE(model.transition_count.has_value());  // counted on the explicit plant graph
+      EXPECT_EQ(model.transitions(), expected.size());
+      EXPECT_EQ(model.transitions_symbolic(), expected.size());
+      EXPECT_EQ(model.states(), model.states_symbolic());
       EXPECT_EQ(model.relation().count(), expected.size());
       ++rounds;
       total += expected.size();
@@ -259,7 +262,7 @@ TEST(Ncs, TimeVaryingWithEqualBoundsIsProlonged) {
       same.push_back({{s, Copy::current}, {s, Copy::current}});
       if (a.layout->slot(s).primed) same.push_back({{s, Copy::next}, {s, Copy::next}});
     }
-    EXPECT_EQ(transfer(b.valid, *b.layout, *a.layout, same), a.valid);
+    EXPECT_EQ(transfer(b.valid(), *b.layout, *a.layout, same), a.valid());
     EXPECT_EQ(transfer(b.step, *b.layout, *a.layout, same), a.step);
     EXPECT_EQ(a.transitions(), b.transitions());
     EXPECT_EQ(a.states(), b.states());
@@ -320,6 +323,7 @@ TEST(Ncs, SenseCompatibleCountsFollowSensesFormula) {
       EXPECT_TRUE(model.raw_codes);
       const Count expected = sense_formula(p, n, m);
       EXPECT_EQ(model.transitions(), expected) << n << "," << m << " variant " << variant;
+      EXPECT_EQ(model.transitions_symbolic(), expected) << n << "," << m << " variant " << variant;
       EXPECT_EQ(count_assignments(model.monolithic(), model.layout->vars(model.full_space())), expected);
     }
   }
@@ -329,7 +333,7 @@ TEST(Ncs, SenseCountsOfTheDoubleIntegratorRowOfThePaper) {
   const Problem problem = load_problem(std::string(SENSE_EXAMPLES_DIR) + "/di.toml");
   const auto plant = make_plant(problem, registry());
   const PlantAbstraction a = abstract_plant(*plant, problem.states, problem.inputs, removed_cells(problem), {}, Context::get());
-  const PlantModel pm{a.layout, a.transitions, a.state_set, {}, problem.sampling.tau};
+  const PlantModel pm{a.layout, a.transitions, a.state_set, {}, problem.sampling.tau, nullptr};
   const std::vector<std::tuple<int, int, std::uint64_t>> table = {
       {2, 2, 14096},  {2, 3, 56336},  {2, 4, 225296}, {2, 5, 901136}, {3, 2, 22832},
       {3, 3, 91184},  {3, 4, 364592}, {3, 5, 1458224}, {4, 2, 38340}, {4, 3, 152964}};
@@ -346,10 +350,13 @@ TEST(Ncs, LiftedSetsAndInitialStates) {
   const std::uint64_t lo[] = {1}, hi[] = {2};
   const Set target = Set::box(p.model.layout, {{0, Copy::current}}, lo, hi);
   const Set lifted = model.lift(target);
-  // Every lifted state has x1 in the target; the others do not.
-  const Set outside = model.lift(target.complement());
-  EXPECT_EQ(lifted.count() + outside.count(), model.states());
-  EXPECT_TRUE((lifted & outside).is_empty());
+  EXPECT_EQ(lifted.space(), (Space{{model.plant_state, Copy::current}}));
+  EXPECT_EQ(lifted.count(), 2);
+  // The NCS states it stands for: those of C with x1 in the target; with the others, all of C.
+  const Set c(model.layout, model.state_space(), model.valid());
+  const Set inside = c.product(lifted), outside = c.product(model.lift(target.complement()));
+  EXPECT_EQ(inside.count() + outside.count(), model.states());
+  EXPECT_TRUE((inside.function() & outside.function()) == bddfalse);
   // The initial state (x0, q, q, u0, u0) is valid when x0 is a state.
   std::uint64_t x0 = 0;
   while (!p.in_set[x0]) ++x0;

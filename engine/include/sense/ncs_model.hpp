@@ -43,25 +43,32 @@ class SENSE_API NcsModel {
   std::size_t q_offset = 1;           // 1: flags for x2..xN; 0 (SENSE compat): flags for x1..xN
   std::vector<std::size_t> u_slots;   // u1..uM
   std::vector<std::size_t> delay_slots;  // delay variables (time-varying rules)
-  bdd valid;                          // C, over the state
+  std::vector<bdd> valid_parts;       // C as a conjunction of parts, over the state (never conjoined
+                                      // by the rules: chains of several slots are large as one BDD)
   bdd step;                           // G, over the state, the action and the fresh next slots
   bool raw_codes = false;             // count over all codes, not only grid points (SENSE compat)
+  std::optional<Count> state_count;       // set by rules that count explicitly (chain sums)
+  std::optional<Count> transition_count;
   std::string rule;
   DelayBounds delays;
 
+  bdd valid() const;                  // C, conjoined (may be large for many slots)
   Space state_space() const;          // current copies of `state`
   Space step_space() const;           // state, action, next copies of `fresh`
   Space full_space() const;           // state, action, next copies of `state`
 
-  Count states() const;               // |C|
-  Count transitions() const;          // |R| = |C ∧ G|: σ is a function of (s, a)
+  Count states() const;               // |C|: the rule's count, else counted on C
+  Count transitions() const;          // |R|: the rule's count, else |C ∧ G| (σ is a function of (s, a))
+  Count states_symbolic() const;
+  Count transitions_symbolic() const;
   std::size_t nodes() const;          // nodes of C and G together
 
   bdd shift_constraint() const;       // [s'_shift = σ(s, a)]
   bdd monolithic() const;             // C ∧ G ∧ shift
   Relation relation() const;          // the monolithic relation (not for raw-code models)
 
-  // {s ∈ C : x1 ∈ S} for a plant set S given on x1's grid in `plant_layout`.
+  // A plant set S as a set of current plant states x1 (space {x1}); the NCS
+  // states it stands for are {s ∈ C : x1 ∈ S}.
   Set lift(const Set& plant_set) const;
   // The initial states (x0, q, ..., q, u0, ..., u0, maximal delays), as grid indices.
   Set initial(const std::vector<std::uint64_t>& x0, const std::vector<std::uint64_t>& u0) const;
@@ -69,18 +76,21 @@ class SENSE_API NcsModel {
   nlohmann::json structure() const;   // the fields above (but the BDDs), for the archive
 };
 
-// Payloads: "valid" (C), "step" (G), optionally "monolithic", then `sets` as named.
+// Payloads: "valid:0", "valid:1", ... (the parts of C), "step" (G), optionally
+// "monolithic", then `sets` as named.
 SENSE_API Archive ncs_archive(const NcsModel& model, const nlohmann::json& provenance,
                               const std::vector<std::pair<std::string, Set>>& sets, bool with_monolithic);
 SENSE_API NcsModel ncs_model_from(const Archive& archive);
 
 // The plant part of a plant archive.
+struct PlantGraph;
 struct PlantModel {
   std::shared_ptr<const Layout> layout;  // slots x (with x'), u
   Relation transitions;
   Set states;
   std::vector<std::pair<std::string, Set>> sets;  // "set:<name>" payloads, without the prefix
   double tau = 0;
+  mutable std::shared_ptr<const PlantGraph> graph;  // plant_graph() caches it here
 };
 SENSE_API PlantModel plant_model_from(const Archive& archive);
 

@@ -1,0 +1,183 @@
+// The SENSE paper's Table 1 reproduced: for each case study and delay pair,
+// the plant |F|, the NCS transitions (ours and the SENSE-compatible count),
+// construction seconds, BDD nodes and peak RSS; one process per case.
+// Writes bench/results/table1.md and table1.csv.
+//   sense_bench_table1 [EXAMPLES_DIR] [RESULTS_DIR] [--cases a,b,...] [--monolithic] [--limit SECONDS]
+#include <sense/abstraction.hpp>
+#include <sense/context.hpp>
+#include <sense/ncs_model.hpp>
+#include <sense/plugin/rule.hpp>
+#include <sense/plugin_registry.hpp>
+#include <sense/problem.hpp>
+
+#include <fmt/format.h>
+#include <poll.h>
+#include <signal.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace {
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+const std::vector<std::pair<int, int>> pairs = {{2, 2}, {2, 3}, {2, 4}, {2, 5}, {3, 2},
+                                                {3, 3}, {3, 4}, {3, 5}, {4, 2}, {4, 3}};
+
+double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+
+// One line per delay pair: case,N,M,|F|,abstraction s,ours,ours s,ours nodes,sense,sense s,sense nodes,monolithic nodes,monolithic s,rss
+// Writes one line per delay pair to `fd` as soon as it is measured.
+void run_case(const std::string& name, const fs::path& file, bool monolithic, int fd) {
+  sense::Context::init({});
+  const sense::Problem p = sense::load_problem(file);
+  const sense::PluginRegistry registry;
+  const auto plant = sense::make_plant(p, registry);
+  const auto start = Clock::now();
+  const auto a = sense::abstract_plant(*plant, p.states, p.inputs, sense::removed_cells(p), {}, sense::Context::get());
+  const double abstraction_seconds = since(start);
+  const sense::PlantModel pm{a.layout, a.transitions, a.state_set, {}, p.sampling.tau, nullptr};
+  const auto rule = registry.create_as<sense::Rule>(sense::PluginKind::rule, "prolonged");
+  const auto ours_options = sense::Options::validate(rule->options(), {}, "prolonged");
+  const auto sense_options = sense::Options::validate(rule->options(), {{"compat", std::string("sense")}}, "prolonged");
+  for (const auto& [n, m] : pairs) {
+    const sense::DelayBounds d{n, n, m, m};
+    auto t = Clock::now();
+    const sense::NcsModel ours = rule->expand({pm, d, std::nullopt}, ours_options, sense::Context::get());
+    const sense::Count ours_count = ours.transitions();
+    const double ours_seconds = since(t);
+    t = Clock::now();
+    const sense::NcsModel compat = rule->expand({pm, d, std::nullopt}, sense_options, sense::Context::get());
+    const sense::Count compat_count = compat.transitions();
+    const double compat_seconds = since(t);
+    std::string mono_nodes = "", mono_seconds = "";
+    if (monolithic && n == 2 && m == 2) {
+      t = Clock::now();
+      const bdd r = ours.monolithic();
+      mono_seconds = fmt::format("{:.3f}", since(t));
+      mono_nodes = std::to_string(bdd_nodecount(r));
+    }
+    rusage usage{};
+    getrusage(RUSAGE_SELF, &usage);
+    const std::string line = fmt::format("{},{},{},{},{:.3f},{},{:.3f},{},{},{:.3f},{},{},{},{:.0f}\n", name, n, m,
+                                         a.stats.transitions.str(), abstraction_seconds, ours_count.str(), ours_seconds,
+                                         ours.nodes(), compat_count.str(), compat_seconds, compat.nodes(), mono_nodes,
+                                         mono_seconds, static_cast<double>(usage.ru_maxrss) / 1024);
+    (void)!write(fd, line.data(), line.size());
+  }
+}
+
+// Runs one case in a child process; a pair that takes longer than the limit
+// ends the case (the remaining pairs are reported as over the limit).
+std::string in_child(const std::string& name, const fs::path& file, bool monolithic, double first_limit,
+                     double pair_limit) {
+  int fds[2];
+  if (pipe(fds) != 0) return "pipe failed";
+  const pid_t pid = fork();
+  if (pid == 0) {
+    close(fds[0]);
+    int code = 0;
+    try {
+      run_case(name, file, monolithic, fds[1]);
+    } catch (const std::exception& e) {
+      const std::string out = std::string("error: ") + e.what() + "\n";
+      (void)!write(fds[1], out.data(), out.size());
+      code = 1;
+    }
+    close(fds[1]);
+    _exit(code);
+  }
+  close(fds[1]);
+  std::string out;
+  char buffer[4096];
+  double limit = first_limit;
+  auto deadline = Clock::now() + std::chrono::duration<double>(limit);
+  bool timed_out = false;
+  while (true) {
+    const double left = std::chrono::duration<double>(deadline - Clock::now()).count();
+    if (left <= 0) {
+      timed_out = true;
+      break;
+    }
+    pollfd p{fds[0], POLLIN, 0};
+    if (poll(&p, 1, static_cast<int>(left * 1000) + 1) <= 0) continue;
+    const ssize_t got = read(fds[0], buffer, sizeof buffer);
+    if (got <= 0) break;
+    out.append(buffer, static_cast<std::size_t>(got));
+    deadline = Clock::now() + std::chrono::duration<double>(pair_limit);
+  }
+  close(fds[0]);
+  if (timed_out) {
+    kill(pid, SIGKILL);
+    const std::size_t done = static_cast<std::size_t>(std::count(out.begin(), out.end(), '\n'));
+    for (std::size_t i = done; i < pairs.size(); ++i) {
+      out += fmt::format("{},{},{},over the {:.0f} s limit\n", name, pairs[i].first, pairs[i].second, pair_limit);
+    }
+  }
+  int status = 0;
+  waitpid(pid, &status, 0);
+  return out;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const fs::path examples = argc > 1 ? argv[1] : "examples";
+  const fs::path results = argc > 2 ? argv[2] : "bench/results";
+  std::vector<std::string> cases = {"di", "robot16", "robot64", "jet", "dcdc", "vehi", "inver"};
+  bool monolithic = false;
+  double pair_limit = 60;
+  for (int i = 3; i < argc; ++i) {
+    const std::string arg = argv[i];
+    if (arg == "--monolithic") monolithic = true;
+    if (arg == "--limit" && i + 1 < argc) pair_limit = std::stod(argv[++i]);
+    if (arg == "--cases" && i + 1 < argc) {
+      cases.clear();
+      std::stringstream list(argv[++i]);
+      for (std::string c; std::getline(list, c, ',');) cases.push_back(c);
+    }
+  }
+  fs::create_directories(results);
+  std::ofstream csv(results / "table1.csv");
+  csv << "case,N,M,plant_transitions,abstraction_seconds,ncs_transitions,ncs_seconds,ncs_bdd_nodes,"
+         "sense_transitions,sense_seconds,sense_bdd_nodes,monolithic_nodes,monolithic_seconds,peak_rss_mib\n";
+  std::ofstream md(results / "table1.md");
+  md << "# The SENSE paper's Table 1, reproduced\n\n"
+     << "`build/release/bin/sense_bench_table1` (one process per case). *ours*: rule `prolonged`, transitions over\n"
+     << "valid codes with channel initialisation (DESIGN.md 4.1); *SENSE*: `compat = \"sense\"`, minterms over all of\n"
+     << "SENSE's variables, the number its tool prints. Seconds: construction of the partitioned model and its exact\n"
+     << "count (no monolithic relation).\n\n"
+     << "| case | (N,M) | plant \\|F\\| | NCS transitions (ours) | s | BDD nodes | SENSE count | s | monolithic nodes | s | peak RSS (MiB) |\n"
+     << "|---|---|---|---|---|---|---|---|---|---|---|\n";
+  for (const std::string& c : cases) {
+    std::cerr << "table 1: " << c << "...\n";
+    const std::string out = in_child(c, examples / (c + ".toml"), monolithic, 300, pair_limit);
+    std::cerr << out;
+    csv << out;
+    std::stringstream lines(out);
+    for (std::string line; std::getline(lines, line);) {
+      std::vector<std::string> f;
+      std::stringstream fields(line);
+      for (std::string x; std::getline(fields, x, ',');) f.push_back(x);
+      if (f.size() < 14) {
+        f.resize(4);
+        md << fmt::format("| {} | ({},{}) | {} |\n", f[0], f[1], f[2], f[3]);
+        continue;
+      }
+      md << fmt::format("| {} | ({},{}) | {} | {} | {} | {} | {} | {} | {} | {} | {} |\n", f[0], f[1], f[2], f[3], f[5],
+                        f[6], f[7], f[8], f[9], f[11], f[12], f[13]);
+    }
+  }
+  std::cerr << "wrote " << (results / "table1.md").string() << "\n";
+  return 0;
+}
