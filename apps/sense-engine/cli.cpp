@@ -62,7 +62,7 @@ std::string command_help(Command& command) {
   command.add_options(visible, hidden, positional);
   std::ostringstream out;
   out << fmt::format("Usage: {} {} {}\n\n{}\n\n", program, command.name(), command.usage(), command.description())
-      << visible << "\n" << common_options();
+      << visible << "\n" << common_options() << command.extra_help();
   return out.str();
 }
 
@@ -215,6 +215,22 @@ int run(int argc, char** argv) {
 }
 
 }  // namespace
+
+std::string plugin_options_help(PluginKind kind, const char* heading) {
+  try {
+    const PluginRegistry registry;
+    std::string out = fmt::format("\n{}:\n", heading);
+    for (const PluginRecord* r : registry.loaded(kind)) {
+      out += fmt::format("  {}  {}\n", r->name, r->summary);
+      for (const OptionSpec& o : registry.create(kind, r->name)->options()) {
+        out += fmt::format("      {} ({}, default {})  {}\n", o.name, to_string(o.type), to_string(o.default_value), o.help);
+      }
+    }
+    return out;
+  } catch (const std::exception&) {
+    return {};  // help never fails because of a plugin
+  }
+}
 
 std::vector<std::unique_ptr<Command>> make_commands() {
   std::vector<std::unique_ptr<Command>> out;

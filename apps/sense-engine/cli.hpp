@@ -33,7 +33,12 @@ class Command {
   virtual void add_options(po::options_description& visible, po::options_description& hidden,
                            po::positional_options_description& positional) = 0;
   virtual int run(const po::variables_map& vm, const Globals& globals) = 0;
+  // Appended to --help: e.g. the options of the plugins the command uses.
+  virtual std::string extra_help() const { return {}; }
 };
+
+// The loaded plugins of a kind with their option schemas, for --help.
+std::string plugin_options_help(PluginKind kind, const char* heading);
 
 std::vector<std::unique_ptr<Command>> make_commands();
 std::unique_ptr<Command> make_dump_command();

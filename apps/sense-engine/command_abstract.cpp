@@ -37,6 +37,10 @@ class AbstractCommand final : public Command {
     positional.add("problem", 1);
   }
 
+  std::string extra_help() const override {
+    return plugin_options_help(PluginKind::plant, "Plant plugins ([plant] plugin) and their options ([plant] options)");
+  }
+
   int run(const po::variables_map& vm, const Globals& globals) override {
     const Problem problem = load_problem(vm["problem"].as<std::string>());
     for (const std::string& w : problem.warnings) log::warning(w);

@@ -86,6 +86,10 @@ class ExpandCommand final : public Command {
     positional.add("plant", 1);
   }
 
+  std::string extra_help() const override {
+    return plugin_options_help(PluginKind::rule, "Rules (--rule) and their options (--rule-option KEY=VALUE)");
+  }
+
   int run(const po::variables_map& vm, const Globals& globals) override {
     const auto start = std::chrono::steady_clock::now();
     const DelayBounds delays = parse_delays(vm["delays"].as<std::string>());

@@ -325,6 +325,16 @@ TEST_F(CliExpand, SenseCompatibleCountOfTheDoubleIntegrator) {
   EXPECT_EQ(nlohmann::json::parse(r.out)["transitions"], k["transitions"]);
 }
 
+TEST_F(CliExpand, HelpListsTheRulesAndTheirOptions) {
+  const Result r = run("expand --help");
+  EXPECT_EQ(r.code, 0);
+  EXPECT_NE(r.out.find("prolonged"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("compat"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("time_varying"), std::string::npos) << r.out;
+  const Result a = run("abstract --help");
+  EXPECT_NE(a.out.find("omega_squared"), std::string::npos) << a.out;
+}
+
 TEST_F(CliExpand, BadInput) {
   Result r = run("expand di.sense --rule prolonged --delays 0,2 -o n.sense");
   EXPECT_EQ(r.code, 1);

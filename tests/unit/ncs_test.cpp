@@ -364,6 +364,26 @@ TEST(Ncs, LiftedSetsAndInitialStates) {
   EXPECT_EQ(init.count(), 1);
 }
 
+TEST(Ncs, ArchiveRoundTripAndKindChecks) {
+  std::mt19937_64 rng(50);
+  const Plant p = random_plant(rng, {5}, {2});
+  const NcsModel model = expand(p.model, "prolonged", constant(3, 2), std::vector<std::uint64_t>{1});
+  const Archive a = decode_archive(encode_archive(ncs_archive(model, nlohmann::json::object(), {}, false)), "m", Context::get());
+  const NcsModel back = ncs_model_from(a);
+  EXPECT_EQ(back.valid_parts.size(), model.valid_parts.size());
+  EXPECT_EQ(back.transitions_symbolic(), model.transitions());
+  EXPECT_EQ(back.states_symbolic(), model.states());
+  // A plant file where an NCS file is expected, and the other way round.
+  Archive plant;
+  plant.layout = p.model.layout;
+  plant.metadata.kind = ArtifactKind::plant;
+  plant.payloads.push_back({"transitions", p.model.transitions.as_set()});
+  plant.payloads.push_back({"states", p.model.states});
+  EXPECT_THROW(ncs_model_from(plant), Error);
+  EXPECT_THROW(plant_model_from(a), Error);
+  EXPECT_NO_THROW(plant_model_from(plant));
+}
+
 TEST(Ncs, BadDelayBoundsAndOptions) {
   std::mt19937_64 rng(49);
   const Plant p = random_plant(rng, {4}, {2});
