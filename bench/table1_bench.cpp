@@ -46,7 +46,7 @@ void run_case(const std::string& name, const fs::path& file, bool monolithic, in
   const auto start = Clock::now();
   const auto a = sense::abstract_plant(*plant, p.states, p.inputs, sense::removed_cells(p), {}, sense::Context::get());
   const double abstraction_seconds = since(start);
-  const sense::PlantModel pm{a.layout, a.transitions, a.state_set, {}, p.sampling.tau, nullptr};
+  const sense::PlantModel pm{a.layout, a.transitions, a.state_set, {}, p.sampling.tau, nullptr, nullptr};
   const auto rule = registry.create_as<sense::Rule>(sense::PluginKind::rule, "prolonged");
   const auto ours_options = sense::Options::validate(rule->options(), {}, "prolonged");
   const auto sense_options = sense::Options::validate(rule->options(), {{"compat", std::string("sense")}}, "prolonged");

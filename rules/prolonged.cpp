@@ -40,50 +40,67 @@ bdd first_flag_clear(const NcsModel& m) {
   return !bdd_ithvar(m.layout->slot(m.q_slots[0]).domains[0].next[0]);
 }
 
-Count sum(const std::vector<Count>& v) {
-  Count total = 0;
-  for (const Count& c : v) total += c;
-  return total;
+using Weight = PlantGraph::Weight;
+
+std::optional<Count> sum(const std::vector<Weight>& v) {
+  Weight total = 0;
+  for (Weight w : v) {
+    if (total + w < total) return std::nullopt;
+    total += w;
+  }
+  Count out = static_cast<std::uint64_t>(total >> 64);
+  out <<= 64;
+  out += static_cast<std::uint64_t>(total);
+  return out;
 }
 
 // Counts as sums over chains of the explicit plant graph (DESIGN.md 4.0): with
 // v_1 = deg and v_{k+1} = A v_k, W_k = 1ᵀ v_k weighs the chains x_k -> ... -> x_1
 // by the plant transitions out of x1. Ours: |R| = |U|^(M-1) Σ_k a_k W_k with
 // a_k the actions allowed while k slots are filled; |C| = |U|^M Σ_k 1ᵀ A^(k-1) 1_S.
-// SENSE: 2^(Bu M) W_N + Σ_c [c = N-1 or 0 -> 0] (A^c deg)(cell 0).
+// SENSE: 2^(Bu M) W_N + Σ_c [c = N-1 or 0 -> 0] (A^c deg)(cell 0). On overflow of
+// the 128-bit sums (or without the graph) the model is counted symbolically.
 void count_explicitly(NcsModel& m, const PlantModel& plant, const ExpansionRequest& r, bool compat) {
   const auto graph = plant_graph(plant);
-  if (!graph) return;  // too large to enumerate: counted on C ∧ G instead
+  if (!graph) return;
   const std::size_t n = m.x_slots.size(), inputs_m = m.u_slots.size();
   const Grid& ug = m.layout->slot(m.input).grid;
   const Count nu = Count(ug.points());
-  std::vector<Count> deg(graph->states), in_set(graph->states);
+  std::vector<Weight> w(graph->states), s(graph->states);
   for (std::uint64_t x = 0; x < graph->states; ++x) {
-    deg[x] = graph->degree[x];
-    in_set[x] = graph->in_state_set[x] ? 1 : 0;
+    w[x] = graph->degree[x];
+    s[x] = graph->in_state_set[x] ? 1 : 0;
   }
   if (compat) {
-    std::vector<Count> w = deg;
     const bool self_loop = graph->has_edge(0, 0);
     Count q_part = 0;
     for (std::size_t c = 0; c < n; ++c) {
-      if (c == n - 1 || self_loop) q_part += w[0];
-      if (c + 1 < n) w = graph->forward(w);
+      if (c == n - 1 || self_loop) q_part += sum({w[0]}).value();
+      if (c + 1 < n) {
+        auto next = graph->forward(w);
+        if (!next) return;
+        w = std::move(*next);
+      }
     }
-    m.transition_count = (Count(1) << (ug.total_bits() * static_cast<int>(inputs_m))) * sum(w) + q_part;
+    const auto total = sum(w);
+    if (!total) return;
+    m.transition_count = (Count(1) << (ug.total_bits() * static_cast<int>(inputs_m))) * *total + q_part;
     return;
   }
   Count power = 1;
   for (std::size_t i = 1; i < inputs_m; ++i) power *= nu;
-  std::vector<Count> w = deg, s = in_set;
   Count transitions = 0, states = 0;
   for (std::size_t k = 1; k <= n; ++k) {
     const Count actions = (k == n || !r.initial_input) ? nu : Count(1);
-    transitions += actions * sum(w);
-    states += sum(s);
+    const auto wk = sum(w), sk = sum(s);
+    if (!wk || !sk) return;
+    transitions += actions * *wk;
+    states += *sk;
     if (k < n) {
-      w = graph->forward(w);
-      s = graph->forward(s);
+      auto nw = graph->forward(w), ns = graph->forward(s);
+      if (!nw || !ns) return;
+      w = std::move(*nw);
+      s = std::move(*ns);
     }
   }
   m.transition_count = power * transitions;

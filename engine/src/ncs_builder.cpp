@@ -5,6 +5,8 @@
 
 #include <fmt/format.h>
 
+#include <memory>
+
 namespace sense {
 
 NcsModel ncs_skeleton(const PlantModel& plant, const NcsLayoutSpec& spec, Context& context) {
@@ -88,7 +90,10 @@ bdd plant_step(const NcsModel& m, const PlantModel& plant, std::size_t u) {
 bdd chain_link(const NcsModel& m, const PlantModel& plant, std::size_t i) {
   const Layout& pl = *plant.layout;
   const std::size_t x = pl.slot_index("x"), pu = pl.slot_index("u");
-  const bdd projected = bdd_exist(plant.transitions.function(), pl.cube({{pu, Copy::current}}));
+  if (!plant.projection) {
+    plant.projection = std::make_shared<const bdd>(bdd_exist(plant.transitions.function(), pl.cube({{pu, Copy::current}})));
+  }
+  const bdd& projected = *plant.projection;
   // x (older) -> x_{i+1}, x' (newer) -> x_i: the relative order (x' above x, x_i above x_{i+1}) is kept.
   return transfer(projected, pl, *m.layout,
                   {{{x, Copy::current}, {m.x_slots[i + 1], Copy::current}}, {{x, Copy::next}, {m.x_slots[i], Copy::current}}});

@@ -203,7 +203,7 @@ PlantModel plant_model_from(const Archive& a) {
   const Space expected{{*x, Copy::current}, {*u, Copy::current}, {*x, Copy::next}};
   if (t.set.space() != expected) throw Error("the plant model's transitions are not over (x, u, x')");
   PlantModel p{a.layout, Relation(a.layout, {*x}, {*u}, {*x}, t.set.function()), a.at("states").set, {},
-               a.metadata.tau.value_or(0), nullptr};
+               a.metadata.tau.value_or(0), nullptr, nullptr};
   for (const Payload& pl : a.payloads) {
     if (pl.name.rfind("set:", 0) == 0) p.sets.emplace_back(pl.name.substr(4), pl.set);
   }

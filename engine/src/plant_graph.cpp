@@ -11,19 +11,16 @@
 
 namespace sense {
 
-std::vector<Count> PlantGraph::forward(const std::vector<Count>& v) const {
-  std::vector<Count> out(states, 0);
+std::optional<std::vector<PlantGraph::Weight>> PlantGraph::forward(const std::vector<Weight>& v) const {
+  std::vector<Weight> out(states, 0);
   for (std::uint64_t x = 0; x < states; ++x) {
-    for (std::uint64_t i = offsets[x]; i < offsets[x + 1]; ++i) out[x] += v[targets[i]];
-  }
-  return out;
-}
-
-std::vector<Count> PlantGraph::backward(const std::vector<Count>& v) const {
-  std::vector<Count> out(states, 0);
-  for (std::uint64_t x = 0; x < states; ++x) {
-    if (v[x] == 0) continue;
-    for (std::uint64_t i = offsets[x]; i < offsets[x + 1]; ++i) out[targets[i]] += v[x];
+    Weight sum = 0;
+    for (std::uint64_t i = offsets[x]; i < offsets[x + 1]; ++i) {
+      const Weight next = sum + v[targets[i]];
+      if (next < sum) return std::nullopt;
+      sum = next;
+    }
+    out[x] = sum;
   }
   return out;
 }
@@ -52,28 +49,42 @@ std::shared_ptr<const PlantGraph> plant_graph(const PlantModel& plant) {
   auto graph = std::make_shared<PlantGraph>();
   graph->states = g.points();
   graph->degree.assign(graph->states, 0);
-  std::vector<std::pair<std::uint64_t, std::uint64_t>> edges;
-  edges.reserve(static_cast<std::size_t>(n));
+  // Edges of F as (from, to) pairs, then a counting sort by source and a
+  // sort of each (short) row: no global sort of millions of pairs.
+  std::vector<std::uint64_t> from_of, to_of;
+  from_of.reserve(static_cast<std::size_t>(n));
+  to_of.reserve(static_cast<std::size_t>(n));
   const detail::SpaceCodec codec(l, plant.transitions.full_space());
   const std::size_t d = g.dimension(), m = l.slot(u).grid.dimension();
   Element e;
   detail::for_each_minterm(plant.transitions.function(), codec.sorted_vars(), [&](const std::vector<std::uint8_t>& bits) {
     if (codec.decode(bits, e)) {
-      const std::uint64_t from = g.flat({e.data(), d}), to = g.flat({e.data() + d + m, d});
+      const std::uint64_t from = g.flat({e.data(), d});
       ++graph->degree[from];
-      edges.emplace_back(from, to);
+      from_of.push_back(from);
+      to_of.push_back(g.flat({e.data() + d + m, d}));
     }
     return true;
   });
-  std::sort(edges.begin(), edges.end());
-  edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
-  graph->offsets.assign(graph->states + 1, 0);
-  graph->targets.reserve(edges.size());
-  for (const auto& [from, to] : edges) {
-    ++graph->offsets[from + 1];
-    graph->targets.push_back(to);
+  std::vector<std::uint64_t> start(graph->states + 1, 0);
+  for (std::uint64_t f : from_of) ++start[f + 1];
+  for (std::uint64_t i = 1; i <= graph->states; ++i) start[i] += start[i - 1];
+  std::vector<std::uint64_t> rows(to_of.size());
+  {
+    std::vector<std::uint64_t> fill(start.begin(), start.end() - 1);
+    for (std::size_t i = 0; i < from_of.size(); ++i) rows[fill[from_of[i]]++] = to_of[i];
   }
-  for (std::uint64_t i = 1; i <= graph->states; ++i) graph->offsets[i] += graph->offsets[i - 1];
+  from_of = {};
+  to_of = {};
+  graph->offsets.assign(graph->states + 1, 0);
+  graph->targets.reserve(rows.size());
+  for (std::uint64_t x = 0; x < graph->states; ++x) {
+    const auto begin = rows.begin() + static_cast<long>(start[x]), end = rows.begin() + static_cast<long>(start[x + 1]);
+    std::sort(begin, end);
+    const auto last = std::unique(begin, end);  // ∃u: one edge per target
+    graph->targets.insert(graph->targets.end(), begin, last);
+    graph->offsets[x + 1] = graph->targets.size();
+  }
   graph->in_state_set.assign(graph->states, false);
   std::vector<std::uint64_t> idx(d);
   plant.states.for_each([&](const Element& s) {

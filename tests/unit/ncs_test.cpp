@@ -67,7 +67,7 @@ Plant random_plant(std::mt19937_64& rng, std::vector<std::uint64_t> x_axes, std:
     xg.unflat(s, idx);
     states = states | Set::point(layout, {{0, Copy::current}}, idx);
   }
-  return Plant{PlantModel{layout, sys.to_relation(layout, 0, 1, 0), states, {}, 1.0, nullptr}, sys, in_set, xg, ug};
+  return Plant{PlantModel{layout, sys.to_relation(layout, 0, 1, 0), states, {}, 1.0, nullptr, nullptr}, sys, in_set, xg, ug};
 }
 
 // ---- the explicit NCS, from DESIGN.md 4.1 / 4.2, written out by hand ----
@@ -333,7 +333,7 @@ TEST(Ncs, SenseCountsOfTheDoubleIntegratorRowOfThePaper) {
   const Problem problem = load_problem(std::string(SENSE_EXAMPLES_DIR) + "/di.toml");
   const auto plant = make_plant(problem, registry());
   const PlantAbstraction a = abstract_plant(*plant, problem.states, problem.inputs, removed_cells(problem), {}, Context::get());
-  const PlantModel pm{a.layout, a.transitions, a.state_set, {}, problem.sampling.tau, nullptr};
+  const PlantModel pm{a.layout, a.transitions, a.state_set, {}, problem.sampling.tau, nullptr, nullptr};
   const std::vector<std::tuple<int, int, std::uint64_t>> table = {
       {2, 2, 14096},  {2, 3, 56336},  {2, 4, 225296}, {2, 5, 901136}, {3, 2, 22832},
       {3, 3, 91184},  {3, 4, 364592}, {3, 5, 1458224}, {4, 2, 38340}, {4, 3, 152964}};

@@ -91,6 +91,7 @@ struct PlantModel {
   std::vector<std::pair<std::string, Set>> sets;  // "set:<name>" payloads, without the prefix
   double tau = 0;
   mutable std::shared_ptr<const PlantGraph> graph;  // plant_graph() caches it here
+  mutable std::shared_ptr<const bdd> projection;    // ∃u F, cached by chain_link()
 };
 SENSE_API PlantModel plant_model_from(const Archive& archive);
 

@@ -22,10 +22,9 @@ struct SENSE_API PlantGraph {
   std::vector<std::uint64_t> degree;     // deg(x)
   std::vector<bool> in_state_set;
 
-  // (A v)[x] = sum over x -> y of v[y]
-  std::vector<Count> forward(const std::vector<Count>& v) const;
-  // (vᵀ A)[y] = sum over x -> y of v[x]
-  std::vector<Count> backward(const std::vector<Count>& v) const;
+  // (A v)[x] = sum over x -> y of v[y], in 128-bit arithmetic; nothing on overflow.
+  __extension__ typedef unsigned __int128 Weight;
+  std::optional<std::vector<Weight>> forward(const std::vector<Weight>& v) const;
   bool has_edge(std::uint64_t from, std::uint64_t to) const;
 };
 
