@@ -13,22 +13,6 @@ namespace {
 
 using namespace sense;
 
-// Channel initialisation and coherent chains, our semantics, as the parts of
-// C: x1 is a plant state; the flags form a suffix (x2..xN fill in order) and
-// a flagged slot holds cell 0; every unflagged older state has a plant
-// transition to the next newer one (one part per link).
-std::vector<bdd> valid_states(const NcsModel& m, const PlantModel& plant) {
-  bdd flags_part = in_state_set(m, plant);
-  const std::size_t flags = m.q_slots.size();
-  for (std::size_t k = flags; k-- > 0;) {
-    flags_part &= flag(m, k) >> cell_zero(m, {m.x_slots[k + 1], Copy::current});
-    if (k + 1 < flags) flags_part &= flag(m, k) >> flag(m, k + 1);
-  }
-  std::vector<bdd> parts{Set(m.layout, m.state_space(), flags_part).function()};
-  for (std::size_t i = 0; i + 1 < m.x_slots.size(); ++i) parts.push_back((!flag(m, i)) >> chain_link(m, plant, i));
-  return parts;
-}
-
 // While the controller has no measurement (xN is q) its action is u0.
 bdd frozen_action(const NcsModel& m, const ExpansionRequest& r) {
   if (!r.initial_input || m.q_slots.empty()) return bddtrue;
@@ -136,7 +120,7 @@ class Prolonged final : public Rule {
       return m;
     }
 
-    m.valid_parts = valid_states(m, r.plant);
+    m.valid_parts = chain_valid_parts(m, r.plant);  // channel initialisation and coherent chains
     m.step = Set(m.layout, m.step_space(),
                  plant_step(m, r.plant, oldest_input) & first_flag_clear(m) & frozen_action(m, r))
                  .function();

@@ -30,14 +30,8 @@ class TimeVarying final : public Rule {
     m.delays = d;
 
     // C: as prolonged (x1 a plant state, flags a suffix, flagged slots in cell 0, coherent chains).
-    bdd flags_part = in_state_set(m, r.plant);
+    m.valid_parts = chain_valid_parts(m, r.plant);
     const std::size_t flags = m.q_slots.size();
-    for (std::size_t k = flags; k-- > 0;) {
-      flags_part &= flag(m, k) >> cell_zero(m, {m.x_slots[k + 1], Copy::current});
-      if (k + 1 < flags) flags_part &= flag(m, k) >> flag(m, k + 1);
-    }
-    m.valid_parts = {Set(m.layout, m.state_space(), flags_part).function()};
-    for (std::size_t i = 0; i + 1 < m.x_slots.size(); ++i) m.valid_parts.push_back((!flag(m, i)) >> chain_link(m, r.plant, i));
 
     // G: the plant moves with u_{i*}, i* = min{ i in [ca_min, ca_max] : N̂_i <= i }.
     std::vector<std::size_t> dca;

@@ -1,4 +1,5 @@
 #include "cli.hpp"
+#include "text.hpp"
 
 #include <sense/context.hpp>
 #include <sense/error.hpp>
@@ -113,10 +114,10 @@ int run(int argc, char** argv) {
 
   // Split at the first word that is not an option (program_options would
   // otherwise let global --help and -v swallow the command's own).
-  std::size_t split = 0;
-  while (split < args.size() && !args[split].empty() && args[split][0] == '-') split += takes_value(args[split]) ? 2 : 1;
-  split = std::min(split, args.size());
-  const std::vector<std::string> before(args.begin(), args.begin() + static_cast<long>(split));
+  std::size_t command_at = 0;
+  while (command_at < args.size() && !args[command_at].empty() && args[command_at][0] == '-') command_at += takes_value(args[command_at]) ? 2 : 1;
+  command_at = std::min(command_at, args.size());
+  const std::vector<std::string> before(args.begin(), args.begin() + static_cast<long>(command_at));
   Parsed global;
   bool show_version = false;
   {
@@ -131,7 +132,7 @@ int run(int argc, char** argv) {
     std::cout << fmt::format("{} {}\n", program, version_string);
     return exit_ok;
   }
-  if (split == args.size()) {
+  if (command_at == args.size()) {
     if (global.help) {
       std::cout << global_help(commands);
       return exit_ok;
@@ -140,8 +141,8 @@ int run(int argc, char** argv) {
     return exit_usage;
   }
 
-  std::string name = args[split];
-  std::vector<std::string> rest(args.begin() + static_cast<long>(split) + 1, args.end());
+  std::string name = args[command_at];
+  std::vector<std::string> rest(args.begin() + static_cast<long>(command_at) + 1, args.end());
   if (name == "help") {
     if (rest.empty()) {
       std::cout << global_help(commands);
@@ -185,26 +186,9 @@ int run(int argc, char** argv) {
     globals.json = global.json;
     globals.progress = !global.quiet && !global.json;
     for (const std::string& entry : global.plugin_paths) {
-      std::size_t start = 0;
-      while (start <= entry.size()) {
-        const std::size_t colon = entry.find(':', start);
-        const std::string dir = entry.substr(start, colon == std::string::npos ? std::string::npos : colon - start);
-        if (!dir.empty()) globals.plugin_search.paths.emplace_back(dir);
-        if (colon == std::string::npos) break;
-        start = colon + 1;
-      }
+      for (const std::string& dir : split(entry, ':')) globals.plugin_search.paths.emplace_back(dir);
     }
-    if (global.plugins) {
-      std::size_t start = 0;
-      const std::string& list = *global.plugins;
-      while (start <= list.size()) {
-        const std::size_t comma = list.find(',', start);
-        const std::string name = list.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
-        if (!name.empty()) globals.plugin_search.selected.push_back(name);
-        if (comma == std::string::npos) break;
-        start = comma + 1;
-      }
-    }
+    if (global.plugins) globals.plugin_search.selected = split(*global.plugins, ',');
     return command->run(vm, globals);
   } catch (const Error& e) {
     if (e.category() == ErrorCategory::usage) return usage_error(command->name(), e.what());

@@ -15,11 +15,6 @@ namespace {
 
 using nlohmann::json;
 
-json count_json(const Count& c) {
-  if (c <= Count(std::numeric_limits<std::uint64_t>::max())) return c.convert_to<std::uint64_t>();
-  return c.str();
-}
-
 // An element in user units, slot by slot: {"x": [10, 10], "u": [1, 1]}.
 json element_json(const Set& set, const Element& e) {
   json out = json::object();
@@ -109,7 +104,7 @@ class DumpCommand final : public Command {
         json space = json::array();
         for (const SlotRef& r : p->set.space()) space.push_back(layout.describe(r));
         payloads.push_back({{"name", p->name}, {"space", space}, {"nodes", p->set.nodes()},
-                            {"elements", count_json(p->set.count())}, {"first", first}});
+                            {"elements", count_to_json<nlohmann::json>(p->set.count())}, {"first", first}});
       }
       j["payloads"] = payloads;
       std::cout << j.dump(2) << '\n';

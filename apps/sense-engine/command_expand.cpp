@@ -55,11 +55,6 @@ std::vector<std::uint64_t> grid_indices(const Grid& grid, const std::string& tex
   return *idx;
 }
 
-nlohmann::json count_json(const Count& c) {
-  if (c <= Count(std::numeric_limits<std::uint64_t>::max())) return c.convert_to<std::uint64_t>();
-  return c.str();
-}
-
 class ExpandCommand final : public Command {
  public:
   std::string_view name() const override { return "expand"; }
@@ -138,8 +133,8 @@ class ExpandCommand final : public Command {
                               {"state_slots", delays.sc_max},
                               {"input_slots", delays.ca_max},
                               {"bdd_variables", model.layout->variables().size()},
-                              {"states", count_json(states)},
-                              {"transitions", count_json(transitions)},
+                              {"states", count_to_json<nlohmann::json>(states)},
+                              {"transitions", count_to_json<nlohmann::json>(transitions)},
                               {"bdd_nodes", model.nodes()},
                               {"nodes_valid", model.nodes() - static_cast<std::size_t>(bdd_nodecount(model.step))},
                               {"valid_parts", model.valid_parts.size()},

@@ -30,6 +30,19 @@ std::vector<double> parse_numbers(std::string_view text, std::string_view option
   return out;
 }
 
+std::vector<std::string> split(std::string_view text, char separator) {
+  std::vector<std::string> out;
+  std::size_t start = 0;
+  while (start <= text.size()) {
+    const std::size_t at = text.find(separator, start);
+    const std::string_view part = text.substr(start, at == std::string_view::npos ? std::string_view::npos : at - start);
+    if (!part.empty()) out.emplace_back(part);
+    if (at == std::string_view::npos) break;
+    start = at + 1;
+  }
+  return out;
+}
+
 std::string table(const std::vector<std::vector<std::string>>& rows, std::string_view indent) {
   std::vector<std::size_t> width;
   for (const auto& row : rows) {

@@ -104,6 +104,18 @@ bdd in_state_set(const NcsModel& m, const PlantModel& plant) {
   return transfer(plant.states.function(), *plant.layout, *m.layout, {{{x, Copy::current}, {m.x_slots[0], Copy::current}}});
 }
 
+std::vector<bdd> chain_valid_parts(const NcsModel& m, const PlantModel& plant) {
+  bdd flags_part = in_state_set(m, plant);
+  const std::size_t flags = m.q_slots.size();
+  for (std::size_t k = flags; k-- > 0;) {
+    flags_part &= flag(m, k) >> cell_zero(m, {m.x_slots[k + 1], Copy::current});
+    if (k + 1 < flags) flags_part &= flag(m, k) >> flag(m, k + 1);
+  }
+  std::vector<bdd> parts{Set(m.layout, m.state_space(), flags_part).function()};
+  for (std::size_t i = 0; i + 1 < m.x_slots.size(); ++i) parts.push_back((!flag(m, i)) >> chain_link(m, plant, i));
+  return parts;
+}
+
 bdd flag(const NcsModel& m, std::size_t k) { return bdd_ithvar(m.layout->slot(m.q_slots.at(k)).domains[0].current[0]); }
 
 bdd cell_zero(const NcsModel& m, SlotRef x) {

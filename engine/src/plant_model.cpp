@@ -5,9 +5,7 @@
 namespace sense {
 
 nlohmann::json abstraction_summary(const AbstractionStats& s) {
-  nlohmann::json transitions = s.transitions <= Count(std::numeric_limits<std::uint64_t>::max())
-                                   ? nlohmann::json(s.transitions.convert_to<std::uint64_t>())
-                                   : nlohmann::json(s.transitions.str());
+  const nlohmann::json transitions = count_to_json<nlohmann::json>(s.transitions);
   return {{"states", s.states},         {"removed", s.removed},
           {"inputs", s.inputs},         {"pairs", s.pairs},
           {"transitions", transitions}, {"deterministic", s.deterministic},

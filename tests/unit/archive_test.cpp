@@ -49,14 +49,7 @@ Fixture make_fixture() {
   return f;
 }
 
-std::string message_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "no error";
-}
+using test::message_of;
 
 // Re-seals edited bytes: fixes the total length and the checksum.
 std::string reseal(std::string bytes) {

@@ -3,6 +3,8 @@
 #include <sense/plugin_registry.hpp>
 #include <sense/problem.hpp>
 
+#include "test_util.hpp"
+
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -10,14 +12,7 @@
 namespace sense {
 namespace {
 
-std::string message_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "no error";
-}
+using test::message_of;
 
 const char* minimal = R"(
 tau = 0.3

@@ -1,16 +1,29 @@
 #pragma once
 // Helpers shared by the unit tests: small layouts and random systems.
 #include <sense/context.hpp>
+#include <sense/error.hpp>
 #include <sense/explicit_system.hpp>
 #include <sense/layout.hpp>
 
+#include <functional>
 #include <memory>
+#include <string>
 #include <random>
 #include <vector>
 
 namespace sense::test {
 
 // A plant layout: state slot x (with next copy) on grid X, input slot u on U.
+// The message of the sense::Error that f throws, or "no error".
+inline std::string message_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "no error";
+}
+
 inline std::shared_ptr<const Layout> plant_layout(const Grid& x, const Grid& u) {
   LayoutBuilder b;
   b.grid("X", x).grid("U", u).slot("x", "X", {"state", true}).slot("u", "U", {"input", false});

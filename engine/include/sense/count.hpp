@@ -3,6 +3,7 @@
 // state spaces), so counts are 512-bit integers whose overflow throws.
 #include <boost/multiprecision/cpp_int.hpp>
 
+#include <cstdint>
 #include <string>
 
 namespace sense {
@@ -11,5 +12,12 @@ using Count = boost::multiprecision::number<boost::multiprecision::cpp_int_backe
     512, 512, boost::multiprecision::unsigned_magnitude, boost::multiprecision::checked, void>>;
 
 inline std::string to_string(const Count& c) { return c.str(); }
+
+// As a JSON value: a number up to 2^64 - 1, beyond that its decimal string.
+template <class Json>
+Json count_to_json(const Count& c) {
+  if (c <= Count(~std::uint64_t{0})) return Json(c.convert_to<std::uint64_t>());
+  return Json(c.str());
+}
 
 }  // namespace sense

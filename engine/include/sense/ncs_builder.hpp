@@ -32,6 +32,10 @@ SENSE_API bdd chain_link(const NcsModel& m, const PlantModel& plant, std::size_t
 SENSE_API bdd in_state_set(const NcsModel& m, const PlantModel& plant);
 // [q flag set] for flag k of m.q_slots.
 SENSE_API bdd flag(const NcsModel& m, std::size_t k);
+// C of the prolonged family, in parts: [x1 a plant state, flags a suffix, a
+// flagged slot in cell 0, valid codes], then one chain link per older slot,
+// ¬q(i+1) -> π(F)(x(i+1) -> xi).
+SENSE_API std::vector<bdd> chain_valid_parts(const NcsModel& m, const PlantModel& plant);
 // [x slot = cell 0] (all index bits zero).
 SENSE_API bdd cell_zero(const NcsModel& m, SlotRef x);
 
