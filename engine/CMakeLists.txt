@@ -29,6 +29,7 @@ add_library(sense_engine SHARED
   src/set.cpp
   src/transfer.cpp
   src/detail/bdd_walk.cpp
+  src/detail/slot_pairs.cpp
   src/detail/space_codec.cpp
 )
 add_library(sense::engine ALIAS sense_engine)

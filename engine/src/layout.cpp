@@ -2,6 +2,8 @@
 #include <sense/error.hpp>
 #include <sense/layout.hpp>
 
+#include "detail/slot_pairs.hpp"
+
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -133,26 +135,7 @@ bdd Layout::box(SlotRef ref, std::span<const std::uint64_t> lo, std::span<const 
 
 Renaming Layout::renaming(const std::vector<std::pair<SlotRef, SlotRef>>& map) const {
   std::vector<int> from_vars, to_vars;
-  for (const auto& [from, to] : map) {
-    const Slot& a = slots_.at(from.slot);
-    const Slot& b = slots_.at(to.slot);
-    if (a.domains.size() != b.domains.size()) {
-      throw Error(fmt::format("cannot rename slot '{}' to '{}': different dimensions", a.name, b.name),
-                  ErrorCategory::internal);
-    }
-    for (std::size_t i = 0; i < a.domains.size(); ++i) {
-      if (a.domains[i].bits != b.domains[i].bits) {
-        throw Error(fmt::format("cannot rename slot '{}' to '{}': axis {} has {} and {} bits", a.name, b.name, i,
-                                a.domains[i].bits, b.domains[i].bits),
-                    ErrorCategory::internal);
-      }
-      const auto& fv = a.domains[i].vars(from.copy);
-      const auto& tv = b.domains[i].vars(to.copy);
-      if (fv.empty() || tv.empty()) throw Error("renaming a copy that does not exist", ErrorCategory::internal);
-      from_vars.insert(from_vars.end(), fv.begin(), fv.end());
-      to_vars.insert(to_vars.end(), tv.begin(), tv.end());
-    }
-  }
+  detail::slot_variable_pairs(*this, *this, map, from_vars, to_vars);
   Renaming r;
   if (from_vars.empty()) return r;
   bddPair* p = bdd_newpair();

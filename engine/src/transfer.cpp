@@ -1,6 +1,8 @@
 #include <sense/error.hpp>
 #include <sense/transfer.hpp>
 
+#include "detail/slot_pairs.hpp"
+
 #include <fmt/format.h>
 
 #include <memory>
@@ -9,24 +11,7 @@ namespace sense {
 
 bdd transfer(const bdd& f, const Layout& from, const Layout& to, const std::vector<std::pair<SlotRef, SlotRef>>& map) {
   std::vector<int> old_vars, new_vars;
-  for (const auto& [a, b] : map) {
-    const Slot& sa = from.slot(a.slot);
-    const Slot& sb = to.slot(b.slot);
-    if (sa.domains.size() != sb.domains.size()) {
-      throw Error(fmt::format("cannot move slot '{}' to '{}': different dimensions", sa.name, sb.name),
-                  ErrorCategory::internal);
-    }
-    for (std::size_t i = 0; i < sa.domains.size(); ++i) {
-      if (sa.domains[i].bits != sb.domains[i].bits) {
-        throw Error(fmt::format("cannot move slot '{}' to '{}': axis {} has {} and {} bits", sa.name, sb.name, i,
-                                sa.domains[i].bits, sb.domains[i].bits),
-                    ErrorCategory::internal);
-      }
-    }
-    const auto va = from.vars(a), vb = to.vars(b);
-    old_vars.insert(old_vars.end(), va.begin(), va.end());
-    new_vars.insert(new_vars.end(), vb.begin(), vb.end());
-  }
+  detail::slot_variable_pairs(from, to, map, old_vars, new_vars);
   if (old_vars.empty() || old_vars == new_vars) return f;
   std::unique_ptr<bddPair, void (*)(bddPair*)> pair(bdd_newpair(), [](bddPair* p) { bdd_freepair(p); });
   bdd_setpairs(pair.get(), old_vars.data(), new_vars.data(), static_cast<int>(old_vars.size()));
