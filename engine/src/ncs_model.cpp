@@ -36,6 +36,29 @@ Space NcsModel::step_space() const {
   return s;
 }
 
+Space NcsModel::pair_space() const {
+  Space s = state_space();
+  s.push_back({input, Copy::current});
+  return s;
+}
+
+Set NcsModel::pre_pairs(const Set& z) const {
+  if (z.layout() != layout || z.space() != state_space()) {
+    throw Error("internal: pre of a set that is not over the NCS state", ErrorCategory::internal);
+  }
+  // Z at the successor: fresh slots read their next copy, shifted slots their source.
+  std::vector<std::pair<SlotRef, SlotRef>> successor;
+  for (std::size_t f : fresh) successor.push_back({{f, Copy::current}, {f, Copy::next}});
+  for (const auto& [from, to] : shift) successor.push_back({{to, Copy::current}, {from, Copy::current}});
+  const bdd z_next = layout->renaming(successor).apply(z.function());
+  Space fresh_next;
+  for (std::size_t f : fresh) fresh_next.push_back({f, Copy::next});
+  const bdd fresh_cube = layout->cube(fresh_next);
+  bdd out = bdd_exist(step, fresh_cube) & bdd_appall(step, z_next, bddop_imp, fresh_cube);
+  for (const bdd& part : valid_parts) out &= part;
+  return Set(layout, pair_space(), out);
+}
+
 Space NcsModel::full_space() const {
   Space s = state_space();
   s.push_back({input, Copy::current});

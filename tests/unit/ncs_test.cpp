@@ -364,6 +364,43 @@ TEST(Ncs, LiftedSetsAndInitialStates) {
   EXPECT_EQ(init.count(), 1);
 }
 
+// The partitioned pre equals the monolithic controllable predecessor.
+TEST(Ncs, PartitionedPreEqualsTheMonolithicOne) {
+  std::mt19937_64 rng(51);
+  int nonempty = 0;
+  for (const auto& [rule, d] : std::vector<std::pair<std::string, DelayBounds>>{
+           {"prolonged", constant(1, 1)}, {"prolonged", constant(2, 2)}, {"prolonged", constant(3, 2)},
+           {"prolonged", constant(2, 3)}, {"time_varying", {1, 2, 1, 2}}}) {
+    for (int round = 0; round < 4; ++round) {
+      const Plant p = random_plant(rng, {4, 2}, {2});
+      const NcsModel m = expand(p.model, rule, d, std::vector<std::uint64_t>{1});
+      const Relation r = m.relation();
+      // A random target set of NCS states: C and a random set of x1 values.
+      Set targets = Set::empty(p.model.layout, {{0, Copy::current}});
+      std::vector<std::uint64_t> idx(2);
+      for (std::uint64_t x = 0; x < p.xg.points(); ++x) {
+        if (rng() % 2) continue;
+        p.xg.unflat(x, idx);
+        targets = targets | Set::point(p.model.layout, {{0, Copy::current}}, idx);
+      }
+      const Set z = Set(m.layout, m.state_space(), m.valid()).product(m.lift(targets));
+      const Set zs(m.layout, m.state_space(), z.function());
+      // Monolithic: some successor, and every successor in Z.
+      std::vector<std::pair<SlotRef, SlotRef>> to_next;
+      for (std::size_t s : m.state) to_next.push_back({{s, Copy::current}, {s, Copy::next}});
+      const bdd z_next = m.layout->renaming(to_next).apply(zs.function());
+      Space next;
+      for (std::size_t s : m.state) next.push_back({s, Copy::next});
+      const bdd cube = m.layout->cube(next);
+      const bdd expected = bdd_exist(r.function(), cube) & bdd_appall(r.function(), z_next, bddop_imp, cube);
+      const Set got = m.pre_pairs(zs);
+      EXPECT_EQ(got.function(), Set(m.layout, m.pair_space(), expected).function()) << rule << " round " << round;
+      nonempty += !got.is_empty();
+    }
+  }
+  EXPECT_GT(nonempty, 10);
+}
+
 TEST(Ncs, ArchiveRoundTripAndKindChecks) {
   std::mt19937_64 rng(50);
   const Plant p = random_plant(rng, {5}, {2});

@@ -67,6 +67,15 @@ class SENSE_API NcsModel {
   bdd monolithic() const;             // C ∧ G ∧ shift
   Relation relation() const;          // the monolithic relation (not for raw-code models)
 
+  // The controllable predecessor on the partitioned form (DESIGN.md 5):
+  //   pre(Z) = C ∧ (∃s'_fresh. G) ∧ ∀s'_fresh. (G → Z[s'_shift := σ(s, a)])
+  // Z is renamed (fresh slots to their next copies, shifted slots to their
+  // sources) instead of quantifying over the copied slots; only the fresh next
+  // slots are quantified. Returns the state-action pairs (over state, input)
+  // whose successors all lie in Z, and that have one.
+  Set pre_pairs(const Set& z) const;
+  Space pair_space() const;           // state, action
+
   // A plant set S as a set of current plant states x1 (space {x1}); the NCS
   // states it stands for are {s ∈ C : x1 ∈ S}.
   Set lift(const Set& plant_set) const;
