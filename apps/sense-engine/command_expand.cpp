@@ -128,6 +128,10 @@ class ExpandCommand final : public Command {
     nlohmann::json provenance = plant_archive.metadata.extra;
     provenance["plant_file"] = plant_file;
     const Count states = model.states(), transitions = model.transitions();
+    // Node counts walk the BDDs: each once.
+    const std::size_t nodes = model.nodes(), step_nodes = static_cast<std::size_t>(bdd_nodecount(model.step));
+    std::vector<bdd> parts = model.valid_parts;
+    const std::size_t valid_nodes = static_cast<std::size_t>(bdd_anodecount(parts.data(), static_cast<int>(parts.size())));
     nlohmann::json summary = {{"rule", model.rule},
                               {"delays", {{"sc", {delays.sc_min, delays.sc_max}}, {"ca", {delays.ca_min, delays.ca_max}}}},
                               {"state_slots", delays.sc_max},
@@ -135,10 +139,10 @@ class ExpandCommand final : public Command {
                               {"bdd_variables", model.layout->variables().size()},
                               {"states", count_to_json<nlohmann::json>(states)},
                               {"transitions", count_to_json<nlohmann::json>(transitions)},
-                              {"bdd_nodes", model.nodes()},
-                              {"nodes_valid", model.nodes() - static_cast<std::size_t>(bdd_nodecount(model.step))},
+                              {"bdd_nodes", nodes},
+                              {"nodes_valid", valid_nodes},
                               {"valid_parts", model.valid_parts.size()},
-                              {"nodes_step", bdd_nodecount(model.step)},
+                              {"nodes_step", step_nodes},
                               {"raw_codes", model.raw_codes},
                               {"seconds", seconds}};
     provenance["expansion"] = summary;
@@ -155,7 +159,7 @@ class ExpandCommand final : public Command {
           {"delays", fmt::format("sensor [{}, {}], actuator [{}, {}]", delays.sc_min, delays.sc_max, delays.ca_min, delays.ca_max)},
           {"states", states.str()},
           {"transitions", transitions.str()},
-          {"BDD nodes", fmt::format("{} (C in {} parts, G {})", model.nodes(), model.valid_parts.size(), bdd_nodecount(model.step))},
+          {"BDD nodes", fmt::format("{} (C {} in {} parts, G {})", nodes, valid_nodes, model.valid_parts.size(), step_nodes)},
           {"BDD variables", std::to_string(model.layout->variables().size())},
           {"seconds", fmt::format("{:.3f}", seconds)}};
       if (monolithic) rows.push_back({"monolithic", std::to_string(summary["monolithic_nodes"].get<std::size_t>()) + " nodes"});
