@@ -43,6 +43,7 @@ set(CMAKE_RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/bin")
 add_subdirectory(engine)
 add_subdirectory(plants)
 add_subdirectory(rules)
+add_subdirectory(specs)
 add_subdirectory(apps)
 
 # The SDK as a CMake package: find_package(sense) gives sense::engine and

@@ -11,14 +11,17 @@ add_library(sense_engine SHARED
   src/atomic_file.cpp
   src/context.cpp
   src/error.cpp
+  src/controller.cpp
   src/explicit_system.cpp
   src/expression_plant.cpp
+  src/game.cpp
   src/grid.cpp
   src/layout.cpp
   src/log.cpp
   src/memory.cpp
   src/ncs_builder.cpp
   src/ncs_model.cpp
+  src/ncs_state.cpp
   src/options.cpp
   src/plant_graph.cpp
   src/plant_model.cpp
@@ -27,6 +30,7 @@ add_library(sense_engine SHARED
   src/problem.cpp
   src/relation.cpp
   src/set.cpp
+  src/synthesis.cpp
   src/transfer.cpp
   src/detail/bdd_walk.cpp
   src/detail/slot_pairs.cpp

@@ -8,6 +8,8 @@ add_executable(sense-engine
   command_abstract.cpp
   command_plugins.cpp
   command_expand.cpp
+  command_synthesize.cpp
+  stages.cpp
   text.cpp
 )
 target_link_libraries(sense-engine PRIVATE sense::engine Boost::program_options fmt::fmt)

@@ -220,6 +220,7 @@ std::vector<std::unique_ptr<Command>> make_commands() {
   std::vector<std::unique_ptr<Command>> out;
   out.push_back(make_abstract_command());
   out.push_back(make_expand_command());
+  out.push_back(make_synthesize_command());
   out.push_back(make_dump_command());
   out.push_back(make_set_command());
   out.push_back(make_plugins_command());

@@ -46,6 +46,7 @@ std::unique_ptr<Command> make_set_command();
 std::unique_ptr<Command> make_abstract_command();
 std::unique_ptr<Command> make_expand_command();
 std::unique_ptr<Command> make_plugins_command();
+std::unique_ptr<Command> make_synthesize_command();
 
 // Exit codes (docs/cli.md).
 inline constexpr int exit_ok = 0;

@@ -1,5 +1,6 @@
 // sense-engine abstract PROBLEM.toml -o plant.sense: the plant abstraction.
 #include "cli.hpp"
+#include "stages.hpp"
 #include "text.hpp"
 
 #include <sense/abstraction.hpp>
@@ -45,36 +46,19 @@ class AbstractCommand final : public Command {
     const Problem problem = load_problem(vm["problem"].as<std::string>());
     for (const std::string& w : problem.warnings) log::warning(w);
     const PluginRegistry registry(globals.plugin_search);
-    const auto plant = make_plant(problem, registry);
-    AbstractionOptions options;
-    options.threads = vm["threads"].as<unsigned>();
-    options.progress = globals.progress;
+    AbstractStage stage{problem, vm["output"].as<std::string>(), {}};
+    stage.options.threads = vm["threads"].as<unsigned>();
+    stage.options.progress = globals.progress;
     const std::string how = vm["construction"].as<std::string>();
-    if (how == "transitions") options.construction = BulkConstruction::transitions;
-    else if (how == "bounds") options.construction = BulkConstruction::bounds;
+    if (how == "transitions") stage.options.construction = BulkConstruction::transitions;
+    else if (how == "bounds") stage.options.construction = BulkConstruction::bounds;
     else if (how != "auto") throw Error("--construction must be auto, transitions or bounds", ErrorCategory::usage);
-    const PlantAbstraction a = abstract_plant(*plant, problem.states, problem.inputs, removed_cells(problem), options,
-                                              Context::get());
-    const std::string output = vm["output"].as<std::string>();
-    write_archive(output, plant_archive(problem, *plant, a));
-
-    const AbstractionStats& s = a.stats;
+    const nlohmann::json j = run_abstract(stage, registry);
     if (globals.json) {
-      nlohmann::json j = abstraction_summary(s);
-      j["file"] = output;
-      j["problem"] = problem.name;
       std::cout << j.dump(2) << '\n';
     } else {
-      std::cout << fmt::format("{}: plant abstraction of '{}' written to {}\n", program, problem.name, output)
-                << table({{"states", std::to_string(s.states) + (s.removed ? fmt::format(" ({} removed)", s.removed) : "")},
-                          {"inputs", std::to_string(s.inputs)},
-                          {"pairs", std::to_string(s.pairs)},
-                          {"transitions", s.transitions.str()},
-                          {"deterministic", s.deterministic ? "yes" : "no"},
-                          {"BDD nodes", std::to_string(s.bdd_nodes)},
-                          {"threads", std::to_string(s.threads)},
-                          {"seconds", fmt::format("{:.3f} ({:.3f} boxes, {:.3f} BDD)", s.seconds, s.seconds_explicit,
-                                                  s.seconds_bdd)}});
+      std::cout << fmt::format("{}: plant abstraction of '{}' written to {}\n", program, problem.name, stage.output)
+                << abstract_table(j);
     }
     return exit_ok;
   }

@@ -5,6 +5,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <charconv>
 
 namespace sense {
 namespace {
@@ -20,6 +21,37 @@ Count raw_count(const bdd& f, const Layout& layout, const Space& space) {
 }
 
 }  // namespace
+
+DelayBounds parse_delay_bounds(std::string_view text, std::string_view what) {
+  auto bad = [&] {
+    return Error(fmt::format("{} '{}': expected N,M or Nmin:Nmax,Mmin:Mmax (whole sampling periods)", what, text),
+                 ErrorCategory::usage);
+  };
+  auto whole = [&](std::string_view t) {
+    int v = 0;
+    const auto [end, ec] = std::from_chars(t.data(), t.data() + t.size(), v);
+    if (ec != std::errc() || end != t.data() + t.size() || t.empty()) throw bad();
+    return v;
+  };
+  auto range = [&](std::string_view part) {
+    const std::size_t colon = part.find(':');
+    if (colon == std::string_view::npos) {
+      const int v = whole(part);
+      return std::make_pair(v, v);
+    }
+    return std::make_pair(whole(part.substr(0, colon)), whole(part.substr(colon + 1)));
+  };
+  const std::size_t comma = text.find(',');
+  if (comma == std::string_view::npos || text.find(',', comma + 1) != std::string_view::npos) throw bad();
+  const auto [sc_min, sc_max] = range(text.substr(0, comma));
+  const auto [ca_min, ca_max] = range(text.substr(comma + 1));
+  const DelayBounds d{sc_min, sc_max, ca_min, ca_max};
+  if (d.sc_min < 1 || d.ca_min < 1) {
+    throw Error(fmt::format("{} '{}': every bound must be at least 1 (one slot is the plant's own step)", what, text));
+  }
+  if (d.sc_min > d.sc_max || d.ca_min > d.ca_max) throw Error(fmt::format("{} '{}': a minimum exceeds its maximum", what, text));
+  return d;
+}
 
 bdd NcsModel::valid() const {
   bdd out = bddtrue;

@@ -3,6 +3,7 @@
 #include <sense/plugin/plant.hpp>
 #include <sense/plugin/plugin.hpp>
 #include <sense/plugin/rule.hpp>
+#include <sense/plugin/spec.hpp>
 
 namespace sense {
 
@@ -10,5 +11,13 @@ Plugin::~Plugin() = default;
 PlantEvaluator::~PlantEvaluator() = default;
 Plant::~Plant() = default;
 Rule::~Rule() = default;
+Specification::~Specification() = default;
+
+bdd allowed_states(const SynthesisRequest& request) {
+  bdd out = request.game.valid();
+  if (request.safe) out &= request.game.lift(request.safe->second);
+  for (const auto& [name, set] : request.avoid) out &= !request.game.lift(set);
+  return out;
+}
 
 }  // namespace sense

@@ -3,8 +3,11 @@
 #include <sense/memory.hpp>
 #include <sense/plugin_registry.hpp>
 #include <sense/problem.hpp>
+#include <sense/ncs_model.hpp>
 
 #include <fmt/format.h>
+
+#include <cmath>
 #include <toml++/toml.h>
 
 #include <fstream>
@@ -122,6 +125,74 @@ class Reader {
   std::string file_;
 };
 
+void parse_pipeline(const toml::table& root, const Reader& r, Problem& p) {
+  PipelineSpec& s = p.pipeline;
+  if (const toml::node* d = root.get("delays")) {
+    if (const toml::array* a = d->as_array()) {
+      const std::vector<double> v = r.numbers(d, "delays");
+      if (v.size() != 2 || v[0] != std::floor(v[0]) || v[1] != std::floor(v[1])) {
+        r.fail("delays", "expected [N, M] (whole sampling periods) or a string \"Nmin:Nmax,Mmin:Mmax\"");
+      }
+      (void)a;
+      s.delays = fmt::format("{},{}", static_cast<long long>(v[0]), static_cast<long long>(v[1]));
+    } else {
+      s.delays = r.text(d, "delays");
+    }
+    parse_delay_bounds(*s.delays, fmt::format("{}: delays", p.file.string()));  // checked now, used later
+  }
+  if (const toml::node* rule = root.get("rule")) {
+    if (const toml::table* t = rule->as_table()) {
+      for (const auto& [k, v] : *t) {
+        if (k.str() != "name" && k.str() != "options") r.fail("rule." + std::string(k.str()), "unknown key (name, options)");
+      }
+      s.rule = r.text(t->get("name"), "rule.name");
+      if (const toml::table* o = (*t)["options"].as_table()) {
+        for (const auto& [k, v] : *o) s.rule_options[std::string(k.str())] = r.option(v, "rule.options." + std::string(k.str()));
+      }
+    } else {
+      s.rule = r.text(rule, "rule");
+    }
+  }
+  if (const toml::node* init = root.get("initial")) {
+    const toml::table* t = init->as_table();
+    if (!t) r.fail("initial", "expected a table { state = [...], input = [...] }");
+    for (const auto& [k, v] : *t) {
+      if (k.str() != "state" && k.str() != "input") r.fail("initial." + std::string(k.str()), "unknown key (state, input)");
+    }
+    if (t->contains("state")) s.initial_state = r.numbers(t->get("state"), "initial.state");
+    if (t->contains("input")) s.initial_input = r.numbers(t->get("input"), "initial.input");
+    if (s.initial_state && s.initial_state->size() != p.states.dimension()) {
+      r.fail("initial.state", fmt::format("has {} values, the state grid has {} dimensions", s.initial_state->size(), p.states.dimension()));
+    }
+    if (s.initial_input && s.initial_input->size() != p.inputs.dimension()) {
+      r.fail("initial.input", fmt::format("has {} values, the input grid has {} dimensions", s.initial_input->size(), p.inputs.dimension()));
+    }
+  }
+  if (const toml::node* spec = root.get("spec")) {
+    const toml::table* t = spec->as_table();
+    if (!t) r.fail("spec", "expected a table { name = \"...\", targets = [...] }");
+    for (const auto& [k, v] : *t) {
+      const std::string key(k.str());
+      if (key != "name" && key != "targets" && key != "avoid" && key != "safe" && key != "options") {
+        r.fail("spec." + key, "unknown key (name, targets, avoid, safe, options)");
+      }
+    }
+    s.spec = r.text(t->get("name"), "spec.name");
+    if (t->contains("targets")) s.targets = r.texts(t->get("targets"), "spec.targets");
+    if (t->contains("avoid")) s.avoid = r.texts(t->get("avoid"), "spec.avoid");
+    if (t->contains("safe")) s.safe = r.text(t->get("safe"), "spec.safe");
+    if (const toml::table* o = (*t)["options"].as_table()) {
+      for (const auto& [k, v] : *o) s.spec_options[std::string(k.str())] = r.option(v, "spec.options." + std::string(k.str()));
+    }
+    std::vector<std::string> names = s.targets;
+    names.insert(names.end(), s.avoid.begin(), s.avoid.end());
+    if (s.safe) names.push_back(*s.safe);
+    for (const std::string& n : names) {
+      if (!p.find_set(n)) r.fail("spec", fmt::format("names the set '{}', which [sets] does not define", n));
+    }
+  }
+}
+
 }  // namespace
 
 const NamedSet* Problem::find_set(std::string_view name) const {
@@ -219,6 +290,7 @@ Problem parse_problem(std::string_view text, const std::filesystem::path& name) 
       p.sets.push_back(r.named_set(*t, key, std::string(k.str()), dims));
     }
   }
+  parse_pipeline(root, r, p);
   // Obstacles outside the domain remove nothing: worth a warning, not an error.
   for (const NamedSet& o : p.obstacles) {
     for (const Box& b : o.boxes) {

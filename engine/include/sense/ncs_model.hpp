@@ -30,6 +30,11 @@ struct DelayBounds {
   int ca_min = 1, ca_max = 1;  // controller-to-actuator (input slots M = ca_max)
 };
 
+// "N,M" (constant delays) or "Nmin:Nmax,Mmin:Mmax" (ranges), in sampling
+// periods; every bound at least 1 and min <= max. `what` names the source in
+// messages (e.g. "--delays"). Throws sense::Error.
+SENSE_API DelayBounds parse_delay_bounds(std::string_view text, std::string_view what);
+
 class SENSE_API NcsModel {
  public:
   std::shared_ptr<const Layout> layout;

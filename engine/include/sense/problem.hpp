@@ -13,6 +13,7 @@
 #include <filesystem>
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -46,6 +47,19 @@ struct PlantSpec {
   ExpressionPlantSpec expressions;
 };
 
+// The later stages of `run`: the network, the rule, the initial state, the specification.
+struct PipelineSpec {
+  std::optional<std::string> delays;                 // "N,M" or "Nmin:Nmax,Mmin:Mmax" (parse_delay_bounds)
+  std::string rule = "prolonged";
+  std::map<std::string, OptionValue> rule_options;
+  std::optional<std::vector<double>> initial_state;  // x0, user units
+  std::optional<std::vector<double>> initial_input;  // u0, user units
+  std::string spec;                                  // empty: no synthesis
+  std::vector<std::string> targets, avoid;           // set names
+  std::optional<std::string> safe;
+  std::map<std::string, OptionValue> spec_options;
+};
+
 struct SENSE_API Problem {
   std::filesystem::path file;
   std::string name;
@@ -56,6 +70,7 @@ struct SENSE_API Problem {
   Grid inputs;
   std::vector<NamedSet> obstacles;  // removed from the state set before the abstraction (OUTER)
   std::vector<NamedSet> sets;       // targets, safe sets, avoid sets for later stages
+  PipelineSpec pipeline;
   std::vector<std::string> warnings;
 
   const NamedSet* find_set(std::string_view name) const;

@@ -1,0 +1,72 @@
+// sense-engine synthesize ncs.sense --spec NAME ...: a controller.
+#include "cli.hpp"
+#include "stages.hpp"
+#include "text.hpp"
+
+#include <sense/error.hpp>
+
+#include <fmt/format.h>
+
+#include <iostream>
+
+namespace sense::cli {
+namespace {
+
+class SynthesizeCommand final : public Command {
+ public:
+  std::string_view name() const override { return "synthesize"; }
+  std::string_view summary() const override { return "synthesize a controller for an NCS model and a specification"; }
+  std::string_view usage() const override { return "ncs.sense --spec NAME [--target SET ...] [--avoid SET ...] -o controller.sense"; }
+  std::string_view description() const override {
+    return "Runs a specification plugin's fixed point on the NCS model (the controllable predecessor on the\n"
+           "partitioned form) and writes the controller: every admissible action of every winning state,\n"
+           "its modes for dynamic controllers, and the specification for verify. Sets refer to the current\n"
+           "plant state x1: a set name of the model's file (from the problem's [sets]) or a box lo:hi,lo:hi.";
+  }
+  void add_options(po::options_description& visible, po::options_description& hidden,
+                   po::positional_options_description& positional) override {
+    visible.add_options()
+        ("spec", po::value<std::string>()->required()->value_name("NAME"), "the specification plugin")
+        ("target", po::value<std::vector<std::string>>()->composing()->value_name("SET"), "a target set (repeatable; one per mode for generalized_recurrence)")
+        ("avoid", po::value<std::vector<std::string>>()->composing()->value_name("SET"), "a set never to enter (repeatable)")
+        ("safe", po::value<std::string>()->value_name("SET"), "the set to stay in")
+        ("spec-option", po::value<std::vector<std::string>>()->composing()->value_name("KEY=VALUE"), "an option of the specification (repeatable)")
+        ("initial-state", po::value<std::string>()->value_name("X0"),
+         "check this plant state (with the model's initial input) against the domain; default: the model's initial state")
+        ("output,o", po::value<std::string>()->required()->value_name("FILE"), "the controller to write");
+    hidden.add_options()("ncs", po::value<std::string>()->required(), "the NCS model");
+    positional.add("ncs", 1);
+  }
+  std::string extra_help() const override {
+    return plugin_options_help(PluginKind::spec, "Specifications (--spec) and their options (--spec-option KEY=VALUE)");
+  }
+
+  int run(const po::variables_map& vm, const Globals& globals) override {
+    SynthesizeStage stage;
+    stage.ncs_file = vm["ncs"].as<std::string>();
+    stage.spec = vm["spec"].as<std::string>();
+    auto many = [&](const char* key) {
+      return vm.count(key) ? vm[key].as<std::vector<std::string>>() : std::vector<std::string>{};
+    };
+    stage.targets = many("target");
+    stage.avoid = many("avoid");
+    if (vm.count("safe")) stage.safe = vm["safe"].as<std::string>();
+    stage.spec_options = key_values(many("spec-option"), "--spec-option");
+    if (vm.count("initial-state")) stage.initial_state = parse_numbers(vm["initial-state"].as<std::string>(), "--initial-state");
+    stage.output = vm["output"].as<std::string>();
+    const PluginRegistry registry(globals.plugin_search);
+    const nlohmann::json summary = run_synthesize(stage, registry);
+    if (globals.json) {
+      std::cout << summary.dump(2) << '\n';
+    } else {
+      std::cout << fmt::format("{}: controller written to {}\n", program, stage.output) << synthesize_table(summary);
+    }
+    return exit_ok;
+  }
+};
+
+}  // namespace
+
+std::unique_ptr<Command> make_synthesize_command() { return std::make_unique<SynthesizeCommand>(); }
+
+}  // namespace sense::cli

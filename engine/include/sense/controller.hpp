@@ -1,0 +1,85 @@
+#pragma once
+// Controller: a state-action relation over an NCS model's state (all
+// admissible actions), with its domain and, for dynamic controllers, modes
+// and their switching sets (DESIGN.md 5).
+//
+// Mode logic (one step, also followed by verify, simulate and codegen): in
+// mode k at state s, if s lies in advance(k) the mode becomes (k+1) mod K;
+// then the action is one of pairs(k') at s. A static controller has one mode
+// whose advance set is empty (recurrence: its target, back to mode 0).
+#include <sense/archive.hpp>
+#include <sense/bdd.hpp>
+#include <sense/export.hpp>
+#include <sense/layout.hpp>
+#include <sense/ncs_model.hpp>
+#include <sense/set.hpp>
+
+#include <nlohmann/json.hpp>
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace sense {
+
+struct ControllerMode {
+  std::string target;  // the set this mode drives to (empty for static controllers)
+  bdd pairs;           // admissible (state, action) pairs
+  bdd advance;         // states at which the mode advances to the next one
+};
+
+// The specification a controller enforces, as verify checks it. Sets are
+// plant sets lifted to x1 (space {x1}), by name.
+struct SpecificationSets {
+  std::string kind;                  // safety | reach | persistence | recurrence (GF of every target)
+  std::vector<std::pair<std::string, Set>> targets;
+  std::vector<std::pair<std::string, Set>> avoid;
+  std::optional<std::pair<std::string, Set>> safe;
+};
+
+class SENSE_API Controller {
+ public:
+  std::shared_ptr<const Layout> layout;
+  Space state;                        // the NCS state (current copies)
+  std::size_t input = 0;              // the action slot
+  std::vector<ControllerMode> modes;  // at least one
+  bdd domain;                         // states where the controller is defined (every mode)
+  std::string spec;                   // the plugin that wrote it, e.g. "generalized_recurrence"
+  SpecificationSets specification;
+  std::string policy;                 // determinisation policy; empty: all admissible actions
+  nlohmann::json ncs;                 // the NCS model's structure (slot roles), as in its file
+  nlohmann::json provenance;          // plant, rule, delays, synthesis summary
+  // Named sets over x1 for pictures and reports ("obstacles" and the problem's sets).
+  std::vector<std::pair<std::string, Set>> sets;
+  std::string rule;                   // of the NCS model
+  std::optional<double> tau;
+  std::optional<std::pair<int, int>> delays;
+
+  Space pair_space() const;
+  bool deterministic() const noexcept { return !policy.empty(); }
+  // The mode used at `state` when the controller is in mode `mode` (after advancing).
+  std::size_t effective_mode(const Element& state, std::size_t mode) const;
+  // Admissible actions (input-grid indices) at `state` in mode `mode` (after advancing).
+  std::vector<Element> actions(const Element& state, std::size_t mode) const;
+  Count domain_size() const;
+};
+
+SENSE_API Archive controller_archive(const Controller& controller);
+SENSE_API Controller controller_from(const Archive& archive);
+
+enum class DeterminizationPolicy { first, last, min, max, random };
+SENSE_API DeterminizationPolicy determinization_policy_from(std::string_view name);  // throws sense::Error
+SENSE_API std::string_view to_string(DeterminizationPolicy policy);
+
+// One action per state of the domain and mode, chosen by the policy:
+//   first / last: the first / last admissible action in index order (the order
+//                 `explore` lists them);
+//   min / max:    the admissible action of least / greatest Euclidean norm in
+//                 user units (ties: the first in index order);
+//   random:       uniform among the admissible actions, per state, seeded.
+SENSE_API Controller determinize(const Controller& controller, DeterminizationPolicy policy, std::uint64_t seed = 0);
+
+}  // namespace sense
