@@ -32,6 +32,7 @@ add_library(sense_engine SHARED
   src/set.cpp
   src/synthesis.cpp
   src/transfer.cpp
+  src/verification.cpp
   src/detail/bdd_walk.cpp
   src/detail/slot_pairs.cpp
   src/detail/space_codec.cpp

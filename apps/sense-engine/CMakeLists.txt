@@ -9,6 +9,11 @@ add_executable(sense-engine
   command_plugins.cpp
   command_expand.cpp
   command_synthesize.cpp
+  command_verify.cpp
+  command_explore.cpp
+  command_coverage.cpp
+  command_run.cpp
+  artifacts.cpp
   stages.cpp
   text.cpp
 )

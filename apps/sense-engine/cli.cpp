@@ -218,9 +218,14 @@ std::string plugin_options_help(PluginKind kind, const char* heading) {
 
 std::vector<std::unique_ptr<Command>> make_commands() {
   std::vector<std::unique_ptr<Command>> out;
+  out.push_back(make_run_command());
   out.push_back(make_abstract_command());
   out.push_back(make_expand_command());
   out.push_back(make_synthesize_command());
+  out.push_back(make_determinize_command());
+  out.push_back(make_verify_command());
+  out.push_back(make_explore_command());
+  out.push_back(make_coverage_command());
   out.push_back(make_dump_command());
   out.push_back(make_set_command());
   out.push_back(make_plugins_command());

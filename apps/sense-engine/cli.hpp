@@ -47,6 +47,11 @@ std::unique_ptr<Command> make_abstract_command();
 std::unique_ptr<Command> make_expand_command();
 std::unique_ptr<Command> make_plugins_command();
 std::unique_ptr<Command> make_synthesize_command();
+std::unique_ptr<Command> make_determinize_command();
+std::unique_ptr<Command> make_verify_command();
+std::unique_ptr<Command> make_explore_command();
+std::unique_ptr<Command> make_coverage_command();
+std::unique_ptr<Command> make_run_command();
 
 // Exit codes (docs/cli.md).
 inline constexpr int exit_ok = 0;

@@ -3,6 +3,7 @@
 // one-stage commands and `run` call the same code. Each writes its artifact
 // and returns its summary (the --json object of its command).
 #include <sense/abstraction.hpp>
+#include <sense/controller.hpp>
 #include <sense/ncs_model.hpp>
 #include <sense/plugin/options.hpp>
 #include <sense/plugin_registry.hpp>
@@ -49,6 +50,14 @@ struct SynthesizeStage {
 };
 nlohmann::json run_synthesize(const SynthesizeStage& stage, const PluginRegistry& registry);
 std::string synthesize_table(const nlohmann::json& summary);
+
+// The coverage picture of a controller over axes (ax, ay) of x1 (command_coverage.cpp).
+struct CoveragePicture {
+  std::string terminal, legend, svg;
+  std::uint64_t cells = 0, free_cells = 0, winning_cells = 0;
+  bool from_initial = false;  // winning = from the initial NCS state of each x0
+};
+CoveragePicture coverage_picture(const Controller& controller, std::size_t ax, std::size_t ay, std::optional<std::size_t> mode);
 
 // "KEY=VALUE" options of --rule-option / --spec-option.
 std::map<std::string, OptionValue> key_values(const std::vector<std::string>& given, const char* option);

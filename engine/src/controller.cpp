@@ -1,6 +1,7 @@
 #include <sense/controller.hpp>
 #include <sense/error.hpp>
 #include <sense/memory.hpp>
+#include <sense/transfer.hpp>
 
 #include "detail/bdd_walk.hpp"
 #include "detail/space_codec.hpp"
@@ -120,6 +121,32 @@ Controller controller_from(const Archive& a) {
     if (p.name.rfind("set:", 0) == 0) c.sets.emplace_back(p.name.substr(4), p.set);
   }
   return c;
+}
+
+Controller rebase(const Controller& c, std::shared_ptr<const Layout> to) {
+  if (c.layout == to) return c;
+  if (!c.layout->same_structure(*to)) {
+    throw Error("the controller was not synthesized for this model (their slots, grids or variable orders differ)");
+  }
+  std::vector<std::pair<SlotRef, SlotRef>> map;
+  for (std::size_t i = 0; i < to->slots().size(); ++i) {
+    map.push_back({{i, Copy::current}, {i, Copy::current}});
+    if (to->slot(i).primed) map.push_back({{i, Copy::next}, {i, Copy::next}});
+  }
+  auto move = [&](const bdd& f) { return transfer(f, *c.layout, *to, map); };
+  auto move_set = [&](const Set& s) { return Set(to, s.space(), move(s.function())); };
+  Controller out = c;
+  out.layout = to;
+  out.domain = move(c.domain);
+  for (ControllerMode& m : out.modes) {
+    m.pairs = move(m.pairs);
+    m.advance = move(m.advance);
+  }
+  for (auto& [name, set] : out.specification.targets) set = move_set(set);
+  for (auto& [name, set] : out.specification.avoid) set = move_set(set);
+  if (out.specification.safe) out.specification.safe->second = move_set(out.specification.safe->second);
+  for (auto& [name, set] : out.sets) set = move_set(set);
+  return out;
 }
 
 DeterminizationPolicy determinization_policy_from(std::string_view name) {

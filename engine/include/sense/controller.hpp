@@ -68,6 +68,9 @@ class SENSE_API Controller {
 };
 
 SENSE_API Archive controller_archive(const Controller& controller);
+// The controller on another layout of the same structure (e.g. the model's,
+// read from its own file); throws sense::Error if the structures differ.
+SENSE_API Controller rebase(const Controller& controller, std::shared_ptr<const Layout> layout);
 SENSE_API Controller controller_from(const Archive& archive);
 
 enum class DeterminizationPolicy { first, last, min, max, random };

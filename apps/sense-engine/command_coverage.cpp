@@ -1,0 +1,272 @@
+// sense-engine coverage controller.sense [--svg FILE]: where the controller wins,
+// drawn over two axes of the current plant state x1.
+#include "cli.hpp"
+#include "stages.hpp"
+#include "text.hpp"
+
+#include <sense/archive.hpp>
+#include <sense/atomic_file.hpp>
+#include <sense/context.hpp>
+#include <sense/controller.hpp>
+#include <sense/error.hpp>
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <iostream>
+#include <ostream>
+
+namespace sense::cli {
+namespace {
+
+using nlohmann::json;
+
+// A 2-D boolean picture of a set over x1, projected onto axes (ax, ay).
+struct Raster {
+  std::uint64_t w = 0, h = 0;
+  std::vector<std::uint8_t> cells;  // row-major, y = 0 first
+  bool at(std::uint64_t x, std::uint64_t y) const { return cells[y * w + x] != 0; }
+};
+
+class Projector {
+ public:
+  Projector(const Controller& c, std::size_t x1, std::size_t ax, std::size_t ay) : c_(c), x1_(x1), ax_(ax), ay_(ay) {
+    const Slot& slot = c.layout->slot(x1);
+    bdd others = bddtrue, zero = bddtrue;
+    for (std::size_t a = 0; a < slot.domains.size(); ++a) {
+      if (a == ax || a == ay) continue;
+      for (int v : slot.domains[a].current) {
+        others &= bdd_ithvar(v);
+        zero &= bdd_nithvar(v);
+      }
+    }
+    other_axes_ = others;
+    zero_others_ = zero;
+  }
+  // f over {x1} (and possibly other axes): the cells (x, y) with some x1 in f.
+  Raster raster(const bdd& f) const {
+    const Grid& g = c_.layout->slot(x1_).grid;
+    Raster r{g.axis(ax_).points, g.axis(ay_).points, {}};
+    r.cells.assign(r.w * r.h, 0);
+    const bdd flat = bdd_exist(f, other_axes_) & zero_others_;
+    const std::size_t dims = g.dimension();
+    Set(c_.layout, {{x1_, Copy::current}}, flat).for_each([&](const Element& e) {
+      r.cells[e[ay_] * r.w + e[ax_]] = 1;
+      (void)dims;
+      return true;
+    });
+    return r;
+  }
+
+ private:
+  const Controller& c_;
+  std::size_t x1_, ax_, ay_;
+  bdd other_axes_, zero_others_;
+};
+
+std::size_t plant_slot(const Controller& c) { return c.layout->slot_index(c.ncs.at("plant_state").get<std::string>()); }
+
+// x1 values of the states in f (∃ of every other state slot).
+bdd on_x1(const Controller& c, const bdd& f) {
+  const std::size_t x1 = plant_slot(c);
+  Space others;
+  for (const SlotRef& r : c.state) {
+    if (r.slot != x1) others.push_back(r);
+  }
+  return bdd_exist(f, c.layout->cube(others));
+}
+
+// The initial NCS states (x0, q, ..., q, u0, ..., u0) for every x0, when u0 is known.
+std::optional<bdd> initial_states(const Controller& c) {
+  if (!c.provenance.contains("initial_input")) return std::nullopt;
+  const Layout& l = *c.layout;
+  const Grid& ug = l.slot(c.input).grid;
+  const auto u0 = ug.indices_of(c.provenance["initial_input"].get<std::vector<double>>());
+  if (!u0) return std::nullopt;
+  bdd f = bddtrue;
+  const auto& n = c.ncs;
+  const std::size_t q_offset = n.at("q_offset").get<std::size_t>();
+  for (std::size_t i = 0; i < n.at("q_slots").size(); ++i) {
+    const std::size_t q = l.slot_index(n["q_slots"][i].get<std::string>());
+    const std::size_t x = l.slot_index(n["x_slots"][i + q_offset].get<std::string>());
+    const std::uint64_t one[] = {1};
+    f &= l.point({q, Copy::current}, one);
+    f &= l.point({x, Copy::current}, std::vector<std::uint64_t>(l.slot(x).grid.dimension(), 0));
+  }
+  for (const auto& name : n.at("u_slots")) f &= l.point({l.slot_index(name.get<std::string>()), Copy::current}, *u0);
+  for (const auto& name : n.at("delay_slots")) {
+    const std::size_t d = l.slot_index(name.get<std::string>());
+    const std::uint64_t last[] = {l.slot(d).grid.axis(0).points - 1};
+    f &= l.point({d, Copy::current}, last);
+  }
+  return f;
+}
+
+std::string svg_picture(const Raster& obstacles, const Raster& win, const std::vector<std::pair<std::string, Raster>>& targets,
+                        const Grid& g, std::size_t ax, std::size_t ay, const std::optional<std::pair<double, double>>& start,
+                        const std::string& title) {
+  const double cell = std::max(2.0, std::min(12.0, 720.0 / static_cast<double>(std::max(win.w, win.h))));
+  const double margin = 40, width = cell * static_cast<double>(win.w), height = cell * static_cast<double>(win.h);
+  std::string out = fmt::format(
+      "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{:.0f}\" height=\"{:.0f}\" font-family=\"sans-serif\" font-size=\"12\">\n"
+      "<title>{}</title>\n<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n",
+      width + 2 * margin, height + 2 * margin + 40, title);
+  auto rect = [&](std::uint64_t x, std::uint64_t y, const char* fill, const char* extra = "") {
+    out += fmt::format("<rect x=\"{:.2f}\" y=\"{:.2f}\" width=\"{:.2f}\" height=\"{:.2f}\" fill=\"{}\"{}/>\n", margin + cell * static_cast<double>(x),
+                       margin + cell * static_cast<double>(win.h - 1 - y), cell, cell, fill, extra);
+  };
+  const char* palette[] = {"#1f77b4", "#ff7f0e", "#9467bd", "#8c564b", "#e377c2", "#17becf"};
+  for (std::uint64_t y = 0; y < win.h; ++y) {
+    for (std::uint64_t x = 0; x < win.w; ++x) {
+      if (obstacles.at(x, y)) rect(x, y, "#444444");
+      else if (win.at(x, y)) rect(x, y, "#b7e4c7");
+      else rect(x, y, "#f4c7c3");
+    }
+  }
+  for (std::size_t t = 0; t < targets.size(); ++t) {
+    for (std::uint64_t y = 0; y < win.h; ++y) {
+      for (std::uint64_t x = 0; x < win.w; ++x) {
+        if (targets[t].second.at(x, y)) rect(x, y, palette[t % 6], " fill-opacity=\"0.55\"");
+      }
+    }
+  }
+  const Axis& X = g.axis(ax);
+  const Axis& Y = g.axis(ay);
+  if (start) {
+    const double px = margin + cell * ((start->first - X.first) / X.eta + 0.5);
+    const double py = margin + cell * (static_cast<double>(win.h) - 0.5 - (start->second - Y.first) / Y.eta);
+    out += fmt::format("<circle cx=\"{:.2f}\" cy=\"{:.2f}\" r=\"{:.2f}\" fill=\"red\" stroke=\"black\"/>\n", px, py, std::max(3.0, cell * 0.6));
+  }
+  out += fmt::format("<rect x=\"{}\" y=\"{}\" width=\"{:.2f}\" height=\"{:.2f}\" fill=\"none\" stroke=\"black\"/>\n", margin, margin, width, height);
+  out += fmt::format("<text x=\"{}\" y=\"{:.2f}\">{}</text>\n", margin, margin + height + 16, format_value(X.first));
+  out += fmt::format("<text x=\"{:.2f}\" y=\"{:.2f}\" text-anchor=\"end\">{} (axis {})</text>\n", margin + width,
+                     margin + height + 16, format_value(X.last()), ax);
+  out += fmt::format("<text x=\"{}\" y=\"{:.2f}\" text-anchor=\"end\">{}</text>\n", margin - 4, margin + height, format_value(Y.first));
+  out += fmt::format("<text x=\"{}\" y=\"{}\" text-anchor=\"end\">{}</text>\n", margin - 4, margin + 10, format_value(Y.last()));
+  out += fmt::format("<text x=\"{}\" y=\"24\" font-size=\"14\">{}</text>\n", margin, title);
+  std::string legend = "green: winning  red: not winning  dark: obstacle";
+  for (std::size_t t = 0; t < targets.size(); ++t) legend += fmt::format("  {}: {}", t == 0 ? "blue" : palette[t % 6], targets[t].first);
+  if (start) legend += "  dot: initial state";
+  out += fmt::format("<text x=\"{}\" y=\"{:.2f}\">{}</text>\n</svg>\n", margin, margin + height + 34, legend);
+  return out;
+}
+
+}  // namespace
+
+CoveragePicture coverage_picture(const Controller& c, std::size_t ax, std::size_t ay, std::optional<std::size_t> mode) {
+  const std::size_t x1 = plant_slot(c);
+  const Grid& g = c.layout->slot(x1).grid;
+  if (g.dimension() < 2) throw Error("coverage draws two axes; this plant state has one", ErrorCategory::usage);
+  if (ax == ay || ax >= g.dimension() || ay >= g.dimension()) {
+    throw Error(fmt::format("--project: two different axes of the plant state, each below {}", g.dimension()), ErrorCategory::usage);
+  }
+  bdd domain = c.domain;
+  if (mode) {
+    if (*mode >= c.modes.size()) throw Error(fmt::format("--mode {}: the controller has {} modes", *mode, c.modes.size()), ErrorCategory::usage);
+    domain = bdd_exist(c.modes[*mode].pairs, c.layout->cube({{c.input, Copy::current}}));
+  }
+  const std::optional<bdd> init = initial_states(c);
+  const bdd win_x1 = on_x1(c, init ? domain & *init : domain);
+  const Projector proj(c, x1, ax, ay);
+  bdd obstacles = bddfalse;
+  for (const auto& [name, set] : c.sets) {
+    if (name == "obstacles") obstacles = set.function();
+  }
+  // A projected cell is an obstacle only if every x1 over it is one.
+  Raster obstacle_raster = proj.raster(Set(c.layout, {{x1, Copy::current}}, !obstacles).function());
+  for (auto& v : obstacle_raster.cells) v = !v;
+  const Raster win = proj.raster(win_x1);
+  std::vector<std::pair<std::string, Raster>> targets;
+  for (const auto& [name, set] : c.specification.targets) targets.emplace_back(name, proj.raster(set.function()));
+  std::optional<std::pair<double, double>> start;
+  if (c.provenance.contains("initial_state")) {
+    const auto x0 = c.provenance["initial_state"].get<std::vector<double>>();
+    if (x0.size() == g.dimension()) start = std::make_pair(x0[ax], x0[ay]);
+  }
+  CoveragePicture out;
+  for (std::uint64_t i = 0; i < win.cells.size(); ++i) {
+    ++out.cells;
+    if (!obstacle_raster.cells[i]) ++out.free_cells;
+    if (win.cells[i]) ++out.winning_cells;
+  }
+  out.from_initial = init.has_value();
+  const std::string basis = init ? "from the initial state (x0, q.., u0..)" : "some winning state with this x1";
+  out.svg = svg_picture(obstacle_raster, win, targets, g, ax, ay, start,
+                        fmt::format("{}: {} of {} free cells winning ({})", c.spec, out.winning_cells, out.free_cells, basis));
+  // Row y = last on top.
+  for (std::uint64_t row = win.h; row-- > 0;) {
+    for (std::uint64_t x = 0; x < win.w; ++x) {
+      char ch = obstacle_raster.at(x, row) ? '#' : (win.at(x, row) ? '+' : '.');
+      for (std::size_t t = 0; t < targets.size() && ch != '#'; ++t) {
+        if (targets[t].second.at(x, row)) ch = static_cast<char>(t < 9 ? '1' + t : 'T');
+      }
+      if (start) {
+        const auto sx = g.axis(ax).index_of(start->first), sy = g.axis(ay).index_of(start->second);
+        if (sx && sy && *sx == x && *sy == row) ch = 'S';
+      }
+      out.terminal += ch;
+    }
+    out.terminal += '\n';
+  }
+  out.legend = fmt::format("{} of {} free cells winning ({}); '+' winning, '.' not, '#' obstacle, digits: targets, S: initial state",
+                           out.winning_cells, out.free_cells, basis);
+  return out;
+}
+
+namespace {
+
+class CoverageCommand final : public Command {
+ public:
+  std::string_view name() const override { return "coverage"; }
+  std::string_view summary() const override { return "picture of where a controller wins, over two plant-state axes"; }
+  std::string_view usage() const override { return "controller.sense [--svg FILE] [--project I,J] [--mode K]"; }
+  std::string_view description() const override {
+    return "Draws the controller's domain over axes I and J of the current plant state x1. When the model\n"
+           "has an initial input u0, a cell is winning if the controller wins from the initial NCS state\n"
+           "(x0, q, ..., q, u0, ..., u0) with x0 in that cell; otherwise if some winning state has x1 there.\n"
+           "Terminal: '+' winning, '.' not winning, '#' obstacle, digits the targets (mode k+1), 'S' the\n"
+           "initial state. --svg writes the same picture with colours.";
+  }
+  void add_options(po::options_description& visible, po::options_description& hidden,
+                   po::positional_options_description& positional) override {
+    visible.add_options()
+        ("svg", po::value<std::string>()->value_name("FILE"), "also write an SVG picture")
+        ("project", po::value<std::string>()->default_value("0,1")->value_name("I,J"), "the two axes of x1 to draw")
+        ("mode", po::value<std::size_t>()->value_name("K"), "draw the domain of mode K only")
+        ("no-terminal", "do not print the terminal picture");
+    hidden.add_options()("controller", po::value<std::string>()->required(), "the controller");
+    positional.add("controller", 1);
+  }
+
+  int run(const po::variables_map& vm, const Globals& globals) override {
+    const std::string file = vm["controller"].as<std::string>();
+    const Archive a = read_archive(file, Context::get());
+    const Controller c = controller_from(a);
+    const auto axes = parse_numbers(vm["project"].as<std::string>(), "--project");
+    if (axes.size() != 2 || axes[0] < 0 || axes[1] < 0 || axes[0] != std::floor(axes[0]) || axes[1] != std::floor(axes[1])) {
+      throw Error("--project: two axis numbers I,J", ErrorCategory::usage);
+    }
+    std::optional<std::size_t> mode;
+    if (vm.count("mode")) mode = vm["mode"].as<std::size_t>();
+    const CoveragePicture pic = coverage_picture(c, static_cast<std::size_t>(axes[0]), static_cast<std::size_t>(axes[1]), mode);
+    if (vm.count("svg")) write_file_atomically(vm["svg"].as<std::string>(), [&](std::ostream& o) { o << pic.svg; });
+    if (globals.json) {
+      std::cout << json{{"cells", pic.cells}, {"free_cells", pic.free_cells}, {"winning_cells", pic.winning_cells},
+                        {"basis", pic.from_initial ? "initial" : "projection"},
+                        {"svg", vm.count("svg") ? json(vm["svg"].as<std::string>()) : json()}}
+                       .dump(2)
+                << '\n';
+      return exit_ok;
+    }
+    if (!vm.count("no-terminal")) std::cout << pic.terminal;
+    std::cout << pic.legend << '\n';
+    if (vm.count("svg")) std::cout << fmt::format("picture: {}\n", vm["svg"].as<std::string>());
+    return exit_ok;
+  }
+};
+
+}  // namespace
+
+std::unique_ptr<Command> make_coverage_command() { return std::make_unique<CoverageCommand>(); }
+
+}  // namespace sense::cli

@@ -1,0 +1,178 @@
+// sense-engine explore FILE --state S: a controller's admissible actions at a
+// state, or an NCS model's successor sets under a sequence of actions.
+#include "cli.hpp"
+#include "text.hpp"
+
+#include <sense/archive.hpp>
+#include <sense/context.hpp>
+#include <sense/controller.hpp>
+#include <sense/error.hpp>
+#include <sense/ncs_model.hpp>
+#include <sense/ncs_state.hpp>
+
+#include <fmt/format.h>
+
+#include <iostream>
+
+namespace sense::cli {
+namespace {
+
+using nlohmann::json;
+
+std::string values_text(const std::vector<double>& v) {
+  std::string out;
+  for (double x : v) out += (out.empty() ? "" : ", ") + format_value(x);
+  return "(" + out + ")";
+}
+
+// "1,0/0,1" or "1,0,0,1" (split by the input dimension) into input-grid indices.
+std::vector<Element> parse_actions(const std::string& text, const Grid& grid) {
+  std::vector<std::vector<double>> steps;
+  for (const std::string& part : split(text, '/')) steps.push_back(parse_numbers(part, "--inputs"));
+  if (steps.size() == 1 && steps[0].size() > grid.dimension() && steps[0].size() % grid.dimension() == 0) {
+    const std::vector<double> flat = steps[0];
+    steps.clear();
+    for (std::size_t i = 0; i < flat.size(); i += grid.dimension()) {
+      steps.emplace_back(flat.begin() + static_cast<std::ptrdiff_t>(i), flat.begin() + static_cast<std::ptrdiff_t>(i + grid.dimension()));
+    }
+  }
+  std::vector<Element> out;
+  for (const auto& s : steps) {
+    if (s.size() != grid.dimension()) {
+      throw Error(fmt::format("--inputs '{}': each action has {} values (separate actions by '/')", text, grid.dimension()),
+                  ErrorCategory::usage);
+    }
+    const auto idx = grid.indices_of(s);
+    if (!idx) throw Error(fmt::format("--inputs: action {} is not on the input grid", values_text(s)));
+    out.push_back(*idx);
+  }
+  return out;
+}
+
+class ExploreCommand final : public Command {
+ public:
+  std::string_view name() const override { return "explore"; }
+  std::string_view summary() const override { return "a controller's actions at a state, or a model's successors step by step"; }
+  std::string_view usage() const override { return "FILE --state S [--inputs A/A/...] [--mode K]"; }
+  std::string_view description() const override {
+    return "States are written slot by slot, separated by '/', values by ',', and q for a state slot that\n"
+           "has no packet yet: for a (2,2) model x1/x2/u1/u2, e.g. 10,10/q/1,1/1,1. Values must be grid\n"
+           "points (otherwise the nearest one is named and nothing is guessed).\n"
+           "  controller file: the mode used at the state and its admissible actions;\n"
+           "  NCS model: the successor set after each action of --inputs.";
+  }
+  void add_options(po::options_description& visible, po::options_description& hidden,
+                   po::positional_options_description& positional) override {
+    visible.add_options()
+        ("state", po::value<std::string>()->required()->value_name("S"), "the state (see above)")
+        ("mode", po::value<std::size_t>()->default_value(0)->value_name("K"), "the controller's mode before the state")
+        ("inputs", po::value<std::string>()->value_name("A/A/..."), "actions, one per step (NCS models)")
+        ("limit", po::value<std::size_t>()->default_value(20)->value_name("K"), "print at most K states per step");
+    hidden.add_options()("file", po::value<std::string>()->required(), "a controller or an NCS model");
+    positional.add("file", 1);
+  }
+
+  int run(const po::variables_map& vm, const Globals& globals) override {
+    const std::string file = vm["file"].as<std::string>();
+    const Archive a = read_archive(file, Context::get());
+    if (a.metadata.kind == ArtifactKind::controller) return controller(a, vm, globals);
+    if (a.metadata.kind == ArtifactKind::ncs) return model(a, vm, globals);
+    throw Error(fmt::format("{}: explore takes a controller or an NCS model, not a file of kind {}", file,
+                            to_string(a.metadata.kind)));
+  }
+
+ private:
+  int controller(const Archive& a, const po::variables_map& vm, const Globals& globals) {
+    const Controller c = controller_from(a);
+    if (vm.count("inputs")) throw Error("--inputs is for NCS models; a controller lists its actions", ErrorCategory::usage);
+    const NcsStateCodec codec(c.layout, c.ncs);
+    const Element s = codec.parse(vm["state"].as<std::string>());
+    const std::size_t mode = vm["mode"].as<std::size_t>();
+    const std::size_t acting = c.effective_mode(s, mode);
+    const bool in_domain = Set(c.layout, c.state, c.domain).contains(s);
+    const std::vector<Element> actions = c.actions(s, acting);
+    const Grid& ug = c.layout->slot(c.input).grid;
+    if (globals.json) {
+      json list = json::array();
+      for (const Element& e : actions) list.push_back(ug.values_of(e));
+      std::cout << json{{"state", codec.to_json(s)}, {"mode", mode}, {"acting_mode", acting}, {"in_domain", in_domain},
+                        {"target", c.modes[acting].target}, {"actions", list}}
+                       .dump(2)
+                << '\n';
+      return exit_ok;
+    }
+    std::cout << fmt::format("state  {}\n", codec.format(s));
+    if (c.modes.size() > 1 || !c.modes[0].target.empty()) {
+      std::cout << fmt::format("mode   {}{} (towards {})\n", acting, acting != mode ? fmt::format(", advanced from {}", mode) : "",
+                               c.modes[acting].target);
+    }
+    if (!in_domain) {
+      std::cout << "not in the controller's domain: no admissible action\n";
+      return exit_ok;
+    }
+    std::cout << fmt::format("{} admissible action{}:\n", actions.size(), actions.size() == 1 ? "" : "s");
+    for (const Element& e : actions) std::cout << "  " << values_text(ug.values_of(e)) << '\n';
+    return exit_ok;
+  }
+
+  int model(const Archive& a, const po::variables_map& vm, const Globals& globals) {
+    const NcsModel m = ncs_model_from(a);
+    const NcsStateCodec codec(m.layout, m.structure());
+    const Element s0 = codec.parse(vm["state"].as<std::string>());
+    const Space space = m.state_space();
+    bdd current = Set::point(m.layout, space, s0).function();
+    if ((current & m.valid()) == bddfalse) {
+      throw Error(fmt::format("state {} is not a state of the model (its chain is not coherent, or x1 is removed)", codec.format(s0)));
+    }
+    const Grid& ug = m.layout->slot(m.input).grid;
+    const std::vector<Element> actions = vm.count("inputs") ? parse_actions(vm["inputs"].as<std::string>(), ug) : std::vector<Element>{};
+    const std::size_t limit = vm["limit"].as<std::size_t>();
+    std::vector<std::pair<SlotRef, SlotRef>> back;
+    Space next_space;
+    for (const SlotRef& r : space) {
+      back.push_back({{r.slot, Copy::next}, r});
+      next_space.push_back({r.slot, Copy::next});
+    }
+    const Renaming to_current = m.layout->renaming(back);
+    Space pair = space;
+    pair.push_back({m.input, Copy::current});
+    const bdd pair_cube = m.layout->cube(pair);
+    const bdd shift = m.shift_constraint();
+    json steps = json::array();
+    auto report = [&](std::size_t i, const std::optional<Element>& action, const bdd& set) {
+      const Set states(m.layout, space, set);
+      const Count n = states.count();
+      json list = json::array();
+      for (const Element& e : states.elements(limit)) list.push_back(codec.to_json(e));
+      steps.push_back({{"step", i}, {"count", count_to_json<json>(n)}, {"states", list}});
+      if (action) steps.back()["action"] = ug.values_of(*action);
+      if (globals.json) return;
+      std::cout << fmt::format("step {}{}: {} state{}\n", i, action ? " after " + values_text(ug.values_of(*action)) : "", n.str(),
+                               n == 1 ? "" : "s");
+      for (const Element& e : states.elements(limit)) std::cout << "  " << codec.format(e) << '\n';
+      if (n > limit) std::cout << fmt::format("  ... and {} more\n", (n - limit).str());
+    };
+    report(0, std::nullopt, current);
+    for (std::size_t i = 0; i < actions.size(); ++i) {
+      // The image restricted to the current set first: every conjunction stays small.
+      bdd f = current & m.layout->point({m.input, Copy::current}, actions[i]);
+      for (const bdd& part : m.valid_parts) f &= part;
+      f &= m.step;
+      f &= shift;
+      current = to_current.apply(bdd_exist(f, pair_cube));
+      report(i + 1, actions[i], current);
+      if (current == bddfalse) {
+        if (!globals.json) std::cout << "no successor: the action is not enabled (no plant transition, or frozen during initialisation)\n";
+        break;
+      }
+    }
+    if (globals.json) std::cout << json{{"steps", steps}}.dump(2) << '\n';
+    return exit_ok;
+  }
+};
+
+}  // namespace
+
+std::unique_ptr<Command> make_explore_command() { return std::make_unique<ExploreCommand>(); }
+
+}  // namespace sense::cli

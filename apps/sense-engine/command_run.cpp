@@ -1,0 +1,152 @@
+// sense-engine run PROBLEM.toml [-o DIR]: the whole pipeline as the problem file says.
+#include "artifacts.hpp"
+#include "cli.hpp"
+#include "stages.hpp"
+#include "text.hpp"
+
+#include <sense/atomic_file.hpp>
+#include <sense/context.hpp>
+#include <sense/error.hpp>
+#include <sense/log.hpp>
+#include <sense/verification.hpp>
+
+#include <fmt/format.h>
+
+#include <chrono>
+#include <cstdlib>
+#include <filesystem>
+#include <iostream>
+#include <ostream>
+
+namespace sense::cli {
+namespace {
+
+using nlohmann::json;
+namespace fs = std::filesystem;
+
+class RunCommand final : public Command {
+ public:
+  std::string_view name() const override { return "run"; }
+  std::string_view summary() const override { return "run the whole pipeline of a problem file"; }
+  std::string_view usage() const override { return "PROBLEM.toml [-o DIR] [options]"; }
+  std::string_view description() const override {
+    return "Runs the stages the problem file asks for and writes each artifact into DIR (default\n"
+           "out/<problem name>): abstract (plant.sense), expand with 'delays' and 'rule' (ncs.sense; the\n"
+           "initial state from 'initial'), synthesize with 'spec' (controller.sense), verify, and for 2-D\n"
+           "plants a coverage picture (coverage.svg). Prints one summary table; --json prints one object with\n"
+           "a member per stage.";
+  }
+  void add_options(po::options_description& visible, po::options_description& hidden,
+                   po::positional_options_description& positional) override {
+    visible.add_options()
+        ("output,o", po::value<std::string>()->value_name("DIR"), "the output folder (default out/<problem name>)")
+        ("threads,j", po::value<unsigned>()->default_value(0)->value_name("N"), "abstraction threads (0: all cores)")
+        ("no-verify", "skip the verification of the controller");
+    hidden.add_options()("problem", po::value<std::string>()->required(), "the problem file");
+    positional.add("problem", 1);
+  }
+
+  int run(const po::variables_map& vm, const Globals& globals) override {
+    const auto start = std::chrono::steady_clock::now();
+    const Problem problem = load_problem(vm["problem"].as<std::string>());
+    for (const std::string& w : problem.warnings) log::warning(w);
+    const PipelineSpec& p = problem.pipeline;
+    const fs::path dir = vm.count("output") ? fs::path(vm["output"].as<std::string>()) : fs::path("out") / problem.name;
+    std::error_code ec;
+    fs::create_directories(dir, ec);
+    if (ec || !fs::is_directory(dir)) throw Error(fmt::format("cannot create the output folder '{}' ({})", dir.string(), ec.message()));
+    const PluginRegistry registry(globals.plugin_search);
+    json summary = json::object();
+    std::vector<std::vector<std::string>> rows{{"stage", "result", "seconds", "file"}};
+    auto progress = [&](const std::string& stage) { log::info(fmt::format("{}: {} ...", program, stage)); };
+    std::string terminal_picture;
+    auto seconds = [](const json& j) { return fmt::format("{:.3f}", j.at("seconds").get<double>()); };
+
+    progress("abstract");
+    AbstractStage a{problem, (dir / "plant.sense").string(), {}};
+    a.options.threads = vm["threads"].as<unsigned>();
+    a.options.progress = globals.progress;
+    summary["abstract"] = run_abstract(a, registry);
+    rows.push_back({"abstract", fmt::format("{} states, {} transitions", summary["abstract"]["states"].get<std::uint64_t>(),
+                                            summary["abstract"]["transitions"].dump()),
+                    seconds(summary["abstract"]), a.output});
+    if (p.delays) {
+      progress("expand");
+      ExpandStage e;
+      e.plant_file = a.output;
+      e.rule = p.rule;
+      e.delays = parse_delay_bounds(*p.delays, problem.file.string() + ": delays");
+      e.rule_options = p.rule_options;
+      e.initial_input = p.initial_input;
+      if (p.initial_input) e.initial_state = p.initial_state;
+      e.output = (dir / "ncs.sense").string();
+      summary["expand"] = run_expand(e, registry);
+      rows.push_back({"expand", fmt::format("{} ({}), {} transitions", p.rule, *p.delays, summary["expand"]["transitions"].dump()),
+                      seconds(summary["expand"]), e.output});
+      if (!p.spec.empty()) {
+        progress("synthesize");
+        SynthesizeStage s;
+        s.ncs_file = e.output;
+        s.spec = p.spec;
+        s.targets = p.targets;
+        s.avoid = p.avoid;
+        s.safe = p.safe;
+        s.spec_options = p.spec_options;
+        s.output = (dir / "controller.sense").string();
+        summary["synthesize"] = run_synthesize(s, registry);
+        const json& sj = summary["synthesize"];
+        std::string init = sj["initial_winning"].is_null() ? "" : (sj["initial_winning"].get<bool>() ? ", initial state winning" : ", initial state NOT winning");
+        rows.push_back({"synthesize", fmt::format("{}: {} winning states, {} mode(s){}", p.spec, sj["winning_states"].dump(),
+                                                  sj["modes"].get<std::size_t>(), init),
+                        seconds(sj), s.output});
+        if (!vm.count("no-verify")) {
+          progress("verify");
+          const ControllerFile cf = read_controller(s.output);
+          const NcsFile nf = read_ncs(e.output);
+          const VerificationReport r = verify_controller(rebase(cf.controller, nf.model.layout), nf.model);
+          summary["verify"] = {{"passed", r.passed}, {"property", r.property}, {"failure", r.failure},
+                               {"reachable", count_to_json<json>(r.reachable)}, {"iterations", r.iterations}, {"seconds", r.seconds}};
+          rows.push_back({"verify", r.passed ? "passed: " + r.property : "FAILED: " + r.failure, seconds(summary["verify"]), ""});
+          if (!r.passed) log::warning(fmt::format("verify failed: {} (run sense-engine verify {} for the counterexample)", r.failure, s.output));
+        }
+        if (problem.states.dimension() >= 2) {
+          // The picture by the coverage command itself: one code path for both.
+          progress("coverage");
+          const auto t0 = std::chrono::steady_clock::now();
+          const fs::path svg = dir / "coverage.svg";
+          const fs::path txt = dir / "coverage.txt";
+          const ControllerFile cf = read_controller(s.output);
+          const CoveragePicture pic = coverage_picture(cf.controller, 0, 1, std::nullopt);
+          write_file_atomically(svg, [&](std::ostream& o) { o << pic.svg; });
+          write_file_atomically(txt, [&](std::ostream& o) { o << pic.terminal << pic.legend << '\n'; });
+          summary["coverage"] = {{"cells", pic.cells}, {"free_cells", pic.free_cells}, {"winning_cells", pic.winning_cells},
+                                 {"svg", svg.string()}, {"text", txt.string()},
+                                 {"result", fmt::format("{} of {} free cells winning", pic.winning_cells, pic.free_cells)}};
+          terminal_picture = pic.terminal + pic.legend + "\n";
+          summary["coverage"]["seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+          rows.push_back({"coverage", summary["coverage"]["result"].get<std::string>(), seconds(summary["coverage"]), svg.string()});
+        }
+      }
+    }
+    summary["seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    summary["output"] = dir.string();
+    if (globals.json) {
+      std::cout << summary.dump(2) << '\n';
+    } else {
+      std::cout << fmt::format("{}: {} ({}), artifacts in {}\n", program, problem.name, problem.file.string(), dir.string())
+                << table(rows) << fmt::format("  total {:.3f} s\n", summary["seconds"].get<double>());
+      if (summary.contains("coverage")) {
+        std::cout << '\n' << terminal_picture;
+      }
+    }
+    const bool failed = summary.contains("verify") && !summary["verify"]["passed"].get<bool>();
+    return failed ? exit_bad_input : exit_ok;
+  }
+
+};
+
+}  // namespace
+
+std::unique_ptr<Command> make_run_command() { return std::make_unique<RunCommand>(); }
+
+}  // namespace sense::cli

@@ -1,0 +1,355 @@
+#include <sense/error.hpp>
+#include <sense/log.hpp>
+#include <sense/verification.hpp>
+
+#include <fmt/format.h>
+
+#include <chrono>
+#include <map>
+#include <set>
+
+namespace sense {
+namespace {
+
+// The closed loop on the monolithic relation. Product states are kept as one
+// state BDD per mode: at[k] = the states s with the loop in (s, k) before
+// the mode logic runs at s.
+class ClosedLoop {
+ public:
+  ClosedLoop(const Controller& c, const NcsModel& m)
+      : c_(c), layout_(*m.layout), k_(c.modes.size()), relation_(m.monolithic()) {
+    Space next;
+    std::vector<std::pair<SlotRef, SlotRef>> back, forth;
+    for (const SlotRef& r : c.state) {
+      next.push_back({r.slot, Copy::next});
+      back.push_back({{r.slot, Copy::next}, r});
+      forth.push_back({r, {r.slot, Copy::next}});
+    }
+    to_current_ = layout_.renaming(back);
+    to_next_ = layout_.renaming(forth);
+    next_cube_ = layout_.cube(next);
+    Space pair = c.state;
+    pair.push_back({c.input, Copy::current});
+    pair_cube_ = layout_.cube(pair);
+    input_cube_ = layout_.cube({{c.input, Copy::current}});
+    state_cube_ = layout_.cube(c.state);
+    has_successor_ = bdd_exist(relation_, next_cube_);
+  }
+
+  std::size_t modes() const { return k_; }
+  std::size_t after(std::size_t k) const { return (k + 1) % k_; }
+  const bdd& advance(std::size_t k) const { return c_.modes[k].advance; }
+  const bdd& pairs(std::size_t k) const { return c_.modes[k].pairs; }
+
+  // The states at which mode j picks the action: not advancing in j, or advancing into j.
+  std::vector<bdd> acting(const std::vector<bdd>& at) const {
+    std::vector<bdd> out(k_, bddfalse);
+    for (std::size_t k = 0; k < k_; ++k) {
+      out[k] |= at[k] & !advance(k);
+      out[after(k)] |= at[k] & advance(k);
+    }
+    return out;
+  }
+  // Successors (in mode j) of the states acting in mode j.
+  bdd post(const bdd& acting_states, std::size_t j) const {
+    return to_current_.apply(bdd_appex(acting_states & pairs(j), relation_, bddop_and, pair_cube_));
+  }
+  std::vector<bdd> post(const std::vector<bdd>& at) const {
+    const std::vector<bdd> act = acting(at);
+    std::vector<bdd> out(k_);
+    for (std::size_t j = 0; j < k_; ++j) out[j] = post(act[j], j);
+    return out;
+  }
+  // Product states with some successor in z (existential predecessor).
+  std::vector<bdd> pre_exists(const std::vector<bdd>& z) const {
+    std::vector<bdd> via(k_);  // states that, acting in mode j, have a successor in z[j]
+    for (std::size_t j = 0; j < k_; ++j) {
+      via[j] = bdd_exist(pairs(j) & bdd_appex(relation_, to_next_.apply(z[j]), bddop_and, next_cube_), input_cube_);
+    }
+    std::vector<bdd> out(k_);
+    for (std::size_t k = 0; k < k_; ++k) out[k] = (!advance(k) & via[k]) | (advance(k) & via[after(k)]);
+    return out;
+  }
+  // States at which some action of mode j has no successor in the model.
+  bdd blocked_states(std::size_t j) const { return bdd_exist(pairs(j) & !has_successor_, input_cube_); }
+  Element blocked_action(const Element& s, std::size_t j) const {
+    const Element pair = Set(c_.layout, pair_space(), point(s) & pairs(j) & !has_successor_).elements(1).at(0);
+    return Element(pair.end() - static_cast<std::ptrdiff_t>(input_width()), pair.end());
+  }
+  // States with an action of mode j that can lead into `into`.
+  bdd predecessors(std::size_t j, const bdd& into) const {
+    return bdd_exist(pairs(j) & bdd_appex(relation_, to_next_.apply(into), bddop_and, next_cube_), input_cube_);
+  }
+  bdd with_action(std::size_t j) const { return bdd_exist(pairs(j), input_cube_); }
+
+  // Explicit steps for counterexamples.
+  Element pick(const bdd& states) const { return Set(c_.layout, c_.state, states).elements(1).at(0); }
+  bdd point(const Element& s) const { return Set::point(c_.layout, c_.state, s).function(); }
+  std::size_t acting_mode(const Element& s, std::size_t k) const {
+    return (point(s) & advance(k)) != bddfalse ? after(k) : k;
+  }
+  // One action of mode j at s leading into `into` (states, current copies), and the successor.
+  std::optional<std::pair<Element, Element>> step_into(const Element& s, std::size_t j, const bdd& into) const {
+    const bdd sp = point(s) & pairs(j);
+    const bdd pairs_into = sp & bdd_appex(relation_, to_next_.apply(into), bddop_and, next_cube_);
+    if (pairs_into == bddfalse) return std::nullopt;
+    const Element pair = Set(c_.layout, pair_space(), pairs_into).elements(1).at(0);
+    const Element action(pair.end() - static_cast<std::ptrdiff_t>(input_width()), pair.end());
+    const bdd act = layout_.point({c_.input, Copy::current}, action);
+    const bdd succ = to_current_.apply(bdd_appex(point(s) & act, relation_, bddop_and, pair_cube_)) & into;
+    return std::make_pair(action, pick(succ));
+  }
+  Space pair_space() const {
+    Space p = c_.state;
+    p.push_back({c_.input, Copy::current});
+    return p;
+  }
+  std::size_t input_width() const { return layout_.slot(c_.input).grid.dimension(); }
+
+ private:
+  const Controller& c_;
+  const Layout& layout_;
+  std::size_t k_;
+  bdd relation_, next_cube_, pair_cube_, input_cube_, state_cube_, has_successor_;
+  Renaming to_current_, to_next_;
+};
+
+bool any(const std::vector<bdd>& v) {
+  for (const bdd& b : v) {
+    if (b != bddfalse) return true;
+  }
+  return false;
+}
+
+}  // namespace
+
+namespace {
+
+using Product = std::vector<bdd>;  // one state set per mode
+
+// The product states (s, k) whose acting mode (k, or k+1 after advancing) has s in per_acting_mode.
+Product at_view(const ClosedLoop& loop, const Product& at, const std::vector<bdd>& per_acting_mode) {
+  Product out(loop.modes());
+  for (std::size_t k = 0; k < loop.modes(); ++k) {
+    out[k] = at[k] & ((!loop.advance(k) & per_acting_mode[k]) | (loop.advance(k) & per_acting_mode[loop.after(k)]));
+  }
+  return out;
+}
+
+Product operator&(const Product& a, const Product& b) {
+  Product out(a.size());
+  for (std::size_t k = 0; k < a.size(); ++k) out[k] = a[k] & b[k];
+  return out;
+}
+Product operator|(const Product& a, const Product& b) {
+  Product out(a.size());
+  for (std::size_t k = 0; k < a.size(); ++k) out[k] = a[k] | b[k];
+  return out;
+}
+Product with(const Product& a, const bdd& f) {
+  Product out(a.size());
+  for (std::size_t k = 0; k < a.size(); ++k) out[k] = a[k] & f;
+  return out;
+}
+
+// The first (mode, state) of a nonempty product set.
+std::pair<std::size_t, Element> pick(const ClosedLoop& loop, const Product& p) {
+  for (std::size_t k = 0; k < p.size(); ++k) {
+    if (p[k] != bddfalse) return {k, loop.pick(p[k])};
+  }
+  throw Error("internal: pick from an empty product set", ErrorCategory::internal);
+}
+
+// A path from the initial product states to (v, k), backwards through the
+// rings; `expandable` holds the states the search expanded (all but reach targets).
+std::vector<ClosedLoopStep> prefix_to(const ClosedLoop& loop, const std::vector<Product>& rings, const bdd& expandable,
+                                      const Element& v, std::size_t k) {
+  std::size_t i = 0;
+  while (i < rings.size() && (rings[i][k] & loop.point(v)) == bddfalse) ++i;
+  if (i == rings.size()) throw Error("internal: a counterexample state outside the reached rings", ErrorCategory::internal);
+  std::vector<ClosedLoopStep> back{{v, k, std::nullopt}};
+  Element cur = v;
+  std::size_t mode = k;
+  for (; i > 0; --i) {
+    const bdd pred = loop.predecessors(mode, loop.point(cur)) & expandable;
+    const std::size_t before = (mode + loop.modes() - 1) % loop.modes();
+    bdd candidates = rings[i - 1][mode] & !loop.advance(mode) & pred;
+    std::size_t from = mode;
+    if (candidates == bddfalse) {
+      candidates = rings[i - 1][before] & loop.advance(before) & pred;
+      from = before;
+    }
+    if (candidates == bddfalse) throw Error("internal: no predecessor in the previous ring", ErrorCategory::internal);
+    const Element u = loop.pick(candidates);
+    const auto step = loop.step_into(u, mode, loop.point(cur));
+    back.push_back({u, from, step->first});
+    cur = u;
+    mode = from;
+  }
+  return {back.rbegin(), back.rend()};
+}
+
+// Backward layers from z inside `within`: layers[0] = z, layers[i+1] = layers[i] ∪ (within ∧ EX layers[i]).
+std::vector<Product> layers_to(const ClosedLoop& loop, const Product& z, const Product& within) {
+  std::vector<Product> layers{z};
+  for (;;) {
+    const Product next = layers.back() | (within & loop.pre_exists(layers.back()));
+    if (next == layers.back()) break;
+    layers.push_back(next);
+  }
+  return layers;
+}
+
+// From (s, k), one step or more to a state of layers[0], stepping down the layers.
+void walk_to(const ClosedLoop& loop, const std::vector<Product>& layers, std::vector<ClosedLoopStep>& path) {
+  bool moved = false;
+  for (;;) {
+    ClosedLoopStep& here = path.back();
+    if (moved && (layers[0][here.mode] & loop.point(here.state)) != bddfalse) return;
+    const std::size_t j = loop.acting_mode(here.state, here.mode);
+    bool stepped = false;
+    for (const Product& layer : layers) {
+      if (auto step = loop.step_into(here.state, j, layer[j])) {
+        here.action = step->first;
+        path.push_back({step->second, j, std::nullopt});
+        stepped = true;
+        break;
+      }
+    }
+    if (!stepped) throw Error("internal: a lasso walk found no successor", ErrorCategory::internal);
+    moved = true;
+  }
+}
+
+}  // namespace
+
+VerificationReport verify_controller(const Controller& c, const NcsModel& m) {
+  const auto start = std::chrono::steady_clock::now();
+  if (c.layout != m.layout) throw Error("internal: verify needs the controller on the model's layout", ErrorCategory::internal);
+  if (c.modes.empty()) throw Error("the controller has no modes");
+  VerificationReport report;
+  const SpecificationSets& spec = c.specification;
+  const ClosedLoop loop(c, m);
+  const std::size_t k_count = loop.modes();
+
+  const bdd valid = m.valid();
+  auto lift = [&](const Set& s) { return m.lift(s).function() & valid; };
+  bdd allowed = valid;
+  if (spec.safe) allowed &= lift(spec.safe->second);
+  for (const auto& [name, set] : spec.avoid) allowed &= !lift(set);
+  bdd target_union = bddfalse;
+  std::vector<bdd> targets;
+  for (const auto& [name, set] : spec.targets) {
+    targets.push_back(lift(set));
+    target_union |= targets.back();
+  }
+  const bool is_reach = spec.kind == "reach";
+  if (spec.kind == "safety") report.property = "every run stays allowed";
+  else if (is_reach) report.property = "every run reaches the target, allowed until then";
+  else if (spec.kind == "persistence") report.property = "every run stays allowed and eventually in the target forever";
+  else if (spec.kind == "recurrence") report.property = fmt::format("every run stays allowed and visits each of its {} target(s) infinitely often", targets.size());
+  else throw Error(fmt::format("the controller's specification kind '{}' is unknown to verify", spec.kind));
+  if (spec.kind != "safety" && targets.empty()) throw Error("the controller's specification has no target");
+  const bdd expandable = is_reach ? !target_union : bddtrue;
+
+  auto finish = [&](std::string failure, std::vector<ClosedLoopStep> path, std::optional<std::size_t> cycle) {
+    report.passed = failure.empty();
+    report.failure = std::move(failure);
+    report.path = std::move(path);
+    report.cycle_start = cycle;
+    report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    return report;
+  };
+
+  // Forward reachability of the product, ring by ring; checks on every new ring.
+  std::vector<Product> rings{Product(k_count, c.domain)};
+  Product reached = rings.back(), fresh = reached;
+  std::vector<bdd> undefined(k_count), blocked(k_count);
+  for (std::size_t j = 0; j < k_count; ++j) {
+    undefined[j] = !loop.with_action(j);
+    blocked[j] = loop.blocked_states(j);
+  }
+  for (;;) {
+    const Product active = with(fresh, expandable);
+    const Product no_action = at_view(loop, active, undefined);
+    if (any(no_action)) {
+      const auto [k, v] = pick(loop, no_action);
+      return finish("the controller has no action at a reachable state", prefix_to(loop, rings, expandable, v, k), std::nullopt);
+    }
+    const Product stuck = at_view(loop, active, blocked);
+    if (any(stuck)) {
+      const auto [k, v] = pick(loop, stuck);
+      auto path = prefix_to(loop, rings, expandable, v, k);
+      path.back().action = loop.blocked_action(v, loop.acting_mode(v, k));
+      return finish("the controller admits an action that has no successor in the model", std::move(path), std::nullopt);
+    }
+    const Product outside = with(active, !allowed);
+    if (any(outside)) {
+      const auto [k, v] = pick(loop, outside);
+      return finish("a reachable state is not allowed (outside the model or the safe set, or in an avoid set)",
+                    prefix_to(loop, rings, expandable, v, k), std::nullopt);
+    }
+    const Product succ = loop.post(with(fresh, expandable));
+    Product next = reached | succ;
+    ++report.iterations;
+    if (next == reached) break;
+    fresh.assign(k_count, bddfalse);
+    for (std::size_t k = 0; k < k_count; ++k) fresh[k] = next[k] & !reached[k];
+    reached = next;
+    rings.push_back(reached);
+    log::detail(fmt::format("verify: ring {}", rings.size() - 1));
+  }
+  report.reachable = 0;
+  for (const bdd& r : reached) report.reachable += Set(c.layout, c.state, r).count();
+
+  // Liveness on the reachable product.
+  auto lasso = [&](const Product& z, std::string failure) {
+    const auto [k, v] = pick(loop, z);
+    std::vector<ClosedLoopStep> path = prefix_to(loop, rings, expandable, v, k);
+    const std::vector<Product> layers = layers_to(loop, z, reached);
+    std::vector<std::size_t> waypoints{path.size() - 1};
+    for (;;) {
+      walk_to(loop, layers, path);
+      const ClosedLoopStep& end = path.back();
+      for (std::size_t w : waypoints) {
+        if (path[w].state == end.state && path[w].mode == end.mode) {
+          path.pop_back();  // the cycle closes at path[w]
+          return finish(std::move(failure), std::move(path), w);
+        }
+      }
+      waypoints.push_back(path.size() - 1);
+    }
+  };
+  auto greatest_avoiding = [&](const bdd& avoided) {
+    const Product region = with(reached, !avoided & expandable);
+    Product z = region;
+    for (;;) {
+      const Product next = region & loop.pre_exists(z);
+      if (next == z) return z;
+      z = next;
+    }
+  };
+  if (is_reach) {
+    const Product z = greatest_avoiding(target_union);
+    if (any(z)) return lasso(z, "a run of the closed loop never reaches the target");
+  } else if (spec.kind == "persistence") {
+    // Emerson-Lei for "outside the target infinitely often": νZ. B ∧ EX E[reached U Z].
+    const Product b = with(reached, !target_union);
+    Product z = b;
+    for (;;) {
+      const std::vector<Product> ef = layers_to(loop, z, reached);
+      const Product next = z & loop.pre_exists(ef.back());
+      if (next == z) break;
+      z = next;
+    }
+    if (any(z)) return lasso(z, "a run of the closed loop leaves the target infinitely often");
+  } else if (spec.kind == "recurrence") {
+    for (std::size_t t = 0; t < targets.size(); ++t) {
+      const Product z = greatest_avoiding(targets[t]);
+      if (any(z)) return lasso(z, fmt::format("a run of the closed loop stops visiting target '{}'", spec.targets[t].first));
+    }
+  }
+  return finish("", {}, std::nullopt);
+}
+
+}  // namespace sense
