@@ -121,6 +121,7 @@ class Prolonged final : public Rule {
     }
 
     m.valid_parts = chain_valid_parts(m, r.plant);  // channel initialisation and coherent chains
+    m.closed = true;  // successors shift a coherent chain and add a plant step: valid again
     m.step = Set(m.layout, m.step_space(),
                  plant_step(m, r.plant, oldest_input) & first_flag_clear(m) & frozen_action(m, r))
                  .function();

@@ -31,6 +31,7 @@ class TimeVarying final : public Rule {
 
     // C: as prolonged (x1 a plant state, flags a suffix, flagged slots in cell 0, coherent chains).
     m.valid_parts = chain_valid_parts(m, r.plant);
+    m.closed = true;  // successors shift a coherent chain and add a plant step: valid again
     const std::size_t flags = m.q_slots.size();
 
     // G: the plant moves with u_{i*}, i* = min{ i in [ca_min, ca_max] : N̂_i <= i }.

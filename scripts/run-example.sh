@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
-# Quick start, main job: installs what is missing, builds in release mode and
-# runs the robot example (examples/robot.toml) through the stages that exist:
-# today the plant abstraction and the NCS expansion (delays (2,2)).
+# Quick start 1: installs what is missing, builds the release preset and runs the robot
+# example (examples/robot.toml) end to end: plant abstraction, NCS expansion with delays
+# (2,2), synthesis of the GF T1 and GF T2 controller, its verification, and the coverage
+# picture. Artifacts go to out/robot/.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 ./scripts/install-deps.sh
@@ -9,14 +10,11 @@ cd "$(dirname "$0")/.."
 
 engine=build/release/bin/sense-engine
 out=out/robot
-mkdir -p "$out"
 echo
-echo "sense: robot example (64 x 64 arena, nine obstacles, targets T1 and T2; examples/robot.toml)"
+echo "sense: robot example (64 x 64 arena, nine obstacles, targets T1 and T2, delays (2,2); examples/robot.toml)"
 set -x
-"$engine" abstract examples/robot.toml -o "$out/plant.sense"
-"$engine" expand "$out/plant.sense" --rule prolonged --delays 2,2 --initial-input 1,1 --initial-state 10,10 \
-  -o "$out/ncs.sense"
-"$engine" dump "$out/ncs.sense" --limit 2
+"$engine" run examples/robot.toml -o "$out"
+"$engine" explore "$out/controller.sense" --state 10,10/q/1,1/1,1
 { set +x; } 2>/dev/null
 echo
-echo "sense: wrote $out/plant.sense and $out/ncs.sense"
+echo "sense: artifacts in $out/ (plant.sense, ncs.sense, controller.sense); picture: $out/coverage.svg"

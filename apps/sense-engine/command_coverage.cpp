@@ -163,7 +163,7 @@ CoveragePicture coverage_picture(const Controller& c, std::size_t ax, std::size_
   bdd domain = c.domain;
   if (mode) {
     if (*mode >= c.modes.size()) throw Error(fmt::format("--mode {}: the controller has {} modes", *mode, c.modes.size()), ErrorCategory::usage);
-    domain = bdd_exist(c.modes[*mode].pairs, c.layout->cube({{c.input, Copy::current}}));
+    domain = bdd_exist(c.pairs_on_domain(*mode), c.layout->cube({{c.input, Copy::current}}));
   }
   const std::optional<bdd> init = initial_states(c);
   const bdd win_x1 = on_x1(c, init ? domain & *init : domain);

@@ -348,6 +348,7 @@ Archive decode_archive(std::string_view data, std::string_view source, Context& 
       builder.slot(s.at("name").get<std::string>(), s.at("grid").get<std::string>(),
                    {s.at("group").get<std::string>(), s.at("primed").get<bool>()});
     }
+    if (std::getenv("SENSE_INTERLEAVE")) builder.interleave("x", "u");
     std::vector<Variable> stored;
     std::map<std::string, std::size_t> slot_ids;
     std::size_t index = 0;

@@ -23,13 +23,13 @@ Space Controller::pair_space() const {
 
 std::size_t Controller::effective_mode(const Element& s, std::size_t mode) const {
   if (mode >= modes.size()) throw Error(fmt::format("mode {} does not exist (the controller has {})", mode, modes.size()));
-  const Set advance(layout, state, modes[mode].advance);
+  const Set advance(layout, state, modes[mode].advance & domain);
   return advance.contains(s) ? (mode + 1) % modes.size() : mode;
 }
 
 std::vector<Element> Controller::actions(const Element& s, std::size_t mode) const {
   if (mode >= modes.size()) throw Error(fmt::format("mode {} does not exist (the controller has {})", mode, modes.size()));
-  const bdd at = Set::point(layout, state, s).function();
+  const bdd at = Set::point(layout, state, s).function() & domain;
   const bdd inputs = bdd_exist(modes[mode].pairs & at, layout->cube(state));
   return Set(layout, {{input, Copy::current}}, inputs).elements();
 }
@@ -284,7 +284,7 @@ Controller determinize(const Controller& c, DeterminizationPolicy policy, std::u
       case DeterminizationPolicy::last: m.pairs = extreme_by_index(c, m.pairs, false); break;
       case DeterminizationPolicy::min:
       case DeterminizationPolicy::max: m.pairs = first_in_ranking(c, m.pairs, ranking); break;
-      case DeterminizationPolicy::random: m.pairs = random_choice(c, m.pairs, rng); break;
+      case DeterminizationPolicy::random: m.pairs = random_choice(c, m.pairs & c.domain, rng); break;
     }
   }
   return out;

@@ -1,32 +1,131 @@
 #include <sense/error.hpp>
 #include <sense/game.hpp>
+#include <sense/log.hpp>
 
+#include <fmt/format.h>
+
+#include <algorithm>
 #include <chrono>
+#include <set>
 
 namespace sense {
+namespace {
 
-Game::Game(const NcsModel& model)
-    : model_(model), state_space_(model.state_space()), pair_space_(model.pair_space()) {
+bool contains(const std::vector<std::size_t>& v, std::size_t x) { return std::find(v.begin(), v.end(), x) != v.end(); }
+
+// The slots of the model's variable support of f (current copies only).
+std::set<std::size_t> slots_in_support(const Layout& layout, const bdd& f) {
+  std::set<std::size_t> out;
+  const bdd support = bdd_support(f);
+  if (support == bddfalse || support == bddtrue) return out;
+  std::vector<int> vars;
+  for (bdd s = support; s != bddtrue; s = bdd_high(s)) vars.push_back(bdd_var(s));
+  for (const Slot& slot : layout.slots()) {
+    for (const Domain& d : slot.domains) {
+      for (int v : d.current) {
+        if (std::find(vars.begin(), vars.end(), v) != vars.end()) out.insert(d.slot);
+      }
+    }
+  }
+  return out;
+}
+
+// History slots: read by no part of G (but for their valid codes), never
+// fresh, and copied only into history.
+std::vector<std::size_t> history_slots(const NcsModel& m) {
+  const std::set<std::size_t> in_step = slots_in_support(*m.layout, m.step);
+  std::vector<std::size_t> h;
+  for (std::size_t s : m.state) {
+    if (contains(m.fresh, s)) continue;
+    const SlotRef ref{s, Copy::current};
+    if (!in_step.count(s) ||
+        (bdd_exist(m.step, m.layout->cube({ref})) & m.layout->valid(ref)) == m.step) {
+      h.push_back(s);
+    }
+  }
+  for (bool changed = true; changed;) {
+    changed = false;
+    for (const auto& [from, to] : m.shift) {
+      if (contains(h, from) && !contains(h, to)) {
+        h.erase(std::find(h.begin(), h.end(), from));
+        changed = true;
+      }
+    }
+  }
+  return h;
+}
+
+}  // namespace
+
+Game::Game(const NcsModel& model, bool reduce) : model_(model) {
   if (model.raw_codes) {
     throw Error("synthesis needs a model over grid points; a SENSE-compatible (raw-code) model only reproduces "
                 "SENSE's counts (expand without compat = \"sense\")");
   }
-  valid_ = model.valid();
-  // Z at the successor: fresh slots read their next copy, shifted slots their source.
+  std::vector<std::size_t> h;
+  if (reduce && model.closed) h = history_slots(model);
+  reduced_ = !h.empty();
+  for (std::size_t s : model.state) {
+    if (contains(h, s)) history_.push_back({s, Copy::current});
+    else state_space_.push_back({s, Copy::current});
+  }
+  pair_space_ = state_space_;
+  pair_space_.push_back({model.input, Copy::current});
+
+  if (reduced_) {
+    // ∃H. C with early quantification: conjoin the parts from the last one (the
+    // chains' oldest links) and quantify each history slot once no part left mentions it.
+    std::vector<std::set<std::size_t>> mentions;
+    for (const bdd& p : model.valid_parts) mentions.push_back(slots_in_support(*model.layout, p));
+    std::vector<std::size_t> pending(h.begin(), h.end());
+    bdd acc = bddtrue;
+    for (std::size_t i = model.valid_parts.size(); i-- > 0;) {
+      acc &= model.valid_parts[i];
+      Space done;
+      for (auto it = pending.begin(); it != pending.end();) {
+        bool later = false;
+        for (std::size_t j = 0; j < i; ++j) later = later || mentions[j].count(*it);
+        if (!later) {
+          done.push_back({*it, Copy::current});
+          it = pending.erase(it);
+        } else {
+          ++it;
+        }
+      }
+      if (!done.empty()) acc = bdd_exist(acc, model.layout->cube(done));
+    }
+    valid_ = acc;
+  } else {
+    valid_ = model.valid();
+    full_valid_ = valid_;
+    have_full_valid_ = true;
+  }
+  // z at the successor: fresh slots read their next copy, shifted slots their source.
   std::vector<std::pair<SlotRef, SlotRef>> successor;
   for (std::size_t f : model.fresh) successor.push_back({{f, Copy::current}, {f, Copy::next}});
-  for (const auto& [from, to] : model.shift) successor.push_back({{to, Copy::current}, {from, Copy::current}});
+  for (const auto& [from, to] : model.shift) {
+    if (!contains(h, to)) successor.push_back({{to, Copy::current}, {from, Copy::current}});
+  }
   to_successor_ = model.layout->renaming(successor);
+  // G reads the history slots at most for their valid codes, which valid states have.
+  history_cube_ = model.layout->cube(history_);
+  step_ = reduced_ ? bdd_exist(model.step, history_cube_) : model.step;
   Space fresh_next;
   for (std::size_t f : model.fresh) fresh_next.push_back({f, Copy::next});
   fresh_cube_ = model.layout->cube(fresh_next);
   input_cube_ = model.layout->cube({{model.input, Copy::current}});
-  enabled_ = valid_ & bdd_exist(model.step, fresh_cube_);
+  enabled_ = valid_ & bdd_exist(step_, fresh_cube_);
+  if (reduced_) {
+    std::string names;
+    for (const SlotRef& r : history_) names += (names.empty() ? "" : ", ") + model.layout->slot(r.slot).name;
+    log::detail(fmt::format("synthesis on the slots that drive the future: history ({}) left out, {} of {} BDD variables",
+                            names, model.layout->vars(pair_space_).size(), model.layout->vars(model.pair_space()).size()));
+  }
 }
 
 bdd Game::pre(const bdd& z) const {
   const auto start = std::chrono::steady_clock::now();
-  const bdd all_in_z = bdd_appall(model_.step, to_successor_.apply(z), bddop_imp, fresh_cube_);
+  const bdd all_in_z = bdd_appall(step_, to_successor_.apply(z), bddop_imp, fresh_cube_);
   const bdd out = enabled_ & all_in_z;
   ++pre_calls_;
   pre_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -36,5 +135,22 @@ bdd Game::pre(const bdd& z) const {
 bdd Game::states_of(const bdd& pairs) const { return bdd_exist(pairs, input_cube_); }
 
 bdd Game::lift(const Set& plant_set) const { return model_.lift(plant_set).function() & valid_; }
+
+void Game::require_on_arena(const bdd& f, const char* what) const {
+  if (reduced_ && bdd_exist(f, history_cube_) != f) {
+    throw Error(fmt::format("internal: {} reads history slots, but the game iterates without them (use Game::lift and "
+                            "Game::valid, or a game built with reduce = false)", what),
+                ErrorCategory::internal);
+  }
+}
+
+bdd Game::expand(const bdd& f) const {
+  if (!reduced_) return f;
+  if (!have_full_valid_) {
+    full_valid_ = model_.valid();
+    have_full_valid_ = true;
+  }
+  return f & full_valid_;
+}
 
 }  // namespace sense

@@ -189,8 +189,8 @@ std::vector<Variable> LayoutBuilder::order() const {
   for (const PendingSlot& s : slots_) {
     if (std::find(groups.begin(), groups.end(), s.options.group) == groups.end()) groups.push_back(s.options.group);
   }
-  std::vector<Variable> order;
-  for (const std::string& group : groups) {
+  // Per group, per axis: the variables of that axis (bits MSB first, every member slot per bit, next above current).
+  auto blocks_of = [&](const std::string& group) {
     std::vector<std::size_t> members;
     for (std::size_t i = 0; i < slots_.size(); ++i) {
       if (slots_[i].options.group == group) members.push_back(i);
@@ -201,19 +201,54 @@ std::vector<Variable> LayoutBuilder::order() const {
         throw Error(fmt::format("slots of group '{}' differ in dimension", group), ErrorCategory::internal);
       }
     }
+    std::vector<std::vector<Variable>> blocks(dims);
     for (std::size_t axis = 0; axis < dims; ++axis) {
       int max_bits = 0;
       for (std::size_t m : members) max_bits = std::max(max_bits, find_grid(slots_[m].grid_name).axis(axis).bits);
       for (int bit = max_bits - 1; bit >= 0; --bit) {
         for (std::size_t m : members) {
           if (find_grid(slots_[m].grid_name).axis(axis).bits <= bit) continue;
-          if (slots_[m].options.primed) order.push_back({m, axis, bit, Copy::next});
-          order.push_back({m, axis, bit, Copy::current});
+          if (slots_[m].options.primed) blocks[axis].push_back({m, axis, bit, Copy::next});
+          blocks[axis].push_back({m, axis, bit, Copy::current});
         }
+      }
+    }
+    return blocks;
+  };
+  auto attached_to = [&](const std::string& group) -> const std::string* {
+    for (const auto& [host, guest] : interleaved_) {
+      if (guest == group && std::find(groups.begin(), groups.end(), host) != groups.end()) return &host;
+    }
+    return nullptr;
+  };
+  std::vector<Variable> order;
+  for (const std::string& group : groups) {
+    if (attached_to(group)) continue;  // placed with its host
+    const auto blocks = blocks_of(group);
+    std::vector<std::vector<std::vector<Variable>>> guests;
+    for (const std::string& g : groups) {
+      const std::string* host = attached_to(g);
+      if (host && *host == group) guests.push_back(blocks_of(g));
+    }
+    for (std::size_t axis = 0; axis < blocks.size(); ++axis) {
+      order.insert(order.end(), blocks[axis].begin(), blocks[axis].end());
+      for (const auto& guest : guests) {
+        if (axis < guest.size()) order.insert(order.end(), guest[axis].begin(), guest[axis].end());
+      }
+    }
+    for (const auto& guest : guests) {
+      for (std::size_t axis = blocks.size(); axis < guest.size(); ++axis) {
+        order.insert(order.end(), guest[axis].begin(), guest[axis].end());
       }
     }
   }
   return order;
+}
+
+LayoutBuilder& LayoutBuilder::interleave(std::string host, std::string guest) {
+  if (host == guest) throw Error("a group cannot be interleaved with itself", ErrorCategory::internal);
+  interleaved_.emplace_back(std::move(host), std::move(guest));
+  return *this;
 }
 
 std::shared_ptr<const Layout> LayoutBuilder::build(Context& context) const {

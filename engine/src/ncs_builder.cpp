@@ -5,6 +5,7 @@
 
 #include <fmt/format.h>
 
+#include <cstdlib>
 #include <memory>
 
 namespace sense {
@@ -37,6 +38,7 @@ NcsModel ncs_skeleton(const PlantModel& plant, const NcsLayoutSpec& spec, Contex
   if (spec.ca_delay_values > 1) {
     for (std::size_t i = 1; i <= m; ++i) b.slot("dca" + std::to_string(i), "DCA", {"dca", true});
   }
+  if (std::getenv("SENSE_INTERLEAVE")) b.interleave("x", "u");
   b.slot("a", "U", {"u", false});
   for (std::size_t i = 1; i <= m; ++i) b.slot("u" + std::to_string(i), "U", {"u", true});
 

@@ -180,7 +180,7 @@ nlohmann::json NcsModel::structure() const {
           {"plant_state", layout->slot(plant_state).name},
           {"x_slots", names(x_slots)},   {"q_slots", names(q_slots)},
           {"q_offset", q_offset},        {"u_slots", names(u_slots)},
-          {"delay_slots", names(delay_slots)}, {"raw_codes", raw_codes},
+          {"delay_slots", names(delay_slots)}, {"raw_codes", raw_codes}, {"closed", closed},
           {"delay_bounds", {delays.sc_min, delays.sc_max, delays.ca_min, delays.ca_max}}};
 }
 
@@ -235,6 +235,7 @@ NcsModel ncs_model_from(const Archive& a) {
     m.u_slots = slots(s.at("u_slots"));
     m.delay_slots = slots(s.at("delay_slots"));
     m.raw_codes = s.at("raw_codes").get<bool>();
+    m.closed = s.value("closed", false);
     const auto& d = s.at("delay_bounds");
     m.delays = {d.at(0).get<int>(), d.at(1).get<int>(), d.at(2).get<int>(), d.at(3).get<int>()};
   } catch (const nlohmann::json::exception& e) {

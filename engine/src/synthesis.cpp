@@ -17,7 +17,10 @@ class Run {
  public:
   Run(const Game& game, SynthesisStatistics& s)
       : game_(game), s_(s), calls_(game.pre_calls()), pre_(game.pre_seconds()), start_(Clock::now()) {}
-  ~Run() {
+  ~Run() { finish(); }
+  void finish() {
+    if (done_) return;
+    done_ = true;
     s_.seconds += std::chrono::duration<double>(Clock::now() - start_).count();
     s_.pre_calls += game_.pre_calls() - calls_;
     s_.pre_seconds += game_.pre_seconds() - pre_;
@@ -30,9 +33,19 @@ class Run {
   std::size_t calls_;
   double pre_;
   Clock::time_point start_;
+  bool done_ = false;
 };
 
 ControllerMode static_mode(bdd pairs) { return {"", std::move(pairs), bddfalse}; }
+
+// Results over the model's full state (the game may iterate on a reduced arena).
+SynthesisResult on_full_state(const Game& game, SynthesisResult& r, Run& run) {
+  // Only the domain gets C: pairs and advance sets mean something on the domain
+  // only (controller.hpp), and without C they stay as small as the game's.
+  r.winning = game.expand(r.winning);
+  run.finish();
+  return r;
+}
 
 }  // namespace
 
@@ -54,11 +67,16 @@ LayeredReach layered_reach(const Game& game, const bdd& base, const bdd& base_pa
     out.states |= game.states_of(step);
     ++out.layers;
     run.track(out.pairs);
+    if (log::level() >= log::Level::verbose) {
+      log::detail(fmt::format("  layer {}: {} nodes (states), {} nodes (pairs), {} pre calls, {:.2f} s in pre", out.layers,
+                              bdd_nodecount(out.states), bdd_nodecount(out.pairs), game.pre_calls(), game.pre_seconds()));
+    }
   }
   return out;
 }
 
 SynthesisResult solve_safety(const Game& game, const bdd& allowed) {
+  game.require_on_arena(allowed, "the allowed set");
   SynthesisResult r;
   Run run(game, r.statistics);
   bdd z = allowed & game.valid();
@@ -74,24 +92,31 @@ SynthesisResult solve_safety(const Game& game, const bdd& allowed) {
   }
   r.winning = z;
   r.modes.push_back(static_mode(pairs));
-  return r;
+  return on_full_state(game, r, run);
 }
 
 SynthesisResult solve_reach(const Game& game, const bdd& target, const bdd& allowed, std::size_t max_steps) {
+  game.require_on_arena(target, "the target");
+  game.require_on_arena(allowed, "the allowed set");
   SynthesisResult r;
+  Run run(game, r.statistics);
   const bdd inside = allowed & game.valid();
   const bdd base = target & inside;
   // At the target the task is done: keep every action that stays in the model.
   const bdd base_pairs = game.pre(game.valid()) & base;
-  const LayeredReach reach = layered_reach(game, base, base_pairs, inside, r.statistics, max_steps);
+  SynthesisStatistics layers;
+  const LayeredReach reach = layered_reach(game, base, base_pairs, inside, layers, max_steps);
+  r.statistics.peak_nodes = layers.peak_nodes;
   r.statistics.iterations = reach.layers;
   log::detail(fmt::format("reach: {} layers", reach.layers));
   r.winning = reach.states;
   r.modes.push_back(static_mode(reach.pairs));
-  return r;
+  return on_full_state(game, r, run);
 }
 
 SynthesisResult solve_persistence(const Game& game, const bdd& target, const bdd& allowed) {
+  game.require_on_arena(target, "the target");
+  game.require_on_arena(allowed, "the allowed set");
   SynthesisResult r;
   Run run(game, r.statistics);
   const bdd inside = allowed & game.valid();
@@ -118,12 +143,14 @@ SynthesisResult solve_persistence(const Game& game, const bdd& target, const bdd
   }
   r.winning = x;
   r.modes.push_back(static_mode(pairs));
-  return r;
+  return on_full_state(game, r, run);
 }
 
 SynthesisResult solve_recurrence(const Game& game, const std::vector<bdd>& targets, const std::vector<std::string>& names,
                                  const bdd& allowed) {
   if (targets.empty()) throw Error("recurrence needs at least one target");
+  for (const bdd& t : targets) game.require_on_arena(t, "a target");
+  game.require_on_arena(allowed, "the allowed set");
   SynthesisResult r;
   Run run(game, r.statistics);
   const std::size_t k_count = targets.size();
@@ -155,7 +182,7 @@ SynthesisResult solve_recurrence(const Game& game, const std::vector<bdd>& targe
     // pairs[k] was computed inside the final X: restricted to it already.
     r.modes.push_back({names.at(k), pairs[k] & x, targets[k] & x});
   }
-  return r;
+  return on_full_state(game, r, run);
 }
 
 }  // namespace sense

@@ -18,6 +18,11 @@ class ClosedLoop {
  public:
   ClosedLoop(const Controller& c, const NcsModel& m)
       : c_(c), layout_(*m.layout), k_(c.modes.size()), relation_(m.monolithic()) {
+    // Pairs and advance sets hold on the domain only (controller.hpp).
+    for (const ControllerMode& mode : c.modes) {
+      pairs_.push_back(mode.pairs & c.domain);
+      advance_.push_back(mode.advance & c.domain);
+    }
     Space next;
     std::vector<std::pair<SlotRef, SlotRef>> back, forth;
     for (const SlotRef& r : c.state) {
@@ -38,8 +43,8 @@ class ClosedLoop {
 
   std::size_t modes() const { return k_; }
   std::size_t after(std::size_t k) const { return (k + 1) % k_; }
-  const bdd& advance(std::size_t k) const { return c_.modes[k].advance; }
-  const bdd& pairs(std::size_t k) const { return c_.modes[k].pairs; }
+  const bdd& advance(std::size_t k) const { return advance_[k]; }
+  const bdd& pairs(std::size_t k) const { return pairs_[k]; }
 
   // The states at which mode j picks the action: not advancing in j, or advancing into j.
   std::vector<bdd> acting(const std::vector<bdd>& at) const {
@@ -112,6 +117,7 @@ class ClosedLoop {
   std::size_t k_;
   bdd relation_, next_cube_, pair_cube_, input_cube_, state_cube_, has_successor_;
   Renaming to_current_, to_next_;
+  std::vector<bdd> pairs_, advance_;
 };
 
 bool any(const std::vector<bdd>& v) {
@@ -244,6 +250,8 @@ VerificationReport verify_controller(const Controller& c, const NcsModel& m) {
     target_union |= targets.back();
   }
   const bool is_reach = spec.kind == "reach";
+  // A reach run is done in the target only where the target is allowed.
+  if (is_reach) target_union &= allowed;
   if (spec.kind == "safety") report.property = "every run stays allowed";
   else if (is_reach) report.property = "every run reaches the target, allowed until then";
   else if (spec.kind == "persistence") report.property = "every run stays allowed and eventually in the target forever";

@@ -10,6 +10,7 @@ add_executable(sense_unit_tests
   plugin_registry_test.cpp
   problem_test.cpp
   set_test.cpp
+  synthesis_test.cpp
 )
 # Engine internals (detail/) are tested directly too.
 target_include_directories(sense_unit_tests PRIVATE ${PROJECT_SOURCE_DIR}/engine/src)

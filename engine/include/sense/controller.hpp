@@ -25,10 +25,14 @@
 
 namespace sense {
 
+// Pairs and advance sets mean something on the controller's domain only: at a
+// domain state s the admissible actions are {a : (s, a) ∈ pairs}. Outside the
+// domain they may hold anything (synthesis leaves the validity C out of them,
+// which keeps them as small as the game's sets); use them with the domain.
 struct ControllerMode {
   std::string target;  // the set this mode drives to (empty for static controllers)
-  bdd pairs;           // admissible (state, action) pairs
-  bdd advance;         // states at which the mode advances to the next one
+  bdd pairs;           // admissible (state, action) pairs (on the domain)
+  bdd advance;         // states at which the mode advances to the next one (on the domain)
 };
 
 // The specification a controller enforces, as verify checks it. Sets are
@@ -62,9 +66,11 @@ class SENSE_API Controller {
   bool deterministic() const noexcept { return !policy.empty(); }
   // The mode used at `state` when the controller is in mode `mode` (after advancing).
   std::size_t effective_mode(const Element& state, std::size_t mode) const;
-  // Admissible actions (input-grid indices) at `state` in mode `mode` (after advancing).
+  // Admissible actions (input-grid indices) at `state` in mode `mode` (after
+  // advancing); none outside the domain.
   std::vector<Element> actions(const Element& state, std::size_t mode) const;
   Count domain_size() const;
+  bdd pairs_on_domain(std::size_t mode) const { return modes.at(mode).pairs & domain; }
 };
 
 SENSE_API Archive controller_archive(const Controller& controller);

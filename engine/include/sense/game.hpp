@@ -1,10 +1,17 @@
 #pragma once
 // Game: a synthesis problem's arena over an NCS model, with the controllable
 // predecessor on the partitioned form (DESIGN.md 5). Fixed points iterate
-// hundreds of times, so the game works on plain BDDs over the model's state
-// space (states) and state-action space (pairs), caches what does not change
-// between iterations (the renaming into the successor, the cube of the fresh
-// next slots, the enabled pairs) and counts its own work.
+// hundreds of times, so the game works on plain BDDs, caches what does not
+// change between iterations (the renaming into the successor, the cube of the
+// fresh next slots, the enabled pairs) and counts its own work.
+//
+// Reduced arena. The future of an NCS state depends on some of its slots
+// only: x2..xN are history (what the controller has seen), read by no part of
+// G and copied only into other history slots. When the model is closed (every
+// successor of a valid state is valid, NcsModel::closed), every fixed point
+// of the specifications is C ∧ f(R) with R the other slots, so the game
+// iterates on R alone: states are BDDs over R (standing for C ∧ f), `valid()`
+// is ∃H. C, and `expand` gives the sets over the model's full state.
 #include <sense/bdd.hpp>
 #include <sense/export.hpp>
 #include <sense/layout.hpp>
@@ -18,23 +25,31 @@ namespace sense {
 
 class SENSE_API Game {
  public:
-  explicit Game(const NcsModel& model);
+  // `reduce`: iterate on the slots that drive the future when the model allows it.
+  explicit Game(const NcsModel& model, bool reduce = true);
 
   const NcsModel& model() const noexcept { return model_; }
   const std::shared_ptr<const Layout>& layout() const noexcept { return model_.layout; }
-  const Space& state_space() const noexcept { return state_space_; }
+  const Space& state_space() const noexcept { return state_space_; }  // R (or the full state)
   const Space& pair_space() const noexcept { return pair_space_; }
+  bool reduced() const noexcept { return reduced_; }
+  const Space& history() const noexcept { return history_; }           // H: slots left out
 
-  const bdd& valid() const noexcept { return valid_; }      // C: the valid states
-  const bdd& enabled() const noexcept { return enabled_; }  // pairs of C with a successor
+  const bdd& valid() const noexcept { return valid_; }      // ∃H. C: the valid (reduced) states
+  const bdd& enabled() const noexcept { return enabled_; }  // pairs of valid states with a successor
 
-  // Pairs (s, a) of C with a successor, all of whose successors lie in z:
+  // Pairs (s, a) of valid states with a successor, all of whose successors lie in z:
   //   C ∧ (∃s'_fresh. G) ∧ ∀s'_fresh. (G → z[s'_shift := σ(s, a)]).
   bdd pre(const bdd& z) const;
   // The states of a set of pairs (∃a).
   bdd states_of(const bdd& pairs) const;
-  // A plant set (over x1, as NcsModel::lift gives it) as states of C.
+  // A plant set (over x1, as NcsModel::lift gives it) as valid states.
   bdd lift(const Set& plant_set) const;
+  // Throws sense::Error(internal) if f reads a history slot (a set over the
+  // model's full state given to a reduced game); `what` names it.
+  void require_on_arena(const bdd& f, const char* what) const;
+  // A set of states or pairs of the game over the model's full state: f ∧ C.
+  bdd expand(const bdd& f) const;
 
   Set state_set(const bdd& f) const { return Set(model_.layout, state_space_, f); }
   Set pair_set(const bdd& f) const { return Set(model_.layout, pair_space_, f); }
@@ -44,8 +59,11 @@ class SENSE_API Game {
 
  private:
   const NcsModel& model_;
-  Space state_space_, pair_space_;
-  bdd valid_, enabled_, fresh_cube_, input_cube_;
+  bool reduced_ = false;
+  Space state_space_, pair_space_, history_;
+  bdd valid_, enabled_, step_, fresh_cube_, input_cube_, history_cube_;
+  mutable bdd full_valid_;  // C, conjoined on first use
+  mutable bool have_full_valid_ = false;
   Renaming to_successor_;
   mutable std::size_t pre_calls_ = 0;
   mutable double pre_seconds_ = 0;

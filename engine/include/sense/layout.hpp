@@ -130,6 +130,10 @@ class SENSE_API LayoutBuilder {
  public:
   LayoutBuilder& grid(std::string name, Grid grid);
   LayoutBuilder& slot(std::string name, std::string grid_name, SlotOptions options = {});
+  // Places group `guest` axis by axis right after the same axis of group
+  // `host` (guest axes beyond the host's dimension after the host), instead
+  // of after all of the host: e.g. inputs next to the state axes they drive.
+  LayoutBuilder& interleave(std::string host, std::string guest);
   // Computes the order and allocates the variables in `context`.
   std::shared_ptr<const Layout> build(Context& context) const;
   // The variable table the layout would have, without allocating anything.
@@ -144,6 +148,7 @@ class SENSE_API LayoutBuilder {
   const Grid& find_grid(const std::string& name) const;
   std::vector<std::pair<std::string, Grid>> grids_;
   std::vector<PendingSlot> slots_;
+  std::vector<std::pair<std::string, std::string>> interleaved_;
 };
 
 }  // namespace sense

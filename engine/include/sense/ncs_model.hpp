@@ -52,6 +52,10 @@ class SENSE_API NcsModel {
                                       // by the rules: chains of several slots are large as one BDD)
   bdd step;                           // G, over the state, the action and the fresh next slots
   bool raw_codes = false;             // count over all codes, not only grid points (SENSE compat)
+  // Every successor of a valid state is valid (C(s) ∧ G ∧ σ implies C(s')). The
+  // built-in rules guarantee it by construction; synthesis then iterates on the
+  // slots that drive the future only (Game, DESIGN.md 5).
+  bool closed = false;
   std::optional<Count> state_count;       // set by rules that count explicitly (chain sums)
   std::optional<Count> transition_count;
   std::string rule;

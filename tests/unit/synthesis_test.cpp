@@ -1,0 +1,996 @@
+// The synthesis fixed points against explicit-state computations written
+// independently here (plain loops over state ids, no BDDs), on many small
+// random NCS models; the extracted controllers against an explicit closed
+// loop; verify on the engine's controllers, on deliberately broken ones and
+// on determinised ones.
+//
+// The explicit game of a model: its valid states (ids), every input grid
+// point (action ids) and, per (state, action), the successor ids read off the
+// monolithic relation (a successor outside C gets the id `invalid`, which no
+// set ever contains). cpre(Z) = the pairs (s, a) with a successor, all of
+// whose successors lie in Z.
+#include <sense/context.hpp>
+#include <sense/controller.hpp>
+#include <sense/error.hpp>
+#include <sense/explicit_system.hpp>
+#include <sense/game.hpp>
+#include <sense/ncs_model.hpp>
+#include <sense/plugin/rule.hpp>
+#include <sense/plugin_registry.hpp>
+#include <sense/synthesis.hpp>
+#include <sense/verification.hpp>
+
+#include "test_util.hpp"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <functional>
+#include <map>
+#include <optional>
+#include <random>
+#include <string>
+#include <vector>
+
+namespace sense {
+namespace {
+
+// ---- models: random plants expanded by the rule plugins (as in ncs_test) ----
+
+const PluginRegistry& registry() {
+  static const PluginRegistry r;
+  return r;
+}
+
+NcsModel expand(const PlantModel& plant, const std::string& rule, DelayBounds d,
+                std::optional<std::vector<std::uint64_t>> u0) {
+  const auto r = registry().create_as<Rule>(PluginKind::rule, rule);
+  return r->expand({plant, d, u0}, Options::validate(r->options(), {}, rule), Context::get());
+}
+
+DelayBounds constant(int n, int m) { return {n, n, m, m}; }
+
+struct Plant {
+  PlantModel model;
+  std::vector<bool> in_set;
+  Grid xg, ug;
+};
+
+// Inputs centred on 0 (values -1, 0, 1 for 3 points, -0.5, 0.5 for 2), so that the least
+// and greatest norms are not simply the first and last indices (and ties occur).
+Grid centred_grid(const std::vector<std::uint64_t>& points) {
+  std::vector<Axis> axes;
+  for (std::uint64_t n : points) {
+    Axis a = Grid::discrete(n).axis(0);
+    a.first = -static_cast<double>(n - 1) / 2;
+    axes.push_back(a);
+  }
+  return Grid(axes);
+}
+
+// A random plant: some states removed (no transitions in or out), 0..2 successors per
+// pair (ncs_test's plants); dense plants have 1..2 successors for most pairs.
+Plant random_plant(std::mt19937_64& rng, std::vector<std::uint64_t> x_axes, std::vector<std::uint64_t> u_axes,
+                   bool dense) {
+  const Grid xg = test::box_grid(x_axes), ug = centred_grid(u_axes);
+  const std::uint64_t ns = xg.points(), nu = ug.points();
+  std::vector<bool> in_set(ns, true);
+  for (std::uint64_t s = 0; s < ns; ++s) in_set[s] = rng() % 6 != 0;
+  std::vector<Transition> t;
+  for (std::uint64_t s = 0; s < ns; ++s) {
+    if (!in_set[s]) continue;
+    for (std::uint64_t a = 0; a < nu; ++a) {
+      const int k = dense ? (rng() % 10 == 0 ? 0 : 1 + static_cast<int>(rng() % 2)) : static_cast<int>(rng() % 3);
+      for (int i = 0; i < k; ++i) {
+        const std::uint64_t target = rng() % ns;
+        if (in_set[target]) t.push_back({s, a, target});
+      }
+    }
+  }
+  const ExplicitSystem sys = ExplicitSystem::from_transitions(ns, nu, t);
+  const auto layout = test::plant_layout(xg, ug);
+  Set states = Set::empty(layout, {{0, Copy::current}});
+  std::vector<std::uint64_t> idx(xg.dimension());
+  for (std::uint64_t s = 0; s < ns; ++s) {
+    if (!in_set[s]) continue;
+    xg.unflat(s, idx);
+    states = states | Set::point(layout, {{0, Copy::current}}, idx);
+  }
+  return Plant{PlantModel{layout, sys.to_relation(layout, 0, 1, 0), states, {}, 1.0, nullptr, nullptr}, in_set, xg, ug};
+}
+
+struct Instance {
+  std::string label;
+  Plant plant;
+  NcsModel model;
+};
+
+// 18 instances per seed: 5 prolonged delay pairs and one time-varying range,
+// times 3 plant shapes ({5} x {2} without u0, {5} x {3} and {3, 2} x {2} with u0 = {1});
+// dense plants for even seeds.
+void for_each_instance(std::uint64_t seed, const std::function<void(const Instance&, std::mt19937_64&)>& f) {
+  std::mt19937_64 rng(seed);
+  const std::vector<std::pair<std::string, DelayBounds>> rules = {
+      {"prolonged", constant(1, 1)}, {"prolonged", constant(2, 1)}, {"prolonged", constant(1, 2)},
+      {"prolonged", constant(2, 2)}, {"prolonged", constant(3, 2)}, {"time_varying", {1, 2, 1, 2}}};
+  for (const auto& [rule, d] : rules) {
+    for (int variant = 0; variant < 3; ++variant) {
+      Plant p = random_plant(rng, variant == 2 ? std::vector<std::uint64_t>{3, 2} : std::vector<std::uint64_t>{5},
+                             {variant == 1 ? std::uint64_t{3} : std::uint64_t{2}}, seed % 2 == 0);
+      std::optional<std::vector<std::uint64_t>> u0;
+      if (variant != 0) u0 = std::vector<std::uint64_t>{1};
+      NcsModel m = expand(p.model, rule, d, u0);
+      const std::string label = rule + " " + std::to_string(d.sc_min) + ":" + std::to_string(d.sc_max) + "," +
+                                std::to_string(d.ca_min) + ":" + std::to_string(d.ca_max) + " variant " +
+                                std::to_string(variant) + " seed " + std::to_string(seed) +
+                                (seed % 2 == 0 ? " (dense)" : "");
+      const Instance instance{label, std::move(p), std::move(m)};
+      f(instance, rng);
+    }
+  }
+}
+
+// ---- the explicit game ----
+
+using Bits = std::vector<char>;  // a set of ids
+
+// Successor lists per (node, action); the id n() stands for "outside C".
+struct Arena {
+  std::vector<std::vector<std::vector<std::size_t>>> succ;
+  std::size_t n() const { return succ.size(); }
+  std::size_t invalid() const { return succ.size(); }
+  // (s, a) ∈ cpre(z)
+  bool cpre(const Bits& z, std::size_t s, std::size_t a) const {
+    const auto& t = succ[s][a];
+    if (t.empty()) return false;
+    for (std::size_t x : t) {
+      if (x == invalid() || !z[x]) return false;
+    }
+    return true;
+  }
+  bool some_cpre(const Bits& z, std::size_t s) const {
+    for (std::size_t a = 0; a < succ[s].size(); ++a) {
+      if (cpre(z, s, a)) return true;
+    }
+    return false;
+  }
+};
+
+struct ExplicitGame {
+  Arena arena;
+  std::size_t width = 0, action_width = 0;  // components of a state, of an action
+  std::size_t x1_offset = 0;
+  std::vector<Element> states, actions;
+  std::map<Element, std::size_t> id, action_id;
+  std::size_t n() const { return states.size(); }
+  std::size_t invalid() const { return states.size(); }
+  std::size_t state_id(const Element& e) const {
+    const auto it = id.find(e);
+    return it == id.end() ? invalid() : it->second;
+  }
+};
+
+ExplicitGame explicit_game(const NcsModel& m) {
+  ExplicitGame g;
+  for (std::size_t slot : m.state) {
+    if (slot == m.plant_state) break;
+    g.x1_offset += m.layout->slot(slot).grid.dimension();
+  }
+  g.states = Set(m.layout, m.state_space(), m.valid()).elements();
+  for (std::size_t i = 0; i < g.states.size(); ++i) g.id[g.states[i]] = i;
+  g.actions = Set::all(m.layout, {{m.input, Copy::current}}).elements();
+  for (std::size_t i = 0; i < g.actions.size(); ++i) g.action_id[g.actions[i]] = i;
+  g.width = Set::all(m.layout, m.state_space()).axes();
+  g.action_width = m.layout->slot(m.input).grid.dimension();
+  g.arena.succ.assign(g.n(), std::vector<std::vector<std::size_t>>(g.actions.size()));
+  const std::ptrdiff_t w = static_cast<std::ptrdiff_t>(g.width), aw = static_cast<std::ptrdiff_t>(g.action_width);
+  for (const Element& e : Set(m.layout, m.full_space(), m.monolithic()).elements()) {
+    EXPECT_EQ(e.size(), 2 * g.width + g.action_width);
+    const Element s(e.begin(), e.begin() + w), a(e.begin() + w, e.begin() + w + aw), t(e.begin() + w + aw, e.end());
+    const std::size_t sid = g.state_id(s);
+    if (sid == g.invalid()) {
+      ADD_FAILURE() << "a transition from a state outside C";
+      continue;
+    }
+    g.arena.succ[sid][g.action_id.at(a)].push_back(g.state_id(t));
+  }
+  for (auto& row : g.arena.succ) {
+    for (auto& t : row) {
+      std::sort(t.begin(), t.end());
+      t.erase(std::unique(t.begin(), t.end()), t.end());
+    }
+  }
+  return g;
+}
+
+Bits operator&(const Bits& a, const Bits& b) {
+  Bits out(a.size());
+  for (std::size_t i = 0; i < a.size(); ++i) out[i] = a[i] && b[i];
+  return out;
+}
+Bits minus(const Bits& a, const Bits& b) {
+  Bits out(a.size());
+  for (std::size_t i = 0; i < a.size(); ++i) out[i] = a[i] && !b[i];
+  return out;
+}
+std::size_t count(const Bits& a) { return static_cast<std::size_t>(std::count(a.begin(), a.end(), 1)); }
+bool subset(const Bits& a, const Bits& b) {
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    if (a[i] && !b[i]) return false;
+  }
+  return true;
+}
+
+// ---- explicit fixed points ----
+
+// νZ. allowed ∩ {s : ∃a (s, a) ∈ cpre(Z)}
+Bits explicit_safety(const Arena& g, const Bits& allowed) {
+  Bits z = allowed;
+  for (bool changed = true; changed;) {
+    changed = false;
+    Bits next(g.n(), 0);
+    for (std::size_t s = 0; s < g.n(); ++s) next[s] = z[s] && g.some_cpre(z, s);
+    if (next != z) changed = true;
+    z = std::move(next);
+  }
+  return z;
+}
+
+// The attractor of `base` inside `within`: μZ. base ∪ (within ∩ {s : ∃a cpre(Z)}).
+// `layers` (if given) receives the cumulative sets Z0 = base, Z1, ..., at most max_layers beyond Z0.
+Bits explicit_attractor(const Arena& g, const Bits& base, const Bits& within, std::vector<Bits>* layers = nullptr,
+                        std::size_t max_layers = SIZE_MAX) {
+  Bits z = base;
+  if (layers) layers->push_back(z);
+  for (std::size_t layer = 0; layer < max_layers; ++layer) {
+    Bits next = z;
+    bool grown = false;
+    for (std::size_t s = 0; s < g.n(); ++s) {
+      if (!z[s] && within[s] && g.some_cpre(z, s)) next[s] = 1, grown = true;
+    }
+    if (!grown) break;
+    z = std::move(next);
+    if (layers) layers->push_back(z);
+  }
+  return z;
+}
+
+// Persistence FG T (staying allowed), by the classic co-Büchi iteration (not the
+// engine's μν formula): X := Attr(X ∪ S(X)), with S(X) the states of T from which
+// the controller can stay in T ∪ X, S(X) = νY. T ∩ allowed ∩ {s : ∃a cpre(Y ∪ X)}.
+Bits explicit_persistence(const Arena& g, const Bits& target, const Bits& allowed) {
+  Bits x(g.n(), 0);
+  for (;;) {
+    Bits y = target & allowed;
+    for (bool changed = true; changed;) {
+      changed = false;
+      Bits both = y;
+      for (std::size_t s = 0; s < g.n(); ++s) both[s] = both[s] || x[s];
+      for (std::size_t s = 0; s < g.n(); ++s) {
+        if (y[s] && !g.some_cpre(both, s)) y[s] = 0, changed = true;
+      }
+    }
+    for (std::size_t s = 0; s < g.n(); ++s) y[s] = y[s] || x[s];
+    const Bits next = explicit_attractor(g, y, allowed);
+    if (next == x) return x;
+    x = next;
+  }
+}
+
+// Büchi GF F (staying allowed) by removing the opponent's attractor of the
+// states that cannot force a visit to F, until none are left.
+Bits explicit_buchi(const Arena& g, const Bits& accepting, const Bits& allowed) {
+  Bits w = allowed;
+  for (;;) {
+    // Player attractor of F ∩ W inside W.
+    const Bits r = explicit_attractor(g, accepting & w, w);
+    // Losing seeds: W \ R, and states of W without an action that stays in W.
+    Bits o(g.n(), 0);
+    bool any = false;
+    for (std::size_t s = 0; s < g.n(); ++s) {
+      if (w[s] && (!r[s] || !g.some_cpre(w, s))) o[s] = 1, any = true;
+    }
+    if (!any) return w;
+    // Opponent attractor of the seeds inside W: every action leaves W \ O or has no successor.
+    for (bool changed = true; changed;) {
+      changed = false;
+      const Bits rest = minus(w, o);
+      for (std::size_t s = 0; s < g.n(); ++s) {
+        if (rest[s] && !g.some_cpre(rest, s)) o[s] = 1, changed = true;
+      }
+    }
+    w = minus(w, o);
+  }
+}
+
+// Generalized Büchi ∧k GF Tk by degeneralisation: the product with a counter i
+// (i advances when the state lies in T_i), Büchi on the wrap-around (T_{K-1} at i = K-1).
+Bits explicit_recurrence(const Arena& g, const std::vector<Bits>& targets, const Bits& allowed) {
+  const std::size_t k_count = targets.size(), n = g.n();
+  Arena p;
+  p.succ.assign(n * k_count, {});
+  Bits p_allowed(n * k_count, 0), accepting(n * k_count, 0);
+  for (std::size_t s = 0; s < n; ++s) {
+    for (std::size_t i = 0; i < k_count; ++i) {
+      const std::size_t node = s * k_count + i;
+      const std::size_t j = targets[i][s] ? (i + 1) % k_count : i;
+      p_allowed[node] = allowed[s];
+      accepting[node] = i == k_count - 1 && targets[i][s];
+      p.succ[node].resize(g.succ[s].size());
+      for (std::size_t a = 0; a < g.succ[s].size(); ++a) {
+        for (std::size_t t : g.succ[s][a]) p.succ[node][a].push_back(t == g.invalid() ? p.invalid() : t * k_count + j);
+      }
+    }
+  }
+  const Bits pw = explicit_buchi(p, accepting, p_allowed);
+  Bits out(n, 0);
+  for (std::size_t s = 0; s < n; ++s) {
+    out[s] = pw[s * k_count];
+    for (std::size_t i = 1; i < k_count; ++i) {
+      EXPECT_EQ(pw[s * k_count + i], out[s]) << "the product's winning region depends on the counter";
+    }
+  }
+  return out;
+}
+
+// Whether a node of `bad` lies on a cycle of the graph restricted to `sub` (iterative Tarjan).
+bool cycle_through(const std::vector<std::vector<std::size_t>>& adj, const Bits& sub, const Bits& bad) {
+  const std::size_t n = adj.size(), none = SIZE_MAX;
+  std::vector<std::size_t> index(n, none), low(n, 0), stack;
+  std::vector<char> on_stack(n, 0);
+  std::size_t counter = 0;
+  struct Frame {
+    std::size_t v, next;
+  };
+  for (std::size_t root = 0; root < n; ++root) {
+    if (!sub[root] || index[root] != none) continue;
+    std::vector<Frame> call{{root, 0}};
+    index[root] = low[root] = counter++;
+    stack.push_back(root);
+    on_stack[root] = 1;
+    while (!call.empty()) {
+      const std::size_t v = call.back().v;
+      if (call.back().next < adj[v].size()) {
+        const std::size_t w = adj[v][call.back().next++];
+        if (w >= n || !sub[w]) continue;
+        if (w == v) {
+          if (bad[v]) return true;
+          continue;
+        }
+        if (index[w] == none) {
+          index[w] = low[w] = counter++;
+          stack.push_back(w);
+          on_stack[w] = 1;
+          call.push_back({w, 0});
+        } else if (on_stack[w]) {
+          low[v] = std::min(low[v], index[w]);
+        }
+        continue;
+      }
+      call.pop_back();
+      if (!call.empty()) low[call.back().v] = std::min(low[call.back().v], low[v]);
+      if (low[v] == index[v]) {
+        std::size_t size = 0;
+        bool has_bad = false;
+        for (;;) {
+          const std::size_t w = stack.back();
+          stack.pop_back();
+          on_stack[w] = 0;
+          ++size;
+          has_bad = has_bad || bad[w];
+          if (w == v) break;
+        }
+        if (size > 1 && has_bad) return true;
+      }
+    }
+  }
+  return false;
+}
+
+// ---- sets between the two worlds ----
+
+struct PlantSet {
+  Set set;   // over the plant layout's {x}
+  Bits ncs;  // the valid NCS states whose x1 lies in it
+};
+
+PlantSet random_plant_set(std::mt19937_64& rng, const Plant& p, const ExplicitGame& g, int percent) {
+  const std::uint64_t ns = p.xg.points();
+  std::vector<bool> chosen(ns, false);
+  Set set = Set::empty(p.model.layout, {{0, Copy::current}});
+  std::vector<std::uint64_t> idx(p.xg.dimension());
+  for (std::uint64_t x = 0; x < ns; ++x) {
+    if (static_cast<int>(rng() % 100) >= percent) continue;
+    chosen[x] = true;
+    p.xg.unflat(x, idx);
+    set = set | Set::point(p.model.layout, {{0, Copy::current}}, idx);
+  }
+  Bits ncs(g.n(), 0);
+  const std::ptrdiff_t off = static_cast<std::ptrdiff_t>(g.x1_offset);
+  for (std::size_t s = 0; s < g.n(); ++s) {
+    const std::span<const std::uint64_t> x1(g.states[s].data() + off, p.xg.dimension());
+    ncs[s] = chosen[p.xg.flat(x1)];
+  }
+  return {set, ncs};
+}
+
+// The valid states of a state BDD as ids (a state outside C is a failure).
+Bits to_bits(const ExplicitGame& g, const NcsModel& m, const bdd& f) {
+  Bits out(g.n(), 0);
+  for (const Element& e : Set(m.layout, m.state_space(), f).elements()) {
+    const std::size_t s = g.state_id(e);
+    if (s == g.invalid()) {
+      ADD_FAILURE() << "a state outside C";
+      continue;
+    }
+    out[s] = 1;
+  }
+  return out;
+}
+
+bdd state_point(const NcsModel& m, const Element& s) { return Set::point(m.layout, m.state_space(), s).function(); }
+bdd pair_point(const NcsModel& m, const Element& s, const Element& a) {
+  Element e = s;
+  e.insert(e.end(), a.begin(), a.end());
+  return Set::point(m.layout, m.pair_space(), e).function();
+}
+
+// ---- controllers ----
+
+struct ExplicitController {
+  std::vector<std::vector<std::vector<std::size_t>>> actions;  // [mode][state]: action ids, ascending
+  std::vector<Bits> advance;                                   // [mode]
+  std::size_t modes() const { return actions.size(); }
+  std::size_t acting(std::size_t k, std::size_t s) const { return advance[k][s] ? (k + 1) % modes() : k; }
+};
+
+ExplicitController explicit_controller(const ExplicitGame& g, const Controller& c) {
+  ExplicitController out;
+  const std::ptrdiff_t w = static_cast<std::ptrdiff_t>(g.width);
+  for (const ControllerMode& mode : c.modes) {
+    std::vector<std::vector<std::size_t>> acts(g.n());
+    for (const Element& e : Set(c.layout, c.pair_space(), mode.pairs & c.domain).elements()) {  // pairs hold on the domain
+      const std::size_t s = g.state_id(Element(e.begin(), e.begin() + w));
+      if (s == g.invalid()) {
+        ADD_FAILURE() << "a controller pair at a state outside C";
+        continue;
+      }
+      acts[s].push_back(g.action_id.at(Element(e.begin() + w, e.end())));
+    }
+    for (auto& a : acts) std::sort(a.begin(), a.end());
+    out.actions.push_back(std::move(acts));
+    Bits adv(g.n(), 0);
+    for (const Element& e : Set(c.layout, c.state, mode.advance & c.domain).elements()) {
+      const std::size_t s = g.state_id(e);
+      if (s == g.invalid()) {
+        ADD_FAILURE() << "an advance state outside C";
+        continue;
+      }
+      adv[s] = 1;
+    }
+    out.advance.push_back(std::move(adv));
+  }
+  return out;
+}
+
+Controller make_controller(const NcsModel& m, const SynthesisResult& r, SpecificationSets spec) {
+  Controller c;
+  c.layout = m.layout;
+  c.state = m.state_space();
+  c.input = m.input;
+  c.modes = r.modes;
+  c.domain = r.winning;
+  c.spec = "synthesis_test";
+  c.specification = std::move(spec);
+  c.ncs = m.structure();
+  c.rule = m.rule;
+  return c;
+}
+
+// The closed loop of an (engine) controller, explicitly: actions everywhere in
+// the winning set, successors inside it, and the kind's progress condition.
+// `targets` are the lifted targets (valid states); for reach the base is target ∩ allowed.
+void check_closed_loop(const ExplicitGame& g, const ExplicitController& ec, const Bits& win, const Bits& allowed,
+                       const std::string& kind, const std::vector<Bits>& targets, const std::string& label) {
+  SCOPED_TRACE(label + " (" + kind + ")");
+  const Arena& arena = g.arena;
+  const std::size_t n = g.n(), k_count = ec.modes();
+  EXPECT_TRUE(subset(win, allowed));
+  Bits base(n, 0);
+  if (kind == "reach") base = targets.at(0) & allowed;
+  bool closed = true, defined = true, inside = true;
+  for (std::size_t k = 0; k < k_count; ++k) {
+    for (std::size_t s = 0; s < n; ++s) {
+      if (!win[s]) {
+        inside = inside && ec.actions[k][s].empty();
+        continue;
+      }
+      if (!base[s]) defined = defined && !ec.actions[k][s].empty();
+      for (std::size_t a : ec.actions[k][s]) {
+        const auto& succ = arena.succ[s][a];
+        closed = closed && !succ.empty();
+        for (std::size_t t : succ) {
+          // At the reach target the task is done: any action that stays in C.
+          closed = closed && t != g.invalid() && (base[s] || win[t]);
+        }
+      }
+    }
+  }
+  EXPECT_TRUE(inside) << "pairs outside the winning set";
+  EXPECT_TRUE(defined) << "a winning state without an action in some mode";
+  EXPECT_TRUE(closed) << "an admissible action without successors or leaving the winning set";
+  if (kind == "reach") {
+    // Exactly the actions at the base that stay in C.
+    bool base_pairs = true;
+    for (std::size_t s = 0; s < n; ++s) {
+      if (!base[s]) continue;
+      std::vector<std::size_t> expected;
+      for (std::size_t a = 0; a < g.actions.size(); ++a) {
+        if (arena.cpre(Bits(n, 1), s, a)) expected.push_back(a);
+      }
+      base_pairs = base_pairs && expected == ec.actions[0][s];
+    }
+    EXPECT_TRUE(base_pairs) << "the target's pairs are not the actions that stay in C";
+  }
+  for (std::size_t k = 0; k < k_count; ++k) {
+    const Bits expected = kind == "recurrence" ? targets.at(k) & win : Bits(n, 0);
+    EXPECT_EQ(ec.advance[k], expected) << "advance set of mode " << k;
+  }
+  if (kind == "recurrence") {
+    // The product over (state, mode before advancing); every (s, k) of the domain is initial.
+    std::vector<std::vector<std::size_t>> adj(n * k_count);
+    for (std::size_t s = 0; s < n; ++s) {
+      if (!win[s]) continue;
+      for (std::size_t k = 0; k < k_count; ++k) {
+        const std::size_t j = ec.acting(k, s);
+        for (std::size_t a : ec.actions[j][s]) {
+          for (std::size_t t : arena.succ[s][a]) {
+            if (t != g.invalid()) adj[s * k_count + k].push_back(t * k_count + j);
+          }
+        }
+      }
+    }
+    for (std::size_t i = 0; i < k_count; ++i) {
+      Bits sub(n * k_count, 0);
+      for (std::size_t s = 0; s < n; ++s) {
+        for (std::size_t k = 0; k < k_count; ++k) sub[s * k_count + k] = win[s] && !targets[i][s];
+      }
+      EXPECT_FALSE(cycle_through(adj, sub, sub)) << "a closed-loop cycle avoids target " << i;
+    }
+    return;
+  }
+  std::vector<std::vector<std::size_t>> adj(n);
+  for (std::size_t s = 0; s < n; ++s) {
+    if (!win[s]) continue;
+    for (std::size_t a : ec.actions[0][s]) {
+      for (std::size_t t : arena.succ[s][a]) adj[s].push_back(t);
+    }
+  }
+  if (kind == "reach") {
+    const Bits sub = minus(win, base);
+    EXPECT_FALSE(cycle_through(adj, sub, sub)) << "a closed-loop cycle avoids the target";
+  } else if (kind == "persistence") {
+    EXPECT_FALSE(cycle_through(adj, win, minus(win, targets.at(0)))) << "a closed-loop cycle leaves the target";
+  }
+}
+
+// A counterexample path of verify is a run of the (explicit) controller from its domain.
+void check_path(const ExplicitGame& g, const ExplicitController& ec, const Bits& domain, const VerificationReport& r) {
+  ASSERT_FALSE(r.path.empty()) << r.failure;
+  const std::size_t s0 = g.state_id(r.path[0].state);
+  ASSERT_NE(s0, g.invalid());
+  EXPECT_TRUE(domain[s0]) << "the path starts outside the domain";
+  for (std::size_t i = 0; i < r.path.size(); ++i) {
+    const ClosedLoopStep& step = r.path[i];
+    const bool last = i + 1 == r.path.size();
+    if (last && !step.action) {
+      EXPECT_FALSE(r.cycle_start.has_value());
+      continue;
+    }
+    ASSERT_TRUE(step.action.has_value()) << "step " << i << " of " << r.path.size();
+    const std::size_t s = g.state_id(step.state);
+    ASSERT_NE(s, g.invalid()) << "an action at a state outside C";
+    ASSERT_LT(step.mode, ec.modes());
+    const std::size_t j = ec.acting(step.mode, s);
+    const std::size_t a = g.action_id.at(*step.action);
+    EXPECT_TRUE(std::binary_search(ec.actions[j][s].begin(), ec.actions[j][s].end(), a)) << "step " << i;
+    const auto& succ = g.arena.succ[s][a];
+    if (last && !r.cycle_start) {
+      EXPECT_TRUE(succ.empty()) << "a last action that has successors";
+      continue;
+    }
+    const ClosedLoopStep& next = last ? r.path.at(*r.cycle_start) : r.path[i + 1];
+    EXPECT_EQ(next.mode, j) << "step " << i;
+    EXPECT_TRUE(std::binary_search(succ.begin(), succ.end(), g.state_id(next.state))) << "step " << i;
+  }
+}
+
+struct Tally {
+  int cases = 0;
+  int nontrivial = 0;    // winning neither empty nor all of the allowed states
+  int verified = 0;      // engine controllers that verify
+  int broken = 0;        // broken controllers that fail verify
+  int determinized = 0;  // determinised controllers that verify
+  int nonempty = 0;      // winning sets that are not empty
+};
+
+// verify on the engine's controller, on broken copies, and on its determinisations.
+void check_controller(const Instance& inst, const Game& game, const ExplicitGame& g, const SynthesisResult& r,
+                      const Bits& win, const Bits& allowed, const std::vector<Bits>& targets, const SpecificationSets& spec,
+                      std::mt19937_64& rng, Tally& tally) {
+  const NcsModel& m = inst.model;
+  const std::string& kind = spec.kind;
+  SCOPED_TRACE(inst.label + " (" + kind + ")");
+  const Controller c = make_controller(m, r, spec);
+  const ExplicitController ec = explicit_controller(g, c);
+  check_closed_loop(g, ec, win, allowed, kind, targets, inst.label);
+
+  const VerificationReport ok = verify_controller(c, m);
+  EXPECT_TRUE(ok.passed) << ok.failure;
+  EXPECT_TRUE(ok.failure.empty());
+  EXPECT_TRUE(ok.path.empty());
+  tally.verified += ok.passed;
+  if (r.winning == bddfalse) return;
+  ++tally.nonempty;
+
+  const std::size_t n = g.n(), k_count = c.modes.size();
+  Bits base(n, 0);
+  if (kind == "reach") base = targets.at(0) & allowed;
+  // Domain states in random order; a (state, mode) where the mode acts: not the reach
+  // target, and not advancing (for K = 1 the mode stays the same anyway).
+  std::vector<std::size_t> order;
+  for (std::size_t s = 0; s < n; ++s) {
+    if (win[s] && !base[s]) order.push_back(s);
+  }
+  std::shuffle(order.begin(), order.end(), rng);
+  auto acting_mode_at = [&](std::size_t s) -> std::optional<std::size_t> {
+    const std::size_t first = rng() % k_count;
+    for (std::size_t i = 0; i < k_count; ++i) {
+      const std::size_t k = (first + i) % k_count;
+      if (k_count == 1 || !ec.advance[k][s]) return k;
+    }
+    return std::nullopt;
+  };
+  auto expect_failure = [&](const Controller& broken, const std::string& what, bool liveness) {
+    SCOPED_TRACE(what);
+    const VerificationReport rep = verify_controller(broken, m);
+    EXPECT_FALSE(rep.passed);
+    EXPECT_FALSE(rep.failure.empty());
+    EXPECT_FALSE(rep.path.empty());
+    if (liveness) {
+      EXPECT_TRUE(rep.cycle_start.has_value()) << rep.failure;
+    }
+    check_path(g, explicit_controller(g, broken), win, rep);
+    tally.broken += !rep.passed;
+  };
+
+  // (a) No action at a domain state in a mode that acts there.
+  for (std::size_t s : order) {
+    const auto k = acting_mode_at(s);
+    if (!k) continue;
+    Controller broken = c;
+    broken.modes[*k].pairs &= !state_point(m, g.states[s]);
+    expect_failure(broken, "actions removed", false);
+    break;
+  }
+  // (b) A pair whose successors leave the winning set (or that has none); for reach
+  // the successor that leaves must not be a target (verify stops there).
+  bool added = false;
+  for (std::size_t s : order) {
+    const auto k = acting_mode_at(s);
+    if (!k) continue;
+    for (std::size_t a = 0; a < g.actions.size() && !added; ++a) {
+      if (std::binary_search(ec.actions[*k][s].begin(), ec.actions[*k][s].end(), a)) continue;
+      const auto& succ = g.arena.succ[s][a];
+      bool leaves = succ.empty();
+      for (std::size_t t : succ) leaves = leaves || t == g.invalid() || (!win[t] && !(kind == "reach" && targets[0][t]));
+      if (!leaves) continue;
+      Controller broken = c;
+      broken.modes[*k].pairs |= pair_point(m, g.states[s], g.actions[a]);
+      expect_failure(broken, "a pair leaving the winning set", false);
+      added = true;
+    }
+    if (added) break;
+  }
+  // (c) Liveness: at the states from which the controller can stay out of a target
+  // (inside the winning set) forever, every mode does so.
+  if (kind != "safety") {
+    for (std::size_t t = 0; t < targets.size(); ++t) {
+      // On the full arena: the winning set reads the history slots.
+      const Game full(m, false);
+      bdd target_bdd = bddfalse;
+      for (const auto& [name, set] : spec.targets) {
+        if (kind != "recurrence" || &set == &spec.targets[t].second) target_bdd |= full.lift(set);
+      }
+      const SynthesisResult trap = solve_safety(full, r.winning & !target_bdd);
+      if (trap.winning == bddfalse) continue;
+      Controller broken = c;
+      for (ControllerMode& mode : broken.modes) mode.pairs = (mode.pairs & !trap.winning) | trap.modes[0].pairs;
+      expect_failure(broken, "a controller that stays out of target " + std::to_string(t), true);
+      break;
+    }
+  }
+
+  // Determinisation: one action per (state, mode), a subset of the admissible ones, and still verified.
+  for (const DeterminizationPolicy policy : {DeterminizationPolicy::first, DeterminizationPolicy::last,
+                                             DeterminizationPolicy::min, DeterminizationPolicy::max,
+                                             DeterminizationPolicy::random}) {
+    SCOPED_TRACE(std::string(to_string(policy)));
+    const Controller d = determinize(c, policy, rng());
+    EXPECT_TRUE(d.deterministic());
+    ASSERT_EQ(d.modes.size(), c.modes.size());
+    const ExplicitController ed = explicit_controller(g, d);
+    const Grid& ug = m.layout->slot(m.input).grid;
+    auto norm = [&](std::size_t a) {
+      double sq = 0;
+      for (double v : ug.values_of(g.actions[a])) sq += v * v;
+      return sq;
+    };
+    for (std::size_t k = 0; k < k_count; ++k) {
+      EXPECT_TRUE((d.pairs_on_domain(k) & !c.pairs_on_domain(k)) == bddfalse) << "mode " << k;
+      EXPECT_EQ(game.states_of(d.pairs_on_domain(k)), game.states_of(c.pairs_on_domain(k))) << "mode " << k;
+      EXPECT_EQ(d.modes[k].advance, c.modes[k].advance);
+      const Count pairs = Set(d.layout, d.pair_space(), d.pairs_on_domain(k)).count();
+      EXPECT_EQ(pairs, Set(c.layout, c.state, game.states_of(c.pairs_on_domain(k))).count());
+      if (kind != "reach") {
+        EXPECT_EQ(pairs, d.domain_size());
+      }
+      bool one = true, chosen_by_policy = true;
+      for (std::size_t s = 0; s < n; ++s) {
+        const auto& all = ec.actions[k][s];
+        const auto& got = ed.actions[k][s];
+        if (all.empty()) {
+          one = one && got.empty();
+          continue;
+        }
+        one = one && got.size() == 1;
+        if (got.size() != 1) continue;
+        std::size_t want = got[0];
+        // Action ids are in lexicographic index order; min/max: the extreme norm, ties to the first.
+        if (policy == DeterminizationPolicy::first) want = all.front();
+        if (policy == DeterminizationPolicy::last) want = all.back();
+        if (policy == DeterminizationPolicy::min || policy == DeterminizationPolicy::max) {
+          want = all.front();
+          for (std::size_t a : all) {
+            if (policy == DeterminizationPolicy::min ? norm(a) < norm(want) : norm(a) > norm(want)) want = a;
+          }
+        }
+        chosen_by_policy = chosen_by_policy && want == got[0] &&
+                           std::binary_search(all.begin(), all.end(), got[0]);
+      }
+      EXPECT_TRUE(one) << "not exactly one action per state, mode " << k;
+      EXPECT_TRUE(chosen_by_policy) << "mode " << k;
+    }
+    const VerificationReport rep = verify_controller(d, m);
+    EXPECT_TRUE(rep.passed) << rep.failure;
+    tally.determinized += rep.passed;
+  }
+}
+
+// ---- the tests ----
+
+TEST(Synthesis, SafetyAgreesWithTheExplicitGame) {
+  Tally tally;
+  for (const std::uint64_t seed : {101, 102, 103, 104, 105, 106}) {
+    for_each_instance(seed, [&](const Instance& inst, std::mt19937_64& rng) {
+      const NcsModel& m = inst.model;
+      const Game game(m);
+      const ExplicitGame g = explicit_game(m);
+      const Bits valid(g.n(), 1);
+      EXPECT_EQ(to_bits(g, m, game.expand(game.valid())), valid);
+      // Avoid sets (odd cases) or a safe set (even cases).
+      const bool with_safe = tally.cases % 2 == 0;
+      const PlantSet set = random_plant_set(rng, inst.plant, g, with_safe ? 75 : 25);
+      EXPECT_EQ(to_bits(g, m, game.expand(game.lift(set.set))), set.ncs) << inst.label;
+      const Bits allowed = with_safe ? set.ncs : minus(valid, set.ncs);
+      const bdd allowed_bdd = with_safe ? game.valid() & game.lift(set.set) : game.valid() & !game.lift(set.set);
+      const SynthesisResult r = solve_safety(game, allowed_bdd);
+      const Bits expected = explicit_safety(g.arena, allowed);
+      const Bits win = to_bits(g, m, r.winning);
+      ASSERT_EQ(win, expected) << inst.label << ": engine " << count(win) << " states, explicit " << count(expected);
+      ASSERT_EQ(r.modes.size(), 1u);
+      // The maximal controller: every pair of cpre(W) at W.
+      bool maximal = true;
+      for (std::size_t s = 0; s < g.n(); ++s) {
+        for (std::size_t a = 0; a < g.actions.size(); ++a) {
+          const bool want = win[s] && g.arena.cpre(win, s, a);
+          const bool got = (r.modes[0].pairs & r.winning & pair_point(m, g.states[s], g.actions[a])) != bddfalse;
+          maximal = maximal && want == got;
+        }
+      }
+      EXPECT_TRUE(maximal) << inst.label << ": the safety pairs are not cpre(W) at W";
+      SpecificationSets spec{"safety", {}, {}, std::nullopt};
+      if (with_safe) spec.safe = std::make_pair(std::string("safe"), m.lift(set.set));
+      else spec.avoid.push_back({"avoid", m.lift(set.set)});
+      check_controller(inst, game, g, r, win, allowed, {}, spec, rng, tally);
+      ++tally.cases;
+      tally.nontrivial += count(win) > 0 && win != allowed;
+    });
+  }
+  EXPECT_EQ(tally.cases, 108);
+  EXPECT_GE(tally.nontrivial, 40) << "the random instances are too often trivial";
+  EXPECT_EQ(tally.verified, tally.cases);
+  EXPECT_EQ(tally.determinized, 5 * tally.nonempty);
+  EXPECT_GE(tally.broken, 60);
+}
+
+TEST(Synthesis, ReachAgreesWithTheExplicitGame) {
+  Tally tally;
+  int bounded = 0;
+  for (const std::uint64_t seed : {201, 202, 203, 204, 205, 206}) {
+    for_each_instance(seed, [&](const Instance& inst, std::mt19937_64& rng) {
+      const NcsModel& m = inst.model;
+      const Game game(m);
+      const ExplicitGame g = explicit_game(m);
+      const Bits valid(g.n(), 1);
+      const PlantSet target = random_plant_set(rng, inst.plant, g, 30);
+      const PlantSet avoid = random_plant_set(rng, inst.plant, g, 20);  // may overlap the target
+      const Bits allowed = minus(valid, avoid.ncs);
+      const bdd target_bdd = game.lift(target.set), allowed_bdd = game.valid() & !game.lift(avoid.set);
+      const SynthesisResult r = solve_reach(game, target_bdd, allowed_bdd);
+      std::vector<Bits> layers;
+      const Bits expected = explicit_attractor(g.arena, target.ncs & allowed, allowed, &layers);
+      const Bits win = to_bits(g, m, r.winning);
+      ASSERT_EQ(win, expected) << inst.label << ": engine " << count(win) << " states, explicit " << count(expected);
+      EXPECT_EQ(r.statistics.iterations, layers.size() - 1) << inst.label;
+      // Layered pairs: a state first reached in layer i keeps cpre(Z_{i-1}); the base every action staying in C.
+      ASSERT_EQ(r.modes.size(), 1u);
+      bool layered = true;
+      for (std::size_t s = 0; s < g.n(); ++s) {
+        std::size_t layer = 0;
+        while (layer < layers.size() && !layers[layer][s]) ++layer;
+        for (std::size_t a = 0; a < g.actions.size(); ++a) {
+          const bool want = layer == layers.size() ? false
+                            : layer == 0           ? g.arena.cpre(valid, s, a)
+                                                   : g.arena.cpre(layers[layer - 1], s, a);
+          const bool got = (r.modes[0].pairs & r.winning & pair_point(m, g.states[s], g.actions[a])) != bddfalse;
+          layered = layered && want == got;
+        }
+      }
+      EXPECT_TRUE(layered) << inst.label << ": the reach pairs are not the first layer's";
+      // Bounded reach: at most h layers beyond the target.
+      for (std::size_t h : {std::size_t{0}, std::size_t{1}, std::size_t{2}}) {
+        const SynthesisResult rb = solve_reach(game, target_bdd, allowed_bdd, h);
+        EXPECT_EQ(to_bits(g, m, rb.winning), layers[std::min(h, layers.size() - 1)]) << inst.label << " horizon " << h;
+        bounded += h < layers.size() - 1;
+      }
+      const SpecificationSets spec{"reach", {{"target", m.lift(target.set)}}, {{"avoid", m.lift(avoid.set)}}, std::nullopt};
+      check_controller(inst, game, g, r, win, allowed, {target.ncs}, spec, rng, tally);
+      ++tally.cases;
+      tally.nontrivial += count(win) > count(target.ncs & allowed) && win != allowed;
+    });
+  }
+  EXPECT_EQ(tally.cases, 108);
+  EXPECT_GE(tally.nontrivial, 15) << "the random instances are too often trivial";
+  EXPECT_GE(bounded, 30) << "the horizons never cut the reach";
+  EXPECT_EQ(tally.verified, tally.cases);
+  EXPECT_EQ(tally.determinized, 5 * tally.nonempty);
+  EXPECT_GE(tally.broken, 30);
+}
+
+TEST(Synthesis, PersistenceAgreesWithTheExplicitGame) {
+  Tally tally;
+  int beyond_safe = 0;
+  for (const std::uint64_t seed : {301, 302, 303, 304, 305, 306}) {
+    for_each_instance(seed, [&](const Instance& inst, std::mt19937_64& rng) {
+      const NcsModel& m = inst.model;
+      const Game game(m);
+      const ExplicitGame g = explicit_game(m);
+      const Bits valid(g.n(), 1);
+      const PlantSet target = random_plant_set(rng, inst.plant, g, 55);
+      const PlantSet avoid = random_plant_set(rng, inst.plant, g, 15);
+      const Bits allowed = minus(valid, avoid.ncs);
+      const SynthesisResult r = solve_persistence(game, game.lift(target.set), game.valid() & !game.lift(avoid.set));
+      const Bits expected = explicit_persistence(g.arena, target.ncs, allowed);
+      const Bits win = to_bits(g, m, r.winning);
+      ASSERT_EQ(win, expected) << inst.label << ": engine " << count(win) << " states, explicit " << count(expected);
+      // The winning set contains the safety region inside the target, and lies in the safety region.
+      EXPECT_TRUE(subset(explicit_safety(g.arena, target.ncs & allowed), win));
+      EXPECT_TRUE(subset(win, explicit_safety(g.arena, allowed)));
+      const SpecificationSets spec{"persistence", {{"target", m.lift(target.set)}}, {{"avoid", m.lift(avoid.set)}}, std::nullopt};
+      check_controller(inst, game, g, r, win, allowed, {target.ncs}, spec, rng, tally);
+      ++tally.cases;
+      tally.nontrivial += count(win) > 0 && win != allowed;
+      // Something won that is not already safe inside the target (the outer iteration matters).
+      beyond_safe += count(win) > count(explicit_safety(g.arena, target.ncs & allowed));
+    });
+  }
+  EXPECT_EQ(tally.cases, 108);
+  EXPECT_GE(tally.nontrivial, 20) << "the random instances are too often trivial";
+  EXPECT_GE(beyond_safe, 5) << "the winning sets are only the safe parts of the target";
+  EXPECT_EQ(tally.verified, tally.cases);
+  EXPECT_EQ(tally.determinized, 5 * tally.nonempty);
+  EXPECT_GE(tally.broken, 40);
+}
+
+TEST(Synthesis, RecurrenceAgreesWithTheExplicitGame) {
+  Tally tally;
+  std::map<std::size_t, int> nontrivial_by_k;
+  for (const std::uint64_t seed : {401, 402, 403, 404, 405, 406}) {
+    for_each_instance(seed, [&](const Instance& inst, std::mt19937_64& rng) {
+      const NcsModel& m = inst.model;
+      const Game game(m);
+      const ExplicitGame g = explicit_game(m);
+      const Bits valid(g.n(), 1);
+      const PlantSet avoid = random_plant_set(rng, inst.plant, g, 10);
+      const Bits allowed = minus(valid, avoid.ncs);
+      const bdd allowed_bdd = game.valid() & !game.lift(avoid.set);
+      for (std::size_t k_count = 1; k_count <= 3; ++k_count) {
+        std::vector<PlantSet> sets;
+        std::vector<Bits> targets;
+        std::vector<bdd> target_bdds;
+        std::vector<std::string> names;
+        SpecificationSets spec{"recurrence", {}, {{"avoid", m.lift(avoid.set)}}, std::nullopt};
+        for (std::size_t k = 0; k < k_count; ++k) {
+          sets.push_back(random_plant_set(rng, inst.plant, g, 45));
+          targets.push_back(sets.back().ncs);
+          target_bdds.push_back(game.lift(sets.back().set));
+          names.push_back("t" + std::to_string(k));
+          spec.targets.push_back({names.back(), m.lift(sets.back().set)});
+        }
+        const SynthesisResult r = solve_recurrence(game, target_bdds, names, allowed_bdd);
+        {
+          // The reduced arena (history slots left out) gives the fixed point of the full one.
+          const Game full(m, false);
+          EXPECT_FALSE(full.reduced());
+          EXPECT_EQ(game.reduced(), m.x_slots.size() > 1) << inst.label;
+          std::vector<bdd> full_targets;
+          for (const PlantSet& t : sets) full_targets.push_back(full.lift(t.set));
+          const SynthesisResult rf = solve_recurrence(full, full_targets, names, full.valid() & !full.lift(avoid.set));
+          EXPECT_EQ(rf.winning, r.winning) << inst.label << ", K = " << k_count;
+        }
+        const Bits expected = explicit_recurrence(g.arena, targets, allowed);
+        const Bits win = to_bits(g, m, r.winning);
+        ASSERT_EQ(win, expected) << inst.label << ", K = " << k_count << ": engine " << count(win) << " states, explicit "
+                                 << count(expected);
+        ASSERT_EQ(r.modes.size(), k_count);
+        for (std::size_t k = 0; k < k_count; ++k) EXPECT_EQ(r.modes[k].target, names[k]);
+        // For K = 1 the same as the Büchi game itself; always inside the safety region.
+        if (k_count == 1) {
+          EXPECT_EQ(win, explicit_buchi(g.arena, targets[0] & allowed, allowed));
+        }
+        EXPECT_TRUE(subset(win, explicit_safety(g.arena, allowed)));
+        check_controller(inst, game, g, r, win, allowed, targets, spec, rng, tally);
+        ++tally.cases;
+        const bool nontrivial = count(win) > 0 && win != allowed;
+        tally.nontrivial += nontrivial;
+        nontrivial_by_k[k_count] += nontrivial;
+      }
+    });
+  }
+  EXPECT_EQ(tally.cases, 324);
+  EXPECT_GE(tally.nontrivial, 50) << "the random instances are too often trivial";
+  EXPECT_GE(nontrivial_by_k[1], 20);
+  EXPECT_GE(nontrivial_by_k[2], 12);
+  EXPECT_GE(nontrivial_by_k[3], 8);
+  EXPECT_EQ(tally.verified, tally.cases);
+  EXPECT_EQ(tally.determinized, 5 * tally.nonempty);
+  EXPECT_GE(tally.broken, 100);
+}
+
+// The explicit oracles themselves, on a hand-made three-state game.
+TEST(Synthesis, ExplicitOraclesOnAFixedGame) {
+  // 0 -a0-> 1, 0 -a1-> {0, 2}, 1 -a0-> 0, 1 -a1-> 2, 2 -a0-> 2, 2 -a1-> 3 (outside C).
+  Arena g;
+  g.succ = {{{1}, {0, 2}}, {{0}, {2}}, {{2}, {3}}};
+  const Bits all{1, 1, 1};
+  EXPECT_EQ(explicit_safety(g, all), (Bits{1, 1, 1}));
+  EXPECT_EQ(explicit_safety(g, Bits{1, 1, 0}), (Bits{1, 1, 0}));
+  EXPECT_EQ(explicit_attractor(g, Bits{0, 0, 1}, all), (Bits{1, 1, 1}));
+  EXPECT_EQ(explicit_attractor(g, Bits{0, 0, 1}, Bits{1, 0, 1}), (Bits{0, 0, 1}));
+  EXPECT_EQ(explicit_buchi(g, Bits{0, 1, 0}, all), (Bits{1, 1, 0}));
+  EXPECT_EQ(explicit_buchi(g, Bits{0, 0, 1}, all), (Bits{1, 1, 1}));
+  EXPECT_EQ(explicit_recurrence(g, {Bits{1, 0, 0}, Bits{0, 1, 0}}, all), (Bits{1, 1, 0}));
+  EXPECT_EQ(explicit_recurrence(g, {Bits{0, 1, 0}, Bits{0, 0, 1}}, all), (Bits{0, 0, 0}));
+  EXPECT_EQ(explicit_persistence(g, Bits{0, 0, 1}, all), (Bits{1, 1, 1}));
+  EXPECT_EQ(explicit_persistence(g, Bits{1, 1, 0}, all), (Bits{1, 1, 0}));
+  EXPECT_EQ(explicit_persistence(g, Bits{0, 1, 0}, all), (Bits{0, 0, 0}));
+  const std::vector<std::vector<std::size_t>> cycle{{1}, {0}, {2}};
+  EXPECT_TRUE(cycle_through(cycle, all, Bits{1, 0, 0}));
+  EXPECT_TRUE(cycle_through(cycle, all, Bits{0, 0, 1}));
+  EXPECT_FALSE(cycle_through(cycle, Bits{1, 0, 0}, Bits{1, 0, 0}));
+  EXPECT_FALSE(cycle_through(cycle, Bits{1, 1, 1}, Bits{0, 0, 0}));
+}
+
+}  // namespace
+}  // namespace sense
