@@ -1,0 +1,66 @@
+#pragma once
+// The fixture of the CLI tests: a scratch directory per test, sense-engine run
+// in it as a user would (SOURCE_DATE_EPOCH=0), golden-file comparison
+// (SENSE_UPDATE_GOLDEN=1 rewrites the golden files).
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <string>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Result {
+  int code = -1;
+  std::string out, err;
+};
+
+std::string read(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+class Cli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir = fs::temp_directory_path() / ("sense-cli-test-" + std::to_string(::getpid()));
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+  }
+  void TearDown() override { fs::remove_all(dir); }
+
+  // Runs sense-engine with `args` (shell words) in the test directory.
+  Result run(const std::string& args) const {
+    const std::string cmd = "cd '" + dir.string() + "' && SOURCE_DATE_EPOCH=0 '" SENSE_ENGINE_EXE "' " + args +
+                            " >stdout.txt 2>stderr.txt";
+    const int status = std::system(cmd.c_str());
+    Result r;
+    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    r.out = read(dir / "stdout.txt");
+    r.err = read(dir / "stderr.txt");
+    return r;
+  }
+
+  void expect_golden(const std::string& name, const std::string& actual) const {
+    const fs::path golden = fs::path(SENSE_GOLDEN_DIR) / name;
+    if (std::getenv("SENSE_UPDATE_GOLDEN")) {
+      std::ofstream(golden, std::ios::binary) << actual;
+      return;
+    }
+    ASSERT_TRUE(fs::exists(golden)) << golden << " is missing; run with SENSE_UPDATE_GOLDEN=1";
+    EXPECT_EQ(actual, read(golden)) << "output differs from " << golden;
+  }
+
+  static constexpr const char* robot_targets =
+      "set --lb 0,0 --ub 63,63 --eta 1,1 --box 5:15,45:55 --box 45:55,5:15 --name targets -o targets.sense";
+
+  fs::path dir;
+};
+
+}  // namespace
