@@ -3,6 +3,7 @@
 // construction seconds, BDD nodes and peak RSS; one process per case.
 // Writes bench/results/table1.md and table1.csv.
 //   sense_bench_table1 [EXAMPLES_DIR] [RESULTS_DIR] [--cases a,b,...] [--monolithic] [--limit SECONDS]
+//                      [--order interleaved|inputs-below]
 #include <sense/abstraction.hpp>
 #include <sense/context.hpp>
 #include <sense/ncs_model.hpp>
@@ -26,11 +27,14 @@
 #include <string>
 #include <vector>
 
+#include "child.hpp"
+
 namespace {
 
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
 
+std::string variable_order = "inputs-below";  // --order
 const std::vector<std::pair<int, int>> pairs = {{2, 2}, {2, 3}, {2, 4}, {2, 5}, {3, 2},
                                                 {3, 3}, {3, 4}, {3, 5}, {4, 2}, {4, 3}};
 
@@ -48,7 +52,7 @@ void run_case(const std::string& name, const fs::path& file, bool monolithic, in
   const double abstraction_seconds = since(start);
   const sense::PlantModel pm{a.layout, a.transitions, a.state_set, {}, p.sampling.tau, nullptr, nullptr};
   const auto rule = registry.create_as<sense::Rule>(sense::PluginKind::rule, "prolonged");
-  const auto ours_options = sense::Options::validate(rule->options(), {}, "prolonged");
+  const auto ours_options = sense::Options::validate(rule->options(), {{"order", variable_order}}, "prolonged");
   const auto sense_options = sense::Options::validate(rule->options(), {{"compat", std::string("sense")}}, "prolonged");
   for (const auto& [n, m] : pairs) {
     const sense::DelayBounds d{n, n, m, m};
@@ -81,51 +85,15 @@ void run_case(const std::string& name, const fs::path& file, bool monolithic, in
 // ends the case (the remaining pairs are reported as over the limit).
 std::string in_child(const std::string& name, const fs::path& file, bool monolithic, double first_limit,
                      double pair_limit) {
-  int fds[2];
-  if (pipe(fds) != 0) return "pipe failed";
-  const pid_t pid = fork();
-  if (pid == 0) {
-    close(fds[0]);
-    int code = 0;
-    try {
-      run_case(name, file, monolithic, fds[1]);
-    } catch (const std::exception& e) {
-      const std::string out = std::string("error: ") + e.what() + "\n";
-      (void)!write(fds[1], out.data(), out.size());
-      code = 1;
-    }
-    close(fds[1]);
-    _exit(code);
-  }
-  close(fds[1]);
-  std::string out;
-  char buffer[4096];
-  double limit = first_limit;
-  auto deadline = Clock::now() + std::chrono::duration<double>(limit);
-  bool timed_out = false;
-  while (true) {
-    const double left = std::chrono::duration<double>(deadline - Clock::now()).count();
-    if (left <= 0) {
-      timed_out = true;
-      break;
-    }
-    pollfd p{fds[0], POLLIN, 0};
-    if (poll(&p, 1, static_cast<int>(left * 1000) + 1) <= 0) continue;
-    const ssize_t got = read(fds[0], buffer, sizeof buffer);
-    if (got <= 0) break;
-    out.append(buffer, static_cast<std::size_t>(got));
-    deadline = Clock::now() + std::chrono::duration<double>(pair_limit);
-  }
-  close(fds[0]);
-  if (timed_out) {
-    kill(pid, SIGKILL);
+  const sense::bench::ChildOutput child =
+      sense::bench::run_in_child([&](int fd) { run_case(name, file, monolithic, fd); }, first_limit, pair_limit);
+  std::string out = child.lines;
+  if (child.timed_out) {
     const std::size_t done = static_cast<std::size_t>(std::count(out.begin(), out.end(), '\n'));
     for (std::size_t i = done; i < pairs.size(); ++i) {
       out += fmt::format("{},{},{},over the {:.0f} s limit\n", name, pairs[i].first, pairs[i].second, pair_limit);
     }
   }
-  int status = 0;
-  waitpid(pid, &status, 0);
   return out;
 }
 
@@ -140,6 +108,7 @@ int main(int argc, char** argv) {
   for (int i = 3; i < argc; ++i) {
     const std::string arg = argv[i];
     if (arg == "--monolithic") monolithic = true;
+    if (arg == "--order" && i + 1 < argc) variable_order = argv[++i];
     if (arg == "--limit" && i + 1 < argc) pair_limit = std::stod(argv[++i]);
     if (arg == "--cases" && i + 1 < argc) {
       cases.clear();

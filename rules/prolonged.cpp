@@ -95,7 +95,8 @@ class Prolonged final : public Rule {
  public:
   std::vector<OptionSpec> options() const override {
     return {{"compat", OptionType::text, std::string("none"),
-             "\"sense\": reproduce SENSE's relation and its transition counts (quirks included)", false}};
+             "\"sense\": reproduce SENSE's relation and its transition counts (quirks included)", false},
+            order_option()};
   }
   std::string describe() const override { return "prolonged delays: constant sensor and actuator delays (FIFO channels)"; }
 
@@ -110,6 +111,7 @@ class Prolonged final : public Rule {
     spec.state_slots = static_cast<std::size_t>(d.sc_max);
     spec.input_slots = static_cast<std::size_t>(d.ca_max);
     spec.flag_current_state = compat == "sense";
+    spec.interleave_inputs = interleaved_order(o, "prolonged");
     NcsModel m = ncs_skeleton(r.plant, spec, context);
     m.rule = compat == "sense" ? "prolonged (compat sense)" : "prolonged";
     m.delays = d;

@@ -18,13 +18,16 @@ class TimeVarying final : public Rule {
     return "time-varying delays: bounded sensor and actuator delays, newest arrived action applied";
   }
 
-  NcsModel expand(const ExpansionRequest& r, const Options&, Context& context) const override {
+  std::vector<OptionSpec> options() const override { return {order_option()}; }
+
+  NcsModel expand(const ExpansionRequest& r, const Options& o, Context& context) const override {
     const DelayBounds& d = r.delays;
     NcsLayoutSpec spec;
     spec.state_slots = static_cast<std::size_t>(d.sc_max);
     spec.input_slots = static_cast<std::size_t>(d.ca_max);
     spec.sc_delay_values = static_cast<std::uint64_t>(d.sc_max - d.sc_min + 1);
     spec.ca_delay_values = static_cast<std::uint64_t>(d.ca_max - d.ca_min + 1);
+    spec.interleave_inputs = interleaved_order(o, "time_varying");
     NcsModel m = ncs_skeleton(r.plant, spec, context);
     m.rule = "time_varying";
     m.delays = d;

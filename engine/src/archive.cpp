@@ -232,7 +232,13 @@ json layout_to_json(const Layout& layout) {
   for (const Variable& v : layout.variables()) {
     variables.push_back(json::array({layout.slot(v.slot).name, v.axis, v.bit, v.copy == Copy::next ? 1 : 0}));
   }
-  return {{"grids", grids}, {"slots", slots}, {"variables", variables}};
+  json out = {{"grids", grids}, {"slots", slots}, {"variables", variables}};
+  if (!layout.interleaved().empty()) {
+    json pairs = json::array();
+    for (const auto& [host, guest] : layout.interleaved()) pairs.push_back({host, guest});
+    out["interleave"] = pairs;  // absent in files of layouts without it
+  }
+  return out;
 }
 
 std::string encode_archive(const Archive& archive) {
@@ -348,7 +354,9 @@ Archive decode_archive(std::string_view data, std::string_view source, Context& 
       builder.slot(s.at("name").get<std::string>(), s.at("grid").get<std::string>(),
                    {s.at("group").get<std::string>(), s.at("primed").get<bool>()});
     }
-    if (std::getenv("SENSE_INTERLEAVE")) builder.interleave("x", "u");
+    if (lj.contains("interleave")) {
+      for (const json& p : lj.at("interleave")) builder.interleave(p.at(0).get<std::string>(), p.at(1).get<std::string>());
+    }
     std::vector<Variable> stored;
     std::map<std::string, std::size_t> slot_ids;
     std::size_t index = 0;

@@ -5,6 +5,8 @@
 
 #include <fmt/format.h>
 
+#include <cstdlib>
+
 #include <climits>
 #include <memory>
 
@@ -80,6 +82,7 @@ Context::Context(const ContextOptions& options) {
   bdd_resize_hook(nullptr);
   bdd_setmaxincrease(checked_int(options.max_increase, "maximum table increase"));
   if (options.cache_ratio > 0) bdd_setcacheratio(options.cache_ratio);
+  bdd_setminfreenodes(options.min_free_percent);
   verbose_gc = options.verbose;
   if (options.node_limit != 0) set_node_limit(options.node_limit);
 }

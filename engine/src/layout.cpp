@@ -255,6 +255,7 @@ std::shared_ptr<const Layout> LayoutBuilder::build(Context& context) const {
   if (slots_.empty()) throw Error("a layout needs at least one slot", ErrorCategory::internal);
   std::shared_ptr<Layout> layout(new Layout());
   layout->grids_ = grids_;
+  layout->interleaved_ = interleaved_;
   layout->variables_ = order();
   for (const PendingSlot& p : slots_) {
     Slot s;

@@ -10,6 +10,22 @@
 
 namespace sense {
 
+OptionSpec order_option() {
+  return {"order", OptionType::text, std::string("inputs-below"),
+          "BDD variable order: inputs-below (all inputs below all states) or interleaved (each input axis after "
+          "the state axis of the same index: much faster synthesis when input i drives state axis i, as for the "
+          "robots; slower construction otherwise)",
+          false};
+}
+
+bool interleaved_order(const Options& options, const char* rule) {
+  const std::string& order = options.text("order");
+  if (order != "interleaved" && order != "inputs-below") {
+    throw Error(fmt::format("rule '{}': option order must be \"interleaved\" or \"inputs-below\"", rule));
+  }
+  return order == "interleaved";
+}
+
 NcsModel ncs_skeleton(const PlantModel& plant, const NcsLayoutSpec& spec, Context& context) {
   const std::size_t n = spec.state_slots, m = spec.input_slots;
   if (n < 1 || m < 1) throw Error("an NCS model needs at least one state slot and one input slot");
@@ -38,7 +54,7 @@ NcsModel ncs_skeleton(const PlantModel& plant, const NcsLayoutSpec& spec, Contex
   if (spec.ca_delay_values > 1) {
     for (std::size_t i = 1; i <= m; ++i) b.slot("dca" + std::to_string(i), "DCA", {"dca", true});
   }
-  if (std::getenv("SENSE_INTERLEAVE")) b.interleave("x", "u");
+  if (spec.interleave_inputs) b.interleave("x", "u");
   b.slot("a", "U", {"u", false});
   for (std::size_t i = 1; i <= m; ++i) b.slot("u" + std::to_string(i), "U", {"u", true});
 

@@ -180,7 +180,7 @@ SynthesisResult solve_recurrence(const Game& game, const std::vector<bdd>& targe
   r.winning = x;
   for (std::size_t k = 0; k < k_count; ++k) {
     // pairs[k] was computed inside the final X: restricted to it already.
-    r.modes.push_back({names.at(k), pairs[k] & x, targets[k] & x});
+    r.modes.push_back({names.at(k), pairs[k], targets[k] & x});
   }
   return on_full_state(game, r, run);
 }

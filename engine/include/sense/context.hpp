@@ -16,6 +16,10 @@ struct ContextOptions {
   std::size_t cache_size = std::size_t{1} << 18;     // entries per operator cache at start
   int cache_ratio = 4;                               // caches grow with the table: nodes/ratio
   std::size_t max_increase = std::size_t{1} << 23;   // nodes added per table resize at most
+  // Grow the table when a garbage collection frees less than this share (BuDDy:
+  // 20). Fixed points keep many large iterates alive; growing early saves most
+  // collections and keeps the operator caches (which grow with the table) large.
+  int min_free_percent = 70;  // two-robots reach: 21.7 s at 20, 15.8 s at 50, 13.7 s at 70
   std::size_t node_limit = 0;                        // 0: unlimited
   bool verbose = false;                              // report garbage collections on stderr
 };

@@ -109,6 +109,9 @@ class SENSE_API Layout {
   // Renames the variables of each `from` slot copy to the `to` slot copy (same grid shape).
   Renaming renaming(const std::vector<std::pair<SlotRef, SlotRef>>& map) const;
 
+  // Group pairs (host, guest) placed axis by axis (LayoutBuilder::interleave).
+  const std::vector<std::pair<std::string, std::string>>& interleaved() const noexcept { return interleaved_; }
+
   // True when both layouts have the same slots, grids and variable table.
   bool same_structure(const Layout& other) const;
 
@@ -118,6 +121,7 @@ class SENSE_API Layout {
   std::vector<std::pair<std::string, Grid>> grids_;
   std::vector<Slot> slots_;
   std::vector<Variable> variables_;
+  std::vector<std::pair<std::string, std::string>> interleaved_;
   int first_var_ = 0;
 };
 

@@ -5,6 +5,7 @@
 // they live in the engine so that rules never depend on each other.
 #include <sense/export.hpp>
 #include <sense/ncs_model.hpp>
+#include <sense/plugin/options.hpp>
 
 namespace sense {
 
@@ -16,12 +17,20 @@ struct NcsLayoutSpec {
   bool flag_current_state = false;   // q1 too (SENSE compat); otherwise q2..qN
   std::uint64_t sc_delay_values = 1; // > 1: delay slots Ñ1..ÑN with this many values
   std::uint64_t ca_delay_values = 1; // > 1: delay slots N̂1..N̂M
+  // Each input axis right after the same state axis (x1..xN bits of axis i, then
+  // a, u1..uM of axis i) instead of all inputs below all states.
+  bool interleave_inputs = false;
 };
+
+// The `order` option both built-in rules take: "inputs-below" or "interleaved".
+SENSE_API OptionSpec order_option();
+SENSE_API bool interleaved_order(const Options& options, const char* rule);
 
 // The layout and the slot bookkeeping (state, input, fresh, shift) of an NCS
 // model; C and G are left true. Order (top to bottom): x1..xN interleaved
 // bit by bit with their next copies, the q flags, the delay slots, then the
-// action a interleaved with u1..uM.
+// action a interleaved with u1..uM (or, with interleave_inputs, the input
+// axes after the state axes of the same index).
 SENSE_API NcsModel ncs_skeleton(const PlantModel& plant, const NcsLayoutSpec& spec, Context& context);
 
 // F(x1, u, x1') with the plant's input read from slot `u`.

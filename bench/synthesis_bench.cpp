@@ -1,0 +1,158 @@
+// Synthesis benchmarks (issue: specification plugins and controller synthesis):
+// the robot and two-robots examples with their own specifications, and for
+// every Table 1 case safety and reachability on delays (2,2). Each case runs in
+// its own process (fresh BDD package, own peak RSS, time limit). Writes
+// bench/results/synthesis.md and synthesis.csv.
+//
+//   sense_bench_synthesis [EXAMPLES_DIR] [RESULTS_DIR] [--cases a,b,...] [--limit SECONDS]
+#include <sense/abstraction.hpp>
+#include <sense/context.hpp>
+#include <sense/game.hpp>
+#include <sense/ncs_model.hpp>
+#include <sense/plugin/rule.hpp>
+#include <sense/plugin_registry.hpp>
+#include <sense/problem.hpp>
+#include <sense/synthesis.hpp>
+
+#include <fmt/format.h>
+#include <sys/resource.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "child.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+
+struct Case {
+  std::string name;   // example file stem
+  std::string spec;   // "problem" (the file's own), "safety", "reach"
+};
+
+// A box over the middle `fraction` of every axis of the state grid.
+sense::NamedSet central_box(const sense::Grid& g, double fraction, const std::string& name) {
+  sense::Box b;
+  for (const sense::Axis& a : g.axes()) {
+    const double span = a.last() - a.first, margin = span * (1 - fraction) / 2;
+    b.intervals.emplace_back(a.first + margin, a.last() - margin);
+  }
+  return {name, {b}, sense::BoxMode::outer};
+}
+
+double peak_rss_mb() {
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  return static_cast<double>(usage.ru_maxrss) / 1024;
+}
+
+// case,spec,N,M,ncs states,winning states,iterations,inner,pre calls,expand s,synthesis s,peak nodes,controller nodes,rss
+void run_case(const Case& c, const fs::path& file, int fd) {
+  sense::Context::init({});
+  const sense::Problem p = sense::load_problem(file);
+  const sense::PluginRegistry registry;
+  const auto plant = sense::make_plant(p, registry);
+  const auto a = sense::abstract_plant(*plant, p.states, p.inputs, sense::removed_cells(p), {}, sense::Context::get());
+  const sense::PlantModel pm{a.layout, a.transitions, a.state_set, {}, p.sampling.tau, nullptr, nullptr};
+  const bool own = c.spec == "problem";
+  const sense::DelayBounds d = own && p.pipeline.delays ? sense::parse_delay_bounds(*p.pipeline.delays, "delays")
+                                                         : sense::DelayBounds{2, 2, 2, 2};
+  std::optional<std::vector<std::uint64_t>> u0;
+  if (own && p.pipeline.initial_input) u0 = p.inputs.indices_of(*p.pipeline.initial_input);
+  const auto rule = registry.create_as<sense::Rule>(sense::PluginKind::rule, "prolonged");
+  auto t = Clock::now();
+  const sense::NcsModel model = rule->expand({pm, d, u0}, sense::Options::validate(rule->options(), p.pipeline.rule_options, "prolonged"),
+                                             sense::Context::get());
+  const double expand_seconds = since(t);
+  t = Clock::now();
+  const sense::Game game(model);
+  auto lifted = [&](const sense::NamedSet& s) { return game.lift(model.lift(sense::cells_of(s, pm.layout, {0, sense::Copy::current}))); };
+  sense::SynthesisResult r;
+  std::string spec = c.spec;
+  if (own) {
+    std::vector<bdd> targets;
+    for (const std::string& name : p.pipeline.targets) targets.push_back(lifted(*p.find_set(name)));
+    spec = p.pipeline.spec;
+    r = sense::solve_recurrence(game, targets, p.pipeline.targets, game.valid());
+  } else if (c.spec == "safety") {
+    r = sense::solve_safety(game, lifted(central_box(p.states, 0.8, "safe")));
+  } else {
+    const sense::NamedSet* named = p.find_set("target");
+    r = sense::solve_reach(game, lifted(named ? *named : central_box(p.states, 0.2, "target")), game.valid());
+  }
+  const double synthesis_seconds = since(t);
+  std::vector<bdd> pairs;
+  for (const auto& m : r.modes) pairs.push_back(m.pairs);
+  const std::string line = fmt::format(
+      "{},{},{},{},{},{},{},{},{},{:.3f},{:.3f},{},{},{:.0f}\n", c.name, spec, d.sc_max, d.ca_max, model.states().str(),
+      sense::Set(model.layout, model.state_space(), r.winning).count().str(), r.statistics.iterations,
+      r.statistics.inner_iterations, r.statistics.pre_calls, expand_seconds, synthesis_seconds, r.statistics.peak_nodes,
+      bdd_anodecount(pairs.data(), static_cast<int>(pairs.size())), peak_rss_mb());
+  (void)!write(fd, line.data(), line.size());
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const fs::path examples = argc > 1 && argv[1][0] != '-' ? argv[1] : "examples";
+  const fs::path results = argc > 2 && argv[2][0] != '-' ? argv[2] : "bench/results";
+  double limit = 600;
+  std::vector<std::string> only;
+  for (int i = 1; i < argc; ++i) {
+    const std::string arg = argv[i];
+    if (arg == "--limit" && i + 1 < argc) limit = std::stod(argv[++i]);
+    if (arg == "--cases" && i + 1 < argc) {
+      std::stringstream list(argv[++i]);
+      for (std::string s; std::getline(list, s, ',');) only.push_back(s);
+    }
+  }
+  std::vector<Case> cases = {{"robot", "problem"}, {"tworobots", "problem"}};
+  for (const char* name : {"di", "robot16", "robot64", "jet", "dcdc", "vehi", "inver"}) {
+    cases.push_back({name, "safety"});
+    cases.push_back({name, "reach"});
+  }
+  std::string csv = "case,spec,N,M,ncs_states,winning_states,iterations,inner_iterations,pre_calls,expand_s,synthesis_s,"
+                    "peak_nodes,controller_nodes,peak_rss_mb\n";
+  std::string md =
+      "# Synthesis\n\n"
+      "`build/release/bin/sense_bench_synthesis` (one process per case; " + fmt::format("{:.0f}", limit) +
+      " s limit). *robot*, *tworobots*: the examples' own specifications (generalized recurrence over their "
+      "targets, their delays and initial input). Table 1 cases, delays (2,2): *safety* of the box over the middle "
+      "80% of every state axis; *reach* of the problem's set `target`, or the box over the middle 20%. Rule "
+      "`prolonged` (the examples' order: interleaved for the robots, inputs below the states otherwise), the reduced arena (docs/specs.md). *synthesis s*: the fixed point and "
+      "the controller extraction; *expand s*: the NCS construction.\n\n"
+      "| case | spec | N,M | NCS states | winning | iterations (inner) | pre calls | expand s | synthesis s | peak nodes | controller nodes | peak RSS MiB |\n"
+      "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+  for (const Case& c : cases) {
+    if (!only.empty() && std::find(only.begin(), only.end(), c.name) == only.end()) continue;
+    std::cerr << "synthesis: " << c.name << " " << c.spec << "..." << std::endl;
+    const auto child = sense::bench::run_in_child([&](int fd) { run_case(c, examples / (c.name + ".toml"), fd); }, limit, limit);
+    std::string line = child.lines;
+    if (child.timed_out || line.empty()) line = fmt::format("{},{},,,over the {:.0f} s limit\n", c.name, c.spec, limit);
+    csv += line;
+    std::vector<std::string> f;
+    std::stringstream ss(line.substr(0, line.find('\n')));
+    for (std::string s; std::getline(ss, s, ',');) f.push_back(s);
+    if (f.size() < 14) {
+      md += fmt::format("| {} | {} | | {} | | | | | | | | |\n", c.name, c.spec, line.substr(0, line.find('\n')));
+      continue;
+    }
+    md += fmt::format("| {} | {} | {},{} | {} | {} | {} ({}) | {} | {} | {} | {} | {} | {} |\n", f[0], f[1], f[2], f[3], f[4],
+                      f[5], f[6], f[7], f[8], f[9], f[10], f[11], f[12], f[13]);
+  }
+  fs::create_directories(results);
+  std::ofstream(results / "synthesis.csv") << csv;
+  std::ofstream(results / "synthesis.md") << md;
+  std::cerr << "wrote " << (results / "synthesis.md").string() << "\n";
+  return 0;
+}
