@@ -282,6 +282,7 @@ json run_synthesize(const SynthesizeStage& stage, const PluginRegistry& registry
                   {"inner_iterations", s.statistics.inner_iterations},
                   {"pre_calls", s.statistics.pre_calls},
                   {"pre_seconds", s.statistics.pre_seconds},
+                  {"fixed_point_seconds", s.statistics.seconds},
                   {"bdd_nodes", bdd_anodecount(all.data(), static_cast<int>(all.size()))},
                   {"domain_nodes", bdd_nodecount(c.domain)},
                   {"peak_nodes", s.statistics.peak_nodes},

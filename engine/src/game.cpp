@@ -114,7 +114,16 @@ Game::Game(const NcsModel& model, bool reduce) : model_(model) {
   for (std::size_t f : model.fresh) fresh_next.push_back({f, Copy::next});
   fresh_cube_ = model.layout->cube(fresh_next);
   input_cube_ = model.layout->cube({{model.input, Copy::current}});
-  enabled_ = valid_ & bdd_exist(step_, fresh_cube_);
+  const bdd step_pairs = bdd_exist(step_, fresh_cube_);
+  enabled_ = valid_ & step_pairs;
+  fresh_and_input_cube_ = fresh_cube_ & input_cube_;
+  {
+    // Deterministic: every assignment of (state, action) with a successor has exactly one.
+    Space with_fresh = pair_space_;
+    for (std::size_t f : model.fresh) with_fresh.push_back({f, Copy::next});
+    deterministic_ = count_assignments(step_, model.layout->vars(with_fresh)) ==
+                     count_assignments(step_pairs, model.layout->vars(pair_space_));
+  }
   if (reduced_) {
     std::string names;
     for (const SlotRef& r : history_) names += (names.empty() ? "" : ", ") + model.layout->slot(r.slot).name;
@@ -127,6 +136,36 @@ bdd Game::pre(const bdd& z) const {
   const auto start = std::chrono::steady_clock::now();
   const bdd all_in_z = bdd_appall(step_, to_successor_.apply(z), bddop_imp, fresh_cube_);
   const bdd out = enabled_ & all_in_z;
+  ++pre_calls_;
+  pre_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return out;
+}
+
+bdd Game::pre_states(const bdd& z) const {
+  if (!deterministic_) return states_of(pre(z));
+  const auto start = std::chrono::steady_clock::now();
+  const bdd out = valid_ & bdd_appex(step_, to_successor_.apply(z), bddop_and, fresh_and_input_cube_);
+  ++pre_calls_;
+  pre_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return out;
+}
+
+bdd Game::pre_within(const bdd& z, const bdd& care) const {
+  const auto start = std::chrono::steady_clock::now();
+  const bdd restricted = step_ & care;  // implication from false is true: the ∀ skips the states outside care
+  // Deterministic: the one successor lies in z; a relational product (∃) instead of the ∀.
+  const bdd out = deterministic_
+                      ? care & valid_ & bdd_appex(restricted, to_successor_.apply(z), bddop_and, fresh_cube_)
+                      : enabled_ & care & bdd_appall(restricted, to_successor_.apply(z), bddop_imp, fresh_cube_);
+  ++pre_calls_;
+  pre_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return out;
+}
+
+bdd Game::pre_states_within(const bdd& z, const bdd& care) const {
+  if (!deterministic_) return states_of(pre_within(z, care));
+  const auto start = std::chrono::steady_clock::now();
+  const bdd out = valid_ & bdd_appex(step_ & care, to_successor_.apply(z), bddop_and, fresh_and_input_cube_);
   ++pre_calls_;
   pre_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return out;

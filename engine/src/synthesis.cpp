@@ -25,6 +25,7 @@ class Run {
     s_.pre_calls += game_.pre_calls() - calls_;
     s_.pre_seconds += game_.pre_seconds() - pre_;
   }
+  Clock::time_point started() const { return start_; }
   void track(const bdd& f) { s_.peak_nodes = std::max(s_.peak_nodes, static_cast<std::size_t>(bdd_nodecount(f))); }
 
  private:
@@ -35,6 +36,19 @@ class Run {
   Clock::time_point start_;
   bool done_ = false;
 };
+
+// The union of disjoint layers, as a balanced tree of disjunctions: each
+// operand takes part in log(n) disjunctions instead of n.
+bdd disjoin(std::vector<bdd> parts) {
+  if (parts.empty()) return bddfalse;
+  while (parts.size() > 1) {
+    std::vector<bdd> next;
+    for (std::size_t i = 0; i + 1 < parts.size(); i += 2) next.push_back(parts[i] | parts[i + 1]);
+    if (parts.size() % 2) next.push_back(parts.back());
+    parts = std::move(next);
+  }
+  return parts[0];
+}
 
 ControllerMode static_mode(bdd pairs) { return {"", std::move(pairs), bddfalse}; }
 
@@ -61,12 +75,12 @@ LayeredReach layered_reach(const Game& game, const bdd& base, const bdd& base_pa
   while (out.layers < max_layers) {
     const bdd fresh = within & !out.states;
     if (fresh == bddfalse) break;
-    const bdd step = game.pre(out.states) & fresh;  // pairs of states not reached yet
+    const bdd step = game.pre_within(out.states, fresh);  // pairs of states not reached yet
     if (step == bddfalse) break;
     out.pairs |= step;
     out.states |= game.states_of(step);
     ++out.layers;
-    run.track(out.pairs);
+    run.track(out.states);
     if (log::level() >= log::Level::verbose) {
       log::detail(fmt::format("  layer {}: {} nodes (states), {} nodes (pairs), {} pre calls, {:.2f} s in pre", out.layers,
                               bdd_nodecount(out.states), bdd_nodecount(out.pairs), game.pre_calls(), game.pre_seconds()));
@@ -80,16 +94,16 @@ SynthesisResult solve_safety(const Game& game, const bdd& allowed) {
   SynthesisResult r;
   Run run(game, r.statistics);
   bdd z = allowed & game.valid();
-  bdd pairs;
   for (;;) {
     ++r.statistics.iterations;
-    pairs = game.pre(z) & z;
-    const bdd next = game.states_of(pairs);
-    run.track(pairs);
+    const bdd next = z & game.pre_states(z);  // states only; the pairs once at the end
+    run.track(next);
     log::detail(fmt::format("safety: iteration {}, {} nodes", r.statistics.iterations, bdd_nodecount(next)));
     if (next == z) break;
     z = next;
   }
+  const bdd pairs = game.pre(z) & z;
+  run.track(pairs);
   r.winning = z;
   r.modes.push_back(static_mode(pairs));
   return on_full_state(game, r, run);
@@ -124,21 +138,21 @@ SynthesisResult solve_persistence(const Game& game, const bdd& target, const bdd
   bdd x = bddfalse, pairs = bddfalse;
   for (;;) {
     ++r.statistics.iterations;
-    const bdd pre_x = game.pre(x);
-    bdd y = inside, step;
+    const bdd down = game.pre_states(x);  // states with an action into the lower layers
+    bdd y = inside;
     for (;;) {
       ++r.statistics.inner_iterations;
-      step = ((game.pre(y) & t) | pre_x) & inside;
-      const bdd next = game.states_of(step);
-      run.track(step);
+      const bdd next = inside & ((t & game.pre_states(y)) | down);
+      run.track(next);
       if (next == y) break;
       y = next;
     }
     const bdd fresh = y & !x;
     log::detail(fmt::format("persistence: outer iteration {}, {} nodes", r.statistics.iterations, bdd_nodecount(y)));
     if (fresh == bddfalse) break;
-    // States of this layer keep its pairs: T-states that stay in it, others that go down a layer.
-    pairs |= step & fresh;
+    // States of this layer keep its pairs: target states that stay in it, others that go down a layer.
+    pairs |= ((game.pre(y) & t) | game.pre(x)) & fresh;
+    run.track(pairs);
     x = y;
   }
   r.winning = x;
@@ -155,32 +169,50 @@ SynthesisResult solve_recurrence(const Game& game, const std::vector<bdd>& targe
   Run run(game, r.statistics);
   const std::size_t k_count = targets.size();
   bdd x = allowed & game.valid();
-  std::vector<bdd> pairs(k_count), bases(k_count);
+  // rings[k]: the attractor of mode k layer by layer (cumulative), of the last outer iteration.
+  std::vector<std::vector<bdd>> rings(k_count);
   for (;;) {
     ++r.statistics.iterations;
-    const bdd pre_x = game.pre(x);
+    const bdd stay = game.pre_states_within(x, x);
     bdd next = x;
-    for (std::size_t k = 0; k < k_count && next != bddfalse; ++k) {
-      // μY. X ∧ ((Tk ∧ pre(X)) ∨ pre(Y)), layer by layer: the pairs of the last
-      // outer iteration are the controller of mode k.
-      bases[k] = targets[k] & x;
-      const bdd base_pairs = pre_x & bases[k];
-      const bdd base = game.states_of(base_pairs);
-      SynthesisStatistics inner;
-      const LayeredReach reach = layered_reach(game, base, base_pairs, x, inner);
-      r.statistics.inner_iterations += reach.layers + 1;
-      r.statistics.peak_nodes = std::max(r.statistics.peak_nodes, inner.peak_nodes);
-      pairs[k] = reach.pairs;
-      next &= reach.states;
+    for (std::size_t k = 0; k < k_count; ++k) {
+      // μY. X ∧ ((Tk ∧ pre(X)) ∨ pre(Y)), on states only; the pairs once X is final.
+      rings[k].assign(1, targets[k] & stay);
+      for (;;) {
+        const bdd& reached = rings[k].back();
+        const bdd fresh = x & !reached;
+        if (fresh == bddfalse) break;
+        const bdd added = game.pre_states_within(reached, fresh);
+        if (added == bddfalse) break;
+        rings[k].push_back(reached | added);
+        run.track(rings[k].back());
+      }
+      r.statistics.inner_iterations += rings[k].size();
+      next &= rings[k].back();
+      if (next == bddfalse) break;
     }
-    log::detail(fmt::format("recurrence: outer iteration {}, {} nodes", r.statistics.iterations, bdd_nodecount(next)));
+    log::detail(fmt::format("recurrence: outer iteration {}, {} nodes, {:.2f} s, {:.2f} s in pre", r.statistics.iterations,
+                            bdd_nodecount(next), std::chrono::duration<double>(Clock::now() - run.started()).count(),
+                            game.pre_seconds()));
     if (next == x) break;
     x = next;
   }
   r.winning = x;
-  for (std::size_t k = 0; k < k_count; ++k) {
-    // pairs[k] was computed inside the final X: restricted to it already.
-    r.modes.push_back({names.at(k), pairs[k], targets[k] & x});
+  if (x != bddfalse) {
+    // Mode k: at Tk the pairs that stay in X; elsewhere the pairs of the ring that first reached the state.
+    for (std::size_t k = 0; k < k_count; ++k) {
+      std::vector<bdd> layers{game.pre_within(x, rings[k][0])};
+      for (std::size_t i = 0; i + 1 < rings[k].size(); ++i) {
+        layers.push_back(game.pre_within(rings[k][i], rings[k][i + 1] & !rings[k][i]));
+      }
+      const bdd pairs = disjoin(std::move(layers));
+      run.track(pairs);
+      r.modes.push_back({names.at(k), pairs, targets[k] & x});
+      log::detail(fmt::format("recurrence: mode {} extracted, {} nodes, {:.2f} s, {:.2f} s in pre", k, bdd_nodecount(pairs),
+                              std::chrono::duration<double>(Clock::now() - run.started()).count(), game.pre_seconds()));
+    }
+  } else {
+    for (std::size_t k = 0; k < k_count; ++k) r.modes.push_back({names.at(k), bddfalse, bddfalse});
   }
   return on_full_state(game, r, run);
 }

@@ -70,8 +70,11 @@ Grid centred_grid(const std::vector<std::uint64_t>& points) {
 
 // A random plant: some states removed (no transitions in or out), 0..2 successors per
 // pair (ncs_test's plants); dense plants have 1..2 successors for most pairs.
+enum class Density { sparse, dense, deterministic };
+
 Plant random_plant(std::mt19937_64& rng, std::vector<std::uint64_t> x_axes, std::vector<std::uint64_t> u_axes,
-                   bool dense) {
+                   Density density) {
+  const bool dense = density == Density::dense;
   const Grid xg = test::box_grid(x_axes), ug = centred_grid(u_axes);
   const std::uint64_t ns = xg.points(), nu = ug.points();
   std::vector<bool> in_set(ns, true);
@@ -80,7 +83,9 @@ Plant random_plant(std::mt19937_64& rng, std::vector<std::uint64_t> x_axes, std:
   for (std::uint64_t s = 0; s < ns; ++s) {
     if (!in_set[s]) continue;
     for (std::uint64_t a = 0; a < nu; ++a) {
-      const int k = dense ? (rng() % 10 == 0 ? 0 : 1 + static_cast<int>(rng() % 2)) : static_cast<int>(rng() % 3);
+      const int k = density == Density::deterministic ? (rng() % 6 == 0 ? 0 : 1)
+                    : dense ? (rng() % 10 == 0 ? 0 : 1 + static_cast<int>(rng() % 2))
+                            : static_cast<int>(rng() % 3);
       for (int i = 0; i < k; ++i) {
         const std::uint64_t target = rng() % ns;
         if (in_set[target]) t.push_back({s, a, target});
@@ -107,7 +112,8 @@ struct Instance {
 
 // 18 instances per seed: 5 prolonged delay pairs and one time-varying range,
 // times 3 plant shapes ({5} x {2} without u0, {5} x {3} and {3, 2} x {2} with u0 = {1});
-// dense plants for even seeds.
+// dense plants for even seeds; for odd seeds variant 1 is deterministic (at most
+// one successor per pair: the games of prolonged are deterministic then).
 void for_each_instance(std::uint64_t seed, const std::function<void(const Instance&, std::mt19937_64&)>& f) {
   std::mt19937_64 rng(seed);
   const std::vector<std::pair<std::string, DelayBounds>> rules = {
@@ -115,15 +121,16 @@ void for_each_instance(std::uint64_t seed, const std::function<void(const Instan
       {"prolonged", constant(2, 2)}, {"prolonged", constant(3, 2)}, {"time_varying", {1, 2, 1, 2}}};
   for (const auto& [rule, d] : rules) {
     for (int variant = 0; variant < 3; ++variant) {
+      const Density density = seed % 2 == 0 ? Density::dense : variant == 1 ? Density::deterministic : Density::sparse;
       Plant p = random_plant(rng, variant == 2 ? std::vector<std::uint64_t>{3, 2} : std::vector<std::uint64_t>{5},
-                             {variant == 1 ? std::uint64_t{3} : std::uint64_t{2}}, seed % 2 == 0);
+                             {variant == 1 ? std::uint64_t{3} : std::uint64_t{2}}, density);
       std::optional<std::vector<std::uint64_t>> u0;
       if (variant != 0) u0 = std::vector<std::uint64_t>{1};
       NcsModel m = expand(p.model, rule, d, u0);
       const std::string label = rule + " " + std::to_string(d.sc_min) + ":" + std::to_string(d.sc_max) + "," +
                                 std::to_string(d.ca_min) + ":" + std::to_string(d.ca_max) + " variant " +
                                 std::to_string(variant) + " seed " + std::to_string(seed) +
-                                (seed % 2 == 0 ? " (dense)" : "");
+                                (density == Density::dense ? " (dense)" : density == Density::deterministic ? " (deterministic)" : "");
       const Instance instance{label, std::move(p), std::move(m)};
       f(instance, rng);
     }
@@ -966,6 +973,33 @@ TEST(Synthesis, RecurrenceAgreesWithTheExplicitGame) {
   EXPECT_EQ(tally.verified, tally.cases);
   EXPECT_EQ(tally.determinized, 5 * tally.nonempty);
   EXPECT_GE(tally.broken, 100);
+}
+
+// The deterministic shortcut of pre_states (one relational product, no pairs)
+// equals the projection of the pairs' pre, on deterministic and other games.
+TEST(Synthesis, PreStatesEqualsTheProjectedPre) {
+  int deterministic = 0, checked = 0;
+  for (const std::uint64_t seed : {501, 503}) {
+    for_each_instance(seed, [&](const Instance& inst, std::mt19937_64& rng) {
+      const NcsModel& m = inst.model;
+      for (const bool reduce : {true, false}) {
+        const Game game(m, reduce);
+        const bool expect_deterministic = inst.label.find("(deterministic)") != std::string::npos &&
+                                          inst.label.rfind("prolonged", 0) == 0;
+        if (expect_deterministic) EXPECT_TRUE(game.deterministic()) << inst.label;
+        deterministic += game.deterministic();
+        const ExplicitGame g = explicit_game(m);
+        for (int round = 0; round < 4; ++round) {
+          const PlantSet z = random_plant_set(rng, inst.plant, g, 60);
+          const bdd zs = game.lift(z.set);
+          EXPECT_EQ(game.pre_states(zs), game.states_of(game.pre(zs))) << inst.label;
+          ++checked;
+        }
+      }
+    });
+  }
+  EXPECT_GE(deterministic, 20);
+  EXPECT_GE(checked, 200);
 }
 
 // The explicit oracles themselves, on a hand-made three-state game.

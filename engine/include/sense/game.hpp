@@ -41,6 +41,16 @@ class SENSE_API Game {
   // Pairs (s, a) of valid states with a successor, all of whose successors lie in z:
   //   C ∧ (∃s'_fresh. G) ∧ ∀s'_fresh. (G → z[s'_shift := σ(s, a)]).
   bdd pre(const bdd& z) const;
+  // The states with some action whose successors all lie in z: ∃a. pre(z),
+  // without the pairs when the game is deterministic (one successor per
+  // enabled pair): then it is one relational product ∃a, s'_fresh. G ∧ z[σ].
+  bdd pre_states(const bdd& z) const;
+  bool deterministic() const noexcept { return deterministic_; }
+  // The same restricted to the states of `care` (pre(z) ∧ care, pre_states(z) ∧
+  // care), computed on G ∧ care: outside care nothing is evaluated, which is
+  // what the layered attractors need (the states not reached yet).
+  bdd pre_within(const bdd& z, const bdd& care) const;
+  bdd pre_states_within(const bdd& z, const bdd& care) const;
   // The states of a set of pairs (∃a).
   bdd states_of(const bdd& pairs) const;
   // A plant set (over x1, as NcsModel::lift gives it) as valid states.
@@ -60,6 +70,8 @@ class SENSE_API Game {
  private:
   const NcsModel& model_;
   bool reduced_ = false;
+  bool deterministic_ = false;
+  bdd fresh_and_input_cube_;
   Space state_space_, pair_space_, history_;
   bdd valid_, enabled_, step_, fresh_cube_, input_cube_, history_cube_;
   mutable bdd full_valid_;  // C, conjoined on first use
