@@ -4,11 +4,13 @@
 
 #include <sense/archive.hpp>
 #include <sense/context.hpp>
+#include <sense/ncs_state.hpp>
 
 #include <fmt/format.h>
 
 #include <iostream>
 #include <limits>
+#include <optional>
 
 namespace sense::cli {
 namespace {
@@ -78,6 +80,8 @@ class DumpCommand final : public Command {
       for (const Payload& p : archive.payloads) shown.push_back(&p);
     }
     const Metadata& m = archive.metadata;
+    std::optional<NcsStateCodec> codec;
+    if (m.extra.contains("ncs")) codec.emplace(archive.layout, m.extra["ncs"]);
     const Layout& layout = *archive.layout;
 
     if (globals.json) {
@@ -100,7 +104,9 @@ class DumpCommand final : public Command {
       json payloads = json::array();
       for (const Payload* p : shown) {
         json first = json::array();
-        for (const Element& e : p->set.elements(limit)) first.push_back(element_json(p->set, e));
+        for (const Element& e : p->set.elements(limit)) {
+          first.push_back(codec && p->set.space() == codec->space() ? codec->to_json(e) : element_json(p->set, e));
+        }
         json space = json::array();
         for (const SlotRef& r : p->set.space()) space.push_back(layout.describe(r));
         payloads.push_back({{"name", p->name}, {"space", space}, {"nodes", p->set.nodes()},
@@ -160,7 +166,11 @@ class DumpCommand final : public Command {
       out += fmt::format("  {} over ({}): {} elements, {} BDD nodes\n", p->name, layout.describe(p->set.space()),
                          count.str(), p->set.nodes());
       const auto elements = p->set.elements(limit);
-      for (const Element& e : elements) out += "    " + element_text(p->set, e, indices) + "\n";
+      for (const Element& e : elements) {
+        // NCS states read slot by slot with q for a slot without a packet (unless --indices).
+        const bool as_state = codec && !indices && p->set.space() == codec->space();
+        out += "    " + (as_state ? codec->format(e) : element_text(p->set, e, indices)) + "\n";
+      }
       if (Count(elements.size()) < count) out += fmt::format("    ... and {} more\n", (count - elements.size()).str());
     }
     std::cout << out;
