@@ -18,9 +18,12 @@ class ClosedLoop {
  public:
   ClosedLoop(const Controller& c, const NcsModel& m)
       : c_(c), layout_(*m.layout), k_(c.modes.size()), relation_(m.monolithic()) {
-    // Pairs and advance sets hold on the domain only (controller.hpp).
+    // Pairs and advance sets hold on the domain only (controller.hpp). The pairs
+    // are left as they are (conjoined with the domain they can be much larger):
+    // every use below meets them with states of the domain, and the state sets
+    // derived from them are conjoined with it.
     for (const ControllerMode& mode : c.modes) {
-      pairs_.push_back(mode.pairs & c.domain);
+      pairs_.push_back(mode.pairs);
       advance_.push_back(mode.advance & c.domain);
     }
     Space next;
@@ -69,23 +72,23 @@ class ClosedLoop {
   std::vector<bdd> pre_exists(const std::vector<bdd>& z) const {
     std::vector<bdd> via(k_);  // states that, acting in mode j, have a successor in z[j]
     for (std::size_t j = 0; j < k_; ++j) {
-      via[j] = bdd_exist(pairs(j) & bdd_appex(relation_, to_next_.apply(z[j]), bddop_and, next_cube_), input_cube_);
+      via[j] = c_.domain & bdd_exist(pairs(j) & bdd_appex(relation_, to_next_.apply(z[j]), bddop_and, next_cube_), input_cube_);
     }
     std::vector<bdd> out(k_);
     for (std::size_t k = 0; k < k_; ++k) out[k] = (!advance(k) & via[k]) | (advance(k) & via[after(k)]);
     return out;
   }
   // States at which some action of mode j has no successor in the model.
-  bdd blocked_states(std::size_t j) const { return bdd_exist(pairs(j) & !has_successor_, input_cube_); }
+  bdd blocked_states(std::size_t j) const { return c_.domain & bdd_exist(pairs(j) & !has_successor_, input_cube_); }
   Element blocked_action(const Element& s, std::size_t j) const {
     const Element pair = Set(c_.layout, pair_space(), point(s) & pairs(j) & !has_successor_).elements(1).at(0);
     return Element(pair.end() - static_cast<std::ptrdiff_t>(input_width()), pair.end());
   }
   // States with an action of mode j that can lead into `into`.
   bdd predecessors(std::size_t j, const bdd& into) const {
-    return bdd_exist(pairs(j) & bdd_appex(relation_, to_next_.apply(into), bddop_and, next_cube_), input_cube_);
+    return c_.domain & bdd_exist(pairs(j) & bdd_appex(relation_, to_next_.apply(into), bddop_and, next_cube_), input_cube_);
   }
-  bdd with_action(std::size_t j) const { return bdd_exist(pairs(j), input_cube_); }
+  bdd with_action(std::size_t j) const { return c_.domain & bdd_exist(pairs(j), input_cube_); }
 
   // Explicit steps for counterexamples.
   Element pick(const bdd& states) const { return Set(c_.layout, c_.state, states).elements(1).at(0); }
