@@ -99,9 +99,10 @@ class RunCommand final : public Command {
         rows.push_back({"synthesize", fmt::format("{}: {} winning states, {} mode(s){}", p.spec, sj["winning_states"].dump(),
                                                   sj["modes"].get<std::size_t>(), init),
                         seconds(sj), s.output});
+        // The controller as written (verify and the picture read the file, as a user would).
+        const ControllerFile cf = read_controller(s.output);
         if (!vm.count("no-verify")) {
           progress("verify");
-          const ControllerFile cf = read_controller(s.output);
           const NcsFile nf = read_ncs(e.output);
           const VerificationReport r = verify_controller(rebase(cf.controller, nf.model.layout), nf.model);
           summary["verify"] = {{"passed", r.passed}, {"property", r.property}, {"failure", r.failure},
@@ -115,7 +116,6 @@ class RunCommand final : public Command {
           const auto t0 = std::chrono::steady_clock::now();
           const fs::path svg = dir / "coverage.svg";
           const fs::path txt = dir / "coverage.txt";
-          const ControllerFile cf = read_controller(s.output);
           const CoveragePicture pic = coverage_picture(cf.controller, 0, 1, std::nullopt);
           write_file_atomically(svg, [&](std::ostream& o) { o << pic.svg; });
           write_file_atomically(txt, [&](std::ostream& o) { o << pic.terminal << pic.legend << '\n'; });

@@ -117,7 +117,7 @@ SynthesisResult solve_reach(const Game& game, const bdd& target, const bdd& allo
   const bdd inside = allowed & game.valid();
   const bdd base = target & inside;
   // At the target the task is done: keep every action that stays in the model.
-  const bdd base_pairs = game.pre(game.valid()) & base;
+  const bdd base_pairs = game.pre_within(game.valid(), base);
   SynthesisStatistics layers;
   const LayeredReach reach = layered_reach(game, base, base_pairs, inside, layers, max_steps);
   r.statistics.peak_nodes = layers.peak_nodes;

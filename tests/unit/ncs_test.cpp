@@ -10,6 +10,7 @@
 #include <sense/problem.hpp>
 #include <sense/transfer.hpp>
 
+#include "ncs_util.hpp"
 #include "test_util.hpp"
 
 #include <gtest/gtest.h>
@@ -20,19 +21,9 @@
 namespace sense {
 namespace {
 
-const PluginRegistry& registry() {
-  static const PluginRegistry r;
-  return r;
-}
-
-NcsModel expand(const PlantModel& plant, const std::string& rule, DelayBounds d,
-                std::optional<std::vector<std::uint64_t>> u0 = std::nullopt,
-                std::map<std::string, OptionValue> options = {}) {
-  const auto r = registry().create_as<Rule>(PluginKind::rule, rule);
-  return r->expand({plant, d, u0}, Options::validate(r->options(), options, rule), Context::get());
-}
-
-DelayBounds constant(int n, int m) { return {n, n, m, m}; }
+using test::constant;
+using test::expand;
+using test::registry;
 
 struct Plant {
   PlantModel model;

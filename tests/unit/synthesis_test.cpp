@@ -20,6 +20,7 @@
 #include <sense/synthesis.hpp>
 #include <sense/verification.hpp>
 
+#include "ncs_util.hpp"
 #include "test_util.hpp"
 
 #include <gtest/gtest.h>
@@ -37,18 +38,9 @@ namespace {
 
 // ---- models: random plants expanded by the rule plugins (as in ncs_test) ----
 
-const PluginRegistry& registry() {
-  static const PluginRegistry r;
-  return r;
-}
-
-NcsModel expand(const PlantModel& plant, const std::string& rule, DelayBounds d,
-                std::optional<std::vector<std::uint64_t>> u0) {
-  const auto r = registry().create_as<Rule>(PluginKind::rule, rule);
-  return r->expand({plant, d, u0}, Options::validate(r->options(), {}, rule), Context::get());
-}
-
-DelayBounds constant(int n, int m) { return {n, n, m, m}; }
+using test::constant;
+using test::expand;
+using test::registry;
 
 struct Plant {
   PlantModel model;
