@@ -63,7 +63,7 @@ void run_case(const Case& c, const fs::path& file, int fd) {
   const sense::PluginRegistry registry;
   const auto plant = sense::make_plant(p, registry);
   const auto a = sense::abstract_plant(*plant, p.states, p.inputs, sense::removed_cells(p), {}, sense::Context::get());
-  const sense::PlantModel pm{a.layout, a.transitions, a.state_set, {}, p.sampling.tau, nullptr, nullptr};
+  const sense::PlantModel pm = sense::plant_model_of(a, p.sampling.tau);
   const bool own = c.spec == "problem";
   const sense::DelayBounds d = own && p.pipeline.delays ? sense::parse_delay_bounds(*p.pipeline.delays, "delays")
                                                          : sense::DelayBounds{2, 2, 2, 2};

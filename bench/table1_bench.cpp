@@ -23,6 +23,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -40,9 +41,45 @@ const std::vector<std::pair<int, int>> pairs = {{2, 2}, {2, 3}, {2, 4}, {2, 5}, 
 
 double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 
+// One expansion in a forked child: a cold plant model (no cached plant graph
+// or projection) and BuDDy caches holding the abstraction's operations only,
+// as in a fresh `sense-engine expand`. Gives "count,seconds,nodes,mono nodes,
+// mono seconds,peak RSS", or nothing when the child fails or runs out of time.
+std::optional<std::vector<std::string>> measure(const sense::PlantAbstraction& a, double tau, const sense::Rule& rule,
+                                                const sense::Options& options, const sense::DelayBounds& d,
+                                                bool monolithic, double limit) {
+  const sense::bench::ChildOutput child = sense::bench::run_in_child(
+      [&](int fd) {
+        const sense::PlantModel pm = sense::plant_model_of(a, tau);
+        auto t = Clock::now();
+        const sense::NcsModel model = rule.expand({pm, d, std::nullopt}, options, sense::Context::get());
+        const sense::Count count = model.transitions();
+        const double seconds = since(t);
+        std::string mono_nodes, mono_seconds;
+        if (monolithic) {
+          t = Clock::now();
+          const bdd r = model.monolithic();
+          mono_seconds = fmt::format("{:.3f}", since(t));
+          mono_nodes = std::to_string(bdd_nodecount(r));
+        }
+        rusage usage{};
+        getrusage(RUSAGE_SELF, &usage);
+        const std::string line = fmt::format("{},{:.3f},{},{},{},{:.0f}\n", count.str(), seconds, model.nodes(), mono_nodes,
+                                             mono_seconds, static_cast<double>(usage.ru_maxrss) / 1024);
+        (void)!write(fd, line.data(), line.size());
+      },
+      limit, limit);
+  if (child.timed_out || child.lines.rfind("error", 0) == 0 || child.lines.empty()) return std::nullopt;
+  std::vector<std::string> f;
+  std::stringstream fields(child.lines.substr(0, child.lines.find('\n')));
+  for (std::string x; std::getline(fields, x, ',');) f.push_back(x);
+  f.resize(6);
+  return f;
+}
+
 // One line per delay pair: case,N,M,|F|,abstraction s,ours,ours s,ours nodes,sense,sense s,sense nodes,monolithic nodes,monolithic s,rss
 // Writes one line per delay pair to `fd` as soon as it is measured.
-void run_case(const std::string& name, const fs::path& file, bool monolithic, int fd) {
+void run_case(const std::string& name, const fs::path& file, bool monolithic, double limit, int fd) {
   sense::Context::init({});
   const sense::Problem p = sense::load_problem(file);
   const sense::PluginRegistry registry;
@@ -50,33 +87,22 @@ void run_case(const std::string& name, const fs::path& file, bool monolithic, in
   const auto start = Clock::now();
   const auto a = sense::abstract_plant(*plant, p.states, p.inputs, sense::removed_cells(p), {}, sense::Context::get());
   const double abstraction_seconds = since(start);
-  const sense::PlantModel pm{a.layout, a.transitions, a.state_set, {}, p.sampling.tau, nullptr, nullptr};
   const auto rule = registry.create_as<sense::Rule>(sense::PluginKind::rule, "prolonged");
   const auto ours_options = sense::Options::validate(rule->options(), {{"order", variable_order}}, "prolonged");
   const auto sense_options = sense::Options::validate(rule->options(), {{"compat", std::string("sense")}}, "prolonged");
   for (const auto& [n, m] : pairs) {
     const sense::DelayBounds d{n, n, m, m};
-    auto t = Clock::now();
-    const sense::NcsModel ours = rule->expand({pm, d, std::nullopt}, ours_options, sense::Context::get());
-    const sense::Count ours_count = ours.transitions();
-    const double ours_seconds = since(t);
-    t = Clock::now();
-    const sense::NcsModel compat = rule->expand({pm, d, std::nullopt}, sense_options, sense::Context::get());
-    const sense::Count compat_count = compat.transitions();
-    const double compat_seconds = since(t);
-    std::string mono_nodes = "", mono_seconds = "";
-    if (monolithic && n == 2 && m == 2) {
-      t = Clock::now();
-      const bdd r = ours.monolithic();
-      mono_seconds = fmt::format("{:.3f}", since(t));
-      mono_nodes = std::to_string(bdd_nodecount(r));
+    const auto ours = measure(a, p.sampling.tau, *rule, ours_options, d, monolithic && n == 2 && m == 2, limit);
+    const auto compat = ours ? measure(a, p.sampling.tau, *rule, sense_options, d, false, limit) : std::nullopt;
+    std::string line;
+    if (!ours || !compat) {
+      line = fmt::format("{},{},{},over the {:.0f} s limit\n", name, n, m, limit);
+    } else {
+      const double rss = std::max(std::stod((*ours)[5]), std::stod((*compat)[5]));
+      line = fmt::format("{},{},{},{},{:.3f},{},{},{},{},{},{},{},{},{:.0f}\n", name, n, m, a.stats.transitions.str(),
+                         abstraction_seconds, (*ours)[0], (*ours)[1], (*ours)[2], (*compat)[0], (*compat)[1],
+                         (*compat)[2], (*ours)[3], (*ours)[4], rss);
     }
-    rusage usage{};
-    getrusage(RUSAGE_SELF, &usage);
-    const std::string line = fmt::format("{},{},{},{},{:.3f},{},{:.3f},{},{},{:.3f},{},{},{},{:.0f}\n", name, n, m,
-                                         a.stats.transitions.str(), abstraction_seconds, ours_count.str(), ours_seconds,
-                                         ours.nodes(), compat_count.str(), compat_seconds, compat.nodes(), mono_nodes,
-                                         mono_seconds, static_cast<double>(usage.ru_maxrss) / 1024);
     (void)!write(fd, line.data(), line.size());
   }
 }
@@ -85,8 +111,8 @@ void run_case(const std::string& name, const fs::path& file, bool monolithic, in
 // ends the case (the remaining pairs are reported as over the limit).
 std::string in_child(const std::string& name, const fs::path& file, bool monolithic, double first_limit,
                      double pair_limit) {
-  const sense::bench::ChildOutput child =
-      sense::bench::run_in_child([&](int fd) { run_case(name, file, monolithic, fd); }, first_limit, pair_limit);
+  const sense::bench::ChildOutput child = sense::bench::run_in_child(
+      [&](int fd) { run_case(name, file, monolithic, pair_limit, fd); }, first_limit, 3 * pair_limit);
   std::string out = child.lines;
   if (child.timed_out) {
     const std::size_t done = static_cast<std::size_t>(std::count(out.begin(), out.end(), '\n'));
@@ -122,7 +148,9 @@ int main(int argc, char** argv) {
          "sense_transitions,sense_seconds,sense_bdd_nodes,monolithic_nodes,monolithic_seconds,peak_rss_mib\n";
   std::ofstream md(results / "table1.md");
   md << "# The SENSE paper's Table 1, reproduced\n\n"
-     << "`build/release/bin/sense_bench_table1` (one process per case). *ours*: rule `prolonged`, transitions over\n"
+     << "`build/release/bin/sense_bench_table1`: one process per case for the abstraction, then one forked process\n"
+     << "per cell and count, so that every cell starts cold (nothing cached from the cells before it). *ours*: rule\n"
+     << "`prolonged`, transitions over\n"
      << "valid codes with channel initialisation (DESIGN.md 4.1); *SENSE*: `compat = \"sense\"`, minterms over all of\n"
      << "SENSE's variables, the number its tool prints. Seconds: construction of the partitioned model and its exact\n"
      << "count (no monolithic relation).\n\n"

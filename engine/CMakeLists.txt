@@ -1,6 +1,7 @@
 # libsense-engine.so: the core. The only component that links BuDDy.
 find_package(fmt REQUIRED)
 find_package(muparser REQUIRED)
+find_package(ZLIB REQUIRED)
 
 configure_file(src/version.hpp.in "${CMAKE_CURRENT_BINARY_DIR}/generated/sense/version.hpp" @ONLY)
 
@@ -31,6 +32,7 @@ add_library(sense_engine SHARED
   src/network.cpp
   src/simulation.cpp
   src/options.cpp
+  src/plant_boxes.cpp
   src/plant_graph.cpp
   src/plant_model.cpp
   src/plugin_interfaces.cpp
@@ -61,7 +63,7 @@ target_include_directories(sense_engine
     ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(sense_engine
   PUBLIC buddy::buddy Boost::headers nlohmann_json::nlohmann_json Eigen3::Eigen ${CMAKE_DL_LIBS}
-  PRIVATE fmt::fmt muparser::muparser tomlplusplus::tomlplusplus)
+  PRIVATE fmt::fmt muparser::muparser tomlplusplus::tomlplusplus ZLIB::ZLIB)
 # Boost.DLL with std::filesystem, the same in every translation unit (host and plugins).
 target_compile_definitions(sense_engine PUBLIC BOOST_DLL_USE_STD_FS)
 

@@ -42,7 +42,8 @@ std::optional<Count> sum(const std::vector<Weight>& v) {
 // v_1 = deg and v_{k+1} = A v_k, W_k = 1ᵀ v_k weighs the chains x_k -> ... -> x_1
 // by the plant transitions out of x1. Ours: |R| = |U|^(M-1) Σ_k a_k W_k with
 // a_k the actions allowed while k slots are filled; |C| = |U|^M Σ_k 1ᵀ A^(k-1) 1_S.
-// SENSE: 2^(Bu M) W_N + Σ_c [c = N-1 or 0 -> 0] (A^c deg)(cell 0). On overflow of
+// SENSE: 2^(Bu M) W_N + Σ_c [c = N-1 or 0 -> 0] (A^c deg)(cell 0), and |U|^M W_N
+// + the same sum on valid codes. On overflow of
 // the 128-bit sums (or without the graph) the model is counted symbolically.
 void count_explicitly(NcsModel& m, const PlantModel& plant, const ExpansionRequest& r, bool compat) {
   const auto graph = plant_graph(plant);
@@ -69,6 +70,11 @@ void count_explicitly(NcsModel& m, const PlantModel& plant, const ExpansionReque
     const auto total = sum(w);
     if (!total) return;
     m.transition_count = (Count(1) << (ug.total_bits() * static_cast<int>(inputs_m))) * *total + q_part;
+    // On valid codes the M free input codes are grid points; during
+    // initialisation every input equals the plant's, which F keeps valid.
+    Count inputs = 1;
+    for (std::size_t i = 0; i < inputs_m; ++i) inputs *= nu;
+    m.valid_transition_count = inputs * *total + q_part;
     return;
   }
   Count power = 1;
@@ -81,10 +87,10 @@ void count_explicitly(NcsModel& m, const PlantModel& plant, const ExpansionReque
     transitions += actions * *wk;
     states += *sk;
     if (k < n) {
-      auto nw = graph->forward(w), ns = graph->forward(s);
-      if (!nw || !ns) return;
-      w = std::move(*nw);
-      s = std::move(*ns);
+      auto next = graph->forward(w, s);
+      if (!next) return;
+      w = std::move(next->first);
+      s = std::move(next->second);
     }
   }
   m.transition_count = power * transitions;
@@ -125,9 +131,7 @@ class Prolonged final : public Rule {
 
     m.valid_parts = chain_valid_parts(m, r.plant);  // channel initialisation and coherent chains
     m.closed = true;  // successors shift a coherent chain and add a plant step: valid again
-    m.step = Set(m.layout, m.step_space(),
-                 plant_step(m, r.plant, oldest_input) & first_flag_clear(m) & frozen_action(m, r))
-                 .function();
+    m.step = step_relation(m, plant_step(m, r.plant, oldest_input) & first_flag_clear(m) & frozen_action(m, r));
     count_explicitly(m, r.plant, r, false);
     return m;
   }

@@ -59,7 +59,7 @@ class TimeVarying final : public Rule {
     if (r.initial_input && !m.q_slots.empty()) {
       g &= flag(m, flags - 1) >> m.layout->point({m.input, Copy::current}, *r.initial_input);
     }
-    m.step = Set(m.layout, m.step_space(), g).function();
+    m.step = step_relation(m, g);
     return m;
   }
 };

@@ -8,6 +8,7 @@ packages=(
   libbdd-dev                        # BuDDy 2.4
   libboost-dev libboost-program-options-dev libboost-graph-dev
   libeigen3-dev libtomlplusplus-dev nlohmann-json3-dev libfmt-dev libmuparser-dev
+  zlib1g-dev                        # plant files compress their successor boxes
   libgtest-dev libgmock-dev libbenchmark-dev
   ghdl iverilog                     # the codegen tests simulate generated VHDL and Verilog
   yosys                             # optional for tests; bench/codegen counts cells with it

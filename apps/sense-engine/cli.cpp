@@ -184,6 +184,7 @@ int run(int argc, char** argv) {
     Context::init(options);
     Globals globals;
     globals.json = global.json;
+    globals.quiet = global.quiet;
     globals.progress = !global.quiet && !global.json;
     for (const std::string& entry : global.plugin_paths) {
       for (const std::string& dir : split(entry, ':')) globals.plugin_search.paths.emplace_back(dir);

@@ -18,6 +18,7 @@ inline constexpr std::string_view program = "sense-engine";
 
 struct Globals {
   bool json = false;
+  bool quiet = false;          // --quiet: no summaries, only errors (and failures)
   bool progress = false;       // progress bars allowed (not quiet, not --json)
   PluginSearch plugin_search;  // from --plugin-path and --plugins
 };

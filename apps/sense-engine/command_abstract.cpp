@@ -56,7 +56,7 @@ class AbstractCommand final : public Command {
     const nlohmann::json j = run_abstract(stage, registry);
     if (globals.json) {
       std::cout << j.dump(2) << '\n';
-    } else {
+    } else if (!globals.quiet) {
       std::cout << fmt::format("{}: plant abstraction of '{}' written to {}\n", program, problem.name, stage.output)
                 << abstract_table(j);
     }

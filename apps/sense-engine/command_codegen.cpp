@@ -134,7 +134,7 @@ class CodegenCommand final : public Command {
     std::vector<std::string> reports;
     BackendRequest request{model, prefix, fs::path(cfile).filename().string(), force, vm["vectors"].as<std::size_t>(),
                            vm["seed"].as<std::uint64_t>(), [&](const std::string& line) {
-                             if (!globals.json) std::cout << fmt::format("{}: {}\n", program, line) << std::flush;
+                             if (!globals.json && !globals.quiet) std::cout << fmt::format("{}: {}\n", program, line) << std::flush;
                              reports.push_back(line);
                            }};
     const std::vector<GeneratedFile> files = backend->generate(request, options);
@@ -173,7 +173,7 @@ class CodegenCommand final : public Command {
     if (expected_records) j["expected_records"] = *expected_records;
     if (globals.json) {
       std::cout << j.dump(2) << '\n';
-    } else {
+    } else if (!globals.quiet) {
       std::cout << fmt::format("{}: {} code written to {}\n", program, backend_name, dir.string())
                 << table({{"policy", model.policy},
                           {"modes", std::to_string(model.modes)},

@@ -24,17 +24,22 @@ class ExpandCommand final : public Command {
  public:
   std::string_view name() const override { return "expand"; }
   std::string_view summary() const override { return "expand a plant model into the networked system's model"; }
-  std::string_view usage() const override { return "plant.sense --rule NAME --delays N,M -o ncs.sense [options]"; }
+  std::string_view usage() const override {
+    return "plant.sense --rule NAME --sc N --ca M -o ncs.sense [options]  (or --delays N,M)";
+  }
   std::string_view description() const override {
     return "Applies a construction rule (a plugin: prolonged, time_varying, ...) to a plant model and writes\n"
            "the NCS model in its partitioned form (valid states C, plant step G, shift) as a file of kind\n"
-           "'ncs'. Delays count sampling periods: N,M for constant delays, Nmin:Nmax,Mmin:Mmax for ranges.";
+           "'ncs'. Delays count sampling periods: --sc N --ca M for constant delays, --sc MIN:MAX --ca MIN:MAX\n"
+           "for ranges; --delays N,M (or Nmin:Nmax,Mmin:Mmax) says the same in one option.";
   }
   void add_options(po::options_description& visible, po::options_description& hidden,
                    po::positional_options_description& positional) override {
     visible.add_options()
         ("rule", po::value<std::string>()->required()->value_name("NAME"), "the construction rule")
-        ("delays", po::value<std::string>()->required()->value_name("D"), "N,M or Nmin:Nmax,Mmin:Mmax")
+        ("sc", po::value<std::string>()->value_name("N"), "sensor-to-controller delay: N or MIN:MAX periods")
+        ("ca", po::value<std::string>()->value_name("M"), "controller-to-actuator delay: M or MIN:MAX periods")
+        ("delays", po::value<std::string>()->value_name("D"), "both at once: N,M or Nmin:Nmax,Mmin:Mmax")
         ("rule-option", po::value<std::vector<std::string>>()->composing()->value_name("KEY=VALUE"),
          "an option of the rule (repeatable; see sense-engine plugins --options)")
         ("initial-input", po::value<std::string>()->value_name("U0"),
@@ -54,7 +59,12 @@ class ExpandCommand final : public Command {
     ExpandStage stage;
     stage.plant_file = vm["plant"].as<std::string>();
     stage.rule = vm["rule"].as<std::string>();
-    stage.delays = parse_delay_bounds(vm["delays"].as<std::string>(), "--delays");
+    const bool split = vm.count("sc") || vm.count("ca");
+    if (split && vm.count("delays")) throw Error("give the delays either as --sc and --ca or as --delays, not both", ErrorCategory::usage);
+    if (split && !(vm.count("sc") && vm.count("ca"))) throw Error("--sc and --ca go together", ErrorCategory::usage);
+    if (!split && !vm.count("delays")) throw Error("the delays are missing (--sc N --ca M)", ErrorCategory::usage);
+    stage.delays = split ? parse_delay_bounds(vm["sc"].as<std::string>() + "," + vm["ca"].as<std::string>(), "--sc/--ca")
+                         : parse_delay_bounds(vm["delays"].as<std::string>(), "--delays");
     if (vm.count("rule-option")) stage.rule_options = key_values(vm["rule-option"].as<std::vector<std::string>>(), "--rule-option");
     if (vm.count("initial-input")) stage.initial_input = parse_numbers(vm["initial-input"].as<std::string>(), "--initial-input");
     if (vm.count("initial-state")) stage.initial_state = parse_numbers(vm["initial-state"].as<std::string>(), "--initial-state");
@@ -64,7 +74,7 @@ class ExpandCommand final : public Command {
     const nlohmann::json summary = run_expand(stage, registry);
     if (globals.json) {
       std::cout << summary.dump(2) << '\n';
-    } else {
+    } else if (!globals.quiet) {
       std::cout << fmt::format("{}: NCS model written to {}\n", program, stage.output) << expand_table(summary);
     }
     return exit_ok;

@@ -232,6 +232,7 @@ class ExportCommand final : public Command {
       std::cout << j.dump(2) << '\n';
       return exit_ok;
     }
+    if (globals.quiet) return exit_ok;
     std::vector<std::vector<std::string>> rows = {
         {"graph", (source.kind() == GraphSource::Kind::closed_loop ? std::string("closed loop") : kind_name(source.kind())) + (request.start ? fmt::format(", reachable from {}", graph.graph[0].label) : "") +
                       (request.depth ? fmt::format(" within {} steps", *request.depth) : "")},

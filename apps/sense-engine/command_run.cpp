@@ -132,7 +132,7 @@ class RunCommand final : public Command {
     summary["output"] = dir.string();
     if (globals.json) {
       std::cout << summary.dump(2) << '\n';
-    } else {
+    } else if (!globals.quiet) {
       std::cout << fmt::format("{}: {} ({}), artifacts in {}\n", program, problem.name, problem.file.string(), dir.string())
                 << table(rows) << fmt::format("  total {:.3f} s\n", summary["seconds"].get<double>());
       if (summary.contains("coverage")) {

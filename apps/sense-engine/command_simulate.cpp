@@ -417,6 +417,11 @@ class SimulateCommand final : public Command {
 
     if (globals.json) {
       std::cout << summary.dump(2) << '\n';
+    } else if (globals.quiet) {
+      if (first_violation) {
+        const SimulationRun& v = results[*first_violation];
+        std::cout << fmt::format("VIOLATION in run {} at step {}: {}\n", *first_violation, v.violation->step, v.violation->what);
+      }
     } else {
       std::vector<std::vector<std::string>> rows = {
           {"runs", std::to_string(runs)},

@@ -58,7 +58,7 @@ class SynthesizeCommand final : public Command {
     const nlohmann::json summary = run_synthesize(stage, registry);
     if (globals.json) {
       std::cout << summary.dump(2) << '\n';
-    } else {
+    } else if (!globals.quiet) {
       std::cout << fmt::format("{}: controller written to {}\n", program, stage.output) << synthesize_table(summary);
     }
     return exit_ok;

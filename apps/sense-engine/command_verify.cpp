@@ -85,6 +85,7 @@ class VerifyCommand final : public Command {
         j["cycle_start"] = r.cycle_start ? json(*r.cycle_start) : json();
       }
       std::cout << j.dump(2) << '\n';
+    } else if (r.passed && globals.quiet) {
     } else if (r.passed) {
       std::cout << fmt::format("{}: verified: {}\n", program, r.property)
                 << table({{"controller", cfile},
@@ -148,7 +149,7 @@ class DeterminizeCommand final : public Command {
                     {"file", output}};
     if (globals.json) {
       std::cout << j.dump(2) << '\n';
-    } else {
+    } else if (!globals.quiet) {
       std::cout << fmt::format("{}: deterministic controller written to {}\n", program, output)
                 << table({{"policy", det.policy},
                           {"domain", det.domain_size().str() + " states"},

@@ -150,13 +150,14 @@ json run_expand(const ExpandStage& stage, const PluginRegistry& registry) {
   provenance["plant_file"] = stage.plant_file;
   if (u0) provenance["initial_input"] = ugrid.values_of(*u0);
   if (stage.initial_state) provenance["initial_state"] = xgrid.values_of(grid_indices(xgrid, *stage.initial_state, "the initial state"));
-  const Count states = model.states(), transitions = model.transitions();
+  const Count states = model.states(), transitions = model.valid_transitions();
   const std::size_t nodes = model.nodes(), step_nodes = static_cast<std::size_t>(bdd_nodecount(model.step));
   std::vector<bdd> parts = model.valid_parts;
   const std::size_t valid_nodes = static_cast<std::size_t>(bdd_anodecount(parts.data(), static_cast<int>(parts.size())));
   json summary = {{"rule", model.rule},
                   {"delays", {{"sc", {delays.sc_min, delays.sc_max}}, {"ca", {delays.ca_min, delays.ca_max}}}},
                   {"state_slots", delays.sc_max},
+                  {"state_bits", model.layout->vars(model.state_space()).size()},
                   {"input_slots", delays.ca_max},
                   {"bdd_variables", model.layout->variables().size()},
                   {"states", count_to_json<json>(states)},
@@ -167,10 +168,18 @@ json run_expand(const ExpandStage& stage, const PluginRegistry& registry) {
                   {"nodes_step", step_nodes},
                   {"raw_codes", model.raw_codes},
                   {"seconds", seconds}};
+  // SENSE counts minterms over all its variables, invalid codes included.
+  if (model.raw_codes) summary["transitions_sense"] = count_to_json<json>(model.transitions());
+  std::optional<bdd> monolithic;
+  if (stage.monolithic) {
+    const auto t = Clock::now();
+    monolithic = model.monolithic();
+    summary["monolithic_seconds"] = since(t);
+    summary["monolithic_nodes"] = static_cast<std::size_t>(bdd_nodecount(*monolithic));
+  }
   provenance["expansion"] = summary;
-  Archive out = ncs_archive(model, provenance, lifted, stage.monolithic);
+  Archive out = ncs_archive(model, provenance, lifted, monolithic);
   out.metadata.tau = plant_archive.metadata.tau;  // simulate and the time axis of traces need it
-  if (stage.monolithic) summary["monolithic_nodes"] = out.at("monolithic").set.nodes();
   write_archive(stage.output, out);
   summary["file"] = stage.output;
   return summary;
@@ -189,7 +198,11 @@ std::string expand_table(const json& j) {
                                 j.at("nodes_step").get<std::size_t>())},
       {"BDD variables", std::to_string(j.at("bdd_variables").get<std::size_t>())},
       {"seconds", fmt::format("{:.3f}", j.at("seconds").get<double>())}};
-  if (j.contains("monolithic_nodes")) rows.push_back({"monolithic", std::to_string(j["monolithic_nodes"].get<std::size_t>()) + " nodes"});
+  if (j.contains("transitions_sense")) rows.insert(rows.begin() + 4, {"SENSE's count", format_count(j.at("transitions_sense"))});
+  if (j.contains("monolithic_nodes")) {
+    rows.push_back({"monolithic", fmt::format("{} nodes, {:.3f} s", j["monolithic_nodes"].get<std::size_t>(),
+                                              j["monolithic_seconds"].get<double>())});
+  }
   return table(rows);
 }
 

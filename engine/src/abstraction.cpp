@@ -3,6 +3,7 @@
 #include <sense/error.hpp>
 #include <sense/layout.hpp>
 #include <sense/memory.hpp>
+#include <sense/plant_boxes.hpp>
 
 #include "detail/bdd_walk.hpp"
 #include "detail/space_codec.hpp"
@@ -267,6 +268,27 @@ bdd build_by_bounds(const BoxSource& src, const Layout& plant, Context& context)
   return bdd_replace(joined, pair.get());
 }
 
+// The chunks' boxes as one table by state (the chunks cover increasing state
+// ranges in thread order); frees each chunk once copied.
+PlantBoxes successor_boxes(std::vector<Chunk>& chunks, const Grid& xg, const Grid& ug) {
+  PlantBoxes b;
+  for (const Axis& a : xg.axes()) b.extent.push_back(a.points);
+  b.inputs = ug.points();
+  std::uint64_t pairs = 0;
+  for (const Chunk& c : chunks) pairs += c.states.size();
+  b.offsets.assign(xg.points() + 1, 0);
+  b.input.reserve(pairs);
+  b.bounds.reserve(pairs * 2 * xg.dimension());
+  for (Chunk& c : chunks) {
+    for (std::uint64_t s : c.states) ++b.offsets[s + 1];
+    b.input.insert(b.input.end(), c.inputs.begin(), c.inputs.end());
+    b.bounds.insert(b.bounds.end(), c.boxes.begin(), c.boxes.end());
+    c = Chunk{};
+  }
+  for (std::uint64_t s = 0; s < xg.points(); ++s) b.offsets[s + 1] += b.offsets[s];
+  return b;
+}
+
 }  // namespace
 
 std::shared_ptr<const Layout> plant_layout(const Grid& states, const Grid& inputs, Context& context) {
@@ -429,8 +451,7 @@ PlantAbstraction abstract_plant(const Plant& plant, const Grid& xg, const Grid& 
   const BoxSource source{chunks, xg, ug, threads, total, pairs};
   const bdd relation = method == BulkConstruction::bounds ? build_by_bounds(source, *layout, context)
                                                           : build_by_transitions(source, *layout);
-  chunks.clear();
-  chunks.shrink_to_fit();
+  auto boxes = std::make_shared<PlantBoxes>(successor_boxes(chunks, xg, ug));
 
   // The state set: every grid point but the removed ones.
   Set state_set = Set::all(layout, {{0, Copy::current}});
@@ -462,7 +483,7 @@ PlantAbstraction abstract_plant(const Plant& plant, const Grid& xg, const Grid& 
   stats.seconds_explicit = seconds_explicit;
   stats.seconds_bdd = since(bdd_start);
   stats.seconds = since(start);
-  return PlantAbstraction{layout, std::move(transitions), std::move(state_set), stats};
+  return PlantAbstraction{layout, std::move(transitions), std::move(state_set), stats, std::move(boxes)};
 }
 
 }  // namespace sense

@@ -201,6 +201,13 @@ const Payload* Archive::find(std::string_view name) const {
   return nullptr;
 }
 
+const Section* Archive::section(std::string_view name) const {
+  for (const Section& s : sections) {
+    if (s.name == name) return &s;
+  }
+  return nullptr;
+}
+
 const Payload& Archive::at(std::string_view name) const {
   if (const Payload* p = find(name)) return *p;
   std::string known;
@@ -268,11 +275,16 @@ std::string encode_archive(const Archive& archive) {
   json j = metadata_to_json(meta);
   j["layout"] = layout_to_json(layout);
   j["payloads"] = payloads;
+  if (!archive.sections.empty()) {
+    json sections = json::array();
+    for (const Section& s : archive.sections) sections.push_back({{"name", s.name}, {"bytes", s.bytes.size()}});
+    j["sections"] = sections;
+  }
   const std::string metadata = j.dump(1);
 
   Writer w;
   w.bytes(magic, sizeof magic);
-  w.u32(archive_format_version);
+  w.u32(archive.sections.empty() ? 1 : archive_format_version);
   w.u32(0);  // flags
   w.u64(0);  // total length, patched below
   w.u64(metadata.size());
@@ -285,6 +297,13 @@ std::string encode_archive(const Archive& archive) {
       w.u32(t.var[i]);
       w.u32(t.low[i]);
       w.u32(t.high[i]);
+    }
+  }
+  if (!archive.sections.empty()) {
+    w.u32(static_cast<std::uint32_t>(archive.sections.size()));
+    for (const Section& s : archive.sections) {
+      w.u64(s.bytes.size());
+      w.bytes(s.bytes.data(), s.bytes.size());
     }
   }
   std::string& out = w.str();
@@ -333,6 +352,7 @@ Archive decode_archive(std::string_view data, std::string_view source, Context& 
   const std::string_view metadata_text = r.bytes(metadata_size, "the metadata");
   Archive archive;
   archive.format_version = version;
+  archive.source = std::string(source);
   json j;
   struct PayloadInfo {
     std::string name;
@@ -340,6 +360,7 @@ Archive decode_archive(std::string_view data, std::string_view source, Context& 
     bool raw = false;
   };
   std::vector<PayloadInfo> payload_spaces;
+  std::vector<std::pair<std::string, std::uint64_t>> section_sizes;
   try {
     j = json::parse(metadata_text);
     Metadata& m = archive.metadata;
@@ -387,6 +408,10 @@ Archive decode_archive(std::string_view data, std::string_view source, Context& 
       for (const json& ref : p.at("space")) space.push_back(parse_ref(*archive.layout, ref.get<std::string>(), source));
       payload_spaces.push_back({p.at("name").get<std::string>(), std::move(space), p.value("raw", false)});
     }
+    if (j.contains("sections")) {
+      if (version < 2) throw Error("sections in a version-1 file");
+      for (const json& s : j.at("sections")) section_sizes.emplace_back(s.at("name").get<std::string>(), s.at("bytes").get<std::uint64_t>());
+    }
   } catch (const nlohmann::json::exception& e) {
     throw Error(fmt::format("'{}' is corrupted: malformed metadata ({})", source, e.what()));
   } catch (const Error& e) {
@@ -428,6 +453,18 @@ Archive decode_archive(std::string_view data, std::string_view source, Context& 
     if (root >= built.size()) throw Error(fmt::format("'{}' is corrupted: invalid root of payload '{}'", source, name));
     archive.payloads.push_back(
         {name, raw ? Set::raw(archive.layout, space, built[root]) : Set(archive.layout, space, built[root])});
+  }
+  if (version >= 2 && r.position() != body.size()) {
+    const std::uint32_t section_count = r.u32("the section count");
+    if (section_count != section_sizes.size()) {
+      throw Error(fmt::format("'{}' is corrupted: {} sections stored, {} described", source, section_count, section_sizes.size()));
+    }
+    for (const auto& [name, size] : section_sizes) {
+      if (r.u64("a section's length") != size) throw Error(fmt::format("'{}' is corrupted: section '{}' has another length than described", source, name));
+      archive.sections.push_back({name, std::string(r.bytes(size, "a section"))});
+    }
+  } else if (!section_sizes.empty()) {
+    throw Error(fmt::format("'{}' is truncated: its sections are missing", source));
   }
   if (r.position() != body.size()) {
     throw Error(fmt::format("'{}' is corrupted: {} unexpected bytes after the payloads", source, body.size() - r.position()));

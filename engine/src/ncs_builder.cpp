@@ -142,6 +142,12 @@ bdd plant_step(const NcsModel& m, const PlantModel& plant, std::size_t u) {
                    {{x, Copy::next}, {m.x_slots[0], Copy::next}}});
 }
 
+bdd step_relation(const NcsModel& m, const bdd& g) {
+  Space fresh_part{{m.input, Copy::current}};
+  for (std::size_t f : m.fresh) fresh_part.push_back({f, Copy::next});
+  return g & m.layout->valid(fresh_part);
+}
+
 bdd chain_link(const NcsModel& m, const PlantModel& plant, std::size_t i) {
   const Layout& pl = *plant.layout;
   const std::size_t x = pl.slot_index("x"), pu = pl.slot_index("u");

@@ -1,5 +1,7 @@
 #include <sense/error.hpp>
+#include <sense/abstraction.hpp>
 #include <sense/ncs_model.hpp>
+#include <sense/plant_boxes.hpp>
 #include <sense/transfer.hpp>
 
 #include <fmt/format.h>
@@ -113,6 +115,12 @@ Count NcsModel::transitions_symbolic() const {
   return raw_codes ? raw_count(product, *layout, space) : Set(layout, space, product).count();
 }
 
+Count NcsModel::valid_transitions() const {
+  if (!raw_codes) return transitions();
+  if (valid_transition_count) return *valid_transition_count;
+  return Set(layout, step_space(), valid() & step).count();
+}
+
 std::size_t NcsModel::nodes() const {
   std::vector<bdd> all = valid_parts;
   all.push_back(step);
@@ -185,7 +193,7 @@ nlohmann::json NcsModel::structure() const {
 }
 
 Archive ncs_archive(const NcsModel& m, const nlohmann::json& provenance,
-                    const std::vector<std::pair<std::string, Set>>& lifted_sets, bool with_monolithic) {
+                    const std::vector<std::pair<std::string, Set>>& lifted_sets, const std::optional<bdd>& monolithic) {
   Archive a;
   a.layout = m.layout;
   a.metadata.kind = ArtifactKind::ncs;
@@ -193,18 +201,15 @@ Archive ncs_archive(const NcsModel& m, const nlohmann::json& provenance,
   a.metadata.delays = std::make_pair(m.delays.sc_max, m.delays.ca_max);
   a.metadata.extra = provenance;
   a.metadata.extra["ncs"] = m.structure();
-  // Payloads hold valid codes only for ordinary models; raw-code models keep theirs as built.
-  auto payload = [&](const std::string& name, const Space& space, const bdd& f) {
-    if (!m.raw_codes) return Payload{name, Set(m.layout, space, f)};
-    // A raw-code BDD may hold codes that are no grid points; Set would cut them, so
-    // the payload spans the same space but keeps the function as is.
-    return Payload{name, Set::raw(m.layout, space, f)};
-  };
+  // C and G are stored as built (raw payloads): their conjunction holds valid
+  // codes only (the first part of C checks every current slot, G the action
+  // and the fresh slots), and conjoining each part with every slot's code
+  // check would multiply their sizes.
   for (std::size_t i = 0; i < m.valid_parts.size(); ++i) {
-    a.payloads.push_back(payload("valid:" + std::to_string(i), m.state_space(), m.valid_parts[i]));
+    a.payloads.push_back({"valid:" + std::to_string(i), Set::raw(m.layout, m.state_space(), m.valid_parts[i])});
   }
-  a.payloads.push_back(payload("step", m.step_space(), m.step));
-  if (with_monolithic) a.payloads.push_back(payload("monolithic", m.full_space(), m.monolithic()));
+  a.payloads.push_back({"step", Set::raw(m.layout, m.step_space(), m.step)});
+  if (monolithic) a.payloads.push_back({"monolithic", Set::raw(m.layout, m.full_space(), *monolithic)});
   for (const auto& [name, set] : lifted_sets) a.payloads.push_back({name, set});
   return a;
 }
@@ -259,11 +264,24 @@ PlantModel plant_model_from(const Archive& a) {
   const Space expected{{*x, Copy::current}, {*u, Copy::current}, {*x, Copy::next}};
   if (t.set.space() != expected) throw Error("the plant model's transitions are not over (x, u, x')");
   PlantModel p{a.layout, Relation(a.layout, {*x}, {*u}, {*x}, t.set.function()), a.at("states").set, {},
-               a.metadata.tau.value_or(0), nullptr, nullptr};
+               a.metadata.tau.value_or(0), nullptr, nullptr, nullptr};
   for (const Payload& pl : a.payloads) {
     if (pl.name.rfind("set:", 0) == 0) p.sets.emplace_back(pl.name.substr(4), pl.set);
   }
+  if (const Section* s = a.section("boxes")) {
+    const std::string source = a.source.empty() ? std::string("the plant file") : a.source;
+    auto boxes = std::make_shared<PlantBoxes>(decode_boxes(s->bytes, l.slot(*x).grid, l.slot(*u).grid, source));
+    if (boxes->transitions() != p.transitions.count()) {
+      throw Error(fmt::format("'{}' is corrupted: its successor boxes hold {} transitions, its relation {}", source,
+                              to_string(boxes->transitions()), to_string(p.transitions.count())));
+    }
+    p.boxes = std::move(boxes);
+  }
   return p;
+}
+
+PlantModel plant_model_of(const PlantAbstraction& a, double tau) {
+  return PlantModel{a.layout, a.transitions, a.state_set, {}, tau, nullptr, nullptr, a.boxes};
 }
 
 }  // namespace sense

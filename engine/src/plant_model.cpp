@@ -1,3 +1,4 @@
+#include <sense/plant_boxes.hpp>
 #include <sense/plant_model.hpp>
 
 #include <filesystem>
@@ -32,6 +33,7 @@ Archive plant_archive(const Problem& problem, const Plant& plant, const PlantAbs
   archive.payloads.push_back({"transitions", a.transitions.as_set()});
   archive.payloads.push_back({"states", a.state_set});
   archive.payloads.push_back({"obstacles", a.state_set.complement()});
+  if (a.boxes) archive.sections.push_back({"boxes", encode_boxes(*a.boxes)});
   for (const NamedSet& s : problem.sets) {
     archive.payloads.push_back({"set:" + s.name, cells_of(s, a.layout, {0, Copy::current})});
   }

@@ -8,6 +8,7 @@ add_executable(sense_unit_tests
   grid_test.cpp
   layout_test.cpp
   ncs_test.cpp
+  plant_boxes_test.cpp
   plugin_registry_test.cpp
   problem_test.cpp
   set_test.cpp

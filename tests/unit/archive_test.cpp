@@ -7,6 +7,7 @@
 #include "test_util.hpp"
 
 #include <boost/crc.hpp>
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -153,9 +154,9 @@ TEST(Archive, ForeignFilesAreNamedAsSuch) {
 
 TEST(Archive, NewerFormatVersionIsRefused) {
   std::string bytes = encode_archive(make_fixture().archive);
-  bytes[8] = 2;
+  bytes[8] = static_cast<char>(archive_format_version + 1);
   const std::string m = message_of([&] { decode_archive(reseal(bytes), "new.sense", Context::get()); });
-  EXPECT_NE(m.find("format version 2, written by a newer sense"), std::string::npos) << m;
+  EXPECT_NE(m.find(fmt::format("format version {}, written by a newer sense", archive_format_version + 1)), std::string::npos) << m;
 }
 
 TEST(Archive, MalformedMetadataIsACleanError) {

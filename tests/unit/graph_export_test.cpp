@@ -47,7 +47,7 @@ PlantModel small_plant(std::uint64_t seed, std::vector<std::uint64_t> x_axes, st
     xg.unflat(s, idx);
     if (s != removed) states = states | Set::point(layout, {layout->ref("x")}, idx);
   }
-  return PlantModel{layout, sys.to_relation(layout, 0, 1, 0), states, {}, 1.0, nullptr, nullptr};
+  return PlantModel{layout, sys.to_relation(layout, 0, 1, 0), states, {}, 1.0, nullptr, nullptr, nullptr};
 }
 
 // The four formats, written and read back.

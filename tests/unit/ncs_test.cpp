@@ -58,7 +58,7 @@ Plant random_plant(std::mt19937_64& rng, std::vector<std::uint64_t> x_axes, std:
     xg.unflat(s, idx);
     states = states | Set::point(layout, {{0, Copy::current}}, idx);
   }
-  return Plant{PlantModel{layout, sys.to_relation(layout, 0, 1, 0), states, {}, 1.0, nullptr, nullptr}, sys, in_set, xg, ug};
+  return Plant{PlantModel{layout, sys.to_relation(layout, 0, 1, 0), states, {}, 1.0, nullptr, nullptr, nullptr}, sys, in_set, xg, ug};
 }
 
 // ---- the explicit NCS, from DESIGN.md 4.1 / 4.2, written out by hand ----
@@ -324,7 +324,7 @@ TEST(Ncs, SenseCountsOfTheDoubleIntegratorRowOfThePaper) {
   const Problem problem = load_problem(std::string(SENSE_EXAMPLES_DIR) + "/di.toml");
   const auto plant = make_plant(problem, registry());
   const PlantAbstraction a = abstract_plant(*plant, problem.states, problem.inputs, removed_cells(problem), {}, Context::get());
-  const PlantModel pm{a.layout, a.transitions, a.state_set, {}, problem.sampling.tau, nullptr, nullptr};
+  const PlantModel pm = sense::plant_model_of(a, problem.sampling.tau);
   const std::vector<std::tuple<int, int, std::uint64_t>> table = {
       {2, 2, 14096},  {2, 3, 56336},  {2, 4, 225296}, {2, 5, 901136}, {3, 2, 22832},
       {3, 3, 91184},  {3, 4, 364592}, {3, 5, 1458224}, {4, 2, 38340}, {4, 3, 152964}};
@@ -396,7 +396,7 @@ TEST(Ncs, ArchiveRoundTripAndKindChecks) {
   std::mt19937_64 rng(50);
   const Plant p = random_plant(rng, {5}, {2});
   const NcsModel model = expand(p.model, "prolonged", constant(3, 2), std::vector<std::uint64_t>{1});
-  const Archive a = decode_archive(encode_archive(ncs_archive(model, nlohmann::json::object(), {}, false)), "m", Context::get());
+  const Archive a = decode_archive(encode_archive(ncs_archive(model, nlohmann::json::object(), {})), "m", Context::get());
   const NcsModel back = ncs_model_from(a);
   EXPECT_EQ(back.valid_parts.size(), model.valid_parts.size());
   EXPECT_EQ(back.transitions_symbolic(), model.transitions());
@@ -426,7 +426,7 @@ TEST(Ncs, AnAxisOrderKeepsTheModel) {
     EXPECT_EQ(swapped.transitions_symbolic(), plain.transitions_symbolic()) << rule;
     EXPECT_EQ(swapped.states_symbolic(), plain.states_symbolic()) << rule;
     EXPECT_EQ(symbolic(swapped), symbolic(plain)) << rule;
-    const Archive a = decode_archive(encode_archive(ncs_archive(swapped, nlohmann::json::object(), {}, false)), "m", Context::get());
+    const Archive a = decode_archive(encode_archive(ncs_archive(swapped, nlohmann::json::object(), {})), "m", Context::get());
     EXPECT_EQ(a.layout->axis_orders(), swapped.layout->axis_orders());
     EXPECT_EQ(ncs_model_from(a).transitions_symbolic(), plain.transitions_symbolic());
   }

@@ -58,7 +58,7 @@ LoopParts make_setup(std::uint64_t w, std::uint64_t h, std::vector<bool> removed
   Grid xs = Grid::from_bounds(lb, ub, eta);
   Grid us = Grid::from_bounds(ulb, uub, eta);
   PlantAbstraction a = abstract_plant(p, xs, us, removed, {}, Context::get());
-  PlantModel pm{a.layout, a.transitions, a.state_set, {}, 1.0, nullptr, nullptr};
+  PlantModel pm = sense::plant_model_of(a, 1.0);
   const std::vector<std::uint64_t> u0 = {1, 1};  // (0, 0)
   NcsModel m = test::expand(pm, "prolonged", d, u0);
   return LoopParts{xs, us, std::move(removed), std::move(a), std::move(pm), std::move(m)};
@@ -167,7 +167,7 @@ TEST(Simulation, TimeVaryingDelaysAreSimulatedWithASetValuedReconstruction) {
   const double lb[] = {0, 0}, ub[] = {6, 5}, eta[] = {1, 1}, ulb[] = {-1, -1}, uub[] = {1, 1};
   const Grid xs = Grid::from_bounds(lb, ub, eta), us = Grid::from_bounds(ulb, uub, eta);
   const PlantAbstraction a = abstract_plant(plant, xs, us, removed, {}, Context::get());
-  const PlantModel pm{a.layout, a.transitions, a.state_set, {}, 1.0, nullptr, nullptr};
+  const PlantModel pm = sense::plant_model_of(a, 1.0);
   const DelayBounds d{1, 2, 1, 2};
   const NcsModel model = test::expand(pm, "time_varying", d, std::vector<std::uint64_t>{1, 1});
   ASSERT_FALSE(model.delay_slots.empty());

@@ -93,7 +93,7 @@ Plant random_plant(std::mt19937_64& rng, std::vector<std::uint64_t> x_axes, std:
     xg.unflat(s, idx);
     states = states | Set::point(layout, {{0, Copy::current}}, idx);
   }
-  return Plant{PlantModel{layout, sys.to_relation(layout, 0, 1, 0), states, {}, 1.0, nullptr, nullptr}, in_set, xg, ug};
+  return Plant{PlantModel{layout, sys.to_relation(layout, 0, 1, 0), states, {}, 1.0, nullptr, nullptr, nullptr}, in_set, xg, ug};
 }
 
 struct Instance {

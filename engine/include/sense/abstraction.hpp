@@ -19,6 +19,7 @@
 namespace sense {
 
 class Context;
+struct PlantBoxes;
 
 // How the relation BDD is built from the successor boxes (docs/performance.md).
 enum class BulkConstruction {
@@ -52,6 +53,7 @@ struct PlantAbstraction {
   Relation transitions;                  // F(x, u, x')
   Set state_set;                         // over x
   AbstractionStats stats;
+  std::shared_ptr<const PlantBoxes> boxes;  // the successor box of every pair (explicit side)
 };
 
 // `removed` has one entry per state grid point (flat index, axis 0 fastest):

@@ -1,7 +1,7 @@
 #pragma once
 // The .sense container (docs/file-format.md): magic, format version, total
 // length, metadata (JSON), named BDD payloads mapped through the layout's
-// variable table, and a CRC-32 of everything before it. Reading a truncated,
+// variable table, raw sections, and a CRC-32 of everything before it. Reading a truncated,
 // corrupted, foreign or newer file throws one precise sense::Error; writing is
 // atomic (temporary file + rename).
 #include <sense/export.hpp>
@@ -23,7 +23,8 @@ namespace sense {
 
 class Context;
 
-inline constexpr std::uint32_t archive_format_version = 1;
+// Version 2 added raw sections; files without sections are still written as version 1.
+inline constexpr std::uint32_t archive_format_version = 2;
 
 enum class ArtifactKind { plant, ncs, controller, set };
 SENSE_API std::string_view to_string(ArtifactKind kind);
@@ -45,14 +46,24 @@ struct Payload {
   Set set;
 };
 
+// Raw bytes beside the BDDs, for the explicit side of the hybrid (a plant's
+// successor boxes); the section's owner defines and checks its content.
+struct Section {
+  std::string name;
+  std::string bytes;
+};
+
 struct SENSE_API Archive {
   Metadata metadata;
   std::shared_ptr<const Layout> layout;
   std::vector<Payload> payloads;
+  std::vector<Section> sections;
   std::uint32_t format_version = archive_format_version;  // as read from a file
+  std::string source;                                      // the name it was read under, for messages
 
   const Payload* find(std::string_view name) const;
   const Payload& at(std::string_view name) const;  // throws sense::Error if absent
+  const Section* section(std::string_view name) const;
 };
 
 // Bytes of the container; `encode` fills tool version and creation time if empty.

@@ -41,6 +41,11 @@ SENSE_API NcsModel ncs_skeleton(const PlantModel& plant, const NcsLayoutSpec& sp
 
 // F(x1, u, x1') with the plant's input read from slot `u`.
 SENSE_API bdd plant_step(const NcsModel& m, const PlantModel& plant, std::size_t u);
+// G as models keep it: `g` with valid codes on the action and the fresh next
+// slots only. The current slots' codes are C's business; conjoining them here
+// as well would multiply G by every other slot's code check (Inver (4,2):
+// 4.35 M nodes and 30 s instead of 0.8 M nodes).
+SENSE_API bdd step_relation(const NcsModel& m, const bdd& g);
 // π(F)(x_{i+1} -> x_i): some input leads from the older to the newer state (i is 0-based).
 SENSE_API bdd chain_link(const NcsModel& m, const PlantModel& plant, std::size_t i);
 // x1 lies in the plant's state set (obstacle cells are no states).

@@ -50,7 +50,8 @@ class SENSE_API NcsModel {
   std::vector<std::size_t> delay_slots;  // delay variables (time-varying rules)
   std::vector<bdd> valid_parts;       // C as a conjunction of parts, over the state (never conjoined
                                       // by the rules: chains of several slots are large as one BDD)
-  bdd step;                           // G, over the state, the action and the fresh next slots
+  bdd step;                           // G, over the state, the action and the fresh next slots;
+                                      // valid codes on the action and fresh slots (C has the rest)
   bool raw_codes = false;             // count over all codes, not only grid points (SENSE compat)
   // Every successor of a valid state is valid (C(s) ∧ G ∧ σ implies C(s')). The
   // built-in rules guarantee it by construction; synthesis then iterates on the
@@ -58,6 +59,7 @@ class SENSE_API NcsModel {
   bool closed = false;
   std::optional<Count> state_count;       // set by rules that count explicitly (chain sums)
   std::optional<Count> transition_count;
+  std::optional<Count> valid_transition_count;  // raw-code models: the count over valid codes
   std::string rule;
   DelayBounds delays;
 
@@ -70,6 +72,9 @@ class SENSE_API NcsModel {
   Count transitions() const;          // |R|: the rule's count, else |C ∧ G| (σ is a function of (s, a))
   Count states_symbolic() const;
   Count transitions_symbolic() const;
+  // Over valid codes (grid points) only: transitions() for ordinary models; for
+  // raw-code models (SENSE compat) the part of their relation on valid codes.
+  Count valid_transitions() const;
   std::size_t nodes() const;          // nodes of C and G together
 
   bdd shift_constraint() const;       // [s'_shift = σ(s, a)]
@@ -95,12 +100,15 @@ class SENSE_API NcsModel {
 };
 
 // Payloads: "valid:0", "valid:1", ... (the parts of C), "step" (G), optionally
-// "monolithic", then `sets` as named.
+// "monolithic" (the relation given, normally model.monolithic()), then `sets` as named.
 SENSE_API Archive ncs_archive(const NcsModel& model, const nlohmann::json& provenance,
-                              const std::vector<std::pair<std::string, Set>>& sets, bool with_monolithic);
+                              const std::vector<std::pair<std::string, Set>>& sets,
+                              const std::optional<bdd>& monolithic = std::nullopt);
 SENSE_API NcsModel ncs_model_from(const Archive& archive);
 
 // The plant part of a plant archive.
+struct PlantAbstraction;
+struct PlantBoxes;
 struct PlantGraph;
 struct PlantModel {
   std::shared_ptr<const Layout> layout;  // slots x (with x'), u
@@ -110,7 +118,10 @@ struct PlantModel {
   double tau = 0;
   mutable std::shared_ptr<const PlantGraph> graph;  // plant_graph() caches it here
   mutable std::shared_ptr<const bdd> projection;    // ∃u F, cached by chain_link()
+  std::shared_ptr<const PlantBoxes> boxes;          // successor boxes, when the abstraction gave them
 };
+// Reads the section "boxes" too when the file has it (checked against |F|).
 SENSE_API PlantModel plant_model_from(const Archive& archive);
+SENSE_API PlantModel plant_model_of(const PlantAbstraction& abstraction, double tau);
 
 }  // namespace sense

@@ -1,35 +1,53 @@
 #pragma once
 // The explicit side of the hybrid for NCS counts (DESIGN.md 4.0): the plant
-// graph π(F) (x -> x' for some input) in CSR form and deg(x) = |{(u, x')}|,
-// from which construction rules count transitions as sums over chains
-// (1ᵀ A^k d), without the monolithic relation or even the product C ∧ G.
+// graph π(F) (x -> x' for some input) and deg(x) = |{(u, x')}|, from which
+// construction rules count transitions as sums over chains (1ᵀ A^k d),
+// without the monolithic relation or even the product C ∧ G.
+//
+// Two representations: the plant's successor boxes when it has them (the
+// cost of A·v is then a few box sums per pair, whatever the boxes' sizes), or
+// else the edges of π(F) enumerated from the BDD (a step per transition).
 #include <sense/count.hpp>
 #include <sense/export.hpp>
 
 #include <cstdint>
 #include <memory>
 #include <optional>
+#include <utility>
 #include <vector>
 
 namespace sense {
 
+struct PlantBoxes;
 struct PlantModel;
 
 struct SENSE_API PlantGraph {
+  __extension__ typedef unsigned __int128 Weight;
+
   std::uint64_t states = 0;              // grid points (flat index, axis 0 fastest)
-  std::vector<std::uint64_t> offsets;    // CSR of π(F)
-  std::vector<std::uint64_t> targets;
   std::vector<std::uint64_t> degree;     // deg(x)
   std::vector<bool> in_state_set;
 
   // (A v)[x] = sum over x -> y of v[y], in 128-bit arithmetic; nothing on overflow.
-  __extension__ typedef unsigned __int128 Weight;
   std::optional<std::vector<Weight>> forward(const std::vector<Weight>& v) const;
+  // A v and A w in one pass (about the cost of one).
+  std::optional<std::pair<std::vector<Weight>, std::vector<Weight>>> forward(const std::vector<Weight>& v,
+                                                                             const std::vector<Weight>& w) const;
   bool has_edge(std::uint64_t from, std::uint64_t to) const;
+
+  // Enumerated edges: the CSR of π(F).
+  std::vector<std::uint64_t> offsets, targets;
+  // Or boxes. A state whose boxes, in input order, move monotonically along
+  // every axis ("a chain": a cell's boxes are then consecutive) has the union
+  // Σ B_i - Σ (B_i ∩ B_i+1); other states keep the cells of their union.
+  std::shared_ptr<const PlantBoxes> boxes;
+  std::vector<bool> chain;
+  std::vector<std::uint64_t> union_offsets, union_cells;
 };
 
 // The plant graph, built once per plant model and cached in it; nothing when
-// the plant has too many transitions to enumerate (rules then count symbolically).
+// the plant has too many transitions to enumerate and no boxes (rules then
+// count symbolically).
 SENSE_API std::shared_ptr<const PlantGraph> plant_graph(const PlantModel& plant);
 
 }  // namespace sense

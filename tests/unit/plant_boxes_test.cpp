@@ -1,0 +1,238 @@
+// The successor boxes (the explicit side of a growth-bound abstraction): the
+// plant graph computed from boxes against the graph enumerated from the BDD,
+// on random box plants (chains, non-chains, repeats, several dimensions); NCS
+// counts from boxes against the symbolic counts; the file section's round trip
+// and its corruption errors.
+#include <sense/abstraction.hpp>
+#include <sense/archive.hpp>
+#include <sense/context.hpp>
+#include <sense/error.hpp>
+#include <sense/ncs_model.hpp>
+#include <sense/plant_boxes.hpp>
+#include <sense/plant_graph.hpp>
+#include <sense/plant_model.hpp>
+#include <sense/problem.hpp>
+
+#include "ncs_util.hpp"
+#include "test_util.hpp"
+
+#include <gtest/gtest.h>
+
+#include <random>
+
+namespace sense {
+namespace {
+
+using test::constant;
+using test::expand;
+using test::message_of;
+
+struct BoxPlant {
+  std::shared_ptr<PlantBoxes> boxes;
+  PlantModel with_boxes, without_boxes;
+};
+
+// Random boxes per state. Kind 0: a chain (each axis moves one way as the
+// input grows, boxes sometimes repeat); kind 1: independent boxes (rarely a
+// chain); states without pairs and removed states in between.
+BoxPlant random_box_plant(std::mt19937_64& rng, const std::vector<std::uint64_t>& axes, std::uint64_t inputs) {
+  const Grid xg = test::box_grid(axes), ug = test::box_grid({inputs});
+  const std::size_t d = axes.size();
+  auto b = std::make_shared<PlantBoxes>();
+  b->extent = axes;
+  b->inputs = inputs;
+  b->offsets.push_back(0);
+  std::vector<bool> in_set(xg.points(), true);
+  std::vector<Transition> t;
+  auto pick = [&](std::uint64_t n) { return static_cast<std::uint32_t>(rng() % n); };
+  for (std::uint64_t s = 0; s < xg.points(); ++s) {
+    in_set[s] = rng() % 8 != 0;
+    const int kind = static_cast<int>(rng() % 3);
+    if (!in_set[s] || kind == 2) {
+      b->offsets.push_back(b->input.size());
+      continue;
+    }
+    std::vector<std::uint32_t> lo(d), hi(d);
+    std::vector<int> direction(d);
+    for (std::size_t i = 0; i < d; ++i) {
+      lo[i] = pick(static_cast<std::uint64_t>(axes[i]));
+      hi[i] = std::min<std::uint32_t>(static_cast<std::uint32_t>(axes[i] - 1), lo[i] + pick(3));
+      direction[i] = rng() % 2 ? 1 : -1;
+    }
+    for (std::uint64_t a = 0; a < inputs; ++a) {
+      if (rng() % 4 == 0) continue;  // this input leaves the grid
+      if (kind == 1) {
+        for (std::size_t i = 0; i < d; ++i) {
+          lo[i] = pick(static_cast<std::uint64_t>(axes[i]));
+          hi[i] = std::min<std::uint32_t>(static_cast<std::uint32_t>(axes[i] - 1), lo[i] + pick(3));
+        }
+      } else if (rng() % 3 != 0) {  // else the same box again
+        for (std::size_t i = 0; i < d; ++i) {
+          // Move both bounds the same way (or keep one): still monotone.
+          const std::uint32_t dl = pick(2), dh = pick(2);
+          if (direction[i] > 0) {
+            hi[i] = std::min<std::uint32_t>(static_cast<std::uint32_t>(axes[i] - 1), hi[i] + dh);
+            lo[i] = std::min(hi[i], lo[i] + dl);
+          } else {
+            lo[i] = lo[i] >= dl ? lo[i] - dl : 0;
+            hi[i] = std::max(lo[i], hi[i] >= dh ? hi[i] - dh : 0);
+          }
+        }
+      }
+      b->input.push_back(static_cast<std::uint32_t>(a));
+      b->bounds.insert(b->bounds.end(), lo.begin(), lo.end());
+      b->bounds.insert(b->bounds.end(), hi.begin(), hi.end());
+      std::vector<std::uint64_t> cell(lo.begin(), lo.end());
+      while (true) {
+        t.push_back({s, a, xg.flat(cell)});
+        std::size_t i = 0;
+        while (i < d && cell[i] == hi[i]) cell[i] = lo[i], ++i;
+        if (i == d) break;
+        ++cell[i];
+      }
+    }
+    b->offsets.push_back(b->input.size());
+  }
+  const ExplicitSystem sys = ExplicitSystem::from_transitions(xg.points(), inputs, t);
+  const auto layout = plant_layout(xg, ug, Context::get());
+  Set states = Set::empty(layout, {{0, Copy::current}});
+  std::vector<std::uint64_t> idx(d);
+  for (std::uint64_t s = 0; s < xg.points(); ++s) {
+    if (!in_set[s]) continue;
+    xg.unflat(s, idx);
+    states = states | Set::point(layout, {{0, Copy::current}}, idx);
+  }
+  const PlantModel plain{layout, sys.to_relation(layout, 0, 1, 0), states, {}, 1.0, nullptr, nullptr, nullptr};
+  PlantModel boxed = plain;
+  boxed.boxes = b;
+  return {b, boxed, plain};
+}
+
+using Weight = PlantGraph::Weight;
+
+std::vector<Weight> random_vector(std::mt19937_64& rng, std::uint64_t n) {
+  std::vector<Weight> v(n);
+  for (Weight& w : v) w = rng() % 1000;
+  return v;
+}
+
+TEST(PlantBoxes, TheBoxGraphAgreesWithTheEnumeratedGraph) {
+  std::mt19937_64 rng(71);
+  int chains = 0, others = 0;
+  for (int round = 0; round < 40; ++round) {
+    const std::vector<std::uint64_t> axes = round % 4 == 0   ? std::vector<std::uint64_t>{9}
+                                            : round % 4 == 1 ? std::vector<std::uint64_t>{5, 4}
+                                            : round % 4 == 2 ? std::vector<std::uint64_t>{4, 3, 3}
+                                                             : std::vector<std::uint64_t>{3, 2, 3, 2};
+    const BoxPlant p = random_box_plant(rng, axes, 2 + rng() % 5);
+    const auto boxed = plant_graph(p.with_boxes), plain = plant_graph(p.without_boxes);
+    ASSERT_TRUE(boxed && plain);
+    ASSERT_TRUE(boxed->boxes) << "the graph of a plant with boxes uses them";
+    ASSERT_FALSE(plain->boxes);
+    EXPECT_EQ(boxed->degree, plain->degree);
+    EXPECT_EQ(boxed->in_state_set, plain->in_state_set);
+    EXPECT_EQ(p.boxes->transitions(), p.with_boxes.transitions.count());
+    for (std::uint64_t x = 0; x < boxed->states; ++x) {
+      if (boxed->offsets.empty() && p.boxes->offsets[x + 1] - p.boxes->offsets[x] > 1) (boxed->chain[x] ? chains : others)++;
+    }
+    for (int k = 0; k < 3; ++k) {
+      const auto v = random_vector(rng, boxed->states), w = random_vector(rng, boxed->states);
+      const auto a = boxed->forward(v), b = plain->forward(v);
+      ASSERT_TRUE(a && b);
+      EXPECT_EQ(*a, *b) << "round " << round;
+      const auto both = boxed->forward(v, w);
+      ASSERT_TRUE(both);
+      EXPECT_EQ(both->first, *b);
+      EXPECT_EQ(both->second, *plain->forward(w));
+    }
+    for (std::uint64_t to = 0; to < boxed->states; ++to) EXPECT_EQ(boxed->has_edge(0, to), plain->has_edge(0, to));
+  }
+  EXPECT_GT(chains, 100) << "too few states of several boxes in a chain";
+  EXPECT_GT(others, 20) << "too few states whose boxes are no chain";
+}
+
+TEST(PlantBoxes, NcsCountsFromBoxesEqualTheSymbolicCounts) {
+  std::mt19937_64 rng(72);
+  for (const auto& [n, m] : std::vector<std::pair<int, int>>{{1, 1}, {2, 1}, {2, 2}, {3, 2}, {4, 1}}) {
+    const BoxPlant p = random_box_plant(rng, {4, 3}, 3);
+    for (const std::string compat : {"none", "sense"}) {
+      const NcsModel boxed = expand(p.with_boxes, "prolonged", constant(n, m), std::nullopt, {{"compat", compat}});
+      const NcsModel plain = expand(p.without_boxes, "prolonged", constant(n, m), std::nullopt, {{"compat", compat}});
+      ASSERT_TRUE(boxed.transition_count.has_value());
+      EXPECT_EQ(boxed.transitions(), plain.transitions()) << n << "," << m << " " << compat;
+      EXPECT_EQ(boxed.transitions(), boxed.transitions_symbolic()) << n << "," << m << " " << compat;
+      EXPECT_EQ(boxed.valid_transitions(), Set(boxed.layout, boxed.step_space(), boxed.valid() & boxed.step).count());
+      if (compat == "none") {
+        EXPECT_EQ(boxed.states(), boxed.states_symbolic());
+      }
+    }
+  }
+}
+
+TEST(PlantBoxes, TheAbstractionGivesBoxesThatMakeItsRelation) {
+  const Problem problem = load_problem(std::string(SENSE_EXAMPLES_DIR) + "/di.toml");
+  const auto plant = make_plant(problem, test::registry());
+  const PlantAbstraction a = abstract_plant(*plant, problem.states, problem.inputs, removed_cells(problem), {}, Context::get());
+  ASSERT_TRUE(a.boxes);
+  EXPECT_EQ(a.boxes->pairs(), a.stats.pairs);
+  EXPECT_EQ(a.boxes->transitions(), a.stats.transitions);
+  PlantModel plain = plant_model_of(a, 1.0);
+  plain.boxes = nullptr;
+  const auto boxed = plant_graph(plant_model_of(a, 1.0)), enumerated = plant_graph(plain);
+  EXPECT_EQ(boxed->degree, enumerated->degree);
+  std::mt19937_64 rng(73);
+  const auto v = random_vector(rng, boxed->states);
+  EXPECT_EQ(*boxed->forward(v), *enumerated->forward(v));
+}
+
+TEST(PlantBoxes, TheSectionRoundTripsAndRefusesDamage) {
+  std::mt19937_64 rng(74);
+  const BoxPlant p = random_box_plant(rng, {5, 4}, 4);
+  const Grid& xg = p.with_boxes.layout->slot(0).grid;
+  const Grid& ug = p.with_boxes.layout->slot(1).grid;
+  const std::string bytes = encode_boxes(*p.boxes);
+  const PlantBoxes back = decode_boxes(bytes, xg, ug, "p.sense");
+  EXPECT_EQ(back.extent, p.boxes->extent);
+  EXPECT_EQ(back.offsets, p.boxes->offsets);
+  EXPECT_EQ(back.input, p.boxes->input);
+  EXPECT_EQ(back.bounds, p.boxes->bounds);
+
+  EXPECT_NE(message_of([&] { decode_boxes(bytes.substr(0, bytes.size() - 5), xg, ug, "p.sense"); })
+                .find("'p.sense' is corrupted: the boxes section has"),
+            std::string::npos);
+  EXPECT_NE(message_of([&] { decode_boxes(bytes.substr(0, 20), xg, ug, "p.sense"); }).find("ended early"), std::string::npos);
+  EXPECT_NE(message_of([&] { decode_boxes("JUNK" + bytes.substr(4), xg, ug, "p.sense"); }).find("unknown header"),
+            std::string::npos);
+  EXPECT_NE(message_of([&] { decode_boxes(bytes, test::box_grid({5, 5}), ug, "p.sense"); }).find("axis 1 of 4 points"),
+            std::string::npos);
+  EXPECT_NE(message_of([&] { decode_boxes(bytes, xg, test::box_grid({3}), "p.sense"); }).find("4 inputs"), std::string::npos);
+}
+
+TEST(PlantBoxes, PlantFilesCarryTheBoxes) {
+  const Problem problem = load_problem(std::string(SENSE_EXAMPLES_DIR) + "/di.toml");
+  const auto plant = make_plant(problem, test::registry());
+  const PlantAbstraction a = abstract_plant(*plant, problem.states, problem.inputs, removed_cells(problem), {}, Context::get());
+  const Archive archive = plant_archive(problem, *plant, a);
+  const std::string bytes = encode_archive(archive);
+  const Archive back = decode_archive(bytes, "di.sense", Context::get());
+  EXPECT_EQ(back.format_version, 2u);
+  const PlantModel pm = plant_model_from(back);
+  ASSERT_TRUE(pm.boxes);
+  EXPECT_EQ(pm.boxes->bounds, a.boxes->bounds);
+  const NcsModel model = expand(pm, "prolonged", constant(2, 2), std::nullopt, {{"compat", std::string("sense")}});
+  EXPECT_EQ(model.transitions(), 14096u);
+
+  // Boxes that do not make the relation are refused when the file is read.
+  Archive wrong = archive;
+  PlantBoxes fewer = *a.boxes;
+  fewer.input.pop_back();  // the last pair is lost
+  fewer.bounds.resize(fewer.bounds.size() - 2 * fewer.dimension());
+  for (std::uint64_t& o : fewer.offsets) o = std::min<std::uint64_t>(o, fewer.pairs());
+  wrong.sections = {{"boxes", encode_boxes(fewer)}};
+  const Archive read = decode_archive(encode_archive(wrong), "di.sense", Context::get());
+  EXPECT_NE(message_of([&] { plant_model_from(read); }).find("'di.sense' is corrupted: its successor boxes hold"),
+            std::string::npos);
+}
+
+}  // namespace
+}  // namespace sense
