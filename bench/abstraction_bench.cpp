@@ -2,6 +2,7 @@
 // 1 and 2 threads, each run in its own process (so that peak RSS is per run).
 // Writes bench/results/abstraction.md and abstraction.csv.
 //   sense_bench_abstraction [EXAMPLES_DIR] [RESULTS_DIR] [--cases a,b,...]
+#include <sense/huge_pages.hpp>
 #include <sense/abstraction.hpp>
 #include <sense/context.hpp>
 #include <sense/plugin_registry.hpp>
@@ -78,6 +79,7 @@ Row in_child(const std::string& name, const fs::path& file, unsigned threads) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  sense::use_huge_pages(argv);  // as sense-engine runs
   fs::path examples = argc > 1 ? argv[1] : "examples";
   fs::path results = argc > 2 ? argv[2] : "bench/results";
   std::vector<std::string> cases = {"di", "robot16", "robot64", "tworobots", "jet", "dcdc", "scots-dcdc",

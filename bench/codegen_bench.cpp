@@ -6,6 +6,7 @@
 //   sense_bench_codegen RESULTS_DIR NAME=controller.sense [NAME=controller.sense ...]
 // (controllers from `sense-engine run examples/robot.toml -o out/robot`, etc.;
 // the two-robots synthesis takes about 70 s, so it is reused from its file).
+#include <sense/huge_pages.hpp>
 #include <sense/archive.hpp>
 #include <sense/codegen_model.hpp>
 #include <sense/context.hpp>
@@ -58,6 +59,7 @@ long yosys_cells(const fs::path& file, const std::string& top, double& seconds) 
 constexpr std::size_t max_yosys_nodes = 200'000;
 
 int main(int argc, char** argv) {
+  sense::use_huge_pages(argv);  // as sense-engine runs
   if (argc < 3) {
     std::cerr << "usage: sense_bench_codegen RESULTS_DIR NAME=controller.sense ...\n";
     return 2;

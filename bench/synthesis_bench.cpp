@@ -5,6 +5,7 @@
 // bench/results/synthesis.md and synthesis.csv.
 //
 //   sense_bench_synthesis [EXAMPLES_DIR] [RESULTS_DIR] [--cases a,b,...] [--limit SECONDS]
+#include <sense/huge_pages.hpp>
 #include <sense/abstraction.hpp>
 #include <sense/context.hpp>
 #include <sense/game.hpp>
@@ -104,6 +105,7 @@ void run_case(const Case& c, const fs::path& file, int fd) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  sense::use_huge_pages(argv);  // as sense-engine runs
   const fs::path examples = argc > 1 && argv[1][0] != '-' ? argv[1] : "examples";
   const fs::path results = argc > 2 && argv[2][0] != '-' ? argv[2] : "bench/results";
   double limit = 600;

@@ -4,6 +4,7 @@
 // Writes bench/results/table1.md and table1.csv.
 //   sense_bench_table1 [EXAMPLES_DIR] [RESULTS_DIR] [--cases a,b,...] [--monolithic] [--limit SECONDS]
 //                      [--order interleaved|inputs-below]
+#include <sense/huge_pages.hpp>
 #include <sense/abstraction.hpp>
 #include <sense/context.hpp>
 #include <sense/ncs_model.hpp>
@@ -126,6 +127,7 @@ std::string in_child(const std::string& name, const fs::path& file, bool monolit
 }  // namespace
 
 int main(int argc, char** argv) {
+  sense::use_huge_pages(argv);  // as sense-engine runs
   const fs::path examples = argc > 1 ? argv[1] : "examples";
   const fs::path results = argc > 2 ? argv[2] : "bench/results";
   std::vector<std::string> cases = {"di", "robot16", "robot64", "jet", "dcdc", "vehi", "inver"};

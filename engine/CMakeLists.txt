@@ -23,6 +23,7 @@ add_library(sense_engine SHARED
   src/graph_source.cpp
   src/graph_writers.cpp
   src/grid.cpp
+  src/huge_pages.cpp
   src/layout.cpp
   src/log.cpp
   src/memory.cpp
@@ -44,6 +45,7 @@ add_library(sense_engine SHARED
   src/transfer.cpp
   src/verification.cpp
   src/detail/bdd_walk.cpp
+  src/detail/box_terms.cpp
   src/detail/slot_pairs.cpp
   src/detail/space_codec.cpp
 )

@@ -3,11 +3,16 @@
 // x1 with the oldest buffered action uM. Option compat = "sense" reproduces
 // SENSE's relation and counts exactly (docs/rules.md).
 #include <sense/error.hpp>
+#include <sense/log.hpp>
 #include <sense/ncs_builder.hpp>
 #include <sense/plant_graph.hpp>
 #include <sense/plugin/register.hpp>
 #include <sense/plugin/rule.hpp>
 #include <sense/transfer.hpp>
+
+#include <fmt/format.h>
+
+#include <chrono>
 
 namespace {
 
@@ -46,8 +51,15 @@ std::optional<Count> sum(const std::vector<Weight>& v) {
 // + the same sum on valid codes. On overflow of
 // the 128-bit sums (or without the graph) the model is counted symbolically.
 void count_explicitly(NcsModel& m, const PlantModel& plant, const ExpansionRequest& r, bool compat) {
+  const auto start = std::chrono::steady_clock::now();
   const auto graph = plant_graph(plant);
   if (!graph) return;
+  const auto seconds = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
+  log::detail(fmt::format("count: plant graph ({}) in {:.3f} s", graph->terms ? "boxes" : "edges", seconds()));
+  struct Done {
+    decltype(seconds)& s;
+    ~Done() { log::detail(fmt::format("count: chain sums done at {:.3f} s", s())); }
+  } done{seconds};
   const std::size_t n = m.x_slots.size(), inputs_m = m.u_slots.size();
   const Grid& ug = m.layout->slot(m.input).grid;
   const Count nu = Count(ug.points());

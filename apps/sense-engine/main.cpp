@@ -1,3 +1,8 @@
 #include "cli.hpp"
 
-int main(int argc, char** argv) { return sense::cli::main(argc, argv); }
+#include <sense/huge_pages.hpp>
+
+int main(int argc, char** argv) {
+  sense::use_huge_pages(argv);
+  return sense::cli::main(argc, argv);
+}

@@ -123,6 +123,7 @@ json run_expand(const ExpandStage& stage, const PluginRegistry& registry) {
       throw Error(fmt::format("{}: {}", stage.plant_file, e.what()));
     }
   }();
+  log::detail(fmt::format("plant model read in {:.3f} s", since(start)));
   const auto rule = registry.create_as<Rule>(PluginKind::rule, stage.rule);
   const Options options = Options::validate(rule->options(), stage.rule_options, fmt::format("rule '{}'", stage.rule));
   const Grid& ugrid = plant.layout->slot(plant.layout->slot_index("u")).grid;

@@ -269,13 +269,9 @@ PlantModel plant_model_from(const Archive& a) {
     if (pl.name.rfind("set:", 0) == 0) p.sets.emplace_back(pl.name.substr(4), pl.set);
   }
   if (const Section* s = a.section("boxes")) {
+    // Decoded when used; the plant graph checks them against |F| then.
     const std::string source = a.source.empty() ? std::string("the plant file") : a.source;
-    auto boxes = std::make_shared<PlantBoxes>(decode_boxes(s->bytes, l.slot(*x).grid, l.slot(*u).grid, source));
-    if (boxes->transitions() != p.transitions.count()) {
-      throw Error(fmt::format("'{}' is corrupted: its successor boxes hold {} transitions, its relation {}", source,
-                              to_string(boxes->transitions()), to_string(p.transitions.count())));
-    }
-    p.boxes = std::move(boxes);
+    p.boxes = std::make_shared<const PlantBoxes>(encoded_boxes(s->bytes, l.slot(*x).grid, l.slot(*u).grid, source));
   }
   return p;
 }

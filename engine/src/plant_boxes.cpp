@@ -1,46 +1,20 @@
 #include <sense/error.hpp>
 #include <sense/grid.hpp>
-#include <sense/memory.hpp>
 #include <sense/plant_boxes.hpp>
 
 #include <fmt/format.h>
 #include <zlib.h>
 
 #include <cstring>
+#include <memory>
 
 namespace sense {
-
-std::uint64_t PlantBoxes::cells(std::uint64_t pair) const noexcept {
-  std::uint64_t n = 1;
-  const std::uint32_t* l = lo(pair);
-  const std::uint32_t* h = hi(pair);
-  for (std::size_t i = 0; i < dimension(); ++i) n *= static_cast<std::uint64_t>(h[i] - l[i]) + 1;
-  return n;
-}
-
-Count PlantBoxes::transitions() const {
-  // 128-bit partial sums: Count's 512-bit additions cost more than the products.
-  __extension__ typedef unsigned __int128 Wide;
-  Count total = 0;
-  Wide part = 0;
-  for (std::uint64_t p = 0; p < pairs(); ++p) {
-    const Wide next = part + cells(p);
-    if (next < part) {
-      total += Count(static_cast<std::uint64_t>(part >> 64)) << 64;
-      total += static_cast<std::uint64_t>(part);
-      part = cells(p);
-    } else {
-      part = next;
-    }
-  }
-  total += Count(static_cast<std::uint64_t>(part >> 64)) << 64;
-  total += static_cast<std::uint64_t>(part);
-  return total;
-}
 
 namespace {
 
 constexpr char box_magic[4] = {'B', 'O', 'X', '1'};
+// magic, d, extents, inputs, states, pairs, raw length
+std::size_t header_size(std::size_t d) { return sizeof box_magic + 8 * (d + 5); }
 
 void put_u64(std::string& out, std::uint64_t v) {
   for (int i = 0; i < 8; ++i) out.push_back(static_cast<char>(v >> (8 * i)));
@@ -57,46 +31,155 @@ void put_varint(std::string& out, std::uint64_t v) {
 std::uint64_t zigzag(std::int64_t v) { return (static_cast<std::uint64_t>(v) << 1) ^ static_cast<std::uint64_t>(v >> 63); }
 std::int64_t unzigzag(std::uint64_t v) { return static_cast<std::int64_t>(v >> 1) ^ -static_cast<std::int64_t>(v & 1); }
 
-class ByteReader {
+[[noreturn]] void corrupted(std::string_view source, std::string_view what) {
+  throw Error(fmt::format("'{}' is corrupted: the boxes section has {}", source, what));
+}
+
+std::uint64_t read_u64(std::string_view data, std::size_t& pos, std::string_view source) {
+  if (data.size() - pos < 8) corrupted(source, "ended early");
+  std::uint64_t v = 0;
+  for (int i = 0; i < 8; ++i) v |= static_cast<std::uint64_t>(static_cast<unsigned char>(data[pos + i])) << (8 * i);
+  pos += 8;
+  return v;
+}
+
+// The raw stream, inflated a megabyte at a time: the whole stream of a large
+// plant (Inver: 52 MB) is never in memory.
+class Inflater {
  public:
-  ByteReader(std::string_view data, std::string_view source) : data_(data), source_(source) {}
-  std::uint64_t u64() {
-    need(8);
-    std::uint64_t v = 0;
-    for (int i = 0; i < 8; ++i) v |= static_cast<std::uint64_t>(static_cast<unsigned char>(data_[pos_ + i])) << (8 * i);
-    pos_ += 8;
-    return v;
+  Inflater(std::string_view packed, std::uint64_t raw_size, std::string_view source)
+      : buffer_(std::make_unique<unsigned char[]>(chunk)), left_(raw_size), source_(source) {
+    stream_.next_in = reinterpret_cast<Bytef*>(const_cast<char*>(packed.data()));
+    stream_.avail_in = static_cast<uInt>(packed.size());
+    if (inflateInit(&stream_) != Z_OK) throw Error("internal: zlib failed to start", ErrorCategory::internal);
   }
+  ~Inflater() { inflateEnd(&stream_); }
+  Inflater(const Inflater&) = delete;
+  Inflater& operator=(const Inflater&) = delete;
+
   std::uint64_t varint() {
+    // Most numbers are one byte (small moves and widths).
+    if (pos_ != end_ && buffer_[pos_] < 0x80) return buffer_[pos_++];
     std::uint64_t v = 0;
     for (int shift = 0; shift < 64; shift += 7) {
-      need(1);
-      const auto b = static_cast<unsigned char>(data_[pos_++]);
+      if (pos_ == end_) refill();
+      const unsigned char b = buffer_[pos_++];
       v |= static_cast<std::uint64_t>(b & 0x7F) << shift;
       if (!(b & 0x80)) return v;
     }
-    fail("an overlong number");
+    corrupted(source_, "an overlong number");
   }
-  std::string_view rest() const { return data_.substr(pos_); }
-  bool done() const { return pos_ == data_.size(); }
-  void skip(std::size_t n) {
-    need(n);
-    pos_ += n;
-  }
-  [[noreturn]] void fail(std::string_view what) const {
-    throw Error(fmt::format("'{}' is corrupted: the boxes section has {}", source_, what));
+  // After the last record: the stream must end here.
+  void finish() {
+    if (pos_ != end_ || left_ != 0) corrupted(source_, "bytes after its last pair");
+    unsigned char probe;
+    stream_.next_out = &probe;
+    stream_.avail_out = 1;
+    if (inflate(&stream_, Z_FINISH) != Z_STREAM_END || stream_.avail_out != 1) corrupted(source_, "bytes after its last pair");
   }
 
  private:
-  void need(std::size_t n) const {
-    if (data_.size() - pos_ < n) fail("ended early");
+  static constexpr std::size_t chunk = std::size_t{1} << 20;
+  void refill() {
+    if (left_ == 0) corrupted(source_, "ended early");
+    stream_.next_out = buffer_.get();
+    stream_.avail_out = static_cast<uInt>(std::min<std::uint64_t>(chunk, left_));
+    const int rc = inflate(&stream_, Z_NO_FLUSH);
+    if (rc != Z_OK && rc != Z_STREAM_END) corrupted(source_, "a damaged compressed stream");
+    pos_ = 0;
+    end_ = static_cast<std::size_t>(stream_.next_out - buffer_.get());
+    if (end_ == 0) corrupted(source_, "ended early");
+    left_ -= end_;
   }
-  std::string_view data_;
-  std::size_t pos_ = 0;
+  z_stream stream_{};
+  std::unique_ptr<unsigned char[]> buffer_;
+  std::size_t pos_ = 0, end_ = 0;
+  std::uint64_t left_;
   std::string_view source_;
 };
 
 }  // namespace
+
+std::uint64_t PlantBoxes::states() const noexcept {
+  std::uint64_t n = 1;
+  for (std::uint64_t e : extent) n *= e;
+  return n;
+}
+
+void PlantBoxes::for_each_state(const Visitor& visit) const {
+  const std::size_t d = dimension();
+  if (!is_encoded()) {
+    for (std::uint64_t s = 0; s + 1 < offsets.size(); ++s) {
+      const std::uint64_t begin = offsets[s];
+      if (!visit(s, input.data() + begin, bounds.data() + begin * 2 * d, offsets[s + 1] - begin)) return;
+    }
+    return;
+  }
+  std::size_t pos = sizeof box_magic + 8 * (d + 2);  // the state count
+  const std::uint64_t n_states = read_u64(encoded, pos, source), n_pairs = read_u64(encoded, pos, source);
+  const std::uint64_t raw_size = read_u64(encoded, pos, source);
+  Inflater in(std::string_view(encoded).substr(pos), raw_size, source);
+  std::vector<std::uint32_t> in_state, box;
+  std::vector<std::int64_t> ref(d);
+  std::uint64_t seen = 0;
+  for (std::uint64_t s = 0; s < n_states; ++s) {
+    const std::uint64_t n = in.varint();
+    if (n > inputs || seen + n > n_pairs) corrupted(source, "more pairs than its header says");
+    seen += n;
+    std::uint64_t rest = s;
+    for (std::size_t i = 0; i < d; ++i) {
+      ref[i] = static_cast<std::int64_t>(rest % extent[i]);
+      rest /= extent[i];
+    }
+    in_state.resize(n);
+    box.resize(n * 2 * d);
+    std::uint64_t next_input = 0;
+    for (std::uint64_t k = 0; k < n; ++k) {
+      const std::uint64_t u = next_input + in.varint();
+      if (u >= inputs) corrupted(source, "an input outside the input grid");
+      in_state[k] = static_cast<std::uint32_t>(u);
+      next_input = u + 1;
+      std::uint32_t* lo = &box[k * 2 * d];
+      for (std::size_t i = 0; i < d; ++i) {
+        const std::int64_t l = ref[i] + unzigzag(in.varint());
+        if (l < 0 || static_cast<std::uint64_t>(l) >= extent[i]) corrupted(source, "a box outside the state grid");
+        lo[i] = static_cast<std::uint32_t>(l);
+        ref[i] = l;
+      }
+      for (std::size_t i = 0; i < d; ++i) {
+        const std::uint64_t h = lo[i] + in.varint();
+        if (h >= extent[i]) corrupted(source, "a box outside the state grid");
+        lo[d + i] = static_cast<std::uint32_t>(h);
+      }
+    }
+    if (!visit(s, in_state.data(), box.data(), n)) return;
+  }
+  if (seen != n_pairs) corrupted(source, "fewer pairs than its header says");
+  in.finish();
+}
+
+Count PlantBoxes::transitions() const {
+  // 128-bit partial sums: Count's 512-bit additions cost more than the products.
+  __extension__ typedef unsigned __int128 Wide;
+  const std::size_t d = dimension();
+  Count total = 0;
+  Wide part = 0;
+  auto flush = [&] {
+    total += Count(static_cast<std::uint64_t>(part >> 64)) << 64;
+    total += static_cast<std::uint64_t>(part);
+    part = 0;
+  };
+  for_each_state([&](std::uint64_t, const std::uint32_t*, const std::uint32_t* b, std::size_t n) {
+    for (std::size_t k = 0; k < n; ++k) {
+      const std::uint64_t cells = box_cells(b + k * 2 * d, d);
+      if (part + cells < part) flush();
+      part += cells;
+    }
+    return true;
+  });
+  flush();
+  return total;
+}
 
 // Per state its pair count; per pair the gap to the previous input, each lower
 // bound relative to the previous pair's (the state's own cell for the first:
@@ -106,29 +189,27 @@ std::string encode_boxes(const PlantBoxes& b) {
   const std::size_t d = b.dimension();
   std::string raw;
   raw.reserve(static_cast<std::size_t>(b.pairs()) * (1 + 2 * d) + b.states());
-  std::vector<std::uint64_t> cell(d);
-  for (std::uint64_t s = 0; s < b.states(); ++s) {
-    const std::uint64_t begin = b.offsets[s], end = b.offsets[s + 1];
-    put_varint(raw, end - begin);
+  std::vector<std::int64_t> ref(d);
+  b.for_each_state([&](std::uint64_t s, const std::uint32_t* input, const std::uint32_t* bounds, std::size_t n) {
+    put_varint(raw, n);
     std::uint64_t rest = s;
     for (std::size_t i = 0; i < d; ++i) {
-      cell[i] = rest % b.extent[i];
+      ref[i] = static_cast<std::int64_t>(rest % b.extent[i]);
       rest /= b.extent[i];
     }
-    std::vector<std::int64_t> ref(cell.begin(), cell.end());
     std::uint64_t next_input = 0;
-    for (std::uint64_t p = begin; p < end; ++p) {
-      put_varint(raw, b.input[p] - next_input);
-      next_input = static_cast<std::uint64_t>(b.input[p]) + 1;
-      const std::uint32_t* lo = b.lo(p);
-      const std::uint32_t* hi = b.hi(p);
+    for (std::size_t k = 0; k < n; ++k) {
+      put_varint(raw, input[k] - next_input);
+      next_input = static_cast<std::uint64_t>(input[k]) + 1;
+      const std::uint32_t* lo = bounds + k * 2 * d;
       for (std::size_t i = 0; i < d; ++i) {
         put_varint(raw, zigzag(static_cast<std::int64_t>(lo[i]) - ref[i]));
         ref[i] = lo[i];
       }
-      for (std::size_t i = 0; i < d; ++i) put_varint(raw, hi[i] - lo[i]);
+      for (std::size_t i = 0; i < d; ++i) put_varint(raw, lo[d + i] - lo[i]);
     }
-  }
+    return true;
+  });
   std::string out(box_magic, sizeof box_magic);
   put_u64(out, d);
   for (std::uint64_t e : b.extent) put_u64(out, e);
@@ -147,71 +228,49 @@ std::string encode_boxes(const PlantBoxes& b) {
   return out;
 }
 
-PlantBoxes decode_boxes(std::string_view bytes, const Grid& xg, const Grid& ug, std::string_view source) {
-  ByteReader r(bytes, source);
-  if (bytes.substr(0, sizeof box_magic) != std::string_view(box_magic, sizeof box_magic)) r.fail("an unknown header");
-  r.skip(sizeof box_magic);
+PlantBoxes encoded_boxes(std::string bytes, const Grid& xg, const Grid& ug, std::string source) {
+  if (bytes.size() < sizeof box_magic || std::memcmp(bytes.data(), box_magic, sizeof box_magic) != 0) {
+    corrupted(source, "an unknown header");
+  }
+  std::size_t pos = sizeof box_magic;
   PlantBoxes b;
-  const std::uint64_t d = r.u64();
-  if (d != xg.dimension()) r.fail(fmt::format("{} state axes, the state grid {}", d, xg.dimension()));
+  const std::uint64_t d = read_u64(bytes, pos, source);
+  if (d != xg.dimension()) corrupted(source, fmt::format("{} state axes, the state grid {}", d, xg.dimension()));
+  if (bytes.size() < header_size(d)) corrupted(source, "ended early");
   for (std::size_t i = 0; i < d; ++i) {
-    b.extent.push_back(r.u64());
-    if (b.extent[i] != xg.axis(i).points) r.fail(fmt::format("axis {} of {} points, the state grid {}", i, b.extent[i], xg.axis(i).points));
+    b.extent.push_back(read_u64(bytes, pos, source));
+    if (b.extent[i] != xg.axis(i).points) {
+      corrupted(source, fmt::format("axis {} of {} points, the state grid {}", i, b.extent[i], xg.axis(i).points));
+    }
   }
-  b.inputs = r.u64();
-  if (b.inputs != ug.points()) r.fail(fmt::format("{} inputs, the input grid {}", b.inputs, ug.points()));
-  const std::uint64_t states = r.u64(), pairs = r.u64(), raw_size = r.u64();
-  if (states != xg.points()) r.fail(fmt::format("{} states, the state grid {}", states, xg.points()));
-  if (pairs > states * b.inputs) r.fail(fmt::format("{} pairs, more than states times inputs", pairs));
-  if (raw_size > (pairs * (1 + 2 * d) + states) * 10) r.fail("an impossible length");
-  require_memory(static_cast<double>(raw_size) + static_cast<double>(pairs) * (4.0 + 8.0 * static_cast<double>(d)),
-                 "the successor boxes of the plant file");
-  std::string raw(raw_size, '\0');
-  uLongf length = static_cast<uLongf>(raw_size);
-  const std::string_view packed = r.rest();
-  if (uncompress(reinterpret_cast<Bytef*>(raw.data()), &length, reinterpret_cast<const Bytef*>(packed.data()),
-                 static_cast<uLong>(packed.size())) != Z_OK ||
-      length != raw_size) {
-    r.fail("a damaged compressed stream");
-  }
-  ByteReader in(raw, source);
-  b.offsets.reserve(states + 1);
+  b.inputs = read_u64(bytes, pos, source);
+  if (b.inputs != ug.points()) corrupted(source, fmt::format("{} inputs, the input grid {}", b.inputs, ug.points()));
+  const std::uint64_t states = read_u64(bytes, pos, source), pairs = read_u64(bytes, pos, source);
+  const std::uint64_t raw_size = read_u64(bytes, pos, source);
+  if (states != xg.points()) corrupted(source, fmt::format("{} states, the state grid {}", states, xg.points()));
+  if (pairs > states * b.inputs) corrupted(source, fmt::format("{} pairs, more than states times inputs", pairs));
+  if (raw_size > (pairs * (1 + 2 * d) + states) * 10) corrupted(source, "an impossible length");
+  b.encoded_pairs = pairs;
+  b.encoded = std::move(bytes);
+  b.source = std::move(source);
+  return b;
+}
+
+PlantBoxes materialize(const PlantBoxes& from) {
+  if (!from.is_encoded()) return from;
+  PlantBoxes b;
+  b.extent = from.extent;
+  b.inputs = from.inputs;
+  b.offsets.reserve(from.states() + 1);
   b.offsets.push_back(0);
-  b.input.reserve(pairs);
-  b.bounds.reserve(pairs * 2 * d);
-  std::vector<std::int64_t> ref(d);
-  std::vector<std::uint32_t> lo(d);
-  for (std::uint64_t s = 0; s < states; ++s) {
-    const std::uint64_t n = in.varint();
-    if (n > b.inputs || b.input.size() + n > pairs) in.fail("more pairs than its header says");
-    std::uint64_t rest = s;
-    for (std::size_t i = 0; i < d; ++i) {
-      ref[i] = static_cast<std::int64_t>(rest % b.extent[i]);
-      rest /= b.extent[i];
-    }
-    std::uint64_t next_input = 0;
-    for (std::uint64_t k = 0; k < n; ++k) {
-      const std::uint64_t u = next_input + in.varint();
-      if (u >= b.inputs) in.fail("an input outside the input grid");
-      b.input.push_back(static_cast<std::uint32_t>(u));
-      next_input = u + 1;
-      for (std::size_t i = 0; i < d; ++i) {
-        const std::int64_t l = ref[i] + unzigzag(in.varint());
-        if (l < 0 || static_cast<std::uint64_t>(l) >= b.extent[i]) in.fail("a box outside the state grid");
-        lo[i] = static_cast<std::uint32_t>(l);
-        ref[i] = l;
-      }
-      b.bounds.insert(b.bounds.end(), lo.begin(), lo.end());
-      for (std::size_t i = 0; i < d; ++i) {
-        const std::uint64_t h = lo[i] + in.varint();
-        if (h >= b.extent[i]) in.fail("a box outside the state grid");
-        b.bounds.push_back(static_cast<std::uint32_t>(h));
-      }
-    }
+  b.input.reserve(from.pairs());
+  b.bounds.reserve(from.pairs() * 2 * from.dimension());
+  from.for_each_state([&](std::uint64_t, const std::uint32_t* input, const std::uint32_t* bounds, std::size_t n) {
+    b.input.insert(b.input.end(), input, input + n);
+    b.bounds.insert(b.bounds.end(), bounds, bounds + n * 2 * b.dimension());
     b.offsets.push_back(b.input.size());
-  }
-  if (b.input.size() != pairs) in.fail("fewer pairs than its header says");
-  if (!in.done()) in.fail("bytes after its last pair");
+    return true;
+  });
   return b;
 }
 

@@ -1,13 +1,18 @@
 #include <sense/error.hpp>
+#include <sense/log.hpp>
 #include <sense/memory.hpp>
 #include <sense/ncs_model.hpp>
 #include <sense/plant_boxes.hpp>
 #include <sense/plant_graph.hpp>
 
 #include "detail/bdd_walk.hpp"
+#include "detail/box_terms.hpp"
 #include "detail/space_codec.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
+#include <chrono>
 #include <array>
 #include <limits>
 #include <thread>
@@ -16,11 +21,15 @@ namespace sense {
 
 namespace {
 
+// Enumerates the smaller of the state set and its complement (usually the
+// obstacles, often nothing): elements cost a microsecond each.
 std::vector<bool> state_membership(const PlantModel& plant) {
   const Grid& g = plant.layout->slot(plant.layout->slot_index("x")).grid;
-  std::vector<bool> in(g.points(), false);
-  plant.states.for_each([&](const Element& s) {
-    in[g.flat(s)] = true;
+  const Set removed = plant.states.complement();
+  const bool by_removed = removed.count() < plant.states.count();
+  std::vector<bool> in(g.points(), by_removed);
+  (by_removed ? removed : plant.states).for_each([&](const Element& s) {
+    in[g.flat(s)] = !by_removed;
     return true;
   });
   return in;
@@ -28,173 +37,25 @@ std::vector<bool> state_membership(const PlantModel& plant) {
 
 using Weight = PlantGraph::Weight;
 
-// Runs body(begin, end) over [0, n) on the hardware threads.
-template <class Body>
-void parallel_ranges(std::uint64_t n, const Body& body) {
-  const unsigned threads = static_cast<unsigned>(
-      std::min<std::uint64_t>(std::max(1u, std::thread::hardware_concurrency()), std::max<std::uint64_t>(1, n / 4096)));
-  std::vector<std::thread> pool;
-  for (unsigned t = 1; t < threads; ++t) pool.emplace_back([&, t] { body(n * t / threads, n * (t + 1) / threads); });
-  body(0, n / threads);
-  for (std::thread& th : pool) th.join();
-}
-
-// The corners of a box for inclusion-exclusion over d-dimensional prefix
-// sums: 2^d flat indices with signs (corners below the grid dropped).
-template <std::size_t D>
-std::size_t box_corners(const std::vector<std::uint64_t>& stride, const std::uint32_t* lo, const std::uint32_t* hi,
-                        std::size_t d, std::uint64_t* index, bool* negative) {
-  const std::size_t dims = D ? D : d;
-  std::size_t n = 1;
-  index[0] = 0;
-  negative[0] = false;
-  for (std::size_t i = 0; i < dims; ++i) {
-    const std::uint64_t up = hi[i] * stride[i];
-    if (lo[i] == 0) {
-      for (std::size_t k = 0; k < n; ++k) index[k] += up;
-      continue;
-    }
-    const std::uint64_t down = (lo[i] - 1) * stride[i];
-    for (std::size_t k = 0; k < n; ++k) {
-      index[n + k] = index[k] + down;
-      negative[n + k] = !negative[k];
-      index[k] += up;
-    }
-    n *= 2;
-  }
-  return n;
-}
-
-bool same_box(const std::uint32_t* a, const std::uint32_t* b, std::size_t d) {
-  return std::equal(a, a + 2 * d, b);
-}
-
-// Whether the state's boxes, in input order and without repeats, move
-// monotonically along every axis: lower and upper bounds both non-decreasing
-// or both non-increasing. Then B_i ∩ B_j ⊆ B_k for i < k < j, so the boxes
-// holding a cell are consecutive and the union is Σ B_i - Σ (B_i ∩ B_i+1).
-bool is_chain(const PlantBoxes& b, std::uint64_t begin, std::uint64_t end) {
-  const std::size_t d = b.dimension();
-  std::vector<int> direction(d, 0);
-  std::uint64_t previous = begin;
-  for (std::uint64_t p = begin + 1; p < end; ++p) {
-    if (same_box(b.lo(p), b.lo(previous), d)) continue;
-    for (std::size_t i = 0; i < d; ++i) {
-      const int dl = (b.lo(p)[i] > b.lo(previous)[i]) - (b.lo(p)[i] < b.lo(previous)[i]);
-      const int dh = (b.hi(p)[i] > b.hi(previous)[i]) - (b.hi(p)[i] < b.hi(previous)[i]);
-      for (int step : {dl, dh}) {
-        if (step == 0) continue;
-        if (direction[i] == 0) direction[i] = step;
-        if (direction[i] != step) return false;
-      }
-    }
-    previous = p;
-  }
-  return true;
-}
-
-// Boxes beyond this dimension use cells: 2^d corners per box sum.
-constexpr std::size_t max_corner_dimension = 10;
-// Cells kept for states that are not chains, at most (8 bytes each).
-constexpr std::uint64_t max_union_cells = std::uint64_t{1} << 27;
-
 std::shared_ptr<PlantGraph> graph_from_boxes(const PlantModel& plant) {
-  const PlantBoxes& b = *plant.boxes;
-  const std::size_t d = b.dimension();
   auto graph = std::make_shared<PlantGraph>();
-  graph->boxes = plant.boxes;
-  graph->states = b.states();
-  graph->degree.assign(graph->states, 0);
-  graph->chain.assign(graph->states, true);
-  graph->union_offsets.assign(graph->states + 1, 0);
-  std::vector<std::uint64_t> stride(d, 1);
-  for (std::size_t i = 1; i < d; ++i) stride[i] = stride[i - 1] * b.extent[i - 1];
-  std::vector<std::uint64_t> cells;
-  for (std::uint64_t x = 0; x < graph->states; ++x) {
-    const std::uint64_t begin = b.offsets[x], end = b.offsets[x + 1];
-    std::uint64_t degree = 0;
-    for (std::uint64_t p = begin; p < end; ++p) degree += b.cells(p);
-    graph->degree[x] = degree;
-    if (d > max_corner_dimension || !is_chain(b, begin, end)) {
-      graph->chain[x] = false;
-      if (graph->union_cells.size() + degree > max_union_cells) return nullptr;
-      cells.clear();
-      std::vector<std::uint32_t> at(d);
-      for (std::uint64_t p = begin; p < end; ++p) {
-        const std::uint32_t* lo = b.lo(p);
-        const std::uint32_t* hi = b.hi(p);
-        std::copy(lo, lo + d, at.begin());
-        while (true) {
-          std::uint64_t flat = 0;
-          for (std::size_t i = 0; i < d; ++i) flat += at[i] * stride[i];
-          cells.push_back(flat);
-          std::size_t i = 0;
-          while (i < d && at[i] == hi[i]) at[i] = lo[i], ++i;
-          if (i == d) break;
-          ++at[i];
-        }
-      }
-      std::sort(cells.begin(), cells.end());
-      cells.erase(std::unique(cells.begin(), cells.end()), cells.end());
-      graph->union_cells.insert(graph->union_cells.end(), cells.begin(), cells.end());
-    }
-    graph->union_offsets[x + 1] = graph->union_cells.size();
+  Count transitions = 0;
+  auto terms = box_terms(*plant.boxes, graph->degree, transitions);
+  if (!terms) return nullptr;
+  if (transitions != plant.transitions.count()) {
+    const std::string source = plant.boxes->source.empty() ? std::string("the plant") : "'" + plant.boxes->source + "'";
+    throw Error(fmt::format("{} is corrupted: its successor boxes hold {} transitions, its relation {}", source,
+                            to_string(transitions), to_string(plant.transitions.count())));
   }
+  graph->boxes = plant.boxes;
+  graph->states = terms->states;
+  graph->terms = std::make_shared<const BoxTerms>(std::move(*terms));
   return graph;
 }
 
 }  // namespace
 
 namespace {
-
-// (A v_k)[x] for K vectors at once: the box bookkeeping is shared and the
-// prefix sums are interleaved, so one cache line serves every vector. Sums are
-// modulo 2^128 (exact, see forward); D = 0 is any dimension.
-template <std::size_t K, std::size_t D>
-void forward_boxes(const PlantGraph& g, const std::vector<Weight>& prefix, const std::vector<std::uint64_t>& stride,
-                   const std::array<const std::vector<Weight>*, K>& v, std::array<std::vector<Weight>, K>& out) {
-  const PlantBoxes& b = *g.boxes;
-  const std::size_t d = b.dimension();
-  parallel_ranges(g.states, [&](std::uint64_t first, std::uint64_t last) {
-    std::vector<std::uint32_t> meet(2 * d);
-    std::vector<std::uint64_t> index(std::size_t{1} << d);
-    std::unique_ptr<bool[]> negative(new bool[std::size_t{1} << d]);
-    auto add_box = [&](const std::uint32_t* lo, const std::uint32_t* hi, bool subtract, std::array<Weight, K>& sum) {
-      const std::size_t n = box_corners<D>(stride, lo, hi, d, index.data(), negative.get());
-      for (std::size_t c = 0; c < n; ++c) {
-        const Weight* p = &prefix[index[c] * K];
-        const bool minus = negative[c] != subtract;
-        for (std::size_t k = 0; k < K; ++k) sum[k] = minus ? sum[k] - p[k] : sum[k] + p[k];
-      }
-    };
-    for (std::uint64_t x = first; x < last; ++x) {
-      std::array<Weight, K> sum{};
-      if (g.chain[x]) {
-        const std::uint64_t begin = b.offsets[x], end = b.offsets[x + 1];
-        std::uint64_t previous = begin;
-        for (std::uint64_t p = begin; p < end; ++p) {
-          if (p != begin && same_box(b.lo(p), b.lo(previous), d)) continue;
-          add_box(b.lo(p), b.hi(p), false, sum);
-          if (p != begin) {
-            bool empty = false;
-            for (std::size_t i = 0; i < d; ++i) {
-              meet[i] = std::max(b.lo(p)[i], b.lo(previous)[i]);
-              meet[d + i] = std::min(b.hi(p)[i], b.hi(previous)[i]);
-              empty = empty || meet[i] > meet[d + i];
-            }
-            if (!empty) add_box(meet.data(), meet.data() + d, true, sum);
-          }
-          previous = p;
-        }
-      } else {
-        for (std::uint64_t i = g.union_offsets[x]; i < g.union_offsets[x + 1]; ++i) {
-          for (std::size_t k = 0; k < K; ++k) sum[k] += (*v[k])[g.union_cells[i]];
-        }
-      }
-      for (std::size_t k = 0; k < K; ++k) out[k][x] = sum[k];
-    }
-  });
-}
 
 template <std::size_t K>
 std::optional<std::array<std::vector<Weight>, K>> forward_all(const PlantGraph& g, const std::array<const std::vector<Weight>*, K>& v) {
@@ -222,32 +83,10 @@ std::optional<std::array<std::vector<Weight>, K>> forward_all(const PlantGraph& 
       total += w;
     }
   }
-  const PlantBoxes& b = *g.boxes;
-  const std::size_t d = b.dimension();
-  std::vector<std::uint64_t> stride(d, 1);
-  for (std::size_t i = 1; i < d; ++i) stride[i] = stride[i - 1] * b.extent[i - 1];
-  // Interleaved prefix sums: entry x of vector k at x * K + k.
-  std::vector<Weight> prefix(g.states * K);
-  for (std::uint64_t x = 0; x < g.states; ++x) {
-    for (std::size_t k = 0; k < K; ++k) prefix[x * K + k] = (*v[k])[x];
-  }
-  for (std::size_t i = 0; i < d; ++i) {
-    const std::uint64_t run = stride[i] * b.extent[i];
-    for (std::uint64_t block = 0; block < g.states; block += run) {
-      for (std::uint64_t x = block + stride[i]; x < block + run; ++x) {
-        for (std::size_t k = 0; k < K; ++k) prefix[x * K + k] += prefix[(x - stride[i]) * K + k];
-      }
-    }
-  }
-  switch (d) {
-    case 1: forward_boxes<K, 1>(g, prefix, stride, v, out); break;
-    case 2: forward_boxes<K, 2>(g, prefix, stride, v, out); break;
-    case 3: forward_boxes<K, 3>(g, prefix, stride, v, out); break;
-    case 4: forward_boxes<K, 4>(g, prefix, stride, v, out); break;
-    case 5: forward_boxes<K, 5>(g, prefix, stride, v, out); break;
-    case 6: forward_boxes<K, 6>(g, prefix, stride, v, out); break;
-    default: forward_boxes<K, 0>(g, prefix, stride, v, out); break;
-  }
+  std::vector<const std::vector<Weight>*> in(v.begin(), v.end());
+  std::vector<std::vector<Weight>> result;
+  forward_terms(*g.terms, in, result);
+  for (std::size_t k = 0; k < K; ++k) out[k] = std::move(result[k]);
   return out;
 }
 
@@ -272,26 +111,35 @@ bool PlantGraph::has_edge(std::uint64_t from, std::uint64_t to) const {
     const auto end = targets.begin() + static_cast<long>(offsets[from + 1]);
     return std::binary_search(begin, end, to);
   }
-  const PlantBoxes& b = *boxes;
-  std::vector<std::uint64_t> cell(b.dimension());
-  for (std::size_t i = 0; i < b.dimension(); ++i) {
-    cell[i] = to % b.extent[i];
-    to /= b.extent[i];
+  const std::size_t d = boxes->dimension();
+  std::vector<std::uint64_t> cell(d);
+  for (std::size_t i = 0; i < d; ++i) {
+    cell[i] = to % boxes->extent[i];
+    to /= boxes->extent[i];
   }
-  for (std::uint64_t p = b.offsets[from]; p < b.offsets[from + 1]; ++p) {
-    bool inside = true;
-    for (std::size_t i = 0; i < b.dimension(); ++i) inside = inside && b.lo(p)[i] <= cell[i] && cell[i] <= b.hi(p)[i];
-    if (inside) return true;
-  }
-  return false;
+  bool found = false;
+  boxes->for_each_state([&](std::uint64_t x, const std::uint32_t*, const std::uint32_t* bounds, std::size_t n) {
+    if (x < from) return true;
+    for (std::size_t k = 0; k < n && !found; ++k) {
+      bool inside = true;
+      for (std::size_t i = 0; i < d; ++i) inside = inside && bounds[k * 2 * d + i] <= cell[i] && cell[i] <= bounds[k * 2 * d + d + i];
+      found = inside;
+    }
+    return false;
+  });
+  return found;
 }
 
 std::shared_ptr<const PlantGraph> plant_graph(const PlantModel& plant) {
   if (plant.graph) return plant.graph;
   const Layout& l = *plant.layout;
   if (plant.boxes) {
+    const auto t0 = std::chrono::steady_clock::now();
     if (auto graph = graph_from_boxes(plant)) {
+      const auto t1 = std::chrono::steady_clock::now();
       graph->in_state_set = state_membership(plant);
+      log::detail(fmt::format("plant graph: terms {:.3f} s, states {:.3f} s", std::chrono::duration<double>(t1 - t0).count(),
+                              std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count()));
       plant.graph = graph;
       return plant.graph;
     }

@@ -13,6 +13,7 @@
 #include <sense/plant_model.hpp>
 #include <sense/problem.hpp>
 
+#include "detail/box_terms.hpp"
 #include "ncs_util.hpp"
 #include "test_util.hpp"
 
@@ -45,6 +46,8 @@ BoxPlant random_box_plant(std::mt19937_64& rng, const std::vector<std::uint64_t>
   std::vector<bool> in_set(xg.points(), true);
   std::vector<Transition> t;
   auto pick = [&](std::uint64_t n) { return static_cast<std::uint32_t>(rng() % n); };
+  std::vector<std::uint32_t> width(d);  // as a constant growth bound gives: mostly one shape
+  for (std::size_t i = 0; i < d; ++i) width[i] = 1 + pick(std::min<std::uint64_t>(3, axes[i]));
   for (std::uint64_t s = 0; s < xg.points(); ++s) {
     in_set[s] = rng() % 8 != 0;
     const int kind = static_cast<int>(rng() % 3);
@@ -55,8 +58,8 @@ BoxPlant random_box_plant(std::mt19937_64& rng, const std::vector<std::uint64_t>
     std::vector<std::uint32_t> lo(d), hi(d);
     std::vector<int> direction(d);
     for (std::size_t i = 0; i < d; ++i) {
-      lo[i] = pick(static_cast<std::uint64_t>(axes[i]));
-      hi[i] = std::min<std::uint32_t>(static_cast<std::uint32_t>(axes[i] - 1), lo[i] + pick(3));
+      lo[i] = pick(static_cast<std::uint64_t>(axes[i] - width[i] + 1));
+      hi[i] = lo[i] + width[i] - 1;
       direction[i] = rng() % 2 ? 1 : -1;
     }
     for (std::uint64_t a = 0; a < inputs; ++a) {
@@ -69,7 +72,7 @@ BoxPlant random_box_plant(std::mt19937_64& rng, const std::vector<std::uint64_t>
       } else if (rng() % 3 != 0) {  // else the same box again
         for (std::size_t i = 0; i < d; ++i) {
           // Move both bounds the same way (or keep one): still monotone.
-          const std::uint32_t dl = pick(2), dh = pick(2);
+          const std::uint32_t dl = pick(2), dh = rng() % 3 ? dl : pick(2);
           if (direction[i] > 0) {
             hi[i] = std::min<std::uint32_t>(static_cast<std::uint32_t>(axes[i] - 1), hi[i] + dh);
             lo[i] = std::min(hi[i], lo[i] + dl);
@@ -118,12 +121,10 @@ std::vector<Weight> random_vector(std::mt19937_64& rng, std::uint64_t n) {
 
 TEST(PlantBoxes, TheBoxGraphAgreesWithTheEnumeratedGraph) {
   std::mt19937_64 rng(71);
-  int chains = 0, others = 0;
-  for (int round = 0; round < 40; ++round) {
-    const std::vector<std::uint64_t> axes = round % 4 == 0   ? std::vector<std::uint64_t>{9}
-                                            : round % 4 == 1 ? std::vector<std::uint64_t>{5, 4}
-                                            : round % 4 == 2 ? std::vector<std::uint64_t>{4, 3, 3}
-                                                             : std::vector<std::uint64_t>{3, 2, 3, 2};
+  int chains = 0, others = 0, groups = 0;
+  const std::vector<std::vector<std::uint64_t>> shapes = {{9}, {5, 4}, {4, 3, 3}, {3, 2, 3, 2}, {60}, {12, 10}, {12, 4, 5, 4}};
+  for (int round = 0; round < 49; ++round) {
+    const std::vector<std::uint64_t>& axes = shapes[static_cast<std::size_t>(round) % shapes.size()];
     const BoxPlant p = random_box_plant(rng, axes, 2 + rng() % 5);
     const auto boxed = plant_graph(p.with_boxes), plain = plant_graph(p.without_boxes);
     ASSERT_TRUE(boxed && plain);
@@ -133,8 +134,15 @@ TEST(PlantBoxes, TheBoxGraphAgreesWithTheEnumeratedGraph) {
     EXPECT_EQ(boxed->in_state_set, plain->in_state_set);
     EXPECT_EQ(p.boxes->transitions(), p.with_boxes.transitions.count());
     for (std::uint64_t x = 0; x < boxed->states; ++x) {
-      if (boxed->offsets.empty() && p.boxes->offsets[x + 1] - p.boxes->offsets[x] > 1) (boxed->chain[x] ? chains : others)++;
+      if (p.boxes->offsets[x + 1] - p.boxes->offsets[x] < 2) continue;
+      const bool chain = boxed->terms->union_offsets[x + 1] == boxed->terms->union_offsets[x];
+      (chain ? chains : others)++;
     }
+    groups += static_cast<int>(boxed->terms->groups.size());
+    // Every group by window sums, then every group by corners.
+    BoxTerms windows = *boxed->terms, corners = *boxed->terms;
+    windows.window_cost = 0;
+    corners.window_cost = 1e300;
     for (int k = 0; k < 3; ++k) {
       const auto v = random_vector(rng, boxed->states), w = random_vector(rng, boxed->states);
       const auto a = boxed->forward(v), b = plain->forward(v);
@@ -144,11 +152,18 @@ TEST(PlantBoxes, TheBoxGraphAgreesWithTheEnumeratedGraph) {
       ASSERT_TRUE(both);
       EXPECT_EQ(both->first, *b);
       EXPECT_EQ(both->second, *plain->forward(w));
+      for (const BoxTerms* t : {&windows, &corners}) {
+        std::vector<std::vector<Weight>> out;
+        forward_terms(*t, {&v, &w}, out);
+        EXPECT_EQ(out[0], *b) << "round " << round << (t == &windows ? " windows" : " corners");
+        EXPECT_EQ(out[1], both->second) << "round " << round << (t == &windows ? " windows" : " corners");
+      }
     }
     for (std::uint64_t to = 0; to < boxed->states; ++to) EXPECT_EQ(boxed->has_edge(0, to), plain->has_edge(0, to));
   }
   EXPECT_GT(chains, 100) << "too few states of several boxes in a chain";
   EXPECT_GT(others, 20) << "too few states whose boxes are no chain";
+  EXPECT_GT(groups, 100) << "too few shapes";
 }
 
 TEST(PlantBoxes, NcsCountsFromBoxesEqualTheSymbolicCounts) {
@@ -191,21 +206,23 @@ TEST(PlantBoxes, TheSectionRoundTripsAndRefusesDamage) {
   const Grid& xg = p.with_boxes.layout->slot(0).grid;
   const Grid& ug = p.with_boxes.layout->slot(1).grid;
   const std::string bytes = encode_boxes(*p.boxes);
-  const PlantBoxes back = decode_boxes(bytes, xg, ug, "p.sense");
+  const PlantBoxes back = materialize(encoded_boxes(bytes, xg, ug, "p.sense"));
   EXPECT_EQ(back.extent, p.boxes->extent);
   EXPECT_EQ(back.offsets, p.boxes->offsets);
   EXPECT_EQ(back.input, p.boxes->input);
   EXPECT_EQ(back.bounds, p.boxes->bounds);
 
-  EXPECT_NE(message_of([&] { decode_boxes(bytes.substr(0, bytes.size() - 5), xg, ug, "p.sense"); })
-                .find("'p.sense' is corrupted: the boxes section has"),
+  auto walk = [&](std::string damaged) { materialize(encoded_boxes(std::move(damaged), xg, ug, "p.sense")); };
+  EXPECT_NE(message_of([&] { walk(bytes.substr(0, bytes.size() - 5)); }).find("'p.sense' is corrupted: the boxes section has"),
             std::string::npos);
-  EXPECT_NE(message_of([&] { decode_boxes(bytes.substr(0, 20), xg, ug, "p.sense"); }).find("ended early"), std::string::npos);
-  EXPECT_NE(message_of([&] { decode_boxes("JUNK" + bytes.substr(4), xg, ug, "p.sense"); }).find("unknown header"),
+  EXPECT_NE(message_of([&] { walk(bytes.substr(0, 20)); }).find("ended early"), std::string::npos);
+  EXPECT_NE(message_of([&] { walk("JUNK" + bytes.substr(4)); }).find("unknown header"), std::string::npos);
+  std::string flipped = bytes;
+  flipped[flipped.size() / 2] ^= 0x5A;
+  EXPECT_NE(message_of([&] { walk(flipped); }).find("'p.sense' is corrupted: the boxes section has"), std::string::npos);
+  EXPECT_NE(message_of([&] { encoded_boxes(bytes, test::box_grid({5, 5}), ug, "p.sense"); }).find("axis 1 of 4 points"),
             std::string::npos);
-  EXPECT_NE(message_of([&] { decode_boxes(bytes, test::box_grid({5, 5}), ug, "p.sense"); }).find("axis 1 of 4 points"),
-            std::string::npos);
-  EXPECT_NE(message_of([&] { decode_boxes(bytes, xg, test::box_grid({3}), "p.sense"); }).find("4 inputs"), std::string::npos);
+  EXPECT_NE(message_of([&] { encoded_boxes(bytes, xg, test::box_grid({3}), "p.sense"); }).find("4 inputs"), std::string::npos);
 }
 
 TEST(PlantBoxes, PlantFilesCarryTheBoxes) {
@@ -218,7 +235,8 @@ TEST(PlantBoxes, PlantFilesCarryTheBoxes) {
   EXPECT_EQ(back.format_version, 2u);
   const PlantModel pm = plant_model_from(back);
   ASSERT_TRUE(pm.boxes);
-  EXPECT_EQ(pm.boxes->bounds, a.boxes->bounds);
+  EXPECT_TRUE(pm.boxes->is_encoded());
+  EXPECT_EQ(materialize(*pm.boxes).bounds, a.boxes->bounds);
   const NcsModel model = expand(pm, "prolonged", constant(2, 2), std::nullopt, {{"compat", std::string("sense")}});
   EXPECT_EQ(model.transitions(), 14096u);
 
@@ -230,7 +248,8 @@ TEST(PlantBoxes, PlantFilesCarryTheBoxes) {
   for (std::uint64_t& o : fewer.offsets) o = std::min<std::uint64_t>(o, fewer.pairs());
   wrong.sections = {{"boxes", encode_boxes(fewer)}};
   const Archive read = decode_archive(encode_archive(wrong), "di.sense", Context::get());
-  EXPECT_NE(message_of([&] { plant_model_from(read); }).find("'di.sense' is corrupted: its successor boxes hold"),
+  const PlantModel damaged = plant_model_from(read);
+  EXPECT_NE(message_of([&] { expand(damaged, "prolonged", constant(2, 2)); }).find("'di.sense' is corrupted: its successor boxes hold"),
             std::string::npos);
 }
 

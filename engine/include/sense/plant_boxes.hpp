@@ -5,10 +5,15 @@
 // are computed from them in time linear in the number of pairs, where
 // enumerating F would cost a step per transition (Inver: 5.8 M pairs against
 // 3.6·10⁹ transitions). Plant files carry them as the section "boxes".
+//
+// Two forms: materialized (the abstraction's tables) or encoded (a plant
+// file's section, 9 bytes a pair before compression: walking it decodes state
+// by state, so reading a plant file costs nothing until the boxes are used).
 #include <sense/count.hpp>
 #include <sense/export.hpp>
 
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -20,24 +25,45 @@ class Grid;
 struct SENSE_API PlantBoxes {
   std::vector<std::uint64_t> extent;   // points per state axis
   std::uint64_t inputs = 0;            // input grid points
+  // Materialized:
   std::vector<std::uint64_t> offsets;  // pairs of state s (flat index, axis 0 fastest): [offsets[s], offsets[s+1])
   std::vector<std::uint32_t> input;    // per pair: flat input index, increasing within a state
   std::vector<std::uint32_t> bounds;   // per pair: 2d cell indices, lo[0..d) then hi[0..d)
+  // Encoded (offsets, input and bounds empty):
+  std::string encoded;
+  std::string source;                  // the file, for "is corrupted" messages
+  std::uint64_t encoded_pairs = 0;
 
+  bool is_encoded() const noexcept { return !encoded.empty(); }
   std::size_t dimension() const noexcept { return extent.size(); }
-  std::uint64_t states() const noexcept { return offsets.empty() ? 0 : offsets.size() - 1; }
-  std::uint64_t pairs() const noexcept { return input.size(); }
+  std::uint64_t states() const noexcept;
+  std::uint64_t pairs() const noexcept { return is_encoded() ? encoded_pairs : input.size(); }
+  // Materialized form only:
   const std::uint32_t* lo(std::uint64_t pair) const noexcept { return &bounds[pair * 2 * dimension()]; }
   const std::uint32_t* hi(std::uint64_t pair) const noexcept { return lo(pair) + dimension(); }
-  std::uint64_t cells(std::uint64_t pair) const noexcept;  // successors of one pair
-  Count transitions() const;                               // |F|
+
+  // visit(state, inputs, bounds, n) for every state in order, n pairs each
+  // (bounds: 2d per pair, lo then hi); stops when visit returns false. An
+  // encoded form is checked as it is decoded: damage throws sense::Error.
+  using Visitor = std::function<bool(std::uint64_t, const std::uint32_t*, const std::uint32_t*, std::size_t)>;
+  void for_each_state(const Visitor& visit) const;
+  Count transitions() const;  // |F|
 };
+
+// The successors of one box.
+inline std::uint64_t box_cells(const std::uint32_t* bounds, std::size_t d) noexcept {
+  std::uint64_t n = 1;
+  for (std::size_t i = 0; i < d; ++i) n *= static_cast<std::uint64_t>(bounds[d + i] - bounds[i]) + 1;
+  return n;
+}
 
 // The section's bytes (docs/file-format.md, "The boxes section"): a header and
 // a zlib-compressed stream of per-pair differences.
 SENSE_API std::string encode_boxes(const PlantBoxes& boxes);
-// Checks everything against the grids (axis lengths, increasing inputs, boxes
-// inside the grid); `source` names the file in the "is corrupted" errors.
-SENSE_API PlantBoxes decode_boxes(std::string_view bytes, const Grid& states, const Grid& inputs, std::string_view source);
+// The encoded form; the header is checked against the grids (axis lengths,
+// inputs), the rest when walked. `source` names the file in error messages.
+SENSE_API PlantBoxes encoded_boxes(std::string bytes, const Grid& states, const Grid& inputs, std::string source);
+// The materialized form of either.
+SENSE_API PlantBoxes materialize(const PlantBoxes& boxes);
 
 }  // namespace sense

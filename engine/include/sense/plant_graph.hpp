@@ -18,6 +18,7 @@
 
 namespace sense {
 
+struct BoxTerms;
 struct PlantBoxes;
 struct PlantModel;
 
@@ -37,12 +38,9 @@ struct SENSE_API PlantGraph {
 
   // Enumerated edges: the CSR of π(F).
   std::vector<std::uint64_t> offsets, targets;
-  // Or boxes. A state whose boxes, in input order, move monotonically along
-  // every axis ("a chain": a cell's boxes are then consecutive) has the union
-  // Σ B_i - Σ (B_i ∩ B_i+1); other states keep the cells of their union.
+  // Or signed boxes grouped by shape (engine/src/detail/box_terms.hpp).
   std::shared_ptr<const PlantBoxes> boxes;
-  std::vector<bool> chain;
-  std::vector<std::uint64_t> union_offsets, union_cells;
+  std::shared_ptr<const BoxTerms> terms;
 };
 
 // The plant graph, built once per plant model and cached in it; nothing when

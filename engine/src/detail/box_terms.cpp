@@ -1,0 +1,301 @@
+#include "detail/box_terms.hpp"
+
+#include <sense/plant_boxes.hpp>
+
+#include <algorithm>
+#include <map>
+#include <mutex>
+#include <thread>
+#include <unordered_map>
+
+namespace sense {
+
+namespace {
+
+using Weight = PlantGraph::Weight;
+
+// Runs body(begin, end) over [0, n) on the hardware threads.
+template <class Body>
+void parallel_ranges(std::uint64_t n, const Body& body) {
+  const unsigned threads = static_cast<unsigned>(
+      std::min<std::uint64_t>(std::max(1u, std::thread::hardware_concurrency()), std::max<std::uint64_t>(1, n / 4096)));
+  std::vector<std::thread> pool;
+  for (unsigned t = 1; t < threads; ++t) pool.emplace_back([&, t] { body(n * t / threads, n * (t + 1) / threads); });
+  body(0, n / threads);
+  for (std::thread& th : pool) th.join();
+}
+
+bool same_box(const std::uint32_t* a, const std::uint32_t* b, std::size_t d) { return std::equal(a, a + 2 * d, b); }
+
+// Lower and upper bounds both non-decreasing or both non-increasing along
+// every axis, repeats skipped (see box_terms.hpp); `bounds` holds n boxes.
+bool is_chain(const std::uint32_t* bounds, std::size_t n, std::size_t d) {
+  std::vector<int> direction(d, 0);
+  const std::uint32_t* previous = bounds;
+  for (std::size_t k = 1; k < n; ++k) {
+    const std::uint32_t* box = bounds + k * 2 * d;
+    if (same_box(box, previous, d)) continue;
+    for (std::size_t i = 0; i < 2 * d; ++i) {
+      const int step = (box[i] > previous[i]) - (box[i] < previous[i]);
+      int& dir = direction[i % d];
+      if (step == 0) continue;
+      if (dir == 0) dir = step;
+      if (dir != step) return false;
+    }
+    previous = box;
+  }
+  return true;
+}
+
+// Beyond this dimension boxes use cells: 2^d corners per rare term.
+constexpr std::size_t max_corner_dimension = 10;
+// Cells kept for states that are not chains, at most (4 bytes each).
+constexpr std::uint64_t max_union_cells = std::uint64_t{1} << 28;
+
+// The 2^d corner offsets of a shape from a term's corner: added (even number
+// of lower corners) and subtracted.
+void shape_corners(const BoxTerms& t, const std::vector<std::uint32_t>& widths, std::vector<std::uint64_t>& added,
+                   std::vector<std::uint64_t>& subtracted) {
+  const std::size_t d = widths.size();
+  added.clear();
+  subtracted.clear();
+  for (std::size_t mask = 0; mask < (std::size_t{1} << d); ++mask) {
+    std::uint64_t offset = 0;
+    bool negative = false;
+    for (std::size_t i = 0; i < d; ++i) {
+      if (mask & (std::size_t{1} << i)) {
+        negative = !negative;
+      } else {
+        offset += widths[i] * t.padded_stride[i];
+      }
+    }
+    (negative ? subtracted : added).push_back(offset);
+  }
+}
+
+// The K sums of one box from K interleaved prefix tables (entry x of table k at x·K + k).
+template <std::size_t K>
+void box_sums(const Weight* prefix, std::uint64_t corner, const std::vector<std::uint64_t>& added,
+              const std::vector<std::uint64_t>& subtracted, Weight* sum) {
+  for (std::size_t k = 0; k < K; ++k) sum[k] = 0;
+  for (std::uint64_t o : added) {
+    for (std::size_t k = 0; k < K; ++k) sum[k] += prefix[(corner + o) * K + k];
+  }
+  for (std::uint64_t o : subtracted) {
+    for (std::size_t k = 0; k < K; ++k) sum[k] -= prefix[(corner + o) * K + k];
+  }
+}
+
+// Interleaved prefix sums of the K vectors on the padded grid: v at (c + 1),
+// zeros on the lower layers.
+template <std::size_t K>
+void padded_prefix(const BoxTerms& t, const std::vector<const std::vector<Weight>*>& v, std::vector<Weight>& prefix) {
+  const std::size_t d = t.extent.size();
+  prefix.assign(t.padded * K, 0);
+  std::vector<std::uint64_t> cell(d, 0);
+  std::uint64_t at = 0;
+  for (std::size_t i = 0; i < d; ++i) at += t.padded_stride[i];
+  for (std::uint64_t x = 0; x < t.states; ++x) {
+    for (std::size_t k = 0; k < K; ++k) prefix[at * K + k] = (*v[k])[x];
+    for (std::size_t i = 0; i < d; ++i) {
+      at += t.padded_stride[i];
+      if (++cell[i] < t.extent[i]) break;
+      at -= t.extent[i] * t.padded_stride[i];
+      cell[i] = 0;
+    }
+  }
+  for (std::size_t i = 0; i < d; ++i) {
+    const std::uint64_t s = t.padded_stride[i] * K, run = s * (t.extent[i] + 1);
+    for (std::uint64_t block = 0; block < t.padded * K; block += run) {
+      for (std::uint64_t x = block + s; x < block + run; ++x) prefix[x] += prefix[x - s];
+    }
+  }
+}
+
+template <std::size_t K>
+void forward_groups(const BoxTerms& t, const std::vector<const std::vector<Weight>*>& v, std::vector<std::vector<Weight>>& out) {
+  // Kept between calls (one call at a time): the tables are large, and fresh
+  // pages cost more than the sums.
+  static std::mutex busy;
+  const std::lock_guard lock(busy);
+  static std::vector<Weight> prefix, sums;
+  padded_prefix<K>(t, v, prefix);
+  std::vector<std::uint64_t> added, subtracted;
+  for (const BoxTerms::Group& g : t.groups) {
+    shape_corners(t, g.widths, added, subtracted);
+    const bool window = windowed(t, g);
+    if (window) {
+      // Every position whose box ends inside the padded grid (the others are never read).
+      const std::uint64_t reach = added[0];
+      sums.resize(t.padded * K);
+      parallel_ranges(t.padded - reach, [&](std::uint64_t first, std::uint64_t last) {
+        for (std::uint64_t x = first; x < last; ++x) box_sums<K>(prefix.data(), x, added, subtracted, &sums[x * K]);
+      });
+    }
+    // Terms are in state order: each thread takes the terms of its states.
+    parallel_ranges(t.states, [&](std::uint64_t first, std::uint64_t last) {
+      Weight local[K];
+      for (int minus = 0; minus < 2; ++minus) {
+        const auto& state = minus ? g.minus_state : g.plus_state;
+        const auto& corner = minus ? g.minus_corner : g.plus_corner;
+        auto i = static_cast<std::size_t>(std::lower_bound(state.begin(), state.end(), first) - state.begin());
+        for (; i < state.size() && state[i] < last; ++i) {
+          const Weight* sum = local;
+          if (window) {
+            sum = &sums[corner[i] * K];
+          } else {
+            box_sums<K>(prefix.data(), corner[i], added, subtracted, local);
+          }
+          for (std::size_t k = 0; k < K; ++k) {
+            Weight& target = out[k][state[i]];
+            target = minus ? target - sum[k] : target + sum[k];
+          }
+        }
+      }
+    });
+  }
+}
+
+}  // namespace
+
+std::optional<BoxTerms> box_terms(const PlantBoxes& b, std::vector<std::uint64_t>& degree, Count& transitions) {
+  const std::size_t d = b.dimension();
+  BoxTerms t;
+  t.extent = b.extent;
+  t.states = b.states();
+  if (t.states >= (std::uint64_t{1} << 32)) return std::nullopt;
+  t.stride.assign(d, 1);
+  t.padded_stride.assign(d, 1);
+  for (std::size_t i = 1; i < d; ++i) {
+    t.stride[i] = t.stride[i - 1] * t.extent[i - 1];
+    t.padded_stride[i] = t.padded_stride[i - 1] * (t.extent[i - 1] + 1);
+  }
+  t.padded = d ? t.padded_stride[d - 1] * (t.extent[d - 1] + 1) : 1;
+  if (t.padded >= (std::uint64_t{1} << 32)) return std::nullopt;
+  degree.assign(t.states, 0);
+  t.union_offsets.assign(t.states + 1, 0);
+
+  std::map<std::vector<std::uint32_t>, std::size_t> group_of;
+  // Shapes packed into one word when they fit (the usual case), for a hash lookup.
+  std::unordered_map<std::uint64_t, std::size_t> packed_group_of;
+  const unsigned width_bits = d ? static_cast<unsigned>(64 / d) : 64;
+  bool packable = d <= 64;
+  for (std::uint64_t e : t.extent) packable = packable && (width_bits >= 64 || e < (std::uint64_t{1} << width_bits));
+  std::vector<std::uint32_t> widths(d), last_widths[2];
+  std::size_t last_group[2] = {0, 0};
+  auto add = [&](std::uint64_t state, const std::uint32_t* lo, const std::uint32_t* hi, int minus) {
+    std::uint64_t corner = 0;
+    for (std::size_t i = 0; i < d; ++i) {
+      widths[i] = hi[i] - lo[i] + 1;
+      corner += lo[i] * t.padded_stride[i];  // the padded position of lo - 1
+    }
+    // Consecutive terms mostly share their shape: remember the last one of each sign.
+    if (widths != last_widths[minus]) {
+      std::size_t id = t.groups.size();
+      if (packable) {
+        std::uint64_t key = 0;
+        for (std::size_t i = 0; i < d; ++i) key |= static_cast<std::uint64_t>(widths[i]) << (i * width_bits);
+        id = packed_group_of.try_emplace(key, id).first->second;
+      } else {
+        id = group_of.try_emplace(widths, id).first->second;
+      }
+      if (id == t.groups.size()) t.groups.push_back({widths, {}, {}, {}, {}});
+      last_widths[minus] = widths;
+      last_group[minus] = id;
+    }
+    BoxTerms::Group& g = t.groups[last_group[minus]];
+    (minus ? g.minus_state : g.plus_state).push_back(static_cast<std::uint32_t>(state));
+    (minus ? g.minus_corner : g.plus_corner).push_back(static_cast<std::uint32_t>(corner));
+  };
+
+  std::vector<std::uint32_t> cells, at(d), meet(2 * d);
+  __extension__ typedef unsigned __int128 Wide;
+  Wide total_cells = 0;
+  bool too_many = false;
+  b.for_each_state([&](std::uint64_t x, const std::uint32_t*, const std::uint32_t* boxes, std::size_t n) {
+    std::uint64_t total = 0;
+    for (std::size_t k = 0; k < n; ++k) total += box_cells(boxes + k * 2 * d, d);
+    degree[x] = total;
+    total_cells += total;
+    if (d <= max_corner_dimension && is_chain(boxes, n, d)) {
+      const std::uint32_t* previous = boxes;
+      for (std::size_t k = 0; k < n; ++k) {
+        const std::uint32_t* box = boxes + k * 2 * d;
+        if (k != 0 && same_box(box, previous, d)) continue;
+        add(x, box, box + d, 0);
+        if (k != 0) {
+          bool empty = false;
+          for (std::size_t i = 0; i < d; ++i) {
+            meet[i] = std::max(box[i], previous[i]);
+            meet[d + i] = std::min(box[d + i], previous[d + i]);
+            empty = empty || meet[i] > meet[d + i];
+          }
+          if (!empty) add(x, meet.data(), meet.data() + d, 1);
+        }
+        previous = box;
+      }
+    } else {
+      if (t.union_cells.size() + total > max_union_cells) {
+        too_many = true;
+        return false;
+      }
+      cells.clear();
+      for (std::size_t k = 0; k < n; ++k) {
+        const std::uint32_t* lo = boxes + k * 2 * d;
+        const std::uint32_t* hi = lo + d;
+        std::copy(lo, lo + d, at.begin());
+        while (true) {
+          std::uint64_t flat = 0;
+          for (std::size_t i = 0; i < d; ++i) flat += at[i] * t.stride[i];
+          cells.push_back(static_cast<std::uint32_t>(flat));
+          std::size_t i = 0;
+          while (i < d && at[i] == hi[i]) at[i] = lo[i], ++i;
+          if (i == d) break;
+          ++at[i];
+        }
+      }
+      std::sort(cells.begin(), cells.end());
+      cells.erase(std::unique(cells.begin(), cells.end()), cells.end());
+      t.union_cells.insert(t.union_cells.end(), cells.begin(), cells.end());
+    }
+    t.union_offsets[x + 1] = t.union_cells.size();
+    return true;
+  });
+  if (too_many) return std::nullopt;
+  // union_offsets of states after the last one visited (none) stay monotone.
+  transitions = Count(static_cast<std::uint64_t>(total_cells >> 64)) << 64;
+  transitions += static_cast<std::uint64_t>(total_cells);
+  return t;
+}
+
+bool windowed(const BoxTerms& t, const BoxTerms::Group& g) {
+  return static_cast<double>(g.size()) > t.window_cost * static_cast<double>(t.padded);
+}
+
+void forward_terms(const BoxTerms& t, const std::vector<const std::vector<Weight>*>& v, std::vector<std::vector<Weight>>& out) {
+  const std::size_t k_count = v.size();
+  out.assign(k_count, std::vector<Weight>(t.states, 0));
+  parallel_ranges(t.states, [&](std::uint64_t first, std::uint64_t last) {
+    for (std::size_t k = 0; k < k_count; ++k) {
+      for (std::uint64_t x = first; x < last; ++x) {
+        Weight sum = 0;
+        for (std::uint64_t i = t.union_offsets[x]; i < t.union_offsets[x + 1]; ++i) sum += (*v[k])[t.union_cells[i]];
+        out[k][x] = sum;
+      }
+    }
+  });
+  if (t.groups.empty()) return;
+  if (k_count == 1) {
+    forward_groups<1>(t, v, out);
+  } else if (k_count == 2) {
+    forward_groups<2>(t, v, out);
+  } else {
+    for (std::size_t k = 0; k < k_count; ++k) {
+      std::vector<std::vector<Weight>> one(1, std::move(out[k]));
+      forward_groups<1>(t, {v[k]}, one);
+      out[k] = std::move(one[0]);
+    }
+  }
+}
+
+}  // namespace sense

@@ -1,0 +1,57 @@
+#pragma once
+// The plant graph π(F) of a box abstraction as signed boxes, for A·v without
+// the edges (DESIGN.md 4.0, the explicit side of the counts).
+//
+// A state whose boxes, in input order, move monotonically along every axis (a
+// "chain") has B_i ∩ B_j ⊆ B_k for i < k < j: the boxes holding a cell are
+// consecutive, so its union is Σ B_i - Σ (B_i ∩ B_i+1). Terms are grouped by
+// shape (the widths). A term's sum is 2^d corners of the prefix sums of v, on
+// a grid padded with a zero layer below every axis so that no corner needs a
+// test; for a shape used often, the sums of every position are computed in
+// one sequential pass first and each term is one lookup. States whose boxes
+// are no chain keep the cells of their union.
+#include <sense/export.hpp>
+#include <sense/plant_graph.hpp>
+
+#include <cstdint>
+#include <optional>
+#include <vector>
+
+namespace sense {
+
+struct PlantBoxes;
+
+struct BoxTerms {
+  struct Group {
+    std::vector<std::uint32_t> widths;
+    std::vector<std::uint32_t> plus_state, plus_corner;    // + the sum over the box with this corner (padded lower corner)
+    std::vector<std::uint32_t> minus_state, minus_corner;  // - the same
+    std::size_t size() const { return plus_state.size() + minus_state.size(); }
+  };
+  std::vector<std::uint64_t> extent, stride;
+  std::uint64_t states = 0;
+  std::vector<std::uint64_t> padded_stride;  // extents + 1: cell c sits at Σ (c_i + 1) padded_stride_i
+  std::uint64_t padded = 0;
+  std::vector<Group> groups;
+  std::vector<std::uint64_t> union_offsets;  // per state: its cells (non-chains only) in union_cells
+  std::vector<std::uint32_t> union_cells;
+  // A group is summed position by position first when size > window_cost ·
+  // padded: both cost 2^d lookups per element, but the pass over positions
+  // reads memory in order and a term's corners are scattered (measured on
+  // Inver: about 4 times faster); tests force either way.
+  double window_cost = 0.25;
+};
+
+// The terms of `boxes`, deg(x) = Σ cells per state and |F| = Σ deg; nothing
+// when the padded grid has 2^32 points or more or the non-chain states would
+// need too many cells.
+SENSE_API std::optional<BoxTerms> box_terms(const PlantBoxes& boxes, std::vector<std::uint64_t>& degree, Count& transitions);
+
+// Whether forward_terms computes the group's sums at every position first.
+SENSE_API bool windowed(const BoxTerms& terms, const BoxTerms::Group& group);
+
+// out[k] = A v[k] modulo 2^128 (exact when Σ v[k] < 2^128, which the caller checks).
+SENSE_API void forward_terms(const BoxTerms& terms, const std::vector<const std::vector<PlantGraph::Weight>*>& v,
+                   std::vector<std::vector<PlantGraph::Weight>>& out);
+
+}  // namespace sense
