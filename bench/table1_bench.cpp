@@ -6,9 +6,11 @@
 //                      [--order interleaved|inputs-below]
 #include <sense/huge_pages.hpp>
 #include <sense/abstraction.hpp>
+#include <sense/archive.hpp>
 #include <sense/context.hpp>
 #include <sense/ncs_model.hpp>
 #include <sense/plugin/rule.hpp>
+#include <sense/plant_model.hpp>
 #include <sense/plugin_registry.hpp>
 #include <sense/problem.hpp>
 
@@ -42,35 +44,57 @@ const std::vector<std::pair<int, int>> pairs = {{2, 2}, {2, 3}, {2, 4}, {2, 5}, 
 
 double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 
-// One expansion in a forked child: a cold plant model (no cached plant graph
-// or projection) and BuDDy caches holding the abstraction's operations only,
-// as in a fresh `sense-engine expand`. Gives "count,seconds,nodes,mono nodes,
-// mono seconds,peak RSS", or nothing when the child fails or runs out of time.
-std::optional<std::vector<std::string>> measure(const sense::PlantAbstraction& a, double tau, const sense::Rule& rule,
-                                                const sense::Options& options, const sense::DelayBounds& d,
+// Cell mode (`--cell plant.sense N M ours|sense [--monolithic]`): one
+// expansion in a fresh process, from the plant file as `sense-engine expand`
+// reads it (the boxes still encoded), nothing cached and no inherited BDD
+// tables. Times the construction with its exact count, not the file read.
+// Prints "count,seconds,nodes,mono nodes,mono seconds,peak RSS".
+int run_cell(const fs::path& file, int n, int m, const std::string& variant, bool monolithic) {
+  sense::Context::init({});
+  const sense::PluginRegistry registry;
+  const sense::Archive archive = sense::read_archive(file, sense::Context::get());
+  const sense::PlantModel pm = sense::plant_model_from(archive);
+  const auto rule = registry.create_as<sense::Rule>(sense::PluginKind::rule, "prolonged");
+  const auto options = variant == "sense"
+                           ? sense::Options::validate(rule->options(), {{"compat", std::string("sense")}}, "prolonged")
+                           : sense::Options::validate(rule->options(), {{"order", variable_order}}, "prolonged");
+  auto t = Clock::now();
+  const sense::NcsModel model = rule->expand({pm, {n, n, m, m}, std::nullopt}, options, sense::Context::get());
+  const sense::Count count = model.transitions();
+  const double seconds = since(t);
+  std::string mono_nodes, mono_seconds;
+  if (monolithic) {
+    t = Clock::now();
+    const bdd r = model.monolithic();
+    mono_seconds = fmt::format("{:.3f}", since(t));
+    mono_nodes = std::to_string(bdd_nodecount(r));
+  }
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  std::cout << fmt::format("{},{:.3f},{},{},{},{:.0f}\n", count.str(), seconds, model.nodes(), mono_nodes, mono_seconds,
+                           static_cast<double>(usage.ru_maxrss) / 1024)
+            << std::flush;
+  return 0;
+}
+
+// One cell in a fresh process (this program in cell mode); nothing when it
+// fails or runs out of time.
+std::optional<std::vector<std::string>> measure(const fs::path& plant_file, int n, int m, const std::string& variant,
                                                 bool monolithic, double limit) {
   const sense::bench::ChildOutput child = sense::bench::run_in_child(
       [&](int fd) {
-        const sense::PlantModel pm = sense::plant_model_of(a, tau);
-        auto t = Clock::now();
-        const sense::NcsModel model = rule.expand({pm, d, std::nullopt}, options, sense::Context::get());
-        const sense::Count count = model.transitions();
-        const double seconds = since(t);
-        std::string mono_nodes, mono_seconds;
-        if (monolithic) {
-          t = Clock::now();
-          const bdd r = model.monolithic();
-          mono_seconds = fmt::format("{:.3f}", since(t));
-          mono_nodes = std::to_string(bdd_nodecount(r));
-        }
-        rusage usage{};
-        getrusage(RUSAGE_SELF, &usage);
-        const std::string line = fmt::format("{},{:.3f},{},{},{},{:.0f}\n", count.str(), seconds, model.nodes(), mono_nodes,
-                                             mono_seconds, static_cast<double>(usage.ru_maxrss) / 1024);
-        (void)!write(fd, line.data(), line.size());
+        dup2(fd, STDOUT_FILENO);
+        std::vector<std::string> args = {"sense_bench_table1", "--cell", plant_file.string(), std::to_string(n),
+                                         std::to_string(m), variant, "--order", variable_order};
+        if (monolithic) args.push_back("--monolithic");
+        std::vector<char*> argv;
+        for (std::string& a : args) argv.push_back(a.data());
+        argv.push_back(nullptr);
+        execv("/proc/self/exe", argv.data());
+        _exit(127);
       },
       limit, limit);
-  if (child.timed_out || child.lines.rfind("error", 0) == 0 || child.lines.empty()) return std::nullopt;
+  if (child.timed_out || child.lines.empty() || child.lines.find(',') == std::string::npos) return std::nullopt;
   std::vector<std::string> f;
   std::stringstream fields(child.lines.substr(0, child.lines.find('\n')));
   for (std::string x; std::getline(fields, x, ',');) f.push_back(x);
@@ -88,13 +112,22 @@ void run_case(const std::string& name, const fs::path& file, bool monolithic, do
   const auto start = Clock::now();
   const auto a = sense::abstract_plant(*plant, p.states, p.inputs, sense::removed_cells(p), {}, sense::Context::get());
   const double abstraction_seconds = since(start);
-  const auto rule = registry.create_as<sense::Rule>(sense::PluginKind::rule, "prolonged");
-  const auto ours_options = sense::Options::validate(rule->options(), {{"order", variable_order}}, "prolonged");
-  const auto sense_options = sense::Options::validate(rule->options(), {{"compat", std::string("sense")}}, "prolonged");
+  // The plant file every cell reads, as `sense-engine abstract` writes it.
+  char dir_template[] = "/tmp/sense-table1-XXXXXX";
+  const char* dir = mkdtemp(dir_template);
+  if (!dir) throw std::runtime_error("cannot create a temporary directory");
+  const fs::path plant_file = fs::path(dir) / (name + ".sense");
+  sense::write_archive(plant_file, sense::plant_archive(p, *plant, a));
+  struct Cleanup {
+    fs::path dir;
+    ~Cleanup() {
+      std::error_code ec;
+      fs::remove_all(dir, ec);
+    }
+  } cleanup{dir};
   for (const auto& [n, m] : pairs) {
-    const sense::DelayBounds d{n, n, m, m};
-    const auto ours = measure(a, p.sampling.tau, *rule, ours_options, d, monolithic && n == 2 && m == 2, limit);
-    const auto compat = ours ? measure(a, p.sampling.tau, *rule, sense_options, d, false, limit) : std::nullopt;
+    const auto ours = measure(plant_file, n, m, "ours", monolithic && n == 2 && m == 2, limit);
+    const auto compat = ours ? measure(plant_file, n, m, "sense", false, limit) : std::nullopt;
     std::string line;
     if (!ours || !compat) {
       line = fmt::format("{},{},{},over the {:.0f} s limit\n", name, n, m, limit);
@@ -128,13 +161,29 @@ std::string in_child(const std::string& name, const fs::path& file, bool monolit
 
 int main(int argc, char** argv) {
   sense::use_huge_pages(argv);  // as sense-engine runs
-  const fs::path examples = argc > 1 ? argv[1] : "examples";
-  const fs::path results = argc > 2 ? argv[2] : "bench/results";
+  if (argc >= 6 && std::string(argv[1]) == "--cell") {
+    for (int i = 6; i + 1 < argc; ++i) {
+      if (std::string(argv[i]) == "--order") variable_order = argv[i + 1];
+    }
+    const bool mono = std::string(argv[argc - 1]) == "--monolithic";
+    try {
+      return run_cell(argv[2], std::stoi(argv[3]), std::stoi(argv[4]), argv[5], mono);
+    } catch (const std::exception& e) {
+      std::cerr << "cell: " << e.what() << "\n";
+      return 1;
+    }
+  }
+  fs::path examples = "examples", results = "bench/results";
   std::vector<std::string> cases = {"di", "robot16", "robot64", "jet", "dcdc", "vehi", "inver"};
   bool monolithic = false;
   double pair_limit = 60;
-  for (int i = 3; i < argc; ++i) {
+  int positional = 0;
+  for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
+    if (arg.rfind("--", 0) != 0) {
+      (positional++ == 0 ? examples : results) = arg;
+      continue;
+    }
     if (arg == "--monolithic") monolithic = true;
     if (arg == "--order" && i + 1 < argc) variable_order = argv[++i];
     if (arg == "--limit" && i + 1 < argc) pair_limit = std::stod(argv[++i]);
@@ -150,9 +199,9 @@ int main(int argc, char** argv) {
          "sense_transitions,sense_seconds,sense_bdd_nodes,monolithic_nodes,monolithic_seconds,peak_rss_mib\n";
   std::ofstream md(results / "table1.md");
   md << "# The SENSE paper's Table 1, reproduced\n\n"
-     << "`build/release/bin/sense_bench_table1`: one process per case for the abstraction, then one forked process\n"
-     << "per cell and count, so that every cell starts cold (nothing cached from the cells before it). *ours*: rule\n"
-     << "`prolonged`, transitions over\n"
+     << "`build/release/bin/sense_bench_table1`: one process per case abstracts the plant and writes its plant file;\n"
+     << "then every cell and count runs in a fresh process that reads that file, as `sense-engine expand` does, so\n"
+     << "nothing is cached from the cells before it. *ours*: rule `prolonged`, transitions over\n"
      << "valid codes with channel initialisation (DESIGN.md 4.1); *SENSE*: `compat = \"sense\"`, minterms over all of\n"
      << "SENSE's variables, the number its tool prints. Seconds: construction of the partitioned model and its exact\n"
      << "count (no monolithic relation).\n\n"
