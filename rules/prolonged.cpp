@@ -3,16 +3,12 @@
 // x1 with the oldest buffered action uM. Option compat = "sense" reproduces
 // SENSE's relation and counts exactly (docs/rules.md).
 #include <sense/error.hpp>
-#include <sense/log.hpp>
 #include <sense/ncs_builder.hpp>
 #include <sense/plant_graph.hpp>
 #include <sense/plugin/register.hpp>
 #include <sense/plugin/rule.hpp>
 #include <sense/transfer.hpp>
 
-#include <fmt/format.h>
-
-#include <chrono>
 
 namespace {
 
@@ -31,82 +27,36 @@ bdd first_flag_clear(const NcsModel& m) {
 
 using Weight = PlantGraph::Weight;
 
-std::optional<Count> sum(const std::vector<Weight>& v) {
-  Weight total = 0;
-  for (Weight w : v) {
-    if (total + w < total) return std::nullopt;
-    total += w;
-  }
-  Count out = static_cast<std::uint64_t>(total >> 64);
-  out <<= 64;
-  out += static_cast<std::uint64_t>(total);
-  return out;
-}
-
-// Counts as sums over chains of the explicit plant graph (DESIGN.md 4.0): with
-// v_1 = deg and v_{k+1} = A v_k, W_k = 1ᵀ v_k weighs the chains x_k -> ... -> x_1
-// by the plant transitions out of x1. Ours: |R| = |U|^(M-1) Σ_k a_k W_k with
-// a_k the actions allowed while k slots are filled; |C| = |U|^M Σ_k 1ᵀ A^(k-1) 1_S.
-// SENSE: 2^(Bu M) W_N + Σ_c [c = N-1 or 0 -> 0] (A^c deg)(cell 0), and |U|^M W_N
-// + the same sum on valid codes. On overflow of
-// the 128-bit sums (or without the graph) the model is counted symbolically.
-void count_explicitly(NcsModel& m, const PlantModel& plant, const ExpansionRequest& r, bool compat) {
-  const auto start = std::chrono::steady_clock::now();
+// SENSE's counts as sums over chains of the explicit plant graph (DESIGN.md
+// 4.0; ours: count_by_chains): 2^(Bu M) W_N + Σ_c [c = N-1 or 0 -> 0]
+// (A^c deg)(cell 0) over all codes, and |U|^M W_N + the same sum on valid
+// codes. On overflow of the 128-bit sums (or without the graph) the model is
+// counted symbolically.
+void count_sense(NcsModel& m, const PlantModel& plant) {
   const auto graph = plant_graph(plant);
   if (!graph) return;
-  const auto seconds = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
-  log::detail(fmt::format("count: plant graph ({}) in {:.3f} s", graph->terms ? "boxes" : "edges", seconds()));
-  struct Done {
-    decltype(seconds)& s;
-    ~Done() { log::detail(fmt::format("count: chain sums done at {:.3f} s", s())); }
-  } done{seconds};
   const std::size_t n = m.x_slots.size(), inputs_m = m.u_slots.size();
   const Grid& ug = m.layout->slot(m.input).grid;
   const Count nu = Count(ug.points());
-  std::vector<Weight> w(graph->states), s(graph->states);
-  for (std::uint64_t x = 0; x < graph->states; ++x) {
-    w[x] = graph->degree[x];
-    s[x] = graph->in_state_set[x] ? 1 : 0;
-  }
-  if (compat) {
-    const bool self_loop = graph->has_edge(0, 0);
-    Count q_part = 0;
-    for (std::size_t c = 0; c < n; ++c) {
-      if (c == n - 1 || self_loop) q_part += sum({w[0]}).value();
-      if (c + 1 < n) {
-        auto next = graph->forward(w);
-        if (!next) return;
-        w = std::move(*next);
-      }
-    }
-    const auto total = sum(w);
-    if (!total) return;
-    m.transition_count = (Count(1) << (ug.total_bits() * static_cast<int>(inputs_m))) * *total + q_part;
-    // On valid codes the M free input codes are grid points; during
-    // initialisation every input equals the plant's, which F keeps valid.
-    Count inputs = 1;
-    for (std::size_t i = 0; i < inputs_m; ++i) inputs *= nu;
-    m.valid_transition_count = inputs * *total + q_part;
-    return;
-  }
-  Count power = 1;
-  for (std::size_t i = 1; i < inputs_m; ++i) power *= nu;
-  Count transitions = 0, states = 0;
-  for (std::size_t k = 1; k <= n; ++k) {
-    const Count actions = (k == n || !r.initial_input) ? nu : Count(1);
-    const auto wk = sum(w), sk = sum(s);
-    if (!wk || !sk) return;
-    transitions += actions * *wk;
-    states += *sk;
-    if (k < n) {
-      auto next = graph->forward(w, s);
+  std::vector<Weight> w(graph->degree.begin(), graph->degree.end());
+  const bool self_loop = graph->has_edge(0, 0);
+  Count q_part = 0;
+  for (std::size_t c = 0; c < n; ++c) {
+    if (c == n - 1 || self_loop) q_part += PlantGraph::total({w[0]}).value();
+    if (c + 1 < n) {
+      auto next = graph->forward(w);
       if (!next) return;
-      w = std::move(next->first);
-      s = std::move(next->second);
+      w = std::move(*next);
     }
   }
-  m.transition_count = power * transitions;
-  m.state_count = power * nu * states;
+  const auto total = PlantGraph::total(w);
+  if (!total) return;
+  m.transition_count = (Count(1) << (ug.total_bits() * static_cast<int>(inputs_m))) * *total + q_part;
+  // On valid codes the M free input codes are grid points; during
+  // initialisation every input equals the plant's, which F keeps valid.
+  Count inputs = 1;
+  for (std::size_t i = 0; i < inputs_m; ++i) inputs *= nu;
+  m.valid_transition_count = inputs * *total + q_part;
 }
 
 class Prolonged final : public Rule {
@@ -137,14 +87,14 @@ class Prolonged final : public Rule {
     const std::size_t oldest_input = m.u_slots.back();
     if (compat == "sense") {
       m = sense_compat(std::move(m), r.plant);
-      count_explicitly(m, r.plant, r, true);
+      count_sense(m, r.plant);
       return m;
     }
 
     m.valid_parts = chain_valid_parts(m, r.plant);  // channel initialisation and coherent chains
     m.closed = true;  // successors shift a coherent chain and add a plant step: valid again
     m.step = step_relation(m, plant_step(m, r.plant, oldest_input) & first_flag_clear(m) & frozen_action(m, r));
-    count_explicitly(m, r.plant, r, false);
+    count_by_chains(m, r.plant, r.initial_input.has_value());
     return m;
   }
 

@@ -60,6 +60,15 @@ class TimeVarying final : public Rule {
       g &= flag(m, flags - 1) >> m.layout->point({m.input, Copy::current}, *r.initial_input);
     }
     m.step = step_relation(m, g);
+    // C leaves the delay slots free and G the new delays: every code of them
+    // multiplies the counts of the chains (the applied input is one of the
+    // free input slots whichever it is, so Σ over it gives deg).
+    Count state_factor = 1, fresh_factor = 1;
+    for (std::size_t s : m.delay_slots) state_factor *= m.layout->slot(s).grid.points();
+    for (std::size_t f : m.fresh) {
+      if (f != m.x_slots[0] && (m.q_slots.empty() || f != m.q_slots[0])) fresh_factor *= m.layout->slot(f).grid.points();
+    }
+    count_by_chains(m, r.plant, r.initial_input.has_value(), state_factor, fresh_factor);
     return m;
   }
 };

@@ -13,8 +13,10 @@ namespace sense {
 namespace {
 
 constexpr char box_magic[4] = {'B', 'O', 'X', '1'};
-// magic, d, extents, inputs, states, pairs, raw length
-std::size_t header_size(std::size_t d) { return sizeof box_magic + 8 * (d + 5); }
+// magic, d, extents, inputs, states, pairs, states per block, blocks
+std::size_t header_size(std::size_t d) { return sizeof box_magic + 8 * (d + 6); }
+// States per block: about 64 blocks, none tiny.
+std::uint64_t states_per_block(std::uint64_t states) { return std::max<std::uint64_t>(4096, (states + 63) / 64); }
 
 void put_u64(std::string& out, std::uint64_t v) {
   for (int i = 0; i < 8; ++i) out.push_back(static_cast<char>(v >> (8 * i)));
@@ -106,56 +108,59 @@ std::uint64_t PlantBoxes::states() const noexcept {
   return n;
 }
 
-void PlantBoxes::for_each_state(const Visitor& visit) const {
+void PlantBoxes::for_each_state(const Visitor& visit, std::uint64_t first, std::uint64_t last) const {
   const std::size_t d = dimension();
+  last = std::min(last, states());
+  if (first >= last) return;
   if (!is_encoded()) {
-    for (std::uint64_t s = 0; s + 1 < offsets.size(); ++s) {
+    for (std::uint64_t s = first; s < last; ++s) {
       const std::uint64_t begin = offsets[s];
       if (!visit(s, input.data() + begin, bounds.data() + begin * 2 * d, offsets[s + 1] - begin)) return;
     }
     return;
   }
-  std::size_t pos = sizeof box_magic + 8 * (d + 2);  // the state count
-  const std::uint64_t n_states = read_u64(encoded, pos, source), n_pairs = read_u64(encoded, pos, source);
-  const std::uint64_t raw_size = read_u64(encoded, pos, source);
-  Inflater in(std::string_view(encoded).substr(pos), raw_size, source);
   std::vector<std::uint32_t> in_state, box;
   std::vector<std::int64_t> ref(d);
-  std::uint64_t seen = 0;
-  for (std::uint64_t s = 0; s < n_states; ++s) {
-    const std::uint64_t n = in.varint();
-    if (n > inputs || seen + n > n_pairs) corrupted(source, "more pairs than its header says");
-    seen += n;
-    std::uint64_t rest = s;
-    for (std::size_t i = 0; i < d; ++i) {
-      ref[i] = static_cast<std::int64_t>(rest % extent[i]);
-      rest /= extent[i];
-    }
-    in_state.resize(n);
-    box.resize(n * 2 * d);
-    std::uint64_t next_input = 0;
-    for (std::uint64_t k = 0; k < n; ++k) {
-      const std::uint64_t u = next_input + in.varint();
-      if (u >= inputs) corrupted(source, "an input outside the input grid");
-      in_state[k] = static_cast<std::uint32_t>(u);
-      next_input = u + 1;
-      std::uint32_t* lo = &box[k * 2 * d];
+  for (std::uint64_t block = first / block_states; block * block_states < last; ++block) {
+    const Block& bl = blocks[block];
+    Inflater in(std::string_view(encoded).substr(bl.offset, bl.packed), bl.raw, source);
+    const std::uint64_t begin = block * block_states, end = std::min(states(), begin + block_states);
+    std::uint64_t seen = 0;
+    for (std::uint64_t s = begin; s < end; ++s) {
+      const std::uint64_t n = in.varint();
+      if (n > inputs || seen + n > bl.pairs) corrupted(source, "more pairs than its header says");
+      seen += n;
+      std::uint64_t rest = s;
       for (std::size_t i = 0; i < d; ++i) {
-        const std::int64_t l = ref[i] + unzigzag(in.varint());
-        if (l < 0 || static_cast<std::uint64_t>(l) >= extent[i]) corrupted(source, "a box outside the state grid");
-        lo[i] = static_cast<std::uint32_t>(l);
-        ref[i] = l;
+        ref[i] = static_cast<std::int64_t>(rest % extent[i]);
+        rest /= extent[i];
       }
-      for (std::size_t i = 0; i < d; ++i) {
-        const std::uint64_t h = lo[i] + in.varint();
-        if (h >= extent[i]) corrupted(source, "a box outside the state grid");
-        lo[d + i] = static_cast<std::uint32_t>(h);
+      in_state.resize(n);
+      box.resize(n * 2 * d);
+      std::uint64_t next_input = 0;
+      for (std::uint64_t k = 0; k < n; ++k) {
+        const std::uint64_t u = next_input + in.varint();
+        if (u >= inputs) corrupted(source, "an input outside the input grid");
+        in_state[k] = static_cast<std::uint32_t>(u);
+        next_input = u + 1;
+        std::uint32_t* lo = &box[k * 2 * d];
+        for (std::size_t i = 0; i < d; ++i) {
+          const std::int64_t l = ref[i] + unzigzag(in.varint());
+          if (l < 0 || static_cast<std::uint64_t>(l) >= extent[i]) corrupted(source, "a box outside the state grid");
+          lo[i] = static_cast<std::uint32_t>(l);
+          ref[i] = l;
+        }
+        for (std::size_t i = 0; i < d; ++i) {
+          const std::uint64_t h = lo[i] + in.varint();
+          if (h >= extent[i]) corrupted(source, "a box outside the state grid");
+          lo[d + i] = static_cast<std::uint32_t>(h);
+        }
       }
+      if (s >= first && s < last && !visit(s, in_state.data(), box.data(), n)) return;
     }
-    if (!visit(s, in_state.data(), box.data(), n)) return;
+    if (seen != bl.pairs) corrupted(source, "fewer pairs than its header says");
+    in.finish();
   }
-  if (seen != n_pairs) corrupted(source, "fewer pairs than its header says");
-  in.finish();
 }
 
 Count PlantBoxes::transitions() const {
@@ -187,45 +192,57 @@ Count PlantBoxes::transitions() const {
 // and each width. Deflate then squeezes the repetition out.
 std::string encode_boxes(const PlantBoxes& b) {
   const std::size_t d = b.dimension();
-  std::string raw;
-  raw.reserve(static_cast<std::size_t>(b.pairs()) * (1 + 2 * d) + b.states());
+  const std::uint64_t per_block = states_per_block(b.states());
+  const std::uint64_t block_count = (b.states() + per_block - 1) / per_block;
+  std::string table, data;
   std::vector<std::int64_t> ref(d);
-  b.for_each_state([&](std::uint64_t s, const std::uint32_t* input, const std::uint32_t* bounds, std::size_t n) {
-    put_varint(raw, n);
-    std::uint64_t rest = s;
-    for (std::size_t i = 0; i < d; ++i) {
-      ref[i] = static_cast<std::int64_t>(rest % b.extent[i]);
-      rest /= b.extent[i];
+  for (std::uint64_t block = 0; block < block_count; ++block) {
+    std::string raw;
+    std::uint64_t pairs = 0;
+    b.for_each_state(
+        [&](std::uint64_t s, const std::uint32_t* input, const std::uint32_t* bounds, std::size_t n) {
+          put_varint(raw, n);
+          pairs += n;
+          std::uint64_t rest = s;
+          for (std::size_t i = 0; i < d; ++i) {
+            ref[i] = static_cast<std::int64_t>(rest % b.extent[i]);
+            rest /= b.extent[i];
+          }
+          std::uint64_t next_input = 0;
+          for (std::size_t k = 0; k < n; ++k) {
+            put_varint(raw, input[k] - next_input);
+            next_input = static_cast<std::uint64_t>(input[k]) + 1;
+            const std::uint32_t* lo = bounds + k * 2 * d;
+            for (std::size_t i = 0; i < d; ++i) {
+              put_varint(raw, zigzag(static_cast<std::int64_t>(lo[i]) - ref[i]));
+              ref[i] = lo[i];
+            }
+            for (std::size_t i = 0; i < d; ++i) put_varint(raw, lo[d + i] - lo[i]);
+          }
+          return true;
+        },
+        block * per_block, (block + 1) * per_block);
+    uLongf packed = compressBound(static_cast<uLong>(raw.size()));
+    const std::size_t at = data.size();
+    data.resize(at + packed);
+    if (compress2(reinterpret_cast<Bytef*>(data.data() + at), &packed, reinterpret_cast<const Bytef*>(raw.data()),
+                  static_cast<uLong>(raw.size()), 6) != Z_OK) {
+      throw Error("internal: compressing the successor boxes failed", ErrorCategory::internal);
     }
-    std::uint64_t next_input = 0;
-    for (std::size_t k = 0; k < n; ++k) {
-      put_varint(raw, input[k] - next_input);
-      next_input = static_cast<std::uint64_t>(input[k]) + 1;
-      const std::uint32_t* lo = bounds + k * 2 * d;
-      for (std::size_t i = 0; i < d; ++i) {
-        put_varint(raw, zigzag(static_cast<std::int64_t>(lo[i]) - ref[i]));
-        ref[i] = lo[i];
-      }
-      for (std::size_t i = 0; i < d; ++i) put_varint(raw, lo[d + i] - lo[i]);
-    }
-    return true;
-  });
+    data.resize(at + packed);
+    put_u64(table, raw.size());
+    put_u64(table, packed);
+    put_u64(table, pairs);
+  }
   std::string out(box_magic, sizeof box_magic);
   put_u64(out, d);
   for (std::uint64_t e : b.extent) put_u64(out, e);
   put_u64(out, b.inputs);
   put_u64(out, b.states());
   put_u64(out, b.pairs());
-  put_u64(out, raw.size());
-  uLongf packed = compressBound(static_cast<uLong>(raw.size()));
-  const std::size_t header = out.size();
-  out.resize(header + packed);
-  if (compress2(reinterpret_cast<Bytef*>(out.data() + header), &packed, reinterpret_cast<const Bytef*>(raw.data()),
-                static_cast<uLong>(raw.size()), 6) != Z_OK) {
-    throw Error("internal: compressing the successor boxes failed", ErrorCategory::internal);
-  }
-  out.resize(header + packed);
-  return out;
+  put_u64(out, per_block);
+  put_u64(out, block_count);
+  return out + table + data;
 }
 
 PlantBoxes encoded_boxes(std::string bytes, const Grid& xg, const Grid& ug, std::string source) {
@@ -246,10 +263,29 @@ PlantBoxes encoded_boxes(std::string bytes, const Grid& xg, const Grid& ug, std:
   b.inputs = read_u64(bytes, pos, source);
   if (b.inputs != ug.points()) corrupted(source, fmt::format("{} inputs, the input grid {}", b.inputs, ug.points()));
   const std::uint64_t states = read_u64(bytes, pos, source), pairs = read_u64(bytes, pos, source);
-  const std::uint64_t raw_size = read_u64(bytes, pos, source);
+  b.block_states = read_u64(bytes, pos, source);
+  const std::uint64_t block_count = read_u64(bytes, pos, source);
   if (states != xg.points()) corrupted(source, fmt::format("{} states, the state grid {}", states, xg.points()));
   if (pairs > states * b.inputs) corrupted(source, fmt::format("{} pairs, more than states times inputs", pairs));
-  if (raw_size > (pairs * (1 + 2 * d) + states) * 10) corrupted(source, "an impossible length");
+  if (b.block_states == 0 || block_count != (states + b.block_states - 1) / b.block_states) {
+    corrupted(source, "an impossible block table");
+  }
+  if ((bytes.size() - pos) / 24 < block_count) corrupted(source, "ended early");
+  std::uint64_t offset = pos + 24 * block_count, total_pairs = 0;
+  for (std::uint64_t i = 0; i < block_count; ++i) {
+    PlantBoxes::Block bl;
+    bl.raw = read_u64(bytes, pos, source);
+    bl.packed = read_u64(bytes, pos, source);
+    bl.pairs = read_u64(bytes, pos, source);
+    bl.offset = offset;
+    if (bl.packed > bytes.size() - offset) corrupted(source, "ended early");
+    if (bl.pairs > pairs || bl.raw > (bl.pairs * (1 + 2 * d) + b.block_states) * 10) corrupted(source, "an impossible block table");
+    offset += bl.packed;
+    total_pairs += bl.pairs;
+    b.blocks.push_back(bl);
+  }
+  if (total_pairs != pairs) corrupted(source, "an impossible block table");
+  if (offset != bytes.size()) corrupted(source, "bytes after its last block");
   b.encoded_pairs = pairs;
   b.encoded = std::move(bytes);
   b.source = std::move(source);

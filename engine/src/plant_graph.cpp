@@ -105,6 +105,18 @@ std::optional<std::pair<std::vector<PlantGraph::Weight>, std::vector<PlantGraph:
   return std::make_pair(std::move((*out)[0]), std::move((*out)[1]));
 }
 
+std::optional<Count> PlantGraph::total(const std::vector<Weight>& v) {
+  Weight sum = 0;
+  for (Weight w : v) {
+    if (sum + w < sum) return std::nullopt;
+    sum += w;
+  }
+  Count out = static_cast<std::uint64_t>(sum >> 64);
+  out <<= 64;
+  out += static_cast<std::uint64_t>(sum);
+  return out;
+}
+
 bool PlantGraph::has_edge(std::uint64_t from, std::uint64_t to) const {
   if (!boxes) {
     const auto begin = targets.begin() + static_cast<long>(offsets[from]);

@@ -237,7 +237,10 @@ TEST(Ncs, TimeVaryingAgreesWithTheExplicitConstruction) {
     const auto expected = explicit_ncs(p, d, 0);
     ASSERT_EQ(symbolic(model), expected) << d.sc_min << ":" << d.sc_max << "," << d.ca_min << ":" << d.ca_max;
     EXPECT_GT(expected.size(), 50u);
+    ASSERT_TRUE(model.transition_count.has_value());  // chain sums, times the delay codes
     EXPECT_EQ(model.transitions(), expected.size());
+    EXPECT_EQ(model.transitions_symbolic(), expected.size());
+    EXPECT_EQ(model.states(), model.states_symbolic());
   }
 }
 

@@ -225,6 +225,33 @@ TEST(PlantBoxes, TheSectionRoundTripsAndRefusesDamage) {
   EXPECT_NE(message_of([&] { encoded_boxes(bytes, xg, test::box_grid({3}), "p.sense"); }).find("4 inputs"), std::string::npos);
 }
 
+TEST(PlantBoxes, LargePlantsDecodeInBlocksOnThreads) {
+  std::mt19937_64 rng(75);
+  const BoxPlant p = random_box_plant(rng, {100, 90}, 3);  // 9,000 states: 3 blocks, 2 ranges
+  const Grid& xg = p.with_boxes.layout->slot(0).grid;
+  const Grid& ug = p.with_boxes.layout->slot(1).grid;
+  PlantModel encoded = p.without_boxes;
+  encoded.boxes = std::make_shared<const PlantBoxes>(encoded_boxes(encode_boxes(*p.boxes), xg, ug, "big.sense"));
+  ASSERT_GT(encoded.boxes->blocks.size(), 2u);
+  EXPECT_EQ(materialize(*encoded.boxes).bounds, p.boxes->bounds);
+  const auto from_file = plant_graph(encoded), in_memory = plant_graph(p.with_boxes), plain = plant_graph(p.without_boxes);
+  EXPECT_EQ(from_file->degree, plain->degree);
+  EXPECT_EQ(in_memory->degree, plain->degree);
+  const auto v = random_vector(rng, plain->states);
+  EXPECT_EQ(*from_file->forward(v), *plain->forward(v));
+  EXPECT_EQ(*in_memory->forward(v), *plain->forward(v));
+  // A range that starts inside a block decodes from the block's start.
+  std::uint64_t visited = 0;
+  encoded.boxes->for_each_state(
+      [&](std::uint64_t s, const std::uint32_t*, const std::uint32_t*, std::size_t n) {
+        EXPECT_EQ(n, p.boxes->offsets[s + 1] - p.boxes->offsets[s]);
+        ++visited;
+        return true;
+      },
+      5000, 5100);
+  EXPECT_EQ(visited, 100u);
+}
+
 TEST(PlantBoxes, PlantFilesCarryTheBoxes) {
   const Problem problem = load_problem(std::string(SENSE_EXAMPLES_DIR) + "/di.toml");
   const auto plant = make_plant(problem, test::registry());

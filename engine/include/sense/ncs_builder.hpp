@@ -46,6 +46,16 @@ SENSE_API bdd plant_step(const NcsModel& m, const PlantModel& plant, std::size_t
 // as well would multiply G by every other slot's code check (Inver (4,2):
 // 4.35 M nodes and 30 s instead of 0.8 M nodes).
 SENSE_API bdd step_relation(const NcsModel& m, const bdd& g);
+// Exact counts of a prolonged-family model as sums over chains of the explicit
+// plant graph (DESIGN.md 4.0), into m.transition_count and m.state_count:
+// |R| = |U|^(M-1) Σ_k a_k W_k · state_factor · fresh_factor and |C| = |U|^M
+// Σ_k S_k · state_factor, where W_k = 1ᵀA^(k-1)deg, S_k = 1ᵀA^(k-1)1_S, a_k
+// the actions allowed while k state slots are filled (1 while the action is
+// frozen), state_factor the codes of current slots C leaves free (delay
+// slots) and fresh_factor those of fresh slots G leaves free. Leaves the
+// counts unset (symbolic counting) without a plant graph or beyond 2^128.
+SENSE_API void count_by_chains(NcsModel& m, const PlantModel& plant, bool frozen_action, const Count& state_factor = 1,
+                               const Count& fresh_factor = 1);
 // π(F)(x_{i+1} -> x_i): some input leads from the older to the newer state (i is 0-based).
 SENSE_API bdd chain_link(const NcsModel& m, const PlantModel& plant, std::size_t i);
 // x1 lies in the plant's state set (obstacle cells are no states).

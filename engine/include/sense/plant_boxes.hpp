@@ -29,10 +29,16 @@ struct SENSE_API PlantBoxes {
   std::vector<std::uint64_t> offsets;  // pairs of state s (flat index, axis 0 fastest): [offsets[s], offsets[s+1])
   std::vector<std::uint32_t> input;    // per pair: flat input index, increasing within a state
   std::vector<std::uint32_t> bounds;   // per pair: 2d cell indices, lo[0..d) then hi[0..d)
-  // Encoded (offsets, input and bounds empty):
+  // Encoded (offsets, input and bounds empty), in blocks of block_states
+  // states compressed one by one, so that threads can decode ranges:
   std::string encoded;
   std::string source;                  // the file, for "is corrupted" messages
   std::uint64_t encoded_pairs = 0;
+  std::uint64_t block_states = 0;
+  struct Block {
+    std::uint64_t offset = 0, packed = 0, raw = 0, pairs = 0;  // offset of its bytes in `encoded`
+  };
+  std::vector<Block> blocks;
 
   bool is_encoded() const noexcept { return !encoded.empty(); }
   std::size_t dimension() const noexcept { return extent.size(); }
@@ -42,11 +48,15 @@ struct SENSE_API PlantBoxes {
   const std::uint32_t* lo(std::uint64_t pair) const noexcept { return &bounds[pair * 2 * dimension()]; }
   const std::uint32_t* hi(std::uint64_t pair) const noexcept { return lo(pair) + dimension(); }
 
-  // visit(state, inputs, bounds, n) for every state in order, n pairs each
-  // (bounds: 2d per pair, lo then hi); stops when visit returns false. An
-  // encoded form is checked as it is decoded: damage throws sense::Error.
+  // visit(state, inputs, bounds, n) for every state of [first, last) in order,
+  // n pairs each (bounds: 2d per pair, lo then hi); stops when visit returns
+  // false. An encoded form is checked as it is decoded: damage throws
+  // sense::Error. Ranges that start on a block boundary decode nothing twice.
   using Visitor = std::function<bool(std::uint64_t, const std::uint32_t*, const std::uint32_t*, std::size_t)>;
-  void for_each_state(const Visitor& visit) const;
+  void for_each_state(const Visitor& visit) const { for_each_state(visit, 0, states()); }
+  void for_each_state(const Visitor& visit, std::uint64_t first, std::uint64_t last) const;
+  // Where ranges for threads should start: block boundaries (1 when materialized).
+  std::uint64_t range_granularity() const noexcept { return is_encoded() ? block_states : 1; }
   Count transitions() const;  // |F|
 };
 

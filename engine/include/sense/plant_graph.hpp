@@ -35,6 +35,8 @@ struct SENSE_API PlantGraph {
   std::optional<std::pair<std::vector<Weight>, std::vector<Weight>>> forward(const std::vector<Weight>& v,
                                                                              const std::vector<Weight>& w) const;
   bool has_edge(std::uint64_t from, std::uint64_t to) const;
+  // Σ v exactly; nothing beyond 2^128.
+  static std::optional<Count> total(const std::vector<Weight>& v);
 
   // Enumerated edges: the CSR of π(F).
   std::vector<std::uint64_t> offsets, targets;

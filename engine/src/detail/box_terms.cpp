@@ -3,6 +3,7 @@
 #include <sense/plant_boxes.hpp>
 
 #include <algorithm>
+#include <exception>
 #include <map>
 #include <mutex>
 #include <thread>
@@ -158,23 +159,21 @@ void forward_groups(const BoxTerms& t, const std::vector<const std::vector<Weigh
 
 }  // namespace
 
-std::optional<BoxTerms> box_terms(const PlantBoxes& b, std::vector<std::uint64_t>& degree, Count& transitions) {
-  const std::size_t d = b.dimension();
-  BoxTerms t;
-  t.extent = b.extent;
-  t.states = b.states();
-  if (t.states >= (std::uint64_t{1} << 32)) return std::nullopt;
-  t.stride.assign(d, 1);
-  t.padded_stride.assign(d, 1);
-  for (std::size_t i = 1; i < d; ++i) {
-    t.stride[i] = t.stride[i - 1] * t.extent[i - 1];
-    t.padded_stride[i] = t.padded_stride[i - 1] * (t.extent[i - 1] + 1);
-  }
-  t.padded = d ? t.padded_stride[d - 1] * (t.extent[d - 1] + 1) : 1;
-  if (t.padded >= (std::uint64_t{1} << 32)) return std::nullopt;
-  degree.assign(t.states, 0);
-  t.union_offsets.assign(t.states + 1, 0);
+// The terms of the states [first, last): groups of their own (state order),
+// the cells of non-chain states, and Σ cells; deg and the per-state cell
+// counts (in union_offsets[x + 1]) are written directly.
+__extension__ typedef unsigned __int128 Wide;
 
+struct RangeTerms {
+  std::vector<BoxTerms::Group> groups;
+  std::vector<std::uint32_t> union_cells;
+  Wide cells = 0;
+  bool too_many = false;
+};
+
+void build_range(const PlantBoxes& b, BoxTerms& t, std::uint64_t first, std::uint64_t last,
+                 std::vector<std::uint64_t>& degree, RangeTerms& part) {
+  const std::size_t d = b.dimension();
   std::map<std::vector<std::uint32_t>, std::size_t> group_of;
   // Shapes packed into one word when they fit (the usual case), for a hash lookup.
   std::unordered_map<std::uint64_t, std::size_t> packed_group_of;
@@ -191,7 +190,7 @@ std::optional<BoxTerms> box_terms(const PlantBoxes& b, std::vector<std::uint64_t
     }
     // Consecutive terms mostly share their shape: remember the last one of each sign.
     if (widths != last_widths[minus]) {
-      std::size_t id = t.groups.size();
+      std::size_t id = part.groups.size();
       if (packable) {
         std::uint64_t key = 0;
         for (std::size_t i = 0; i < d; ++i) key |= static_cast<std::uint64_t>(widths[i]) << (i * width_bits);
@@ -199,24 +198,21 @@ std::optional<BoxTerms> box_terms(const PlantBoxes& b, std::vector<std::uint64_t
       } else {
         id = group_of.try_emplace(widths, id).first->second;
       }
-      if (id == t.groups.size()) t.groups.push_back({widths, {}, {}, {}, {}});
+      if (id == part.groups.size()) part.groups.push_back({widths, {}, {}, {}, {}});
       last_widths[minus] = widths;
       last_group[minus] = id;
     }
-    BoxTerms::Group& g = t.groups[last_group[minus]];
+    BoxTerms::Group& g = part.groups[last_group[minus]];
     (minus ? g.minus_state : g.plus_state).push_back(static_cast<std::uint32_t>(state));
     (minus ? g.minus_corner : g.plus_corner).push_back(static_cast<std::uint32_t>(corner));
   };
 
   std::vector<std::uint32_t> cells, at(d), meet(2 * d);
-  __extension__ typedef unsigned __int128 Wide;
-  Wide total_cells = 0;
-  bool too_many = false;
   b.for_each_state([&](std::uint64_t x, const std::uint32_t*, const std::uint32_t* boxes, std::size_t n) {
     std::uint64_t total = 0;
     for (std::size_t k = 0; k < n; ++k) total += box_cells(boxes + k * 2 * d, d);
     degree[x] = total;
-    total_cells += total;
+    part.cells += total;
     if (d <= max_corner_dimension && is_chain(boxes, n, d)) {
       const std::uint32_t* previous = boxes;
       for (std::size_t k = 0; k < n; ++k) {
@@ -235,8 +231,8 @@ std::optional<BoxTerms> box_terms(const PlantBoxes& b, std::vector<std::uint64_t
         previous = box;
       }
     } else {
-      if (t.union_cells.size() + total > max_union_cells) {
-        too_many = true;
+      if (part.union_cells.size() + total > max_union_cells) {
+        part.too_many = true;
         return false;
       }
       cells.clear();
@@ -256,13 +252,80 @@ std::optional<BoxTerms> box_terms(const PlantBoxes& b, std::vector<std::uint64_t
       }
       std::sort(cells.begin(), cells.end());
       cells.erase(std::unique(cells.begin(), cells.end()), cells.end());
-      t.union_cells.insert(t.union_cells.end(), cells.begin(), cells.end());
+      part.union_cells.insert(part.union_cells.end(), cells.begin(), cells.end());
+      t.union_offsets[x + 1] = cells.size();
     }
-    t.union_offsets[x + 1] = t.union_cells.size();
     return true;
-  });
-  if (too_many) return std::nullopt;
-  // union_offsets of states after the last one visited (none) stay monotone.
+  }, first, last);
+}
+
+std::optional<BoxTerms> box_terms(const PlantBoxes& b, std::vector<std::uint64_t>& degree, Count& transitions) {
+  const std::size_t d = b.dimension();
+  BoxTerms t;
+  t.extent = b.extent;
+  t.states = b.states();
+  if (t.states >= (std::uint64_t{1} << 32)) return std::nullopt;
+  t.stride.assign(d, 1);
+  t.padded_stride.assign(d, 1);
+  for (std::size_t i = 1; i < d; ++i) {
+    t.stride[i] = t.stride[i - 1] * t.extent[i - 1];
+    t.padded_stride[i] = t.padded_stride[i - 1] * (t.extent[i - 1] + 1);
+  }
+  t.padded = d ? t.padded_stride[d - 1] * (t.extent[d - 1] + 1) : 1;
+  if (t.padded >= (std::uint64_t{1} << 32)) return std::nullopt;
+  degree.assign(t.states, 0);
+  t.union_offsets.assign(t.states + 1, 0);
+
+  // Threads take ranges of states that start on block boundaries; each builds
+  // its own groups, merged in range order so that every group stays in state order.
+  const std::uint64_t grain = b.range_granularity();
+  const unsigned threads = static_cast<unsigned>(std::min<std::uint64_t>(
+      std::max(1u, std::thread::hardware_concurrency()), std::max<std::uint64_t>(1, t.states / std::max<std::uint64_t>(grain, 4096))));
+  std::vector<RangeTerms> parts(threads);
+  std::vector<std::thread> pool;
+  std::vector<std::exception_ptr> errors(threads);
+  for (unsigned k = 0; k < threads; ++k) {
+    const std::uint64_t blocks = (t.states + grain - 1) / grain;
+    const std::uint64_t first = blocks * k / threads * grain, last = std::min(t.states, blocks * (k + 1) / threads * grain);
+    auto work = [&, k, first, last] {
+      try {
+        build_range(b, t, first, last, degree, parts[k]);
+      } catch (...) {
+        errors[k] = std::current_exception();
+      }
+    };
+    if (k + 1 < threads) {
+      pool.emplace_back(work);
+    } else {
+      work();
+    }
+  }
+  for (std::thread& th : pool) th.join();
+  for (const std::exception_ptr& e : errors) {
+    if (e) std::rethrow_exception(e);
+  }
+  Wide total_cells = 0;
+  std::map<std::vector<std::uint32_t>, std::size_t> group_of;
+  for (RangeTerms& part : parts) {
+    if (part.too_many || t.union_cells.size() + part.union_cells.size() > max_union_cells) return std::nullopt;
+    total_cells += part.cells;
+    t.union_cells.insert(t.union_cells.end(), part.union_cells.begin(), part.union_cells.end());
+    for (BoxTerms::Group& g : part.groups) {
+      const auto [it, added] = group_of.try_emplace(g.widths, t.groups.size());
+      if (added) {
+        t.groups.push_back(std::move(g));
+        continue;
+      }
+      BoxTerms::Group& into = t.groups[it->second];
+      into.plus_state.insert(into.plus_state.end(), g.plus_state.begin(), g.plus_state.end());
+      into.plus_corner.insert(into.plus_corner.end(), g.plus_corner.begin(), g.plus_corner.end());
+      into.minus_state.insert(into.minus_state.end(), g.minus_state.begin(), g.minus_state.end());
+      into.minus_corner.insert(into.minus_corner.end(), g.minus_corner.begin(), g.minus_corner.end());
+    }
+    part = RangeTerms{};
+  }
+  // union_offsets[x + 1] holds the cell count of state x: make it offsets.
+  for (std::uint64_t x = 0; x < t.states; ++x) t.union_offsets[x + 1] += t.union_offsets[x];
   transitions = Count(static_cast<std::uint64_t>(total_cells >> 64)) << 64;
   transitions += static_cast<std::uint64_t>(total_cells);
   return t;
