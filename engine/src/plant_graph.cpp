@@ -12,10 +12,9 @@
 #include <fmt/format.h>
 
 #include <algorithm>
-#include <chrono>
 #include <array>
+#include <chrono>
 #include <limits>
-#include <thread>
 
 namespace sense {
 
@@ -52,10 +51,6 @@ std::shared_ptr<PlantGraph> graph_from_boxes(const PlantModel& plant) {
   graph->terms = std::make_shared<const BoxTerms>(std::move(*terms));
   return graph;
 }
-
-}  // namespace
-
-namespace {
 
 template <std::size_t K>
 std::optional<std::array<std::vector<Weight>, K>> forward_all(const PlantGraph& g, const std::array<const std::vector<Weight>*, K>& v) {

@@ -287,6 +287,46 @@ TEST_F(CliExpand, SenseCompatibleCountOfTheDoubleIntegrator) {
   EXPECT_EQ(nlohmann::json::parse(r.out)["transitions"], k["transitions"]);
 }
 
+// The syntax and JSON fields: --sc/--ca, state_bits, transitions over
+// valid codes beside SENSE's count, the monolithic relation's size and time.
+TEST_F(CliExpand, SensorAndActuatorDelaysAndTheSummary) {
+  Result r = run("expand di.sense --rule prolonged --rule-option compat=sense --sc 2 --ca 3 --monolithic -o s.sense --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["transitions_sense"], 56336);
+  EXPECT_TRUE(j["transitions"].is_number());
+  EXPECT_GT(j["state_bits"].get<int>(), 0);
+  EXPECT_LT(j["state_bits"].get<int>(), j["bdd_variables"].get<int>());
+  EXPECT_GT(j["monolithic_nodes"].get<int>(), 0);
+  EXPECT_GE(j["monolithic_seconds"].get<double>(), 0.0);
+  r = run("expand di.sense --rule prolonged --sc 2 --ca 3 -o o.sense --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const nlohmann::json o = nlohmann::json::parse(r.out);
+  EXPECT_FALSE(o.contains("transitions_sense"));
+  EXPECT_FALSE(o.contains("monolithic_seconds"));
+  r = run("expand di.sense --rule prolonged --delays 2,3 -o d.sense --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(nlohmann::json::parse(r.out)["transitions"], o["transitions"]);
+  r = run("expand di.sense --rule time_varying --sc 1:2 --ca 2 -o tv.sense --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(nlohmann::json::parse(r.out)["delays"]["sc"], nlohmann::json::array({1, 2}));
+  // The two forms do not mix, and --sc needs --ca.
+  r = run("expand di.sense --rule prolonged --sc 2 --delays 2,2 -o x.sense");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("not both"), std::string::npos) << r.err;
+  r = run("expand di.sense --rule prolonged --sc 2 -o x.sense");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("--sc and --ca go together"), std::string::npos) << r.err;
+  r = run("expand di.sense --rule prolonged -o x.sense");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("delays are missing"), std::string::npos) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(dir / "x.sense"));
+  // --quiet: no summary on stdout.
+  r = run("-q expand di.sense --rule prolonged --sc 2 --ca 2 -o q.sense");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(r.out, "");
+}
+
 TEST_F(CliExpand, HelpListsTheRulesAndTheirOptions) {
   const Result r = run("expand --help");
   EXPECT_EQ(r.code, 0);
