@@ -181,25 +181,29 @@ void build_range(const PlantBoxes& b, BoxTerms& t, std::uint64_t first, std::uin
   bool packable = d <= 64;
   for (std::uint64_t e : t.extent) packable = packable && (width_bits >= 64 || e < (std::uint64_t{1} << width_bits));
   std::vector<std::uint32_t> widths(d), last_widths[2];
+  std::uint64_t last_key[2] = {0, 0};
+  bool have_last[2] = {false, false};
   std::size_t last_group[2] = {0, 0};
   auto add = [&](std::uint64_t state, const std::uint32_t* lo, const std::uint32_t* hi, int minus) {
-    std::uint64_t corner = 0;
+    std::uint64_t corner = 0, key = 0;
     for (std::size_t i = 0; i < d; ++i) {
       widths[i] = hi[i] - lo[i] + 1;
       corner += lo[i] * t.padded_stride[i];  // the padded position of lo - 1
+      if (packable) key |= static_cast<std::uint64_t>(widths[i]) << (i * width_bits);
     }
     // Consecutive terms mostly share their shape: remember the last one of each sign.
-    if (widths != last_widths[minus]) {
+    const bool same = have_last[minus] && (packable ? key == last_key[minus] : widths == last_widths[minus]);
+    if (!same) {
+      have_last[minus] = true;
       std::size_t id = part.groups.size();
       if (packable) {
-        std::uint64_t key = 0;
-        for (std::size_t i = 0; i < d; ++i) key |= static_cast<std::uint64_t>(widths[i]) << (i * width_bits);
         id = packed_group_of.try_emplace(key, id).first->second;
+        last_key[minus] = key;
       } else {
         id = group_of.try_emplace(widths, id).first->second;
+        last_widths[minus] = widths;
       }
       if (id == part.groups.size()) part.groups.push_back({widths, {}, {}, {}, {}});
-      last_widths[minus] = widths;
       last_group[minus] = id;
     }
     BoxTerms::Group& g = part.groups[last_group[minus]];
