@@ -81,6 +81,7 @@ class Prolonged final : public Rule {
     spec.flag_current_state = compat == "sense";
     spec.interleave_inputs = interleaved_order(o, "prolonged");
     spec.state_axis_order = state_axis_order(o, "prolonged", r.plant.layout->slot(r.plant.layout->slot_index("x")).grid.dimension());
+    prefetch_plant_graph(r.plant);  // the count's explicit work, beside the BDD work below
     NcsModel m = ncs_skeleton(r.plant, spec, context);
     m.rule = compat == "sense" ? "prolonged (compat sense)" : "prolonged";
     m.delays = d;

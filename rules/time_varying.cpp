@@ -5,6 +5,7 @@
 // equal bounds there are no delay slots and the model is `prolonged`'s.
 #include <sense/error.hpp>
 #include <sense/ncs_builder.hpp>
+#include <sense/plant_graph.hpp>
 #include <sense/plugin/register.hpp>
 #include <sense/plugin/rule.hpp>
 
@@ -29,6 +30,7 @@ class TimeVarying final : public Rule {
     spec.ca_delay_values = static_cast<std::uint64_t>(d.ca_max - d.ca_min + 1);
     spec.interleave_inputs = interleaved_order(o, "time_varying");
     spec.state_axis_order = state_axis_order(o, "time_varying", r.plant.layout->slot(r.plant.layout->slot_index("x")).grid.dimension());
+    prefetch_plant_graph(r.plant);  // the count's explicit work, beside the BDD work below
     NcsModel m = ncs_skeleton(r.plant, spec, context);
     m.rule = "time_varying";
     m.delays = d;

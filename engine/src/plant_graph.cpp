@@ -14,6 +14,7 @@
 #include <algorithm>
 #include <array>
 #include <chrono>
+#include <future>
 #include <limits>
 
 namespace sense {
@@ -36,17 +37,23 @@ std::vector<bool> state_membership(const PlantModel& plant) {
 
 using Weight = PlantGraph::Weight;
 
-std::shared_ptr<PlantGraph> graph_from_boxes(const PlantModel& plant) {
+// No BDD work in here: it may run beside the rule's (prefetch_plant_graph).
+std::shared_ptr<PlantGraph> graph_from_boxes(const std::shared_ptr<const PlantBoxes>& boxes, const Count& relation_count,
+                                             std::vector<bool> in_state_set) {
+  const auto start = std::chrono::steady_clock::now();
   auto graph = std::make_shared<PlantGraph>();
   Count transitions = 0;
-  auto terms = box_terms(*plant.boxes, graph->degree, transitions);
+  auto terms = box_terms(*boxes, graph->degree, transitions);
   if (!terms) return nullptr;
-  if (transitions != plant.transitions.count()) {
-    const std::string source = plant.boxes->source.empty() ? std::string("the plant") : "'" + plant.boxes->source + "'";
+  if (transitions != relation_count) {
+    const std::string source = boxes->source.empty() ? std::string("the plant") : "'" + boxes->source + "'";
     throw Error(fmt::format("{} is corrupted: its successor boxes hold {} transitions, its relation {}", source,
-                            to_string(transitions), to_string(plant.transitions.count())));
+                            to_string(transitions), to_string(relation_count)));
   }
-  graph->boxes = plant.boxes;
+  log::detail(fmt::format("plant graph: terms of {} pairs in {:.3f} s", boxes->pairs(),
+                          std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count()));
+  graph->in_state_set = std::move(in_state_set);
+  graph->boxes = boxes;
   graph->states = terms->states;
   graph->terms = std::make_shared<const BoxTerms>(std::move(*terms));
   return graph;
@@ -137,18 +144,28 @@ bool PlantGraph::has_edge(std::uint64_t from, std::uint64_t to) const {
   return found;
 }
 
+void prefetch_plant_graph(const PlantModel& plant) {
+  if (plant.graph || plant.pending_graph.valid() || !plant.boxes) return;
+  plant.pending_graph = std::async(std::launch::async, [boxes = plant.boxes, count = plant.transitions.count(),
+                                                        in = state_membership(plant)]() mutable {
+                          return std::shared_ptr<const PlantGraph>(graph_from_boxes(boxes, count, std::move(in)));
+                        }).share();
+}
+
 std::shared_ptr<const PlantGraph> plant_graph(const PlantModel& plant) {
   if (plant.graph) return plant.graph;
   const Layout& l = *plant.layout;
-  if (plant.boxes) {
-    const auto t0 = std::chrono::steady_clock::now();
-    if (auto graph = graph_from_boxes(plant)) {
-      const auto t1 = std::chrono::steady_clock::now();
-      graph->in_state_set = state_membership(plant);
-      log::detail(fmt::format("plant graph: terms {:.3f} s, states {:.3f} s", std::chrono::duration<double>(t1 - t0).count(),
-                              std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count()));
+  if (plant.pending_graph.valid()) {
+    const auto pending = std::move(plant.pending_graph);
+    plant.pending_graph = {};
+    if (auto graph = pending.get()) {
       plant.graph = graph;
-      return plant.graph;
+      return graph;
+    }
+  } else if (plant.boxes) {
+    if (auto graph = graph_from_boxes(plant.boxes, plant.transitions.count(), state_membership(plant))) {
+      plant.graph = graph;
+      return graph;
     }
   }
   const std::size_t x = l.slot_index("x"), u = l.slot_index("u");

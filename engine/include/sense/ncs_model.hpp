@@ -17,6 +17,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <future>
 #include <memory>
 #include <optional>
 #include <string>
@@ -119,6 +120,7 @@ struct PlantModel {
   mutable std::shared_ptr<const PlantGraph> graph;  // plant_graph() caches it here
   mutable std::shared_ptr<const bdd> projection;    // ∃u F, cached by chain_link()
   std::shared_ptr<const PlantBoxes> boxes;          // successor boxes, when the abstraction gave them
+  mutable std::shared_future<std::shared_ptr<const PlantGraph>> pending_graph = {};  // prefetch_plant_graph()
 };
 // Reads the section "boxes" too when the file has it (checked against |F|).
 SENSE_API PlantModel plant_model_from(const Archive& archive);

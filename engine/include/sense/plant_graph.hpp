@@ -49,5 +49,10 @@ struct SENSE_API PlantGraph {
 // the plant has too many transitions to enumerate and no boxes (rules then
 // count symbolically).
 SENSE_API std::shared_ptr<const PlantGraph> plant_graph(const PlantModel& plant);
+// Starts building the graph from the plant's boxes on other threads, where no
+// BDD work happens (the BDD parts it needs are done here first), so that a
+// rule's BDD construction and the count's explicit work overlap; plant_graph()
+// then waits for it. Nothing without boxes or with a graph already.
+SENSE_API void prefetch_plant_graph(const PlantModel& plant);
 
 }  // namespace sense
