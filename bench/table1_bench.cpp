@@ -126,8 +126,15 @@ void run_case(const std::string& name, const fs::path& file, bool monolithic, do
     }
   } cleanup{dir};
   for (const auto& [n, m] : pairs) {
-    const auto ours = measure(plant_file, n, m, "ours", monolithic && n == 2 && m == 2, limit);
+    const auto ours = measure(plant_file, n, m, "ours", false, limit);
     const auto compat = ours ? measure(plant_file, n, m, "sense", false, limit) : std::nullopt;
+    // The monolithic relation in a process of its own: over the limit it voids only its columns.
+    std::string mono_nodes, mono_seconds;
+    if (ours && monolithic && n == 2 && m == 2) {
+      const auto mono = measure(plant_file, n, m, "ours", true, limit);
+      mono_nodes = mono ? (*mono)[3] : fmt::format("over the {:.0f} s limit", limit);
+      mono_seconds = mono ? (*mono)[4] : "";
+    }
     std::string line;
     if (!ours || !compat) {
       line = fmt::format("{},{},{},over the {:.0f} s limit\n", name, n, m, limit);
@@ -135,7 +142,7 @@ void run_case(const std::string& name, const fs::path& file, bool monolithic, do
       const double rss = std::max(std::stod((*ours)[5]), std::stod((*compat)[5]));
       line = fmt::format("{},{},{},{},{:.3f},{},{},{},{},{},{},{},{},{:.0f}\n", name, n, m, a.stats.transitions.str(),
                          abstraction_seconds, (*ours)[0], (*ours)[1], (*ours)[2], (*compat)[0], (*compat)[1],
-                         (*compat)[2], (*ours)[3], (*ours)[4], rss);
+                         (*compat)[2], mono_nodes, mono_seconds, rss);
     }
     (void)!write(fd, line.data(), line.size());
   }
