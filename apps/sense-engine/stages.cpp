@@ -243,16 +243,7 @@ json run_synthesize(const SynthesizeStage& stage, const PluginRegistry& registry
   const SpecificationResult result = spec->synthesize(request, options, Context::get());
   const SynthesisResult& s = result.synthesis;
 
-  Controller c;
-  c.layout = model.layout;
-  c.state = model.state_space();
-  c.input = model.input;
-  c.modes = s.modes;
-  c.domain = s.winning;
-  c.spec = stage.spec;
-  c.specification = result.specification;
-  c.ncs = model.structure();
-  c.rule = model.rule;
+  Controller c = controller_of(model, s, stage.spec, result.specification);
   c.tau = file.metadata.tau;
   c.delays = file.metadata.delays;
   c.provenance = file.metadata.extra;

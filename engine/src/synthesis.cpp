@@ -217,4 +217,19 @@ SynthesisResult solve_recurrence(const Game& game, const std::vector<bdd>& targe
   return on_full_state(game, r, run);
 }
 
+Controller controller_of(const NcsModel& model, const SynthesisResult& result, std::string spec,
+                         SpecificationSets specification) {
+  Controller c;
+  c.layout = model.layout;
+  c.state = model.state_space();
+  c.input = model.input;
+  c.modes = result.modes;
+  c.domain = result.winning;
+  c.spec = std::move(spec);
+  c.specification = std::move(specification);
+  c.ncs = model.structure();
+  c.rule = model.rule;
+  return c;
+}
+
 }  // namespace sense

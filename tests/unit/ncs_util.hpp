@@ -32,17 +32,7 @@ inline DelayBounds constant(int n, int m) { return {n, n, m, m}; }
 
 // The controller of a synthesis result on `m`, as `synthesize` writes it (without provenance).
 inline Controller make_controller(const NcsModel& m, const SynthesisResult& r, SpecificationSets spec) {
-  Controller c;
-  c.layout = m.layout;
-  c.state = m.state_space();
-  c.input = m.input;
-  c.modes = r.modes;
-  c.domain = r.winning;
-  c.spec = "test";
-  c.specification = std::move(spec);
-  c.ncs = m.structure();
-  c.rule = m.rule;
-  return c;
+  return controller_of(m, r, "test", std::move(spec));
 }
 
 }  // namespace sense::test

@@ -38,6 +38,11 @@ struct SynthesisResult {
   SynthesisStatistics statistics;
 };
 
+// The controller of a synthesis result on `model`: its domain, modes and the
+// model's structure (provenance and tau are the caller's).
+SENSE_API Controller controller_of(const NcsModel& model, const SynthesisResult& result, std::string spec,
+                                   SpecificationSets specification);
+
 // The layered attractor of `base` inside `within`: every state keeps the pairs
 // of the first layer that reached it (base states keep `base_pairs`).
 struct LayeredReach {
