@@ -2,6 +2,7 @@
 #include <sense/context.hpp>
 #include <sense/error.hpp>
 #include <sense/log.hpp>
+#include <sense/memory.hpp>
 
 #include <fmt/format.h>
 
@@ -9,6 +10,11 @@
 
 #include <climits>
 #include <memory>
+
+// BuDDy's table growth (kernel.c): exported by libbdd but not declared in
+// bdd.h. Safe between operations: it rehashes every node and the operator
+// caches follow the new size at the next operation.
+extern "C" int bdd_noderesize(int rehash);
 
 namespace sense {
 namespace {
@@ -121,6 +127,16 @@ void Context::set_node_limit(std::size_t nodes) {
   }
   bdd_setmaxnodenum(limit);
   node_limit_ = nodes;
+}
+
+void Context::reserve_nodes(std::size_t nodes) {
+  constexpr double node_bytes = 20;
+  while (static_cast<std::size_t>(bdd_getallocnum() - bdd_getnodenum()) < nodes) {
+    const int before = bdd_getallocnum();
+    if (node_limit_ != 0 && static_cast<std::size_t>(before) >= node_limit_) return;
+    if (static_cast<double>(before) * 2 * node_bytes > static_cast<double>(available_memory())) return;
+    if (bdd_noderesize(1) != 0 || bdd_getallocnum() <= before) return;
+  }
 }
 
 void Context::set_verbose(bool verbose) noexcept { verbose_gc = verbose; }

@@ -140,6 +140,9 @@ NcsModel ncs_skeleton(const PlantModel& plant, const NcsLayoutSpec& spec, Contex
 bdd plant_step(const NcsModel& m, const PlantModel& plant, std::size_t u) {
   const Layout& pl = *plant.layout;
   const std::size_t x = pl.slot_index("x"), pu = pl.slot_index("u");
+  // The renamed copy and the step relation built on it need about as many
+  // nodes each as F: have them free before starting (Context::reserve_nodes).
+  Context::get().reserve_nodes(2 * plant.transitions.nodes() + (std::size_t{1} << 16));
   return transfer(plant.transitions.function(), pl, *m.layout,
                   {{{x, Copy::current}, {m.x_slots[0], Copy::current}},
                    {{pu, Copy::current}, {u, Copy::current}},

@@ -45,12 +45,18 @@ std::uint64_t read_u64(std::string_view data, std::size_t& pos, std::string_view
   return v;
 }
 
-// The raw stream, inflated a megabyte at a time: the whole stream of a large
-// plant (Inver: 52 MB) is never in memory.
+// The raw stream, inflated a chunk at a time into the caller's buffer (kept
+// from block to block: a fresh megabyte per block cost as much in page faults
+// as the inflating): the whole stream of a large plant (Inver: 52 MB) is
+// never in memory.
 class Inflater {
  public:
-  Inflater(std::string_view packed, std::uint64_t raw_size, std::string_view source)
-      : buffer_(std::make_unique<unsigned char[]>(chunk)), left_(raw_size), source_(source) {
+  static constexpr std::size_t chunk = std::size_t{1} << 18;
+  using Buffer = std::unique_ptr<unsigned char[]>;
+  static Buffer buffer() { return Buffer(new unsigned char[chunk]); }
+
+  Inflater(std::string_view packed, std::uint64_t raw_size, std::string_view source, const Buffer& buffer)
+      : buffer_(buffer.get()), left_(raw_size), source_(source) {
     stream_.next_in = reinterpret_cast<Bytef*>(const_cast<char*>(packed.data()));
     stream_.avail_in = static_cast<uInt>(packed.size());
     if (inflateInit(&stream_) != Z_OK) throw Error("internal: zlib failed to start", ErrorCategory::internal);
@@ -81,20 +87,19 @@ class Inflater {
   }
 
  private:
-  static constexpr std::size_t chunk = std::size_t{1} << 20;
   void refill() {
     if (left_ == 0) corrupted(source_, "ended early");
-    stream_.next_out = buffer_.get();
+    stream_.next_out = buffer_;
     stream_.avail_out = static_cast<uInt>(std::min<std::uint64_t>(chunk, left_));
     const int rc = inflate(&stream_, Z_NO_FLUSH);
     if (rc != Z_OK && rc != Z_STREAM_END) corrupted(source_, "a damaged compressed stream");
     pos_ = 0;
-    end_ = static_cast<std::size_t>(stream_.next_out - buffer_.get());
+    end_ = static_cast<std::size_t>(stream_.next_out - buffer_);
     if (end_ == 0) corrupted(source_, "ended early");
     left_ -= end_;
   }
   z_stream stream_{};
-  std::unique_ptr<unsigned char[]> buffer_;
+  unsigned char* buffer_;
   std::size_t pos_ = 0, end_ = 0;
   std::uint64_t left_;
   std::string_view source_;
@@ -121,9 +126,10 @@ void PlantBoxes::for_each_state(const Visitor& visit, std::uint64_t first, std::
   }
   std::vector<std::uint32_t> in_state, box;
   std::vector<std::int64_t> ref(d);
+  const Inflater::Buffer buffer = Inflater::buffer();
   for (std::uint64_t block = first / block_states; block * block_states < last; ++block) {
     const Block& bl = blocks[block];
-    Inflater in(std::string_view(encoded).substr(bl.offset, bl.packed), bl.raw, source);
+    Inflater in(std::string_view(encoded).substr(bl.offset, bl.packed), bl.raw, source, buffer);
     const std::uint64_t begin = block * block_states, end = std::min(states(), begin + block_states);
     std::uint64_t seen = 0;
     for (std::uint64_t s = begin; s < end; ++s) {

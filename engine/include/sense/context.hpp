@@ -54,6 +54,13 @@ class SENSE_API Context {
   void set_node_limit(std::size_t nodes);
   std::size_t node_limit() const noexcept { return node_limit_; }
 
+  // Grows the node table, between operations, until `nodes` are free (within
+  // the node limit and the memory). A large operation that runs out of nodes
+  // half-way stops for a collection and a resize, which empty the operator
+  // caches, and then recomputes: Inver's step relation took 0.26 s instead of
+  // 0.065 s. Rules call this before their big products.
+  void reserve_nodes(std::size_t nodes);
+
   void set_verbose(bool verbose) noexcept;
   ContextStats stats() const;
 

@@ -3,11 +3,11 @@
 #include <sense/plant_boxes.hpp>
 
 #include <algorithm>
+#include <array>
 #include <exception>
 #include <map>
 #include <mutex>
 #include <thread>
-#include <unordered_map>
 
 namespace sense {
 
@@ -28,10 +28,14 @@ void parallel_ranges(std::uint64_t n, const Body& body) {
 
 bool same_box(const std::uint32_t* a, const std::uint32_t* b, std::size_t d) { return std::equal(a, a + 2 * d, b); }
 
+// Beyond this dimension boxes use cells: 2^d corners per rare term.
+constexpr std::size_t max_corner_dimension = 10;
+
 // Lower and upper bounds both non-decreasing or both non-increasing along
-// every axis, repeats skipped (see box_terms.hpp); `bounds` holds n boxes.
+// every axis, repeats skipped (see box_terms.hpp); `bounds` holds n boxes of
+// d <= max_corner_dimension axes.
 bool is_chain(const std::uint32_t* bounds, std::size_t n, std::size_t d) {
-  std::vector<int> direction(d, 0);
+  std::array<int, max_corner_dimension> direction{};
   const std::uint32_t* previous = bounds;
   for (std::size_t k = 1; k < n; ++k) {
     const std::uint32_t* box = bounds + k * 2 * d;
@@ -48,8 +52,6 @@ bool is_chain(const std::uint32_t* bounds, std::size_t n, std::size_t d) {
   return true;
 }
 
-// Beyond this dimension boxes use cells: 2^d corners per rare term.
-constexpr std::size_t max_corner_dimension = 10;
 // Cells kept for states that are not chains, at most (4 bytes each).
 constexpr std::uint64_t max_union_cells = std::uint64_t{1} << 28;
 
@@ -75,9 +77,9 @@ void shape_corners(const BoxTerms& t, const std::vector<std::uint32_t>& widths, 
 }
 
 // The K sums of one box from K interleaved prefix tables (entry x of table k at x·K + k).
-template <std::size_t K>
-void box_sums(const Weight* prefix, std::uint64_t corner, const std::vector<std::uint64_t>& added,
-              const std::vector<std::uint64_t>& subtracted, Weight* sum) {
+template <std::size_t K, class T>
+void box_sums(const T* prefix, std::uint64_t corner, const std::vector<std::uint64_t>& added,
+              const std::vector<std::uint64_t>& subtracted, T* sum) {
   for (std::size_t k = 0; k < K; ++k) sum[k] = 0;
   for (std::uint64_t o : added) {
     for (std::size_t k = 0; k < K; ++k) sum[k] += prefix[(corner + o) * K + k];
@@ -89,15 +91,15 @@ void box_sums(const Weight* prefix, std::uint64_t corner, const std::vector<std:
 
 // Interleaved prefix sums of the K vectors on the padded grid: v at (c + 1),
 // zeros on the lower layers.
-template <std::size_t K>
-void padded_prefix(const BoxTerms& t, const std::vector<const std::vector<Weight>*>& v, std::vector<Weight>& prefix) {
+template <std::size_t K, class T>
+void padded_prefix(const BoxTerms& t, const std::vector<const std::vector<Weight>*>& v, std::vector<T>& prefix) {
   const std::size_t d = t.extent.size();
   prefix.assign(t.padded * K, 0);
   std::vector<std::uint64_t> cell(d, 0);
   std::uint64_t at = 0;
   for (std::size_t i = 0; i < d; ++i) at += t.padded_stride[i];
   for (std::uint64_t x = 0; x < t.states; ++x) {
-    for (std::size_t k = 0; k < K; ++k) prefix[at * K + k] = (*v[k])[x];
+    for (std::size_t k = 0; k < K; ++k) prefix[at * K + k] = static_cast<T>((*v[k])[x]);
     for (std::size_t i = 0; i < d; ++i) {
       at += t.padded_stride[i];
       if (++cell[i] < t.extent[i]) break;
@@ -113,47 +115,92 @@ void padded_prefix(const BoxTerms& t, const std::vector<const std::vector<Weight
   }
 }
 
-template <std::size_t K>
+// The sums over the box of these widths at every position, one axis at a
+// time: along axis i, J(x) = J(x + w_i e_i) - J(x) turns sums over (.., x]
+// into sums over (x, x + w_i] (d passes of one subtraction each, where the
+// corners cost 2^d lookups per position). Starting from the prefix sums, the
+// result at a term's corner is its box sum. Positions whose box leaves the
+// grid get meaningless values (or none) and are never read: a pass reads
+// only positions that share their coordinate on the axes done before.
+template <std::size_t K, class T>
+const T* window_sums(const BoxTerms& t, const std::vector<T>& prefix, const std::vector<std::uint32_t>& widths,
+                     std::vector<T>& a, std::vector<T>& b) {
+  a.resize(t.padded * K);
+  b.resize(t.padded * K);
+  const T* in = prefix.data();
+  T* out = a.data();
+  for (std::size_t i = 0; i < widths.size(); ++i) {
+    const std::uint64_t shift = widths[i] * t.padded_stride[i] * K;
+    parallel_ranges(t.padded * K - shift, [&](std::uint64_t first, std::uint64_t last) {
+      for (std::uint64_t x = first; x < last; ++x) out[x] = in[x + shift] - in[x];
+    });
+    in = out;
+    out = out == a.data() ? b.data() : a.data();
+  }
+  return in;
+}
+
+// body(p) for p in [0, n), each on one thread; the threads share the p.
+template <class Body>
+void parallel_parts(std::size_t n, const Body& body) {
+  const std::size_t threads = std::min<std::size_t>(std::max(1u, std::thread::hardware_concurrency()), n);
+  std::vector<std::thread> pool;
+  for (std::size_t t = 1; t < threads; ++t) {
+    pool.emplace_back([&, t] {
+      for (std::size_t p = t; p < n; p += threads) body(p);
+    });
+  }
+  for (std::size_t p = 0; p < n; p += std::max<std::size_t>(threads, 1)) body(p);
+  for (std::thread& th : pool) th.join();
+}
+
+template <std::size_t K, class T>
 void forward_groups(const BoxTerms& t, const std::vector<const std::vector<Weight>*>& v, std::vector<std::vector<Weight>>& out) {
   // Kept between calls (one call at a time): the tables are large, and fresh
   // pages cost more than the sums.
   static std::mutex busy;
   const std::lock_guard lock(busy);
-  static std::vector<Weight> prefix, sums;
-  padded_prefix<K>(t, v, prefix);
+  static std::vector<T> prefix, sums, spare;
+  padded_prefix<K, T>(t, v, prefix);
   std::vector<std::uint64_t> added, subtracted;
   for (const BoxTerms::Group& g : t.groups) {
     shape_corners(t, g.widths, added, subtracted);
     const bool window = windowed(t, g);
-    if (window) {
-      // Every position whose box ends inside the padded grid (the others are never read).
-      const std::uint64_t reach = added[0];
-      sums.resize(t.padded * K);
-      parallel_ranges(t.padded - reach, [&](std::uint64_t first, std::uint64_t last) {
-        for (std::uint64_t x = first; x < last; ++x) box_sums<K>(prefix.data(), x, added, subtracted, &sums[x * K]);
-      });
-    }
-    // Terms are in state order: each thread takes the terms of its states.
-    parallel_ranges(t.states, [&](std::uint64_t first, std::uint64_t last) {
-      Weight local[K];
+    const T* window_sum = window ? window_sums<K, T>(t, prefix, g.widths, sums, spare) : nullptr;
+    // A part's terms belong to its own states: one thread each, no two write the same entry.
+    parallel_parts(g.parts.size(), [&](std::size_t p) {
+      T local[K];
       for (int minus = 0; minus < 2; ++minus) {
-        const auto& state = minus ? g.minus_state : g.plus_state;
-        const auto& corner = minus ? g.minus_corner : g.plus_corner;
-        auto i = static_cast<std::size_t>(std::lower_bound(state.begin(), state.end(), first) - state.begin());
-        for (; i < state.size() && state[i] < last; ++i) {
-          const Weight* sum = local;
+        (minus ? g.parts[p].minus : g.parts[p].plus).for_each([&](const BoxTerms::Term& term) {
+          const T* sum = local;
           if (window) {
-            sum = &sums[corner[i] * K];
+            sum = &window_sum[term.corner * K];
           } else {
-            box_sums<K>(prefix.data(), corner[i], added, subtracted, local);
+            box_sums<K, T>(prefix.data(), term.corner, added, subtracted, local);
           }
           for (std::size_t k = 0; k < K; ++k) {
-            Weight& target = out[k][state[i]];
-            target = minus ? target - sum[k] : target + sum[k];
+            Weight& target = out[k][term.state];
+            target = minus ? target - static_cast<Weight>(sum[k]) : target + static_cast<Weight>(sum[k]);
           }
-        }
+        });
       }
     });
+  }
+}
+
+template <class T>
+void forward_dispatch(const BoxTerms& t, const std::vector<const std::vector<Weight>*>& v, std::vector<std::vector<Weight>>& out) {
+  const std::size_t k_count = v.size();
+  if (k_count == 1) {
+    forward_groups<1, T>(t, v, out);
+  } else if (k_count == 2) {
+    forward_groups<2, T>(t, v, out);
+  } else {
+    for (std::size_t k = 0; k < k_count; ++k) {
+      std::vector<std::vector<Weight>> one(1, std::move(out[k]));
+      forward_groups<1, T>(t, {v[k]}, one);
+      out[k] = std::move(one[0]);
+    }
   }
 }
 
@@ -164,8 +211,13 @@ void forward_groups(const BoxTerms& t, const std::vector<const std::vector<Weigh
 // counts (in union_offsets[x + 1]) are written directly.
 __extension__ typedef unsigned __int128 Wide;
 
+struct RangeGroup {
+  std::vector<std::uint32_t> widths;
+  BoxTerms::Part terms;
+};
+
 struct RangeTerms {
-  std::vector<BoxTerms::Group> groups;
+  std::vector<RangeGroup> groups;
   std::vector<std::uint32_t> union_cells;
   Wide cells = 0;
   bool too_many = false;
@@ -175,8 +227,8 @@ void build_range(const PlantBoxes& b, BoxTerms& t, std::uint64_t first, std::uin
                  std::vector<std::uint64_t>& degree, RangeTerms& part) {
   const std::size_t d = b.dimension();
   std::map<std::vector<std::uint32_t>, std::size_t> group_of;
-  // Shapes packed into one word when they fit (the usual case), for a hash lookup.
-  std::unordered_map<std::uint64_t, std::size_t> packed_group_of;
+  // Shapes packed into one word when they fit (the usual case): group k has packed_keys[k].
+  std::vector<std::uint64_t> packed_keys;
   const unsigned width_bits = d ? static_cast<unsigned>(64 / d) : 64;
   bool packable = d <= 64;
   for (std::uint64_t e : t.extent) packable = packable && (width_bits >= 64 || e < (std::uint64_t{1} << width_bits));
@@ -197,18 +249,23 @@ void build_range(const PlantBoxes& b, BoxTerms& t, std::uint64_t first, std::uin
       have_last[minus] = true;
       std::size_t id = part.groups.size();
       if (packable) {
-        id = packed_group_of.try_emplace(key, id).first->second;
+        // Few shapes (Inver: 19): a scan of their keys beats hashing.
+        const auto known = std::find(packed_keys.begin(), packed_keys.end(), key);
+        if (known != packed_keys.end()) {
+          id = static_cast<std::size_t>(known - packed_keys.begin());
+        } else {
+          packed_keys.push_back(key);
+        }
         last_key[minus] = key;
       } else {
         id = group_of.try_emplace(widths, id).first->second;
         last_widths[minus] = widths;
       }
-      if (id == part.groups.size()) part.groups.push_back({widths, {}, {}, {}, {}});
+      if (id == part.groups.size()) part.groups.push_back({widths, {}});
       last_group[minus] = id;
     }
-    BoxTerms::Group& g = part.groups[last_group[minus]];
-    (minus ? g.minus_state : g.plus_state).push_back(static_cast<std::uint32_t>(state));
-    (minus ? g.minus_corner : g.plus_corner).push_back(static_cast<std::uint32_t>(corner));
+    BoxTerms::Part& g = part.groups[last_group[minus]].terms;
+    (minus ? g.minus : g.plus).push_back({static_cast<std::uint32_t>(state), static_cast<std::uint32_t>(corner)});
   };
 
   std::vector<std::uint32_t> cells, at(d), meet(2 * d);
@@ -310,21 +367,16 @@ std::optional<BoxTerms> box_terms(const PlantBoxes& b, std::vector<std::uint64_t
   }
   Wide total_cells = 0;
   std::map<std::vector<std::uint32_t>, std::size_t> group_of;
-  for (RangeTerms& part : parts) {
+  t.parts = parts.size();
+  for (std::size_t p = 0; p < parts.size(); ++p) {
+    RangeTerms& part = parts[p];
     if (part.too_many || t.union_cells.size() + part.union_cells.size() > max_union_cells) return std::nullopt;
     total_cells += part.cells;
     t.union_cells.insert(t.union_cells.end(), part.union_cells.begin(), part.union_cells.end());
-    for (BoxTerms::Group& g : part.groups) {
+    for (RangeGroup& g : part.groups) {
       const auto [it, added] = group_of.try_emplace(g.widths, t.groups.size());
-      if (added) {
-        t.groups.push_back(std::move(g));
-        continue;
-      }
-      BoxTerms::Group& into = t.groups[it->second];
-      into.plus_state.insert(into.plus_state.end(), g.plus_state.begin(), g.plus_state.end());
-      into.plus_corner.insert(into.plus_corner.end(), g.plus_corner.begin(), g.plus_corner.end());
-      into.minus_state.insert(into.minus_state.end(), g.minus_state.begin(), g.minus_state.end());
-      into.minus_corner.insert(into.minus_corner.end(), g.minus_corner.begin(), g.minus_corner.end());
+      if (added) t.groups.push_back({g.widths, std::vector<BoxTerms::Part>(parts.size())});
+      t.groups[it->second].parts[p] = std::move(g.terms);
     }
     part = RangeTerms{};
   }
@@ -352,16 +404,21 @@ void forward_terms(const BoxTerms& t, const std::vector<const std::vector<Weight
     }
   });
   if (t.groups.empty()) return;
-  if (k_count == 1) {
-    forward_groups<1>(t, v, out);
-  } else if (k_count == 2) {
-    forward_groups<2>(t, v, out);
-  } else {
-    for (std::size_t k = 0; k < k_count; ++k) {
-      std::vector<std::vector<Weight>> one(1, std::move(out[k]));
-      forward_groups<1>(t, {v[k]}, one);
-      out[k] = std::move(one[0]);
+  bool narrow = true;  // every Σ v[k] < 2^64
+  for (const auto* vk : v) {
+    Weight total = 0;
+    for (Weight w : *vk) {
+      total += w;
+      if (total < w || (total >> 64) != 0) {
+        narrow = false;
+        break;
+      }
     }
+  }
+  if (narrow) {
+    forward_dispatch<std::uint64_t>(t, v, out);
+  } else {
+    forward_dispatch<Weight>(t, v, out);
   }
 }
 

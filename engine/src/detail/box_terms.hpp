@@ -13,7 +13,9 @@
 #include <sense/export.hpp>
 #include <sense/plant_graph.hpp>
 
+#include <algorithm>
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <vector>
 
@@ -22,17 +24,61 @@ namespace sense {
 struct PlantBoxes;
 
 struct BoxTerms {
+  struct Term {
+    std::uint32_t state, corner;  // corner: the padded position of the box's lower corner
+  };
+  // Terms in chunks that grow to 4 MB (huge pages), never moved when
+  // appending, and the parts that threads build are joined by moving chunks
+  // (Inver: 80 MB of terms, where growing and merging vectors cost more than
+  // computing them).
+  struct Terms {
+    static constexpr unsigned first_chunk = 12, last_chunk = 19;  // log2 of the terms per chunk
+    std::vector<std::shared_ptr<Term[]>> chunks;
+    std::size_t size = 0;
+    static std::size_t capacity(std::size_t c) { return std::size_t{1} << std::min<std::size_t>(first_chunk + c, last_chunk); }
+    void push_back(Term t) {
+      if (left == 0) {
+        left = capacity(chunks.size());
+        chunks.emplace_back(new Term[left]);
+        at = chunks.back().get();
+      }
+      *at++ = t;
+      --left;
+      ++size;
+    }
+    template <class Visit>
+    void for_each(const Visit& visit) const {
+      std::size_t rest = size;
+      for (std::size_t c = 0; c < chunks.size(); ++c) {
+        const Term* t = chunks[c].get();
+        const std::size_t n = std::min(capacity(c), rest);
+        for (std::size_t i = 0; i < n; ++i) visit(t[i]);
+        rest -= n;
+      }
+    }
+
+   private:
+    Term* at = nullptr;
+    std::size_t left = 0;
+  };
+  struct Part {
+    Terms plus, minus;  // + and - the sum over the box; each in state order
+  };
   struct Group {
     std::vector<std::uint32_t> widths;
-    std::vector<std::uint32_t> plus_state, plus_corner;    // + the sum over the box with this corner (padded lower corner)
-    std::vector<std::uint32_t> minus_state, minus_corner;  // - the same
-    std::size_t size() const { return plus_state.size() + minus_state.size(); }
+    std::vector<Part> parts;  // one per build range (the states of range p), in range order
+    std::size_t size() const {
+      std::size_t n = 0;
+      for (const Part& p : parts) n += p.plus.size + p.minus.size;
+      return n;
+    }
   };
   std::vector<std::uint64_t> extent, stride;
   std::uint64_t states = 0;
   std::vector<std::uint64_t> padded_stride;  // extents + 1: cell c sits at Σ (c_i + 1) padded_stride_i
   std::uint64_t padded = 0;
   std::vector<Group> groups;
+  std::size_t parts = 1;  // build ranges: products give each thread its own ranges' terms
   std::vector<std::uint64_t> union_offsets;  // per state: its cells (non-chains only) in union_cells
   std::vector<std::uint32_t> union_cells;
   // A group is summed position by position first when size > window_cost ·
@@ -50,7 +96,9 @@ SENSE_API std::optional<BoxTerms> box_terms(const PlantBoxes& boxes, std::vector
 // Whether forward_terms computes the group's sums at every position first.
 SENSE_API bool windowed(const BoxTerms& terms, const BoxTerms::Group& group);
 
-// out[k] = A v[k] modulo 2^128 (exact when Σ v[k] < 2^128, which the caller checks).
+// out[k] = A v[k] modulo 2^128 (exact when Σ v[k] < 2^128, which the caller
+// checks). When every Σ v[k] < 2^64 the tables are 64-bit: half the memory
+// traffic, and still exact, since every entry of A v[k] is at most Σ v[k].
 SENSE_API void forward_terms(const BoxTerms& terms, const std::vector<const std::vector<PlantGraph::Weight>*>& v,
                    std::vector<std::vector<PlantGraph::Weight>>& out);
 
