@@ -157,7 +157,6 @@ bdd step_relation(const NcsModel& m, const bdd& g) {
 
 void count_by_chains(NcsModel& m, const PlantModel& plant, bool frozen_action, const Count& state_factor,
                      const Count& fresh_factor) {
-  using Weight = PlantGraph::Weight;
   const auto start = std::chrono::steady_clock::now();
   const auto seconds = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
   const auto graph = plant_graph(plant);
@@ -165,26 +164,15 @@ void count_by_chains(NcsModel& m, const PlantModel& plant, bool frozen_action, c
   log::detail(fmt::format("count: plant graph ({}) in {:.3f} s", graph->terms ? "boxes" : "edges", seconds()));
   const std::size_t n = m.x_slots.size(), inputs_m = m.u_slots.size();
   const Count nu = Count(m.layout->slot(m.input).grid.points());
-  std::vector<Weight> w(graph->states), s(graph->states);
-  for (std::uint64_t x = 0; x < graph->states; ++x) {
-    w[x] = graph->degree[x];
-    s[x] = graph->in_state_set[x] ? 1 : 0;
-  }
+  const auto sums = graph->chain_sums(n - 1);  // [k]: Σ A^k deg, Σ A^k s
+  if (!sums) return;
   Count power = 1;
   for (std::size_t i = 1; i < inputs_m; ++i) power *= nu;
   Count transitions = 0, states = 0;
   for (std::size_t k = 1; k <= n; ++k) {
     const Count actions = (k == n || !frozen_action) ? nu : Count(1);
-    const auto wk = PlantGraph::total(w), sk = PlantGraph::total(s);
-    if (!wk || !sk) return;
-    transitions += actions * *wk;
-    states += *sk;
-    if (k < n) {
-      auto next = graph->forward(w, s);
-      if (!next) return;
-      w = std::move(next->first);
-      s = std::move(next->second);
-    }
+    transitions += actions * (*sums)[k - 1].first;
+    states += (*sums)[k - 1].second;
   }
   m.transition_count = power * transitions * state_factor * fresh_factor;
   m.state_count = power * nu * states * state_factor;

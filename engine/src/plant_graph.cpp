@@ -38,18 +38,11 @@ std::vector<bool> state_membership(const PlantModel& plant) {
 using Weight = PlantGraph::Weight;
 
 // No BDD work in here: it may run beside the rule's (prefetch_plant_graph).
-std::shared_ptr<PlantGraph> graph_from_boxes(const std::shared_ptr<const PlantBoxes>& boxes, const Count& relation_count,
-                                             std::vector<bool> in_state_set) {
+std::shared_ptr<PlantGraph> graph_from_boxes(const std::shared_ptr<const PlantBoxes>& boxes, std::vector<bool> in_state_set) {
   const auto start = std::chrono::steady_clock::now();
   auto graph = std::make_shared<PlantGraph>();
-  Count transitions = 0;
-  auto terms = box_terms(*boxes, graph->degree, transitions);
+  auto terms = box_terms(*boxes, graph->degree, graph->transitions);
   if (!terms) return nullptr;
-  if (transitions != relation_count) {
-    const std::string source = boxes->source.empty() ? std::string("the plant") : "'" + boxes->source + "'";
-    throw Error(fmt::format("{} is corrupted: its successor boxes hold {} transitions, its relation {}", source,
-                            to_string(transitions), to_string(relation_count)));
-  }
   log::detail(fmt::format("plant graph: terms of {} pairs in {:.3f} s", boxes->pairs(),
                           std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count()));
   graph->in_state_set = std::move(in_state_set);
@@ -119,6 +112,105 @@ std::optional<Count> PlantGraph::total(const std::vector<Weight>& v) {
   return out;
 }
 
+namespace {
+
+__extension__ typedef unsigned __int128 Wide;
+
+Count to_count(Wide v) {
+  Count out = static_cast<std::uint64_t>(v >> 64);
+  out <<= 64;
+  out += static_cast<std::uint64_t>(v);
+  return out;
+}
+
+// Σ p[x] v[x] exactly: 128-bit partial sums while the products fit.
+template <class P, class V>
+Count dot(const std::vector<P>& p, const V& v) {
+  Count total = 0;
+  Wide part = 0;
+  for (std::size_t x = 0; x < p.size(); ++x) {
+    const Wide a = p[x], b = static_cast<Wide>(v[x]);
+    if (a == 0 || b == 0) continue;
+    if ((a >> 64) != 0 || (b >> 64) != 0) {
+      total += to_count(a) * to_count(b);
+      continue;
+    }
+    const Wide product = a * b;
+    if (part + product < part) {
+      total += to_count(part);
+      part = 0;
+    }
+    part += product;
+  }
+  return total + to_count(part);
+}
+
+// Σ p, or nothing beyond 2^128.
+template <class P>
+std::optional<Wide> checked_total(const std::vector<P>& p) {
+  Wide total = 0;
+  for (P v : p) {
+    if (total + v < total) return std::nullopt;
+    total += v;
+  }
+  return total;
+}
+
+}  // namespace
+
+std::optional<std::vector<std::pair<Count, Count>>> PlantGraph::chain_sums(std::size_t steps) const {
+  std::vector<std::pair<Count, Count>> out;
+  if (!terms) {
+    std::vector<Weight> w(degree.begin(), degree.end()), s(in_state_set.begin(), in_state_set.end());
+    for (std::size_t k = 0; k <= steps; ++k) {
+      const auto tw = total(w), ts = total(s);
+      if (!tw || !ts) return std::nullopt;
+      out.emplace_back(*tw, *ts);
+      if (k == steps) break;
+      auto next = forward(w, s);
+      if (!next) return std::nullopt;
+      w = std::move(next->first);
+      s = std::move(next->second);
+    }
+    return out;
+  }
+  // p_k = (Aᵀ)^k 1 in 64 bits while Σ p_k < 2^64 (every entry of Aᵀ p is at most Σ p), then in 128.
+  std::vector<std::uint64_t> narrow, narrow_next;
+  std::vector<Weight> wide, wide_next;
+  bool ones = true, is_wide = false;
+  for (std::size_t k = 0; k <= steps; ++k) {
+    if (ones) {
+      const auto deg = checked_total(degree);
+      if (!deg) return std::nullopt;
+      out.emplace_back(to_count(*deg), Count(static_cast<std::uint64_t>(std::count(in_state_set.begin(), in_state_set.end(), true))));
+    } else if (is_wide) {
+      out.emplace_back(dot(wide, degree), dot(wide, in_state_set));
+    } else {
+      out.emplace_back(dot(narrow, degree), dot(narrow, in_state_set));
+    }
+    if (k == steps) break;
+    if (ones) {
+      backward_terms<std::uint64_t>(*terms, nullptr, narrow);
+      ones = false;
+      continue;
+    }
+    if (!is_wide) {
+      const auto sum = checked_total(narrow);
+      if (sum && (*sum >> 64) == 0) {
+        backward_terms<std::uint64_t>(*terms, &narrow, narrow_next);
+        std::swap(narrow, narrow_next);
+        continue;
+      }
+      wide.assign(narrow.begin(), narrow.end());
+      is_wide = true;
+    }
+    if (!checked_total(wide)) return std::nullopt;
+    backward_terms<Weight>(*terms, &wide, wide_next);
+    std::swap(wide, wide_next);
+  }
+  return out;
+}
+
 bool PlantGraph::has_edge(std::uint64_t from, std::uint64_t to) const {
   if (!boxes) {
     const auto begin = targets.begin() + static_cast<long>(offsets[from]);
@@ -146,11 +238,26 @@ bool PlantGraph::has_edge(std::uint64_t from, std::uint64_t to) const {
 
 void prefetch_plant_graph(const PlantModel& plant) {
   if (plant.graph || plant.pending_graph.valid() || !plant.boxes) return;
-  plant.pending_graph = std::async(std::launch::async, [boxes = plant.boxes, count = plant.transitions.count(),
-                                                        in = state_membership(plant)]() mutable {
-                          return std::shared_ptr<const PlantGraph>(graph_from_boxes(boxes, count, std::move(in)));
+  plant.pending_graph = std::async(std::launch::async, [boxes = plant.boxes, in = state_membership(plant)]() mutable {
+                          return std::shared_ptr<const PlantGraph>(graph_from_boxes(boxes, std::move(in)));
                         }).share();
 }
+
+namespace {
+
+// The boxes must hold F's transitions (a plant file's section against its relation).
+std::shared_ptr<const PlantGraph> checked(const PlantModel& plant, std::shared_ptr<const PlantGraph> graph) {
+  const Count relation = plant.transitions.count();
+  if (graph->transitions != relation) {
+    const std::string source = graph->boxes->source.empty() ? std::string("the plant") : "'" + graph->boxes->source + "'";
+    throw Error(fmt::format("{} is corrupted: its successor boxes hold {} transitions, its relation {}", source,
+                            to_string(graph->transitions), to_string(relation)));
+  }
+  plant.graph = graph;
+  return graph;
+}
+
+}  // namespace
 
 std::shared_ptr<const PlantGraph> plant_graph(const PlantModel& plant) {
   if (plant.graph) return plant.graph;
@@ -158,15 +265,9 @@ std::shared_ptr<const PlantGraph> plant_graph(const PlantModel& plant) {
   if (plant.pending_graph.valid()) {
     const auto pending = std::move(plant.pending_graph);
     plant.pending_graph = {};
-    if (auto graph = pending.get()) {
-      plant.graph = graph;
-      return graph;
-    }
+    if (auto graph = pending.get()) return checked(plant, std::move(graph));
   } else if (plant.boxes) {
-    if (auto graph = graph_from_boxes(plant.boxes, plant.transitions.count(), state_membership(plant))) {
-      plant.graph = graph;
-      return graph;
-    }
+    if (auto graph = graph_from_boxes(plant.boxes, state_membership(plant))) return checked(plant, std::move(graph));
   }
   const std::size_t x = l.slot_index("x"), u = l.slot_index("u");
   const Grid& g = l.slot(x).grid;
@@ -220,6 +321,7 @@ std::shared_ptr<const PlantGraph> plant_graph(const PlantModel& plant) {
     graph->offsets[x + 1] = graph->targets.size();
   }
   graph->in_state_set = state_membership(plant);
+  graph->transitions = transitions;
   plant.graph = graph;
   return graph;
 }

@@ -159,6 +159,40 @@ TEST(PlantBoxes, TheBoxGraphAgreesWithTheEnumeratedGraph) {
         EXPECT_EQ(out[1], both->second) << "round " << round << (t == &windows ? " windows" : " corners");
       }
     }
+    // Aᵀ (the push of the chain sums) against the enumerated edges, in 64 and
+    // 128 bits, by window passes and by corners; and the chain sums themselves.
+    for (int k = 0; k < 2; ++k) {
+      std::vector<std::uint64_t> p(boxed->states);
+      std::vector<Weight> big(boxed->states), expected(boxed->states, 0), expected_big(boxed->states, 0);
+      for (std::uint64_t x = 0; x < boxed->states; ++x) {
+        p[x] = rng() % 1000;
+        big[x] = (Weight(1) << 80) + rng();
+      }
+      for (std::uint64_t x = 0; x < plain->states; ++x) {
+        for (std::uint64_t i = plain->offsets[x]; i < plain->offsets[x + 1]; ++i) {
+          expected[plain->targets[i]] += p[x];
+          expected_big[plain->targets[i]] += big[x];
+        }
+      }
+      for (const BoxTerms* t : std::initializer_list<const BoxTerms*>{boxed->terms.get(), &windows, &corners}) {
+        const std::string how = t == &windows ? " windows" : t == &corners ? " corners" : "";
+        std::vector<std::uint64_t> out;
+        backward_terms<std::uint64_t>(*t, &p, out);
+        EXPECT_EQ(std::vector<Weight>(out.begin(), out.end()), expected) << "round " << round << how;
+        std::vector<Weight> out_big;
+        backward_terms<Weight>(*t, &big, out_big);
+        EXPECT_EQ(out_big, expected_big) << "round " << round << how;
+        std::vector<std::uint64_t> ones;
+        backward_terms<std::uint64_t>(*t, nullptr, ones);
+        for (std::uint64_t y = 0; y < boxed->states; ++y) {
+          std::uint64_t in = 0;
+          for (std::uint64_t x = 0; x < plain->states; ++x) in += plain->has_edge(x, y) ? 1 : 0;
+          ASSERT_EQ(ones[y], in) << "round " << round << how << " in-degree of " << y;
+        }
+      }
+    }
+    EXPECT_EQ(*boxed->chain_sums(4), *plain->chain_sums(4)) << "round " << round;
+    EXPECT_EQ(boxed->transitions, plain->transitions);
     for (std::uint64_t to = 0; to < boxed->states; ++to) EXPECT_EQ(boxed->has_edge(0, to), plain->has_edge(0, to));
   }
   EXPECT_GT(chains, 100) << "too few states of several boxes in a chain";

@@ -27,6 +27,7 @@ struct SENSE_API PlantGraph {
 
   std::uint64_t states = 0;              // grid points (flat index, axis 0 fastest)
   std::vector<std::uint64_t> degree;     // deg(x)
+  Count transitions = 0;                 // |F| = Σ deg (from boxes: checked against the relation)
   std::vector<bool> in_state_set;
 
   // (A v)[x] = sum over x -> y of v[y], in 128-bit arithmetic; nothing on overflow.
@@ -34,6 +35,11 @@ struct SENSE_API PlantGraph {
   // A v and A w in one pass (about the cost of one).
   std::optional<std::pair<std::vector<Weight>, std::vector<Weight>>> forward(const std::vector<Weight>& v,
                                                                              const std::vector<Weight>& w) const;
+  // For k = 0..steps: Σ (A^k deg) and Σ (A^k s), s the state set's indicator:
+  // the sums over chains of k + 1 states that the rules' counts are made of.
+  // From boxes they are ((Aᵀ)^k 1)ᵀ deg and ((Aᵀ)^k 1)ᵀ s, one vector for
+  // both. Nothing beyond 2^128 per entry.
+  std::optional<std::vector<std::pair<Count, Count>>> chain_sums(std::size_t steps) const;
   bool has_edge(std::uint64_t from, std::uint64_t to) const;
   // Σ v exactly; nothing beyond 2^128.
   static std::optional<Count> total(const std::vector<Weight>& v);

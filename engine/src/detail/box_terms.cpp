@@ -188,6 +188,132 @@ void forward_groups(const BoxTerms& t, const std::vector<const std::vector<Weigh
   }
 }
 
+// ---- Aᵀ p (push): out[y] = Σ_x p[x] [y ∈ U(x)] ----
+//
+// The transpose of the product above: a term adds ±p[state] at the 2^d
+// corners of its box in a difference table D, and suffix sums over D (the
+// transpose of the prefix sums) give every cell's total. A frequent shape
+// puts its terms' values at their corners only, in an impulse table, and
+// the transposed axis passes (out[y] = in[y - s] - in[y]) spread each to its
+// 2^d corners. Each thread takes whole groups with tables of its own; their
+// D are added before the suffix sums.
+
+template <class T>
+struct PushTables {
+  std::vector<T> impulse, scratch, difference;
+};
+
+// The value a term pushes: ±p[state], or ±1 for p = 1.
+template <class T>
+T pushed(const T* p, const BoxTerms::Term& term, bool minus) {
+  const T value = p ? p[term.state] : T(1);
+  return minus ? T(0) - value : value;
+}
+
+template <class T>
+void push_group(const BoxTerms& t, const BoxTerms::Group& g, const T* p, PushTables<T>& tables) {
+  std::vector<std::uint64_t> added, subtracted;
+  shape_corners(t, g.widths, added, subtracted);
+  T* d = tables.difference.data();
+  if (!windowed(t, g)) {
+    for (const BoxTerms::Part& part : g.parts) {
+      for (int minus = 0; minus < 2; ++minus) {
+        (minus ? part.minus : part.plus).for_each([&](const BoxTerms::Term& term) {
+          const T value = pushed(p, term, minus != 0);
+          for (std::uint64_t o : added) d[term.corner + o] += value;
+          for (std::uint64_t o : subtracted) d[term.corner + o] -= value;
+        });
+      }
+    }
+    return;
+  }
+  std::fill(tables.impulse.begin(), tables.impulse.end(), T(0));
+  T* impulse = tables.impulse.data();
+  for (const BoxTerms::Part& part : g.parts) {
+    for (int minus = 0; minus < 2; ++minus) {
+      (minus ? part.minus : part.plus).for_each([&](const BoxTerms::Term& term) {
+        impulse[term.corner] += pushed(p, term, minus != 0);
+      });
+    }
+  }
+  // Values move only up from corners whose boxes fit: nothing leaves the table.
+  T* in = impulse;
+  T* out = tables.scratch.data();
+  const std::size_t axes = g.widths.size();
+  for (std::size_t i = 0; i < axes; ++i) {
+    const std::uint64_t shift = g.widths[i] * t.padded_stride[i];
+    const bool last = i + 1 == axes;
+    T* target = last ? d : out;
+    for (std::uint64_t y = 0; y < std::min(shift, t.padded); ++y) target[y] = last ? target[y] - in[y] : T(0) - in[y];
+    for (std::uint64_t y = shift; y < t.padded; ++y) {
+      const T v = in[y - shift] - in[y];
+      target[y] = last ? target[y] + v : v;
+    }
+    std::swap(in, out);
+  }
+}
+
+template <class T>
+void backward_groups(const BoxTerms& t, const T* p, std::vector<T>& out) {
+  static std::mutex busy;  // the tables are kept between calls: fresh pages cost more than the sums
+  const std::lock_guard lock(busy);
+  static std::vector<PushTables<T>> tables;
+  const std::size_t threads =
+      std::min<std::size_t>(std::max(1u, std::thread::hardware_concurrency()), std::max<std::size_t>(1, t.groups.size()));
+  tables.resize(threads);
+  // The largest groups first, each to the thread with the fewest terms so far.
+  std::vector<std::size_t> order(t.groups.size());
+  for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;
+  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return t.groups[a].size() > t.groups[b].size(); });
+  std::vector<std::vector<std::size_t>> mine(threads);
+  std::vector<std::size_t> load(threads, 0);
+  for (std::size_t k : order) {
+    const auto least = static_cast<std::size_t>(std::min_element(load.begin(), load.end()) - load.begin());
+    mine[least].push_back(k);
+    load[least] += t.groups[k].size() + (windowed(t, t.groups[k]) ? t.padded : 0);
+  }
+  parallel_parts(threads, [&](std::size_t j) {
+    PushTables<T>& own = tables[j];
+    own.difference.assign(t.padded, T(0));
+    bool any_window = false;
+    for (std::size_t k : mine[j]) any_window = any_window || windowed(t, t.groups[k]);
+    if (any_window) {
+      own.impulse.resize(t.padded);
+      own.scratch.resize(t.padded);
+    }
+    for (std::size_t k : mine[j]) push_group(t, t.groups[k], p, own);
+  });
+  std::vector<T>& d = tables[0].difference;
+  for (std::size_t j = 1; j < threads; ++j) {
+    const T* other = tables[j].difference.data();
+    parallel_ranges(t.padded, [&](std::uint64_t first, std::uint64_t last) {
+      for (std::uint64_t y = first; y < last; ++y) d[y] += other[y];
+    });
+  }
+  // Suffix sums along every axis: cell c then holds Σ over the boxes that contain it, at Σ (c_i + 1) stride_i.
+  const std::size_t axes = t.extent.size();
+  for (std::size_t i = 0; i < axes; ++i) {
+    const std::uint64_t stride = t.padded_stride[i], run = stride * (t.extent[i] + 1);
+    parallel_ranges(t.padded / run, [&](std::uint64_t first, std::uint64_t last) {
+      for (std::uint64_t block = first * run; block < last * run; block += run) {
+        for (std::uint64_t y = block + run - stride; y-- > block;) d[y] += d[y + stride];
+      }
+    });
+  }
+  std::vector<std::uint64_t> cell(axes, 0);
+  std::uint64_t at = 0;
+  for (std::size_t i = 0; i < axes; ++i) at += t.padded_stride[i];
+  for (std::uint64_t x = 0; x < t.states; ++x) {
+    out[x] += d[at];
+    for (std::size_t i = 0; i < axes; ++i) {
+      at += t.padded_stride[i];
+      if (++cell[i] < t.extent[i]) break;
+      at -= t.extent[i] * t.padded_stride[i];
+      cell[i] = 0;
+    }
+  }
+}
+
 template <class T>
 void forward_dispatch(const BoxTerms& t, const std::vector<const std::vector<Weight>*>& v, std::vector<std::vector<Weight>>& out) {
   const std::size_t k_count = v.size();
@@ -421,5 +547,19 @@ void forward_terms(const BoxTerms& t, const std::vector<const std::vector<Weight
     forward_dispatch<Weight>(t, v, out);
   }
 }
+
+template <class T>
+void backward_terms(const BoxTerms& t, const std::vector<T>* p, std::vector<T>& out) {
+  out.assign(t.states, T(0));
+  // States whose boxes are no chain push to the cells of their union.
+  for (std::uint64_t x = 0; x < t.states; ++x) {
+    const T value = p ? (*p)[x] : T(1);
+    for (std::uint64_t i = t.union_offsets[x]; i < t.union_offsets[x + 1]; ++i) out[t.union_cells[i]] += value;
+  }
+  if (!t.groups.empty()) backward_groups<T>(t, p ? p->data() : nullptr, out);
+}
+
+template SENSE_API void backward_terms<std::uint64_t>(const BoxTerms&, const std::vector<std::uint64_t>*, std::vector<std::uint64_t>&);
+template SENSE_API void backward_terms<Weight>(const BoxTerms&, const std::vector<Weight>*, std::vector<Weight>&);
 
 }  // namespace sense

@@ -102,4 +102,10 @@ SENSE_API bool windowed(const BoxTerms& terms, const BoxTerms::Group& group);
 SENSE_API void forward_terms(const BoxTerms& terms, const std::vector<const std::vector<PlantGraph::Weight>*>& v,
                    std::vector<std::vector<PlantGraph::Weight>>& out);
 
+// out = Aᵀ p modulo 2^64 or 2^128 (p = nullptr: all ones), out[y] = Σ_x p[x]
+// [y ∈ U(x)]: exact when Σ p fits the type, which the caller checks. With
+// Aᵀ the sums over chains need one vector: 1ᵀ A^k v = ((Aᵀ)^k 1)ᵀ v.
+template <class T>
+void backward_terms(const BoxTerms& terms, const std::vector<T>* p, std::vector<T>& out);
+
 }  // namespace sense
