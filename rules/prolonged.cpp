@@ -3,11 +3,16 @@
 // x1 with the oldest buffered action uM. Option compat = "sense" reproduces
 // SENSE's relation and counts exactly (docs/rules.md).
 #include <sense/error.hpp>
+#include <sense/log.hpp>
 #include <sense/ncs_builder.hpp>
 #include <sense/plant_graph.hpp>
 #include <sense/plugin/register.hpp>
 #include <sense/plugin/rule.hpp>
 #include <sense/transfer.hpp>
+
+#include <fmt/format.h>
+
+#include <chrono>
 
 
 namespace {
@@ -92,9 +97,13 @@ class Prolonged final : public Rule {
       return m;
     }
 
+    const auto start = std::chrono::steady_clock::now();
+    const auto at = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
     m.valid_parts = chain_valid_parts(m, r.plant);  // channel initialisation and coherent chains
     m.closed = true;  // successors shift a coherent chain and add a plant step: valid again
+    log::detail(fmt::format("prolonged: C in {:.3f} s", at()));
     m.step = step_relation(m, plant_step(m, r.plant, oldest_input) & first_flag_clear(m) & frozen_action(m, r));
+    log::detail(fmt::format("prolonged: G at {:.3f} s", at()));
     count_by_chains(m, r.plant, r.initial_input.has_value());
     return m;
   }

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <memory>
 #include <unordered_map>
 
@@ -88,22 +89,45 @@ void for_each_minterm(const bdd& f, std::span<const int> sorted_vars,
   walk(f.id(), 0);
 }
 
-Count count_minterms(const bdd& f, std::span<const int> sorted_vars) {
-  Walker w{sorted_vars, positions_by_level(sorted_vars), static_cast<int>(sorted_vars.size())};
-  std::unordered_map<int, Count> memo;
-  // Assignments of the variables at positions >= position(node).
-  std::function<Count(int)> count = [&](int node) -> Count {
-    if (node == 0) return 0;
-    if (node == 1) return 1;
+namespace {
+
+__extension__ typedef unsigned __int128 Wide;
+
+Wide times_pow2(Wide c, int k) { return c << k; }
+
+Count to_count(Wide v) {
+  Count out = static_cast<std::uint64_t>(v >> 64);
+  out <<= 64;
+  out += static_cast<std::uint64_t>(v);
+  return out;
+}
+
+// Assignments of the variables at positions >= position(node), memoised per node.
+template <class N>
+N count_below(const Walker& w, const bdd& f) {
+  std::unordered_map<int, N> memo;
+  std::function<N(int)> count = [&](int node) -> N {
+    if (node == 0) return N(0);
+    if (node == 1) return N(1);
     if (const auto it = memo.find(node); it != memo.end()) return it->second;
     const int p = w.position(node);
     const int lo = bdd_low(node), hi = bdd_high(node);
-    Count c = times_pow2(count(lo), w.position(lo) - p - 1) + times_pow2(count(hi), w.position(hi) - p - 1);
+    N c = times_pow2(count(lo), w.position(lo) - p - 1) + times_pow2(count(hi), w.position(hi) - p - 1);
     memo.emplace(node, c);
     return c;
   };
   const int root = f.id();
   return times_pow2(count(root), w.position(root));
+}
+
+}  // namespace
+
+Count count_minterms(const bdd& f, std::span<const int> sorted_vars) {
+  Walker w{sorted_vars, positions_by_level(sorted_vars), static_cast<int>(sorted_vars.size())};
+  // Below 2^127 assignments 128-bit counts are exact, and much cheaper than
+  // Count's (F of Inver, 357 k nodes: 0.15 s in 512 bits).
+  if (sorted_vars.size() <= 127) return to_count(count_below<Wide>(w, f));
+  return count_below<Count>(w, f);
 }
 
 namespace {

@@ -26,7 +26,31 @@ void parallel_ranges(std::uint64_t n, const Body& body) {
   for (std::thread& th : pool) th.join();
 }
 
-bool same_box(const std::uint32_t* a, const std::uint32_t* b, std::size_t d) { return std::equal(a, a + 2 * d, b); }
+bool same_box(const std::uint32_t* a, const std::uint32_t* b, std::size_t d) {
+  for (std::size_t i = 0; i < 2 * d; ++i) {
+    if (a[i] != b[i]) return false;
+  }
+  return true;
+}
+
+// Whether box ∪ merged is a box, and if so makes merged that box: when they
+// differ on one axis at most and their intervals there overlap or touch.
+// Consecutive boxes of a chain mostly do (a step of the input moves the box
+// along one axis): the run then counts as one box, and its intersections
+// inside the run never become terms.
+bool merges_into(const std::uint32_t* box, std::uint32_t* merged, std::size_t d) {
+  std::size_t axis = d;
+  for (std::size_t i = 0; i < d; ++i) {
+    if (box[i] == merged[i] && box[d + i] == merged[d + i]) continue;
+    if (axis != d) return false;
+    axis = i;
+  }
+  if (axis == d) return true;
+  if (box[axis] > merged[d + axis] + 1 || box[d + axis] + 1 < merged[axis]) return false;
+  merged[axis] = std::min(merged[axis], box[axis]);
+  merged[d + axis] = std::max(merged[d + axis], box[d + axis]);
+  return true;
+}
 
 // Beyond this dimension boxes use cells: 2^d corners per rare term.
 constexpr std::size_t max_corner_dimension = 10;
@@ -395,28 +419,39 @@ void build_range(const PlantBoxes& b, BoxTerms& t, std::uint64_t first, std::uin
   };
 
   std::vector<std::uint32_t> cells, at(d), meet(2 * d);
+  std::array<std::uint32_t, 2 * max_corner_dimension> merged{}, done{};
   b.for_each_state([&](std::uint64_t x, const std::uint32_t*, const std::uint32_t* boxes, std::size_t n) {
     std::uint64_t total = 0;
     for (std::size_t k = 0; k < n; ++k) total += box_cells(boxes + k * 2 * d, d);
     degree[x] = total;
     part.cells += total;
+    if (n == 0) return true;
     if (d <= max_corner_dimension && is_chain(boxes, n, d)) {
-      const std::uint32_t* previous = boxes;
-      for (std::size_t k = 0; k < n; ++k) {
-        const std::uint32_t* box = boxes + k * 2 * d;
-        if (k != 0 && same_box(box, previous, d)) continue;
-        add(x, box, box + d, 0);
-        if (k != 0) {
+      // The chain's runs that are boxes merge first (see merges_into): the
+      // merged boxes are a chain again, with fewer terms (Inver: 10.2 M -> 3.9 M).
+      std::copy(boxes, boxes + 2 * d, merged.begin());
+      bool have_done = false;
+      auto finish = [&] {
+        add(x, merged.data(), merged.data() + d, 0);
+        if (have_done) {
           bool empty = false;
           for (std::size_t i = 0; i < d; ++i) {
-            meet[i] = std::max(box[i], previous[i]);
-            meet[d + i] = std::min(box[d + i], previous[d + i]);
+            meet[i] = std::max(merged[i], done[i]);
+            meet[d + i] = std::min(merged[d + i], done[d + i]);
             empty = empty || meet[i] > meet[d + i];
           }
           if (!empty) add(x, meet.data(), meet.data() + d, 1);
         }
-        previous = box;
+        done = merged;
+        have_done = true;
+      };
+      for (std::size_t k = 1; k < n; ++k) {
+        const std::uint32_t* box = boxes + k * 2 * d;
+        if (merges_into(box, merged.data(), d)) continue;
+        finish();
+        std::copy(box, box + 2 * d, merged.begin());
       }
+      finish();
     } else {
       if (part.union_cells.size() + total > max_union_cells) {
         part.too_many = true;

@@ -81,11 +81,11 @@ struct BoxTerms {
   std::size_t parts = 1;  // build ranges: products give each thread its own ranges' terms
   std::vector<std::uint64_t> union_offsets;  // per state: its cells (non-chains only) in union_cells
   std::vector<std::uint32_t> union_cells;
-  // A group is summed position by position first when size > window_cost ·
-  // padded: both cost 2^d lookups per element, but the pass over positions
-  // reads memory in order and a term's corners are scattered (measured on
-  // Inver: about 4 times faster); tests force either way.
-  double window_cost = 0.25;
+  // A group goes through a table of every position (d passes in memory
+  // order) when size > window_cost · padded; below, each term pays its 2^d
+  // scattered corners. Measured on Inver, between 0.05 and 0.25 makes no
+  // difference, 0.5 and above is slower; tests force either way.
+  double window_cost = 0.1;
 };
 
 // The terms of `boxes`, deg(x) = Σ cells per state and |F| = Σ deg; nothing
