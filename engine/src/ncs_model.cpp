@@ -1,3 +1,4 @@
+#include <sense/context.hpp>
 #include <sense/error.hpp>
 #include <sense/abstraction.hpp>
 #include <sense/ncs_model.hpp>
@@ -137,8 +138,14 @@ bdd NcsModel::shift_constraint() const {
 }
 
 bdd NcsModel::monolithic() const {
+  // Each product grows the relation: room first, so that no product stops half-way for a resize.
+  Context& context = Context::get();
+  context.reserve_nodes(static_cast<std::size_t>(bdd_getnodenum()));
   bdd out = step & shift_constraint();
-  for (const bdd& part : valid_parts) out &= part;
+  for (const bdd& part : valid_parts) {
+    context.reserve_nodes(static_cast<std::size_t>(bdd_getnodenum()));
+    out &= part;
+  }
   return out;
 }
 
