@@ -4,6 +4,8 @@
 #include <sense/error.hpp>
 #include <sense/version.hpp>
 
+#include "detail/buddy_internals.hpp"
+
 #include <boost/crc.hpp>
 #include <fmt/format.h>
 
@@ -432,27 +434,61 @@ Archive decode_archive(std::string_view data, std::string_view source, Context& 
     const std::uint64_t nodes = r.u64("a payload's node count");
     const std::uint32_t root = r.u32("a payload's root");
     r.need(nodes * node_size, "a payload's node table");
-    std::vector<bdd> built;
-    built.reserve(static_cast<std::size_t>(nodes) + 2);
-    built.push_back(bddfalse);
-    built.push_back(bddtrue);
+    if (root >= nodes + 2) throw Error(fmt::format("'{}' is corrupted: invalid root of payload '{}'", source, name));
     std::vector<std::uint32_t> position_of(static_cast<std::size_t>(nodes) + 2, static_cast<std::uint32_t>(variable_count));
-    for (std::uint64_t i = 0; i < nodes; ++i) {
-      const std::uint32_t var = r.u32("a node");
-      const std::uint32_t low = r.u32("a node");
-      const std::uint32_t high = r.u32("a node");
+    struct Node {
+      std::uint32_t var, low, high;
+    };
+    auto read_node = [&](std::uint64_t i) {
+      const Node n{r.u32("a node"), r.u32("a node"), r.u32("a node")};
       const std::uint64_t self = i + 2;
       // Children come first and lie strictly below their parent in the order.
-      if (var >= variable_count || !allowed[var] || low >= self || high >= self || low == high ||
-          position_of[low] <= var || position_of[high] <= var) {
+      if (n.var >= variable_count || !allowed[n.var] || n.low >= self || n.high >= self || n.low == n.high ||
+          position_of[n.low] <= n.var || position_of[n.high] <= n.var) {
         throw Error(fmt::format("'{}' is corrupted: invalid node {} in payload '{}'", source, i, name));
       }
-      position_of[self] = var;
-      built.push_back(bdd_ite(bdd_ithvar(layout.variable(var)), built[high], built[low]));
+      position_of[self] = n.var;
+      return n;
+    };
+    // Room for the nodes first: a collection half-way would find nothing to
+    // free. With room, the nodes go straight into BuDDy's table on raw
+    // indices, without a handle, a reference or an operator-cache lookup per
+    // node (detail/buddy_internals.hpp): the two-robots controller (5.4 M
+    // nodes) reads in about half the time.
+    Context::get().reserve_nodes(static_cast<std::size_t>(nodes) + 2);
+    std::vector<unsigned> level(variable_count);
+    bool in_order = true;  // the file's order is the table's (the engine never reorders, but check)
+    for (std::size_t v = 0; v < variable_count; ++v) {
+      level[v] = static_cast<unsigned>(bdd_var2level(layout.variable(v)));
+      in_order = in_order && (v == 0 || level[v] > level[v - 1]);
     }
-    if (root >= built.size()) throw Error(fmt::format("'{}' is corrupted: invalid root of payload '{}'", source, name));
-    archive.payloads.push_back(
-        {name, raw ? Set::raw(archive.layout, space, built[root]) : Set(archive.layout, space, built[root])});
+    bdd function;
+    if (in_order && static_cast<std::uint64_t>(bdd_getallocnum() - bdd_getnodenum()) >= nodes + 2) {
+      std::vector<int> id(static_cast<std::size_t>(nodes) + 2);
+      id[1] = 1;
+      for (std::uint64_t i = 0; i < nodes; ++i) {
+        const Node n = read_node(i);
+        id[i + 2] = bdd_makenode(level[n.var], id[n.low], id[n.high]);
+      }
+      function = detail::adopt(id[root]);
+    } else {
+      std::vector<bdd> built;
+      built.reserve(static_cast<std::size_t>(nodes) + 2);
+      built.push_back(bddfalse);
+      built.push_back(bddtrue);
+      for (std::uint64_t i = 0; i < nodes; ++i) {
+        const Node n = read_node(i);
+        built.push_back(bdd_ite(bdd_ithvar(layout.variable(n.var)), built[n.high], built[n.low]));
+      }
+      function = built[root];
+    }
+    if (raw) {
+      archive.payloads.push_back({name, Set::raw(archive.layout, space, function)});
+    } else if (auto set = Set::of_valid_codes(archive.layout, space, function)) {
+      archive.payloads.push_back({name, std::move(*set)});
+    } else {
+      throw Error(fmt::format("'{}' is corrupted: payload '{}' holds codes beyond its grids", source, name));
+    }
   }
   if (version >= 2 && r.position() != body.size()) {
     const std::uint32_t section_count = r.u32("the section count");

@@ -4,6 +4,8 @@
 #include <sense/log.hpp>
 #include <sense/memory.hpp>
 
+#include "detail/buddy_internals.hpp"
+
 #include <fmt/format.h>
 
 #include <cstdlib>
@@ -11,10 +13,6 @@
 #include <climits>
 #include <memory>
 
-// BuDDy's table growth (kernel.c): exported by libbdd but not declared in
-// bdd.h. Safe between operations: it rehashes every node and the operator
-// caches follow the new size at the next operation.
-extern "C" int bdd_noderesize(int rehash);
 
 namespace sense {
 namespace {
@@ -130,6 +128,7 @@ void Context::set_node_limit(std::size_t nodes) {
 }
 
 void Context::reserve_nodes(std::size_t nodes) {
+  // bdd_noderesize rehashes every node; the operator caches follow the new size at the next operation.
   constexpr double node_bytes = 20;
   while (static_cast<std::size_t>(bdd_getallocnum() - bdd_getnodenum()) < nodes) {
     const int before = bdd_getallocnum();

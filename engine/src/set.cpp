@@ -59,6 +59,13 @@ Set Set::raw(std::shared_ptr<const Layout> layout, Space space, bdd function) {
   return s;
 }
 
+std::optional<Set> Set::of_valid_codes(std::shared_ptr<const Layout> layout, Space space, bdd function) {
+  if ((function & !layout->valid(space)) != bddfalse) return std::nullopt;
+  Set s(std::move(layout), std::move(space), bddfalse);
+  s.fn_ = function;
+  return s;
+}
+
 Set Set::empty(std::shared_ptr<const Layout> layout, Space space) {
   return Set(std::move(layout), std::move(space), bddfalse);
 }

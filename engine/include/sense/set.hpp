@@ -11,6 +11,7 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <span>
 #include <vector>
 
@@ -28,6 +29,11 @@ class SENSE_API Set {
   // count over all codes of their variables. Operations on it give ordinary sets.
   static Set raw(std::shared_ptr<const Layout> layout, Space space, bdd function);
   bool is_raw() const noexcept { return raw_; }
+  // A function its caller knows to depend on the space only (a file's nodes,
+  // checked as read) that should hold valid codes only: checked, which costs
+  // far less than the conjunction of the constructor (no node is created).
+  // Nothing when it holds other codes.
+  static std::optional<Set> of_valid_codes(std::shared_ptr<const Layout> layout, Space space, bdd function);
 
   static Set empty(std::shared_ptr<const Layout> layout, Space space);
   static Set all(std::shared_ptr<const Layout> layout, Space space);  // every valid element

@@ -1,4 +1,5 @@
 #include "detail/bdd_walk.hpp"
+#include "detail/buddy_internals.hpp"
 
 #include <sense/error.hpp>
 
@@ -186,13 +187,17 @@ bdd build_from_sorted_keys(std::span<const Key> keys, std::span<const int> sorte
   if (sorted_vars.size() > 128) throw Error("bulk BDD construction supports at most 128 variables", ErrorCategory::internal);
   KeyBuilder builder(sorted_vars);
   const BDD root = bdd_addref(builder.build(keys.data(), keys.data() + keys.size(), 0));
-  if (root <= 1) {
-    bdd_delref(root);
-    return root ? bddtrue : bddfalse;
-  }
-  // The bdd class cannot adopt a raw root; composing a variable with it is
-  // the public way to obtain a handle on exactly that node.
-  const int var = sorted_vars[0];
+  bdd handle = adopt(root);
+  bdd_delref(root);
+  return handle;
+}
+
+bdd adopt(int root) {
+  if (root <= 1) return root ? bddtrue : bddfalse;
+  bdd_addref(root);
+  // Composing the root's top variable with the root itself is the public way
+  // to obtain a handle on exactly that node.
+  const int var = bdd_var(root);
   std::unique_ptr<bddPair, void (*)(bddPair*)> pair(bdd_newpair(), [](bddPair* p) { bdd_freepair(p); });
   bdd_setbddpair(pair.get(), var, root);
   bdd handle = bdd_veccompose(bdd_ithvar(var), pair.get());

@@ -1,0 +1,19 @@
+#pragma once
+// Two functions of BuDDy's kernel (kernel.c) that libbdd exports but bdd.h
+// does not declare. Both are only safe between operations, and only here:
+// - bdd_noderesize grows the node table (Context::reserve_nodes);
+// - bdd_makenode finds or creates the node (level, low, high) on raw indices,
+//   without a reference: the caller must make sure that no collection can
+//   run until its nodes are referenced (enough free nodes: every call takes
+//   at most one), and returns 0 when the table is full.
+extern "C" int bdd_noderesize(int rehash);
+extern "C" int bdd_makenode(unsigned int level, int low, int high);
+
+#include <sense/bdd.hpp>
+
+namespace sense::detail {
+
+// A handle on a raw node (referencing it): the bdd class cannot adopt one.
+bdd adopt(int root);
+
+}  // namespace sense::detail
