@@ -189,6 +189,24 @@ TEST(Archive, MalformedMetadataIsACleanError) {
             std::string::npos);
 }
 
+TEST(Archive, APayloadWithCodesBeyondItsGridsIsRefused) {
+  Fixture f = make_fixture();
+  // All codes of x, the ones past the grid points included: only a raw payload may hold them.
+  f.archive.payloads.push_back({"all codes", Set::raw(f.layout, {f.layout->ref("x")}, bddtrue)});
+  const std::string bytes = encode_archive(f.archive);
+  const Archive back = decode_archive(bytes, "raw.sense", Context::get());
+  EXPECT_TRUE(back.payloads.back().set.is_raw());
+  EXPECT_EQ(back.payloads.back().set.function(), bddtrue);
+  nlohmann::json j = nlohmann::json::parse(metadata_of(bytes));
+  for (auto& p : j["payloads"]) p.erase("raw");
+  const std::string m = message_of([&] { decode_archive(with_metadata(bytes, j.dump()), "edited.sense", Context::get()); });
+  EXPECT_NE(m.find("'edited.sense' is corrupted: payload 'all codes' holds codes beyond its grids"), std::string::npos) << m;
+  // The others count as before (the decoded layout has variables of its own).
+  for (std::size_t k = 0; k + 1 < f.archive.payloads.size(); ++k) {
+    EXPECT_EQ(back.payloads[k].set.count(), f.archive.payloads[k].set.count()) << f.archive.payloads[k].name;
+  }
+}
+
 class ArchiveFiles : public ::testing::Test {
  protected:
   void SetUp() override {
