@@ -171,13 +171,11 @@ void PlantBoxes::for_each_state(const Visitor& visit, std::uint64_t first, std::
 
 Count PlantBoxes::transitions() const {
   // 128-bit partial sums: Count's 512-bit additions cost more than the products.
-  __extension__ typedef unsigned __int128 Wide;
   const std::size_t d = dimension();
   Count total = 0;
   Wide part = 0;
   auto flush = [&] {
-    total += Count(static_cast<std::uint64_t>(part >> 64)) << 64;
-    total += static_cast<std::uint64_t>(part);
+    total += count_of(part);
     part = 0;
   };
   for_each_state([&](std::uint64_t, const std::uint32_t*, const std::uint32_t* b, std::size_t n) {

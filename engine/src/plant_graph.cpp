@@ -106,22 +106,10 @@ std::optional<Count> PlantGraph::total(const std::vector<Weight>& v) {
     if (sum + w < sum) return std::nullopt;
     sum += w;
   }
-  Count out = static_cast<std::uint64_t>(sum >> 64);
-  out <<= 64;
-  out += static_cast<std::uint64_t>(sum);
-  return out;
+  return count_of(sum);
 }
 
 namespace {
-
-__extension__ typedef unsigned __int128 Wide;
-
-Count to_count(Wide v) {
-  Count out = static_cast<std::uint64_t>(v >> 64);
-  out <<= 64;
-  out += static_cast<std::uint64_t>(v);
-  return out;
-}
 
 // Σ p[x] v[x] exactly: 128-bit partial sums while the products fit.
 template <class P, class V>
@@ -132,17 +120,17 @@ Count dot(const std::vector<P>& p, const V& v) {
     const Wide a = p[x], b = static_cast<Wide>(v[x]);
     if (a == 0 || b == 0) continue;
     if ((a >> 64) != 0 || (b >> 64) != 0) {
-      total += to_count(a) * to_count(b);
+      total += count_of(a) * count_of(b);
       continue;
     }
     const Wide product = a * b;
     if (part + product < part) {
-      total += to_count(part);
+      total += count_of(part);
       part = 0;
     }
     part += product;
   }
-  return total + to_count(part);
+  return total + count_of(part);
 }
 
 // Σ p, or nothing beyond 2^128.
@@ -182,7 +170,7 @@ std::optional<std::vector<std::pair<Count, Count>>> PlantGraph::chain_sums(std::
     if (ones) {
       const auto deg = checked_total(degree);
       if (!deg) return std::nullopt;
-      out.emplace_back(to_count(*deg), Count(static_cast<std::uint64_t>(std::count(in_state_set.begin(), in_state_set.end(), true))));
+      out.emplace_back(count_of(*deg), Count(static_cast<std::uint64_t>(std::count(in_state_set.begin(), in_state_set.end(), true))));
     } else if (is_wide) {
       out.emplace_back(dot(wide, degree), dot(wide, in_state_set));
     } else {

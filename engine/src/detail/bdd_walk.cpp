@@ -92,16 +92,7 @@ void for_each_minterm(const bdd& f, std::span<const int> sorted_vars,
 
 namespace {
 
-__extension__ typedef unsigned __int128 Wide;
-
 Wide times_pow2(Wide c, int k) { return c << k; }
-
-Count to_count(Wide v) {
-  Count out = static_cast<std::uint64_t>(v >> 64);
-  out <<= 64;
-  out += static_cast<std::uint64_t>(v);
-  return out;
-}
 
 // Assignments of the variables at positions >= position(node), memoised per node.
 template <class N>
@@ -127,7 +118,7 @@ Count count_minterms(const bdd& f, std::span<const int> sorted_vars) {
   Walker w{sorted_vars, positions_by_level(sorted_vars), static_cast<int>(sorted_vars.size())};
   // Below 2^127 assignments 128-bit counts are exact, and much cheaper than
   // Count's (F of Inver, 357 k nodes: 0.15 s in 512 bits).
-  if (sorted_vars.size() <= 127) return to_count(count_below<Wide>(w, f));
+  if (sorted_vars.size() <= 127) return count_of(count_below<Wide>(w, f));
   return count_below<Count>(w, f);
 }
 

@@ -356,11 +356,7 @@ void forward_dispatch(const BoxTerms& t, const std::vector<const std::vector<Wei
 
 }  // namespace
 
-// The terms of the states [first, last): groups of their own (state order),
-// the cells of non-chain states, and Σ cells; deg and the per-state cell
-// counts (in union_offsets[x + 1]) are written directly.
-__extension__ typedef unsigned __int128 Wide;
-
+// One build range's terms, before the ranges are joined.
 struct RangeGroup {
   std::vector<std::uint32_t> widths;
   BoxTerms::Part terms;
@@ -373,6 +369,9 @@ struct RangeTerms {
   bool too_many = false;
 };
 
+// The terms of the states [first, last): groups of their own (state order),
+// the cells of non-chain states, and Σ cells; deg and the per-state cell
+// counts (in union_offsets[x + 1]) are written directly.
 void build_range(const PlantBoxes& b, BoxTerms& t, std::uint64_t first, std::uint64_t last,
                  std::vector<std::uint64_t>& degree, RangeTerms& part) {
   const std::size_t d = b.dimension();
@@ -528,7 +527,6 @@ std::optional<BoxTerms> box_terms(const PlantBoxes& b, std::vector<std::uint64_t
   }
   Wide total_cells = 0;
   std::map<std::vector<std::uint32_t>, std::size_t> group_of;
-  t.parts = parts.size();
   for (std::size_t p = 0; p < parts.size(); ++p) {
     RangeTerms& part = parts[p];
     if (part.too_many || t.union_cells.size() + part.union_cells.size() > max_union_cells) return std::nullopt;
@@ -543,8 +541,7 @@ std::optional<BoxTerms> box_terms(const PlantBoxes& b, std::vector<std::uint64_t
   }
   // union_offsets[x + 1] holds the cell count of state x: make it offsets.
   for (std::uint64_t x = 0; x < t.states; ++x) t.union_offsets[x + 1] += t.union_offsets[x];
-  transitions = Count(static_cast<std::uint64_t>(total_cells >> 64)) << 64;
-  transitions += static_cast<std::uint64_t>(total_cells);
+  transitions = count_of(total_cells);
   return t;
 }
 

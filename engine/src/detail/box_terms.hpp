@@ -4,12 +4,15 @@
 //
 // A state whose boxes, in input order, move monotonically along every axis (a
 // "chain") has B_i ∩ B_j ⊆ B_k for i < k < j: the boxes holding a cell are
-// consecutive, so its union is Σ B_i - Σ (B_i ∩ B_i+1). Terms are grouped by
-// shape (the widths). A term's sum is 2^d corners of the prefix sums of v, on
-// a grid padded with a zero layer below every axis so that no corner needs a
-// test; for a shape used often, the sums of every position are computed in
-// one sequential pass first and each term is one lookup. States whose boxes
-// are no chain keep the cells of their union.
+// consecutive, so its union is Σ B_i - Σ (B_i ∩ B_i+1). Runs of consecutive
+// boxes whose union is a box are merged first (a chain again, with fewer
+// terms). Terms are grouped by shape (the widths). A term's sum is 2^d
+// corners of the prefix sums of v, on a grid padded with a zero layer below
+// every axis so that no corner needs a test; for a shape used often, d passes
+// over the whole grid give the sums at every position and each term is one
+// lookup. The transpose (Aᵀ p) scatters to the same corners or through the
+// same passes, then takes suffix sums. States whose boxes are no chain keep
+// the cells of their union.
 #include <sense/export.hpp>
 #include <sense/plant_graph.hpp>
 
@@ -78,7 +81,6 @@ struct BoxTerms {
   std::vector<std::uint64_t> padded_stride;  // extents + 1: cell c sits at Σ (c_i + 1) padded_stride_i
   std::uint64_t padded = 0;
   std::vector<Group> groups;
-  std::size_t parts = 1;  // build ranges: products give each thread its own ranges' terms
   std::vector<std::uint64_t> union_offsets;  // per state: its cells (non-chains only) in union_cells
   std::vector<std::uint32_t> union_cells;
   // A group goes through a table of every position (d passes in memory
