@@ -426,8 +426,10 @@ void build_range(const PlantBoxes& b, BoxTerms& t, std::uint64_t first, std::uin
     part.cells += total;
     if (n == 0) return true;
     if (d <= max_corner_dimension && is_chain(boxes, n, d)) {
-      // The chain's runs that are boxes merge first (see merges_into): the
-      // merged boxes are a chain again, with fewer terms (Inver: 10.2 M -> 3.9 M).
+      // The chain's runs that are boxes merge first (see merges_into), with
+      // fewer terms (Inver: 10.2 M -> 3.5 M). The merged boxes are a chain
+      // again: a run's union is its bounding box, whose bounds along each
+      // axis are its first box's and its last's, so they move the same way.
       std::copy(boxes, boxes + 2 * d, merged.begin());
       bool have_done = false;
       auto finish = [&] {
