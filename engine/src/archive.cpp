@@ -428,6 +428,12 @@ Archive decode_archive(std::string_view data, std::string_view source, Context& 
     throw Error(fmt::format("'{}' is corrupted: {} payloads stored, {} described", source, payload_count,
                             payload_spaces.size()));
   }
+  std::vector<unsigned> level(variable_count);
+  bool in_order = true;  // the file's order is the table's (the engine never reorders, but check)
+  for (std::size_t v = 0; v < variable_count; ++v) {
+    level[v] = static_cast<unsigned>(bdd_var2level(layout.variable(v)));
+    in_order = in_order && (v == 0 || level[v] > level[v - 1]);
+  }
   for (const auto& [name, space, raw] : payload_spaces) {
     std::vector<bool> allowed(variable_count, false);
     for (int v : layout.vars(space)) allowed[static_cast<std::size_t>(v - layout.first_variable())] = true;
@@ -456,12 +462,6 @@ Archive decode_archive(std::string_view data, std::string_view source, Context& 
     // node (detail/buddy_internals.hpp): the two-robots controller (5.4 M
     // nodes) reads in about half the time.
     Context::get().reserve_nodes(static_cast<std::size_t>(nodes) + 2);
-    std::vector<unsigned> level(variable_count);
-    bool in_order = true;  // the file's order is the table's (the engine never reorders, but check)
-    for (std::size_t v = 0; v < variable_count; ++v) {
-      level[v] = static_cast<unsigned>(bdd_var2level(layout.variable(v)));
-      in_order = in_order && (v == 0 || level[v] > level[v - 1]);
-    }
     bdd function;
     if (in_order && static_cast<std::uint64_t>(bdd_getallocnum() - bdd_getnodenum()) >= nodes + 2) {
       std::vector<int> id(static_cast<std::size_t>(nodes) + 2);

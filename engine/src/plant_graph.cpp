@@ -37,6 +37,18 @@ std::vector<bool> state_membership(const PlantModel& plant) {
 
 using Weight = PlantGraph::Weight;
 
+// Σ p, or nothing beyond 2^128.
+template <class P>
+std::optional<Wide> checked_total(const std::vector<P>& p) {
+  Wide total = 0;
+  for (P v : p) {
+    if (total + v < total) return std::nullopt;
+    total += v;
+  }
+  return total;
+}
+
+
 // No BDD work in here: it may run beside the rule's (prefetch_plant_graph).
 std::shared_ptr<PlantGraph> graph_from_boxes(const std::shared_ptr<const PlantBoxes>& boxes, std::vector<bool> in_state_set) {
   const auto start = std::chrono::steady_clock::now();
@@ -55,8 +67,8 @@ std::shared_ptr<PlantGraph> graph_from_boxes(const std::shared_ptr<const PlantBo
 template <std::size_t K>
 std::optional<std::array<std::vector<Weight>, K>> forward_all(const PlantGraph& g, const std::array<const std::vector<Weight>*, K>& v) {
   std::array<std::vector<Weight>, K> out;
-  for (auto& o : out) o.assign(g.states, 0);
   if (!g.boxes) {
+    for (auto& o : out) o.assign(g.states, 0);
     for (std::size_t k = 0; k < K; ++k) {
       for (std::uint64_t x = 0; x < g.states; ++x) {
         Weight sum = 0;
@@ -70,17 +82,9 @@ std::optional<std::array<std::vector<Weight>, K>> forward_all(const PlantGraph& 
     }
     return out;
   }
-  // Every entry of A·v is at most Σ v: when that fits, the modular sums are exact.
-  for (std::size_t k = 0; k < K; ++k) {
-    Weight total = 0;
-    for (Weight w : *v[k]) {
-      if (total + w < total) return std::nullopt;
-      total += w;
-    }
-  }
   std::vector<const std::vector<Weight>*> in(v.begin(), v.end());
   std::vector<std::vector<Weight>> result;
-  forward_terms(*g.terms, in, result);
+  if (!forward_terms(*g.terms, in, result)) return std::nullopt;
   for (std::size_t k = 0; k < K; ++k) out[k] = std::move(result[k]);
   return out;
 }
@@ -101,12 +105,9 @@ std::optional<std::pair<std::vector<PlantGraph::Weight>, std::vector<PlantGraph:
 }
 
 std::optional<Count> PlantGraph::total(const std::vector<Weight>& v) {
-  Weight sum = 0;
-  for (Weight w : v) {
-    if (sum + w < sum) return std::nullopt;
-    sum += w;
-  }
-  return count_of(sum);
+  const auto sum = checked_total(v);
+  if (!sum) return std::nullopt;
+  return count_of(*sum);
 }
 
 namespace {
@@ -131,17 +132,6 @@ Count dot(const std::vector<P>& p, const V& v) {
     part += product;
   }
   return total + count_of(part);
-}
-
-// Σ p, or nothing beyond 2^128.
-template <class P>
-std::optional<Wide> checked_total(const std::vector<P>& p) {
-  Wide total = 0;
-  for (P v : p) {
-    if (total + v < total) return std::nullopt;
-    total += v;
-  }
-  return total;
 }
 
 }  // namespace

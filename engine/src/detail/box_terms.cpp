@@ -113,17 +113,15 @@ void box_sums(const T* prefix, std::uint64_t corner, const std::vector<std::uint
   }
 }
 
-// Interleaved prefix sums of the K vectors on the padded grid: v at (c + 1),
-// zeros on the lower layers.
-template <std::size_t K, class T>
-void padded_prefix(const BoxTerms& t, const std::vector<const std::vector<Weight>*>& v, std::vector<T>& prefix) {
+// visit(x, at) for every state x in order, at its padded position Σ (c_i + 1) padded_stride_i.
+template <class Visit>
+void for_each_padded_cell(const BoxTerms& t, const Visit& visit) {
   const std::size_t d = t.extent.size();
-  prefix.assign(t.padded * K, 0);
   std::vector<std::uint64_t> cell(d, 0);
   std::uint64_t at = 0;
   for (std::size_t i = 0; i < d; ++i) at += t.padded_stride[i];
   for (std::uint64_t x = 0; x < t.states; ++x) {
-    for (std::size_t k = 0; k < K; ++k) prefix[at * K + k] = static_cast<T>((*v[k])[x]);
+    visit(x, at);
     for (std::size_t i = 0; i < d; ++i) {
       at += t.padded_stride[i];
       if (++cell[i] < t.extent[i]) break;
@@ -131,6 +129,17 @@ void padded_prefix(const BoxTerms& t, const std::vector<const std::vector<Weight
       cell[i] = 0;
     }
   }
+}
+
+// Interleaved prefix sums of the K vectors on the padded grid: v at (c + 1),
+// zeros on the lower layers.
+template <std::size_t K, class T>
+void padded_prefix(const BoxTerms& t, const std::vector<const std::vector<Weight>*>& v, std::vector<T>& prefix) {
+  const std::size_t d = t.extent.size();
+  prefix.assign(t.padded * K, 0);
+  for_each_padded_cell(t, [&](std::uint64_t x, std::uint64_t at) {
+    for (std::size_t k = 0; k < K; ++k) prefix[at * K + k] = static_cast<T>((*v[k])[x]);
+  });
   for (std::size_t i = 0; i < d; ++i) {
     const std::uint64_t s = t.padded_stride[i] * K, run = s * (t.extent[i] + 1);
     for (std::uint64_t block = 0; block < t.padded * K; block += run) {
@@ -236,10 +245,10 @@ T pushed(const T* p, const BoxTerms::Term& term, bool minus) {
 
 template <class T>
 void push_group(const BoxTerms& t, const BoxTerms::Group& g, const T* p, PushTables<T>& tables) {
-  std::vector<std::uint64_t> added, subtracted;
-  shape_corners(t, g.widths, added, subtracted);
   T* d = tables.difference.data();
   if (!windowed(t, g)) {
+    std::vector<std::uint64_t> added, subtracted;
+    shape_corners(t, g.widths, added, subtracted);
     for (const BoxTerms::Part& part : g.parts) {
       for (int minus = 0; minus < 2; ++minus) {
         (minus ? part.minus : part.plus).for_each([&](const BoxTerms::Term& term) {
@@ -324,18 +333,7 @@ void backward_groups(const BoxTerms& t, const T* p, std::vector<T>& out) {
       }
     });
   }
-  std::vector<std::uint64_t> cell(axes, 0);
-  std::uint64_t at = 0;
-  for (std::size_t i = 0; i < axes; ++i) at += t.padded_stride[i];
-  for (std::uint64_t x = 0; x < t.states; ++x) {
-    out[x] += d[at];
-    for (std::size_t i = 0; i < axes; ++i) {
-      at += t.padded_stride[i];
-      if (++cell[i] < t.extent[i]) break;
-      at -= t.extent[i] * t.padded_stride[i];
-      cell[i] = 0;
-    }
-  }
+  for_each_padded_cell(t, [&](std::uint64_t x, std::uint64_t at) { out[x] += d[at]; });
 }
 
 template <class T>
@@ -551,7 +549,17 @@ bool windowed(const BoxTerms& t, const BoxTerms::Group& g) {
   return static_cast<double>(g.size()) > t.window_cost * static_cast<double>(t.padded);
 }
 
-void forward_terms(const BoxTerms& t, const std::vector<const std::vector<Weight>*>& v, std::vector<std::vector<Weight>>& out) {
+bool forward_terms(const BoxTerms& t, const std::vector<const std::vector<Weight>*>& v, std::vector<std::vector<Weight>>& out) {
+  // Every entry of A·v is at most Σ v: when that fits the type, the modular sums are exact.
+  bool narrow = true;  // every Σ v[k] < 2^64
+  for (const auto* vk : v) {
+    Weight total = 0;
+    for (Weight w : *vk) {
+      if (total + w < total) return false;
+      total += w;
+    }
+    narrow = narrow && (total >> 64) == 0;
+  }
   const std::size_t k_count = v.size();
   out.assign(k_count, std::vector<Weight>(t.states, 0));
   parallel_ranges(t.states, [&](std::uint64_t first, std::uint64_t last) {
@@ -563,23 +571,13 @@ void forward_terms(const BoxTerms& t, const std::vector<const std::vector<Weight
       }
     }
   });
-  if (t.groups.empty()) return;
-  bool narrow = true;  // every Σ v[k] < 2^64
-  for (const auto* vk : v) {
-    Weight total = 0;
-    for (Weight w : *vk) {
-      total += w;
-      if (total < w || (total >> 64) != 0) {
-        narrow = false;
-        break;
-      }
-    }
-  }
+  if (t.groups.empty()) return true;
   if (narrow) {
     forward_dispatch<std::uint64_t>(t, v, out);
   } else {
     forward_dispatch<Weight>(t, v, out);
   }
+  return true;
 }
 
 template <class T>

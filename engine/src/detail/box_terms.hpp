@@ -61,6 +61,7 @@ struct BoxTerms {
     }
 
    private:
+    // Where the next term goes. A copy shares the chunks: only the original appends.
     Term* at = nullptr;
     std::size_t left = 0;
   };
@@ -98,10 +99,10 @@ SENSE_API std::optional<BoxTerms> box_terms(const PlantBoxes& boxes, std::vector
 // Whether forward_terms computes the group's sums at every position first.
 SENSE_API bool windowed(const BoxTerms& terms, const BoxTerms::Group& group);
 
-// out[k] = A v[k] modulo 2^128 (exact when Σ v[k] < 2^128, which the caller
-// checks). When every Σ v[k] < 2^64 the tables are 64-bit: half the memory
-// traffic, and still exact, since every entry of A v[k] is at most Σ v[k].
-SENSE_API void forward_terms(const BoxTerms& terms, const std::vector<const std::vector<PlantGraph::Weight>*>& v,
+// out[k] = A v[k], exactly; false (out untouched) when some Σ v[k] ≥ 2^128.
+// When every Σ v[k] < 2^64 the tables are 64-bit: half the memory traffic,
+// and still exact, since every entry of A v[k] is at most Σ v[k].
+SENSE_API bool forward_terms(const BoxTerms& terms, const std::vector<const std::vector<PlantGraph::Weight>*>& v,
                    std::vector<std::vector<PlantGraph::Weight>>& out);
 
 // out = Aᵀ p modulo 2^64 or 2^128 (p = nullptr: all ones), out[y] = Σ_x p[x]
