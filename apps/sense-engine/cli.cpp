@@ -29,7 +29,9 @@ po::options_description common_options() {
        "search plugins in DIR first (repeatable, or colon-separated)")
       ("plugins", po::value<std::string>()->value_name("NAME,..."), "load only these plugins")
       ("bdd-nodes", po::value<std::size_t>()->value_name("N"), "initial BDD node table size (default 1048576)")
-      ("bdd-limit", po::value<std::size_t>()->value_name("N"), "stop with an error beyond N BDD nodes (default: no limit)");
+      ("bdd-limit", po::value<std::size_t>()->value_name("N"), "stop with an error beyond N BDD nodes (default: no limit)")
+      ("bdd-gc-stress", "testing: keep the BDD node table nearly full, so that garbage is collected very often "
+                        "(slower; every output stays the same)");
   return d;
 }
 
@@ -72,6 +74,7 @@ struct Parsed {
   bool verbose = false;
   bool quiet = false;
   bool json = false;
+  bool gc_stress = false;
   std::optional<std::size_t> bdd_nodes;
   std::optional<std::size_t> bdd_limit;
   std::vector<std::string> plugin_paths;
@@ -84,6 +87,7 @@ struct Parsed {
     verbose |= o.verbose;
     quiet |= o.quiet;
     json |= o.json;
+    gc_stress |= o.gc_stress;
     if (o.bdd_nodes) bdd_nodes = o.bdd_nodes;
     if (o.bdd_limit) bdd_limit = o.bdd_limit;
   }
@@ -95,6 +99,7 @@ Parsed read_common(const po::variables_map& vm) {
   p.verbose = vm.count("verbose") > 0;
   p.quiet = vm.count("quiet") > 0;
   p.json = vm.count("json") > 0;
+  p.gc_stress = vm.count("bdd-gc-stress") > 0;
   if (vm.count("bdd-nodes")) p.bdd_nodes = vm["bdd-nodes"].as<std::size_t>();
   if (vm.count("bdd-limit")) p.bdd_limit = vm["bdd-limit"].as<std::size_t>();
   if (vm.count("plugin-path")) p.plugin_paths = vm["plugin-path"].as<std::vector<std::string>>();
@@ -179,6 +184,7 @@ int run(int argc, char** argv) {
   try {
     ContextOptions options;
     options.verbose = global.verbose;
+    options.gc_stress = global.gc_stress;
     if (global.bdd_nodes) options.initial_nodes = *global.bdd_nodes;
     if (global.bdd_limit) options.node_limit = *global.bdd_limit;
     Context::init(options);

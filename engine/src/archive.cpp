@@ -464,11 +464,18 @@ Archive decode_archive(std::string_view data, std::string_view source, Context& 
     Context::get().reserve_nodes(static_cast<std::size_t>(nodes) + 2);
     bdd function;
     if (in_order && static_cast<std::uint64_t>(bdd_getallocnum() - bdd_getnodenum()) >= nodes + 2) {
+      // The nodes made here are unreferenced until adopt(): a collection in between would free
+      // them. With a free node per node none can run; the collection counter proves it.
+      const std::size_t collections = Context::get().stats().gc_count;
       std::vector<int> id(static_cast<std::size_t>(nodes) + 2);
       id[1] = 1;
       for (std::uint64_t i = 0; i < nodes; ++i) {
         const Node n = read_node(i);
         id[i + 2] = bdd_makenode(level[n.var], id[n.low], id[n.high]);
+      }
+      if (Context::get().stats().gc_count != collections) {
+        throw Error("internal: a garbage collection ran while a payload's unreferenced nodes were built",
+                    ErrorCategory::internal);
       }
       function = detail::adopt(id[root]);
     } else {

@@ -1,6 +1,8 @@
 #include <sense/codegen_model.hpp>
 #include <sense/error.hpp>
 
+#include "detail/node_fold.hpp"
+
 #include <fmt/format.h>
 
 #include <bit>
@@ -12,35 +14,37 @@ namespace {
 
 // The netlist of BDDs over the state variables: each BDD node becomes one
 // mux on the input its variable encodes (BDD canonicity makes the numbering
-// depend on the functions only, not on node ids).
+// depend on the functions only, not on node ids). The fold holds every
+// function it converted: the callers pass temporaries, and a memo keyed by the
+// nodes of a dead function would hand its muxes to whatever function reuses
+// those nodes after a garbage collection (detail/node_fold.hpp).
 class NetlistBuilder {
  public:
   NetlistBuilder(BooleanNetlist& netlist, std::unordered_map<int, std::uint32_t> input_of)
-      : netlist_(netlist), input_of_(std::move(input_of)) {}
+      : input_of_(std::move(input_of)),
+        fold_([](bool one) { return one ? BooleanNetlist::one : BooleanNetlist::zero; },
+              Combine{&netlist, &input_of_}) {}
 
-  BooleanNetlist::Ref convert(const bdd& f) { return walk(f.id()); }
+  BooleanNetlist::Ref convert(const bdd& f) { return fold_(f); }
 
  private:
-  BooleanNetlist::Ref walk(int node) {
-    if (node == 0) return BooleanNetlist::zero;
-    if (node == 1) return BooleanNetlist::one;
-    if (const auto it = done_.find(node); it != done_.end()) return it->second;
-    const auto in = input_of_.find(bdd_var(node));
-    if (in == input_of_.end()) {
-      throw Error(fmt::format("internal: a controller function depends on BDD variable {} outside its state",
-                              bdd_var(node)),
-                  ErrorCategory::internal);
+  struct Combine {
+    BooleanNetlist* netlist;
+    const std::unordered_map<int, std::uint32_t>* input_of;
+    BooleanNetlist::Ref operator()(int node, BooleanNetlist::Ref low, BooleanNetlist::Ref high) const {
+      const auto in = input_of->find(bdd_var(node));
+      if (in == input_of->end()) {
+        throw Error(fmt::format("internal: a controller function depends on BDD variable {} outside its state",
+                                bdd_var(node)),
+                    ErrorCategory::internal);
+      }
+      return netlist->mux(in->second, low, high);
     }
-    const BooleanNetlist::Ref low = walk(bdd_low(node));
-    const BooleanNetlist::Ref high = walk(bdd_high(node));
-    const BooleanNetlist::Ref r = netlist_.mux(in->second, low, high);
-    done_.emplace(node, r);
-    return r;
-  }
+  };
+  using Leaf = BooleanNetlist::Ref (*)(bool);
 
-  BooleanNetlist& netlist_;
   std::unordered_map<int, std::uint32_t> input_of_;
-  std::unordered_map<int, BooleanNetlist::Ref> done_;
+  detail::NodeFold<BooleanNetlist::Ref, Leaf, Combine> fold_;
 };
 
 // Selects per_mode[m] by the mode bits (inputs first_input.., LSB first);

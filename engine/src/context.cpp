@@ -10,6 +10,7 @@
 
 #include <cstdlib>
 
+#include <algorithm>
 #include <climits>
 #include <memory>
 
@@ -58,6 +59,12 @@ int checked_int(std::size_t value, const char* what) {
   return static_cast<int>(value);
 }
 
+// The growth of the table under gc_stress: 16,384 nodes at a time, once a
+// collection frees less than 5 % of it (randomly determinised robot codegen:
+// 163 collections and 19 s instead of 0 and 7 s; 1 % took 632 and 57 s).
+constexpr int stress_increase = 16384;
+constexpr int stress_min_free_percent = 5;
+
 }  // namespace
 
 Context& Context::init(const ContextOptions& options) {
@@ -73,7 +80,12 @@ Context& Context::get() {
 
 bool Context::initialized() noexcept { return static_cast<bool>(instance); }
 
-Context::Context(const ContextOptions& options) {
+Context::Context(const ContextOptions& options) : gc_stress_(options.gc_stress) {
+  if (options.initial_nodes < min_initial_nodes) {
+    throw Error(fmt::format("the initial node table size must be at least {} nodes (got {})", min_initial_nodes,
+                            options.initial_nodes),
+                ErrorCategory::usage);
+  }
   const int nodes = checked_int(options.initial_nodes, "initial node table size");
   const int cache = checked_int(options.cache_size, "cache size");
   if (const int rc = bdd_init(nodes, cache); rc < 0) {
@@ -84,9 +96,10 @@ Context::Context(const ContextOptions& options) {
   bdd_error_hook(&on_bdd_error);
   bdd_gbc_hook(&on_bdd_gc);
   bdd_resize_hook(nullptr);
-  bdd_setmaxincrease(checked_int(options.max_increase, "maximum table increase"));
+  max_increase_ = options.gc_stress ? stress_increase : checked_int(options.max_increase, "maximum table increase");
+  bdd_setmaxincrease(max_increase_);
   if (options.cache_ratio > 0) bdd_setcacheratio(options.cache_ratio);
-  bdd_setminfreenodes(options.min_free_percent);
+  bdd_setminfreenodes(options.gc_stress ? stress_min_free_percent : options.min_free_percent);
   verbose_gc = options.verbose;
   if (options.node_limit != 0) set_node_limit(options.node_limit);
 }
@@ -129,12 +142,19 @@ void Context::set_node_limit(std::size_t nodes) {
 
 void Context::reserve_nodes(std::size_t nodes) {
   // bdd_noderesize rehashes every node; the operator caches follow the new size at the next operation.
+  // Under gc_stress the table grows by just what is missing, so that it stays nearly full.
   constexpr double node_bytes = 20;
   while (static_cast<std::size_t>(bdd_getallocnum() - bdd_getnodenum()) < nodes) {
     const int before = bdd_getallocnum();
-    if (node_limit_ != 0 && static_cast<std::size_t>(before) >= node_limit_) return;
-    if (static_cast<double>(before) * 2 * node_bytes > static_cast<double>(available_memory())) return;
-    if (bdd_noderesize(1) != 0 || bdd_getallocnum() <= before) return;
+    if (node_limit_ != 0 && static_cast<std::size_t>(before) >= node_limit_) break;
+    if (static_cast<double>(before) * 2 * node_bytes > static_cast<double>(available_memory())) break;
+    if (gc_stress_) {
+      const std::size_t missing = nodes - static_cast<std::size_t>(bdd_getallocnum() - bdd_getnodenum());
+      bdd_setmaxincrease(static_cast<int>(std::min<std::size_t>(missing + stress_increase, INT_MAX / 2)));
+    }
+    const int rc = bdd_noderesize(1);
+    if (gc_stress_) bdd_setmaxincrease(max_increase_);
+    if (rc != 0 || bdd_getallocnum() <= before) break;
   }
 }
 
@@ -145,6 +165,7 @@ ContextStats Context::stats() const {
   s.allocated_nodes = static_cast<std::size_t>(bdd_getallocnum());
   s.live_nodes = static_cast<std::size_t>(bdd_getnodenum());
   s.gc_count = gc_count;
+  s.gc_stress = gc_stress_;
   s.variables = bdd_varnum();
   return s;
 }

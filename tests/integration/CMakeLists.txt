@@ -39,3 +39,19 @@ add_dependencies(sense_codegen_tests sense-engine sense-plant-robot sense-rule-p
 gtest_discover_tests(sense_codegen_tests
   DISCOVERY_MODE PRE_TEST
   PROPERTIES LABELS integration TIMEOUT 300)
+
+# The table-size stress tier: every stage on the smallest node table under --bdd-gc-stress and on
+# a large one writes the same files (docs/architecture.md, "Raw node indices").
+add_executable(sense_stress_tests table_size_test.cpp)
+target_link_libraries(sense_stress_tests PRIVATE GTest::gtest_main nlohmann_json::nlohmann_json)
+target_compile_definitions(sense_stress_tests PRIVATE
+  SENSE_ENGINE_EXE="$<TARGET_FILE:sense-engine>"
+  SENSE_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples"
+  SENSE_GOLDEN_DIR="${PROJECT_SOURCE_DIR}/tests/golden"
+  SENSE_CODEGEN_DIR="${PROJECT_SOURCE_DIR}/tests/codegen")
+add_dependencies(sense_stress_tests sense-engine sense-plant-robot sense-rule-prolonged sense-rule-time_varying
+  sense-spec-safety sense-spec-reach sense-spec-persistence sense-spec-recurrence sense-spec-generalized_recurrence
+  sense-backend-c sense-backend-cpp sense-backend-vhdl sense-backend-verilog sense-backend-c-lut)
+gtest_discover_tests(sense_stress_tests
+  DISCOVERY_MODE PRE_TEST
+  PROPERTIES LABELS stress TIMEOUT 900)

@@ -74,6 +74,15 @@ TEST_F(Cli, BddSizingOptionsBeforeOrAfterTheCommand) {
   EXPECT_NE(r.err.find("must exceed the current node table size"), std::string::npos) << r.err;
   r = run("--bdd-limit");
   EXPECT_EQ(r.code, 2);
+  // BuDDy fails on tables of a few nodes (SIGFPE in its prime search): refused before it starts.
+  for (const char* tiny : {"0", "5", "1023"}) {
+    r = run(std::string("--bdd-nodes ") + tiny + " dump targets.sense");
+    EXPECT_EQ(r.code, 2) << tiny;
+    EXPECT_NE(r.err.find("must be at least 1024 nodes"), std::string::npos) << r.err;
+  }
+  r = run("--bdd-nodes 1024 --bdd-gc-stress dump targets.sense --json");
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(nlohmann::json::parse(r.out)["payloads"][0]["elements"], 242);
 }
 
 TEST_F(Cli, SetThenDumpMatchesGoldenText) {

@@ -144,6 +144,24 @@ TEST_F(Codegen, CLutRobotEveryDomainState) {
   check_c("out", "'" + robot_expected().string() + "'");
 }
 
+// The node-table form of the netlist, forced on a controller that would get functions.
+TEST_F(Codegen, CTableFormRobotEveryDomainState) {
+  if (!have("cc")) {
+    GTEST_SKIP() << "no C compiler (cc) on this machine";
+  }
+  const Result r = run("codegen " + robot() + " --backend c --name ctrl --backend-option form=table -o out");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(read(dir / "out" / "ctrl.c").find("static const uint32_t NODES["), std::string::npos);
+  check_c("out", "'" + robot_expected().string() + "'");
+}
+
+TEST_F(Codegen, AnUnknownNetlistFormIsAUsageError) {
+  const Result r = run("codegen " + robot() + " --backend cpp --backend-option form=tree -o out");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("form must be functions, table or auto"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir / "out"));
+}
+
 TEST_F(Codegen, CppRobotEveryDomainState) {
   if (!have("c++")) {
     GTEST_SKIP() << "no C++ compiler (c++) on this machine";
@@ -189,8 +207,10 @@ TEST_F(Codegen, RandomSmallControllersAgreeOnEveryState) {
     for (const std::string backend : {"c", "c-lut", "cpp"}) {
       SCOPED_TRACE(problem + "\nbackend " + backend + ", policy " + policy);
       fs::remove_all(dir / backend);
+      // Both netlist forms of c and cpp (the small netlists would get functions by default).
+      const std::string form = backend == "c-lut" ? "" : i % 2 ? " --backend-option form=table" : " --backend-option form=functions";
       const Result r = run("codegen small/controller.sense --backend " + backend + " --name ctrl -o " + backend +
-                           " --determinize " + policy + " --seed " + std::to_string(i) + " --expected " + backend + ".bin");
+                           " --determinize " + policy + " --seed " + std::to_string(i) + " --expected " + backend + ".bin" + form);
       if (r.err.find("domain is empty") != std::string::npos) break;
       ASSERT_EQ(r.code, 0) << r.err;
       if (backend == "cpp") check_cpp(backend, backend + ".bin"); else check_c(backend, backend + ".bin");

@@ -7,6 +7,7 @@ add_executable(sense_unit_tests
   graph_export_test.cpp
   grid_test.cpp
   layout_test.cpp
+  node_fold_test.cpp
   ncs_test.cpp
   plant_boxes_test.cpp
   plugin_registry_test.cpp
@@ -14,11 +15,13 @@ add_executable(sense_unit_tests
   set_test.cpp
   synthesis_test.cpp
   simulation_test.cpp
+  source_rules_test.cpp
 )
 # Engine internals (detail/) are tested directly too.
 target_include_directories(sense_unit_tests PRIVATE ${PROJECT_SOURCE_DIR}/engine/src)
 target_link_libraries(sense_unit_tests PRIVATE sense::engine GTest::gtest fmt::fmt)
 target_compile_definitions(sense_unit_tests PRIVATE
+  SENSE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   SENSE_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples"
   SENSE_FIXTURE_PLUGIN_DIR="${SENSE_FIXTURE_PLUGIN_DIR}")
 # The tests load the built-in plugins and the broken fixtures.

@@ -22,13 +22,22 @@ struct ContextOptions {
   int min_free_percent = 70;  // two-robots reach: 21.7 s at 20, 15.8 s at 50, 13.7 s at 70
   std::size_t node_limit = 0;                        // 0: unlimited
   bool verbose = false;                              // report garbage collections on stderr
+  // A test mode: the table grows in small steps and only when a collection frees
+  // almost nothing, so BuDDy collects garbage very often. Every output must be
+  // the same as without it (docs/architecture.md, "Raw node indices").
+  bool gc_stress = false;
 };
+
+// The smallest initial node table the context accepts (BuDDy itself fails on
+// tables of a few nodes).
+inline constexpr std::size_t min_initial_nodes = 1024;
 
 struct ContextStats {
   std::size_t allocated_nodes = 0;  // node table size
   std::size_t live_nodes = 0;       // nodes in use (including dead, uncollected ones)
   std::size_t gc_count = 0;
   int variables = 0;
+  bool gc_stress = false;
 };
 
 class SENSE_API Context {
@@ -67,6 +76,8 @@ class SENSE_API Context {
  private:
   explicit Context(const ContextOptions& options);
   std::size_t node_limit_ = 0;
+  bool gc_stress_ = false;
+  int max_increase_ = 0;
 };
 
 }  // namespace sense

@@ -124,11 +124,12 @@ Count count_minterms(const bdd& f, std::span<const int> sorted_vars) {
 
 namespace {
 
-// Bottom-up construction on raw node indices with explicit reference counts:
-// the bdd class would add a refcount round trip per temporary, which doubles
-// the cost of the build. A result is unreferenced when returned; the caller
-// references it before the next node is created (only node creation can
-// trigger a garbage collection).
+// Bottom-up construction on raw node indices: the bdd class would add a
+// refcount round trip per temporary, which doubles the cost of the build.
+// The rule (docs/architecture.md, "Raw node indices"): a raw result is
+// unreferenced when returned, and the caller pins it before the next node is
+// made (only making a node can start a garbage collection). Pins are RAII, so
+// an exception (a node limit hit half-way) leaves no reference behind.
 class KeyBuilder {
  public:
   KeyBuilder(std::span<const int> vars) : vars_(vars), n_(static_cast<int>(vars.size())) {
@@ -141,28 +142,31 @@ class KeyBuilder {
     if (i == n_) return 1;
     if (*begin == *(end - 1)) return cube_below(*begin, i);
     const Key* mid = std::partition_point(begin, end, [&](Key k) { return bit(k, i) == 0; });
-    const BDD low = bdd_addref(build(begin, mid, i + 1));
-    const BDD high = bdd_addref(build(mid, end, i + 1));
-    const BDD r = low == high ? low : (bdd_ite)(var_nodes_[static_cast<std::size_t>(i)], high, low);
-    bdd_addref(r);
-    bdd_delref(low);
-    bdd_delref(high);
-    bdd_delref(r);
-    return r;
+    const Pin low(build(begin, mid, i + 1));
+    const Pin high(build(mid, end, i + 1));
+    if (low.node == high.node) return low.node;
+    return (bdd_ite)(var_nodes_[static_cast<std::size_t>(i)], high.node, low.node);
   }
 
  private:
+  // A reference on a raw node for the scope of a C++ block.
+  struct Pin {
+    explicit Pin(BDD n) : node(bdd_addref(n)) {}
+    Pin(const Pin&) = delete;
+    Pin& operator=(const Pin&) = delete;
+    ~Pin() { bdd_delref(node); }
+    BDD node;
+  };
+
   int bit(Key k, int i) const { return static_cast<int>((k >> (n_ - 1 - i)) & 1); }
 
   // One key left: its remaining bits form a cube, built from the bottom.
   BDD cube_below(Key k, int from) {
     BDD out = 1;
     for (int i = n_ - 1; i >= from; --i) {
-      bdd_addref(out);
+      const Pin below(out);
       const BDD v = var_nodes_[static_cast<std::size_t>(i)];
-      const BDD next = bit(k, i) ? (bdd_ite)(v, out, 0) : (bdd_ite)(v, 0, out);
-      bdd_delref(out);
-      out = next;
+      out = bit(k, i) ? (bdd_ite)(v, below.node, 0) : (bdd_ite)(v, 0, below.node);
     }
     return out;
   }

@@ -1,13 +1,17 @@
 #pragma once
-// Two functions of BuDDy's kernel (kernel.c) that libbdd exports but bdd.h
-// does not declare. Both are only safe between operations, and only here:
+// Functions of BuDDy's kernel (kernel.c) that libbdd exports but bdd.h does
+// not declare. They are only safe between operations, and only here
+// (docs/architecture.md, "Raw node indices"):
 // - bdd_noderesize grows the node table (Context::reserve_nodes);
 // - bdd_makenode finds or creates the node (level, low, high) on raw indices,
 //   without a reference: the caller must make sure that no collection can
 //   run until its nodes are referenced (enough free nodes: every call takes
 //   at most one), and returns 0 when the table is full.
+// - bdd_gbc collects garbage now; for the tests that prove a structure keeps
+//   its nodes alive.
 extern "C" int bdd_noderesize(int rehash);
 extern "C" int bdd_makenode(unsigned int level, int low, int high);
+extern "C" void bdd_gbc(void);
 
 #include <sense/bdd.hpp>
 
