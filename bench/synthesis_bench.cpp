@@ -66,8 +66,7 @@ void run_case(const Case& c, const fs::path& file, int fd) {
   const auto a = sense::abstract_plant(*plant, p.states, p.inputs, sense::removed_cells(p), {}, sense::Context::get());
   const sense::PlantModel pm = sense::plant_model_of(a, p.sampling.tau);
   const bool own = c.spec == "problem";
-  const sense::DelayBounds d = own && p.pipeline.delays ? sense::parse_delay_bounds(*p.pipeline.delays, "delays")
-                                                         : sense::DelayBounds{2, 2, 2, 2};
+  const sense::DelayBounds d = own && p.pipeline.delays ? *p.pipeline.delays : sense::DelayBounds{2, 2, 2, 2};
   std::optional<std::vector<std::uint64_t>> u0;
   if (own && p.pipeline.initial_input) u0 = p.inputs.indices_of(*p.pipeline.initial_input);
   const auto rule = registry.create_as<sense::Rule>(sense::PluginKind::rule, "prolonged");

@@ -16,6 +16,7 @@ add_library(sense_engine SHARED
   src/context.cpp
   src/error.cpp
   src/controller.cpp
+  src/delay_bounds.cpp
   src/explicit_system.cpp
   src/expression_plant.cpp
   src/game.cpp
@@ -30,6 +31,7 @@ add_library(sense_engine SHARED
   src/ncs_builder.cpp
   src/ncs_model.cpp
   src/ncs_state.cpp
+  src/ncs_structure.cpp
   src/network.cpp
   src/simulation.cpp
   src/options.cpp

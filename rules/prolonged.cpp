@@ -21,13 +21,15 @@ using namespace sense;
 
 // While the controller has no measurement (xN is q) its action is u0.
 bdd frozen_action(const NcsModel& m, const ExpansionRequest& r) {
-  if (!r.initial_input || m.q_slots.empty()) return bddtrue;
-  return flag(m, m.q_slots.size() - 1) >> m.layout->point({m.input, Copy::current}, *r.initial_input);
+  const std::size_t flags = flag_slots(m).size();
+  if (!r.initial_input || flags == 0) return bddtrue;
+  return flag(m, flags - 1) >> m.layout->point({m.input, Copy::current}, *r.initial_input);
 }
 
 bdd first_flag_clear(const NcsModel& m) {
-  if (m.q_slots.empty()) return bddtrue;
-  return !bdd_ithvar(m.layout->slot(m.q_slots[0]).domains[0].next[0]);
+  const std::vector<std::size_t> flags = flag_slots(m);
+  if (flags.empty()) return bddtrue;
+  return !bdd_ithvar(m.layout->slot(flags[0]).domains[0].next[0]);
 }
 
 using Weight = PlantGraph::Weight;
@@ -40,7 +42,7 @@ using Weight = PlantGraph::Weight;
 void count_sense(NcsModel& m, const PlantModel& plant) {
   const auto graph = plant_graph(plant);
   if (!graph) return;
-  const std::size_t n = m.x_slots.size(), inputs_m = m.u_slots.size();
+  const std::size_t n = m.plant_slots().size(), inputs_m = m.action_slots().size();
   const Grid& ug = m.layout->slot(m.input).grid;
   const Count nu = Count(ug.points());
   std::vector<Weight> w(graph->degree.begin(), graph->degree.end());
@@ -88,9 +90,7 @@ class Prolonged final : public Rule {
     spec.state_axis_order = state_axis_order(o, "prolonged", r.plant.layout->slot(r.plant.layout->slot_index("x")).grid.dimension());
     prefetch_plant_graph(r.plant);  // the count's explicit work, beside the BDD work below
     NcsModel m = ncs_skeleton(r.plant, spec, context);
-    m.rule = compat == "sense" ? "prolonged (compat sense)" : "prolonged";
-    m.delays = d;
-    const std::size_t oldest_input = m.u_slots.back();
+    const std::size_t oldest_input = m.action_slots().back();
     if (compat == "sense") {
       m = sense_compat(std::move(m), r.plant);
       count_sense(m, r.plant);
@@ -100,6 +100,7 @@ class Prolonged final : public Rule {
     const auto start = std::chrono::steady_clock::now();
     const auto at = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
     m.valid_parts = chain_valid_parts(m, r.plant);  // channel initialisation and coherent chains
+    prolonged_execution(m);
     m.closed = true;  // successors shift a coherent chain and add a plant step: valid again
     log::detail(fmt::format("prolonged: C in {:.3f} s", at()));
     m.step = step_relation(m, plant_step(m, r.plant, oldest_input) & first_flag_clear(m) & frozen_action(m, r));
@@ -113,17 +114,18 @@ class Prolonged final : public Rule {
   // in cell 0, the N + 1 flag patterns, and while any flag is set every
   // input equal; counted over all codes of its variables.
   static NcsModel sense_compat(NcsModel m, const PlantModel& plant) {
-    const std::size_t n = m.x_slots.size();
+    const std::vector<std::size_t> xs = m.plant_slots(), us = m.action_slots();
+    const std::size_t n = xs.size();
     bdd inputs_equal = bddtrue;
-    for (std::size_t i = 0; i + 1 < m.u_slots.size(); ++i) {
-      inputs_equal &= slots_equal(*m.layout, {m.u_slots[i], Copy::current}, {m.u_slots[i + 1], Copy::current});
+    for (std::size_t i = 0; i + 1 < us.size(); ++i) {
+      inputs_equal &= slots_equal(*m.layout, {us[i], Copy::current}, {us[i + 1], Copy::current});
     }
     bdd patterns = bddfalse, any_flag = bddfalse;
     for (std::size_t c = 0; c <= n; ++c) {  // flags set exactly on slots c+1..N (1-based); c = N: none
       bdd p = bddtrue;
       for (std::size_t k = 0; k < n; ++k) p &= k >= c ? flag(m, k) : !flag(m, k);
       if (c < n) {
-        for (std::size_t k = c; k < n; ++k) p &= cell_zero(m, {m.x_slots[k], Copy::current});
+        for (std::size_t k = c; k < n; ++k) p &= cell_zero(m, {xs[k], Copy::current});
         p &= inputs_equal;
       }
       patterns |= p;
@@ -131,8 +133,8 @@ class Prolonged final : public Rule {
     for (std::size_t k = 0; k < n; ++k) any_flag |= flag(m, k);
     m.valid_parts = {patterns};
     for (std::size_t i = 0; i + 1 < n; ++i) m.valid_parts.push_back(chain_link(m, plant, i));
-    const bdd action_equal = slots_equal(*m.layout, {m.input, Copy::current}, {m.u_slots[0], Copy::current});
-    m.step = plant_step(m, plant, m.u_slots.back()) & first_flag_clear(m) & (any_flag >> action_equal);
+    const bdd action_equal = slots_equal(*m.layout, {m.input, Copy::current}, {us[0], Copy::current});
+    m.step = plant_step(m, plant, us.back()) & first_flag_clear(m) & (any_flag >> action_equal);
     m.raw_codes = true;
     return m;
   }

@@ -32,18 +32,19 @@ class TimeVarying final : public Rule {
     spec.state_axis_order = state_axis_order(o, "time_varying", r.plant.layout->slot(r.plant.layout->slot_index("x")).grid.dimension());
     prefetch_plant_graph(r.plant);  // the count's explicit work, beside the BDD work below
     NcsModel m = ncs_skeleton(r.plant, spec, context);
-    m.rule = "time_varying";
-    m.delays = d;
 
     // C: as prolonged (x1 a plant state, flags a suffix, flagged slots in cell 0, coherent chains).
     m.valid_parts = chain_valid_parts(m, r.plant);
     m.closed = true;  // successors shift a coherent chain and add a plant step: valid again
-    const std::size_t flags = m.q_slots.size();
+    // The controller sees what it sees under prolonged: x_N and its actions; the delays are hidden.
+    prolonged_execution(m);
+    const std::vector<std::size_t> flag_list = flag_slots(m), us = m.action_slots(), delays = m.slots_with(SlotRole::delay_code);
+    const std::size_t flags = flag_list.size();
 
     // G: the plant moves with u_{i*}, i* = min{ i in [ca_min, ca_max] : N̂_i <= i }.
     std::vector<std::size_t> dca;
-    for (std::size_t s : m.delay_slots) {
-      if (m.layout->slot(s).name.rfind("dca", 0) == 0) dca.push_back(s);
+    for (std::size_t s : delays) {
+      if (m.declaration(s).channel == Channel::actuator) dca.push_back(s);
     }
     auto arrived = [&](int i) -> bdd {  // N̂_i <= i, with N̂_i = ca_min + code
       if (dca.empty() || i >= d.ca_max) return bddtrue;
@@ -53,12 +54,12 @@ class TimeVarying final : public Rule {
     bdd moves = bddfalse, none_newer = bddtrue;
     for (int i = d.ca_min; i <= d.ca_max; ++i) {
       const bdd newest = none_newer & arrived(i);
-      moves |= newest & plant_step(m, r.plant, m.u_slots[static_cast<std::size_t>(i - 1)]);
+      moves |= newest & plant_step(m, r.plant, us[static_cast<std::size_t>(i - 1)]);
       none_newer &= !arrived(i);
     }
     bdd g = moves;
-    if (!m.q_slots.empty()) g &= !bdd_ithvar(m.layout->slot(m.q_slots[0]).domains[0].next[0]);
-    if (r.initial_input && !m.q_slots.empty()) {
+    if (flags > 0) g &= !bdd_ithvar(m.layout->slot(flag_list[0]).domains[0].next[0]);
+    if (r.initial_input && flags > 0) {
       g &= flag(m, flags - 1) >> m.layout->point({m.input, Copy::current}, *r.initial_input);
     }
     m.step = step_relation(m, g);
@@ -66,9 +67,9 @@ class TimeVarying final : public Rule {
     // multiplies the counts of the chains (the applied input is one of the
     // free input slots whichever it is, so Σ over it gives deg).
     Count state_factor = 1, fresh_factor = 1;
-    for (std::size_t s : m.delay_slots) state_factor *= m.layout->slot(s).grid.points();
+    for (std::size_t s : delays) state_factor *= m.layout->slot(s).grid.points();
     for (std::size_t f : m.fresh) {
-      if (f != m.x_slots[0] && (m.q_slots.empty() || f != m.q_slots[0])) fresh_factor *= m.layout->slot(f).grid.points();
+      if (f != m.plant_state && (flags == 0 || f != flag_list[0])) fresh_factor *= m.layout->slot(f).grid.points();
     }
     count_by_chains(m, r.plant, r.initial_input.has_value(), state_factor, fresh_factor);
     return m;

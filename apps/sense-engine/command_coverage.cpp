@@ -22,7 +22,7 @@ namespace {
 
 using nlohmann::json;
 
-std::size_t plant_slot(const Controller& c) { return c.layout->slot_index(c.ncs.at("plant_state").get<std::string>()); }
+std::size_t plant_slot(const Controller& c) { return c.ncs.plant_state; }
 
 // x1 values of the states in f (∃ of every other state slot).
 bdd on_x1(const Controller& c, const bdd& f) {
@@ -34,30 +34,14 @@ bdd on_x1(const Controller& c, const bdd& f) {
   return bdd_exist(f, c.layout->cube(others));
 }
 
-// The initial NCS states (x0, q, ..., q, u0, ..., u0) for every x0, when u0 is known.
+// The model's initial NCS states for every x0 (for the prolonged family (x0, q, ..., q, u0, ...,
+// u0)), when u0 is known.
 std::optional<bdd> initial_states(const Controller& c) {
   if (!c.provenance.contains("initial_input")) return std::nullopt;
-  const Layout& l = *c.layout;
-  const Grid& ug = l.slot(c.input).grid;
+  const Grid& ug = c.layout->slot(c.input).grid;
   const auto u0 = ug.indices_of(c.provenance["initial_input"].get<std::vector<double>>());
   if (!u0) return std::nullopt;
-  bdd f = bddtrue;
-  const auto& n = c.ncs;
-  const std::size_t q_offset = n.at("q_offset").get<std::size_t>();
-  for (std::size_t i = 0; i < n.at("q_slots").size(); ++i) {
-    const std::size_t q = l.slot_index(n["q_slots"][i].get<std::string>());
-    const std::size_t x = l.slot_index(n["x_slots"][i + q_offset].get<std::string>());
-    const std::uint64_t one[] = {1};
-    f &= l.point({q, Copy::current}, one);
-    f &= l.point({x, Copy::current}, std::vector<std::uint64_t>(l.slot(x).grid.dimension(), 0));
-  }
-  for (const auto& name : n.at("u_slots")) f &= l.point({l.slot_index(name.get<std::string>()), Copy::current}, *u0);
-  for (const auto& name : n.at("delay_slots")) {
-    const std::size_t d = l.slot_index(name.get<std::string>());
-    const std::uint64_t last[] = {l.slot(d).grid.axis(0).points - 1};
-    f &= l.point({d, Copy::current}, last);
-  }
-  return f;
+  return initial_values(c.ncs, *c.layout, bddtrue, *u0);
 }
 
 std::string svg_picture(const Raster& obstacles, const Raster& win, const std::vector<std::pair<std::string, Raster>>& targets,

@@ -4,6 +4,7 @@
 
 #include <sense/archive.hpp>
 #include <sense/context.hpp>
+#include <sense/error.hpp>
 #include <sense/ncs_state.hpp>
 
 #include <fmt/format.h>
@@ -81,7 +82,14 @@ class DumpCommand final : public Command {
     }
     const Metadata& m = archive.metadata;
     std::optional<NcsStateCodec> codec;
-    if (m.extra.contains("ncs")) codec.emplace(archive.layout, m.extra["ncs"]);
+    if (m.extra.contains("ncs")) {
+      try {
+        codec.emplace(archive.layout, NcsStructure::from_json(m.extra["ncs"], *archive.layout, m.delays, m.rule));
+      } catch (const Error& e) {
+        if (e.category() != ErrorCategory::input) throw;
+        throw Error(fmt::format("'{}' is corrupted: its NCS description is invalid: {}", file, e.what()));
+      }
+    }
     const Layout& layout = *archive.layout;
 
     if (globals.json) {
@@ -92,7 +100,7 @@ class DumpCommand final : public Command {
       j["tool"] = m.tool_version;
       j["created"] = m.created;
       j["tau"] = m.tau ? json(*m.tau) : json(nullptr);
-      j["delays"] = m.delays ? json::array({m.delays->first, m.delays->second}) : json(nullptr);
+      j["delays"] = m.delays ? to_json(*m.delays) : json(nullptr);
       j["rule"] = m.rule;
       j["spec"] = m.spec;
       j["extra"] = m.extra;
@@ -124,7 +132,7 @@ class DumpCommand final : public Command {
         {"tool", m.tool_version},
         {"created", m.created}};
     if (m.tau) info.push_back({"tau", format_value(*m.tau)});
-    if (m.delays) info.push_back({"delays", fmt::format("({}, {})", m.delays->first, m.delays->second)});
+    if (m.delays) info.push_back({"delays", to_string(*m.delays)});
     if (!m.rule.empty()) info.push_back({"rule", m.rule});
     if (!m.spec.empty()) info.push_back({"spec", m.spec});
     for (const auto& [key, value] : m.extra.items()) {

@@ -63,7 +63,8 @@ class ExpandCommand final : public Command {
     if (split && vm.count("delays")) throw Error("give the delays either as --sc and --ca or as --delays, not both", ErrorCategory::usage);
     if (split && !(vm.count("sc") && vm.count("ca"))) throw Error("--sc and --ca go together", ErrorCategory::usage);
     if (!split && !vm.count("delays")) throw Error("the delays are missing (--sc N --ca M)", ErrorCategory::usage);
-    stage.delays = split ? parse_delay_bounds(vm["sc"].as<std::string>() + "," + vm["ca"].as<std::string>(), "--sc/--ca")
+    stage.delays = split ? checked_delay_bounds(parse_delay_range(vm["sc"].as<std::string>(), "--sc"),
+                                                parse_delay_range(vm["ca"].as<std::string>(), "--ca"), "--sc/--ca")
                          : parse_delay_bounds(vm["delays"].as<std::string>(), "--delays");
     if (vm.count("rule-option")) stage.rule_options = key_values(vm["rule-option"].as<std::vector<std::string>>(), "--rule-option");
     if (vm.count("initial-input")) stage.initial_input = parse_numbers(vm["initial-input"].as<std::string>(), "--initial-input");

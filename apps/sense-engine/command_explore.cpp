@@ -117,7 +117,7 @@ class ExploreCommand final : public Command {
 
   int model(const Archive& a, const po::variables_map& vm, const Globals& globals) {
     const NcsModel m = ncs_model_from(a);
-    const NcsStateCodec codec(m.layout, m.structure());
+    const NcsStateCodec codec(m.layout, m);
     const Element s0 = codec.parse(vm["state"].as<std::string>());
     const Space space = m.state_space();
     bdd current = Set::point(m.layout, space, s0).function();

@@ -115,7 +115,7 @@ Loaded load(const Archive& a, const std::string& file, const po::variables_map& 
   } else {
     source = GraphSource::ncs(*model, stored_sets(a));
   }
-  auto codec = std::make_shared<NcsStateCodec>(model->layout, model->structure());
+  auto codec = std::make_shared<NcsStateCodec>(model->layout, *model);
   const std::size_t modes = source->modes();
   const std::size_t mode = vm.count("mode") ? vm["mode"].as<std::size_t>() : 0;
   if (modes > 0 && mode >= modes) {

@@ -75,13 +75,13 @@ class RunCommand final : public Command {
       ExpandStage e;
       e.plant_file = a.output;
       e.rule = p.rule;
-      e.delays = parse_delay_bounds(*p.delays, problem.file.string() + ": delays");
+      e.delays = *p.delays;
       e.rule_options = p.rule_options;
       e.initial_input = p.initial_input;
       if (p.initial_input) e.initial_state = p.initial_state;
       e.output = (dir / "ncs.sense").string();
       summary["expand"] = run_expand(e, registry);
-      rows.push_back({"expand", fmt::format("{} ({}), {} transitions", p.rule, *p.delays, summary["expand"]["transitions"].dump()),
+      rows.push_back({"expand", fmt::format("{} ({}), {} transitions", p.rule, to_string(*p.delays), summary["expand"]["transitions"].dump()),
                       seconds(summary["expand"]), e.output});
       if (!p.spec.empty()) {
         progress("synthesize");

@@ -90,7 +90,7 @@ void write_trace(const fs::path& file, const SimulationRun& run, const NcsStateC
 
 std::string run_svg(const Controller& c, std::size_t ax, std::size_t ay, const std::vector<SimulationRun>& runs,
                     const std::string& title) {
-  const std::size_t x1 = c.layout->slot_index(c.ncs.at("plant_state").get<std::string>());
+  const std::size_t x1 = c.ncs.plant_state;
   const Grid& g = c.layout->slot(x1).grid;
   const Projector proj(c, x1, ax, ay);
   const bool planar = g.dimension() == 2;
@@ -166,15 +166,17 @@ class SimulateCommand final : public Command {
   std::string_view summary() const override { return "the closed loop over a delaying network, with the specification checked"; }
   std::string_view usage() const override {
     return "controller.sense -o DIR [--problem P.toml] [--plant F] [--model F] [--initial X0] [--steps K | --until-visits V]\n"
-           "       [--runs R] [--seed S] [--delays max|uniform|trace --trace FILE] [--dropouts P] [--policy NAME] [--project I,J]";
+           "       [--runs R] [--seed S] [--delays max|uniform|trace --trace FILE] [--dropouts P] [--loss-bound S,A|none]\n"
+           "       [--policy NAME] [--project I,J]";
   }
   std::string_view description() const override {
     return "Runs the concrete plant (its ODE, RK4, input held over each period) with the remote controller\n"
-           "behind the network the model covers: sensor packets delayed by up to (N-1)*tau and buffered by the\n"
-           "controller to exactly that, actuator packets delayed by up to M*tau and applied by the actuator\n"
-           "at the sampling instant M periods after they were sent (time_varying: the newest arrived one).\n"
-           "The controller rebuilds the NCS state from the measurement and the actions it sent, follows the\n"
-           "modes of a dynamic controller and picks one admissible action by --policy.\n"
+           "behind the network its model covers, as the model's rule declares it: packets delayed within the\n"
+           "model's bounds, lost at most as often in a row as the model covers (--dropouts P, --loss-bound to\n"
+           "go beyond), the actuator applying the newest arrived action and holding its input otherwise.\n"
+           "The controller knows only what it received and sent: it tracks the NCS states consistent with\n"
+           "that (the model's images met with each observation), follows the modes of a dynamic controller\n"
+           "where every consistent state agrees, and picks by --policy an action admissible in all of them.\n"
            "Checked along every run: obstacles and avoid sets never entered, the safe set kept, and the\n"
            "targets visited (reach: once; recurrence: --until-visits times, default 2; persistence: inside\n"
            "at the end). Writes DIR/trace.csv (the first run), DIR/run.svg and DIR/summary.json; exit code 1\n"
@@ -186,8 +188,8 @@ class SimulateCommand final : public Command {
     visible.add_options()
         ("output,o", po::value<std::string>()->required()->value_name("DIR"), "output folder")
         ("problem", po::value<std::string>()->value_name("FILE"), "problem file (the plant's ODE; default: the one the plant was abstracted from)")
-        ("plant", po::value<std::string>()->value_name("FILE"), "the plant model (default: the one the controller names)")
-        ("model", po::value<std::string>()->value_name("FILE"), "the NCS model, for models with delay slots (default: the one the controller names)")
+        ("plant", po::value<std::string>()->value_name("FILE"), "a plant model whose problem file to use (default: the controller's)")
+        ("model", po::value<std::string>()->value_name("FILE"), "the NCS model (default: the one the controller names)")
         ("initial", po::value<std::string>()->value_name("X0"), "initial plant state, e.g. 10,10 (default: the problem's)")
         ("steps", po::value<std::size_t>()->value_name("K"), "steps per run (with --until-visits: at most K; default 100 for safety, else 10000)")
         ("until-visits", po::value<std::size_t>()->value_name("V"), "stop a run once every target has V visits")
@@ -195,7 +197,8 @@ class SimulateCommand final : public Command {
         ("seed", po::value<std::uint64_t>()->default_value(1)->value_name("S"), "seed of run 0 (run r uses S + r)")
         ("delays", po::value<std::string>()->default_value("uniform")->value_name("KIND"), "max | uniform | trace")
         ("trace", po::value<std::string>()->value_name("FILE"), "delay trace for --delays trace")
-        ("dropouts", po::value<double>()->default_value(0.0)->value_name("P"), "probability that a packet is lost")
+        ("dropouts", po::value<double>()->default_value(0.0)->value_name("P"), "probability that a packet is lost (within the loss bound)")
+        ("loss-bound", po::value<std::string>()->value_name("S,A"), "the most consecutive lost sensor and actuator packets (default: what the model covers; none: no limit)")
         ("policy", po::value<std::string>()->default_value("random")->value_name("NAME"), "choice among admissible actions: first, last, min, max, random")
         ("substeps", po::value<int>()->value_name("K"), "RK4 sub-steps per period of the simulated plant (default: the abstraction's)")
         ("project", po::value<std::string>()->value_name("I,J"), "state axes of the picture (default 0,1)")
@@ -208,50 +211,51 @@ class SimulateCommand final : public Command {
     const auto start = std::chrono::steady_clock::now();
     const std::string cfile = vm["controller"].as<std::string>();
     const ControllerFile cf = read_controller(cfile);
-    // Models with delay slots are simulated with the NCS model's image (set-valued reconstruction).
-    std::optional<NcsFile> nf;
-    Controller c = cf.controller;
-    if (!c.ncs.value("delay_slots", json::array()).empty()) {
-      std::string mfile;
-      if (vm.count("model")) mfile = vm["model"].as<std::string>();
-      else if (const auto r = recorded_file(c.provenance, "ncs_file", cfile)) mfile = *r;
-      else throw Error("give the NCS model (--model): the controller does not name the file", ErrorCategory::usage);
-      nf = read_ncs(mfile);
-      c = rebase(cf.controller, nf->model.layout);
+    // The NCS model: the controller's belief follows its images.
+    std::string mfile;
+    if (vm.count("model")) mfile = vm["model"].as<std::string>();
+    else if (const auto r = recorded_file(cf.controller.provenance, "ncs_file", cfile)) mfile = *r;
+    else throw Error("give the NCS model (--model): the controller does not name the file", ErrorCategory::usage);
+    const NcsFile nf = read_ncs(mfile);
+    if (!nf.model.execution) {
+      throw Error(fmt::format("{}: rule '{}' declares no execution semantics (what the remote controller observes and "
+                              "which network its model covers), so its controllers cannot be simulated",
+                              mfile, nf.model.rule));
     }
+    const Controller c = rebase(cf.controller, nf.model.layout);
 
-    // The plant model (abstract successors for the reconstruction).
-    std::string pfile;
-    if (vm.count("plant")) pfile = vm["plant"].as<std::string>();
-    else if (const auto r = recorded_file(c.provenance, "plant_file", cfile)) pfile = *r;
-    else throw Error("give the plant model (--plant): the controller does not name the file", ErrorCategory::usage);
-    const Archive pa = read_archive(pfile, Context::get());
-    if (pa.metadata.kind != ArtifactKind::plant) {
-      throw Error(fmt::format("{}: expected a plant model, found a file of kind {}", pfile, to_string(pa.metadata.kind)));
-    }
-    const PlantModel plant_model = plant_model_from(pa);
-
-    // The problem: the plant's ODE and its sampling.
+    // The problem: the plant's ODE and its sampling (named by the plant file, or by --plant's).
     std::string problem_file;
-    if (vm.count("problem")) problem_file = vm["problem"].as<std::string>();
-    else if (pa.metadata.extra.contains("problem_file")) problem_file = pa.metadata.extra["problem_file"].get<std::string>();
-    else throw Error(fmt::format("give the problem file (--problem): {} does not name it", pfile), ErrorCategory::usage);
+    if (vm.count("problem")) {
+      problem_file = vm["problem"].as<std::string>();
+    } else if (vm.count("plant")) {
+      const std::string pfile = vm["plant"].as<std::string>();
+      const Archive pa = read_archive(pfile, Context::get());
+      if (pa.metadata.kind != ArtifactKind::plant) {
+        throw Error(fmt::format("{}: expected a plant model, found a file of kind {}", pfile, to_string(pa.metadata.kind)));
+      }
+      if (!pa.metadata.extra.contains("problem_file")) throw Error(fmt::format("give the problem file (--problem): {} does not name it", pfile), ErrorCategory::usage);
+      problem_file = pa.metadata.extra["problem_file"].get<std::string>();
+    } else if (c.provenance.contains("problem_file")) {
+      problem_file = c.provenance["problem_file"].get<std::string>();
+    } else {
+      throw Error(fmt::format("give the problem file (--problem): {} does not name it", cfile), ErrorCategory::usage);
+    }
     Problem problem = load_problem(problem_file);
-    const std::size_t x1 = c.layout->slot_index(c.ncs.at("plant_state").get<std::string>());
+    const std::size_t x1 = c.ncs.plant_state;
     const Grid& xgrid = c.layout->slot(x1).grid;
     const Grid& ugrid = c.layout->slot(c.input).grid;
     if (!(problem.states == xgrid) || !(problem.inputs == ugrid)) {
       throw Error(fmt::format("{} does not match the controller's plant: its {} grid differs", problem_file,
                               problem.states == xgrid ? "input" : "state"));
     }
-    const std::optional<double> tau = c.tau ? c.tau : pa.metadata.tau;
+    const std::optional<double> tau = c.tau ? c.tau : nf.archive.metadata.tau;
     if (tau && std::abs(*tau - problem.sampling.tau) > 1e-12 * std::max(1.0, *tau)) {
-      throw Error(fmt::format("{} does not match the controller's plant: tau {} (the plant model's: {})", problem_file,
+      throw Error(fmt::format("{} does not match the controller's plant: tau {} (the model's: {})", problem_file,
                               format_value(problem.sampling.tau), format_value(*tau)));
     }
-    if (pa.metadata.extra.contains("nint")) problem.sampling.nint = pa.metadata.extra["nint"].get<int>();
+    if (c.provenance.contains("nint")) problem.sampling.nint = c.provenance["nint"].get<int>();
     const PluginRegistry registry(globals.plugin_search);
-    const auto predictor_plant = make_plant(problem, registry);
     Problem truth_problem = problem;
     if (vm.count("substeps")) {
       truth_problem.sampling.nint = vm["substeps"].as<int>();
@@ -259,7 +263,6 @@ class SimulateCommand final : public Command {
     }
     const auto truth_plant = make_plant(truth_problem, registry);
     auto truth = truth_plant->evaluator();
-    auto predictor = predictor_plant->evaluator();
 
     // The initial state and input.
     std::vector<double> x0;
@@ -272,7 +275,7 @@ class SimulateCommand final : public Command {
     else if (problem.pipeline.initial_input) u0 = *problem.pipeline.initial_input;
     else u0 = ugrid.values_of(std::vector<std::uint64_t>(ugrid.dimension(), 0));
 
-    ClosedLoop loop(c, plant_model, *truth, *predictor, u0, nf ? &nf->model : nullptr);
+    ClosedLoop loop(c, nf.model, *truth, u0);
     const Element init = loop.initial_state(x0);
     const NcsStateCodec codec(c.layout, c.ncs);
     const bool forced = vm["force"].as<bool>();
@@ -287,8 +290,20 @@ class SimulateCommand final : public Command {
     }
 
     // Options.
-    const DelayBounds bounds{c.ncs.at("delay_bounds")[0].get<int>(), c.ncs.at("delay_bounds")[1].get<int>(),
-                             c.ncs.at("delay_bounds")[2].get<int>(), c.ncs.at("delay_bounds")[3].get<int>()};
+    NetworkBounds bounds = network_bounds(c.ncs.delays, loop.semantics());
+    if (vm.count("loss-bound")) {
+      const std::string lb = vm["loss-bound"].as<std::string>();
+      if (lb == "none") {
+        bounds.sensor_losses = bounds.actuator_losses = -1;
+      } else {
+        const std::vector<double> v = parse_numbers(lb, "--loss-bound");
+        if (v.size() != 2 || v[0] < 0 || v[1] < 0 || v[0] != std::floor(v[0]) || v[1] != std::floor(v[1])) {
+          throw Error("--loss-bound: expected S,A (the most consecutive lost sensor and actuator packets) or none", ErrorCategory::usage);
+        }
+        bounds.sensor_losses = static_cast<int>(v[0]);
+        bounds.actuator_losses = static_cast<int>(v[1]);
+      }
+    }
     const std::string kind = vm["delays"].as<std::string>();
     DelayProfile profile;
     std::vector<PacketDelays> trace;
@@ -303,6 +318,10 @@ class SimulateCommand final : public Command {
     }
     const double dropouts = vm["dropouts"].as<double>();
     if (!(dropouts >= 0 && dropouts <= 1)) throw Error(fmt::format("--dropouts {}: expected a probability in [0, 1]", dropouts), ErrorCategory::usage);
+    if (dropouts > 0 && bounds.sensor_losses == 0 && bounds.actuator_losses == 0) {
+      log::warning(fmt::format("rule '{}' covers no lost packets: --dropouts loses none unless --loss-bound allows it (beyond the model)",
+                               c.ncs.rule));
+    }
     std::size_t ax = 0, ay = 1;
     if (vm.count("project")) {
       const std::vector<double> p = parse_numbers(vm["project"].as<std::string>(), "--project");
@@ -392,6 +411,7 @@ class SimulateCommand final : public Command {
                     {"initial", x0},
                     {"delays", kind},
                     {"dropouts", dropouts},
+                    {"loss_bound", {{"sensor", bounds.sensor_losses}, {"actuator", bounds.actuator_losses}}},
                     {"policy", vm["policy"].as<std::string>()},
                     {"seed", seed},
                     {"trace", (dir / "trace.csv").string()},

@@ -63,7 +63,7 @@ class VerifyCommand final : public Command {
     const NcsFile nf = read_ncs(nfile);
     const Controller c = rebase(cf.controller, nf.model.layout);
     const VerificationReport r = verify_controller(c, nf.model);
-    const NcsStateCodec codec(nf.model.layout, nf.model.structure());
+    const NcsStateCodec codec(nf.model.layout, nf.model);
     const std::size_t limit = vm["limit"].as<std::size_t>();
     if (globals.json) {
       json path = json::array();

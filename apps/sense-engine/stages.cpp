@@ -133,7 +133,13 @@ json run_expand(const ExpandStage& stage, const PluginRegistry& registry) {
   if (stage.initial_state && !u0) throw Error("an initial state needs an initial input (--initial-input)", ErrorCategory::usage);
 
   const DelayBounds& delays = stage.delays;
-  const NcsModel model = rule->expand({plant, delays, u0}, options, Context::get());
+  NcsModel model = rule->expand({plant, delays, u0}, options, Context::get());
+  // The host records what the model was made by and for; the rule's structure must fit its layout.
+  std::string version;
+  for (const PluginRecord* r : registry.loaded(PluginKind::rule)) {
+    if (r->name == stage.rule) version = r->version;
+  }
+  record_expansion(model, stage.rule, version, delays);
   const double seconds = since(start);
 
   std::vector<std::pair<std::string, Set>> lifted;
@@ -156,7 +162,7 @@ json run_expand(const ExpandStage& stage, const PluginRegistry& registry) {
   std::vector<bdd> parts = model.valid_parts;
   const std::size_t valid_nodes = static_cast<std::size_t>(bdd_anodecount(parts.data(), static_cast<int>(parts.size())));
   json summary = {{"rule", model.rule},
-                  {"delays", {{"sc", {delays.sc_min, delays.sc_max}}, {"ca", {delays.ca_min, delays.ca_max}}}},
+                  {"delays", to_json(delays)},
                   {"state_slots", delays.sc_max},
                   {"state_bits", model.layout->vars(model.state_space()).size()},
                   {"input_slots", delays.ca_max},
@@ -245,7 +251,6 @@ json run_synthesize(const SynthesizeStage& stage, const PluginRegistry& registry
 
   Controller c = controller_of(model, s, stage.spec, result.specification);
   c.tau = file.metadata.tau;
-  c.delays = file.metadata.delays;
   c.provenance = file.metadata.extra;
   c.provenance.erase("ncs");
   c.provenance["ncs_file"] = stage.ncs_file;

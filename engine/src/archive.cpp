@@ -155,7 +155,7 @@ json metadata_to_json(const Metadata& m) {
   j["tool"] = m.tool_version;
   j["created"] = m.created;
   j["tau"] = m.tau ? json(*m.tau) : json(nullptr);
-  j["delays"] = m.delays ? json::array({m.delays->first, m.delays->second}) : json(nullptr);
+  j["delays"] = m.delays ? to_json(*m.delays) : json(nullptr);
   j["rule"] = m.rule;
   j["spec"] = m.spec;
   j["extra"] = m.extra.is_null() ? json::object() : m.extra;
@@ -370,7 +370,13 @@ Archive decode_archive(std::string_view data, std::string_view source, Context& 
     m.tool_version = j.at("tool").get<std::string>();
     m.created = j.at("created").get<std::string>();
     if (!j.at("tau").is_null()) m.tau = j.at("tau").get<double>();
-    if (!j.at("delays").is_null()) m.delays = std::make_pair(j.at("delays").at(0).get<int>(), j.at("delays").at(1).get<int>());
+    if (const json& d = j.at("delays"); d.is_array()) {
+      // Files before the one shape of delays: (N, M); ncs and controller files of time-varying
+      // models carry the ranges in their NCS description (ncs_model_from reads them there).
+      m.delays = checked_delay_bounds({d.at(0).get<int>(), d.at(0).get<int>()}, {d.at(1).get<int>(), d.at(1).get<int>()}, "delays");
+    } else if (!d.is_null()) {
+      m.delays = delay_bounds_from_json(d, "delays");
+    }
     m.rule = j.at("rule").get<std::string>();
     m.spec = j.at("spec").get<std::string>();
     m.extra = j.at("extra");

@@ -116,23 +116,19 @@ CodegenModel make_codegen_model(const Controller& controller, DeterminizationPol
     m.slots.push_back(std::move(s));
   }
   m.state_bits = bit;
-  try {
-    const nlohmann::json& ncs = controller.ncs;
-    const std::size_t q_offset = ncs.at("q_offset").get<std::size_t>();
-    auto find = [&](const std::string& name) -> std::size_t {
-      for (std::size_t i = 0; i < m.slots.size(); ++i) {
-        if (m.slots[i].name == name) return i;
-      }
-      throw Error(fmt::format("the controller's NCS description names slot {} outside its state", name));
-    };
-    for (std::size_t i = 0; i < ncs.at("q_slots").size(); ++i) {
-      const std::size_t flag = find(ncs["q_slots"][i].get<std::string>());
-      const std::size_t flagged = find(ncs.at("x_slots").at(i + q_offset).get<std::string>());
-      m.slots[flag].is_flag = true;
-      m.slots[flagged].flag = flag;
+  // Packet flags fold into the slot they flag (the user passes a `waiting` bit for it).
+  auto find = [&](std::size_t slot) -> std::size_t {
+    for (std::size_t i = 0; i < controller.state.size(); ++i) {
+      if (controller.state[i].slot == slot) return i;
     }
-  } catch (const nlohmann::json::exception& e) {
-    throw Error(fmt::format("the controller's NCS description is malformed ({})", e.what()));
+    throw Error(fmt::format("internal: slot {} of the controller's structure is outside its state", layout.slot(slot).name),
+                ErrorCategory::internal);
+  };
+  for (const SlotDeclaration& d : controller.ncs.slots) {
+    if (d.role != SlotRole::packet_flag) continue;
+    const std::size_t flag = find(d.slot);
+    m.slots[flag].is_flag = true;
+    m.slots[find(*d.flagged)].flag = flag;
   }
   for (std::size_t i = 0; i < m.slots.size(); ++i) {
     if (m.slots[i].is_flag) continue;

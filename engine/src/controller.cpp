@@ -48,11 +48,11 @@ Archive controller_archive(const Controller& c) {
   a.layout = c.layout;
   a.metadata.kind = ArtifactKind::controller;
   a.metadata.spec = c.spec;
-  a.metadata.rule = c.rule;
+  a.metadata.rule = c.ncs.rule;
   a.metadata.tau = c.tau;
-  a.metadata.delays = c.delays;
+  a.metadata.delays = c.ncs.delays;
   a.metadata.extra = c.provenance;
-  a.metadata.extra["ncs"] = c.ncs;
+  a.metadata.extra["ncs"] = c.ncs.to_json(*c.layout);
   nlohmann::json modes = nlohmann::json::array();
   for (const ControllerMode& m : c.modes) modes.push_back({{"target", m.target}});
   auto names = [](const std::vector<std::pair<std::string, Set>>& sets) {
@@ -86,16 +86,21 @@ Controller controller_from(const Archive& a) {
   Controller c;
   c.layout = a.layout;
   c.spec = a.metadata.spec;
-  c.rule = a.metadata.rule;
   c.tau = a.metadata.tau;
-  c.delays = a.metadata.delays;
   c.provenance = a.metadata.extra;
+  const std::string source = a.source.empty() ? std::string("the file") : fmt::format("'{}'", a.source);
+  if (!a.metadata.extra.contains("ncs")) throw Error(fmt::format("{} is corrupted: it has no NCS description", source));
   try {
-    c.ncs = a.metadata.extra.at("ncs");
+    c.ncs = NcsStructure::from_json(a.metadata.extra["ncs"], *a.layout, a.metadata.delays, a.metadata.rule);
+  } catch (const Error& e) {
+    if (e.category() != ErrorCategory::input) throw;
+    throw Error(fmt::format("{} is corrupted: its NCS description is invalid: {}", source, e.what()));
+  }
+  try {
     c.provenance.erase("ncs");
     c.provenance.erase("controller");
-    for (const auto& name : c.ncs.at("state")) c.state.push_back({a.layout->slot_index(name.get<std::string>()), Copy::current});
-    c.input = a.layout->slot_index(c.ncs.at("input").get<std::string>());
+    for (std::size_t s : c.ncs.state) c.state.push_back({s, Copy::current});
+    c.input = c.ncs.input;
     const nlohmann::json& meta = a.metadata.extra.at("controller");
     c.policy = meta.at("policy").get<std::string>();
     const nlohmann::json& modes = meta.at("modes");

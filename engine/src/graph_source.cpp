@@ -206,9 +206,10 @@ std::shared_ptr<Impl> ncs_impl(const NcsModel& m, Kind kind) {
   // Components: flag slots are folded into the slot they flag (value q).
   std::vector<std::optional<std::size_t>> flag_of(m.layout->slots().size());
   std::vector<bool> is_flag(m.layout->slots().size(), false);
-  for (std::size_t i = 0; i < m.q_slots.size(); ++i) {
-    flag_of.at(m.x_slots.at(i + m.q_offset)) = impl->offset_of(m.q_slots[i]);
-    is_flag.at(m.q_slots[i]) = true;
+  for (const SlotDeclaration& d : m.slots) {
+    if (d.role != SlotRole::packet_flag) continue;
+    flag_of.at(*d.flagged) = impl->offset_of(d.slot);
+    is_flag.at(d.slot) = true;
   }
   for (std::size_t i = 0; i < impl->space.size(); ++i) {
     const std::size_t slot = impl->space[i].slot;

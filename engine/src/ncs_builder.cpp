@@ -103,50 +103,88 @@ NcsModel ncs_skeleton(const PlantModel& plant, const NcsLayoutSpec& spec, Contex
   model.layout = b.build(context);
   const Layout& l = *model.layout;
   auto idx = [&](const std::string& name) { return l.slot_index(name); };
-  for (std::size_t i = 1; i <= n; ++i) model.x_slots.push_back(idx("x" + std::to_string(i)));
-  model.q_offset = spec.flag_current_state ? 0 : 1;
-  for (std::size_t i = spec.flag_current_state ? 1 : 2; i <= n; ++i) model.q_slots.push_back(idx("q" + std::to_string(i)));
-  for (std::size_t i = 1; i <= m; ++i) model.u_slots.push_back(idx("u" + std::to_string(i)));
-  std::vector<std::size_t> dsc, dca;
+  std::vector<std::size_t> x, q, u, dsc, dca;
+  for (std::size_t i = 1; i <= n; ++i) x.push_back(idx("x" + std::to_string(i)));
+  for (std::size_t i = spec.flag_current_state ? 1 : 2; i <= n; ++i) q.push_back(idx("q" + std::to_string(i)));
+  for (std::size_t i = 1; i <= m; ++i) u.push_back(idx("u" + std::to_string(i)));
   if (spec.sc_delay_values > 1) {
     for (std::size_t i = 1; i <= n; ++i) dsc.push_back(idx("dsc" + std::to_string(i)));
   }
   if (spec.ca_delay_values > 1) {
     for (std::size_t i = 1; i <= m; ++i) dca.push_back(idx("dca" + std::to_string(i)));
   }
-  model.delay_slots = dsc;
-  model.delay_slots.insert(model.delay_slots.end(), dca.begin(), dca.end());
   model.input = idx("a");
-  model.plant_state = model.x_slots[0];
+  model.plant_state = x[0];
   for (std::size_t s = 0; s < l.slots().size(); ++s) {
     if (s != model.input) model.state.push_back(s);
   }
+  // The roles: x_i the plant state i-1 samples ago (x1 starts at x0, the older ones wait for
+  // a packet in cell 0), q_i its flag (set at the start), u_i the action sent i steps ago
+  // (u0 at the start), the delay codes at their maximum at the start.
+  const std::size_t first_flagged = spec.flag_current_state ? 0 : 1;
+  for (std::size_t i = 0; i < n; ++i) {
+    const InitialValue init = i == 0 ? InitialValue{InitialValue::Kind::plant_state, {}}
+                                     : InitialValue{InitialValue::Kind::code, std::vector<std::uint64_t>(xg.dimension(), 0)};
+    model.slots.push_back({x[i], SlotRole::plant_state, static_cast<int>(i), std::nullopt, Channel::none, init});
+    if (i >= first_flagged) {
+      model.slots.push_back({q[i - first_flagged], SlotRole::packet_flag, 0, x[i], Channel::none,
+                             {InitialValue::Kind::code, {i == 0 ? 0u : 1u}}});
+    }
+  }
+  for (std::size_t i = 0; i < m; ++i) {
+    model.slots.push_back({u[i], SlotRole::sent_action, static_cast<int>(i + 1), std::nullopt, Channel::none,
+                           {InitialValue::Kind::initial_input, {}}});
+  }
+  for (std::size_t s : dsc) {
+    model.slots.push_back({s, SlotRole::delay_code, 0, std::nullopt, Channel::sensor, {InitialValue::Kind::code, {spec.sc_delay_values - 1}}});
+  }
+  for (std::size_t s : dca) {
+    model.slots.push_back({s, SlotRole::delay_code, 0, std::nullopt, Channel::actuator, {InitialValue::Kind::code, {spec.ca_delay_values - 1}}});
+  }
   // Fresh: the new plant state, the first flag (a new state is never q), the new delays.
-  model.fresh.push_back(model.x_slots[0]);
-  if (!model.q_slots.empty()) model.fresh.push_back(model.q_slots[0]);
+  model.fresh.push_back(x[0]);
+  if (!q.empty()) model.fresh.push_back(q[0]);
   if (!dsc.empty()) model.fresh.push_back(dsc[0]);
   if (!dca.empty()) model.fresh.push_back(dca[0]);
   // Shifted: x(i+1)' := xi, the flags and delays likewise, u1' := a, u(i+1)' := ui.
-  for (std::size_t i = 0; i + 1 < n; ++i) model.shift.emplace_back(model.x_slots[i], model.x_slots[i + 1]);
-  for (std::size_t k = 0; k + 1 < model.q_slots.size(); ++k) model.shift.emplace_back(model.q_slots[k], model.q_slots[k + 1]);
+  for (std::size_t i = 0; i + 1 < n; ++i) model.shift.emplace_back(x[i], x[i + 1]);
+  for (std::size_t k = 0; k + 1 < q.size(); ++k) model.shift.emplace_back(q[k], q[k + 1]);
   for (std::size_t i = 0; i + 1 < dsc.size(); ++i) model.shift.emplace_back(dsc[i], dsc[i + 1]);
   for (std::size_t i = 0; i + 1 < dca.size(); ++i) model.shift.emplace_back(dca[i], dca[i + 1]);
-  model.shift.emplace_back(model.input, model.u_slots[0]);
-  for (std::size_t i = 0; i + 1 < m; ++i) model.shift.emplace_back(model.u_slots[i], model.u_slots[i + 1]);
+  model.shift.emplace_back(model.input, u[0]);
+  for (std::size_t i = 0; i + 1 < m; ++i) model.shift.emplace_back(u[i], u[i + 1]);
   model.step = bddtrue;
   return model;
 }
 
+void prolonged_execution(NcsModel& m) {
+  ExecutionSemantics e;
+  e.measurement = ExecutionSemantics::MeasurementUse::fixed_age;
+  const std::vector<std::size_t> x = m.plant_slots(), u = m.action_slots();
+  e.observations.push_back({Observation::Kind::measurement, x.back(), static_cast<int>(x.size()) - 1});
+  for (std::size_t i = 0; i < u.size(); ++i) e.observations.push_back({Observation::Kind::sent_action, u[i], static_cast<int>(i + 1)});
+  m.execution = e;
+}
+
+std::vector<std::size_t> flag_slots(const NcsModel& m) {
+  std::vector<std::size_t> out;
+  for (std::size_t x : m.plant_slots()) {
+    if (const auto f = m.flag_of(x)) out.push_back(*f);
+  }
+  return out;
+}
+
 bdd plant_step(const NcsModel& m, const PlantModel& plant, std::size_t u) {
+  const std::size_t x1 = m.plant_slots().at(0);
   const Layout& pl = *plant.layout;
   const std::size_t x = pl.slot_index("x"), pu = pl.slot_index("u");
   // The renamed copy and the step relation built on it need about as many
   // nodes each as F: have them free before starting (Context::reserve_nodes).
   Context::get().reserve_nodes(2 * plant.transitions.nodes() + (std::size_t{1} << 16));
   return transfer(plant.transitions.function(), pl, *m.layout,
-                  {{{x, Copy::current}, {m.x_slots[0], Copy::current}},
+                  {{{x, Copy::current}, {x1, Copy::current}},
                    {{pu, Copy::current}, {u, Copy::current}},
-                   {{x, Copy::next}, {m.x_slots[0], Copy::next}}});
+                   {{x, Copy::next}, {x1, Copy::next}}});
 }
 
 bdd step_relation(const NcsModel& m, const bdd& g) {
@@ -162,7 +200,7 @@ void count_by_chains(NcsModel& m, const PlantModel& plant, bool frozen_action, c
   const auto graph = plant_graph(plant);
   if (!graph) return;
   log::detail(fmt::format("count: plant graph ({}) in {:.3f} s", graph->terms ? "boxes" : "edges", seconds()));
-  const std::size_t n = m.x_slots.size(), inputs_m = m.u_slots.size();
+  const std::size_t n = m.plant_slots().size(), inputs_m = m.action_slots().size();
   const Count nu = Count(m.layout->slot(m.input).grid.points());
   const auto sums = graph->chain_sums(n - 1);  // [k]: Σ A^k deg, Σ A^k s
   if (!sums) return;
@@ -186,29 +224,43 @@ bdd chain_link(const NcsModel& m, const PlantModel& plant, std::size_t i) {
     plant.projection = std::make_shared<const bdd>(bdd_exist(plant.transitions.function(), pl.cube({{pu, Copy::current}})));
   }
   const bdd& projected = *plant.projection;
+  const std::vector<std::size_t> xs = m.plant_slots();
   // x (older) -> x_{i+1}, x' (newer) -> x_i: the relative order (x' above x, x_i above x_{i+1}) is kept.
   return transfer(projected, pl, *m.layout,
-                  {{{x, Copy::current}, {m.x_slots[i + 1], Copy::current}}, {{x, Copy::next}, {m.x_slots[i], Copy::current}}});
+                  {{{x, Copy::current}, {xs.at(i + 1), Copy::current}}, {{x, Copy::next}, {xs.at(i), Copy::current}}});
 }
 
 bdd in_state_set(const NcsModel& m, const PlantModel& plant) {
   const std::size_t x = plant.layout->slot_index("x");
-  return transfer(plant.states.function(), *plant.layout, *m.layout, {{{x, Copy::current}, {m.x_slots[0], Copy::current}}});
+  return transfer(plant.states.function(), *plant.layout, *m.layout, {{{x, Copy::current}, {m.plant_slots().at(0), Copy::current}}});
 }
 
 std::vector<bdd> chain_valid_parts(const NcsModel& m, const PlantModel& plant) {
+  // Flags of x2..xN: a flagged slot holds cell 0, and the flags form a suffix (a slot waits
+  // only if every older one does).
+  const std::vector<std::size_t> xs = m.plant_slots();
   bdd flags_part = in_state_set(m, plant);
-  const std::size_t flags = m.q_slots.size();
-  for (std::size_t k = flags; k-- > 0;) {
-    flags_part &= flag(m, k) >> cell_zero(m, {m.x_slots[k + 1], Copy::current});
-    if (k + 1 < flags) flags_part &= flag(m, k) >> flag(m, k + 1);
+  for (std::size_t i = xs.size(); i-- > 1;) {
+    const auto q = m.flag_of(xs[i]);
+    if (!q) continue;
+    const bdd waits = bdd_ithvar(m.layout->slot(*q).domains[0].current[0]);
+    flags_part &= waits >> cell_zero(m, {xs[i], Copy::current});
+    if (i + 1 < xs.size()) {
+      if (const auto older = m.flag_of(xs[i + 1])) flags_part &= waits >> bdd_ithvar(m.layout->slot(*older).domains[0].current[0]);
+    }
   }
   std::vector<bdd> parts{Set(m.layout, m.state_space(), flags_part).function()};
-  for (std::size_t i = 0; i + 1 < m.x_slots.size(); ++i) parts.push_back((!flag(m, i)) >> chain_link(m, plant, i));
+  for (std::size_t i = 0; i + 1 < xs.size(); ++i) {
+    const auto q = m.flag_of(xs[i + 1]);
+    const bdd waits = q ? bdd_ithvar(m.layout->slot(*q).domains[0].current[0]) : bddfalse;
+    parts.push_back((!waits) >> chain_link(m, plant, i));
+  }
   return parts;
 }
 
-bdd flag(const NcsModel& m, std::size_t k) { return bdd_ithvar(m.layout->slot(m.q_slots.at(k)).domains[0].current[0]); }
+bdd flag(const NcsModel& m, std::size_t k) {
+  return bdd_ithvar(m.layout->slot(flag_slots(m).at(k)).domains[0].current[0]);
+}
 
 bdd cell_zero(const NcsModel& m, SlotRef x) {
   const std::vector<std::uint64_t> zero(m.layout->slot(x.slot).domains.size(), 0);

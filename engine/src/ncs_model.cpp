@@ -8,7 +8,6 @@
 #include <fmt/format.h>
 
 #include <algorithm>
-#include <charconv>
 
 namespace sense {
 namespace {
@@ -24,37 +23,6 @@ Count raw_count(const bdd& f, const Layout& layout, const Space& space) {
 }
 
 }  // namespace
-
-DelayBounds parse_delay_bounds(std::string_view text, std::string_view what) {
-  auto bad = [&] {
-    return Error(fmt::format("{} '{}': expected N,M or Nmin:Nmax,Mmin:Mmax (whole sampling periods)", what, text),
-                 ErrorCategory::usage);
-  };
-  auto whole = [&](std::string_view t) {
-    int v = 0;
-    const auto [end, ec] = std::from_chars(t.data(), t.data() + t.size(), v);
-    if (ec != std::errc() || end != t.data() + t.size() || t.empty()) throw bad();
-    return v;
-  };
-  auto range = [&](std::string_view part) {
-    const std::size_t colon = part.find(':');
-    if (colon == std::string_view::npos) {
-      const int v = whole(part);
-      return std::make_pair(v, v);
-    }
-    return std::make_pair(whole(part.substr(0, colon)), whole(part.substr(colon + 1)));
-  };
-  const std::size_t comma = text.find(',');
-  if (comma == std::string_view::npos || text.find(',', comma + 1) != std::string_view::npos) throw bad();
-  const auto [sc_min, sc_max] = range(text.substr(0, comma));
-  const auto [ca_min, ca_max] = range(text.substr(comma + 1));
-  const DelayBounds d{sc_min, sc_max, ca_min, ca_max};
-  if (d.sc_min < 1 || d.ca_min < 1) {
-    throw Error(fmt::format("{} '{}': every bound must be at least 1 (one slot is the plant's own step)", what, text));
-  }
-  if (d.sc_min > d.sc_max || d.ca_min > d.ca_max) throw Error(fmt::format("{} '{}': a minimum exceeds its maximum", what, text));
-  return d;
-}
 
 bdd NcsModel::valid() const {
   bdd out = bddtrue;
@@ -161,42 +129,46 @@ Set NcsModel::lift(const Set& plant_set) const {
   return Set(layout, {{plant_state, Copy::current}}, on_x1);
 }
 
-Set NcsModel::initial(const std::vector<std::uint64_t>& x0, const std::vector<std::uint64_t>& u0) const {
-  bdd f = layout->point({x_slots.at(0), Copy::current}, x0);
-  for (std::size_t i = 0; i < q_slots.size(); ++i) {
-    const std::size_t x = x_slots.at(i + q_offset);
-    const std::uint64_t one[] = {1}, zero[] = {0};
-    const bool is_q = i + q_offset > 0;  // the current plant state is never q
-    f &= layout->point({q_slots[i], Copy::current}, is_q ? one : zero);
-    if (is_q) {
-      const std::vector<std::uint64_t> cell0(layout->slot(x).domains.size(), 0);
-      f &= layout->point({x, Copy::current}, cell0);
+bdd initial_values(const NcsStructure& s, const Layout& layout, const bdd& x0,
+                   const std::optional<std::vector<std::uint64_t>>& u0) {
+  bdd f = bddtrue;
+  for (const SlotDeclaration& d : s.slots) {
+    const SlotRef ref{d.slot, Copy::current};
+    switch (d.initial.kind) {
+      case InitialValue::Kind::plant_state:
+        // x0 is given on the plant_state slot; other slots starting at x0 copy it.
+        f &= d.slot == s.plant_state ? x0 : transfer(x0, layout, layout, {{{s.plant_state, Copy::current}, ref}});
+        break;
+      case InitialValue::Kind::initial_input:
+        if (u0) f &= layout.point(ref, *u0);
+        break;
+      case InitialValue::Kind::code:
+        f &= layout.point(ref, d.initial.code);
+        break;
+      case InitialValue::Kind::any:
+        break;
     }
   }
-  for (std::size_t u : u_slots) f &= layout->point({u, Copy::current}, u0);
-  for (std::size_t d : delay_slots) {
-    const std::uint64_t last[] = {layout->slot(d).domains[0].size - 1};
-    f &= layout->point({d, Copy::current}, last);
-  }
-  for (const bdd& part : valid_parts) f &= part;  // a single state: each conjunction is small
-  return Set(layout, state_space(), f);
+  return f;
 }
 
-nlohmann::json NcsModel::structure() const {
-  auto names = [&](const std::vector<std::size_t>& slots) {
-    nlohmann::json a = nlohmann::json::array();
-    for (std::size_t s : slots) a.push_back(layout->slot(s).name);
-    return a;
-  };
-  nlohmann::json sh = nlohmann::json::array();
-  for (const auto& [from, to] : shift) sh.push_back({layout->slot(from).name, layout->slot(to).name});
-  return {{"state", names(state)},       {"input", layout->slot(input).name},
-          {"fresh", names(fresh)},       {"shift", sh},
-          {"plant_state", layout->slot(plant_state).name},
-          {"x_slots", names(x_slots)},   {"q_slots", names(q_slots)},
-          {"q_offset", q_offset},        {"u_slots", names(u_slots)},
-          {"delay_slots", names(delay_slots)}, {"raw_codes", raw_codes}, {"closed", closed},
-          {"delay_bounds", {delays.sc_min, delays.sc_max, delays.ca_min, delays.ca_max}}};
+void record_expansion(NcsModel& m, std::string rule, std::string version, const DelayBounds& delays) {
+  m.rule = std::move(rule);
+  m.rule_version = std::move(version);
+  m.delays = delays;
+  if (!m.layout) throw Error(fmt::format("rule '{}' returned a model without a layout (a bug of the rule)", m.rule));
+  try {
+    m.validate(*m.layout);
+  } catch (const Error& e) {
+    throw Error(fmt::format("rule '{}' returned an inconsistent model: {} (a bug of the rule: see docs/writing-a-rule.md)",
+                            m.rule, e.what()));
+  }
+}
+
+Set NcsModel::initial(const std::vector<std::uint64_t>& x0, const std::vector<std::uint64_t>& u0) const {
+  bdd f = initial_values(*this, *layout, layout->point({plant_state, Copy::current}, x0), u0);
+  for (const bdd& part : valid_parts) f &= part;  // a few states: each conjunction is small
+  return Set(layout, state_space(), f);
 }
 
 Archive ncs_archive(const NcsModel& m, const nlohmann::json& provenance,
@@ -205,9 +177,9 @@ Archive ncs_archive(const NcsModel& m, const nlohmann::json& provenance,
   a.layout = m.layout;
   a.metadata.kind = ArtifactKind::ncs;
   a.metadata.rule = m.rule;
-  a.metadata.delays = std::make_pair(m.delays.sc_max, m.delays.ca_max);
+  a.metadata.delays = m.delays;
   a.metadata.extra = provenance;
-  a.metadata.extra["ncs"] = m.structure();
+  a.metadata.extra["ncs"] = m.to_json(*m.layout);
   // C and G are stored as built (raw payloads): their conjunction holds valid
   // codes only (the first part of C checks every current slot, G the action
   // and the fresh slots), and conjoining each part with every slot's code
@@ -225,38 +197,27 @@ NcsModel ncs_model_from(const Archive& a) {
   if (a.metadata.kind != ArtifactKind::ncs) {
     throw Error(fmt::format("expected an NCS model (kind ncs), got a file of kind {}", to_string(a.metadata.kind)));
   }
+  const std::string source = a.source.empty() ? std::string("the file") : fmt::format("'{}'", a.source);
+  auto corrupted = [&](const std::string& why) { return Error(fmt::format("{} is corrupted: {}", source, why)); };
   NcsModel m;
   m.layout = a.layout;
-  m.rule = a.metadata.rule;
+  if (!a.metadata.extra.contains("ncs")) throw corrupted("it has no NCS description (metadata extra.ncs)");
   try {
-    const nlohmann::json& s = a.metadata.extra.at("ncs");
-    auto slot = [&](const nlohmann::json& name) { return a.layout->slot_index(name.get<std::string>()); };
-    auto slots = [&](const nlohmann::json& names) {
-      std::vector<std::size_t> out;
-      for (const auto& n : names) out.push_back(slot(n));
-      return out;
-    };
-    m.state = slots(s.at("state"));
-    m.input = slot(s.at("input"));
-    m.fresh = slots(s.at("fresh"));
-    for (const auto& p : s.at("shift")) m.shift.emplace_back(slot(p.at(0)), slot(p.at(1)));
-    m.plant_state = slot(s.at("plant_state"));
-    m.x_slots = slots(s.at("x_slots"));
-    m.q_slots = slots(s.at("q_slots"));
-    m.q_offset = s.at("q_offset").get<std::size_t>();
-    m.u_slots = slots(s.at("u_slots"));
-    m.delay_slots = slots(s.at("delay_slots"));
-    m.raw_codes = s.at("raw_codes").get<bool>();
-    m.closed = s.value("closed", false);
-    const auto& d = s.at("delay_bounds");
-    m.delays = {d.at(0).get<int>(), d.at(1).get<int>(), d.at(2).get<int>(), d.at(3).get<int>()};
-  } catch (const nlohmann::json::exception& e) {
-    throw Error(fmt::format("the NCS description of the file is malformed ({})", e.what()));
+    static_cast<NcsStructure&>(m) = NcsStructure::from_json(a.metadata.extra["ncs"], *a.layout, a.metadata.delays, a.metadata.rule);
+  } catch (const Error& e) {
+    if (e.category() != ErrorCategory::input) throw;
+    throw corrupted(fmt::format("its NCS description is invalid: {}", e.what()));
   }
   for (std::size_t i = 0; a.find("valid:" + std::to_string(i)); ++i) {
-    m.valid_parts.push_back(a.at("valid:" + std::to_string(i)).set.function());
+    const Set& part = a.at("valid:" + std::to_string(i)).set;
+    if (part.space() != m.state_space()) throw corrupted(fmt::format("payload valid:{} is not over the NCS state", i));
+    m.valid_parts.push_back(part.function());
   }
-  m.step = a.at("step").set.function();
+  if (m.valid_parts.empty()) throw corrupted("it has no payload valid:0 (the valid states)");
+  const Payload* step = a.find("step");
+  if (!step) throw corrupted("it has no payload step (G)");
+  if (step->set.space() != m.step_space()) throw corrupted("payload step is not over the state, the action and the fresh slots");
+  m.step = step->set.function();
   return m;
 }
 

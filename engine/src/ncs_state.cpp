@@ -30,36 +30,26 @@ std::vector<std::string> split_on(std::string_view text, char sep) {
 
 }  // namespace
 
-NcsStateCodec::NcsStateCodec(std::shared_ptr<const Layout> layout, const nlohmann::json& s) : layout_(std::move(layout)) {
-  try {
-    std::vector<std::size_t> state, x_slots, q_slots;
-    for (const auto& n : s.at("state")) state.push_back(layout_->slot_index(n.get<std::string>()));
-    for (const auto& n : s.at("x_slots")) x_slots.push_back(layout_->slot_index(n.get<std::string>()));
-    for (const auto& n : s.at("q_slots")) q_slots.push_back(layout_->slot_index(n.get<std::string>()));
-    const std::size_t q_offset = s.at("q_offset").get<std::size_t>();
-    const std::size_t plant = layout_->slot_index(s.at("plant_state").get<std::string>());
-    std::size_t offset = 0;
-    for (std::size_t slot : state) {
-      space_.push_back({slot, Copy::current});
-      entries_.push_back({slot, offset, std::nullopt, false});
-      if (slot == plant) plant_offset_ = offset, plant_slot_ = slot;
-      offset += layout_->slot(slot).grid.dimension();
+NcsStateCodec::NcsStateCodec(std::shared_ptr<const Layout> layout, const NcsStructure& s) : layout_(std::move(layout)) {
+  std::size_t offset = 0;
+  for (std::size_t slot : s.state) {
+    space_.push_back({slot, Copy::current});
+    entries_.push_back({slot, offset, std::nullopt, false});
+    if (slot == s.plant_state) plant_offset_ = offset, plant_slot_ = slot;
+    offset += layout_->slot(slot).grid.dimension();
+  }
+  width_ = offset;
+  for (const SlotDeclaration& d : s.slots) {
+    if (d.role != SlotRole::packet_flag) continue;
+    Entry* flag = nullptr;
+    Entry* target = nullptr;
+    for (Entry& e : entries_) {
+      if (e.slot == d.slot) flag = &e;
+      if (e.slot == *d.flagged) target = &e;
     }
-    width_ = offset;
-    for (std::size_t i = 0; i < q_slots.size(); ++i) {
-      const std::size_t flagged = x_slots.at(i + q_offset);
-      Entry* flag = nullptr;
-      Entry* target = nullptr;
-      for (Entry& e : entries_) {
-        if (e.slot == q_slots[i]) flag = &e;
-        if (e.slot == flagged) target = &e;
-      }
-      if (!flag || !target) throw Error("a flag slot or the slot it flags is not part of the state");
-      flag->is_flag = true;
-      target->flag = flag->offset;
-    }
-  } catch (const nlohmann::json::exception& e) {
-    throw Error(fmt::format("the NCS description is malformed ({})", e.what()));
+    if (!flag || !target) throw Error("a flag slot or the slot it flags is not part of the state");
+    flag->is_flag = true;
+    target->flag = flag->offset;
   }
 }
 

@@ -10,8 +10,15 @@
 
 namespace sense {
 
-double max_sensor_delay(const DelayBounds& b) noexcept { return static_cast<double>(b.sc_max - 1); }
-double max_actuator_delay(const DelayBounds& b) noexcept { return static_cast<double>(b.ca_max); }
+NetworkBounds network_bounds(const DelayBounds& d, const ExecutionSemantics& e) {
+  NetworkBounds b;
+  b.sensor_max = static_cast<double>(d.sc_max - 1);
+  b.sensor_min = e.measurement == ExecutionSemantics::MeasurementUse::freshest ? static_cast<double>(d.sc_min - 1) : 0.0;
+  b.actuator_max = static_cast<double>(d.ca_max);
+  b.sensor_losses = e.sensor_losses;
+  b.actuator_losses = e.actuator_losses;
+  return b;
+}
 
 namespace {
 
@@ -28,13 +35,13 @@ std::optional<double> number(std::string s) {
 
 }  // namespace
 
-std::vector<PacketDelays> read_delay_trace(const std::filesystem::path& file, const DelayBounds& bounds) {
+std::vector<PacketDelays> read_delay_trace(const std::filesystem::path& file, const NetworkBounds& bounds) {
   std::ifstream in(file);
   if (!in) throw Error(fmt::format("{}: cannot read the delay trace", file.string()));
   std::vector<PacketDelays> out;
   std::string line;
   std::size_t number_of_line = 0;
-  const double sc = max_sensor_delay(bounds), ca = max_actuator_delay(bounds);
+  const double sc = bounds.sensor_max, ca = bounds.actuator_max;
   while (std::getline(in, line)) {
     ++number_of_line;
     if (line.find_first_not_of(" \t\r") == std::string::npos || line[line.find_first_not_of(" \t\r")] == '#') continue;
@@ -45,9 +52,9 @@ std::vector<PacketDelays> read_delay_trace(const std::filesystem::path& file, co
       if (out.empty() && number_of_line == 1) continue;  // a header
       throw Error(fmt::format("{}:{}: expected 'sensor,actuator' delays in sampling periods", file.string(), number_of_line));
     }
-    if (*s < 0 || *s > sc + 1e-9) {
-      throw Error(fmt::format("{}:{}: sensor delay {} is outside the model's bounds [0, {}] (periods)", file.string(),
-                              number_of_line, *s, sc));
+    if (*s < bounds.sensor_min - 1e-9 || *s > sc + 1e-9) {
+      throw Error(fmt::format("{}:{}: sensor delay {} is outside the model's bounds [{}, {}] (periods)", file.string(),
+                              number_of_line, *s, bounds.sensor_min, sc));
     }
     if (*a < 0 || *a > ca + 1e-9) {
       throw Error(fmt::format("{}:{}: actuator delay {} is outside the model's bounds [0, {}] (periods)", file.string(),
@@ -59,7 +66,7 @@ std::vector<PacketDelays> read_delay_trace(const std::filesystem::path& file, co
   return out;
 }
 
-Network::Network(DelayBounds bounds, DelayProfile profile, std::vector<PacketDelays> trace, double dropout,
+Network::Network(NetworkBounds bounds, DelayProfile profile, std::vector<PacketDelays> trace, double dropout,
                  std::uint64_t seed)
     : bounds_(bounds), profile_(profile), trace_(std::move(trace)), dropout_(dropout), rng_(seed) {
   if (!(dropout >= 0 && dropout <= 1)) throw Error(fmt::format("the dropout probability {} is not in [0, 1]", dropout));
@@ -70,12 +77,12 @@ Network::Sent Network::send(std::size_t step) {
   PacketDelays d;
   switch (profile_) {
     case DelayProfile::max:
-      d = {max_sensor_delay(bounds_), max_actuator_delay(bounds_)};
+      d = {bounds_.sensor_max, bounds_.actuator_max};
       break;
     case DelayProfile::uniform: {
       std::uniform_real_distribution<double> unit(0.0, 1.0);
-      d.sensor = unit(rng_) * max_sensor_delay(bounds_);
-      d.actuator = unit(rng_) * max_actuator_delay(bounds_);
+      d.sensor = bounds_.sensor_min + unit(rng_) * (bounds_.sensor_max - bounds_.sensor_min);
+      d.actuator = unit(rng_) * bounds_.actuator_max;
       break;
     }
     case DelayProfile::trace:
@@ -85,9 +92,14 @@ Network::Sent Network::send(std::size_t step) {
   Sent out{d.sensor, d.actuator};
   if (dropout_ > 0) {
     std::bernoulli_distribution lost(dropout_);
-    if (lost(rng_)) out.sensor.reset();
-    if (lost(rng_)) out.actuator.reset();
+    // Drawn for both channels every step (the same sequence whatever the bounds), then kept
+    // within the bounds: a packet that would make one loss too many in a row arrives.
+    const bool sensor_lost = lost(rng_), actuator_lost = lost(rng_);
+    if (sensor_lost && (bounds_.sensor_losses < 0 || lost_sensor_ < bounds_.sensor_losses)) out.sensor.reset();
+    if (actuator_lost && (bounds_.actuator_losses < 0 || lost_actuator_ < bounds_.actuator_losses)) out.actuator.reset();
   }
+  lost_sensor_ = out.sensor ? 0 : lost_sensor_ + 1;
+  lost_actuator_ = out.actuator ? 0 : lost_actuator_ + 1;
   return out;
 }
 

@@ -128,17 +128,29 @@ class Reader {
 void parse_pipeline(const toml::table& root, const Reader& r, Problem& p) {
   PipelineSpec& s = p.pipeline;
   if (const toml::node* d = root.get("delays")) {
-    if (const toml::array* a = d->as_array()) {
+    const std::string what = fmt::format("{}: delays", p.file.string());
+    const char* expected = "expected [N, M] (whole sampling periods), a string \"Nmin:Nmax,Mmin:Mmax\" or "
+                           "{ sc = [min, max], ca = [min, max] }";
+    auto whole = [&](double v) {
+      if (v != std::floor(v) || std::abs(v) > 1e6) r.fail("delays", expected);
+      return static_cast<int>(v);
+    };
+    if (d->as_array()) {
       const std::vector<double> v = r.numbers(d, "delays");
-      if (v.size() != 2 || v[0] != std::floor(v[0]) || v[1] != std::floor(v[1])) {
-        r.fail("delays", "expected [N, M] (whole sampling periods) or a string \"Nmin:Nmax,Mmin:Mmax\"");
+      if (v.size() != 2) r.fail("delays", expected);
+      s.delays = checked_delay_bounds({whole(v[0]), whole(v[0])}, {whole(v[1]), whole(v[1])}, what);
+    } else if (const toml::table* t = d->as_table()) {
+      std::pair<int, int> sc, ca;
+      for (const auto& [key, value] : *t) {
+        const std::vector<double> v = r.numbers(&value, "delays");
+        if (v.size() != 2 || (key.str() != "sc" && key.str() != "ca")) r.fail("delays", expected);
+        (key.str() == "sc" ? sc : ca) = {whole(v[0]), whole(v[1])};
       }
-      (void)a;
-      s.delays = fmt::format("{},{}", static_cast<long long>(v[0]), static_cast<long long>(v[1]));
+      if (!t->contains("sc") || !t->contains("ca")) r.fail("delays", expected);
+      s.delays = checked_delay_bounds(sc, ca, what);
     } else {
-      s.delays = r.text(d, "delays");
+      s.delays = parse_delay_bounds(r.text(d, "delays"), what);
     }
-    parse_delay_bounds(*s.delays, fmt::format("{}: delays", p.file.string()));  // checked now, used later
   }
   if (const toml::node* rule = root.get("rule")) {
     if (const toml::table* t = rule->as_table()) {

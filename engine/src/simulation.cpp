@@ -1,4 +1,5 @@
 #include <sense/error.hpp>
+#include <sense/graph_source.hpp>
 #include <sense/simulation.hpp>
 
 #include <fmt/format.h>
@@ -8,7 +9,6 @@
 #include <cmath>
 #include <limits>
 #include <random>
-#include <unordered_map>
 
 namespace sense {
 
@@ -16,8 +16,10 @@ namespace {
 
 // Obstacle cells beyond this many are not used for distances (the distance is then not reported).
 constexpr std::size_t max_obstacle_cells_for_distance = 5'000;
+// A belief of more states than this is kept as a BDD instead of a list.
+constexpr std::size_t max_explicit_belief = 4096;
 
-std::size_t slot_of(const Layout& layout, const nlohmann::json& name) { return layout.slot_index(name.get<std::string>()); }
+constexpr std::uint64_t off_grid = std::numeric_limits<std::uint64_t>::max();
 
 std::string values_text(const std::vector<double>& v) {
   std::vector<std::string> parts;
@@ -46,29 +48,37 @@ void assign(std::vector<std::uint8_t>& value_of, const Layout& layout, const Spa
   }
 }
 
+// One value the controller observes: the components [offset, offset + value.size())
+// of the NCS state hold `value`.
+struct Fact {
+  SlotRef slot;
+  std::size_t offset = 0;
+  Element value;
+};
+
 }  // namespace
 
 struct ClosedLoop::Impl {
   const Controller& c;
-  const PlantModel& abstraction;
+  const NcsModel& model;
   PlantEvaluator& plant;
-  PlantEvaluator& predictor;
+  ExecutionSemantics semantics;
+  GraphSource source;  // the model's successors, state by state (cached by the slots G reads)
   std::vector<double> u0_values;
   Element u0;
-
   Grid xgrid, ugrid;
-  std::size_t n = 1, m = 1;            // state slots N, input slots M
-  DelayBounds bounds;
-  // Where each slot of the controller's state goes in an Element.
-  enum class Role { x, q, u, delay };
-  struct Part {
-    Role role;
-    std::size_t index;   // x_i / u_i: i (0-based); q: the x slot it flags
-    std::size_t offset;  // in the Element
-    std::size_t axes;
-  };
-  std::vector<Part> parts;
+
+  // Where each slot of the controller's state lies in an Element.
+  std::vector<std::size_t> offset_of;  // by slot index
   std::size_t width = 0;
+
+  // The observations, resolved to components of the state.
+  struct Watched {
+    Observation o;
+    std::size_t offset = 0;
+    std::optional<std::size_t> flag, flag_offset;  // the measured slot's packet flag
+  };
+  std::vector<Watched> watched;
 
   std::vector<std::pair<std::string, Set>> targets, avoid;
   std::optional<Set> safe, obstacles;
@@ -77,92 +87,35 @@ struct ClosedLoop::Impl {
 
   std::vector<bdd> pairs;  // per mode, on the domain
   std::vector<bdd> advance;
-  bdd domain;
-  bdd state_cube;
+  bdd domain, valid_all, shift, pair_cube, state_cube;
+  Renaming to_current;
   std::vector<std::uint8_t> value_of;  // by BDD variable: the state (and action) being evaluated
   std::vector<Element> all_actions;    // the input grid in index order
 
-  // Set-valued reconstruction (models with delay slots): the states consistent
-  // with what the controller has seen, propagated by the model's image.
-  const NcsModel* model = nullptr;
-  bool belief_mode = false;
-  bdd valid_all, shift, pair_cube;
-  Renaming to_current;
-
-  void prepare_images() {
-    valid_all = bddtrue;
-    for (const bdd& part : model->valid_parts) valid_all &= part;
-    shift = model->shift_constraint();
-    Space pair = model->state_space();
-    pair.push_back({model->input, Copy::current});
-    pair_cube = model->layout->cube(pair);
-    std::vector<std::pair<SlotRef, SlotRef>> back;
-    for (const SlotRef& r : model->state_space()) back.push_back({{r.slot, Copy::next}, r});
-    to_current = model->layout->renaming(back);
-  }
-  bdd image(const bdd& belief, const Element& action) const {
-    const bdd f = belief & model->layout->point({model->input, Copy::current}, action) & valid_all & model->step & shift;
-    return to_current.apply(bdd_exist(f, pair_cube));
-  }
-  // The slot x_N (0-based n-1) at a cell.
-  bdd slot_at(std::size_t role_index, Role role, const Element& value) const {
-    for (const Part& p : parts) {
-      if (p.role == role && p.index == role_index) return model->layout->point(c.state[static_cast<std::size_t>(&p - parts.data())], value);
+  Impl(const Controller& controller, const NcsModel& m, PlantEvaluator& p, std::vector<double> u0v)
+      : c(controller), model(m), plant(p), source(GraphSource::ncs(m, {})), u0_values(std::move(u0v)) {
+    if (!m.execution) {
+      throw Error(fmt::format("rule '{}' declares no execution semantics (what the remote controller observes and "
+                              "which network the model covers): its controllers cannot be simulated",
+                              m.rule.empty() ? "?" : m.rule));
     }
-    return bddtrue;
-  }
-  // The actions admissible in every state of the belief (in mode `mode`).
-  std::vector<Element> robust_actions(const bdd& belief, std::size_t mode) {
-    const bdd ok = bdd_forall(bdd_imp(belief, pairs[mode]), state_cube);
-    std::vector<Element> out;
-    const Space action{{c.input, Copy::current}};
-    for (const Element& a : all_actions) {
-      assign(value_of, *c.layout, action, a);
-      if (evaluate(ok, value_of)) out.push_back(a);
-    }
-    return out;
-  }
-
-  // Abstract successors of (cell, input), flat indices, cached.
-  std::unordered_map<std::uint64_t, std::vector<std::uint64_t>> successors;
-
-  Impl(const Controller& controller, const PlantModel& a, PlantEvaluator& p, PlantEvaluator& pr, std::vector<double> u0v,
-       const NcsModel* ncs_model)
-      : c(controller), abstraction(a), plant(p), predictor(pr), u0_values(std::move(u0v)), model(ncs_model) {
+    if (c.layout != m.layout) throw Error("internal: the controller is not on its NCS model's layout", ErrorCategory::internal);
+    semantics = *m.execution;
     const Layout& l = *c.layout;
-    const nlohmann::json& s = c.ncs;
     value_of.assign(static_cast<std::size_t>(bdd_varnum()), 0);
-    belief_mode = !s.value("delay_slots", nlohmann::json::array()).empty();
-    if (belief_mode) {
-      if (!model) throw Error("a model with delay slots is simulated on its NCS model: give it (the controller names none)");
-      if (model->layout != c.layout) throw Error("internal: the controller is not on the NCS model's layout", ErrorCategory::internal);
-      prepare_images();
-    }
-    const auto& x_slots = s.at("x_slots");
-    const auto& u_slots = s.at("u_slots");
-    const auto& q_slots = s.at("q_slots");
-    const std::size_t q_offset = s.at("q_offset").get<std::size_t>();
-    n = x_slots.size();
-    m = u_slots.size();
-    const auto& d = s.at("delay_bounds");
-    bounds = {d[0].get<int>(), d[1].get<int>(), d[2].get<int>(), d[3].get<int>()};
-    xgrid = l.slot(slot_of(l, x_slots[0])).grid;
+    xgrid = l.slot(m.plant_state).grid;
     ugrid = l.slot(c.input).grid;
-    if (!(xgrid == a.layout->slot(a.transitions.from().at(0)).grid) ||
-        !(ugrid == a.layout->slot(a.transitions.labels().at(0)).grid)) {
-      throw Error("the plant model's grids differ from the controller's: not the plant the controller was made for");
-    }
-    std::unordered_map<std::size_t, std::pair<Role, std::size_t>> role;
-    for (std::size_t i = 0; i < n; ++i) role[slot_of(l, x_slots[i])] = {Role::x, i};
-    for (std::size_t i = 0; i < m; ++i) role[slot_of(l, u_slots[i])] = {Role::u, i};
-    for (std::size_t i = 0; i < q_slots.size(); ++i) role[slot_of(l, q_slots[i])] = {Role::q, i + q_offset};
-    for (const auto& name : s.value("delay_slots", nlohmann::json::array())) role[slot_of(l, name)] = {Role::delay, 0};
+    offset_of.assign(l.slots().size(), 0);
     for (const SlotRef& r : c.state) {
-      const auto it = role.find(r.slot);
-      if (it == role.end()) throw Error(fmt::format("the controller's state slot {} has no role the simulator knows", l.slot(r.slot).name));
-      const std::size_t axes = l.slot(r.slot).domains.size();
-      parts.push_back({it->second.first, it->second.second, width, axes});
-      width += axes;
+      offset_of[r.slot] = width;
+      width += l.slot(r.slot).grid.dimension();
+    }
+    for (const Observation& o : semantics.observations) {
+      Watched w{o, offset_of[o.slot], std::nullopt, std::nullopt};
+      if (o.kind == Observation::Kind::measurement) {
+        if (const auto f = m.flag_of(o.slot)) w.flag = *f, w.flag_offset = offset_of[*f];
+      }
+      watched.push_back(w);
     }
     const auto u0i = ugrid.indices_of(u0_values);
     if (!u0i) throw Error(fmt::format("the initial input {} is not on the input grid", values_text(u0_values)));
@@ -176,26 +129,7 @@ struct ClosedLoop::Impl {
       if (name == "obstacles") obstacles = set;
     }
     for (std::size_t i = 0; i < xgrid.dimension(); ++i) half_width.push_back(xgrid.axis(i).eta / 2);
-    if (obstacles) {
-      // The nearest obstacle point from a free state lies on a face shared with a free cell:
-      // only such boundary cells count.
-      const Set free = obstacles->complement();
-      std::vector<std::uint64_t> nb;
-      obstacles->for_each([&](const Element& e) {
-        bool boundary = false;
-        for (std::size_t i = 0; i < e.size() && !boundary; ++i) {
-          for (int step : {-1, 1}) {
-            if ((step < 0 && e[i] == 0) || (step > 0 && e[i] + 1 >= xgrid.axis(i).points)) continue;
-            nb = e;
-            nb[i] = static_cast<std::uint64_t>(static_cast<std::int64_t>(e[i]) + step);
-            if (contains(free, nb)) boundary = true;
-          }
-        }
-        if (boundary) obstacle_centres.push_back(xgrid.values_of(e));
-        return obstacle_centres.size() <= max_obstacle_cells_for_distance;
-      });
-      if (obstacle_centres.size() > max_obstacle_cells_for_distance) obstacle_centres.clear();
-    }
+    if (obstacles) find_obstacle_boundary();
     domain = c.domain;
     state_cube = l.cube(c.state);
     for (std::size_t a = 0; a < ugrid.points(); ++a) {
@@ -209,74 +143,62 @@ struct ClosedLoop::Impl {
       pairs.push_back(c.modes[k].pairs);
       advance.push_back(c.modes[k].advance);
     }
+    valid_all = m.valid();
+    shift = m.shift_constraint();
+    Space pair = m.state_space();
+    pair.push_back({m.input, Copy::current});
+    pair_cube = l.cube(pair);
+    std::vector<std::pair<SlotRef, SlotRef>> back;
+    for (const SlotRef& r : m.state_space()) back.push_back({{r.slot, Copy::next}, r});
+    to_current = l.renaming(back);
   }
 
-  const std::vector<std::uint64_t>& successors_of(std::uint64_t cell, std::uint64_t input) {
-    const std::uint64_t key = cell * ugrid.points() + input;
-    auto it = successors.find(key);
-    if (it != successors.end()) return it->second;
-    std::vector<std::uint64_t> xi(xgrid.dimension()), ui(ugrid.dimension());
-    xgrid.unflat(cell, xi);
-    ugrid.unflat(input, ui);
-    Element e = xi;
-    e.insert(e.end(), ui.begin(), ui.end());
-    const Set from = Set::point(abstraction.layout, abstraction.transitions.pair_space(), e);
-    std::vector<std::uint64_t> out;
-    abstraction.transitions.image(from).for_each([&](const Element& s) {
-      out.push_back(xgrid.flat(s));
-      return true;
+  // The nearest obstacle point from a free state lies on a face shared with a free cell:
+  // only such boundary cells count.
+  void find_obstacle_boundary() {
+    const Set free = obstacles->complement();
+    std::vector<std::uint64_t> nb;
+    obstacles->for_each([&](const Element& e) {
+      bool boundary = false;
+      for (std::size_t i = 0; i < e.size() && !boundary; ++i) {
+        for (int step : {-1, 1}) {
+          if ((step < 0 && e[i] == 0) || (step > 0 && e[i] + 1 >= xgrid.axis(i).points)) continue;
+          nb = e;
+          nb[i] = static_cast<std::uint64_t>(static_cast<std::int64_t>(e[i]) + step);
+          if (contains(free, nb)) boundary = true;
+        }
+      }
+      if (boundary) obstacle_centres.push_back(xgrid.values_of(e));
+      return obstacle_centres.size() <= max_obstacle_cells_for_distance;
     });
-    std::sort(out.begin(), out.end());
-    return successors.emplace(key, std::move(out)).first->second;
+    if (obstacle_centres.size() > max_obstacle_cells_for_distance) obstacle_centres.clear();
   }
 
   std::uint64_t cell_of(const std::vector<double>& x) const {
     const auto idx = xgrid.indices_of(x);
-    return idx ? xgrid.flat(*idx) : std::numeric_limits<std::uint64_t>::max();
+    return idx ? xgrid.flat(*idx) : off_grid;
   }
 
-  // The NCS element for the x chain (cells[i] = x_{i+1}, none for q) and the actions (u_1..u_M).
-  Element element(const std::vector<std::optional<std::uint64_t>>& cells, const std::vector<Element>& inputs) const {
-    Element e(width, 0);
-    std::vector<std::uint64_t> idx(xgrid.dimension());
-    for (const Part& p : parts) {
-      switch (p.role) {
-        case Role::x:
-          if (cells[p.index]) {
-            xgrid.unflat(*cells[p.index], idx);
-            std::copy(idx.begin(), idx.end(), e.begin() + static_cast<std::ptrdiff_t>(p.offset));
-          }
-          break;
-        case Role::q:
-          e[p.offset] = cells[p.index] ? 0 : 1;
-          break;
-        case Role::u:
-          std::copy(inputs[p.index].begin(), inputs[p.index].end(), e.begin() + static_cast<std::ptrdiff_t>(p.offset));
-          break;
-        case Role::delay:
-          break;  // point reconstruction never meets delay slots
-      }
-    }
-    return e;
-  }
-
-  // Evaluations at one NCS state: call at() first.
+  // Evaluations at one NCS state.
   void at(const Element& s) { assign(value_of, *c.layout, c.state, s); }
   bool in(const bdd& f) const { return evaluate(f, value_of); }
-  std::vector<Element> actions(std::size_t mode) {
-    std::vector<Element> out;
-    const Space action{{c.input, Copy::current}};
-    for (const Element& a : all_actions) {
-      assign(value_of, *c.layout, action, a);
-      if (evaluate(pairs[mode], value_of)) out.push_back(a);
-    }
-    return out;
-  }
   // Membership of a plant cell in a set over x1.
   bool contains(const Set& set, const Element& cell) {
     assign(value_of, *c.layout, set.space(), cell);
     return evaluate(set.function(), value_of);
   }
+  bool matches(const Element& s, const std::vector<Fact>& facts) const {
+    for (const Fact& f : facts) {
+      if (!std::equal(f.value.begin(), f.value.end(), s.begin() + static_cast<std::ptrdiff_t>(f.offset))) return false;
+    }
+    return true;
+  }
+  bdd facts_bdd(const std::vector<Fact>& facts) const {
+    bdd out = bddtrue;
+    for (const Fact& f : facts) out &= c.layout->point(f.slot, f.value);
+    return out;
+  }
+  Fact fact(std::size_t slot, Element value) const { return {{slot, Copy::current}, offset_of[slot], std::move(value)}; }
 
   double distance_to_obstacles(const std::vector<double>& x) const {
     double best = std::numeric_limits<double>::infinity();
@@ -292,30 +214,147 @@ struct ClosedLoop::Impl {
   }
 };
 
-ClosedLoop::ClosedLoop(const Controller& controller, const PlantModel& abstraction, PlantEvaluator& plant,
-                       PlantEvaluator& predictor, std::vector<double> initial_input, const NcsModel* model)
-    : controller_(controller),
-      impl_(std::make_unique<Impl>(controller, abstraction, plant, predictor, std::move(initial_input), model)) {
+namespace {
+
+// The controller's belief: the NCS states consistent with what it has seen,
+// listed while they are few, else a BDD.
+class Belief {
+ public:
+  Belief() = default;
+  explicit Belief(std::vector<Element> states) : list_(std::move(states)) { normalise(); }
+  explicit Belief(bdd states) : symbolic_(std::move(states)), listed_(false) {}
+
+  bool empty() const { return listed_ ? list_.empty() : symbolic_ == bddfalse; }
+  bool listed() const { return listed_; }
+  const std::vector<Element>& list() const { return list_; }
+  const bdd& symbolic() const { return symbolic_; }
+
+  // Successors under action a (the model's images).
+  Belief image(ClosedLoop::Impl& s, const Element& a) const {
+    if (!listed_) {
+      const bdd f = symbolic_ & s.c.layout->point({s.model.input, Copy::current}, a) & s.valid_all & s.model.step & s.shift;
+      const Set next(s.c.layout, s.c.state, s.to_current.apply(bdd_exist(f, s.pair_cube)));
+      // Back to a list once few states are left (after a mismatch started the belief afresh).
+      if (next.count() <= Count(max_explicit_belief)) return Belief(next.elements());
+      return Belief(next.function());
+    }
+    std::vector<Element> out;
+    for (const Element& e : list_) {
+      for (const Successor& t : s.source.successors(e, true)) {
+        if (t.input != a) continue;
+        if (!s.source.closed() && !s.source.contains(t.target)) continue;
+        out.push_back(t.target);
+      }
+      if (out.size() > 4 * max_explicit_belief) return Belief(symbolic_of(s, list_)).image(s, a);
+    }
+    Belief b(std::move(out));
+    if (b.list_.size() > max_explicit_belief) return Belief(symbolic_of(s, b.list_));
+    return b;
+  }
+  Belief restrict(const ClosedLoop::Impl& s, const std::vector<Fact>& facts) const {
+    if (!listed_) return Belief(symbolic_ & s.facts_bdd(facts));
+    std::vector<Element> out;
+    for (const Element& e : list_) {
+      if (s.matches(e, facts)) out.push_back(e);
+    }
+    Belief b;
+    b.list_ = std::move(out);
+    return b;
+  }
+  std::size_t size(const ClosedLoop::Impl& s) const {
+    if (listed_) return list_.size();
+    const Count n = Set(s.c.layout, s.c.state, symbolic_).count();
+    return n > Count(std::numeric_limits<std::size_t>::max()) ? std::numeric_limits<std::size_t>::max()
+                                                               : static_cast<std::size_t>(n);
+  }
+  Element representative(const ClosedLoop::Impl& s) const {
+    if (listed_) return list_.empty() ? Element() : list_.front();
+    const auto first = Set(s.c.layout, s.c.state, symbolic_).elements(1);
+    return first.empty() ? Element() : first.front();
+  }
+  // Every state lies in f (a BDD over the controller's state).
+  bool all_in(ClosedLoop::Impl& s, const bdd& f) const {
+    if (!listed_) return (symbolic_ & !f) == bddfalse;
+    for (const Element& e : list_) {
+      s.at(e);
+      if (!s.in(f)) return false;
+    }
+    return true;
+  }
+  // The actions admissible in every state, in mode `mode`.
+  std::vector<Element> robust_actions(ClosedLoop::Impl& s, std::size_t mode) const {
+    if (listed_) {
+      // An action survives while every state admits it (actions in the input grid's index order).
+      std::vector<bool> common(s.all_actions.size(), true);
+      const Space action{{s.c.input, Copy::current}};
+      for (const Element& e : list_) {
+        s.at(e);
+        bool any = false;
+        for (std::size_t i = 0; i < s.all_actions.size(); ++i) {
+          if (!common[i]) continue;
+          assign(s.value_of, *s.c.layout, action, s.all_actions[i]);
+          common[i] = evaluate(s.pairs[mode], s.value_of);
+          any = any || common[i];
+        }
+        if (!any) return {};
+      }
+      std::vector<Element> out;
+      for (std::size_t i = 0; i < s.all_actions.size(); ++i) {
+        if (common[i]) out.push_back(s.all_actions[i]);
+      }
+      return out;
+    }
+    const bdd ok = bdd_forall(bdd_imp(symbolic_, s.pairs[mode]), s.state_cube);
+    std::vector<Element> out;
+    const Space action{{s.c.input, Copy::current}};
+    for (const Element& a : s.all_actions) {
+      assign(s.value_of, *s.c.layout, action, a);
+      if (evaluate(ok, s.value_of)) out.push_back(a);
+    }
+    return out;
+  }
+
+ private:
+  void normalise() {
+    std::sort(list_.begin(), list_.end());
+    list_.erase(std::unique(list_.begin(), list_.end()), list_.end());
+  }
+  static bdd symbolic_of(const ClosedLoop::Impl& s, const std::vector<Element>& states) {
+    bdd out = bddfalse;
+    for (const Element& e : states) out |= Set::point(s.c.layout, s.c.state, e).function();
+    return out;
+  }
+
+  std::vector<Element> list_;
+  bdd symbolic_ = bddfalse;
+  bool listed_ = true;
+};
+
+}  // namespace
+
+ClosedLoop::ClosedLoop(const Controller& controller, const NcsModel& model, PlantEvaluator& plant,
+                       std::vector<double> initial_input)
+    : controller_(controller), impl_(std::make_unique<Impl>(controller, model, plant, std::move(initial_input))) {
   for (const auto& t : impl_->targets) target_names_.push_back(t.first);
 }
 
 ClosedLoop::~ClosedLoop() = default;
 
-Element ClosedLoop::initial_state(const std::vector<double>& x0) const {
+const ExecutionSemantics& ClosedLoop::semantics() const noexcept { return impl_->semantics; }
+
+std::vector<Element> ClosedLoop::initial_states(const std::vector<double>& x0) const {
   const Impl& s = *impl_;
   if (x0.size() != s.xgrid.dimension()) {
     throw Error(fmt::format("the initial state has {} values; the plant has {} state variables", x0.size(), s.xgrid.dimension()));
   }
-  const std::uint64_t cell = s.cell_of(x0);
-  if (cell == std::numeric_limits<std::uint64_t>::max()) throw Error(fmt::format("the initial state {} lies outside the state grid", values_text(x0)));
-  std::vector<std::optional<std::uint64_t>> cells(s.n);
-  cells[0] = cell;
-  Element e = s.element(cells, std::vector<Element>(s.m, s.u0));
-  for (const auto& p : s.parts) {
-    if (p.role == Impl::Role::delay) e[p.offset] = s.c.layout->slot(s.c.state[static_cast<std::size_t>(&p - s.parts.data())].slot).domains[0].size - 1;
-  }
-  return e;  // with maximal delays, as NcsModel::initial
+  const auto idx = s.xgrid.indices_of(x0);
+  if (!idx) throw Error(fmt::format("the initial state {} lies outside the state grid", values_text(x0)));
+  const Set init = s.model.initial(*idx, s.u0);
+  if (init.is_empty()) throw Error(fmt::format("the initial state {} is no state of the model (an obstacle?)", values_text(x0)));
+  return init.elements(max_explicit_belief);
 }
+
+Element ClosedLoop::initial_state(const std::vector<double>& x0) const { return initial_states(x0).front(); }
 
 bool ClosedLoop::in_domain(const Element& state) const {
   impl_->at(state);
@@ -324,25 +363,32 @@ bool ClosedLoop::in_domain(const Element& state) const {
 
 SimulationRun ClosedLoop::run(const SimulationOptions& o, Network& network, std::uint64_t seed) {
   Impl& s = *impl_;
-  const std::size_t n = s.n, m = s.m;
-  const auto ca_min = static_cast<std::size_t>(s.bounds.ca_min), ca_max = static_cast<std::size_t>(s.bounds.ca_max);
+  const DelayBounds& bounds = s.model.delays;
+  const auto ca_min = static_cast<std::size_t>(bounds.ca_min), ca_max = static_cast<std::size_t>(bounds.ca_max);
+  const bool freshest = s.semantics.measurement == ExecutionSemantics::MeasurementUse::freshest;
   std::mt19937_64 rng(seed);
   SimulationRun run;
   run.visits.assign(s.targets.size(), 0);
   std::vector<bool> was_in(s.targets.size(), false);
 
   std::vector<double> x = o.initial;
-  // Per step: the true state, the sensor packet's delay (none: lost), the issued action and its delay.
+  // Per step: the true state, the sensor packet's delay (none: lost), the issued action and its
+  // delay, and the input the actuator applied from that step on.
   std::vector<std::vector<double>> states;
   std::vector<std::optional<double>> sensor_delay, actuator_delay;
-  std::vector<Element> issued;
+  std::vector<Element> issued, applied_at;
   std::vector<double> applied = s.u0_values;  // held by the actuator
-  std::optional<std::size_t> last_measurement;
+  Element applied_index = s.u0;
   std::size_t mode = 0;
-  bdd belief;  // set-valued reconstruction only
+  Belief belief;
   auto issued_or_u0 = [&](std::ptrdiff_t t) -> const Element& { return t < 0 ? s.u0 : issued[static_cast<std::size_t>(t)]; };
   auto violate = [&](std::size_t step, std::string what) {
     if (!run.violation) run.violation = SimulationViolation{step, std::move(what)};
+  };
+  auto arrived = [&](std::ptrdiff_t t, std::size_t k) {  // the measurement of step t, at the controller by step k
+    if (t < 0) return false;
+    const auto ts = static_cast<std::size_t>(t);
+    return sensor_delay[ts] && static_cast<double>(ts) + *sensor_delay[ts] <= static_cast<double>(k) + 1e-9;
   };
 
   for (std::size_t k = 0;; ++k) {
@@ -354,7 +400,7 @@ SimulationRun ClosedLoop::run(const SimulationOptions& o, Network& network, std:
 
     // The specification, on the true state.
     const std::uint64_t cell = s.cell_of(x);
-    if (cell == std::numeric_limits<std::uint64_t>::max()) {
+    if (cell == off_grid) {
       violate(k, fmt::format("the plant left the state space at {}", values_text(x)));
     } else {
       std::vector<std::uint64_t> idx(s.xgrid.dimension());
@@ -387,101 +433,78 @@ SimulationRun ClosedLoop::run(const SimulationOptions& o, Network& network, std:
     if (!sent.sensor) ++run.lost_sensor;
     if (!sent.actuator) ++run.lost_actuator;
 
-    // The controller: the newest measurement taken at or before k-N+1 (prolonged to N-1 periods).
-    const std::ptrdiff_t newest = static_cast<std::ptrdiff_t>(k) - static_cast<std::ptrdiff_t>(n) + 1;
-    for (std::ptrdiff_t t = newest; t >= 0 && (!last_measurement || t > static_cast<std::ptrdiff_t>(*last_measurement)); --t) {
-      const auto ts = static_cast<std::size_t>(t);
-      if (sensor_delay[ts] && static_cast<double>(ts) + *sensor_delay[ts] <= static_cast<double>(k) + 1e-9) {
-        last_measurement = ts;
-        break;
+    // What the controller observes now.
+    std::vector<Fact> facts;
+    bool outside = false;
+    auto measured = [&](std::size_t t, const Impl::Watched& w) {
+      step.measurement_step = t;
+      step.measurement = states[t];
+      const std::uint64_t c = s.cell_of(states[t]);
+      if (c == off_grid) {
+        outside = true;
+        return;
+      }
+      Element idx(s.xgrid.dimension());
+      s.xgrid.unflat(c, idx);
+      facts.push_back(s.fact(w.o.slot, idx));
+      if (w.flag) facts.push_back(s.fact(*w.flag, {0}));
+    };
+    std::optional<std::size_t> newest;  // the freshest measurement at the controller
+    for (std::ptrdiff_t t = static_cast<std::ptrdiff_t>(k); t >= 0 && !newest; --t) {
+      if (arrived(t, k)) newest = static_cast<std::size_t>(t);
+    }
+    for (const Impl::Watched& w : s.watched) {
+      switch (w.o.kind) {
+        case Observation::Kind::measurement:
+          if (freshest) {
+            if (newest) measured(*newest, w);
+            else if (w.flag) facts.push_back(s.fact(*w.flag, {1}));
+          } else {
+            const std::ptrdiff_t t = static_cast<std::ptrdiff_t>(k) - w.o.age;
+            if (t < 0) {
+              if (w.flag) facts.push_back(s.fact(*w.flag, {1}));
+            } else if (arrived(t, k)) {
+              measured(static_cast<std::size_t>(t), w);
+            }
+          }
+          break;
+        case Observation::Kind::measurement_age:
+          if (newest) {
+            const std::ptrdiff_t code = static_cast<std::ptrdiff_t>(k - *newest) - w.o.age;
+            if (code < 0) outside = true;
+            else facts.push_back(s.fact(w.o.slot, {static_cast<std::uint64_t>(code)}));
+          }
+          break;
+        case Observation::Kind::sent_action:
+          facts.push_back(s.fact(w.o.slot, issued_or_u0(static_cast<std::ptrdiff_t>(k) - w.o.age)));
+          break;
+        case Observation::Kind::applied_action: {
+          // Acknowledged by the measurement taken after it was applied.
+          const std::ptrdiff_t t = static_cast<std::ptrdiff_t>(k) - w.o.age;
+          if (t < 0) facts.push_back(s.fact(w.o.slot, s.u0));
+          else if (arrived(t + 1, k)) facts.push_back(s.fact(w.o.slot, applied_at[static_cast<std::size_t>(t)]));
+          break;
+        }
       }
     }
-    std::vector<Element> choices;
-    bool outside = false;
-    if (s.belief_mode) {
-      // The states consistent with what the controller has seen: the image of the last belief
-      // under the action it sent, met with the measurement of x_N when it is new.
-      if (k == 0) {
-        belief = Set::point(controller_.layout, controller_.state, initial_state(o.initial)).function();
-      } else {
-        belief = s.image(belief, issued.back());
-      }
-      if (last_measurement && static_cast<std::ptrdiff_t>(*last_measurement) == newest) {
-        std::vector<std::uint64_t> idx(s.xgrid.dimension());
-        const std::uint64_t cell = s.cell_of(states[*last_measurement]);
-        if (cell == std::numeric_limits<std::uint64_t>::max()) {
-          outside = true;
-        } else {
-          s.xgrid.unflat(cell, idx);
-          const bdd met = belief & s.slot_at(n - 1, Impl::Role::x, idx);
-          if (met == bddfalse) {
-            // The plant did something the model does not allow: start again from the measurement.
-            ++run.mismatches;
-            bdd fresh = s.valid_all & s.slot_at(n - 1, Impl::Role::x, idx);
-            for (std::size_t i = 1; i <= m; ++i) {
-              fresh &= s.slot_at(i - 1, Impl::Role::u, issued_or_u0(static_cast<std::ptrdiff_t>(k) - static_cast<std::ptrdiff_t>(i)));
-            }
-            belief = fresh;
-          } else {
-            belief = met;
-          }
-        }
-        step.measurement_step = *last_measurement;
-        step.measurement = states[*last_measurement];
-      }
-      const Set consistent(controller_.layout, controller_.state, belief);
-      const auto first = consistent.elements(1);
-      if (!first.empty()) step.ncs_state = first.front();
-      if (!outside && !first.empty() && (belief & !s.domain) == bddfalse) {
-        if ((belief & !s.advance[mode]) == bddfalse) mode = (mode + 1) % s.pairs.size();
-        choices = s.robust_actions(belief, mode);
-      }
-    } else {
-      // The chain of cells from the anchor (the measurement, or the problem's x0 at step 0) to step k.
-      const std::size_t anchor = last_measurement.value_or(0);
-      std::vector<double> predicted = last_measurement ? states[anchor] : o.initial;
-      if (last_measurement) {
-        step.measurement_step = anchor;
-        step.measurement = states[anchor];
-      }
-      std::vector<std::uint64_t> chain{s.cell_of(predicted)};  // chain[j]: the cell at step anchor + j
-      for (std::size_t t = anchor; t < k; ++t) {
-        // The action applied at step t, as the controller knows it: a(t - M) (constant delays).
-        const Element& u = issued_or_u0(static_cast<std::ptrdiff_t>(t) - static_cast<std::ptrdiff_t>(m));
-        const std::vector<double> uv = s.ugrid.values_of(u);
-        std::vector<double> next(predicted.size());
-        s.predictor.post(predicted.data(), uv.data(), next.data());
-        predicted = next;
-        const std::uint64_t from = chain.back();
-        std::uint64_t to = s.cell_of(predicted);
-        if (from != std::numeric_limits<std::uint64_t>::max()) {
-          const auto& succ = s.successors_of(from, s.ugrid.flat(u));
-          if (!std::binary_search(succ.begin(), succ.end(), to)) ++run.mismatches;
-          if (succ.size() == 1) to = succ[0];  // deterministic: the model's own successor, exact
-        }
-        chain.push_back(to);
-      }
-      std::vector<std::optional<std::uint64_t>> cells(n);
-      for (std::size_t i = 0; i < n; ++i) {
-        const std::ptrdiff_t t = static_cast<std::ptrdiff_t>(k) - static_cast<std::ptrdiff_t>(i);
-        if (t < 0) continue;  // q: no packet yet
-        const std::uint64_t c = chain[static_cast<std::size_t>(t) - anchor];
-        if (c == std::numeric_limits<std::uint64_t>::max()) outside = true;
-        cells[i] = c;
-      }
-      std::vector<Element> inputs;
-      for (std::size_t i = 1; i <= m; ++i) inputs.push_back(issued_or_u0(static_cast<std::ptrdiff_t>(k) - static_cast<std::ptrdiff_t>(i)));
-      Element ncs = outside ? Element(s.width, 0) : s.element(cells, inputs);
-      step.ncs_state = ncs;
 
-      // Mode logic and the choice among the admissible actions.
-      if (!outside) {
-        s.at(ncs);
-        if (s.in(s.domain)) {
-          if (s.in(s.advance[mode])) mode = (mode + 1) % s.pairs.size();
-          choices = s.actions(mode);
-        }
-      }
+    // The belief: the model's initial states, then its images under the actions sent, met with
+    // what is observed. Nothing consistent: the plant or the network left the model.
+    Belief predicted = k == 0 ? Belief(s.model.initial(*s.xgrid.indices_of(o.initial), s.u0).elements(max_explicit_belief))
+                              : belief.image(s, issued.back());
+    belief = predicted.restrict(s, facts);
+    if (belief.empty() && !outside) {
+      ++run.mismatches;
+      belief = Belief(s.valid_all & s.facts_bdd(facts));
+    }
+    step.ncs_state = belief.representative(s);
+    step.consistent_states = belief.size(s);
+
+    // Mode logic and the choice among the actions admissible in every consistent state.
+    std::vector<Element> choices;
+    if (!outside && !belief.empty() && belief.all_in(s, s.domain)) {
+      if (belief.all_in(s, s.advance[mode])) mode = (mode + 1) % s.pairs.size();
+      choices = belief.robust_actions(s, mode);
     }
     step.mode = mode;
     if (run.violation || visited_enough || k == o.max_steps) {
@@ -489,9 +512,11 @@ SimulationRun ClosedLoop::run(const SimulationOptions& o, Network& network, std:
       break;
     }
     if (choices.empty()) {
-      violate(k, outside ? "the reconstructed state lies outside the state grid"
-                 : s.belief_mode ? "no action is admissible in every NCS state consistent with what the controller has seen"
-                                 : "the reconstructed NCS state is outside the controller's domain: no admissible action");
+      violate(k, outside ? "the measured state lies outside the state grid"
+                 : belief.empty() ? "no NCS state of the model is consistent with what the controller has seen"
+                 : !belief.all_in(s, s.domain)
+                     ? "an NCS state consistent with what the controller has seen is outside the controller's domain"
+                     : "no action is admissible in every NCS state consistent with what the controller has seen");
       if (o.keep_steps) run.steps.push_back(std::move(step));
       break;
     }
@@ -515,18 +540,21 @@ SimulationRun ClosedLoop::run(const SimulationOptions& o, Network& network, std:
     issued.push_back(choices[pick]);
     step.action = choices[pick];
 
-    // The actuator: the newest arrived action among those sent ca_min..ca_max steps ago.
+    // The actuator: the newest arrived action among those sent ca_min..ca_max steps ago; with
+    // none, it holds its input.
     for (std::size_t i = ca_min; i <= ca_max; ++i) {
       if (i > k) {
-        applied = s.u0_values;  // channel initialisation: u0 until the first action is due
+        applied_index = s.u0;  // channel initialisation: u0 until the first action is due
         break;
       }
       const std::size_t t = k - i;
       if (actuator_delay[t] && *actuator_delay[t] <= static_cast<double>(i) + 1e-9) {
-        applied = s.ugrid.values_of(issued[t]);
+        applied_index = issued[t];
         break;
       }
     }
+    applied = s.ugrid.values_of(applied_index);
+    applied_at.push_back(applied_index);
     step.applied = applied;
     if (o.keep_steps) run.steps.push_back(std::move(step));
 

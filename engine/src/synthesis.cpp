@@ -227,8 +227,7 @@ Controller controller_of(const NcsModel& model, const SynthesisResult& result, s
   c.domain = result.winning;
   c.spec = std::move(spec);
   c.specification = std::move(specification);
-  c.ncs = model.structure();
-  c.rule = model.rule;
+  c.ncs = model;  // the structure part
   return c;
 }
 

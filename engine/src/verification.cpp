@@ -449,8 +449,9 @@ bool reads_any(const bdd& f, const bdd& cube) { return bdd_exist(f, cube) != f; 
 // made and checked here on its own): a reduced path is the projection of a
 // full path from the domain and back, the history being what the path left.
 std::optional<std::vector<std::size_t>> history_of(const Controller& c, const NcsModel& m) {
-  if (!m.closed || m.x_slots.size() < 2) return std::nullopt;
-  std::vector<std::size_t> h(m.x_slots.begin() + 1, m.x_slots.end());
+  const std::vector<std::size_t> xs = m.plant_slots();
+  if (!m.closed || xs.size() < 2) return std::nullopt;
+  std::vector<std::size_t> h(xs.begin() + 1, xs.end());
   for (std::size_t s : h) {
     if (std::find(m.fresh.begin(), m.fresh.end(), s) != m.fresh.end()) return std::nullopt;
   }
@@ -528,9 +529,11 @@ VerificationReport verify_controller(const Controller& c, const NcsModel& m) {
                     e.begin() + static_cast<std::ptrdiff_t>(full_at.at(slot).first));
       }
       if (previous) {
-        for (std::size_t i = 1; i < m.x_slots.size(); ++i) {
-          const auto& to = full_at.at(m.x_slots[i]);
-          const auto& from = full_at.at(m.x_slots[i - 1]);
+        // A history slot at t+1 holds what its shift source held at t.
+        for (const auto& [source, target] : m.shift) {
+          if (!in_h(target) || !full_at.count(source)) continue;
+          const auto& to = full_at.at(target);
+          const auto& from = full_at.at(source);
           std::copy_n(previous->begin() + static_cast<std::ptrdiff_t>(from.first), from.second,
                       e.begin() + static_cast<std::ptrdiff_t>(to.first));
         }

@@ -284,7 +284,7 @@ TEST_F(CliExpand, SenseCompatibleCountOfTheDoubleIntegrator) {
   ASSERT_EQ(r.code, 0) << r.err;
   const nlohmann::json d = nlohmann::json::parse(r.out);
   EXPECT_EQ(d["kind"], "ncs");
-  EXPECT_EQ(d["delays"], nlohmann::json::array({3, 2}));
+  EXPECT_EQ(d["delays"], (nlohmann::json{{"sc", {3, 3}}, {"ca", {2, 2}}}));
   std::map<std::string, nlohmann::json> payloads;
   for (const auto& p : d["payloads"]) payloads[p["name"]] = p;
   EXPECT_EQ(payloads["monolithic"]["elements"], k["transitions"]);

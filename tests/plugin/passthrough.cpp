@@ -14,10 +14,8 @@ class Passthrough final : public sense::Rule {
     if (r.delays.sc_max != 1 || r.delays.ca_max != 1) throw sense::Error("rule 'passthrough' takes delays 1,1 only");
     sense::NcsLayoutSpec spec;
     sense::NcsModel m = sense::ncs_skeleton(r.plant, spec, context);
-    m.rule = "passthrough";
-    m.delays = r.delays;
     m.valid_parts = {sense::in_state_set(m, r.plant)};
-    m.step = sense::plant_step(m, r.plant, m.u_slots.back());
+    m.step = sense::plant_step(m, r.plant, m.action_slots().back());
     return m;
   }
 };

@@ -38,7 +38,7 @@ Fixture make_fixture() {
   a.layout = f.layout;
   a.metadata.kind = ArtifactKind::plant;
   a.metadata.tau = 0.3;
-  a.metadata.delays = std::make_pair(2, 3);
+  a.metadata.delays = DelayBounds{2, 2, 3, 3};
   a.metadata.rule = "prolonged";
   a.metadata.spec = "reach";
   a.metadata.extra = {{"note", "test"}, {"nint", 5}};
@@ -86,7 +86,7 @@ TEST(Archive, RoundTripKeepsMetadataLayoutAndPayloads) {
   const Archive back = decode_archive(bytes, "memory", Context::get());
   EXPECT_EQ(back.metadata.kind, ArtifactKind::plant);
   EXPECT_EQ(back.metadata.tau, 0.3);
-  EXPECT_EQ(back.metadata.delays, std::make_pair(2, 3));
+  EXPECT_EQ(back.metadata.delays, (DelayBounds{2, 2, 3, 3}));
   EXPECT_EQ(back.metadata.rule, "prolonged");
   EXPECT_EQ(back.metadata.spec, "reach");
   EXPECT_EQ(back.metadata.extra, f.archive.metadata.extra);

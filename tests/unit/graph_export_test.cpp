@@ -196,7 +196,7 @@ void expect_reachable_part(const PlantModel& plant, const NcsModel& m) {
   GraphRequest request;
   request.start = start;
   const ExportGraph graph = build_export_graph(source, request);
-  const NcsStateCodec codec(m.layout, m.structure());
+  const NcsStateCodec codec(m.layout, m);
   expect_graph(graph, reach.count(), transitions, [&](const std::string& t) { return codec.parse(t); },
                m.layout->slot(m.input).grid, monolithic);
   EXPECT_EQ(graph.graph[0].element, start);
@@ -215,7 +215,7 @@ TEST(GraphExport, ReachablePartOfAnNcsModel) {
 TEST(GraphExport, ReachablePartOfATimeVaryingModel) {
   const PlantModel plant = small_plant(19, {5}, {2});
   const NcsModel m = test::expand(plant, "time_varying", {1, 2, 1, 2}, std::vector<std::uint64_t>{1});
-  ASSERT_FALSE(m.delay_slots.empty());
+  ASSERT_FALSE(m.slots_with(SlotRole::delay_code).empty());
   expect_reachable_part(plant, m);
 }
 
@@ -231,7 +231,7 @@ TEST(GraphExport, WholeNcsModelCountsAreTheModels) {
   const PlantModel plant = small_plant(5, {4}, {2});
   const NcsModel m = test::expand(plant, "prolonged", test::constant(2, 1));
   const ExportGraph graph = build_export_graph(GraphSource::ncs(m, {}), {});
-  const NcsStateCodec codec(m.layout, m.structure());
+  const NcsStateCodec codec(m.layout, m);
   expect_graph(graph, m.states(), m.transitions(), [&](const std::string& t) { return codec.parse(t); },
                m.layout->slot(m.input).grid, m.relation().as_set());
 }
@@ -251,7 +251,7 @@ TEST(GraphExport, ClosedLoopKeepsTheAdmissibleActionsOnly) {
   c.modes = {{"", action0, bddfalse}};
   const ExportGraph graph = build_export_graph(GraphSource::closed_loop(m, c, {}), {});
   const Set allowed(m.layout, m.full_space(), m.monolithic() & action0);
-  const NcsStateCodec codec(m.layout, m.structure());
+  const NcsStateCodec codec(m.layout, m);
   expect_graph(graph, m.states(), allowed.count(), [&](const std::string& t) { return codec.parse(t); },
                m.layout->slot(m.input).grid, allowed);
   // An empty domain leaves nothing to draw: an error, not an empty (invalid FSM) file.

@@ -25,7 +25,9 @@ inline NcsModel expand(const PlantModel& plant, const std::string& rule, DelayBo
                        std::optional<std::vector<std::uint64_t>> u0 = std::nullopt,
                        std::map<std::string, OptionValue> options = {}) {
   const auto r = registry().create_as<Rule>(PluginKind::rule, rule);
-  return r->expand({plant, d, u0}, Options::validate(r->options(), options, rule), Context::get());
+  NcsModel m = r->expand({plant, d, u0}, Options::validate(r->options(), options, rule), Context::get());
+  record_expansion(m, rule, "test", d);
+  return m;
 }
 
 inline DelayBounds constant(int n, int m) { return {n, n, m, m}; }

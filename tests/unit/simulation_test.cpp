@@ -36,11 +36,10 @@ class Translation final : public OdePlant<2, 2, Translation> {
 // The translation plant, configured, with the simulated plant's and the controller's evaluators.
 struct ConfiguredPlant {
   std::unique_ptr<Translation> plant = std::make_unique<Translation>();
-  std::unique_ptr<PlantEvaluator> truth, predictor;
+  std::unique_ptr<PlantEvaluator> truth;
   ConfiguredPlant() {
     plant->configure({1.0, 1}, Options());
     truth = plant->evaluator();
-    predictor = plant->evaluator();
   }
 };
 
@@ -80,7 +79,6 @@ TEST(Simulation, MaximalDelaysFollowAPathOfTheModel) {
   const ConfiguredPlant concrete;
   Translation& plant = *concrete.plant;
   PlantEvaluator* truth = concrete.truth.get();
-  PlantEvaluator* predictor = concrete.predictor.get();
   std::mt19937_64 rng(2026);
   int simulated = 0;
   for (int instance = 0; instance < 12; ++instance) {
@@ -93,12 +91,12 @@ TEST(Simulation, MaximalDelaysFollowAPathOfTheModel) {
     const SynthesisResult r = solve_safety(game, game.valid());
     const Controller c = controller_of(s.model, r, s.model.lift(s.abstraction.state_set.complement()));
     const Set relation = s.model.relation().as_set();
-    ClosedLoop loop(c, s.plant, *truth, *predictor, {0, 0});
+    ClosedLoop loop(c, s.model, *truth, {0, 0});
     for (int start = 0; start < 3; ++start) {
       const std::vector<double> x0 = {static_cast<double>(rng() % w), static_cast<double>(rng() % h)};
       if (removed[static_cast<std::size_t>(x0[1]) * w + static_cast<std::size_t>(x0[0])]) continue;
       if (!loop.in_domain(loop.initial_state(x0))) continue;
-      Network net(d, DelayProfile::max, {}, 0.0, 7);
+      Network net(network_bounds(d, *s.model.execution), DelayProfile::max, {}, 0.0, 7);
       SimulationOptions o;
       o.initial = x0;
       o.max_steps = 40;
@@ -129,7 +127,6 @@ TEST(Simulation, UniformDelaysStayInTheBoundsAndKeepASafeController) {
   const ConfiguredPlant concrete;
   Translation& plant = *concrete.plant;
   PlantEvaluator* truth = concrete.truth.get();
-  PlantEvaluator* predictor = concrete.predictor.get();
   std::vector<bool> removed(8 * 6);
   removed[2 * 8 + 4] = removed[3 * 8 + 4] = true;
   const DelayBounds d = test::constant(3, 2);
@@ -137,9 +134,9 @@ TEST(Simulation, UniformDelaysStayInTheBoundsAndKeepASafeController) {
   const Game game(s.model);
   const SynthesisResult r = solve_safety(game, game.valid());
   const Controller c = controller_of(s.model, r, s.model.lift(s.abstraction.state_set.complement()));
-  ClosedLoop loop(c, s.plant, *truth, *predictor, {0, 0});
+  ClosedLoop loop(c, s.model, *truth, {0, 0});
   for (std::uint64_t seed = 0; seed < 20; ++seed) {
-    Network net(d, DelayProfile::uniform, {}, 0.0, seed);
+    Network net(network_bounds(d, *s.model.execution), DelayProfile::uniform, {}, 0.0, seed);
     SimulationOptions o;
     o.initial = {1, 1};
     o.max_steps = 100;
@@ -161,7 +158,6 @@ TEST(Simulation, TimeVaryingDelaysAreSimulatedWithASetValuedReconstruction) {
   const ConfiguredPlant concrete;
   Translation& plant = *concrete.plant;
   PlantEvaluator* truth = concrete.truth.get();
-  PlantEvaluator* predictor = concrete.predictor.get();
   std::vector<bool> removed(7 * 6);
   removed[3 * 7 + 3] = true;
   const double lb[] = {0, 0}, ub[] = {6, 5}, eta[] = {1, 1}, ulb[] = {-1, -1}, uub[] = {1, 1};
@@ -170,15 +166,15 @@ TEST(Simulation, TimeVaryingDelaysAreSimulatedWithASetValuedReconstruction) {
   const PlantModel pm = sense::plant_model_of(a, 1.0);
   const DelayBounds d{1, 2, 1, 2};
   const NcsModel model = test::expand(pm, "time_varying", d, std::vector<std::uint64_t>{1, 1});
-  ASSERT_FALSE(model.delay_slots.empty());
+  ASSERT_FALSE(model.slots_with(SlotRole::delay_code).empty());
   const Game game(model);
   const SynthesisResult r = solve_safety(game, game.valid());
   const Controller c = controller_of(model, r, model.lift(a.state_set.complement()));
-  ClosedLoop loop(c, pm, *truth, *predictor, {0, 0}, &model);
+  ClosedLoop loop(c, model, *truth, {0, 0});
   ASSERT_TRUE(loop.in_domain(loop.initial_state({1, 1})));
   std::size_t steps = 0;
   for (std::uint64_t seed = 0; seed < 10; ++seed) {
-    Network net(d, DelayProfile::uniform, {}, 0.0, seed);
+    Network net(network_bounds(d, *model.execution), DelayProfile::uniform, {}, 0.0, seed);
     SimulationOptions o;
     o.initial = {1, 1};
     o.max_steps = 60;
@@ -189,15 +185,16 @@ TEST(Simulation, TimeVaryingDelaysAreSimulatedWithASetValuedReconstruction) {
     steps += run.length;
   }
   EXPECT_EQ(steps, 600u);
-  // Without the model there is no set-valued reconstruction.
-  EXPECT_THROW(ClosedLoop(c, pm, *truth, *predictor, {0, 0}), Error);
+  // A model that declares no execution semantics is refused.
+  NcsModel silent = model;
+  silent.execution.reset();
+  EXPECT_THROW(ClosedLoop(c, silent, *truth, {0, 0}), Error);
 }
 
 TEST(Simulation, ABrokenControllerIsCaught) {
   const ConfiguredPlant concrete;
   Translation& plant = *concrete.plant;
   PlantEvaluator* truth = concrete.truth.get();
-  PlantEvaluator* predictor = concrete.predictor.get();
   std::vector<bool> removed(8 * 3);
   removed[1 * 8 + 5] = true;  // an obstacle at (5, 1)
   const DelayBounds d = test::constant(2, 2);
@@ -209,8 +206,8 @@ TEST(Simulation, ABrokenControllerIsCaught) {
   r.modes[0].pairs = s.model.layout->point({s.model.input, Copy::current}, right);
   r.winning = s.model.valid();
   const Controller c = controller_of(s.model, r, s.model.lift(s.abstraction.state_set.complement()));
-  ClosedLoop loop(c, s.plant, *truth, *predictor, {0, 0});
-  Network net(d, DelayProfile::uniform, {}, 0.0, 3);
+  ClosedLoop loop(c, s.model, *truth, {0, 0});
+  Network net(network_bounds(d, *s.model.execution), DelayProfile::uniform, {}, 0.0, 3);
   SimulationOptions o;
   o.initial = {0, 1};
   o.max_steps = 50;
@@ -224,7 +221,7 @@ TEST(Simulation, ABrokenControllerIsCaught) {
 TEST(Simulation, DelayTracesOutsideTheBoundsAreRefused) {
   const auto dir = std::filesystem::temp_directory_path() / ("sense-sim-test-" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
-  const DelayBounds d = test::constant(2, 2);
+  const NetworkBounds d = network_bounds(test::constant(2, 2), ExecutionSemantics{});
   {
     std::ofstream(dir / "ok.csv") << "sensor,actuator\n0.5,2\n1,0\n";
     std::ofstream(dir / "bad.csv") << "0.5,2\n1,2.5\n";

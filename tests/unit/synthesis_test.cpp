@@ -918,7 +918,7 @@ TEST(Synthesis, RecurrenceAgreesWithTheExplicitGame) {
           // The reduced arena (history slots left out) gives the fixed point of the full one.
           const Game full(m, false);
           EXPECT_FALSE(full.reduced());
-          EXPECT_EQ(game.reduced(), m.x_slots.size() > 1) << inst.label;
+          EXPECT_EQ(game.reduced(), m.plant_slots().size() > 1) << inst.label;
           std::vector<bdd> full_targets;
           for (const PlantSet& t : sets) full_targets.push_back(full.lift(t.set));
           const SynthesisResult rf = solve_recurrence(full, full_targets, names, full.valid() & !full.lift(avoid.set));

@@ -4,6 +4,7 @@
 // variable table, raw sections, and a CRC-32 of everything before it. Reading a truncated,
 // corrupted, foreign or newer file throws one precise sense::Error; writing is
 // atomic (temporary file + rename).
+#include <sense/delay_bounds.hpp>
 #include <sense/export.hpp>
 #include <sense/layout.hpp>
 #include <sense/set.hpp>
@@ -35,7 +36,7 @@ struct Metadata {
   std::string tool_version;  // filled in by write_archive when empty
   std::string created;       // ISO 8601 UTC; filled in by write_archive when empty
   std::optional<double> tau;
-  std::optional<std::pair<int, int>> delays;  // (N, M)
+  std::optional<DelayBounds> delays;
   std::string rule;
   std::string spec;
   nlohmann::json extra = nlohmann::json::object();  // stage-specific fields

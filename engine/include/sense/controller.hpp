@@ -12,6 +12,7 @@
 #include <sense/export.hpp>
 #include <sense/layout.hpp>
 #include <sense/ncs_model.hpp>
+#include <sense/ncs_structure.hpp>
 #include <sense/set.hpp>
 
 #include <nlohmann/json.hpp>
@@ -54,13 +55,13 @@ class SENSE_API Controller {
   std::string spec;                   // the plugin that wrote it, e.g. "generalized_recurrence"
   SpecificationSets specification;
   std::string policy;                 // determinisation policy; empty: all admissible actions
-  nlohmann::json ncs;                 // the NCS model's structure (slot roles), as in its file
-  nlohmann::json provenance;          // plant, rule, delays, synthesis summary
+  // The NCS model's structure: slot roles, closed-loop semantics, rule and
+  // delays (ncs_structure.hpp); its state and input are `state` and `input`.
+  NcsStructure ncs;
+  nlohmann::json provenance;          // plant, rule options, synthesis summary
   // Named sets over x1 for pictures and reports ("obstacles" and the problem's sets).
   std::vector<std::pair<std::string, Set>> sets;
-  std::string rule;                   // of the NCS model
   std::optional<double> tau;
-  std::optional<std::pair<int, int>> delays;
 
   Space pair_space() const;
   bool deterministic() const noexcept { return !policy.empty(); }

@@ -32,12 +32,22 @@ SENSE_API bool interleaved_order(const Options& options, const char* rule);
 SENSE_API OptionSpec axis_order_option();
 SENSE_API std::vector<std::size_t> state_axis_order(const Options& options, const char* rule, std::size_t dimension);
 
-// The layout and the slot bookkeeping (state, input, fresh, shift) of an NCS
-// model; C and G are left true. Order (top to bottom): x1..xN interleaved
+// The layout, the slot bookkeeping (state, input, fresh, shift) and the slot
+// roles (x_i plant states, q_i their packet flags, u_i sent actions, delay
+// codes; ncs_structure.hpp) of an NCS model; C and G are left true, and no
+// execution semantics is declared (prolonged_execution declares the usual one). Order (top to bottom): x1..xN interleaved
 // bit by bit with their next copies, the q flags, the delay slots, then the
 // action a interleaved with u1..uM (or, with interleave_inputs, the input
 // axes after the state axes of the same index).
 SENSE_API NcsModel ncs_skeleton(const PlantModel& plant, const NcsLayoutSpec& spec, Context& context);
+
+// The closed loop of the prolonged family (DESIGN.md 4.1, docs/rules.md): the
+// controller buffers each measurement until it is N-1 samples old and observes
+// x_N (its flag q_N while there is none yet) and the actions u1..uM it sent; the
+// other slots are hidden (it tracks the states consistent with what it saw).
+SENSE_API void prolonged_execution(NcsModel& m);
+// The packet flags, in the order of the slots they flag (youngest first).
+SENSE_API std::vector<std::size_t> flag_slots(const NcsModel& m);
 
 // F(x1, u, x1') with the plant's input read from slot `u`.
 SENSE_API bdd plant_step(const NcsModel& m, const PlantModel& plant, std::size_t u);
@@ -60,7 +70,7 @@ SENSE_API void count_by_chains(NcsModel& m, const PlantModel& plant, bool frozen
 SENSE_API bdd chain_link(const NcsModel& m, const PlantModel& plant, std::size_t i);
 // x1 lies in the plant's state set (obstacle cells are no states).
 SENSE_API bdd in_state_set(const NcsModel& m, const PlantModel& plant);
-// [q flag set] for flag k of m.q_slots.
+// [q flag set] for flag k of flag_slots(m).
 SENSE_API bdd flag(const NcsModel& m, std::size_t k);
 // C of the prolonged family, in parts: [x1 a plant state, flags a suffix, a
 // flagged slot in cell 0, valid codes], then one chain link per older slot,

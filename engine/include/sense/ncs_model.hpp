@@ -10,8 +10,10 @@
 #include <sense/archive.hpp>
 #include <sense/bdd.hpp>
 #include <sense/count.hpp>
+#include <sense/delay_bounds.hpp>
 #include <sense/export.hpp>
 #include <sense/layout.hpp>
+#include <sense/ncs_structure.hpp>
 #include <sense/relation.hpp>
 #include <sense/set.hpp>
 
@@ -26,43 +28,17 @@
 
 namespace sense {
 
-struct DelayBounds {
-  int sc_min = 1, sc_max = 1;  // sensor-to-controller (state slots N = sc_max)
-  int ca_min = 1, ca_max = 1;  // controller-to-actuator (input slots M = ca_max)
-};
-
-// "N,M" (constant delays) or "Nmin:Nmax,Mmin:Mmax" (ranges), in sampling
-// periods; every bound at least 1 and min <= max. `what` names the source in
-// messages (e.g. "--delays"). Throws sense::Error.
-SENSE_API DelayBounds parse_delay_bounds(std::string_view text, std::string_view what);
-
-class SENSE_API NcsModel {
+// The model: its structure (slots, roles, closed-loop semantics; ncs_structure.hpp) and its BDDs.
+class SENSE_API NcsModel : public NcsStructure {
  public:
   std::shared_ptr<const Layout> layout;
-  std::vector<std::size_t> state;     // slots of the NCS state, in layout order
-  std::size_t input = 0;              // the action (the relation's label)
-  std::vector<std::size_t> fresh;     // slots whose next copy G constrains
-  std::vector<std::pair<std::size_t, std::size_t>> shift;  // (source slot, target slot): target' := source
-  std::size_t plant_state = 0;        // x1: the current plant state, where plant sets are lifted
-  std::vector<std::size_t> x_slots;   // x1..xN
-  std::vector<std::size_t> q_slots;   // the "no packet yet" flag of x_slots[i + q_offset]
-  std::size_t q_offset = 1;           // 1: flags for x2..xN; 0 (SENSE compat): flags for x1..xN
-  std::vector<std::size_t> u_slots;   // u1..uM
-  std::vector<std::size_t> delay_slots;  // delay variables (time-varying rules)
   std::vector<bdd> valid_parts;       // C as a conjunction of parts, over the state (never conjoined
                                       // by the rules: chains of several slots are large as one BDD)
   bdd step;                           // G, over the state, the action and the fresh next slots;
                                       // valid codes on the action and fresh slots (C has the rest)
-  bool raw_codes = false;             // count over all codes, not only grid points (SENSE compat)
-  // Every successor of a valid state is valid (C(s) ∧ G ∧ σ implies C(s')). The
-  // built-in rules guarantee it by construction; synthesis then iterates on the
-  // slots that drive the future only (Game, DESIGN.md 5).
-  bool closed = false;
   std::optional<Count> state_count;       // set by rules that count explicitly (chain sums)
   std::optional<Count> transition_count;
   std::optional<Count> valid_transition_count;  // raw-code models: the count over valid codes
-  std::string rule;
-  DelayBounds delays;
 
   bdd valid() const;                  // C, conjoined (may be large for many slots)
   Space state_space() const;          // current copies of `state`
@@ -91,14 +67,26 @@ class SENSE_API NcsModel {
   Set pre_pairs(const Set& z) const;
   Space pair_space() const;           // state, action
 
-  // A plant set S as a set of current plant states x1 (space {x1}); the NCS
-  // states it stands for are {s ∈ C : x1 ∈ S}.
+  // A plant set S as a set of plant states on the plant_state slot (space
+  // {x1}); the NCS states it stands for are {s ∈ C : x1 ∈ S}.
   Set lift(const Set& plant_set) const;
-  // The initial states (x0, q, ..., q, u0, ..., u0, maximal delays), as grid indices.
+  // The initial states: every slot at its declared initial value (x0, u0 or a
+  // code; for the prolonged family (x0, q, ..., q, u0, ..., u0, maximal delays)),
+  // within C. x0 and u0 as grid indices.
   Set initial(const std::vector<std::uint64_t>& x0, const std::vector<std::uint64_t>& u0) const;
-
-  nlohmann::json structure() const;   // the fields above (but the BDDs), for the archive
 };
+
+// What the host does with a rule's model (rules never do it themselves):
+// records the rule's name and version and the delays it was asked for, and
+// checks the structure against the layout. A mismatch is the rule's bug: a
+// sense::Error (input) naming the rule and pointing to docs/writing-a-rule.md.
+SENSE_API void record_expansion(NcsModel& model, std::string rule, std::string version, const DelayBounds& delays);
+
+// The initial states of a structure without C: every slot at its declared
+// initial value, the plant_state slot of age 0 in `x0` (a BDD over it). Slots
+// starting at u0 are left free when `u0` is absent.
+SENSE_API bdd initial_values(const NcsStructure& structure, const Layout& layout, const bdd& x0,
+                             const std::optional<std::vector<std::uint64_t>>& u0);
 
 // Payloads: "valid:0", "valid:1", ... (the parts of C), "step" (G), optionally
 // "monolithic" (the relation given, normally model.monolithic()), then `sets` as named.

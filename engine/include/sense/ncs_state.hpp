@@ -5,6 +5,7 @@
 // values by ',', e.g. "10,10/q/1,1/1,1" for (x1, x2, u1, u2) of a (2,2) model.
 #include <sense/export.hpp>
 #include <sense/layout.hpp>
+#include <sense/ncs_structure.hpp>
 #include <sense/set.hpp>
 
 #include <nlohmann/json.hpp>
@@ -19,8 +20,7 @@ namespace sense {
 
 class SENSE_API NcsStateCodec {
  public:
-  // `structure` is NcsModel::structure() (as stored in ncs and controller files).
-  NcsStateCodec(std::shared_ptr<const Layout> layout, const nlohmann::json& structure);
+  NcsStateCodec(std::shared_ptr<const Layout> layout, const NcsStructure& structure);
 
   const Space& space() const noexcept { return space_; }
   // The slots a user writes, in order (flags excluded), e.g. {"x1", "x2", "u1", "u2"}.
@@ -32,7 +32,7 @@ class SENSE_API NcsStateCodec {
   // eta): otherwise the error names the nearest one. Throws sense::Error.
   Element parse(std::string_view text) const;
 
-  // The values of the current plant state x1 in user units.
+  // The values of the plant_state slot (x1) in user units.
   std::vector<double> plant_state(const Element& state) const;
 
  private:

@@ -3,6 +3,7 @@
 // options, or dynamics and growth bound as expressions), sampling, the state
 // and input grids, obstacles removed from the state set, and named sets for
 // the later stages.
+#include <sense/delay_bounds.hpp>
 #include <sense/export.hpp>
 #include <sense/grid.hpp>
 #include <sense/layout.hpp>
@@ -49,7 +50,7 @@ struct PlantSpec {
 
 // The later stages of `run`: the network, the rule, the initial state, the specification.
 struct PipelineSpec {
-  std::optional<std::string> delays;                 // "N,M" or "Nmin:Nmax,Mmin:Mmax" (parse_delay_bounds)
+  std::optional<DelayBounds> delays;
   std::string rule = "prolonged";
   std::map<std::string, OptionValue> rule_options;
   std::optional<std::vector<double>> initial_state;  // x0, user units

@@ -1,36 +1,37 @@
 #pragma once
 // Closed-loop simulation (DESIGN.md 7): the concrete plant sampled every tau
 // under a held input, the delaying network (network.hpp), and the remote
-// controller with its prolonging buffer, state reconstruction and mode logic,
-// with the specification checked along the run.
+// controller, with the specification checked along the run. Everything about
+// the network and the controller comes from the model's execution semantics
+// (ncs_structure.hpp); a model that declares none is refused.
 //
-// Timing (docs/rules.md): at step k the controller uses the measurement taken
-// at step k-N+1 (buffered until then; it has arrived, as the sensor delay is at
-// most (N-1)·tau) and issues a(k); the actuator applies at step k the newest
-// action that has arrived among those sent ca_min..ca_max steps before (for
-// constant delays: a(k-M)), and holds its last action when that packet is lost.
-// Before the first action arrives it applies u0; while x_N is q (no
-// measurement yet) the controller issues u0, as the model says.
+// The network (docs/simulation.md): each step the sensor sends the plant state
+// and the controller its action; a packet is delayed within the model's bounds
+// (sensor: up to sc_max-1 periods, at least sc_min-1 when the controller uses
+// the freshest measurement; actuator: applied at a sampling instant ca_min..
+// ca_max periods after it was sent, the newest arrived one) or lost, at most as
+// many in a row as the model covers unless the options say otherwise; the
+// actuator holds its input when no new action arrives, and applies u0 until the
+// first is due.
 //
-// Reconstruction: the NCS state (x1..xN, u1..uM) from the last measurement
-// and the actions the controller sent. x_N is the measured cell; the later
-// slots follow the abstraction from it under the actions the actuator applied
-// (known to the controller for constant actuator delays): the unique successor
-// for a deterministic abstraction (exact, for every N and M), otherwise the
-// cell of the controller's prediction with the plant's ODE (an abstract
-// successor whenever the growth bound is sound; a mismatch is counted). A lost
-// measurement is bridged by predicting from the previous one.
-//
-// Models with delay slots (time_varying with ranges) hold the delays of packets
-// in flight, which a controller cannot observe, and which decide the actions
-// the actuator applied. Their reconstruction is set-valued: the states
-// consistent with what the controller has seen (the model's image of the last
-// set under the action sent, met with each new measurement of x_N), and the
-// controller picks an action admissible in all of them.
+// The controller knows only what it received and sent. Its state is the set
+// of NCS states consistent with that (its belief): the model's initial states
+// met with the first observation, then each step the model's successors under
+// the action it sent, met with what it observes (the slots the semantics
+// names: a measurement, the actions it sent, acknowledgements). It acts only
+// where every consistent state is in the domain, advances a dynamic
+// controller's mode only where every one advances, and picks, by the policy,
+// an action admissible in all of them; with none, the run fails (the
+// controller needs state it cannot observe). For a deterministic abstraction
+// and constant delays the belief is one state, the model's own reconstruction.
+// A measurement the model cannot explain (the plant left the abstraction, or
+// the network broke the model's bounds) is counted as a mismatch and the
+// belief starts again from the valid states consistent with it.
 #include <sense/controller.hpp>
 #include <sense/export.hpp>
 #include <sense/ncs_model.hpp>
 #include <sense/network.hpp>
+#include <sense/ncs_structure.hpp>
 #include <sense/plugin/plant.hpp>
 
 #include <cstdint>
@@ -46,9 +47,10 @@ struct SimulationStep {
   std::size_t step = 0;
   double time = 0;
   std::vector<double> state;                  // the true plant state at the sampling instant
-  std::optional<std::size_t> measurement_step;  // when the measurement the controller used was taken
-  std::vector<double> measurement;            // its values (empty: none yet, the problem's x0 is used)
-  Element ncs_state;                          // the reconstructed NCS state (over the controller's state)
+  std::optional<std::size_t> measurement_step;  // when the newest measurement the controller used was taken
+  std::vector<double> measurement;            // its values (empty: none)
+  Element ncs_state;                          // one NCS state consistent with what the controller has seen
+  std::size_t consistent_states = 0;          // how many are (0: none, the belief was given up)
   std::size_t mode = 0;                       // the acting mode (after advancing)
   std::optional<Element> action;              // issued (input-grid indices); none when nothing is admissible
   std::vector<double> applied;                // the input the actuator applies from this instant (user units)
@@ -66,7 +68,7 @@ struct SimulationRun {
   std::vector<std::size_t> visits;            // per target of the specification (entries into it)
   std::optional<double> min_obstacle_distance;  // Euclidean, from the true states to obstacle cells
   std::optional<SimulationViolation> violation;
-  std::size_t mismatches = 0;                 // predicted cells that were no abstract successor
+  std::size_t mismatches = 0;                 // observations the model could not explain
   std::size_t lost_sensor = 0, lost_actuator = 0;
 };
 
@@ -78,21 +80,24 @@ struct SimulationOptions {
   bool keep_steps = true;                     // record every step (else only the summary)
 };
 
-// What the closed loop is made of. The plant model (the abstraction the NCS
-// model was expanded from) gives the controller its abstract successors; the
-// plant evaluators are the concrete plant (the truth) and the controller's
-// predictor (the abstraction's integrator).
+// What the closed loop is made of: the controller (on the model's layout, see
+// rebase), its NCS model (the controller's belief follows its images) and the
+// concrete plant.
 class SENSE_API ClosedLoop {
  public:
-  // `model` (on the controller's layout) is needed for models with delay slots only.
-  ClosedLoop(const Controller& controller, const PlantModel& abstraction, PlantEvaluator& plant,
-             PlantEvaluator& predictor, std::vector<double> initial_input, const NcsModel* model = nullptr);
+  // Throws sense::Error when the model declares no execution semantics, or the
+  // controller is not on its layout.
+  ClosedLoop(const Controller& controller, const NcsModel& model, PlantEvaluator& plant, std::vector<double> initial_input);
   ~ClosedLoop();
   ClosedLoop(const ClosedLoop&) = delete;
   ClosedLoop& operator=(const ClosedLoop&) = delete;
 
-  // The initial NCS state (x0's cell, q, ..., q, u0, ..., u0) and whether it lies in the domain.
-  Element initial_state(const std::vector<double>& x0) const;
+  const ExecutionSemantics& semantics() const noexcept;
+
+  // The model's initial NCS states for x0 (its cell): for the prolonged family
+  // the one state (x0, q, ..., q, u0, ..., u0, maximal delays).
+  std::vector<Element> initial_states(const std::vector<double>& x0) const;
+  Element initial_state(const std::vector<double>& x0) const;  // the first of them
   bool in_domain(const Element& state) const;
 
   // One run; `seed` drives the random choice among admissible actions.
@@ -100,8 +105,9 @@ class SENSE_API ClosedLoop {
 
   const std::vector<std::string>& target_names() const noexcept { return target_names_; }
 
+  struct Impl;  // the engine's (simulation.cpp)
+
  private:
-  struct Impl;
   const Controller& controller_;
   std::vector<std::string> target_names_;
   std::unique_ptr<Impl> impl_;
