@@ -7,6 +7,7 @@ configure_file(src/version.hpp.in "${CMAKE_CURRENT_BINARY_DIR}/generated/sense/v
 
 add_library(sense_engine SHARED
   src/abstraction.cpp
+  src/acceptance.cpp
   src/progress.cpp
   src/archive.cpp
   src/boolean_netlist.cpp

@@ -22,7 +22,7 @@ class GeneralizedRecurrence final : public sense::Specification {
       names.push_back(name);
     }
     sense::SpecificationResult out{sense::solve_recurrence(request.game, targets, names, sense::allowed_states(request)), {}};
-    out.specification = {"recurrence", request.targets, request.avoid, request.safe};
+    out.acceptance = {sense::Acceptance::Goal::visit_each, request.targets, request.avoid, request.safe};
     return out;
   }
 };

@@ -16,7 +16,7 @@ class Persistence final : public sense::Specification {
     bdd target = bddfalse;
     for (const auto& [name, set] : request.targets) target |= request.game.lift(set);
     sense::SpecificationResult out{sense::solve_persistence(request.game, target, sense::allowed_states(request)), {}};
-    out.specification = {"persistence", request.targets, request.avoid, request.safe};
+    out.acceptance = {sense::Acceptance::Goal::stay_eventually, request.targets, request.avoid, request.safe};
     return out;
   }
 };

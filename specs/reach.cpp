@@ -26,7 +26,7 @@ class Reach final : public sense::Specification {
     for (const auto& [name, set] : request.targets) target |= request.game.lift(set);
     const std::size_t steps = horizon == 0 ? SIZE_MAX : static_cast<std::size_t>(horizon);
     sense::SpecificationResult out{sense::solve_reach(request.game, target, sense::allowed_states(request), steps), {}};
-    out.specification = {"reach", request.targets, request.avoid, request.safe};
+    out.acceptance = {sense::Acceptance::Goal::reach, request.targets, request.avoid, request.safe};
     return out;
   }
 };

@@ -23,7 +23,7 @@ class Recurrence final : public sense::Specification {
     // One target: the union (verify checks GF of it).
     sense::Set united = request.targets.front().second;
     for (const auto& [n, set] : request.targets) united = united | set;
-    out.specification = {"recurrence", {{name, united}}, request.avoid, request.safe};
+    out.acceptance = {sense::Acceptance::Goal::visit_each, {{name, united}}, request.avoid, request.safe};
     return out;
   }
 };

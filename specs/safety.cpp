@@ -17,7 +17,7 @@ class Safety final : public sense::Specification {
       throw sense::Error("safety needs a safe set (--safe) or avoid sets (--avoid); without them every state is safe");
     }
     sense::SpecificationResult out{sense::solve_safety(request.game, sense::allowed_states(request)), {}};
-    out.specification = {"safety", {}, request.avoid, request.safe};
+    out.acceptance = {sense::Acceptance::Goal::stay, {}, request.avoid, request.safe};
     return out;
   }
 };

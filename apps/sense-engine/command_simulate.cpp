@@ -99,9 +99,9 @@ std::string run_svg(const Controller& c, std::size_t ax, std::size_t ay, const s
     if (name == "obstacles" && planar) obstacles = proj.raster(set.function());
   }
   std::vector<std::pair<std::string, Raster>> targets;
-  for (const auto& [name, set] : c.specification.targets) targets.emplace_back(name, proj.raster(set.function()));
+  for (const auto& [name, set] : c.acceptance.targets) targets.emplace_back(name, proj.raster(set.function()));
   std::vector<std::pair<std::string, Raster>> avoid;
-  for (const auto& [name, set] : c.specification.avoid) avoid.emplace_back(name, proj.raster(set.function()));
+  for (const auto& [name, set] : c.acceptance.avoid) avoid.emplace_back(name, proj.raster(set.function()));
 
   const double cell = std::max(2.0, std::min(12.0, 720.0 / static_cast<double>(std::max(obstacles.w, obstacles.h))));
   const double margin = 40, width = cell * static_cast<double>(obstacles.w), height = cell * static_cast<double>(obstacles.h);
@@ -341,12 +341,14 @@ class SimulateCommand final : public Command {
     SimulationOptions o;
     o.initial = x0;
     o.policy = determinization_policy_from(vm["policy"].as<std::string>());
-    const std::string& spec_kind = c.specification.kind;
-    const bool live = spec_kind == "reach" || spec_kind == "recurrence";
+    // Runs long enough for the goal to show: reach once, every target twice for visit_each, else 100 steps.
+    using Goal = Acceptance::Goal;
+    const Goal goal = c.acceptance.goal;
+    const bool live = goal == Goal::reach || goal == Goal::visit_each;
     if (vm.count("until-visits")) o.until_visits = vm["until-visits"].as<std::size_t>();
-    else if (!vm.count("steps") && live) o.until_visits = spec_kind == "reach" ? 1 : 2;
-    o.max_steps = vm.count("steps") ? vm["steps"].as<std::size_t>() : (spec_kind == "safety" || spec_kind == "persistence") && !o.until_visits ? 100 : 10000;
-    if (spec_kind == "reach" && !o.until_visits) o.until_visits = 1;
+    else if (!vm.count("steps") && live) o.until_visits = goal == Goal::reach ? 1 : 2;
+    o.max_steps = vm.count("steps") ? vm["steps"].as<std::size_t>() : !live && !o.until_visits ? 100 : 10000;
+    if (goal == Goal::reach && !o.until_visits) o.until_visits = 1;
     const std::size_t runs = vm["runs"].as<std::size_t>();
     if (runs == 0) throw Error("--runs must be at least 1", ErrorCategory::usage);
     const std::uint64_t seed = vm["seed"].as<std::uint64_t>();

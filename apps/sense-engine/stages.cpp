@@ -249,7 +249,7 @@ json run_synthesize(const SynthesizeStage& stage, const PluginRegistry& registry
   const SpecificationResult result = spec->synthesize(request, options, Context::get());
   const SynthesisResult& s = result.synthesis;
 
-  Controller c = controller_of(model, s, stage.spec, result.specification);
+  Controller c = controller_of(model, s, stage.spec, result.acceptance);
   c.tau = file.metadata.tau;
   c.provenance = file.metadata.extra;
   c.provenance.erase("ncs");

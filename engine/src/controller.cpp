@@ -60,12 +60,12 @@ Archive controller_archive(const Controller& c) {
     for (const auto& [name, set] : sets) n.push_back(name);
     return n;
   };
-  const SpecificationSets& sp = c.specification;
+  const Acceptance& sp = c.acceptance;
   a.metadata.extra["controller"] = {
       {"modes", modes},
       {"policy", c.policy},
-      {"specification",
-       {{"kind", sp.kind}, {"targets", names(sp.targets)}, {"avoid", names(sp.avoid)},
+      {"acceptance",
+       {{"goal", to_string(sp.goal)}, {"targets", names(sp.targets)}, {"avoid", names(sp.avoid)},
         {"safe", sp.safe ? nlohmann::json(sp.safe->first) : nlohmann::json()}}}};
   a.payloads.push_back({"domain", Set(c.layout, c.state, c.domain)});
   for (std::size_t k = 0; k < c.modes.size(); ++k) {
@@ -109,15 +109,17 @@ Controller controller_from(const Archive& a) {
       c.modes.push_back({modes[k].at("target").get<std::string>(), a.at(mode_payload(k)).set.function(),
                          a.at(advance_payload(k)).set.function()});
     }
-    const nlohmann::json& sp = meta.at("specification");
-    c.specification.kind = sp.at("kind").get<std::string>();
+    // "specification" with a "kind": files before acceptance conditions.
+    const bool earlier = !meta.contains("acceptance");
+    const nlohmann::json& sp = earlier ? meta.at("specification") : meta.at("acceptance");
+    c.acceptance.goal = acceptance_goal_from(sp.at(earlier ? "kind" : "goal").get<std::string>());
     for (std::size_t i = 0; i < sp.at("targets").size(); ++i) {
-      c.specification.targets.emplace_back(sp["targets"][i].get<std::string>(), a.at(fmt::format("target:{}", i)).set);
+      c.acceptance.targets.emplace_back(sp["targets"][i].get<std::string>(), a.at(fmt::format("target:{}", i)).set);
     }
     for (std::size_t i = 0; i < sp.at("avoid").size(); ++i) {
-      c.specification.avoid.emplace_back(sp["avoid"][i].get<std::string>(), a.at(fmt::format("avoid:{}", i)).set);
+      c.acceptance.avoid.emplace_back(sp["avoid"][i].get<std::string>(), a.at(fmt::format("avoid:{}", i)).set);
     }
-    if (!sp.at("safe").is_null()) c.specification.safe.emplace(sp["safe"].get<std::string>(), a.at("safe").set);
+    if (!sp.at("safe").is_null()) c.acceptance.safe.emplace(sp["safe"].get<std::string>(), a.at("safe").set);
   } catch (const nlohmann::json::exception& e) {
     throw Error(fmt::format("the controller description of the file is malformed ({})", e.what()));
   }
@@ -147,9 +149,9 @@ Controller rebase(const Controller& c, std::shared_ptr<const Layout> to) {
     m.pairs = move(m.pairs);
     m.advance = move(m.advance);
   }
-  for (auto& [name, set] : out.specification.targets) set = move_set(set);
-  for (auto& [name, set] : out.specification.avoid) set = move_set(set);
-  if (out.specification.safe) out.specification.safe->second = move_set(out.specification.safe->second);
+  for (auto& [name, set] : out.acceptance.targets) set = move_set(set);
+  for (auto& [name, set] : out.acceptance.avoid) set = move_set(set);
+  if (out.acceptance.safe) out.acceptance.safe->second = move_set(out.acceptance.safe->second);
   for (auto& [name, set] : out.sets) set = move_set(set);
   return out;
 }

@@ -122,9 +122,9 @@ struct ClosedLoop::Impl {
     u0 = *u0i;
     u0_values = ugrid.values_of(u0);
 
-    for (const auto& t : c.specification.targets) targets.push_back(t);
-    for (const auto& t : c.specification.avoid) avoid.push_back(t);
-    if (c.specification.safe) safe = c.specification.safe->second;
+    for (const auto& t : c.acceptance.targets) targets.push_back(t);
+    for (const auto& t : c.acceptance.avoid) avoid.push_back(t);
+    if (c.acceptance.safe) safe = c.acceptance.safe->second;
     for (const auto& [name, set] : c.sets) {
       if (name == "obstacles") obstacles = set;
     }
@@ -567,12 +567,13 @@ SimulationRun ClosedLoop::run(const SimulationOptions& o, Network& network, std:
   // Liveness, as far as a finite run can show it.
   const std::size_t last = states.size() - 1;
   if (!run.violation) {
-    const std::string& kind = controller_.specification.kind;
+    using Goal = Acceptance::Goal;
+    const Goal goal = controller_.acceptance.goal;
     const std::size_t need = std::max<std::size_t>(1, o.until_visits);
     for (std::size_t t = 0; t < s.targets.size(); ++t) {
-      if (kind == "persistence" && !was_in[t]) {
-        violate(last, fmt::format("the run ends outside the target {} (persistence: eventually always inside)", s.targets[t].first));
-      } else if ((kind == "reach" || kind == "recurrence") && run.visits[t] < need) {
+      if (goal == Goal::stay_eventually && !was_in[t]) {
+        violate(last, fmt::format("the run ends outside the target {} (eventually always inside)", s.targets[t].first));
+      } else if ((goal == Goal::reach || goal == Goal::visit_each) && run.visits[t] < need) {
         violate(last, fmt::format("the target {} was visited {} time{} in {} steps ({} required)", s.targets[t].first,
                                   run.visits[t], run.visits[t] == 1 ? "" : "s", last, need));
       }

@@ -218,7 +218,7 @@ SynthesisResult solve_recurrence(const Game& game, const std::vector<bdd>& targe
 }
 
 Controller controller_of(const NcsModel& model, const SynthesisResult& result, std::string spec,
-                         SpecificationSets specification) {
+                         Acceptance acceptance) {
   Controller c;
   c.layout = model.layout;
   c.state = model.state_space();
@@ -226,7 +226,7 @@ Controller controller_of(const NcsModel& model, const SynthesisResult& result, s
   c.modes = result.modes;
   c.domain = result.winning;
   c.spec = std::move(spec);
-  c.specification = std::move(specification);
+  c.acceptance = std::move(acceptance);
   c.ncs = model;  // the structure part
   return c;
 }

@@ -261,7 +261,7 @@ VerificationReport verify_on(const Controller& c, const NcsModel& m) {
   const auto start = std::chrono::steady_clock::now();
   if (c.modes.empty()) throw Error("the controller has no modes");
   VerificationReport report;
-  const SpecificationSets& spec = c.specification;
+  const Acceptance& spec = c.acceptance;
   const ClosedLoop loop(c, m);
   log::detail(fmt::format("verify: the closed loop is set up ({:.2f} s)", std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count()));
   const std::size_t k_count = loop.modes();
@@ -277,15 +277,12 @@ VerificationReport verify_on(const Controller& c, const NcsModel& m) {
     targets.push_back(lift(set));
     target_union |= targets.back();
   }
-  const bool is_reach = spec.kind == "reach";
+  using Goal = Acceptance::Goal;
+  const bool is_reach = spec.goal == Goal::reach;
   // A reach run is done in the target only where the target is allowed.
   if (is_reach) target_union &= allowed;
-  if (spec.kind == "safety") report.property = "every run stays allowed";
-  else if (is_reach) report.property = "every run reaches the target, allowed until then";
-  else if (spec.kind == "persistence") report.property = "every run stays allowed and eventually in the target forever";
-  else if (spec.kind == "recurrence") report.property = fmt::format("every run stays allowed and visits each of its {} target(s) infinitely often", targets.size());
-  else throw Error(fmt::format("the controller's specification kind '{}' is unknown to verify", spec.kind));
-  if (spec.kind != "safety" && targets.empty()) throw Error("the controller's specification has no target");
+  report.property = spec.property();
+  if (spec.has_targets() && targets.empty()) throw Error("the controller's acceptance condition has no target");
   const bdd expandable = is_reach ? !target_union : bddtrue;
 
   auto finish = [&](std::string failure, std::vector<ClosedLoopStep> path, std::optional<std::size_t> cycle) {
@@ -386,7 +383,7 @@ VerificationReport verify_on(const Controller& c, const NcsModel& m) {
   if (is_reach) {
     const Product z = greatest_avoiding(target_union);
     if (any(z)) return lasso(z, "a run of the closed loop never reaches the target");
-  } else if (spec.kind == "persistence") {
+  } else if (spec.goal == Goal::stay_eventually) {
     // Emerson-Lei for "outside the target infinitely often": νZ. B ∧ EX E[reached U Z].
     const Product b = with(reached, !target_union);
     Product z = b;
@@ -397,7 +394,7 @@ VerificationReport verify_on(const Controller& c, const NcsModel& m) {
       z = next;
     }
     if (any(z)) return lasso(z, "a run of the closed loop leaves the target infinitely often");
-  } else if (spec.kind == "recurrence") {
+  } else if (spec.goal == Goal::visit_each) {
     // A sufficient condition first, one mode at a time (the product check below costs a
     // predecessor per mode per step): when every mode switches only inside its own target,
     // the modes cover all targets, and no run stays in a mode forever, then the modes cycle

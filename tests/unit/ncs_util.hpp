@@ -33,7 +33,7 @@ inline NcsModel expand(const PlantModel& plant, const std::string& rule, DelayBo
 inline DelayBounds constant(int n, int m) { return {n, n, m, m}; }
 
 // The controller of a synthesis result on `m`, as `synthesize` writes it (without provenance).
-inline Controller make_controller(const NcsModel& m, const SynthesisResult& r, SpecificationSets spec) {
+inline Controller make_controller(const NcsModel& m, const SynthesisResult& r, Acceptance spec) {
   return controller_of(m, r, "test", std::move(spec));
 }
 

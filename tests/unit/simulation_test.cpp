@@ -64,7 +64,7 @@ LoopParts make_setup(std::uint64_t w, std::uint64_t h, std::vector<bool> removed
 }
 
 Controller controller_of(const NcsModel& m, const SynthesisResult& r, const Set& obstacles) {
-  Controller c = test::make_controller(m, r, {"safety", {}, {}, std::nullopt});
+  Controller c = test::make_controller(m, r, {Acceptance::Goal::stay, {}, {}, std::nullopt});
   c.tau = 1.0;
   c.sets = {{"obstacles", obstacles}};
   return c;

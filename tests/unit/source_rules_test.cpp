@@ -63,4 +63,17 @@ TEST(SourceRules, NothingEnablesVariableReordering) {
   EXPECT_TRUE(sources_matching(reorder).empty()) << *sources_matching(reorder).begin();
 }
 
+// Rules and specifications own their meaning (DESIGN.md 4.3): the engine and the
+// CLI read the model's structure and the controller's acceptance condition,
+// never the name of the plugin that made them.
+TEST(SourceRules, NoStageComparesRuleOrSpecificationNames) {
+  const std::string names = "safety|reach|persistence|recurrence|generalized_recurrence|prolonged|time_varying|information";
+  const std::regex compared("(==|!=)\\s*\"(" + names + ")\"|\"(" + names + ")\"\\s*(==|!=)|\\.(rule|spec)\\s*(==|!=)");
+  std::set<std::string> found;
+  for (const std::string& f : sources_matching(compared)) {
+    if (f.rfind("engine/", 0) == 0 || f.rfind("apps/", 0) == 0 || f.rfind("plugins/", 0) == 0) found.insert(f);
+  }
+  for (const std::string& f : found) ADD_FAILURE() << f << " compares a rule or specification name";
+}
+
 }  // namespace

@@ -601,10 +601,14 @@ struct Tally {
 
 // verify on the engine's controller, on broken copies, and on its determinisations.
 void check_controller(const Instance& inst, const Game& game, const ExplicitGame& g, const SynthesisResult& r,
-                      const Bits& win, const Bits& allowed, const std::vector<Bits>& targets, const SpecificationSets& spec,
+                      const Bits& win, const Bits& allowed, const std::vector<Bits>& targets, const Acceptance& spec,
                       std::mt19937_64& rng, Tally& tally) {
   const NcsModel& m = inst.model;
-  const std::string& kind = spec.kind;
+  // The oracle below names the goals as the specifications that make them.
+  const std::string kind = spec.goal == Acceptance::Goal::stay              ? "safety"
+                           : spec.goal == Acceptance::Goal::reach           ? "reach"
+                           : spec.goal == Acceptance::Goal::stay_eventually ? "persistence"
+                                                                            : "recurrence";
   SCOPED_TRACE(inst.label + " (" + kind + ")");
   const Controller c = test::make_controller(m, r, spec);
   const ExplicitController ec = explicit_controller(g, c);
@@ -784,7 +788,7 @@ TEST(Synthesis, SafetyAgreesWithTheExplicitGame) {
         }
       }
       EXPECT_TRUE(maximal) << inst.label << ": the safety pairs are not cpre(W) at W";
-      SpecificationSets spec{"safety", {}, {}, std::nullopt};
+      Acceptance spec{Acceptance::Goal::stay, {}, {}, std::nullopt};
       if (with_safe) spec.safe = std::make_pair(std::string("safe"), m.lift(set.set));
       else spec.avoid.push_back({"avoid", m.lift(set.set)});
       check_controller(inst, game, g, r, win, allowed, {}, spec, rng, tally);
@@ -839,7 +843,7 @@ TEST(Synthesis, ReachAgreesWithTheExplicitGame) {
         EXPECT_EQ(to_bits(g, m, rb.winning), layers[std::min(h, layers.size() - 1)]) << inst.label << " horizon " << h;
         bounded += h < layers.size() - 1;
       }
-      const SpecificationSets spec{"reach", {{"target", m.lift(target.set)}}, {{"avoid", m.lift(avoid.set)}}, std::nullopt};
+      const Acceptance spec{Acceptance::Goal::reach, {{"target", m.lift(target.set)}}, {{"avoid", m.lift(avoid.set)}}, std::nullopt};
       check_controller(inst, game, g, r, win, allowed, {target.ncs}, spec, rng, tally);
       ++tally.cases;
       tally.nontrivial += count(win) > count(target.ncs & allowed) && win != allowed;
@@ -872,7 +876,7 @@ TEST(Synthesis, PersistenceAgreesWithTheExplicitGame) {
       // The winning set contains the safety region inside the target, and lies in the safety region.
       EXPECT_TRUE(subset(explicit_safety(g.arena, target.ncs & allowed), win));
       EXPECT_TRUE(subset(win, explicit_safety(g.arena, allowed)));
-      const SpecificationSets spec{"persistence", {{"target", m.lift(target.set)}}, {{"avoid", m.lift(avoid.set)}}, std::nullopt};
+      const Acceptance spec{Acceptance::Goal::stay_eventually, {{"target", m.lift(target.set)}}, {{"avoid", m.lift(avoid.set)}}, std::nullopt};
       check_controller(inst, game, g, r, win, allowed, {target.ncs}, spec, rng, tally);
       ++tally.cases;
       tally.nontrivial += count(win) > 0 && win != allowed;
@@ -905,7 +909,7 @@ TEST(Synthesis, RecurrenceAgreesWithTheExplicitGame) {
         std::vector<Bits> targets;
         std::vector<bdd> target_bdds;
         std::vector<std::string> names;
-        SpecificationSets spec{"recurrence", {}, {{"avoid", m.lift(avoid.set)}}, std::nullopt};
+        Acceptance spec{Acceptance::Goal::visit_each, {}, {{"avoid", m.lift(avoid.set)}}, std::nullopt};
         for (std::size_t k = 0; k < k_count; ++k) {
           sets.push_back(random_plant_set(rng, inst.plant, g, 45));
           targets.push_back(sets.back().ncs);

@@ -7,6 +7,7 @@
 // mode k at state s, if s lies in advance(k) the mode becomes (k+1) mod K;
 // then the action is one of pairs(k') at s. A static controller has one mode
 // whose advance set is empty (recurrence: its target, back to mode 0).
+#include <sense/acceptance.hpp>
 #include <sense/archive.hpp>
 #include <sense/bdd.hpp>
 #include <sense/export.hpp>
@@ -36,15 +37,6 @@ struct ControllerMode {
   bdd advance;         // states at which the mode advances to the next one (on the domain)
 };
 
-// The specification a controller enforces, as verify checks it. Sets are
-// plant sets lifted to x1 (space {x1}), by name.
-struct SpecificationSets {
-  std::string kind;                  // safety | reach | persistence | recurrence (GF of every target)
-  std::vector<std::pair<std::string, Set>> targets;
-  std::vector<std::pair<std::string, Set>> avoid;
-  std::optional<std::pair<std::string, Set>> safe;
-};
-
 class SENSE_API Controller {
  public:
   std::shared_ptr<const Layout> layout;
@@ -53,7 +45,7 @@ class SENSE_API Controller {
   std::vector<ControllerMode> modes;  // at least one
   bdd domain;                         // states where the controller is defined (every mode)
   std::string spec;                   // the plugin that wrote it, e.g. "generalized_recurrence"
-  SpecificationSets specification;
+  Acceptance acceptance;             // what every run must satisfy (acceptance.hpp)
   std::string policy;                 // determinisation policy; empty: all admissible actions
   // The NCS model's structure: slot roles, closed-loop semantics, rule and
   // delays (ncs_structure.hpp); its state and input are `state` and `input`.

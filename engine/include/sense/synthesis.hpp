@@ -41,7 +41,7 @@ struct SynthesisResult {
 // The controller of a synthesis result on `model`: its domain, modes and the
 // model's structure (provenance and tau are the caller's).
 SENSE_API Controller controller_of(const NcsModel& model, const SynthesisResult& result, std::string spec,
-                                   SpecificationSets specification);
+                                   Acceptance acceptance);
 
 // The layered attractor of `base` inside `within`: every state keeps the pairs
 // of the first layer that reached it (base states keep `base_pairs`).

@@ -28,7 +28,7 @@ struct SynthesisRequest {
 
 struct SpecificationResult {
   SynthesisResult synthesis;
-  SpecificationSets specification;  // what the controller enforces, for verify
+  Acceptance acceptance;  // what the controller enforces, for verify
 };
 
 class SENSE_API Specification : public Plugin {
