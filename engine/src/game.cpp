@@ -175,12 +175,19 @@ bdd Game::states_of(const bdd& pairs) const { return bdd_exist(pairs, input_cube
 
 bdd Game::lift(const Set& plant_set) const { return model_.lift(plant_set).function() & valid_; }
 
-void Game::require_on_arena(const bdd& f, const char* what) const {
-  if (reduced_ && bdd_exist(f, history_cube_) != f) {
-    throw Error(fmt::format("internal: {} reads history slots, but the game iterates without them (use Game::lift and "
-                            "Game::valid, or a game built with reduce = false)", what),
-                ErrorCategory::internal);
-  }
+bdd Game::on_arena(const bdd& f, const char* what) const {
+  if (!reduced_) return f;
+  const bdd projected = bdd_exist(f, history_cube_);
+  if (projected == f) return f;
+  // A set over the model's full state that only C ties to the history (a winning set of
+  // a solve_* result, a lifted set met with C): the same states on the arena.
+  if (expand(projected) == (f & expand(bddtrue))) return projected;
+  std::string names;
+  for (const SlotRef& r : history_) names += (names.empty() ? "" : ", ") + model_.layout->slot(r.slot).name;
+  throw Error(fmt::format("{} reads the history slots ({}) beyond what the model's valid states say, but the game "
+                          "iterates without them: build sets with Game::lift, Game::valid and the fixed points' "
+                          "results, or play a game built with reduce = false (docs/writing-a-spec.md)",
+                          what, names));
 }
 
 bdd Game::expand(const bdd& f) const {

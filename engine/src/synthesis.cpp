@@ -89,8 +89,8 @@ LayeredReach layered_reach(const Game& game, const bdd& base, const bdd& base_pa
   return out;
 }
 
-SynthesisResult solve_safety(const Game& game, const bdd& allowed) {
-  game.require_on_arena(allowed, "the allowed set");
+SynthesisResult solve_safety(const Game& game, const bdd& allowed_given) {
+  const bdd allowed = game.on_arena(allowed_given, "the allowed set");
   SynthesisResult r;
   Run run(game, r.statistics);
   bdd z = allowed & game.valid();
@@ -109,9 +109,9 @@ SynthesisResult solve_safety(const Game& game, const bdd& allowed) {
   return on_full_state(game, r, run);
 }
 
-SynthesisResult solve_reach(const Game& game, const bdd& target, const bdd& allowed, std::size_t max_steps) {
-  game.require_on_arena(target, "the target");
-  game.require_on_arena(allowed, "the allowed set");
+SynthesisResult solve_reach(const Game& game, const bdd& target_given, const bdd& allowed_given, std::size_t max_steps) {
+  const bdd target = game.on_arena(target_given, "the target");
+  const bdd allowed = game.on_arena(allowed_given, "the allowed set");
   SynthesisResult r;
   Run run(game, r.statistics);
   const bdd inside = allowed & game.valid();
@@ -128,9 +128,9 @@ SynthesisResult solve_reach(const Game& game, const bdd& target, const bdd& allo
   return on_full_state(game, r, run);
 }
 
-SynthesisResult solve_persistence(const Game& game, const bdd& target, const bdd& allowed) {
-  game.require_on_arena(target, "the target");
-  game.require_on_arena(allowed, "the allowed set");
+SynthesisResult solve_persistence(const Game& game, const bdd& target_given, const bdd& allowed_given) {
+  const bdd target = game.on_arena(target_given, "the target");
+  const bdd allowed = game.on_arena(allowed_given, "the allowed set");
   SynthesisResult r;
   Run run(game, r.statistics);
   const bdd inside = allowed & game.valid();
@@ -160,11 +160,12 @@ SynthesisResult solve_persistence(const Game& game, const bdd& target, const bdd
   return on_full_state(game, r, run);
 }
 
-SynthesisResult solve_recurrence(const Game& game, const std::vector<bdd>& targets, const std::vector<std::string>& names,
-                                 const bdd& allowed) {
-  if (targets.empty()) throw Error("recurrence needs at least one target");
-  for (const bdd& t : targets) game.require_on_arena(t, "a target");
-  game.require_on_arena(allowed, "the allowed set");
+SynthesisResult solve_recurrence(const Game& game, const std::vector<bdd>& targets_given, const std::vector<std::string>& names,
+                                 const bdd& allowed_given) {
+  if (targets_given.empty()) throw Error("recurrence needs at least one target");
+  std::vector<bdd> targets;
+  for (const bdd& t : targets_given) targets.push_back(game.on_arena(t, "a target"));
+  const bdd allowed = game.on_arena(allowed_given, "the allowed set");
   SynthesisResult r;
   Run run(game, r.statistics);
   const std::size_t k_count = targets.size();

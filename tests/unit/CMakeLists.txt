@@ -5,6 +5,7 @@ add_executable(sense_unit_tests
   context_test.cpp
   explicit_test.cpp
   graph_export_test.cpp
+  game_test.cpp
   grid_test.cpp
   layout_test.cpp
   node_fold_test.cpp

@@ -25,30 +25,7 @@ namespace {
 
 using test::ParsedGraph;
 
-// A random plant on `x_axes` x `u_axes` points: one state removed, 0..2 successors per pair.
-PlantModel small_plant(std::uint64_t seed, std::vector<std::uint64_t> x_axes, std::vector<std::uint64_t> u_axes) {
-  std::mt19937_64 rng(seed);
-  const Grid xg = test::box_grid(x_axes), ug = test::box_grid(u_axes);
-  const std::uint64_t ns = xg.points(), nu = ug.points(), removed = ns / 2;
-  std::vector<Transition> t;
-  for (std::uint64_t s = 0; s < ns; ++s) {
-    for (std::uint64_t a = 0; s != removed && a < nu; ++a) {
-      for (std::uint64_t k = rng() % 3; k > 0; --k) {
-        const std::uint64_t target = rng() % ns;
-        if (target != removed) t.push_back({s, a, target});
-      }
-    }
-  }
-  const ExplicitSystem sys = ExplicitSystem::from_transitions(ns, nu, t);
-  const auto layout = test::plant_layout(xg, ug);
-  Set states = Set::empty(layout, {layout->ref("x")});
-  std::vector<std::uint64_t> idx(xg.dimension());
-  for (std::uint64_t s = 0; s < ns; ++s) {
-    xg.unflat(s, idx);
-    if (s != removed) states = states | Set::point(layout, {layout->ref("x")}, idx);
-  }
-  return PlantModel{layout, sys.to_relation(layout, 0, 1, 0), states, {}, 1.0, nullptr, nullptr, nullptr};
-}
+using test::small_plant;
 
 // The four formats, written and read back.
 std::vector<std::pair<std::string, ParsedGraph>> round_trips(const ExportGraph& graph) {

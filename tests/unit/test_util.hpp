@@ -4,6 +4,7 @@
 #include <sense/error.hpp>
 #include <sense/explicit_system.hpp>
 #include <sense/layout.hpp>
+#include <sense/ncs_model.hpp>
 
 #include <functional>
 #include <memory>
@@ -48,6 +49,31 @@ inline ExplicitSystem random_system(std::mt19937_64& rng, std::uint64_t states, 
     }
   }
   return ExplicitSystem::from_transitions(states, inputs, std::move(t));
+}
+
+// A random plant on `x_axes` x `u_axes` points: one state removed, 0..2 successors per pair.
+inline PlantModel small_plant(std::uint64_t seed, std::vector<std::uint64_t> x_axes, std::vector<std::uint64_t> u_axes) {
+  std::mt19937_64 rng(seed);
+  const Grid xg = box_grid(x_axes), ug = box_grid(u_axes);
+  const std::uint64_t ns = xg.points(), nu = ug.points(), removed = ns / 2;
+  std::vector<Transition> t;
+  for (std::uint64_t s = 0; s < ns; ++s) {
+    for (std::uint64_t a = 0; s != removed && a < nu; ++a) {
+      for (std::uint64_t k = rng() % 3; k > 0; --k) {
+        const std::uint64_t target = rng() % ns;
+        if (target != removed) t.push_back({s, a, target});
+      }
+    }
+  }
+  const ExplicitSystem sys = ExplicitSystem::from_transitions(ns, nu, t);
+  const auto layout = plant_layout(xg, ug);
+  Set states = Set::empty(layout, {layout->ref("x")});
+  std::vector<std::uint64_t> idx(xg.dimension());
+  for (std::uint64_t s = 0; s < ns; ++s) {
+    xg.unflat(s, idx);
+    if (s != removed) states = states | Set::point(layout, {layout->ref("x")}, idx);
+  }
+  return PlantModel{layout, sys.to_relation(layout, 0, 1, 0), states, {}, 1.0, nullptr, nullptr, nullptr};
 }
 
 }  // namespace sense::test

@@ -55,9 +55,11 @@ class SENSE_API Game {
   bdd states_of(const bdd& pairs) const;
   // A plant set (over x1, as NcsModel::lift gives it) as valid states.
   bdd lift(const Set& plant_set) const;
-  // Throws sense::Error(internal) if f reads a history slot (a set over the
-  // model's full state given to a reduced game); `what` names it.
-  void require_on_arena(const bdd& f, const char* what) const;
+  // f as a set of the arena. A set over the model's full state (a SynthesisResult's
+  // winning set, a lifted set met with C) is projected when C alone ties it to the
+  // history slots; one that depends on them otherwise cannot be played without them:
+  // sense::Error (input, a plugin's mistake) naming `what`.
+  bdd on_arena(const bdd& f, const char* what) const;
   // A set of states or pairs of the game over the model's full state: f ∧ C.
   bdd expand(const bdd& f) const;
 
