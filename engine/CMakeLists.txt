@@ -43,6 +43,7 @@ add_library(sense_engine SHARED
   src/plugin_registry.cpp
   src/problem.cpp
   src/relation.cpp
+  src/remote_controller.cpp
   src/set.cpp
   src/synthesis.cpp
   src/transfer.cpp

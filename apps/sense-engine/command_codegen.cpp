@@ -9,7 +9,9 @@
 #include <sense/codegen_model.hpp>
 #include <sense/codegen_vectors.hpp>
 #include <sense/error.hpp>
+#include <sense/log.hpp>
 #include <sense/plugin/backend.hpp>
+#include <sense/remote_controller.hpp>
 
 #include <fmt/format.h>
 
@@ -103,6 +105,8 @@ class CodegenCommand final : public Command {
         ("vectors", po::value<std::size_t>()->default_value(20000)->value_name("N"), "test-bench vectors: every domain state up to N, else a sample of N")
         ("expected", po::value<std::string>()->value_name("FILE"), "also write the expected-actions file (every domain state and mode)")
         ("backend-option", po::value<std::vector<std::string>>()->composing()->value_name("KEY=VALUE"), "an option of the backend (repeatable)")
+        ("model", po::value<std::string>()->value_name("FILE"), "the NCS model, for the remote controller (default: the one the controller names)")
+        ("no-remote", "write the state-to-action functions only, not the remote controller")
         ("force", "write into a non-empty folder; accept outputs beyond a backend's size limit");
     hidden.add_options()("controller", po::value<std::string>()->required(), "the controller");
     positional.add("controller", 1);
@@ -128,7 +132,32 @@ class CodegenCommand final : public Command {
 
     const std::string cfile = vm["controller"].as<std::string>();
     const ControllerFile cf = read_controller(cfile);
-    const CodegenModel model = make_codegen_model(cf.controller, policy, vm["seed"].as<std::uint64_t>());
+    if (cf.controller.domain == bddfalse) {
+      throw Error("the controller's domain is empty: there is no state to generate code for (did synthesis fail?)");
+    }
+    // The remote controller needs the model (its step G and how its closed loop runs).
+    std::optional<NcsFile> nf;
+    std::optional<Controller> on_model;
+    if (backend->emits_remote_controller() && !vm.count("no-remote")) {
+      std::string mfile;
+      if (vm.count("model")) mfile = vm["model"].as<std::string>();
+      else if (const auto r = recorded_file(cf.controller.provenance, "ncs_file", cfile)) mfile = *r;
+      else throw Error("the controller does not name its NCS model: give it (--model) for the remote controller, or --no-remote");
+      if (!std::filesystem::exists(mfile)) {
+        throw Error(fmt::format("the NCS model {} is missing: give it (--model) for the remote controller, or --no-remote", mfile));
+      }
+      nf = read_ncs(mfile);
+      if (nf->model.execution) {
+        on_model = rebase(cf.controller, nf->model.layout);
+      } else {
+        log::warning(fmt::format("rule '{}' declares no execution semantics: no remote controller, only the state-to-action "
+                                 "functions", nf->model.rule));
+      }
+    }
+    const Controller& controller = on_model ? *on_model : cf.controller;
+    const CodegenModel model = make_codegen_model(controller, policy, vm["seed"].as<std::uint64_t>());
+    std::optional<RemoteController> remote;
+    if (on_model) remote = make_remote_controller(*on_model, nf->model, policy, vm["seed"].as<std::uint64_t>());
     const double model_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 
     std::vector<std::string> reports;
@@ -136,7 +165,8 @@ class CodegenCommand final : public Command {
                            vm["seed"].as<std::uint64_t>(), [&](const std::string& line) {
                              if (!globals.json && !globals.quiet) std::cout << fmt::format("{}: {}\n", program, line) << std::flush;
                              reports.push_back(line);
-                           }};
+                           },
+                           remote ? &*remote : nullptr};
     const std::vector<GeneratedFile> files = backend->generate(request, options);
     fs::create_directories(dir);
     json listed = json::array();
@@ -162,6 +192,8 @@ class CodegenCommand final : public Command {
               {"mode_bits", model.mode_bits},
               {"action_bits", model.action_bits},
               {"netlist_nodes", model.netlist.nodes().size()},
+              {"remote_controller", remote.has_value()},
+              {"remote_netlist_nodes", remote ? remote->netlist.nodes().size() : 0},
               {"domain_states", count_to_json<json>(model.domain_states)},
               {"files", listed},
               {"lines", total_lines},

@@ -76,15 +76,18 @@ std::string svg_picture(const Raster& obstacles, const Raster& win, const std::v
   const Axis& Y = g.axis(ay);
   if (start) {
     const double px = margin + cell * ((start->first - X.first) / X.eta + 0.5);
-    const double py = margin + cell * (static_cast<double>(win.h) - 0.5 - (start->second - Y.first) / Y.eta);
+    const double row = ax == ay ? 0 : (start->second - Y.first) / Y.eta;  // 1-D: the one row
+    const double py = margin + cell * (static_cast<double>(win.h) - 0.5 - row);
     out += fmt::format("<circle cx=\"{:.2f}\" cy=\"{:.2f}\" r=\"{:.2f}\" fill=\"red\" stroke=\"black\"/>\n", px, py, std::max(3.0, cell * 0.6));
   }
   out += fmt::format("<rect x=\"{}\" y=\"{}\" width=\"{:.2f}\" height=\"{:.2f}\" fill=\"none\" stroke=\"black\"/>\n", margin, margin, width, height);
   out += fmt::format("<text x=\"{}\" y=\"{:.2f}\">{}</text>\n", margin, margin + height + 16, format_value(X.first));
   out += fmt::format("<text x=\"{:.2f}\" y=\"{:.2f}\" text-anchor=\"end\">{} (axis {})</text>\n", margin + width,
                      margin + height + 16, format_value(X.last()), ax);
-  out += fmt::format("<text x=\"{}\" y=\"{:.2f}\" text-anchor=\"end\">{}</text>\n", margin - 4, margin + height, format_value(Y.first));
-  out += fmt::format("<text x=\"{}\" y=\"{}\" text-anchor=\"end\">{}</text>\n", margin - 4, margin + 10, format_value(Y.last()));
+  if (ax != ay) {
+    out += fmt::format("<text x=\"{}\" y=\"{:.2f}\" text-anchor=\"end\">{}</text>\n", margin - 4, margin + height, format_value(Y.first));
+    out += fmt::format("<text x=\"{}\" y=\"{}\" text-anchor=\"end\">{}</text>\n", margin - 4, margin + 10, format_value(Y.last()));
+  }
   out += fmt::format("<text x=\"{}\" y=\"24\" font-size=\"14\">{}</text>\n", margin, title);
   std::string legend = "green: winning  red: not winning  dark: obstacle";
   for (std::size_t t = 0; t < targets.size(); ++t) legend += fmt::format("  {}: {}", t == 0 ? "blue" : palette[t % 6], targets[t].first);
@@ -98,8 +101,9 @@ std::string svg_picture(const Raster& obstacles, const Raster& win, const std::v
 CoveragePicture coverage_picture(const Controller& c, std::size_t ax, std::size_t ay, std::optional<std::size_t> mode) {
   const std::size_t x1 = plant_slot(c);
   const Grid& g = c.layout->slot(x1).grid;
-  if (g.dimension() < 2) throw Error("coverage draws two axes; this plant state has one", ErrorCategory::usage);
-  if (ax == ay || ax >= g.dimension() || ay >= g.dimension()) {
+  // A 1-D plant state is drawn as one row (both axes 0).
+  if (g.dimension() == 1 && ax == 0 && ay == 1) ay = 0;
+  if ((ax == ay && g.dimension() > 1) || ax >= g.dimension() || ay >= g.dimension()) {
     throw Error(fmt::format("--project: two different axes of the plant state, each below {}", g.dimension()), ErrorCategory::usage);
   }
   bdd domain = c.domain;
@@ -132,7 +136,7 @@ CoveragePicture coverage_picture(const Controller& c, std::size_t ax, std::size_
     if (win.cells[i]) ++out.winning_cells;
   }
   out.from_initial = init.has_value();
-  const std::string basis = init ? "from the initial state (x0, q.., u0..)" : "some winning state with this x1";
+  const std::string basis = init ? "from the model's initial state for each x0" : "some winning state with this x1";
   out.svg = svg_picture(obstacle_raster, win, targets, g, ax, ay, start,
                         fmt::format("{}: {} of {} free cells winning ({})", c.spec, out.winning_cells, out.free_cells, basis));
   // Row y = last on top.
@@ -144,7 +148,7 @@ CoveragePicture coverage_picture(const Controller& c, std::size_t ax, std::size_
       }
       if (start) {
         const auto sx = g.axis(ax).index_of(start->first), sy = g.axis(ay).index_of(start->second);
-        if (sx && sy && *sx == x && *sy == row) ch = 'S';
+        if (sx && sy && *sx == x && (ax == ay ? 0 : *sy) == row) ch = 'S';
       }
       out.terminal += ch;
     }

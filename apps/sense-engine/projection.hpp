@@ -34,11 +34,13 @@ class Projector {
   // f over {x1} (and possibly other axes): the cells (x, y) with some x1 in f.
   Raster raster(const bdd& f) const {
     const Grid& g = c_.layout->slot(x1_).grid;
-    Raster r{g.axis(ax_).points, g.axis(ay_).points, {}};
+    // Both axes the same (a 1-D plant state): one row.
+    const bool row = ax_ == ay_;
+    Raster r{g.axis(ax_).points, row ? 1 : g.axis(ay_).points, {}};
     r.cells.assign(r.w * r.h, 0);
     const bdd flat = bdd_exist(f, other_axes_) & zero_others_;
     Set(c_.layout, {{x1_, Copy::current}}, flat).for_each([&](const Element& e) {
-      r.cells[e[ay_] * r.w + e[ax_]] = 1;
+      r.cells[(row ? 0 : e[ay_]) * r.w + e[ax_]] = 1;
       return true;
     });
     return r;

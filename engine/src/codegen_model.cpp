@@ -1,7 +1,7 @@
 #include <sense/codegen_model.hpp>
 #include <sense/error.hpp>
 
-#include "detail/node_fold.hpp"
+#include "detail/netlist_builder.hpp"
 
 #include <fmt/format.h>
 
@@ -11,41 +11,6 @@
 
 namespace sense {
 namespace {
-
-// The netlist of BDDs over the state variables: each BDD node becomes one
-// mux on the input its variable encodes (BDD canonicity makes the numbering
-// depend on the functions only, not on node ids). The fold holds every
-// function it converted: the callers pass temporaries, and a memo keyed by the
-// nodes of a dead function would hand its muxes to whatever function reuses
-// those nodes after a garbage collection (detail/node_fold.hpp).
-class NetlistBuilder {
- public:
-  NetlistBuilder(BooleanNetlist& netlist, std::unordered_map<int, std::uint32_t> input_of)
-      : input_of_(std::move(input_of)),
-        fold_([](bool one) { return one ? BooleanNetlist::one : BooleanNetlist::zero; },
-              Combine{&netlist, &input_of_}) {}
-
-  BooleanNetlist::Ref convert(const bdd& f) { return fold_(f); }
-
- private:
-  struct Combine {
-    BooleanNetlist* netlist;
-    const std::unordered_map<int, std::uint32_t>* input_of;
-    BooleanNetlist::Ref operator()(int node, BooleanNetlist::Ref low, BooleanNetlist::Ref high) const {
-      const auto in = input_of->find(bdd_var(node));
-      if (in == input_of->end()) {
-        throw Error(fmt::format("internal: a controller function depends on BDD variable {} outside its state",
-                                bdd_var(node)),
-                    ErrorCategory::internal);
-      }
-      return netlist->mux(in->second, low, high);
-    }
-  };
-  using Leaf = BooleanNetlist::Ref (*)(bool);
-
-  std::unordered_map<int, std::uint32_t> input_of_;
-  detail::NodeFold<BooleanNetlist::Ref, Leaf, Combine> fold_;
-};
 
 // Selects per_mode[m] by the mode bits (inputs first_input.., LSB first);
 // codes beyond the last mode are don't-cares and take a neighbour's function.
@@ -149,7 +114,7 @@ CodegenModel make_codegen_model(const Controller& controller, DeterminizationPol
 
   // The boolean functions.
   m.netlist = BooleanNetlist(m.input_bits());
-  NetlistBuilder builder(m.netlist, input_of);
+  detail::NetlistBuilder builder(m.netlist, input_of);
   const bdd action_cube = layout.cube({{controller.input, Copy::current}});
   std::vector<std::vector<BooleanNetlist::Ref>> bits(m.action_bits), advance(1);
   // The care set of the simplification, without the variables that no pairs or switching set

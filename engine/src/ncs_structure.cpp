@@ -172,6 +172,15 @@ void NcsStructure::validate(const Layout& layout) const {
       throw Error(fmt::format("the shift {} -> {} joins slots of different grids", name(from), name(to)));
     }
   }
+  // Every state slot gets its next value one way: fresh (G constrains it) or copied (σ).
+  for (std::size_t s : state) {
+    std::size_t ways = contains(fresh, s) ? 1 : 0;
+    for (const auto& [from, to] : shift) ways += to == s ? 1 : 0;
+    if (ways != 1) {
+      throw Error(fmt::format("state slot {} is {} (each is fresh or the target of one shift)", name(s),
+                              ways == 0 ? "neither fresh nor shifted" : "fresh or shifted more than once"));
+    }
+  }
   const Grid& input_grid = layout.slot(input).grid;
   const SlotDeclaration* set_slot = nullptr;
   for (std::size_t s : state) {

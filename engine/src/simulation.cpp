@@ -493,8 +493,10 @@ SimulationRun ClosedLoop::run(const SimulationOptions& o, Network& network, std:
     Belief predicted = k == 0 ? Belief(s.model.initial(*s.xgrid.indices_of(o.initial), s.u0).elements(max_explicit_belief))
                               : belief.image(s, issued.back());
     belief = predicted.restrict(s, facts);
+    bool contradicted = false;
     if (belief.empty() && !outside) {
       ++run.mismatches;
+      contradicted = true;
       belief = Belief(s.valid_all & s.facts_bdd(facts));
     }
     step.ncs_state = belief.representative(s);
@@ -512,11 +514,14 @@ SimulationRun ClosedLoop::run(const SimulationOptions& o, Network& network, std:
       break;
     }
     if (choices.empty()) {
-      violate(k, outside ? "the measured state lies outside the state grid"
-                 : belief.empty() ? "no NCS state of the model is consistent with what the controller has seen"
-                 : !belief.all_in(s, s.domain)
-                     ? "an NCS state consistent with what the controller has seen is outside the controller's domain"
-                     : "no action is admissible in every NCS state consistent with what the controller has seen");
+      const std::string why = outside ? "the measured state lies outside the state grid"
+                              : belief.empty() ? "no NCS state of the model is consistent with what the controller has seen"
+                              : !belief.all_in(s, s.domain)
+                                  ? "an NCS state consistent with what the controller has seen is outside the controller's domain"
+                                  : "no action is admissible in every NCS state consistent with what the controller has seen";
+      violate(k, contradicted ? "what the controller observed contradicts the model (the plant or the network left the "
+                                "model's bounds), and " + why
+                              : why);
       if (o.keep_steps) run.steps.push_back(std::move(step));
       break;
     }

@@ -162,6 +162,50 @@ TEST_F(Codegen, AnUnknownNetlistFormIsAUsageError) {
   EXPECT_FALSE(fs::exists(dir / "out"));
 }
 
+// The remote controller (ctrl_remote.c): compiled with a closed loop of its own (the robot's
+// dynamics, random sensor delays up to one period, actions applied two periods after they were
+// sent), it acts at every step and keeps visiting both targets.
+constexpr const char* robot_loop_flags =
+    " -DPLANT_VALUES=2 -DACTION_VALUES=2 '-DPLANT_STEP(x,u)=((x)[0]+=(u)[0],(x)[1]+=(u)[1])' '-DX0={10,10}' '-DU0={1,1}'"
+    " -DSENSOR_MAX_DELAY=1 -DACTUATOR_DELAY=2 -DACTUATOR_LOSSES=0 -DLOSS_PERCENT=0 -DTARGETS=2"
+    " '-DTARGET_LO={{5,45},{45,5}}' '-DTARGET_HI={{15,55},{55,15}}'";
+
+TEST_F(Codegen, CRemoteControllerDrivesTheRobotLoop) {
+  if (!have("cc")) {
+    GTEST_SKIP() << "no C compiler (cc) on this machine";
+  }
+  const Result r = run("codegen " + robot() + " --backend c --name ctrl -o out --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("\"remote_controller\": true"), std::string::npos) << r.out;
+  EXPECT_NE(read(dir / "out" / "README.md").find("ctrl_remote_step(&controller"), std::string::npos);
+  const Result build = shell(dir, std::string("cc -std=c99 -O2 -Wall -Wextra -Werror -pedantic -Iout") + robot_loop_flags +
+                                      " -o loop '" SENSE_CODEGEN_DIR "/remote_loop.c' out/ctrl_remote.c -lm");
+  ASSERT_EQ(build.code, 0) << build.out;
+  const Result loop = shell(dir, "./loop 20 600 2 1");
+  EXPECT_EQ(loop.code, 0) << loop.out;
+  EXPECT_NE(loop.out.find("0 without an action, 0 with too few visits"), std::string::npos) << loop.out;
+  // A network the model does not cover (actions applied after one period instead of two) is
+  // caught: the remote controller reports the contradiction instead of acting on a wrong state.
+  const Result wrong = shell(dir, std::string("cc -std=c99 -O2 -Iout") + robot_loop_flags +
+                                      " -UACTUATOR_DELAY -DACTUATOR_DELAY=1 -o wrong '" SENSE_CODEGEN_DIR
+                                      "/remote_loop.c' out/ctrl_remote.c -lm 2>&1 && ./wrong 3 600 2 1");
+  EXPECT_NE(wrong.out.find("answered -1"), std::string::npos) << wrong.out;
+}
+
+TEST_F(Codegen, CppRemoteControllerCompilesAsCpp) {
+  if (!have("c++")) {
+    GTEST_SKIP() << "no C++ compiler (c++) on this machine";
+  }
+  const Result r = run("codegen " + robot() + " --backend cpp --name ctrl -o out");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const Result build = shell(dir, std::string("cp '" SENSE_CODEGEN_DIR "/remote_loop.c' loop.cpp && sed -i 's/ctrl_remote.h/ctrl_remote.hpp/' loop.cpp && "
+                                              "c++ -std=c++17 -O2 -Wall -Wextra -Werror -pedantic -Iout") + robot_loop_flags +
+                                      " -o loop loop.cpp out/ctrl_remote.cpp");
+  ASSERT_EQ(build.code, 0) << build.out;
+  const Result loop = shell(dir, "./loop 5 600 2 3");
+  EXPECT_EQ(loop.code, 0) << loop.out;
+}
+
 TEST_F(Codegen, CppRobotEveryDomainState) {
   if (!have("c++")) {
     GTEST_SKIP() << "no C++ compiler (c++) on this machine";

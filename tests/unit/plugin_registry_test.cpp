@@ -56,7 +56,7 @@ TEST(PluginRegistry, RefusesBrokenPluginsWithTheReason) {
   const PluginRecord* abi = find(registry, "wrongabi");
   ASSERT_NE(abi, nullptr);
   EXPECT_EQ(abi->status, PluginRecord::Status::refused);
-  EXPECT_NE(abi->reason.find("ABI version 42"), std::string::npos) << abi->reason;
+  EXPECT_NE(abi->reason.find("ABI version " + std::to_string(SENSE_PLUGIN_ABI_VERSION + 41)), std::string::npos) << abi->reason;
   const PluginRecord* nofactory = find(registry, "nofactory");
   ASSERT_NE(nofactory, nullptr);
   EXPECT_NE(nofactory->reason.find("missing the factory symbol"), std::string::npos) << nofactory->reason;

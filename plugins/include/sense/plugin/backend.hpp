@@ -5,6 +5,7 @@
 // (sense-engine codegen) checks the name and the output folder and writes the
 // files; a backend only returns their contents.
 #include <sense/codegen_model.hpp>
+#include <sense/remote_controller.hpp>
 #include <sense/export.hpp>
 #include <sense/plugin/plugin.hpp>
 
@@ -24,6 +25,9 @@ struct BackendRequest {
   std::uint64_t seed = 1;       // of the samples
   // Says something to the user before the files are written (e.g. a table's size).
   std::function<void(const std::string&)> report = [](const std::string&) {};
+  // The complete remote controller (remote_controller.hpp), for backends that emit it
+  // (emits_remote_controller) when the controller's model declares how its closed loop runs.
+  const RemoteController* remote = nullptr;
 };
 
 struct GeneratedFile {
@@ -36,6 +40,8 @@ class SENSE_API Backend : public Plugin {
   ~Backend() override;
   PluginKind kind() const final { return PluginKind::backend; }
   virtual std::string describe() const = 0;
+  // Whether generate() writes the remote controller when the request has one.
+  virtual bool emits_remote_controller() const { return false; }
   // Throws sense::Error for controllers or options it cannot serve.
   virtual std::vector<GeneratedFile> generate(const BackendRequest& request, const Options& options) const = 0;
 };
