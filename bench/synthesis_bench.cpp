@@ -5,6 +5,7 @@
 // bench/results/synthesis.md and synthesis.csv.
 //
 //   sense_bench_synthesis [EXAMPLES_DIR] [RESULTS_DIR] [--cases a,b,...] [--limit SECONDS]
+#include <sense/pipeline.hpp>
 #include <sense/huge_pages.hpp>
 #include <sense/abstraction.hpp>
 #include <sense/context.hpp>
@@ -69,10 +70,8 @@ void run_case(const Case& c, const fs::path& file, int fd) {
   const sense::DelayBounds d = own && p.pipeline.delays ? *p.pipeline.delays : sense::DelayBounds{2, 2, 2, 2};
   std::optional<std::vector<std::uint64_t>> u0;
   if (own && p.pipeline.initial_input) u0 = p.inputs.indices_of(*p.pipeline.initial_input);
-  const auto rule = registry.create_as<sense::Rule>(sense::PluginKind::rule, "prolonged");
   auto t = Clock::now();
-  const sense::NcsModel model = rule->expand({pm, d, u0}, sense::Options::validate(rule->options(), p.pipeline.rule_options, "prolonged"),
-                                             sense::Context::get());
+  const sense::NcsModel model = sense::expand_model(registry, pm, "prolonged", d, u0, p.pipeline.rule_options);
   const double expand_seconds = since(t);
   t = Clock::now();
   const sense::Game game(model);

@@ -4,6 +4,7 @@
 // Writes bench/results/table1.md and table1.csv.
 //   sense_bench_table1 [EXAMPLES_DIR] [RESULTS_DIR] [--cases a,b,...] [--monolithic] [--limit SECONDS]
 //                      [--order interleaved|inputs-below]
+#include <sense/pipeline.hpp>
 #include <sense/huge_pages.hpp>
 #include <sense/abstraction.hpp>
 #include <sense/archive.hpp>
@@ -54,12 +55,11 @@ int run_cell(const fs::path& file, int n, int m, const std::string& variant, boo
   const sense::PluginRegistry registry;
   const sense::Archive archive = sense::read_archive(file, sense::Context::get());
   const sense::PlantModel pm = sense::plant_model_from(archive);
-  const auto rule = registry.create_as<sense::Rule>(sense::PluginKind::rule, "prolonged");
-  const auto options = variant == "sense"
-                           ? sense::Options::validate(rule->options(), {{"compat", std::string("sense")}}, "prolonged")
-                           : sense::Options::validate(rule->options(), {{"order", variable_order}}, "prolonged");
+  const std::map<std::string, sense::OptionValue> options =
+      variant == "sense" ? std::map<std::string, sense::OptionValue>{{"compat", std::string("sense")}}
+                         : std::map<std::string, sense::OptionValue>{{"order", variable_order}};
   auto t = Clock::now();
-  const sense::NcsModel model = rule->expand({pm, {n, n, m, m}, std::nullopt}, options, sense::Context::get());
+  const sense::NcsModel model = sense::expand_model(registry, pm, "prolonged", {n, n, m, m}, std::nullopt, options);
   const sense::Count count = model.transitions();
   const double seconds = since(t);
   std::string mono_nodes, mono_seconds;

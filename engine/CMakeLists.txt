@@ -13,6 +13,7 @@ add_library(sense_engine SHARED
   src/boolean_netlist.cpp
   src/codegen_model.cpp
   src/codegen_vectors.cpp
+  src/artifact_files.cpp
   src/atomic_file.cpp
   src/context.cpp
   src/error.cpp
@@ -36,6 +37,7 @@ add_library(sense_engine SHARED
   src/network.cpp
   src/simulation.cpp
   src/options.cpp
+  src/pipeline.cpp
   src/plant_boxes.cpp
   src/plant_graph.cpp
   src/plant_model.cpp
@@ -46,6 +48,7 @@ add_library(sense_engine SHARED
   src/remote_controller.cpp
   src/set.cpp
   src/synthesis.cpp
+  src/text_values.cpp
   src/transfer.cpp
   src/verification.cpp
   src/detail/bdd_walk.cpp

@@ -16,7 +16,6 @@ add_executable(sense-engine
   command_run.cpp
   command_simulate.cpp
   command_codegen.cpp
-  artifacts.cpp
   stages.cpp
   text.cpp
 )

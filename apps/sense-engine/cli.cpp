@@ -207,6 +207,14 @@ int run(int argc, char** argv) {
 
 }  // namespace
 
+void print_summary(const Globals& globals, const nlohmann::json& summary, const std::function<std::string()>& text) {
+  if (globals.json) {
+    std::cout << summary.dump(2) << '\n';
+  } else if (!globals.quiet) {
+    std::cout << text();
+  }
+}
+
 std::string plugin_options_help(PluginKind kind, const char* heading) {
   try {
     const PluginRegistry registry;

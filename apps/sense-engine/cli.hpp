@@ -4,6 +4,9 @@
 #include <sense/plugin_registry.hpp>
 
 #include <boost/program_options.hpp>
+#include <nlohmann/json.hpp>
+
+#include <functional>
 
 #include <memory>
 #include <string>
@@ -37,6 +40,10 @@ class Command {
   // Appended to --help: e.g. the options of the plugins the command uses.
   virtual std::string extra_help() const { return {}; }
 };
+
+// A command's summary on stdout: the JSON object with --json, else the text
+// (made only then) unless --quiet.
+void print_summary(const Globals& globals, const nlohmann::json& summary, const std::function<std::string()>& text);
 
 // The loaded plugins of a kind with their option schemas, for --help.
 std::string plugin_options_help(PluginKind kind, const char* heading);

@@ -54,12 +54,9 @@ class AbstractCommand final : public Command {
     else if (how == "bounds") stage.options.construction = BulkConstruction::bounds;
     else if (how != "auto") throw Error("--construction must be auto, transitions or bounds", ErrorCategory::usage);
     const nlohmann::json j = run_abstract(stage, registry);
-    if (globals.json) {
-      std::cout << j.dump(2) << '\n';
-    } else if (!globals.quiet) {
-      std::cout << fmt::format("{}: plant abstraction of '{}' written to {}\n", program, problem.name, stage.output)
-                << abstract_table(j);
-    }
+    print_summary(globals, j, [&] {
+      return fmt::format("{}: plant abstraction of '{}' written to {}\n", program, problem.name, stage.output) + abstract_table(j);
+    });
     return exit_ok;
   }
 };

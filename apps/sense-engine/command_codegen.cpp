@@ -1,10 +1,10 @@
 // sense-engine codegen controller.sense --backend B -o DIR: source code of a
 // determinised controller (docs/codegen.md), written by a backend plugin.
-#include "artifacts.hpp"
 #include "cli.hpp"
 #include "stages.hpp"
 #include "text.hpp"
 
+#include <sense/artifact_files.hpp>
 #include <sense/atomic_file.hpp>
 #include <sense/codegen_model.hpp>
 #include <sense/codegen_vectors.hpp>

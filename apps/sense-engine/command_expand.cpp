@@ -73,11 +73,8 @@ class ExpandCommand final : public Command {
     stage.output = vm["output"].as<std::string>();
     const PluginRegistry registry(globals.plugin_search);
     const nlohmann::json summary = run_expand(stage, registry);
-    if (globals.json) {
-      std::cout << summary.dump(2) << '\n';
-    } else if (!globals.quiet) {
-      std::cout << fmt::format("{}: NCS model written to {}\n", program, stage.output) << expand_table(summary);
-    }
+    print_summary(globals, summary,
+                  [&] { return fmt::format("{}: NCS model written to {}\n", program, stage.output) + expand_table(summary); });
     return exit_ok;
   }
 };

@@ -1,9 +1,9 @@
 // sense-engine export FILE --format F -o OUT: a plant, NCS model or closed loop
 // as an explicit graph (StateVis/mCRL2 FSM, CSV, Graphviz DOT, GraphML).
-#include "artifacts.hpp"
 #include "cli.hpp"
 #include "text.hpp"
 
+#include <sense/artifact_files.hpp>
 #include <sense/archive.hpp>
 #include <sense/context.hpp>
 #include <sense/error.hpp>

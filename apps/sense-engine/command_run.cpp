@@ -1,9 +1,9 @@
 // sense-engine run PROBLEM.toml [-o DIR]: the whole pipeline as the problem file says.
-#include "artifacts.hpp"
 #include "cli.hpp"
 #include "stages.hpp"
 #include "text.hpp"
 
+#include <sense/artifact_files.hpp>
 #include <sense/atomic_file.hpp>
 #include <sense/context.hpp>
 #include <sense/error.hpp>
@@ -130,15 +130,11 @@ class RunCommand final : public Command {
     }
     summary["seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     summary["output"] = dir.string();
-    if (globals.json) {
-      std::cout << summary.dump(2) << '\n';
-    } else if (!globals.quiet) {
-      std::cout << fmt::format("{}: {} ({}), artifacts in {}\n", program, problem.name, problem.file.string(), dir.string())
-                << table(rows) << fmt::format("  total {:.3f} s\n", summary["seconds"].get<double>());
-      if (summary.contains("coverage")) {
-        std::cout << '\n' << terminal_picture;
-      }
-    }
+    print_summary(globals, summary, [&] {
+      return fmt::format("{}: {} ({}), artifacts in {}\n", program, problem.name, problem.file.string(), dir.string()) +
+             table(rows) + fmt::format("  total {:.3f} s\n", summary["seconds"].get<double>()) +
+             (summary.contains("coverage") ? "\n" + terminal_picture : std::string());
+    });
     const bool failed = summary.contains("verify") && !summary["verify"]["passed"].get<bool>();
     return failed ? exit_bad_input : exit_ok;
   }

@@ -1,11 +1,11 @@
 // sense-engine simulate controller.sense: the closed loop over a delaying
 // network (sense/simulation.hpp), with a trace, a picture and the
 // specification checked along every run.
-#include "artifacts.hpp"
 #include "cli.hpp"
 #include "projection.hpp"
 #include "text.hpp"
 
+#include <sense/artifact_files.hpp>
 #include <sense/archive.hpp>
 #include <sense/atomic_file.hpp>
 #include <sense/context.hpp>

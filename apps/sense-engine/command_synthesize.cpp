@@ -56,11 +56,8 @@ class SynthesizeCommand final : public Command {
     stage.output = vm["output"].as<std::string>();
     const PluginRegistry registry(globals.plugin_search);
     const nlohmann::json summary = run_synthesize(stage, registry);
-    if (globals.json) {
-      std::cout << summary.dump(2) << '\n';
-    } else if (!globals.quiet) {
-      std::cout << fmt::format("{}: controller written to {}\n", program, stage.output) << synthesize_table(summary);
-    }
+    print_summary(globals, summary,
+                  [&] { return fmt::format("{}: controller written to {}\n", program, stage.output) + synthesize_table(summary); });
     return exit_ok;
   }
 };

@@ -1,8 +1,8 @@
 // sense-engine verify controller.sense [ncs.sense]: does the controller enforce its specification?
-#include "artifacts.hpp"
 #include "cli.hpp"
 #include "text.hpp"
 
+#include <sense/artifact_files.hpp>
 #include <sense/error.hpp>
 #include <sense/ncs_state.hpp>
 #include <sense/verification.hpp>

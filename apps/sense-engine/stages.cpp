@@ -2,73 +2,14 @@
 #include "cli.hpp"
 #include "text.hpp"
 
-#include <sense/archive.hpp>
-#include <sense/context.hpp>
-#include <sense/controller.hpp>
 #include <sense/error.hpp>
-#include <sense/game.hpp>
-#include <sense/log.hpp>
-#include <sense/plant_model.hpp>
-#include <sense/plugin/rule.hpp>
-#include <sense/plugin/spec.hpp>
 
 #include <fmt/format.h>
-
-#include <chrono>
 
 namespace sense::cli {
 namespace {
 
 using nlohmann::json;
-using Clock = std::chrono::steady_clock;
-
-double since(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
-
-std::vector<std::uint64_t> grid_indices(const Grid& grid, const std::vector<double>& values, const char* what) {
-  if (values.size() != grid.dimension()) {
-    throw Error(fmt::format("{} has {} values, the grid has {} dimensions", what, values.size(), grid.dimension()),
-                ErrorCategory::usage);
-  }
-  const auto idx = grid.indices_of(values);
-  if (!idx) throw Error(fmt::format("{} ({}) is not on the grid", what, fmt::join(values, ", ")));
-  return *idx;
-}
-
-std::vector<double> values_of(const json& j) { return j.get<std::vector<double>>(); }
-
-// A plant set named in the model's file ("set:NAME"), or a box "lo:hi,lo:hi,..." on x1's grid (outer cells).
-std::pair<std::string, Set> resolve_set(const std::string& arg, const Archive& file, const NcsModel& m, const char* role) {
-  const Space x1{{m.plant_state, Copy::current}};
-  if (arg.find(':') == std::string::npos) {
-    if (const Payload* p = file.find("set:" + arg)) return {arg, p->set};
-    std::string names;
-    for (const Payload& p : file.payloads) {
-      if (p.name.rfind("set:", 0) == 0) names += (names.empty() ? "" : ", ") + p.name.substr(4);
-    }
-    throw Error(fmt::format("{} '{}': the model has no set of that name (it has: {}); a box is written lo:hi,lo:hi,...", role,
-                            arg, names.empty() ? "none" : names));
-  }
-  const Grid& grid = m.layout->slot(m.plant_state).grid;
-  const std::vector<std::string> parts = split(arg, ',');
-  if (parts.size() != grid.dimension()) {
-    throw Error(fmt::format("{} '{}' has {} intervals, the plant state has {} dimensions", role, arg, parts.size(),
-                            grid.dimension()));
-  }
-  NamedSet named{arg, {}, BoxMode::outer};
-  Box box;
-  for (const std::string& part : parts) {
-    const std::size_t colon = part.find(':');
-    if (colon == std::string::npos) throw Error(fmt::format("{} '{}': interval '{}' is not lo:hi", role, arg, part), ErrorCategory::usage);
-    const double lo = parse_numbers(part.substr(0, colon), role).at(0);
-    const double hi = parse_numbers(part.substr(colon + 1), role).at(0);
-    if (lo > hi) throw Error(fmt::format("{} '{}': interval '{}' has lo > hi", role, arg, part));
-    box.intervals.emplace_back(lo, hi);
-  }
-  named.boxes.push_back(box);
-  Set cells = cells_of(named, m.layout, x1[0]);
-  if (cells.is_empty()) throw Error(fmt::format("{} '{}' lies outside the state space (it touches no cell of the grid)", role, arg));
-  return {arg, cells};
-}
 
 std::string format_count(const json& j) { return j.is_string() ? j.get<std::string>() : std::to_string(j.get<std::uint64_t>()); }
 
@@ -84,20 +25,6 @@ std::map<std::string, OptionValue> key_values(const std::vector<std::string>& gi
   return out;
 }
 
-// ---- abstract ----
-
-json run_abstract(const AbstractStage& stage, const PluginRegistry& registry) {
-  const Problem& problem = stage.problem;
-  const auto plant = make_plant(problem, registry);
-  const PlantAbstraction a = abstract_plant(*plant, problem.states, problem.inputs, removed_cells(problem), stage.options,
-                                            Context::get());
-  write_archive(stage.output, plant_archive(problem, *plant, a));
-  json j = abstraction_summary(a.stats);
-  j["file"] = stage.output;
-  j["problem"] = problem.name;
-  return j;
-}
-
 std::string abstract_table(const json& j) {
   const std::uint64_t removed = j.value("removed", std::uint64_t{0});
   return table({{"states", std::to_string(j.at("states").get<std::uint64_t>()) + (removed ? fmt::format(" ({} removed)", removed) : "")},
@@ -109,87 +36,6 @@ std::string abstract_table(const json& j) {
                 {"threads", std::to_string(j.at("threads").get<unsigned>())},
                 {"seconds", fmt::format("{:.3f} ({:.3f} boxes, {:.3f} BDD)", j.at("seconds").get<double>(),
                                         j.at("seconds_explicit").get<double>(), j.at("seconds_bdd").get<double>())}});
-}
-
-// ---- expand ----
-
-json run_expand(const ExpandStage& stage, const PluginRegistry& registry) {
-  const auto start = Clock::now();
-  const Archive plant_archive = read_archive(stage.plant_file, Context::get());
-  PlantModel plant = [&] {
-    try {
-      return plant_model_from(plant_archive);
-    } catch (const Error& e) {
-      throw Error(fmt::format("{}: {}", stage.plant_file, e.what()));
-    }
-  }();
-  log::detail(fmt::format("plant model read in {:.3f} s", since(start)));
-  const auto rule = registry.create_as<Rule>(PluginKind::rule, stage.rule);
-  const Options options = Options::validate(rule->options(), stage.rule_options, fmt::format("rule '{}'", stage.rule));
-  const Grid& ugrid = plant.layout->slot(plant.layout->slot_index("u")).grid;
-  const Grid& xgrid = plant.layout->slot(plant.layout->slot_index("x")).grid;
-  std::optional<std::vector<std::uint64_t>> u0;
-  if (stage.initial_input) u0 = grid_indices(ugrid, *stage.initial_input, "the initial input");
-  if (stage.initial_state && !u0) throw Error("an initial state needs an initial input (--initial-input)", ErrorCategory::usage);
-
-  const DelayBounds& delays = stage.delays;
-  NcsModel model = rule->expand({plant, delays, u0}, options, Context::get());
-  // The host records what the model was made by and for; the rule's structure must fit its layout.
-  std::string version;
-  for (const PluginRecord* r : registry.loaded(PluginKind::rule)) {
-    if (r->name == stage.rule) version = r->version;
-  }
-  record_expansion(model, stage.rule, version, delays);
-  const double seconds = since(start);
-
-  std::vector<std::pair<std::string, Set>> lifted;
-  for (const auto& [name, set] : plant.sets) lifted.emplace_back("set:" + name, model.lift(set));
-  if (stage.initial_state) {
-    const auto x0 = grid_indices(xgrid, *stage.initial_state, "the initial state");
-    const Set init = model.initial(x0, *u0);
-    if (init.is_empty()) {
-      throw Error(fmt::format("the initial state ({}) is not a state of the plant model (removed by an obstacle?)",
-                              fmt::join(*stage.initial_state, ", ")));
-    }
-    lifted.emplace_back("initial", init);
-  }
-  json provenance = plant_archive.metadata.extra;
-  provenance["plant_file"] = stage.plant_file;
-  if (u0) provenance["initial_input"] = ugrid.values_of(*u0);
-  if (stage.initial_state) provenance["initial_state"] = xgrid.values_of(grid_indices(xgrid, *stage.initial_state, "the initial state"));
-  const Count states = model.states(), transitions = model.valid_transitions();
-  const std::size_t nodes = model.nodes(), step_nodes = static_cast<std::size_t>(bdd_nodecount(model.step));
-  std::vector<bdd> parts = model.valid_parts;
-  const std::size_t valid_nodes = static_cast<std::size_t>(bdd_anodecount(parts.data(), static_cast<int>(parts.size())));
-  json summary = {{"rule", model.rule},
-                  {"delays", to_json(delays)},
-                  {"state_slots", delays.sc_max},
-                  {"state_bits", model.layout->vars(model.state_space()).size()},
-                  {"input_slots", delays.ca_max},
-                  {"bdd_variables", model.layout->variables().size()},
-                  {"states", count_to_json<json>(states)},
-                  {"transitions", count_to_json<json>(transitions)},
-                  {"bdd_nodes", nodes},
-                  {"nodes_valid", valid_nodes},
-                  {"valid_parts", model.valid_parts.size()},
-                  {"nodes_step", step_nodes},
-                  {"raw_codes", model.raw_codes},
-                  {"seconds", seconds}};
-  // SENSE counts minterms over all its variables, invalid codes included.
-  if (model.raw_codes) summary["transitions_sense"] = count_to_json<json>(model.transitions());
-  std::optional<bdd> monolithic;
-  if (stage.monolithic) {
-    const auto t = Clock::now();
-    monolithic = model.monolithic();
-    summary["monolithic_seconds"] = since(t);
-    summary["monolithic_nodes"] = static_cast<std::size_t>(bdd_nodecount(*monolithic));
-  }
-  provenance["expansion"] = summary;
-  Archive out = ncs_archive(model, provenance, lifted, monolithic);
-  out.metadata.tau = plant_archive.metadata.tau;  // simulate and the time axis of traces need it
-  write_archive(stage.output, out);
-  summary["file"] = stage.output;
-  return summary;
 }
 
 std::string expand_table(const json& j) {
@@ -211,104 +57,6 @@ std::string expand_table(const json& j) {
                                               j["monolithic_seconds"].get<double>())});
   }
   return table(rows);
-}
-
-// ---- synthesize ----
-
-json run_synthesize(const SynthesizeStage& stage, const PluginRegistry& registry) {
-  const auto start = Clock::now();
-  const Archive file = read_archive(stage.ncs_file, Context::get());
-  const NcsModel model = [&] {
-    try {
-      return ncs_model_from(file);
-    } catch (const Error& e) {
-      throw Error(fmt::format("{}: {}", stage.ncs_file, e.what()));
-    }
-  }();
-  const auto spec = registry.create_as<Specification>(PluginKind::spec, stage.spec);
-  const Options options = Options::validate(spec->options(), stage.spec_options, fmt::format("spec '{}'", stage.spec));
-  const Game game(model);
-
-  SynthesisRequest request{game, {}, {}, std::nullopt};
-  for (const std::string& t : stage.targets) {
-    auto set = resolve_set(t, file, model, "target");
-    if (game.lift(set.second) == bddfalse) {
-      throw Error(fmt::format("target '{}' holds no state of the model (it is empty or removed by obstacles): nothing to reach", t));
-    }
-    request.targets.push_back(std::move(set));
-  }
-  for (const std::string& a : stage.avoid) {
-    auto set = resolve_set(a, file, model, "avoid set");
-    if (game.lift(set.second) == bddfalse) log::warning(fmt::format("avoid set '{}' holds no state of the model", a));
-    request.avoid.push_back(std::move(set));
-  }
-  if (stage.safe) {
-    request.safe = resolve_set(*stage.safe, file, model, "safe set");
-    if (game.lift(request.safe->second) == bddfalse) throw Error(fmt::format("safe set '{}' holds no state of the model", *stage.safe));
-  }
-  const SpecificationResult result = spec->synthesize(request, options, Context::get());
-  const SynthesisResult& s = result.synthesis;
-
-  Controller c = controller_of(model, s, stage.spec, result.acceptance);
-  c.tau = file.metadata.tau;
-  c.provenance = file.metadata.extra;
-  c.provenance.erase("ncs");
-  c.provenance["ncs_file"] = stage.ncs_file;
-  // For pictures: the plant cells no NCS state has as x1 (obstacles), and the model's named sets.
-  {
-    Space others;
-    for (const SlotRef& r : c.state) {
-      if (r.slot != model.plant_state) others.push_back(r);
-    }
-    const Set on_x1(model.layout, {{model.plant_state, Copy::current}}, bdd_exist(game.valid(), model.layout->cube(others)));
-    c.sets.emplace_back("obstacles", on_x1.complement());
-    for (const Payload& p : file.payloads) {
-      if (p.name.rfind("set:", 0) == 0) c.sets.emplace_back(p.name.substr(4), p.set);
-    }
-  }
-
-  std::optional<Set> initial;
-  if (stage.initial_state) {
-    if (!file.metadata.extra.contains("initial_input")) {
-      throw Error(fmt::format("{} was expanded without an initial input: its initial state is not defined (expand with "
-                              "--initial-input)", stage.ncs_file));
-    }
-    const Grid& xgrid = model.layout->slot(model.plant_state).grid;
-    const Grid& ugrid = model.layout->slot(model.input).grid;
-    initial = model.initial(grid_indices(xgrid, *stage.initial_state, "the initial state"),
-                            grid_indices(ugrid, values_of(file.metadata.extra["initial_input"]), "the initial input"));
-  } else if (const Payload* p = file.find("initial")) {
-    initial = p->set;
-  }
-
-  std::vector<bdd> all;
-  for (const ControllerMode& m : c.modes) all.push_back(m.pairs);
-  json targets = json::array();
-  for (const auto& [name, set] : request.targets) targets.push_back(name);
-  json summary = {{"spec", stage.spec},
-                  {"targets", targets},
-                  {"winning_states", count_to_json<json>(c.domain_size())},
-                  {"modes", c.modes.size()},
-                  {"iterations", s.statistics.iterations},
-                  {"inner_iterations", s.statistics.inner_iterations},
-                  {"pre_calls", s.statistics.pre_calls},
-                  {"pre_seconds", s.statistics.pre_seconds},
-                  {"fixed_point_seconds", s.statistics.seconds},
-                  {"bdd_nodes", bdd_anodecount(all.data(), static_cast<int>(all.size()))},
-                  {"domain_nodes", bdd_nodecount(c.domain)},
-                  {"peak_nodes", s.statistics.peak_nodes},
-                  {"initial_winning", nullptr}};
-  if (initial) {
-    if (initial->is_empty()) throw Error(fmt::format("{}: the initial state is not a state of the model", stage.ncs_file));
-    summary["initial_winning"] = static_cast<bool>((initial->function() & !c.domain) == bddfalse);
-    if (!summary["initial_winning"].get<bool>()) log::warning("the initial state is not in the winning domain");
-  }
-  summary["seconds"] = since(start);
-  c.provenance["synthesis"] = summary;
-  write_archive(stage.output, controller_archive(c));
-  summary["file"] = stage.output;
-  if (c.domain == bddfalse) log::warning("the winning domain is empty: no state satisfies the specification");
-  return summary;
 }
 
 std::string synthesize_table(const json& j) {

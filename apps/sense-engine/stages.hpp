@@ -1,16 +1,13 @@
 #pragma once
-// The pipeline stages as functions (abstract, expand, synthesize): the
-// one-stage commands and `run` call the same code. Each writes its artifact
-// and returns its summary (the --json object of its command).
-#include <sense/abstraction.hpp>
+// The CLI's side of the pipeline stages (sense/pipeline.hpp): their summaries as
+// text tables, the coverage picture, KEY=VALUE options.
 #include <sense/controller.hpp>
-#include <sense/ncs_model.hpp>
+#include <sense/pipeline.hpp>
 #include <sense/plugin/options.hpp>
-#include <sense/plugin_registry.hpp>
-#include <sense/problem.hpp>
 
 #include <nlohmann/json.hpp>
 
+#include <cstdint>
 #include <map>
 #include <optional>
 #include <string>
@@ -18,37 +15,8 @@
 
 namespace sense::cli {
 
-struct AbstractStage {
-  const Problem& problem;
-  std::string output;
-  AbstractionOptions options;
-};
-nlohmann::json run_abstract(const AbstractStage& stage, const PluginRegistry& registry);
 std::string abstract_table(const nlohmann::json& summary);
-
-struct ExpandStage {
-  std::string plant_file;
-  std::string rule;
-  DelayBounds delays;
-  std::map<std::string, OptionValue> rule_options;
-  std::optional<std::vector<double>> initial_input;  // u0, user units
-  std::optional<std::vector<double>> initial_state;  // x0, user units (needs u0)
-  bool monolithic = false;
-  std::string output;
-};
-nlohmann::json run_expand(const ExpandStage& stage, const PluginRegistry& registry);
 std::string expand_table(const nlohmann::json& summary);
-
-struct SynthesizeStage {
-  std::string ncs_file;
-  std::string spec;
-  std::vector<std::string> targets, avoid;  // set names of the model, or boxes "lo:hi,lo:hi"
-  std::optional<std::string> safe;
-  std::map<std::string, OptionValue> spec_options;
-  std::optional<std::vector<double>> initial_state;  // x0 (the model's u0): overrides the file's initial state
-  std::string output;
-};
-nlohmann::json run_synthesize(const SynthesizeStage& stage, const PluginRegistry& registry);
 std::string synthesize_table(const nlohmann::json& summary);
 
 // The coverage picture of a controller over axes (ax, ay) of x1 (command_coverage.cpp).

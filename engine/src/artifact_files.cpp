@@ -1,4 +1,4 @@
-#include "artifacts.hpp"
+#include <sense/artifact_files.hpp>
 
 #include <filesystem>
 
@@ -7,7 +7,7 @@
 
 #include <fmt/format.h>
 
-namespace sense::cli {
+namespace sense {
 
 NcsFile read_ncs(const std::string& path) {
   Archive a = read_archive(path, Context::get());
@@ -38,4 +38,4 @@ std::optional<std::string> recorded_file(const nlohmann::json& provenance, const
   return path;  // reading it will say that it is missing
 }
 
-}  // namespace sense::cli
+}  // namespace sense
