@@ -11,3 +11,5 @@ sense_add_backend(cpp cpp.cpp)
 sense_add_backend(verilog verilog.cpp)
 sense_add_backend(vhdl vhdl.cpp)
 sense_add_backend(c-lut c_lut.cpp)
+# The helpers are part of the SDK for out-of-tree backends: <sense/backends/common/...>.
+install(DIRECTORY common/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/sense/backends/common FILES_MATCHING PATTERN "*.hpp")

@@ -70,7 +70,7 @@ void write_trace(const fs::path& file, const SimulationRun& run, const NcsStateC
     o << ",ncs_state,mode";
     for (std::size_t i = 0; i < ugrid.dimension(); ++i) o << ",action" << i;
     for (std::size_t i = 0; i < ugrid.dimension(); ++i) o << ",applied" << i;
-    o << ",sensor_delay,actuator_delay\n";
+    o << ",sensor_delay,actuator_delay,consistent_states\n";
     for (const SimulationStep& s : run.steps) {
       o << s.step << ',' << format_value(s.time);
       for (double v : s.state) o << ',' << format_value(v);
@@ -83,7 +83,7 @@ void write_trace(const fs::path& file, const SimulationRun& run, const NcsStateC
       auto delay = [](const std::optional<double>& d) { return d ? fmt::format("{:.4f}", *d) : std::string("lost"); };
       const bool last = !s.action;
       o << ',' << (last && !s.sensor_delay ? "" : delay(s.sensor_delay)) << ','
-        << (last && !s.actuator_delay ? "" : delay(s.actuator_delay)) << '\n';
+        << (last && !s.actuator_delay ? "" : delay(s.actuator_delay)) << ',' << s.consistent_states << '\n';
     }
   });
 }

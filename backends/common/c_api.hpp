@@ -3,7 +3,7 @@
 // table) backends: the header, and the encoding, decoding and mode logic of
 // the source. Each backend supplies the bodies of <name>_valid,
 // <name>_evaluate and <name>_advances.
-#include "common/emit.hpp"
+#include "emit.hpp"
 
 #include <sense/codegen_model.hpp>
 

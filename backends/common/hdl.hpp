@@ -3,7 +3,7 @@
 // their generated test benches read, one binary string (MSB first) a line.
 //   vectors:  advance (dynamic only) | valid | action | mode | state
 //   sequence: mode before the step | valid | action | state
-#include "common/emit.hpp"
+#include "emit.hpp"
 
 #include <sense/codegen_vectors.hpp>
 #include <sense/plugin/backend.hpp>

@@ -10,8 +10,8 @@
 // the model (its slots, observations, initial values, shift, fresh slots) and a
 // node table holds the admissible pairs, switching sets, domain, C and G.
 // It compiles as C99 and as C++17.
-#include "common/emit.hpp"
-#include "common/netlist_form.hpp"
+#include "emit.hpp"
+#include "netlist_form.hpp"
 
 #include <sense/remote_controller.hpp>
 

@@ -55,3 +55,18 @@ add_dependencies(sense_stress_tests sense-engine sense-plant-robot sense-rule-pr
 gtest_discover_tests(sense_stress_tests
   DISCOVERY_MODE PRE_TEST
   PROPERTIES LABELS stress TIMEOUT 900)
+
+# Docs are claims: every command and source block of README.md and docs/ runs or compiles.
+add_executable(sense_docs_tests docs_test.cpp)
+target_link_libraries(sense_docs_tests PRIVATE GTest::gtest_main nlohmann_json::nlohmann_json tomlplusplus::tomlplusplus)
+target_compile_definitions(sense_docs_tests PRIVATE
+  SENSE_ENGINE_EXE="$<TARGET_FILE:sense-engine>"
+  SENSE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  SENSE_BUILD_DIR="${CMAKE_BINARY_DIR}")
+add_dependencies(sense_docs_tests sense-engine sense-plant-robot sense-plant-dcdc sense-plant-di sense-rule-prolonged
+  sense-rule-time_varying sense-spec-safety sense-spec-reach sense-spec-persistence sense-spec-recurrence
+  sense-spec-generalized_recurrence sense-backend-c sense-backend-cpp sense-backend-vhdl sense-backend-verilog
+  sense-backend-c-lut)
+gtest_discover_tests(sense_docs_tests
+  DISCOVERY_MODE PRE_TEST
+  PROPERTIES LABELS integration TIMEOUT 600)

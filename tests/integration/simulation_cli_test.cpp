@@ -30,7 +30,7 @@ TEST_F(CliSimulation, TheRobotExampleRunsAThousandSeededSimulationsWithoutViolat
   EXPECT_TRUE(j["first_violation"].is_null());
   // The trace of the first run: a header, then one line per step from (10, 10) with its NCS state.
   const std::string trace = read(dir / "sim" / "trace.csv");
-  EXPECT_EQ(trace.rfind("step,time,x0,x1,measured_at,y0,y1,ncs_state,mode,action0,action1,applied0,applied1,sensor_delay,actuator_delay\n", 0), 0u);
+  EXPECT_EQ(trace.rfind("step,time,x0,x1,measured_at,y0,y1,ncs_state,mode,action0,action1,applied0,applied1,sensor_delay,actuator_delay,consistent_states\n", 0), 0u);
   EXPECT_NE(trace.find("\n0,0,10,10,,,,\"10,10/q/1,1/1,1\",0,"), std::string::npos) << trace.substr(0, 400);
   const std::string svg = read(dir / "sim" / "run.svg");
   EXPECT_NE(svg.find("<polyline"), std::string::npos);
