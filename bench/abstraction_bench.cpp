@@ -82,8 +82,8 @@ int main(int argc, char** argv) {
   sense::use_huge_pages(argv);  // as sense-engine runs
   fs::path examples = argc > 1 ? argv[1] : "examples";
   fs::path results = argc > 2 ? argv[2] : "bench/results";
-  std::vector<std::string> cases = {"di", "robot16", "robot64", "tworobots", "jet", "dcdc", "scots-dcdc",
-                                    "vehi", "scots-vehicle", "inver"};
+  std::vector<std::string> cases = {"di",   "robot16",    "robot64", "tworobots",     "jet",
+                                    "dcdc", "scots-dcdc", "vehi",    "scots-vehicle", "inver"};
   for (int i = 3; i + 1 < argc; ++i) {
     if (std::string(argv[i]) == "--cases") {
       cases.clear();

@@ -38,8 +38,9 @@ double seconds_since(std::chrono::steady_clock::time_point t) {
 long yosys_cells(const fs::path& file, const std::string& top, double& seconds) {
   if (std::system("command -v yosys >/dev/null 2>&1") != 0) return -1;
   const auto start = std::chrono::steady_clock::now();
-  const std::string cmd = fmt::format("yosys -q -p 'read_verilog {}; synth -top {}; tee -o {}.stat stat' >/dev/null 2>&1",
-                                      file.string(), top, file.string());
+  const std::string cmd =
+      fmt::format("yosys -q -p 'read_verilog {}; synth -top {}; tee -o {}.stat stat' >/dev/null 2>&1", file.string(),
+                  top, file.string());
   const int rc = std::system(cmd.c_str());
   seconds = seconds_since(start);
   if (rc != 0) return -1;
@@ -48,7 +49,8 @@ long yosys_cells(const fs::path& file, const std::string& top, double& seconds) 
   std::smatch m;
   long cells = -1;
   // The last count is the top module's (with its submodules).
-  for (auto it = text.cbegin(); std::regex_search(it, text.cend(), m, std::regex("Number of cells:\\s+(\\d+)")); it = m.suffix().first) {
+  for (auto it = text.cbegin(); std::regex_search(it, text.cend(), m, std::regex("Number of cells:\\s+(\\d+)"));
+       it = m.suffix().first) {
     cells = std::stol(m[1]);
   }
   return cells;
@@ -70,14 +72,16 @@ int main(int argc, char** argv) {
   sense::Context& context = sense::Context::get();
   const fs::path scratch = fs::temp_directory_path() / fmt::format("sense-bench-codegen-{}", ::getpid());
   fs::create_directories(scratch);
-  std::string md = "# Code generation\n\n"
-                   "`build/release/bin/sense_bench_codegen bench/results robot=... tworobots=...` (policy first). Model: "
-                   "determinisation, per-output-bit BDDs and the shared netlist; backend: emitting the files (HDL: with "
-                   "the test-bench vectors, 20,000 + 2,000 outside the domain, and a 1,000-step mode run). Cells: Yosys "
-                   "`synth; stat` of the Verilog module (combinational core, top `ctrl`; netlists of up to 200,000 nodes).\n\n"
-                   "| controller | domain states | modes | state bits | netlist nodes | backend | model s | backend s | lines | bytes | Yosys cells | Yosys s |\n"
-                   "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
-  std::string csv = "controller,domain_states,modes,state_bits,netlist_nodes,backend,model_seconds,backend_seconds,lines,bytes,yosys_cells,yosys_seconds\n";
+  std::string md =
+      "# Code generation\n\n"
+      "`build/release/bin/sense_bench_codegen bench/results robot=... tworobots=...` (policy first). Model: "
+      "determinisation, per-output-bit BDDs and the shared netlist; backend: emitting the files (HDL: with "
+      "the test-bench vectors, 20,000 + 2,000 outside the domain, and a 1,000-step mode run). Cells: Yosys "
+      "`synth; stat` of the Verilog module (combinational core, top `ctrl`; netlists of up to 200,000 nodes).\n\n"
+      "| controller | domain states | modes | state bits | netlist nodes | backend | model s | backend s | lines | bytes | Yosys cells | Yosys s |\n"
+      "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+  std::string csv =
+      "controller,domain_states,modes,state_bits,netlist_nodes,backend,model_seconds,backend_seconds,lines,bytes,yosys_cells,yosys_seconds\n";
   for (int i = 2; i < argc; ++i) {
     const std::string arg = argv[i];
     const std::size_t eq = arg.find('=');
@@ -113,13 +117,15 @@ int main(int argc, char** argv) {
         }
       }
       const std::string row_note = note.empty() ? "" : " (refused: " + note.substr(0, note.find(';')) + ")";
-      md += fmt::format("| {} | {} | {} | {} | {} | {}{} | {:.3f} | {:.3f} | {} | {} | {} | {} |\n", name, model.domain_states.str(),
-                        model.modes, model.state_bits, model.netlist.nodes().size(), backend_name, row_note, model_s, backend_s,
-                        lines, bytes, cells < 0 ? "—" : std::to_string(cells), cells < 0 ? "—" : fmt::format("{:.1f}", yosys_s));
-      csv += fmt::format("{},{},{},{},{},{},{:.4f},{:.4f},{},{},{},{:.2f}\n", name, model.domain_states.str(), model.modes,
-                         model.state_bits, model.netlist.nodes().size(), backend_name, model_s, backend_s, lines, bytes, cells,
-                         yosys_s);
-      std::cout << name << " " << backend_name << ": " << lines << " lines, " << backend_s << " s" << row_note << std::endl;
+      md += fmt::format("| {} | {} | {} | {} | {} | {}{} | {:.3f} | {:.3f} | {} | {} | {} | {} |\n", name,
+                        model.domain_states.str(), model.modes, model.state_bits, model.netlist.nodes().size(),
+                        backend_name, row_note, model_s, backend_s, lines, bytes,
+                        cells < 0 ? "—" : std::to_string(cells), cells < 0 ? "—" : fmt::format("{:.1f}", yosys_s));
+      csv += fmt::format("{},{},{},{},{},{},{:.4f},{:.4f},{},{},{},{:.2f}\n", name, model.domain_states.str(),
+                         model.modes, model.state_bits, model.netlist.nodes().size(), backend_name, model_s, backend_s,
+                         lines, bytes, cells, yosys_s);
+      std::cout << name << " " << backend_name << ": " << lines << " lines, " << backend_s << " s" << row_note
+                << std::endl;
     }
   }
   fs::remove_all(scratch);

@@ -38,7 +38,8 @@ const Plant& robot(std::uint64_t n) {
         for (int c = 0; c < 3; ++c) {
           const long ni = static_cast<long>(i) + a - 1, nj = static_cast<long>(j) + c - 1;
           if (ni < 0 || nj < 0 || ni >= static_cast<long>(n) || nj >= static_cast<long>(n)) continue;
-          t.push_back({i + n * j, static_cast<std::uint64_t>(a + 3 * c), static_cast<std::uint64_t>(ni) + n * static_cast<std::uint64_t>(nj)});
+          t.push_back({i + n * j, static_cast<std::uint64_t>(a + 3 * c),
+                       static_cast<std::uint64_t>(ni) + n * static_cast<std::uint64_t>(nj)});
         }
       }
     }

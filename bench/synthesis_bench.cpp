@@ -38,8 +38,8 @@ using Clock = std::chrono::steady_clock;
 double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 
 struct Case {
-  std::string name;   // example file stem
-  std::string spec;   // "problem" (the file's own), "safety", "reach"
+  std::string name;  // example file stem
+  std::string spec;  // "problem" (the file's own), "safety", "reach"
 };
 
 // A box over the middle `fraction` of every axis of the state grid.
@@ -75,7 +75,9 @@ void run_case(const Case& c, const fs::path& file, int fd) {
   const double expand_seconds = since(t);
   t = Clock::now();
   const sense::Game game(model);
-  auto lifted = [&](const sense::NamedSet& s) { return game.lift(model.lift(sense::cells_of(s, pm.layout, {0, sense::Copy::current}))); };
+  auto lifted = [&](const sense::NamedSet& s) {
+    return game.lift(model.lift(sense::cells_of(s, pm.layout, {0, sense::Copy::current})));
+  };
   sense::SynthesisResult r;
   std::string spec = c.spec;
   if (own) {
@@ -121,11 +123,13 @@ int main(int argc, char** argv) {
     cases.push_back({name, "safety"});
     cases.push_back({name, "reach"});
   }
-  std::string csv = "case,spec,N,M,ncs_states,winning_states,iterations,inner_iterations,pre_calls,expand_s,synthesis_s,"
-                    "peak_nodes,controller_nodes,peak_rss_mb\n";
+  std::string csv =
+      "case,spec,N,M,ncs_states,winning_states,iterations,inner_iterations,pre_calls,expand_s,synthesis_s,"
+      "peak_nodes,controller_nodes,peak_rss_mb\n";
   std::string md =
       "# Synthesis\n\n"
-      "`build/release/bin/sense_bench_synthesis` (one process per case; " + fmt::format("{:.0f}", limit) +
+      "`build/release/bin/sense_bench_synthesis` (one process per case; " +
+      fmt::format("{:.0f}", limit) +
       " s limit). *robot*, *tworobots*: the examples' own specifications (generalized recurrence over their "
       "targets, their delays and initial input). Table 1 cases, delays (2,2): *safety* of the box over the middle "
       "80% of every state axis; *reach* of the problem's set `target`, or the box over the middle 20%. Rule "
@@ -136,7 +140,8 @@ int main(int argc, char** argv) {
   for (const Case& c : cases) {
     if (!only.empty() && std::find(only.begin(), only.end(), c.name) == only.end()) continue;
     std::cerr << "synthesis: " << c.name << " " << c.spec << "..." << std::endl;
-    const auto child = sense::bench::run_in_child([&](int fd) { run_case(c, examples / (c.name + ".toml"), fd); }, limit, limit);
+    const auto child =
+        sense::bench::run_in_child([&](int fd) { run_case(c, examples / (c.name + ".toml"), fd); }, limit, limit);
     std::string line = child.lines;
     if (child.timed_out || line.empty()) line = fmt::format("{},{},,,over the {:.0f} s limit\n", c.name, c.spec, limit);
     csv += line;
@@ -147,8 +152,8 @@ int main(int argc, char** argv) {
       md += fmt::format("| {} | {} | | {} | | | | | | | | |\n", c.name, c.spec, line.substr(0, line.find('\n')));
       continue;
     }
-    md += fmt::format("| {} | {} | {},{} | {} | {} | {} ({}) | {} | {} | {} | {} | {} | {} |\n", f[0], f[1], f[2], f[3], f[4],
-                      f[5], f[6], f[7], f[8], f[9], f[10], f[11], f[12], f[13]);
+    md += fmt::format("| {} | {} | {},{} | {} | {} | {} ({}) | {} | {} | {} | {} | {} | {} |\n", f[0], f[1], f[2], f[3],
+                      f[4], f[5], f[6], f[7], f[8], f[9], f[10], f[11], f[12], f[13]);
   }
   fs::create_directories(results);
   std::ofstream(results / "synthesis.csv") << csv;

@@ -55,9 +55,9 @@ int run_cell(const fs::path& file, int n, int m, const std::string& variant, boo
   const sense::PluginRegistry registry;
   const sense::Archive archive = sense::read_archive(file, sense::Context::get());
   const sense::PlantModel pm = sense::plant_model_from(archive);
-  const std::map<std::string, sense::OptionValue> options =
-      variant == "sense" ? std::map<std::string, sense::OptionValue>{{"compat", std::string("sense")}}
-                         : std::map<std::string, sense::OptionValue>{{"order", variable_order}};
+  const std::map<std::string, sense::OptionValue> options = variant == "sense"
+      ? std::map<std::string, sense::OptionValue>{{"compat", std::string("sense")}}
+      : std::map<std::string, sense::OptionValue>{{"order", variable_order}};
   auto t = Clock::now();
   const sense::NcsModel model = sense::expand_model(registry, pm, "prolonged", {n, n, m, m}, std::nullopt, options);
   const sense::Count count = model.transitions();
@@ -85,7 +85,7 @@ std::optional<std::vector<std::string>> measure(const fs::path& plant_file, int 
       [&](int fd) {
         dup2(fd, STDOUT_FILENO);
         std::vector<std::string> args = {"sense_bench_table1", "--cell", plant_file.string(), std::to_string(n),
-                                         std::to_string(m), variant, "--order", variable_order};
+                                         std::to_string(m),    variant,  "--order",           variable_order};
         if (monolithic) args.push_back("--monolithic");
         std::vector<char*> argv;
         for (std::string& a : args) argv.push_back(a.data());

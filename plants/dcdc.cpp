@@ -39,8 +39,9 @@ class DcDc final : public sense::OdePlant<2, 1, DcDc> {
   }
   State radius(const State& r, const Input& u) const {
     const Matrix& m = u[0] == 1 ? m1_ : m2_;
-    return integrate([&](const State& s) { return State(m(0, 0) * s[0] + m(0, 1) * s[1], m(1, 0) * s[0] + m(1, 1) * s[1]); },
-                     r, settings().tau, settings().nint);
+    return integrate(
+        [&](const State& s) { return State(m(0, 0) * s[0] + m(0, 1) * s[1], m(1, 0) * s[0] + m(1, 1) * s[1]); }, r,
+        settings().tau, settings().nint);
   }
   std::string describe() const override {
     return "boost DC-DC converter: dx = A_u x + b, u in {1, 2}; growth bound dr = M_u r";

@@ -25,8 +25,8 @@ class InvertedPendulum final : public sense::OdePlant<4, 1, InvertedPendulum> {
   State f(const State& s, const Input& u) const {
     constexpr double mc = 0.25, mp = 0.5, l = 0.2, g = 9.807;
     const double st = std::sin(s[0]), ct = std::cos(s[0]);
-    const double theta_dd =
-        (u[0] * ct - mp * l * s[1] * s[1] * st * ct + (mc + mp) * g * st) / (-mp * l * ct * ct + (mc + mp) * l);
+    const double theta_dd = (u[0] * ct - mp * l * s[1] * s[1] * st * ct + (mc + mp) * g * st) /
+        (-mp * l * ct * ct + (mc + mp) * l);
     return State(s[1], theta_dd, s[3], (l * theta_dd - g * st) / ct);
   }
   State radius(const State&, const Input&) const { return radius_; }

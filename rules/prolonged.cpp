@@ -14,7 +14,6 @@
 
 #include <chrono>
 
-
 namespace {
 
 using namespace sense;
@@ -69,11 +68,18 @@ void count_sense(NcsModel& m, const PlantModel& plant) {
 class Prolonged final : public Rule {
  public:
   std::vector<OptionSpec> options() const override {
-    return {{"compat", OptionType::text, std::string("none"),
-             "\"sense\": reproduce SENSE's relation and its transition counts (quirks included)", false},
-            order_option(), axis_order_option()};
+    return {{"compat",
+             OptionType::text,
+             std::string("none"),
+             "\"sense\": reproduce SENSE's relation and its transition counts (quirks included)",
+             false,
+             {"none", "sense"}},
+            order_option(),
+            axis_order_option()};
   }
-  std::string describe() const override { return "prolonged delays: constant sensor and actuator delays (FIFO channels)"; }
+  std::string describe() const override {
+    return "prolonged delays: constant sensor and actuator delays (FIFO channels)";
+  }
 
   NcsModel expand(const ExpansionRequest& r, const Options& o, Context& context) const override {
     const DelayBounds& d = r.delays;
@@ -81,13 +87,15 @@ class Prolonged final : public Rule {
       throw Error("rule 'prolonged' needs constant delays (min = max in both channels); use rule 'time_varying'");
     }
     const std::string compat = o.text("compat");
-    if (compat != "none" && compat != "sense") throw Error("rule 'prolonged': option compat must be \"none\" or \"sense\"");
+    if (compat != "none" && compat != "sense")
+      throw Error("rule 'prolonged': option compat must be \"none\" or \"sense\"");
     NcsLayoutSpec spec;
     spec.state_slots = static_cast<std::size_t>(d.sc_max);
     spec.input_slots = static_cast<std::size_t>(d.ca_max);
     spec.flag_current_state = compat == "sense";
     spec.interleave_inputs = interleaved_order(o, "prolonged");
-    spec.state_axis_order = state_axis_order(o, "prolonged", r.plant.layout->slot(r.plant.layout->slot_index("x")).grid.dimension());
+    spec.state_axis_order =
+        state_axis_order(o, "prolonged", r.plant.layout->slot(r.plant.layout->slot_index("x")).grid.dimension());
     prefetch_plant_graph(r.plant);  // the count's explicit work, beside the BDD work below
     NcsModel m = ncs_skeleton(r.plant, spec, context);
     const std::size_t oldest_input = m.action_slots().back();
@@ -142,4 +150,5 @@ class Prolonged final : public Rule {
 
 }  // namespace
 
-SENSE_REGISTER_PLUGIN(Prolonged, rule, "prolonged", "1.0", "constant (prolonged) delays; compat = \"sense\" for SENSE's relation")
+SENSE_REGISTER_PLUGIN(Prolonged, rule, "prolonged", "1.0",
+                      "constant (prolonged) delays; compat = \"sense\" for SENSE's relation")

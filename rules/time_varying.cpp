@@ -29,7 +29,8 @@ class TimeVarying final : public Rule {
     spec.sc_delay_values = static_cast<std::uint64_t>(d.sc_max - d.sc_min + 1);
     spec.ca_delay_values = static_cast<std::uint64_t>(d.ca_max - d.ca_min + 1);
     spec.interleave_inputs = interleaved_order(o, "time_varying");
-    spec.state_axis_order = state_axis_order(o, "time_varying", r.plant.layout->slot(r.plant.layout->slot_index("x")).grid.dimension());
+    spec.state_axis_order =
+        state_axis_order(o, "time_varying", r.plant.layout->slot(r.plant.layout->slot_index("x")).grid.dimension());
     prefetch_plant_graph(r.plant);  // the count's explicit work, beside the BDD work below
     NcsModel m = ncs_skeleton(r.plant, spec, context);
 
@@ -38,7 +39,8 @@ class TimeVarying final : public Rule {
     m.closed = true;  // successors shift a coherent chain and add a plant step: valid again
     // The controller sees what it sees under prolonged: x_N and its actions; the delays are hidden.
     prolonged_execution(m);
-    const std::vector<std::size_t> flag_list = flag_slots(m), us = m.action_slots(), delays = m.slots_with(SlotRole::delay_code);
+    const std::vector<std::size_t> flag_list = flag_slots(m), us = m.action_slots(),
+                                   delays = m.slots_with(SlotRole::delay_code);
     const std::size_t flags = flag_list.size();
 
     // G: the plant moves with u_{i*}, i* = min{ i in [ca_min, ca_max] : N̂_i <= i }.

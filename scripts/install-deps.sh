@@ -12,6 +12,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   ghdl iverilog                     # the codegen tests simulate generated VHDL and Verilog
   yosys                             # optional for tests; bench/codegen counts cells with it
+  clang-format                      # the sanity tier checks the code against .clang-format
 )
 
 missing=()

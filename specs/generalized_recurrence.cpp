@@ -21,7 +21,8 @@ class GeneralizedRecurrence final : public sense::Specification {
       targets.push_back(request.game.lift(set));
       names.push_back(name);
     }
-    sense::SpecificationResult out{sense::solve_recurrence(request.game, targets, names, sense::allowed_states(request)), {}};
+    sense::SpecificationResult out{
+        sense::solve_recurrence(request.game, targets, names, sense::allowed_states(request)), {}};
     out.acceptance = {sense::Acceptance::Goal::visit_each, request.targets, request.avoid, request.safe};
     return out;
   }

@@ -11,8 +11,8 @@ namespace {
 class Reach final : public sense::Specification {
  public:
   std::vector<sense::OptionSpec> options() const override {
-    return {{"horizon", sense::OptionType::integer, std::int64_t{0},
-             "reach within this many steps (0: no bound)", false}};
+    return {
+        {"horizon", sense::OptionType::integer, std::int64_t{0}, "reach within this many steps (0: no bound)", false}};
   }
   std::string describe() const override {
     return "F target: reach the targets (their union) in finitely many steps, avoiding the avoid sets on the way";

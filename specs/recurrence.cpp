@@ -19,7 +19,8 @@ class Recurrence final : public sense::Specification {
       target |= request.game.lift(set);
       name += (name.empty() ? "" : "|") + n;
     }
-    sense::SpecificationResult out{sense::solve_recurrence(request.game, {target}, {name}, sense::allowed_states(request)), {}};
+    sense::SpecificationResult out{
+        sense::solve_recurrence(request.game, {target}, {name}, sense::allowed_states(request)), {}};
     // One target: the union (verify checks GF of it).
     sense::Set united = request.targets.front().second;
     for (const auto& [n, set] : request.targets) united = united | set;

@@ -7,11 +7,14 @@ namespace {
 
 class Safety final : public sense::Specification {
  public:
-  std::string describe() const override { return "G safe: keep the plant state in the safe set and out of the avoid sets"; }
+  std::string describe() const override {
+    return "G safe: keep the plant state in the safe set and out of the avoid sets";
+  }
   sense::SpecificationResult synthesize(const sense::SynthesisRequest& request, const sense::Options&,
                                         sense::Context&) const override {
     if (!request.targets.empty()) {
-      throw sense::Error("safety takes no targets: give the set to stay in with --safe and the sets to keep out of with --avoid");
+      throw sense::Error(
+          "safety takes no targets: give the set to stay in with --safe and the sets to keep out of with --avoid");
     }
     if (!request.safe && request.avoid.empty()) {
       throw sense::Error("safety needs a safe set (--safe) or avoid sets (--avoid); without them every state is safe");

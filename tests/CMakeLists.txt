@@ -3,6 +3,7 @@ find_package(fmt REQUIRED)
 include(GoogleTest)
 add_subdirectory(fixtures)
 add_subdirectory(unit)
+add_subdirectory(sanity)
 # The sanitizer build runs the unit tests only (scripts/run-tests.sh): it need not build the rest.
 if(SENSE_BUILD_CLI_TESTS)
   add_subdirectory(integration)

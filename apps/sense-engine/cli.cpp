@@ -20,6 +20,7 @@ namespace {
 // Options every command accepts, before or after its name.
 po::options_description common_options() {
   po::options_description d("Common options");
+  // clang-format off
   d.add_options()
       ("help,h", "show this help and exit")
       ("verbose,v", "report more (BDD garbage collections, statistics)")
@@ -32,6 +33,7 @@ po::options_description common_options() {
       ("bdd-limit", po::value<std::size_t>()->value_name("N"), "stop with an error beyond N BDD nodes (default: no limit)")
       ("bdd-gc-stress", "testing: keep the BDD node table nearly full, so that garbage is collected very often "
                         "(slower; every output stays the same)");
+  // clang-format on
   return d;
 }
 
@@ -52,7 +54,8 @@ std::string global_help(const std::vector<std::unique_ptr<Command>>& commands) {
   out << fmt::format("  {:<{}}  {}\n", "help", width, "show the help of a command");
   po::options_description shown = common_options();
   shown.add_options()("version", "show the version and exit");
-  out << "\n" << shown << "\n"
+  out << "\n"
+      << shown << "\n"
       << fmt::format("Run '{} <command> --help' for the options of a command.\n", program)
       << "Exit codes: 0 success, 1 bad input, 2 usage error, 3 internal error.\n";
   return out.str();
@@ -65,7 +68,8 @@ std::string command_help(Command& command) {
   command.add_options(visible, hidden, positional);
   std::ostringstream out;
   out << fmt::format("Usage: {} {} {}\n\n{}\n\n", program, command.name(), command.usage(), command.description())
-      << visible << "\n" << common_options() << command.extra_help();
+      << visible << "\n"
+      << common_options() << command.extra_help();
   return out.str();
 }
 
@@ -120,7 +124,8 @@ int run(int argc, char** argv) {
   // Split at the first word that is not an option (program_options would
   // otherwise let global --help and -v swallow the command's own).
   std::size_t command_at = 0;
-  while (command_at < args.size() && !args[command_at].empty() && args[command_at][0] == '-') command_at += takes_value(args[command_at]) ? 2 : 1;
+  while (command_at < args.size() && !args[command_at].empty() && args[command_at][0] == '-')
+    command_at += takes_value(args[command_at]) ? 2 : 1;
   command_at = std::min(command_at, args.size());
   const std::vector<std::string> before(args.begin(), args.begin() + static_cast<long>(command_at));
   Parsed global;
@@ -222,7 +227,12 @@ std::string plugin_options_help(PluginKind kind, const char* heading) {
     for (const PluginRecord* r : registry.loaded(kind)) {
       out += fmt::format("  {}  {}\n", r->name, r->summary);
       for (const OptionSpec& o : registry.create(kind, r->name)->options()) {
-        out += fmt::format("      {} ({}, default {})  {}\n", o.name, to_string(o.type), to_string(o.default_value), o.help);
+        std::string type(to_string(o.type));
+        if (!o.choices.empty()) {
+          type.clear();
+          for (const std::string& c : o.choices) type += (type.empty() ? "" : "|") + c;
+        }
+        out += fmt::format("      {} ({}, default {})  {}\n", o.name, type, to_string(o.default_value), o.help);
       }
     }
     return out;

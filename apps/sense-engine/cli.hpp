@@ -21,8 +21,8 @@ inline constexpr std::string_view program = "sense-engine";
 
 struct Globals {
   bool json = false;
-  bool quiet = false;          // --quiet: no summaries, only errors (and failures)
-  bool progress = false;       // progress bars allowed (not quiet, not --json)
+  bool quiet = false;  // --quiet: no summaries, only errors (and failures)
+  bool progress = false;  // progress bars allowed (not quiet, not --json)
   PluginSearch plugin_search;  // from --plugin-path and --plugins
 };
 
@@ -31,7 +31,7 @@ class Command {
   virtual ~Command() = default;
   virtual std::string_view name() const = 0;
   virtual std::string_view summary() const = 0;
-  virtual std::string_view usage() const = 0;        // after "sense-engine NAME "
+  virtual std::string_view usage() const = 0;  // after "sense-engine NAME "
   virtual std::string_view description() const = 0;  // shown in --help
   // Visible options (printed by --help), hidden ones (positionals) and the positional map.
   virtual void add_options(po::options_description& visible, po::options_description& hidden,

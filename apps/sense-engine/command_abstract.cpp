@@ -29,11 +29,13 @@ class AbstractCommand final : public Command {
   }
   void add_options(po::options_description& visible, po::options_description& hidden,
                    po::positional_options_description& positional) override {
+    // clang-format off
     visible.add_options()
         ("output,o", po::value<std::string>()->required()->value_name("FILE"), "the plant model to write")
         ("threads,j", po::value<unsigned>()->default_value(0)->value_name("N"), "worker threads (0: all cores)")
         ("construction", po::value<std::string>()->default_value("auto")->value_name("HOW"),
          "relation BDD from the boxes: auto, transitions (a key per transition) or bounds (a key per pair)");
+    // clang-format on
     hidden.add_options()("problem", po::value<std::string>()->required(), "the problem file");
     positional.add("problem", 1);
   }
@@ -50,12 +52,16 @@ class AbstractCommand final : public Command {
     stage.options.threads = vm["threads"].as<unsigned>();
     stage.options.progress = globals.progress;
     const std::string how = vm["construction"].as<std::string>();
-    if (how == "transitions") stage.options.construction = BulkConstruction::transitions;
-    else if (how == "bounds") stage.options.construction = BulkConstruction::bounds;
-    else if (how != "auto") throw Error("--construction must be auto, transitions or bounds", ErrorCategory::usage);
+    if (how == "transitions")
+      stage.options.construction = BulkConstruction::transitions;
+    else if (how == "bounds")
+      stage.options.construction = BulkConstruction::bounds;
+    else if (how != "auto")
+      throw Error("--construction must be auto, transitions or bounds", ErrorCategory::usage);
     const nlohmann::json j = run_abstract(stage, registry);
     print_summary(globals, j, [&] {
-      return fmt::format("{}: plant abstraction of '{}' written to {}\n", program, problem.name, stage.output) + abstract_table(j);
+      return fmt::format("{}: plant abstraction of '{}' written to {}\n", program, problem.name, stage.output) +
+          abstract_table(j);
     });
     return exit_ok;
   }

@@ -33,6 +33,7 @@ using nlohmann::json;
 // Words that are reserved in C, C++, VHDL or Verilog and so cannot name the
 // generated entity, module, namespace or functions (the lowercase ones; VHDL
 // is case-insensitive, so the check ignores case).
+// clang-format off
 constexpr std::array reserved = {
     "abs", "access", "after", "alias", "all", "alignas", "alignof", "always", "and", "architecture", "array", "asm",
     "assert", "assign", "attribute", "auto", "begin", "block", "body", "bool", "break", "buffer", "bus", "case",
@@ -48,6 +49,7 @@ constexpr std::array reserved = {
     "sra", "srl", "static", "std", "struct", "subtype", "switch", "template", "then", "this", "throw", "time", "to",
     "transport", "true", "try", "type", "typedef", "typename", "union", "units", "unsigned", "until", "use", "using",
     "variable", "virtual", "void", "volatile", "wait", "when", "while", "wire", "with", "work", "xnor", "xor"};
+// clang-format on
 
 // An identifier every target language accepts: a letter, then letters and
 // digits, single underscores between them (VHDL's rule, the strictest).
@@ -76,7 +78,8 @@ void check_output(const fs::path& dir, bool force) {
   if (!fs::exists(dir, ec)) return;
   if (!fs::is_directory(dir, ec)) throw Error(fmt::format("output {} exists and is not a folder", dir.string()));
   if (!fs::is_empty(dir, ec) && !force) {
-    throw Error(fmt::format("output folder {} exists and is not empty; give --force to write into it anyway", dir.string()));
+    throw Error(
+        fmt::format("output folder {} exists and is not empty; give --force to write into it anyway", dir.string()));
   }
 }
 
@@ -85,7 +88,9 @@ std::size_t count_lines(const std::string& s) { return static_cast<std::size_t>(
 class CodegenCommand final : public Command {
  public:
   std::string_view name() const override { return "codegen"; }
-  std::string_view summary() const override { return "generate C, C++, VHDL, Verilog or a lookup table from a controller"; }
+  std::string_view summary() const override {
+    return "generate C, C++, VHDL, Verilog or a lookup table from a controller";
+  }
   std::string_view usage() const override { return "controller.sense --backend B -o DIR [options]"; }
   std::string_view description() const override {
     return "Determinises the controller by a policy and hands it to a backend plugin, which writes source files\n"
@@ -96,6 +101,7 @@ class CodegenCommand final : public Command {
   }
   void add_options(po::options_description& visible, po::options_description& hidden,
                    po::positional_options_description& positional) override {
+    // clang-format off
     visible.add_options()
         ("backend", po::value<std::string>()->required()->value_name("B"), "c, cpp, vhdl, verilog, c-lut (sense-engine plugins)")
         ("output,o", po::value<std::string>()->required()->value_name("DIR"), "the folder to write")
@@ -108,11 +114,13 @@ class CodegenCommand final : public Command {
         ("model", po::value<std::string>()->value_name("FILE"), "the NCS model, for the remote controller (default: the one the controller names)")
         ("no-remote", "write the state-to-action functions only, not the remote controller")
         ("force", "write into a non-empty folder; accept outputs beyond a backend's size limit");
+    // clang-format on
     hidden.add_options()("controller", po::value<std::string>()->required(), "the controller");
     positional.add("controller", 1);
   }
   std::string extra_help() const override {
-    return plugin_options_help(PluginKind::backend, "Backends (--backend) and their options (--backend-option KEY=VALUE)");
+    return plugin_options_help(PluginKind::backend,
+                               "Backends (--backend) and their options (--backend-option KEY=VALUE)");
   }
 
   int run(const po::variables_map& vm, const Globals& globals) override {
@@ -126,7 +134,8 @@ class CodegenCommand final : public Command {
     const PluginRegistry registry(globals.plugin_search);
     const auto backend = registry.create_as<Backend>(PluginKind::backend, backend_name);
     std::map<std::string, OptionValue> given;
-    if (vm.count("backend-option")) given = key_values(vm["backend-option"].as<std::vector<std::string>>(), "--backend-option");
+    if (vm.count("backend-option"))
+      given = key_values(vm["backend-option"].as<std::vector<std::string>>(), "--backend-option");
     const Options options = Options::validate(backend->options(), given, backend_name);
     check_output(dir, force);
 
@@ -140,18 +149,25 @@ class CodegenCommand final : public Command {
     std::optional<Controller> on_model;
     if (backend->emits_remote_controller() && !vm.count("no-remote")) {
       std::string mfile;
-      if (vm.count("model")) mfile = vm["model"].as<std::string>();
-      else if (const auto r = recorded_file(cf.controller.provenance, "ncs_file", cfile)) mfile = *r;
-      else throw Error("the controller does not name its NCS model: give it (--model) for the remote controller, or --no-remote");
+      if (vm.count("model"))
+        mfile = vm["model"].as<std::string>();
+      else if (const auto r = recorded_file(cf.controller.provenance, "ncs_file", cfile))
+        mfile = *r;
+      else
+        throw Error(
+            "the controller does not name its NCS model: give it (--model) for the remote controller, or --no-remote");
       if (!std::filesystem::exists(mfile)) {
-        throw Error(fmt::format("the NCS model {} is missing: give it (--model) for the remote controller, or --no-remote", mfile));
+        throw Error(fmt::format(
+            "the NCS model {} is missing: give it (--model) for the remote controller, or --no-remote", mfile));
       }
       nf = read_ncs(mfile);
       if (nf->model.execution) {
         on_model = rebase(cf.controller, nf->model.layout);
       } else {
-        log::warning(fmt::format("rule '{}' declares no execution semantics: no remote controller, only the state-to-action "
-                                 "functions", nf->model.rule));
+        log::warning(
+            fmt::format("rule '{}' declares no execution semantics: no remote controller, only the state-to-action "
+                        "functions",
+                        nf->model.rule));
       }
     }
     const Controller& controller = on_model ? *on_model : cf.controller;
@@ -161,9 +177,15 @@ class CodegenCommand final : public Command {
     const double model_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 
     std::vector<std::string> reports;
-    BackendRequest request{model, prefix, fs::path(cfile).filename().string(), force, vm["vectors"].as<std::size_t>(),
-                           vm["seed"].as<std::uint64_t>(), [&](const std::string& line) {
-                             if (!globals.json && !globals.quiet) std::cout << fmt::format("{}: {}\n", program, line) << std::flush;
+    BackendRequest request{model,
+                           prefix,
+                           fs::path(cfile).filename().string(),
+                           force,
+                           vm["vectors"].as<std::size_t>(),
+                           vm["seed"].as<std::uint64_t>(),
+                           [&](const std::string& line) {
+                             if (!globals.json && !globals.quiet)
+                               std::cout << fmt::format("{}: {}\n", program, line) << std::flush;
                              reports.push_back(line);
                            },
                            remote ? &*remote : nullptr};
@@ -210,7 +232,9 @@ class CodegenCommand final : public Command {
                 << table({{"policy", model.policy},
                           {"modes", std::to_string(model.modes)},
                           {"inputs", fmt::format("{} state bits + {} mode bits", model.state_bits, model.mode_bits)},
-                          {"outputs", fmt::format("{} action bits + valid{}", model.action_bits, model.dynamic() ? " + advance" : "")},
+                          {"outputs",
+                           fmt::format("{} action bits + valid{}", model.action_bits,
+                                       model.dynamic() ? " + advance" : "")},
                           {"netlist", fmt::format("{} nodes", model.netlist.nodes().size())},
                           {"files", fmt::format("{} ({} lines, {} bytes)", files.size(), total_lines, total_bytes)},
                           {"seconds", fmt::format("{:.3f}", seconds)}});

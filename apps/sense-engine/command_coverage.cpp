@@ -44,8 +44,9 @@ std::optional<bdd> initial_states(const Controller& c) {
   return initial_values(c.ncs, *c.layout, bddtrue, *u0);
 }
 
-std::string svg_picture(const Raster& obstacles, const Raster& win, const std::vector<std::pair<std::string, Raster>>& targets,
-                        const Grid& g, std::size_t ax, std::size_t ay, const std::optional<std::pair<double, double>>& start,
+std::string svg_picture(const Raster& obstacles, const Raster& win,
+                        const std::vector<std::pair<std::string, Raster>>& targets, const Grid& g, std::size_t ax,
+                        std::size_t ay, const std::optional<std::pair<double, double>>& start,
                         const std::string& title) {
   const double cell = std::max(2.0, std::min(12.0, 720.0 / static_cast<double>(std::max(win.w, win.h))));
   const double margin = 40, width = cell * static_cast<double>(win.w), height = cell * static_cast<double>(win.h);
@@ -54,15 +55,19 @@ std::string svg_picture(const Raster& obstacles, const Raster& win, const std::v
       "<title>{}</title>\n<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n",
       width + 2 * margin, height + 2 * margin + 40, title);
   auto rect = [&](std::uint64_t x, std::uint64_t y, const char* fill, const char* extra = "") {
-    out += fmt::format("<rect x=\"{:.2f}\" y=\"{:.2f}\" width=\"{:.2f}\" height=\"{:.2f}\" fill=\"{}\"{}/>\n", margin + cell * static_cast<double>(x),
-                       margin + cell * static_cast<double>(win.h - 1 - y), cell, cell, fill, extra);
+    out += fmt::format("<rect x=\"{:.2f}\" y=\"{:.2f}\" width=\"{:.2f}\" height=\"{:.2f}\" fill=\"{}\"{}/>\n",
+                       margin + cell * static_cast<double>(x), margin + cell * static_cast<double>(win.h - 1 - y), cell,
+                       cell, fill, extra);
   };
   const char* palette[] = {"#1f77b4", "#ff7f0e", "#9467bd", "#8c564b", "#e377c2", "#17becf"};
   for (std::uint64_t y = 0; y < win.h; ++y) {
     for (std::uint64_t x = 0; x < win.w; ++x) {
-      if (obstacles.at(x, y)) rect(x, y, "#444444");
-      else if (win.at(x, y)) rect(x, y, "#b7e4c7");
-      else rect(x, y, "#f4c7c3");
+      if (obstacles.at(x, y))
+        rect(x, y, "#444444");
+      else if (win.at(x, y))
+        rect(x, y, "#b7e4c7");
+      else
+        rect(x, y, "#f4c7c3");
     }
   }
   for (std::size_t t = 0; t < targets.size(); ++t) {
@@ -78,19 +83,24 @@ std::string svg_picture(const Raster& obstacles, const Raster& win, const std::v
     const double px = margin + cell * ((start->first - X.first) / X.eta + 0.5);
     const double row = ax == ay ? 0 : (start->second - Y.first) / Y.eta;  // 1-D: the one row
     const double py = margin + cell * (static_cast<double>(win.h) - 0.5 - row);
-    out += fmt::format("<circle cx=\"{:.2f}\" cy=\"{:.2f}\" r=\"{:.2f}\" fill=\"red\" stroke=\"black\"/>\n", px, py, std::max(3.0, cell * 0.6));
+    out += fmt::format("<circle cx=\"{:.2f}\" cy=\"{:.2f}\" r=\"{:.2f}\" fill=\"red\" stroke=\"black\"/>\n", px, py,
+                       std::max(3.0, cell * 0.6));
   }
-  out += fmt::format("<rect x=\"{}\" y=\"{}\" width=\"{:.2f}\" height=\"{:.2f}\" fill=\"none\" stroke=\"black\"/>\n", margin, margin, width, height);
+  out += fmt::format("<rect x=\"{}\" y=\"{}\" width=\"{:.2f}\" height=\"{:.2f}\" fill=\"none\" stroke=\"black\"/>\n",
+                     margin, margin, width, height);
   out += fmt::format("<text x=\"{}\" y=\"{:.2f}\">{}</text>\n", margin, margin + height + 16, format_value(X.first));
   out += fmt::format("<text x=\"{:.2f}\" y=\"{:.2f}\" text-anchor=\"end\">{} (axis {})</text>\n", margin + width,
                      margin + height + 16, format_value(X.last()), ax);
   if (ax != ay) {
-    out += fmt::format("<text x=\"{}\" y=\"{:.2f}\" text-anchor=\"end\">{}</text>\n", margin - 4, margin + height, format_value(Y.first));
-    out += fmt::format("<text x=\"{}\" y=\"{}\" text-anchor=\"end\">{}</text>\n", margin - 4, margin + 10, format_value(Y.last()));
+    out += fmt::format("<text x=\"{}\" y=\"{:.2f}\" text-anchor=\"end\">{}</text>\n", margin - 4, margin + height,
+                       format_value(Y.first));
+    out += fmt::format("<text x=\"{}\" y=\"{}\" text-anchor=\"end\">{}</text>\n", margin - 4, margin + 10,
+                       format_value(Y.last()));
   }
   out += fmt::format("<text x=\"{}\" y=\"24\" font-size=\"14\">{}</text>\n", margin, title);
   std::string legend = "green: winning  red: not winning  dark: obstacle";
-  for (std::size_t t = 0; t < targets.size(); ++t) legend += fmt::format("  {}: {}", t == 0 ? "blue" : palette[t % 6], targets[t].first);
+  for (std::size_t t = 0; t < targets.size(); ++t)
+    legend += fmt::format("  {}: {}", t == 0 ? "blue" : palette[t % 6], targets[t].first);
   if (start) legend += "  dot: initial state";
   out += fmt::format("<text x=\"{}\" y=\"{:.2f}\">{}</text>\n</svg>\n", margin, margin + height + 34, legend);
   return out;
@@ -104,11 +114,13 @@ CoveragePicture coverage_picture(const Controller& c, std::size_t ax, std::size_
   // A 1-D plant state is drawn as one row (both axes 0).
   if (g.dimension() == 1 && ax == 0 && ay == 1) ay = 0;
   if ((ax == ay && g.dimension() > 1) || ax >= g.dimension() || ay >= g.dimension()) {
-    throw Error(fmt::format("--project: two different axes of the plant state, each below {}", g.dimension()), ErrorCategory::usage);
+    throw Error(fmt::format("--project: two different axes of the plant state, each below {}", g.dimension()),
+                ErrorCategory::usage);
   }
   bdd domain = c.domain;
   if (mode) {
-    if (*mode >= c.modes.size()) throw Error(fmt::format("--mode {}: the controller has {} modes", *mode, c.modes.size()), ErrorCategory::usage);
+    if (*mode >= c.modes.size())
+      throw Error(fmt::format("--mode {}: the controller has {} modes", *mode, c.modes.size()), ErrorCategory::usage);
     domain = bdd_exist(c.pairs_on_domain(*mode), c.layout->cube({{c.input, Copy::current}}));
   }
   const std::optional<bdd> init = initial_states(c);
@@ -137,8 +149,9 @@ CoveragePicture coverage_picture(const Controller& c, std::size_t ax, std::size_
   }
   out.from_initial = init.has_value();
   const std::string basis = init ? "from the model's initial state for each x0" : "some winning state with this x1";
-  out.svg = svg_picture(obstacle_raster, win, targets, g, ax, ay, start,
-                        fmt::format("{}: {} of {} free cells winning ({})", c.spec, out.winning_cells, out.free_cells, basis));
+  out.svg = svg_picture(
+      obstacle_raster, win, targets, g, ax, ay, start,
+      fmt::format("{}: {} of {} free cells winning ({})", c.spec, out.winning_cells, out.free_cells, basis));
   // Row y = last on top.
   for (std::uint64_t row = win.h; row-- > 0;) {
     for (std::uint64_t x = 0; x < win.w; ++x) {
@@ -154,8 +167,9 @@ CoveragePicture coverage_picture(const Controller& c, std::size_t ax, std::size_
     }
     out.terminal += '\n';
   }
-  out.legend = fmt::format("{} of {} free cells winning ({}); '+' winning, '.' not, '#' obstacle, digits: targets, S: initial state",
-                           out.winning_cells, out.free_cells, basis);
+  out.legend = fmt::format(
+      "{} of {} free cells winning ({}); '+' winning, '.' not, '#' obstacle, digits: targets, S: initial state",
+      out.winning_cells, out.free_cells, basis);
   return out;
 }
 
@@ -175,11 +189,13 @@ class CoverageCommand final : public Command {
   }
   void add_options(po::options_description& visible, po::options_description& hidden,
                    po::positional_options_description& positional) override {
+    // clang-format off
     visible.add_options()
         ("svg", po::value<std::string>()->value_name("FILE"), "also write an SVG picture")
         ("project", po::value<std::string>()->default_value("0,1")->value_name("I,J"), "the two axes of x1 to draw")
         ("mode", po::value<std::size_t>()->value_name("K"), "draw the domain of mode K only")
         ("no-terminal", "do not print the terminal picture");
+    // clang-format on
     hidden.add_options()("controller", po::value<std::string>()->required(), "the controller");
     positional.add("controller", 1);
   }
@@ -189,15 +205,19 @@ class CoverageCommand final : public Command {
     const Archive a = read_archive(file, Context::get());
     const Controller c = controller_from(a);
     const auto axes = parse_numbers(vm["project"].as<std::string>(), "--project");
-    if (axes.size() != 2 || axes[0] < 0 || axes[1] < 0 || axes[0] != std::floor(axes[0]) || axes[1] != std::floor(axes[1])) {
+    if (axes.size() != 2 || axes[0] < 0 || axes[1] < 0 || axes[0] != std::floor(axes[0]) ||
+        axes[1] != std::floor(axes[1])) {
       throw Error("--project: two axis numbers I,J", ErrorCategory::usage);
     }
     std::optional<std::size_t> mode;
     if (vm.count("mode")) mode = vm["mode"].as<std::size_t>();
-    const CoveragePicture pic = coverage_picture(c, static_cast<std::size_t>(axes[0]), static_cast<std::size_t>(axes[1]), mode);
+    const CoveragePicture pic =
+        coverage_picture(c, static_cast<std::size_t>(axes[0]), static_cast<std::size_t>(axes[1]), mode);
     if (vm.count("svg")) write_file_atomically(vm["svg"].as<std::string>(), [&](std::ostream& o) { o << pic.svg; });
     if (globals.json) {
-      std::cout << json{{"cells", pic.cells}, {"free_cells", pic.free_cells}, {"winning_cells", pic.winning_cells},
+      std::cout << json{{"cells", pic.cells},
+                        {"free_cells", pic.free_cells},
+                        {"winning_cells", pic.winning_cells},
                         {"basis", pic.from_initial ? "initial" : "projection"},
                         {"svg", vm.count("svg") ? json(vm["svg"].as<std::string>()) : json()}}
                        .dump(2)

@@ -42,8 +42,8 @@ std::string element_text(const Set& set, const Element& e, bool indices) {
       const std::uint64_t k = e[offset + a];
       values += (a ? ", " : "") + (indices ? std::to_string(k) : format_value(slot.grid.axis(a).value(k)));
     }
-    out += (out.empty() ? "" : "  ") + (set.space().size() > 1 ? set.layout()->describe(r) + " = " : "") +
-           "(" + values + ")";
+    out += (out.empty() ? "" : "  ") + (set.space().size() > 1 ? set.layout()->describe(r) + " = " : "") + "(" +
+        values + ")";
     offset += slot.grid.dimension();
   }
   return out;
@@ -61,10 +61,12 @@ class DumpCommand final : public Command {
   }
   void add_options(po::options_description& visible, po::options_description& hidden,
                    po::positional_options_description& positional) override {
+    // clang-format off
     visible.add_options()
         ("limit,k", po::value<std::size_t>()->default_value(10)->value_name("K"), "show the first K elements of each payload")
         ("payload", po::value<std::string>()->value_name("NAME"), "show only this payload")
         ("indices", "show grid indices instead of values in user units");
+    // clang-format on
     hidden.add_options()("file", po::value<std::string>()->required(), "the .sense file");
     positional.add("file", 1);
   }
@@ -117,8 +119,11 @@ class DumpCommand final : public Command {
         }
         json space = json::array();
         for (const SlotRef& r : p->set.space()) space.push_back(layout.describe(r));
-        payloads.push_back({{"name", p->name}, {"space", space}, {"nodes", p->set.nodes()},
-                            {"elements", count_to_json<nlohmann::json>(p->set.count())}, {"first", first}});
+        payloads.push_back({{"name", p->name},
+                            {"space", space},
+                            {"nodes", p->set.nodes()},
+                            {"elements", count_to_json<nlohmann::json>(p->set.count())},
+                            {"first", first}});
       }
       j["payloads"] = payloads;
       std::cout << j.dump(2) << '\n';
@@ -126,11 +131,10 @@ class DumpCommand final : public Command {
     }
 
     std::string out = fmt::format("{}\n", file);
-    std::vector<std::vector<std::string>> info = {
-        {"kind", std::string(to_string(m.kind))},
-        {"format", std::to_string(archive.format_version)},
-        {"tool", m.tool_version},
-        {"created", m.created}};
+    std::vector<std::vector<std::string>> info = {{"kind", std::string(to_string(m.kind))},
+                                                  {"format", std::to_string(archive.format_version)},
+                                                  {"tool", m.tool_version},
+                                                  {"created", m.created}};
     if (m.tau) info.push_back({"tau", format_value(*m.tau)});
     if (m.delays) info.push_back({"delays", to_string(*m.delays)});
     if (!m.rule.empty()) info.push_back({"rule", m.rule});
@@ -138,7 +142,8 @@ class DumpCommand final : public Command {
     for (const auto& [key, value] : m.extra.items()) {
       if (value.is_object()) {
         std::string fields;
-        for (const auto& [k, v] : value.items()) fields += (fields.empty() ? "" : ", ") + k + " " + (v.is_string() ? v.get<std::string>() : v.dump());
+        for (const auto& [k, v] : value.items())
+          fields += (fields.empty() ? "" : ", ") + k + " " + (v.is_string() ? v.get<std::string>() : v.dump());
         info.push_back({key, fields});
       } else {
         info.push_back({key, value.is_string() ? value.get<std::string>() : value.dump()});
@@ -147,7 +152,8 @@ class DumpCommand final : public Command {
     out += table(info);
     out += "\ngrids\n";
     for (const auto& [gname, grid] : layout.grids()) {
-      out += fmt::format("  {} ({} axes, {} points)\n", gname, grid.dimension(), fmt::format("{:.0f}", grid.points_approx()));
+      out += fmt::format("  {} ({} axes, {} points)\n", gname, grid.dimension(),
+                         fmt::format("{:.0f}", grid.points_approx()));
       std::vector<std::vector<std::string>> rows = {{"axis", "first", "last", "eta", "points", "bits", "z"}};
       for (std::size_t a = 0; a < grid.dimension(); ++a) {
         const Axis& ax = grid.axis(a);
@@ -165,7 +171,8 @@ class DumpCommand final : public Command {
     std::string order;
     const std::size_t shown_vars = std::min<std::size_t>(layout.variables().size(), 48);
     for (std::size_t i = 0; i < shown_vars; ++i) order += (i ? " " : "") + layout.variable_name(i);
-    if (shown_vars < layout.variables().size()) order += fmt::format(" ... ({} more)", layout.variables().size() - shown_vars);
+    if (shown_vars < layout.variables().size())
+      order += fmt::format(" ... ({} more)", layout.variables().size() - shown_vars);
     out += fmt::format("  order (top to bottom): {}\n", order);
 
     out += "\npayloads\n";

@@ -35,6 +35,7 @@ class ExpandCommand final : public Command {
   }
   void add_options(po::options_description& visible, po::options_description& hidden,
                    po::positional_options_description& positional) override {
+    // clang-format off
     visible.add_options()
         ("rule", po::value<std::string>()->required()->value_name("NAME"), "the construction rule")
         ("sc", po::value<std::string>()->value_name("N"), "sensor-to-controller delay: N or MIN:MAX periods")
@@ -47,6 +48,7 @@ class ExpandCommand final : public Command {
         ("initial-state", po::value<std::string>()->value_name("X0"), "store the initial NCS state of x0 (needs --initial-input)")
         ("monolithic", "also store the monolithic relation (for exports and checks)")
         ("output,o", po::value<std::string>()->required()->value_name("FILE"), "the NCS model to write");
+    // clang-format on
     hidden.add_options()("plant", po::value<std::string>()->required(), "the plant model");
     positional.add("plant", 1);
   }
@@ -60,21 +62,26 @@ class ExpandCommand final : public Command {
     stage.plant_file = vm["plant"].as<std::string>();
     stage.rule = vm["rule"].as<std::string>();
     const bool split = vm.count("sc") || vm.count("ca");
-    if (split && vm.count("delays")) throw Error("give the delays either as --sc and --ca or as --delays, not both", ErrorCategory::usage);
+    if (split && vm.count("delays"))
+      throw Error("give the delays either as --sc and --ca or as --delays, not both", ErrorCategory::usage);
     if (split && !(vm.count("sc") && vm.count("ca"))) throw Error("--sc and --ca go together", ErrorCategory::usage);
     if (!split && !vm.count("delays")) throw Error("the delays are missing (--sc N --ca M)", ErrorCategory::usage);
     stage.delays = split ? checked_delay_bounds(parse_delay_range(vm["sc"].as<std::string>(), "--sc"),
                                                 parse_delay_range(vm["ca"].as<std::string>(), "--ca"), "--sc/--ca")
                          : parse_delay_bounds(vm["delays"].as<std::string>(), "--delays");
-    if (vm.count("rule-option")) stage.rule_options = key_values(vm["rule-option"].as<std::vector<std::string>>(), "--rule-option");
-    if (vm.count("initial-input")) stage.initial_input = parse_numbers(vm["initial-input"].as<std::string>(), "--initial-input");
-    if (vm.count("initial-state")) stage.initial_state = parse_numbers(vm["initial-state"].as<std::string>(), "--initial-state");
+    if (vm.count("rule-option"))
+      stage.rule_options = key_values(vm["rule-option"].as<std::vector<std::string>>(), "--rule-option");
+    if (vm.count("initial-input"))
+      stage.initial_input = parse_numbers(vm["initial-input"].as<std::string>(), "--initial-input");
+    if (vm.count("initial-state"))
+      stage.initial_state = parse_numbers(vm["initial-state"].as<std::string>(), "--initial-state");
     stage.monolithic = vm.count("monolithic") > 0;
     stage.output = vm["output"].as<std::string>();
     const PluginRegistry registry(globals.plugin_search);
     const nlohmann::json summary = run_expand(stage, registry);
-    print_summary(globals, summary,
-                  [&] { return fmt::format("{}: NCS model written to {}\n", program, stage.output) + expand_table(summary); });
+    print_summary(globals, summary, [&] {
+      return fmt::format("{}: NCS model written to {}\n", program, stage.output) + expand_table(summary);
+    });
     return exit_ok;
   }
 };

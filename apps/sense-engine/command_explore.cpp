@@ -33,14 +33,16 @@ std::vector<Element> parse_actions(const std::string& text, const Grid& grid) {
     const std::vector<double> flat = steps[0];
     steps.clear();
     for (std::size_t i = 0; i < flat.size(); i += grid.dimension()) {
-      steps.emplace_back(flat.begin() + static_cast<std::ptrdiff_t>(i), flat.begin() + static_cast<std::ptrdiff_t>(i + grid.dimension()));
+      steps.emplace_back(flat.begin() + static_cast<std::ptrdiff_t>(i),
+                         flat.begin() + static_cast<std::ptrdiff_t>(i + grid.dimension()));
     }
   }
   std::vector<Element> out;
   for (const auto& s : steps) {
     if (s.size() != grid.dimension()) {
-      throw Error(fmt::format("--inputs '{}': each action has {} values (separate actions by '/')", text, grid.dimension()),
-                  ErrorCategory::usage);
+      throw Error(
+          fmt::format("--inputs '{}': each action has {} values (separate actions by '/')", text, grid.dimension()),
+          ErrorCategory::usage);
     }
     const auto idx = grid.indices_of(s);
     if (!idx) throw Error(fmt::format("--inputs: action {} is not on the input grid", values_text(s)));
@@ -52,7 +54,9 @@ std::vector<Element> parse_actions(const std::string& text, const Grid& grid) {
 class ExploreCommand final : public Command {
  public:
   std::string_view name() const override { return "explore"; }
-  std::string_view summary() const override { return "a controller's actions at a state, or a model's successors step by step"; }
+  std::string_view summary() const override {
+    return "a controller's actions at a state, or a model's successors step by step";
+  }
   std::string_view usage() const override { return "FILE --state S [--inputs A/A/...] [--mode K]"; }
   std::string_view description() const override {
     return "States are written slot by slot, separated by '/', values by ',', and q for a state slot that\n"
@@ -63,11 +67,13 @@ class ExploreCommand final : public Command {
   }
   void add_options(po::options_description& visible, po::options_description& hidden,
                    po::positional_options_description& positional) override {
+    // clang-format off
     visible.add_options()
         ("state", po::value<std::string>()->required()->value_name("S"), "the state (see above)")
         ("mode", po::value<std::size_t>()->default_value(0)->value_name("K"), "the controller's mode before the state")
         ("inputs", po::value<std::string>()->value_name("A/A/..."), "actions, one per step (NCS models)")
         ("limit", po::value<std::size_t>()->default_value(20)->value_name("K"), "print at most K states per step");
+    // clang-format on
     hidden.add_options()("file", po::value<std::string>()->required(), "a controller or an NCS model");
     positional.add("file", 1);
   }
@@ -84,7 +90,8 @@ class ExploreCommand final : public Command {
  private:
   int controller(const Archive& a, const po::variables_map& vm, const Globals& globals) {
     const Controller c = controller_from(a);
-    if (vm.count("inputs")) throw Error("--inputs is for NCS models; a controller lists its actions", ErrorCategory::usage);
+    if (vm.count("inputs"))
+      throw Error("--inputs is for NCS models; a controller lists its actions", ErrorCategory::usage);
     const NcsStateCodec codec(c.layout, c.ncs);
     const Element s = codec.parse(vm["state"].as<std::string>());
     const std::size_t mode = vm["mode"].as<std::size_t>();
@@ -95,16 +102,20 @@ class ExploreCommand final : public Command {
     if (globals.json) {
       json list = json::array();
       for (const Element& e : actions) list.push_back(ug.values_of(e));
-      std::cout << json{{"state", codec.to_json(s)}, {"mode", mode}, {"acting_mode", acting}, {"in_domain", in_domain},
-                        {"target", c.modes[acting].target}, {"actions", list}}
+      std::cout << json{{"state", codec.to_json(s)},
+                        {"mode", mode},
+                        {"acting_mode", acting},
+                        {"in_domain", in_domain},
+                        {"target", c.modes[acting].target},
+                        {"actions", list}}
                        .dump(2)
                 << '\n';
       return exit_ok;
     }
     std::cout << fmt::format("state  {}\n", codec.format(s));
     if (c.modes.size() > 1 || !c.modes[0].target.empty()) {
-      std::cout << fmt::format("mode   {}{} (towards {})\n", acting, acting != mode ? fmt::format(", advanced from {}", mode) : "",
-                               c.modes[acting].target);
+      std::cout << fmt::format("mode   {}{} (towards {})\n", acting,
+                               acting != mode ? fmt::format(", advanced from {}", mode) : "", c.modes[acting].target);
     }
     if (!in_domain) {
       std::cout << "not in the controller's domain: no admissible action\n";
@@ -122,10 +133,12 @@ class ExploreCommand final : public Command {
     const Space space = m.state_space();
     bdd current = Set::point(m.layout, space, s0).function();
     if ((current & m.valid()) == bddfalse) {
-      throw Error(fmt::format("state {} is not a state of the model (its chain is not coherent, or x1 is removed)", codec.format(s0)));
+      throw Error(fmt::format("state {} is not a state of the model (its chain is not coherent, or x1 is removed)",
+                              codec.format(s0)));
     }
     const Grid& ug = m.layout->slot(m.input).grid;
-    const std::vector<Element> actions = vm.count("inputs") ? parse_actions(vm["inputs"].as<std::string>(), ug) : std::vector<Element>{};
+    const std::vector<Element> actions = vm.count("inputs") ? parse_actions(vm["inputs"].as<std::string>(), ug)
+                                                            : std::vector<Element>{};
     const std::size_t limit = vm["limit"].as<std::size_t>();
     std::vector<std::pair<SlotRef, SlotRef>> back;
     Space next_space;
@@ -147,7 +160,8 @@ class ExploreCommand final : public Command {
       steps.push_back({{"step", i}, {"count", count_to_json<json>(n)}, {"states", list}});
       if (action) steps.back()["action"] = ug.values_of(*action);
       if (globals.json) return;
-      std::cout << fmt::format("step {}{}: {} state{}\n", i, action ? " after " + values_text(ug.values_of(*action)) : "", n.str(),
+      std::cout << fmt::format("step {}{}: {} state{}\n", i,
+                               action ? " after " + values_text(ug.values_of(*action)) : "", n.str(),
                                n == 1 ? "" : "s");
       for (const Element& e : states.elements(limit)) std::cout << "  " << codec.format(e) << '\n';
       if (n > limit) std::cout << fmt::format("  ... and {} more\n", (n - limit).str());
@@ -162,7 +176,9 @@ class ExploreCommand final : public Command {
       current = to_current.apply(bdd_exist(f, pair_cube));
       report(i + 1, actions[i], current);
       if (current == bddfalse) {
-        if (!globals.json) std::cout << "no successor: the action is not enabled (no plant transition, or frozen during initialisation)\n";
+        if (!globals.json)
+          std::cout
+              << "no successor: the action is not enabled (no plant transition, or frozen during initialisation)\n";
         break;
       }
     }

@@ -28,8 +28,10 @@ using nlohmann::json;
 std::vector<GraphSet> stored_sets(const Archive& a) {
   std::vector<GraphSet> out;
   for (const Payload& p : a.payloads) {
-    if (p.name.rfind("set:", 0) == 0) out.push_back({p.name.substr(4), p.set});
-    else if (p.name == "obstacles") out.push_back({p.name, p.set});
+    if (p.name.rfind("set:", 0) == 0)
+      out.push_back({p.name.substr(4), p.set});
+    else if (p.name == "obstacles")
+      out.push_back({p.name, p.set});
   }
   return out;
 }
@@ -45,7 +47,8 @@ Element parse_plant_state(const PlantModel& plant, const std::string& text) {
   const Grid& grid = plant.layout->slot(plant.transitions.from().at(0)).grid;
   const std::vector<double> values = parse_numbers(text, "--reachable-from");
   if (values.size() != grid.dimension()) {
-    throw Error(fmt::format("--reachable-from '{}': a plant state has {} values", text, grid.dimension()), ErrorCategory::usage);
+    throw Error(fmt::format("--reachable-from '{}': a plant state has {} values", text, grid.dimension()),
+                ErrorCategory::usage);
   }
   const auto indices = grid.indices_of(values);
   if (!indices) throw Error(fmt::format("--reachable-from '{}' is not a point of the state grid", text));
@@ -53,8 +56,8 @@ Element parse_plant_state(const PlantModel& plant, const std::string& text) {
   for (std::size_t a = 0; a < values.size(); ++a) {
     const Axis& axis = grid.axis(a);
     if (std::abs(axis.value((*indices)[a]) - values[a]) > 1e-9 * axis.eta) {
-      throw Error(fmt::format("--reachable-from '{}': {} is not a grid value (nearest: {})", text, format_value(values[a]),
-                              format_value(axis.value((*indices)[a]))));
+      throw Error(fmt::format("--reachable-from '{}': {} is not a grid value (nearest: {})", text,
+                              format_value(values[a]), format_value(axis.value((*indices)[a]))));
     }
   }
   return *indices;
@@ -82,7 +85,8 @@ Loaded load(const Archive& a, const std::string& file, const po::variables_map& 
   if (a.metadata.kind == ArtifactKind::plant) {
     auto plant = std::make_shared<PlantModel>(plant_model_from(a));
     return {GraphSource::plant(*plant, stored_sets(a)),
-            [plant](const std::string& text) { return parse_plant_state(*plant, text); }, {}};
+            [plant](const std::string& text) { return parse_plant_state(*plant, text); },
+            {}};
   }
   const bool is_controller = a.metadata.kind == ArtifactKind::controller;
   if (a.metadata.kind != ArtifactKind::ncs && !is_controller) {
@@ -133,7 +137,9 @@ Loaded load(const Archive& a, const std::string& file, const po::variables_map& 
 class ExportCommand final : public Command {
  public:
   std::string_view name() const override { return "export"; }
-  std::string_view summary() const override { return "write a model or a closed loop as a graph (FSM, CSV, DOT, GraphML)"; }
+  std::string_view summary() const override {
+    return "write a model or a closed loop as a graph (FSM, CSV, DOT, GraphML)";
+  }
   std::string_view usage() const override {
     return "FILE --format fsm|csv|dot|graphml -o OUT [--reachable-from S [--depth K]] [--controlled C | --model M] "
            "[--modes [--mode K]] [--limit N] [--force]";
@@ -155,6 +161,7 @@ class ExportCommand final : public Command {
   }
   void add_options(po::options_description& visible, po::options_description& hidden,
                    po::positional_options_description& positional) override {
+    // clang-format off
     visible.add_options()
         ("format,f", po::value<std::string>()->required()->value_name("F"), "fsm, csv, dot or graphml")
         ("output,o", po::value<std::string>()->required()->value_name("OUT"), "the file to write (csv: a directory)")
@@ -166,6 +173,7 @@ class ExportCommand final : public Command {
         ("mode", po::value<std::size_t>()->value_name("K"), "with --modes: the mode before the start state (default 0)")
         ("limit", po::value<std::uint64_t>()->default_value(100000)->value_name("N"), "refuse graphs of more than N transitions or states")
         ("force", po::bool_switch(), "export whatever the size");
+    // clang-format on
     hidden.add_options()("file", po::value<std::string>()->required(), "a plant, NCS or controller file");
     positional.add("file", 1);
   }
@@ -175,23 +183,27 @@ class ExportCommand final : public Command {
     const GraphFormat format = graph_format_from(vm["format"].as<std::string>());
     const std::string file = vm["file"].as<std::string>();
     const std::string output = vm["output"].as<std::string>();
-    if (vm.count("depth") && !vm.count("reachable-from")) throw Error("--depth needs --reachable-from", ErrorCategory::usage);
+    if (vm.count("depth") && !vm.count("reachable-from"))
+      throw Error("--depth needs --reachable-from", ErrorCategory::usage);
     const Archive a = read_archive(file, Context::get());
     const bool is_controller = a.metadata.kind == ArtifactKind::controller;
     if (vm.count("controlled") && a.metadata.kind != ArtifactKind::ncs) {
-      throw Error(fmt::format("--controlled applies a controller to an NCS model; {} is of kind {}{}", file,
-                              to_string(a.metadata.kind), is_controller ? " (a controller exports its closed loop as is)" : ""),
-                  ErrorCategory::usage);
+      throw Error(
+          fmt::format("--controlled applies a controller to an NCS model; {} is of kind {}{}", file,
+                      to_string(a.metadata.kind), is_controller ? " (a controller exports its closed loop as is)" : ""),
+          ErrorCategory::usage);
     }
     if (vm.count("model") && !is_controller) {
-      throw Error("--model names the NCS model of a controller file; give the model itself as FILE", ErrorCategory::usage);
+      throw Error("--model names the NCS model of a controller file; give the model itself as FILE",
+                  ErrorCategory::usage);
     }
     const bool with_modes = vm["modes"].as<bool>();
     if (with_modes && !is_controller && !vm.count("controlled")) {
       throw Error("--modes is for closed loops (a controller file, or --controlled)", ErrorCategory::usage);
     }
     if (vm.count("mode") && (!with_modes || !vm.count("reachable-from"))) {
-      throw Error("--mode is the mode before the start state: it needs --modes and --reachable-from", ErrorCategory::usage);
+      throw Error("--mode is the mode before the start state: it needs --modes and --reachable-from",
+                  ErrorCategory::usage);
     }
 
     const Loaded loaded = load(a, file, vm, with_modes);
@@ -207,9 +219,10 @@ class ExportCommand final : public Command {
       try {
         return build_export_graph(source, request);
       } catch (const GraphTooLarge& e) {
-        throw Error(fmt::format("{}: narrow it with --reachable-from STATE (and --depth K), raise --limit, or give --force "
-                                "to export it anyway",
-                                e.what()));
+        throw Error(
+            fmt::format("{}: narrow it with --reachable-from STATE (and --depth K), raise --limit, or give --force "
+                        "to export it anyway",
+                        e.what()));
       }
     }();
     write_graph(output, format, graph);
@@ -234,8 +247,10 @@ class ExportCommand final : public Command {
     }
     if (globals.quiet) return exit_ok;
     std::vector<std::vector<std::string>> rows = {
-        {"graph", (source.kind() == GraphSource::Kind::closed_loop ? std::string("closed loop") : kind_name(source.kind())) + (request.start ? fmt::format(", reachable from {}", graph.graph[0].label) : "") +
-                      (request.depth ? fmt::format(" within {} steps", *request.depth) : "")},
+        {"graph",
+         (source.kind() == GraphSource::Kind::closed_loop ? std::string("closed loop") : kind_name(source.kind())) +
+             (request.start ? fmt::format(", reachable from {}", graph.graph[0].label) : "") +
+             (request.depth ? fmt::format(" within {} steps", *request.depth) : "")},
         {"states", std::to_string(states)},
         {"transitions", std::to_string(transitions)},
         {"seconds", fmt::format("{:.3f}", seconds)}};

@@ -22,7 +22,8 @@ class PluginsCommand final : public Command {
            "order; the first plugin of a kind and name wins) and lists every libsense-<kind>-<name>.so\n"
            "with its status: loaded, refused (with the reason), shadowed or not selected.";
   }
-  void add_options(po::options_description& visible, po::options_description&, po::positional_options_description&) override {
+  void add_options(po::options_description& visible, po::options_description&,
+                   po::positional_options_description&) override {
     visible.add_options()("options", "also list each loaded plugin's options");
   }
 
@@ -42,14 +43,18 @@ class PluginsCommand final : public Command {
       for (const auto& d : registry.directories()) dirs.push_back(d.string());
       nlohmann::json list = nlohmann::json::array();
       for (const PluginRecord& r : registry.records()) {
-        nlohmann::json j = {{"kind", r.kind}, {"name", r.name}, {"path", r.path.string()},
-                            {"status", std::string(to_string(r.status))}, {"version", r.version},
-                            {"summary", r.summary}, {"reason", r.reason}};
+        nlohmann::json j = {{"kind", r.kind},          {"name", r.name},
+                            {"path", r.path.string()}, {"status", std::string(to_string(r.status))},
+                            {"version", r.version},    {"summary", r.summary},
+                            {"reason", r.reason}};
         if (with_options) {
           nlohmann::json opts = nlohmann::json::array();
           for (const OptionSpec& o : options_of(r)) {
-            opts.push_back({{"name", o.name}, {"type", std::string(to_string(o.type))},
-                            {"default", to_string(o.default_value)}, {"help", o.help}});
+            opts.push_back({{"name", o.name},
+                            {"type", std::string(to_string(o.type))},
+                            {"default", to_string(o.default_value)},
+                            {"help", o.help},
+                            {"choices", o.choices}});
           }
           j["options"] = opts;
         }
@@ -66,8 +71,9 @@ class PluginsCommand final : public Command {
                       r.status == PluginRecord::Status::loaded ? r.summary : r.reason + " (" + r.path.string() + ")"});
       if (with_options) {
         for (const OptionSpec& o : options_of(r)) {
-          rows.push_back({"", "", "", "", fmt::format("  {} ({}, default {}): {}", o.name, to_string(o.type),
-                                                      to_string(o.default_value), o.help)});
+          rows.push_back({"", "", "", "",
+                          fmt::format("  {} ({}, default {}): {}", o.name, to_string(o.type),
+                                      to_string(o.default_value), o.help)});
         }
       }
     }

@@ -38,10 +38,12 @@ class RunCommand final : public Command {
   }
   void add_options(po::options_description& visible, po::options_description& hidden,
                    po::positional_options_description& positional) override {
+    // clang-format off
     visible.add_options()
         ("output,o", po::value<std::string>()->value_name("DIR"), "the output folder (default out/<problem name>)")
         ("threads,j", po::value<unsigned>()->default_value(0)->value_name("N"), "abstraction threads (0: all cores)")
         ("no-verify", "skip the verification of the controller");
+    // clang-format on
     hidden.add_options()("problem", po::value<std::string>()->required(), "the problem file");
     positional.add("problem", 1);
   }
@@ -54,7 +56,8 @@ class RunCommand final : public Command {
     const fs::path dir = vm.count("output") ? fs::path(vm["output"].as<std::string>()) : fs::path("out") / problem.name;
     std::error_code ec;
     fs::create_directories(dir, ec);
-    if (ec || !fs::is_directory(dir)) throw Error(fmt::format("cannot create the output folder '{}' ({})", dir.string(), ec.message()));
+    if (ec || !fs::is_directory(dir))
+      throw Error(fmt::format("cannot create the output folder '{}' ({})", dir.string(), ec.message()));
     const PluginRegistry registry(globals.plugin_search);
     json summary = json::object();
     std::vector<std::vector<std::string>> rows{{"stage", "result", "seconds", "file"}};
@@ -67,8 +70,9 @@ class RunCommand final : public Command {
     a.options.threads = vm["threads"].as<unsigned>();
     a.options.progress = globals.progress;
     summary["abstract"] = run_abstract(a, registry);
-    rows.push_back({"abstract", fmt::format("{} states, {} transitions", summary["abstract"]["states"].get<std::uint64_t>(),
-                                            summary["abstract"]["transitions"].dump()),
+    rows.push_back({"abstract",
+                    fmt::format("{} states, {} transitions", summary["abstract"]["states"].get<std::uint64_t>(),
+                                summary["abstract"]["transitions"].dump()),
                     seconds(summary["abstract"]), a.output});
     if (p.delays) {
       progress("expand");
@@ -81,7 +85,9 @@ class RunCommand final : public Command {
       if (p.initial_input) e.initial_state = p.initial_state;
       e.output = (dir / "ncs.sense").string();
       summary["expand"] = run_expand(e, registry);
-      rows.push_back({"expand", fmt::format("{} ({}), {} transitions", p.rule, to_string(*p.delays), summary["expand"]["transitions"].dump()),
+      rows.push_back({"expand",
+                      fmt::format("{} ({}), {} transitions", p.rule, to_string(*p.delays),
+                                  summary["expand"]["transitions"].dump()),
                       seconds(summary["expand"]), e.output});
       if (!p.spec.empty()) {
         progress("synthesize");
@@ -95,9 +101,12 @@ class RunCommand final : public Command {
         s.output = (dir / "controller.sense").string();
         summary["synthesize"] = run_synthesize(s, registry);
         const json& sj = summary["synthesize"];
-        std::string init = sj["initial_winning"].is_null() ? "" : (sj["initial_winning"].get<bool>() ? ", initial state winning" : ", initial state NOT winning");
-        rows.push_back({"synthesize", fmt::format("{}: {} winning states, {} mode(s){}", p.spec, sj["winning_states"].dump(),
-                                                  sj["modes"].get<std::size_t>(), init),
+        std::string init = sj["initial_winning"].is_null()
+            ? ""
+            : (sj["initial_winning"].get<bool>() ? ", initial state winning" : ", initial state NOT winning");
+        rows.push_back({"synthesize",
+                        fmt::format("{}: {} winning states, {} mode(s){}", p.spec, sj["winning_states"].dump(),
+                                    sj["modes"].get<std::size_t>(), init),
                         seconds(sj), s.output});
         // The controller as written (verify and the picture read the file, as a user would).
         const ControllerFile cf = read_controller(s.output);
@@ -105,10 +114,14 @@ class RunCommand final : public Command {
           progress("verify");
           const NcsFile nf = read_ncs(e.output);
           const VerificationReport r = verify_controller(rebase(cf.controller, nf.model.layout), nf.model);
-          summary["verify"] = {{"passed", r.passed}, {"property", r.property}, {"failure", r.failure},
-                               {"reachable", count_to_json<json>(r.reachable)}, {"iterations", r.iterations}, {"seconds", r.seconds}};
-          rows.push_back({"verify", r.passed ? "passed: " + r.property : "FAILED: " + r.failure, seconds(summary["verify"]), ""});
-          if (!r.passed) log::warning(fmt::format("verify failed: {} (run sense-engine verify {} for the counterexample)", r.failure, s.output));
+          summary["verify"] = {{"passed", r.passed},         {"property", r.property},
+                               {"failure", r.failure},       {"reachable", count_to_json<json>(r.reachable)},
+                               {"iterations", r.iterations}, {"seconds", r.seconds}};
+          rows.push_back(
+              {"verify", r.passed ? "passed: " + r.property : "FAILED: " + r.failure, seconds(summary["verify"]), ""});
+          if (!r.passed)
+            log::warning(fmt::format("verify failed: {} (run sense-engine verify {} for the counterexample)", r.failure,
+                                     s.output));
         }
         if (problem.states.dimension() >= 2) {
           // The picture by the coverage command itself: one code path for both.
@@ -119,12 +132,17 @@ class RunCommand final : public Command {
           const CoveragePicture pic = coverage_picture(cf.controller, 0, 1, std::nullopt);
           write_file_atomically(svg, [&](std::ostream& o) { o << pic.svg; });
           write_file_atomically(txt, [&](std::ostream& o) { o << pic.terminal << pic.legend << '\n'; });
-          summary["coverage"] = {{"cells", pic.cells}, {"free_cells", pic.free_cells}, {"winning_cells", pic.winning_cells},
-                                 {"svg", svg.string()}, {"text", txt.string()},
-                                 {"result", fmt::format("{} of {} free cells winning", pic.winning_cells, pic.free_cells)}};
+          summary["coverage"] = {
+              {"cells", pic.cells},
+              {"free_cells", pic.free_cells},
+              {"winning_cells", pic.winning_cells},
+              {"svg", svg.string()},
+              {"text", txt.string()},
+              {"result", fmt::format("{} of {} free cells winning", pic.winning_cells, pic.free_cells)}};
           terminal_picture = pic.terminal + pic.legend + "\n";
           summary["coverage"]["seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-          rows.push_back({"coverage", summary["coverage"]["result"].get<std::string>(), seconds(summary["coverage"]), svg.string()});
+          rows.push_back({"coverage", summary["coverage"]["result"].get<std::string>(), seconds(summary["coverage"]),
+                          svg.string()});
         }
       }
     }
@@ -132,13 +150,12 @@ class RunCommand final : public Command {
     summary["output"] = dir.string();
     print_summary(globals, summary, [&] {
       return fmt::format("{}: {} ({}), artifacts in {}\n", program, problem.name, problem.file.string(), dir.string()) +
-             table(rows) + fmt::format("  total {:.3f} s\n", summary["seconds"].get<double>()) +
-             (summary.contains("coverage") ? "\n" + terminal_picture : std::string());
+          table(rows) + fmt::format("  total {:.3f} s\n", summary["seconds"].get<double>()) +
+          (summary.contains("coverage") ? "\n" + terminal_picture : std::string());
     });
     const bool failed = summary.contains("verify") && !summary["verify"]["passed"].get<bool>();
     return failed ? exit_bad_input : exit_ok;
   }
-
 };
 
 }  // namespace

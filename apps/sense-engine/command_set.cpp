@@ -52,6 +52,7 @@ class SetCommand final : public Command {
   }
   void add_options(po::options_description& visible, po::options_description&,
                    po::positional_options_description&) override {
+    // clang-format off
     visible.add_options()
         ("lb", po::value<std::string>()->required()->value_name("L"), "grid lower bounds, one per axis")
         ("ub", po::value<std::string>()->required()->value_name("U"), "grid upper bounds")
@@ -63,6 +64,7 @@ class SetCommand final : public Command {
         ("inner", "boxes take the cells inside them (SCOTS INNER) instead of those touching them")
         ("name", po::value<std::string>()->default_value("set")->value_name("NAME"), "payload name")
         ("output,o", po::value<std::string>()->required()->value_name("FILE"), "the .sense file to write");
+    // clang-format on
   }
 
   int run(const po::variables_map& vm, const Globals& globals) override {
@@ -117,8 +119,11 @@ class SetCommand final : public Command {
 
     const Count count = set.count();
     if (globals.json) {
-      std::cout << nlohmann::json{{"file", output}, {"name", name}, {"elements", count.convert_to<std::uint64_t>()},
-                                  {"nodes", set.nodes()}, {"grid_points", grid.points_approx()}}
+      std::cout << nlohmann::json{{"file", output},
+                                  {"name", name},
+                                  {"elements", count.convert_to<std::uint64_t>()},
+                                  {"nodes", set.nodes()},
+                                  {"grid_points", grid.points_approx()}}
                        .dump(2)
                 << '\n';
     } else {

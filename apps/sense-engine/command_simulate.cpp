@@ -79,7 +79,8 @@ void write_trace(const fs::path& file, const SimulationRun& run, const NcsStateC
       o << ",\"" << (s.ncs_state.empty() ? "" : state_text(codec, s.ncs_state)) << "\"," << s.mode;
       const std::vector<double> a = s.action ? ugrid.values_of(*s.action) : std::vector<double>{};
       for (std::size_t i = 0; i < ugrid.dimension(); ++i) o << ',' << (a.empty() ? "" : format_value(a[i]));
-      for (std::size_t i = 0; i < ugrid.dimension(); ++i) o << ',' << (s.applied.empty() ? "" : format_value(s.applied[i]));
+      for (std::size_t i = 0; i < ugrid.dimension(); ++i)
+        o << ',' << (s.applied.empty() ? "" : format_value(s.applied[i]));
       auto delay = [](const std::optional<double>& d) { return d ? fmt::format("{:.4f}", *d) : std::string("lost"); };
       const bool last = !s.action;
       o << ',' << (last && !s.sensor_delay ? "" : delay(s.sensor_delay)) << ','
@@ -94,7 +95,8 @@ std::string run_svg(const Controller& c, std::size_t ax, std::size_t ay, const s
   const Grid& g = c.layout->slot(x1).grid;
   const Projector proj(c, x1, ax, ay);
   const bool planar = g.dimension() == 2;
-  Raster obstacles{g.axis(ax).points, g.axis(ay).points, std::vector<std::uint8_t>(g.axis(ax).points * g.axis(ay).points, 0)};
+  Raster obstacles{g.axis(ax).points, g.axis(ay).points,
+                   std::vector<std::uint8_t>(g.axis(ax).points * g.axis(ay).points, 0)};
   for (const auto& [name, set] : c.sets) {
     if (name == "obstacles" && planar) obstacles = proj.raster(set.function());
   }
@@ -104,7 +106,8 @@ std::string run_svg(const Controller& c, std::size_t ax, std::size_t ay, const s
   for (const auto& [name, set] : c.acceptance.avoid) avoid.emplace_back(name, proj.raster(set.function()));
 
   const double cell = std::max(2.0, std::min(12.0, 720.0 / static_cast<double>(std::max(obstacles.w, obstacles.h))));
-  const double margin = 40, width = cell * static_cast<double>(obstacles.w), height = cell * static_cast<double>(obstacles.h);
+  const double margin = 40, width = cell * static_cast<double>(obstacles.w),
+               height = cell * static_cast<double>(obstacles.h);
   const Axis& X = g.axis(ax);
   const Axis& Y = g.axis(ay);
   auto px = [&](double v) { return margin + cell * ((v - X.first) / X.eta + 0.5); };
@@ -115,8 +118,8 @@ std::string run_svg(const Controller& c, std::size_t ax, std::size_t ay, const s
       width + 2 * margin, height + 2 * margin + 40, title);
   auto rect = [&](std::uint64_t x, std::uint64_t y, const char* fill, const char* extra) {
     out += fmt::format("<rect x=\"{:.2f}\" y=\"{:.2f}\" width=\"{:.2f}\" height=\"{:.2f}\" fill=\"{}\"{}/>\n",
-                       margin + cell * static_cast<double>(x), margin + cell * static_cast<double>(obstacles.h - 1 - y), cell, cell,
-                       fill, extra);
+                       margin + cell * static_cast<double>(x), margin + cell * static_cast<double>(obstacles.h - 1 - y),
+                       cell, cell, fill, extra);
   };
   const char* palette[] = {"#1f77b4", "#ff7f0e", "#9467bd", "#8c564b", "#e377c2", "#17becf"};
   for (std::uint64_t y = 0; y < obstacles.h; ++y) {
@@ -133,37 +136,244 @@ std::string run_svg(const Controller& c, std::size_t ax, std::size_t ay, const s
   // Up to 20 runs: the first in black, the others light.
   for (std::size_t r = std::min<std::size_t>(runs.size(), 20); r-- > 0;) {
     std::string points;
-    for (const SimulationStep& s : runs[r].steps) points += fmt::format("{:.2f},{:.2f} ", px(s.state[ax]), py(s.state[ay]));
-    out += fmt::format("<polyline points=\"{}\" fill=\"none\" stroke=\"{}\" stroke-width=\"{}\" stroke-opacity=\"{}\"/>\n", points,
-                       r == 0 ? "black" : "#555555", r == 0 ? 1.5 : 0.8, r == 0 ? 1.0 : 0.35);
+    for (const SimulationStep& s : runs[r].steps)
+      points += fmt::format("{:.2f},{:.2f} ", px(s.state[ax]), py(s.state[ay]));
+    out +=
+        fmt::format("<polyline points=\"{}\" fill=\"none\" stroke=\"{}\" stroke-width=\"{}\" stroke-opacity=\"{}\"/>\n",
+                    points, r == 0 ? "black" : "#555555", r == 0 ? 1.5 : 0.8, r == 0 ? 1.0 : 0.35);
   }
   if (!runs.empty() && !runs[0].steps.empty()) {
     const auto& s0 = runs[0].steps.front().state;
-    out += fmt::format("<circle cx=\"{:.2f}\" cy=\"{:.2f}\" r=\"{:.2f}\" fill=\"red\" stroke=\"black\"/>\n", px(s0[ax]), py(s0[ay]),
-                       std::max(3.0, cell * 0.6));
+    out += fmt::format("<circle cx=\"{:.2f}\" cy=\"{:.2f}\" r=\"{:.2f}\" fill=\"red\" stroke=\"black\"/>\n", px(s0[ax]),
+                       py(s0[ay]), std::max(3.0, cell * 0.6));
     if (runs[0].violation) {
       const auto& v = runs[0].steps.back().state;
-      out += fmt::format("<text x=\"{:.2f}\" y=\"{:.2f}\" fill=\"red\" font-size=\"16\">✗</text>\n", px(v[ax]), py(v[ay]));
+      out +=
+          fmt::format("<text x=\"{:.2f}\" y=\"{:.2f}\" fill=\"red\" font-size=\"16\">✗</text>\n", px(v[ax]), py(v[ay]));
     }
   }
-  out += fmt::format("<rect x=\"{}\" y=\"{}\" width=\"{:.2f}\" height=\"{:.2f}\" fill=\"none\" stroke=\"black\"/>\n", margin, margin, width, height);
+  out += fmt::format("<rect x=\"{}\" y=\"{}\" width=\"{:.2f}\" height=\"{:.2f}\" fill=\"none\" stroke=\"black\"/>\n",
+                     margin, margin, width, height);
   out += fmt::format("<text x=\"{}\" y=\"{:.2f}\">{}</text>\n", margin, margin + height + 16, format_value(X.first));
   out += fmt::format("<text x=\"{:.2f}\" y=\"{:.2f}\" text-anchor=\"end\">{} (axis {})</text>\n", margin + width,
                      margin + height + 16, format_value(X.last()), ax);
-  out += fmt::format("<text x=\"{}\" y=\"{:.2f}\" text-anchor=\"end\">{}</text>\n", margin - 4, margin + height, format_value(Y.first));
-  out += fmt::format("<text x=\"{}\" y=\"{}\" text-anchor=\"end\">{} (axis {})</text>\n", margin - 4, margin + 10, format_value(Y.last()), ay);
+  out += fmt::format("<text x=\"{}\" y=\"{:.2f}\" text-anchor=\"end\">{}</text>\n", margin - 4, margin + height,
+                     format_value(Y.first));
+  out += fmt::format("<text x=\"{}\" y=\"{}\" text-anchor=\"end\">{} (axis {})</text>\n", margin - 4, margin + 10,
+                     format_value(Y.last()), ay);
   out += fmt::format("<text x=\"{}\" y=\"24\" font-size=\"14\">{}</text>\n", margin, title);
   std::string legend = planar ? "dark: obstacle" : "obstacles not drawn (projection)";
-  for (std::size_t t = 0; t < targets.size(); ++t) legend += fmt::format("  {}: {}", t == 0 ? "blue" : palette[t % 6], targets[t].first);
+  for (std::size_t t = 0; t < targets.size(); ++t)
+    legend += fmt::format("  {}: {}", t == 0 ? "blue" : palette[t % 6], targets[t].first);
   legend += "  line: trajectory  dot: start";
   out += fmt::format("<text x=\"{}\" y=\"{:.2f}\">{}</text>\n</svg>\n", margin, margin + height + 34, legend);
   return out;
 }
 
+// The NCS model the controller's belief follows: --model, or the one the controller names.
+NcsFile model_for(const po::variables_map& vm, const ControllerFile& cf, const std::string& cfile) {
+  std::string mfile;
+  if (vm.count("model"))
+    mfile = vm["model"].as<std::string>();
+  else if (const auto r = recorded_file(cf.controller.provenance, "ncs_file", cfile))
+    mfile = *r;
+  else
+    throw Error("give the NCS model (--model): the controller does not name the file", ErrorCategory::usage);
+  NcsFile nf = read_ncs(mfile);
+  if (!nf.model.execution) {
+    throw Error(
+        fmt::format("{}: rule '{}' declares no execution semantics (what the remote controller observes and "
+                    "which network its model covers), so its controllers cannot be simulated",
+                    mfile, nf.model.rule));
+  }
+  return nf;
+}
+
+// The problem file of the plant's ODE: --problem, the one --plant's file names, or the controller's.
+std::string problem_file_for(const po::variables_map& vm, const Controller& c, const std::string& cfile) {
+  if (vm.count("problem")) return vm["problem"].as<std::string>();
+  if (vm.count("plant")) {
+    const std::string pfile = vm["plant"].as<std::string>();
+    const Archive pa = read_archive(pfile, Context::get());
+    if (pa.metadata.kind != ArtifactKind::plant) {
+      throw Error(
+          fmt::format("{}: expected a plant model, found a file of kind {}", pfile, to_string(pa.metadata.kind)));
+    }
+    if (!pa.metadata.extra.contains("problem_file"))
+      throw Error(fmt::format("give the problem file (--problem): {} does not name it", pfile), ErrorCategory::usage);
+    return pa.metadata.extra["problem_file"].get<std::string>();
+  }
+  if (c.provenance.contains("problem_file")) return c.provenance["problem_file"].get<std::string>();
+  throw Error(fmt::format("give the problem file (--problem): {} does not name it", cfile), ErrorCategory::usage);
+}
+
+// The problem, checked against the controller's grids and sampling period.
+Problem checked_problem(const std::string& file, const Controller& c, const NcsFile& nf) {
+  Problem problem = load_problem(file);
+  const Grid& xgrid = c.layout->slot(c.ncs.plant_state).grid;
+  const Grid& ugrid = c.layout->slot(c.input).grid;
+  if (!(problem.states == xgrid) || !(problem.inputs == ugrid)) {
+    throw Error(fmt::format("{} does not match the controller's plant: its {} grid differs", file,
+                            problem.states == xgrid ? "input" : "state"));
+  }
+  const std::optional<double> tau = c.tau ? c.tau : nf.archive.metadata.tau;
+  if (tau && std::abs(*tau - problem.sampling.tau) > 1e-12 * std::max(1.0, *tau)) {
+    throw Error(fmt::format("{} does not match the controller's plant: tau {} (the model's: {})", file,
+                            format_value(problem.sampling.tau), format_value(*tau)));
+  }
+  if (c.provenance.contains("nint")) problem.sampling.nint = c.provenance["nint"].get<int>();
+  return problem;
+}
+
+std::vector<double> initial_state_of(const po::variables_map& vm, const Controller& c, const Problem& problem) {
+  if (vm.count("initial")) return parse_numbers(vm["initial"].as<std::string>(), "--initial");
+  if (c.provenance.contains("initial_state")) return c.provenance["initial_state"].get<std::vector<double>>();
+  if (problem.pipeline.initial_state) return *problem.pipeline.initial_state;
+  throw Error("give the initial state (--initial X0)", ErrorCategory::usage);
+}
+
+std::vector<double> initial_input_of(const Controller& c, const Problem& problem) {
+  if (c.provenance.contains("initial_input")) return c.provenance["initial_input"].get<std::vector<double>>();
+  if (problem.pipeline.initial_input) return *problem.pipeline.initial_input;
+  const Grid& ugrid = c.layout->slot(c.input).grid;
+  return ugrid.values_of(std::vector<std::uint64_t>(ugrid.dimension(), 0));
+}
+
+// The network: the model's delay and loss bounds, --loss-bound going beyond.
+NetworkBounds bounds_for(const po::variables_map& vm, const Controller& c, const ClosedLoop& loop) {
+  NetworkBounds bounds = network_bounds(c.ncs.delays, loop.semantics());
+  if (!vm.count("loss-bound")) return bounds;
+  const std::string lb = vm["loss-bound"].as<std::string>();
+  if (lb == "none") {
+    bounds.sensor_losses = bounds.actuator_losses = -1;
+    return bounds;
+  }
+  const std::vector<double> v = parse_numbers(lb, "--loss-bound");
+  if (v.size() != 2 || v[0] < 0 || v[1] < 0 || v[0] != std::floor(v[0]) || v[1] != std::floor(v[1])) {
+    throw Error("--loss-bound: expected S,A (the most consecutive lost sensor and actuator packets) or none",
+                ErrorCategory::usage);
+  }
+  bounds.sensor_losses = static_cast<int>(v[0]);
+  bounds.actuator_losses = static_cast<int>(v[1]);
+  return bounds;
+}
+
+struct DelayChoice {
+  std::string kind;
+  DelayProfile profile = DelayProfile::uniform;
+  std::vector<PacketDelays> trace;
+};
+DelayChoice delays_for(const po::variables_map& vm, const NetworkBounds& bounds) {
+  DelayChoice d{vm["delays"].as<std::string>(), DelayProfile::uniform, {}};
+  if (d.kind == "max") {
+    d.profile = DelayProfile::max;
+  } else if (d.kind == "trace") {
+    d.profile = DelayProfile::trace;
+    if (!vm.count("trace")) throw Error("--delays trace needs --trace FILE", ErrorCategory::usage);
+    d.trace = read_delay_trace(vm["trace"].as<std::string>(), bounds);
+  } else if (d.kind != "uniform") {
+    throw Error(fmt::format("--delays '{}': expected max, uniform or trace", d.kind), ErrorCategory::usage);
+  }
+  return d;
+}
+
+// The state axes the picture shows.
+std::pair<std::size_t, std::size_t> picture_axes(const po::variables_map& vm, const Grid& xgrid) {
+  std::size_t ax = 0, ay = 1;
+  if (vm.count("project")) {
+    const std::vector<double> p = parse_numbers(vm["project"].as<std::string>(), "--project");
+    if (p.size() != 2 || p[0] < 0 || p[1] < 0 || p[0] != std::floor(p[0]) || p[1] != std::floor(p[1]) || p[0] == p[1]) {
+      throw Error("--project: expected two different axis indices I,J", ErrorCategory::usage);
+    }
+    ax = static_cast<std::size_t>(p[0]);
+    ay = static_cast<std::size_t>(p[1]);
+  }
+  if (ax >= xgrid.dimension() || ay >= xgrid.dimension()) {
+    if (vm.count("project") || xgrid.dimension() >= 2) {
+      throw Error(fmt::format("--project {},{}: the plant has {} state axes (0..{})", ax, ay, xgrid.dimension(),
+                              xgrid.dimension() - 1),
+                  ErrorCategory::usage);
+    }
+    ay = ax;  // 1-D plants: a degenerate picture
+  }
+  return {ax, ay};
+}
+
+// Runs long enough for the goal to show: reach once, every target twice for visit_each, else 100 steps.
+SimulationOptions run_options(const po::variables_map& vm, const Controller& c, std::vector<double> x0) {
+  SimulationOptions o;
+  o.initial = std::move(x0);
+  o.policy = determinization_policy_from(vm["policy"].as<std::string>());
+  using Goal = Acceptance::Goal;
+  const Goal goal = c.acceptance.goal;
+  const bool live = goal == Goal::reach || goal == Goal::visit_each;
+  if (vm.count("until-visits"))
+    o.until_visits = vm["until-visits"].as<std::size_t>();
+  else if (!vm.count("steps") && live)
+    o.until_visits = goal == Goal::reach ? 1 : 2;
+  o.max_steps = vm.count("steps") ? vm["steps"].as<std::size_t>() : !live && !o.until_visits ? 100 : 10000;
+  if (goal == Goal::reach && !o.until_visits) o.until_visits = 1;
+  return o;
+}
+
+// What the runs add up to.
+struct Totals {
+  std::size_t steps = 0, violations = 0, min_steps = SIZE_MAX, max_steps = 0, mismatches = 0, lost_sensor = 0,
+              lost_actuator = 0;
+  std::vector<std::size_t> min_visits, max_visits;
+  std::optional<double> min_distance;
+};
+Totals totals_of(const std::vector<SimulationRun>& results, std::size_t targets) {
+  Totals t;
+  t.min_visits.assign(targets, SIZE_MAX);
+  t.max_visits.assign(targets, 0);
+  for (const SimulationRun& r : results) {
+    t.steps += r.length;
+    t.min_steps = std::min(t.min_steps, r.length);
+    t.max_steps = std::max(t.max_steps, r.length);
+    t.violations += r.violation ? 1 : 0;
+    t.mismatches += r.mismatches;
+    t.lost_sensor += r.lost_sensor;
+    t.lost_actuator += r.lost_actuator;
+    for (std::size_t i = 0; i < targets; ++i) {
+      t.min_visits[i] = std::min(t.min_visits[i], r.visits[i]);
+      t.max_visits[i] = std::max(t.max_visits[i], r.visits[i]);
+    }
+    if (r.min_obstacle_distance)
+      t.min_distance = std::min(t.min_distance.value_or(*r.min_obstacle_distance), *r.min_obstacle_distance);
+  }
+  return t;
+}
+
+void print_table(const Totals& t, std::size_t runs, const std::vector<std::string>& names, double seconds) {
+  std::vector<std::vector<std::string>> rows = {
+      {"runs", std::to_string(runs)},
+      {"steps",
+       runs == 1 ? std::to_string(t.steps) : fmt::format("{} ({} to {} per run)", t.steps, t.min_steps, t.max_steps)},
+      {"violations", std::to_string(t.violations)}};
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    rows.push_back({"visits " + names[i],
+                    runs == 1 ? std::to_string(t.min_visits[i])
+                              : fmt::format("{} to {} per run", t.min_visits[i], t.max_visits[i])});
+  }
+  if (t.min_distance)
+    rows.push_back({"obstacle distance", fmt::format("{:.3f} (minimum, to obstacle cells)", *t.min_distance)});
+  if (t.lost_sensor + t.lost_actuator)
+    rows.push_back({"lost packets", fmt::format("{} sensor, {} actuator", t.lost_sensor, t.lost_actuator)});
+  if (t.mismatches) {
+    rows.push_back(
+        {"mismatches", fmt::format("{} steps where what the controller received contradicts the model", t.mismatches)});
+  }
+  rows.push_back({"seconds", fmt::format("{:.3f}", seconds)});
+  std::cout << "simulate\n" << table(rows);
+}
+
 class SimulateCommand final : public Command {
  public:
   std::string_view name() const override { return "simulate"; }
-  std::string_view summary() const override { return "the closed loop over a delaying network, with the specification checked"; }
+  std::string_view summary() const override {
+    return "the closed loop over a delaying network, with the specification checked";
+  }
   std::string_view usage() const override {
     return "controller.sense -o DIR [--problem P.toml] [--plant F] [--model F] [--initial X0] [--steps K | --until-visits V]\n"
            "       [--runs R] [--seed S] [--delays max|uniform|trace --trace FILE] [--dropouts P] [--loss-bound S,A|none]\n"
@@ -185,6 +395,7 @@ class SimulateCommand final : public Command {
   }
   void add_options(po::options_description& visible, po::options_description& hidden,
                    po::positional_options_description& positional) override {
+    // clang-format off
     visible.add_options()
         ("output,o", po::value<std::string>()->required()->value_name("DIR"), "output folder")
         ("problem", po::value<std::string>()->value_name("FILE"), "problem file (the plant's ODE; default: the one the plant was abstracted from)")
@@ -203,6 +414,7 @@ class SimulateCommand final : public Command {
         ("substeps", po::value<int>()->value_name("K"), "RK4 sub-steps per period of the simulated plant (default: the abstraction's)")
         ("project", po::value<std::string>()->value_name("I,J"), "state axes of the picture (default 0,1)")
         ("force", po::bool_switch(), "simulate from an initial state outside the domain, until the first violation");
+    // clang-format on
     hidden.add_options()("controller", po::value<std::string>()->required(), "the controller");
     positional.add("controller", 1);
   }
@@ -211,50 +423,14 @@ class SimulateCommand final : public Command {
     const auto start = std::chrono::steady_clock::now();
     const std::string cfile = vm["controller"].as<std::string>();
     const ControllerFile cf = read_controller(cfile);
-    // The NCS model: the controller's belief follows its images.
-    std::string mfile;
-    if (vm.count("model")) mfile = vm["model"].as<std::string>();
-    else if (const auto r = recorded_file(cf.controller.provenance, "ncs_file", cfile)) mfile = *r;
-    else throw Error("give the NCS model (--model): the controller does not name the file", ErrorCategory::usage);
-    const NcsFile nf = read_ncs(mfile);
-    if (!nf.model.execution) {
-      throw Error(fmt::format("{}: rule '{}' declares no execution semantics (what the remote controller observes and "
-                              "which network its model covers), so its controllers cannot be simulated",
-                              mfile, nf.model.rule));
-    }
+    const NcsFile nf = model_for(vm, cf, cfile);
     const Controller c = rebase(cf.controller, nf.model.layout);
-
-    // The problem: the plant's ODE and its sampling (named by the plant file, or by --plant's).
-    std::string problem_file;
-    if (vm.count("problem")) {
-      problem_file = vm["problem"].as<std::string>();
-    } else if (vm.count("plant")) {
-      const std::string pfile = vm["plant"].as<std::string>();
-      const Archive pa = read_archive(pfile, Context::get());
-      if (pa.metadata.kind != ArtifactKind::plant) {
-        throw Error(fmt::format("{}: expected a plant model, found a file of kind {}", pfile, to_string(pa.metadata.kind)));
-      }
-      if (!pa.metadata.extra.contains("problem_file")) throw Error(fmt::format("give the problem file (--problem): {} does not name it", pfile), ErrorCategory::usage);
-      problem_file = pa.metadata.extra["problem_file"].get<std::string>();
-    } else if (c.provenance.contains("problem_file")) {
-      problem_file = c.provenance["problem_file"].get<std::string>();
-    } else {
-      throw Error(fmt::format("give the problem file (--problem): {} does not name it", cfile), ErrorCategory::usage);
-    }
-    Problem problem = load_problem(problem_file);
-    const std::size_t x1 = c.ncs.plant_state;
-    const Grid& xgrid = c.layout->slot(x1).grid;
+    const std::string problem_file = problem_file_for(vm, c, cfile);
+    const Problem problem = checked_problem(problem_file, c, nf);
+    const Grid& xgrid = c.layout->slot(c.ncs.plant_state).grid;
     const Grid& ugrid = c.layout->slot(c.input).grid;
-    if (!(problem.states == xgrid) || !(problem.inputs == ugrid)) {
-      throw Error(fmt::format("{} does not match the controller's plant: its {} grid differs", problem_file,
-                              problem.states == xgrid ? "input" : "state"));
-    }
-    const std::optional<double> tau = c.tau ? c.tau : nf.archive.metadata.tau;
-    if (tau && std::abs(*tau - problem.sampling.tau) > 1e-12 * std::max(1.0, *tau)) {
-      throw Error(fmt::format("{} does not match the controller's plant: tau {} (the model's: {})", problem_file,
-                              format_value(problem.sampling.tau), format_value(*tau)));
-    }
-    if (c.provenance.contains("nint")) problem.sampling.nint = c.provenance["nint"].get<int>();
+
+    // The simulated plant: the problem's ODE (--substeps: its own RK4 steps).
     const PluginRegistry registry(globals.plugin_search);
     Problem truth_problem = problem;
     if (vm.count("substeps")) {
@@ -264,91 +440,34 @@ class SimulateCommand final : public Command {
     const auto truth_plant = make_plant(truth_problem, registry);
     auto truth = truth_plant->evaluator();
 
-    // The initial state and input.
-    std::vector<double> x0;
-    if (vm.count("initial")) x0 = parse_numbers(vm["initial"].as<std::string>(), "--initial");
-    else if (c.provenance.contains("initial_state")) x0 = c.provenance["initial_state"].get<std::vector<double>>();
-    else if (problem.pipeline.initial_state) x0 = *problem.pipeline.initial_state;
-    else throw Error("give the initial state (--initial X0)", ErrorCategory::usage);
-    std::vector<double> u0;
-    if (c.provenance.contains("initial_input")) u0 = c.provenance["initial_input"].get<std::vector<double>>();
-    else if (problem.pipeline.initial_input) u0 = *problem.pipeline.initial_input;
-    else u0 = ugrid.values_of(std::vector<std::uint64_t>(ugrid.dimension(), 0));
-
-    ClosedLoop loop(c, nf.model, *truth, u0);
+    const std::vector<double> x0 = initial_state_of(vm, c, problem);
+    ClosedLoop loop(c, nf.model, *truth, initial_input_of(c, problem));
     const Element init = loop.initial_state(x0);
     const NcsStateCodec codec(c.layout, c.ncs);
-    const bool forced = vm["force"].as<bool>();
     if (!loop.in_domain(init)) {
-      if (!forced) {
-        throw Error(fmt::format("the initial state {} is outside the controller's domain (its NCS state {}); --force "
-                                "simulates anyway until the first violation",
-                                values_text(x0), state_text(codec, init)));
+      if (!vm["force"].as<bool>()) {
+        throw Error(
+            fmt::format("the initial state {} is outside the controller's domain (its NCS state {}); --force "
+                        "simulates anyway until the first violation",
+                        values_text(x0), state_text(codec, init)));
       }
-      log::warning(fmt::format("the initial state {} is outside the controller's domain: simulating until the first violation",
-                               values_text(x0)));
+      log::warning(
+          fmt::format("the initial state {} is outside the controller's domain: simulating until the first violation",
+                      values_text(x0)));
     }
 
-    // Options.
-    NetworkBounds bounds = network_bounds(c.ncs.delays, loop.semantics());
-    if (vm.count("loss-bound")) {
-      const std::string lb = vm["loss-bound"].as<std::string>();
-      if (lb == "none") {
-        bounds.sensor_losses = bounds.actuator_losses = -1;
-      } else {
-        const std::vector<double> v = parse_numbers(lb, "--loss-bound");
-        if (v.size() != 2 || v[0] < 0 || v[1] < 0 || v[0] != std::floor(v[0]) || v[1] != std::floor(v[1])) {
-          throw Error("--loss-bound: expected S,A (the most consecutive lost sensor and actuator packets) or none", ErrorCategory::usage);
-        }
-        bounds.sensor_losses = static_cast<int>(v[0]);
-        bounds.actuator_losses = static_cast<int>(v[1]);
-      }
-    }
-    const std::string kind = vm["delays"].as<std::string>();
-    DelayProfile profile;
-    std::vector<PacketDelays> trace;
-    if (kind == "max") profile = DelayProfile::max;
-    else if (kind == "uniform") profile = DelayProfile::uniform;
-    else if (kind == "trace") {
-      profile = DelayProfile::trace;
-      if (!vm.count("trace")) throw Error("--delays trace needs --trace FILE", ErrorCategory::usage);
-      trace = read_delay_trace(vm["trace"].as<std::string>(), bounds);
-    } else {
-      throw Error(fmt::format("--delays '{}': expected max, uniform or trace", kind), ErrorCategory::usage);
-    }
+    const NetworkBounds bounds = bounds_for(vm, c, loop);
+    const DelayChoice delays = delays_for(vm, bounds);
     const double dropouts = vm["dropouts"].as<double>();
-    if (!(dropouts >= 0 && dropouts <= 1)) throw Error(fmt::format("--dropouts {}: expected a probability in [0, 1]", dropouts), ErrorCategory::usage);
+    if (!(dropouts >= 0 && dropouts <= 1))
+      throw Error(fmt::format("--dropouts {}: expected a probability in [0, 1]", dropouts), ErrorCategory::usage);
     if (dropouts > 0 && bounds.sensor_losses == 0 && bounds.actuator_losses == 0) {
-      log::warning(fmt::format("rule '{}' covers no lost packets: --dropouts loses none unless --loss-bound allows it (beyond the model)",
-                               c.ncs.rule));
+      log::warning(fmt::format(
+          "rule '{}' covers no lost packets: --dropouts loses none unless --loss-bound allows it (beyond the model)",
+          c.ncs.rule));
     }
-    std::size_t ax = 0, ay = 1;
-    if (vm.count("project")) {
-      const std::vector<double> p = parse_numbers(vm["project"].as<std::string>(), "--project");
-      if (p.size() != 2 || p[0] < 0 || p[1] < 0 || p[0] != std::floor(p[0]) || p[1] != std::floor(p[1]) || p[0] == p[1]) {
-        throw Error("--project: expected two different axis indices I,J", ErrorCategory::usage);
-      }
-      ax = static_cast<std::size_t>(p[0]);
-      ay = static_cast<std::size_t>(p[1]);
-    }
-    if (ax >= xgrid.dimension() || ay >= xgrid.dimension()) {
-      if (vm.count("project") || xgrid.dimension() >= 2) {
-        throw Error(fmt::format("--project {},{}: the plant has {} state axes (0..{})", ax, ay, xgrid.dimension(), xgrid.dimension() - 1),
-                    ErrorCategory::usage);
-      }
-      ay = ax;  // 1-D plants: a degenerate picture
-    }
-    SimulationOptions o;
-    o.initial = x0;
-    o.policy = determinization_policy_from(vm["policy"].as<std::string>());
-    // Runs long enough for the goal to show: reach once, every target twice for visit_each, else 100 steps.
-    using Goal = Acceptance::Goal;
-    const Goal goal = c.acceptance.goal;
-    const bool live = goal == Goal::reach || goal == Goal::visit_each;
-    if (vm.count("until-visits")) o.until_visits = vm["until-visits"].as<std::size_t>();
-    else if (!vm.count("steps") && live) o.until_visits = goal == Goal::reach ? 1 : 2;
-    o.max_steps = vm.count("steps") ? vm["steps"].as<std::size_t>() : !live && !o.until_visits ? 100 : 10000;
-    if (goal == Goal::reach && !o.until_visits) o.until_visits = 1;
+    const auto [ax, ay] = picture_axes(vm, xgrid);
+    SimulationOptions o = run_options(vm, c, x0);
     const std::size_t runs = vm["runs"].as<std::size_t>();
     if (runs == 0) throw Error("--runs must be at least 1", ErrorCategory::usage);
     const std::uint64_t seed = vm["seed"].as<std::uint64_t>();
@@ -361,7 +480,7 @@ class SimulateCommand final : public Command {
     std::optional<std::size_t> first_violation;
     const bool progress = globals.progress && runs > 1 && ::isatty(2);  // a counter on a terminal only
     for (std::size_t r = 0; r < runs; ++r) {
-      Network net(bounds, profile, trace, dropouts, seed + r);
+      Network net(bounds, delays.profile, delays.trace, dropouts, seed + r);
       o.keep_steps = true;
       SimulationRun one = loop.run(o, net, (seed + r) * 0x9E3779B97F4A7C15ull + 1);
       if (one.violation && !first_violation) first_violation = r;
@@ -376,42 +495,25 @@ class SimulateCommand final : public Command {
 
     // Summary.
     const auto names = loop.target_names();
-    std::size_t total_steps = 0, violations = 0, min_steps = SIZE_MAX, max_steps = 0, mismatches = 0, lost_s = 0, lost_a = 0;
-    std::vector<std::size_t> min_visits(names.size(), SIZE_MAX), max_visits(names.size(), 0);
-    std::optional<double> min_distance;
-    for (const SimulationRun& r : results) {
-      const std::size_t steps = r.length;
-      total_steps += steps;
-      min_steps = std::min(min_steps, steps);
-      max_steps = std::max(max_steps, steps);
-      violations += r.violation ? 1 : 0;
-      mismatches += r.mismatches;
-      lost_s += r.lost_sensor;
-      lost_a += r.lost_actuator;
-      for (std::size_t t = 0; t < names.size(); ++t) {
-        min_visits[t] = std::min(min_visits[t], r.visits[t]);
-        max_visits[t] = std::max(max_visits[t], r.visits[t]);
-      }
-      if (r.min_obstacle_distance) min_distance = std::min(min_distance.value_or(*r.min_obstacle_distance), *r.min_obstacle_distance);
-    }
+    const Totals t = totals_of(results, names.size());
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     json visits = json::object(), visits_max = json::object();
-    for (std::size_t t = 0; t < names.size(); ++t) {
-      visits[names[t]] = min_visits[t];
-      visits_max[names[t]] = max_visits[t];
+    for (std::size_t i = 0; i < names.size(); ++i) {
+      visits[names[i]] = t.min_visits[i];
+      visits_max[names[i]] = t.max_visits[i];
     }
     json summary = {{"controller", cfile},
                     {"runs", runs},
-                    {"steps", total_steps},
-                    {"steps_per_run", {{"min", min_steps}, {"max", max_steps}}},
-                    {"violations", violations},
+                    {"steps", t.steps},
+                    {"steps_per_run", {{"min", t.min_steps}, {"max", t.max_steps}}},
+                    {"violations", t.violations},
                     {"visits", visits},
                     {"visits_max", visits_max},
-                    {"min_obstacle_distance", min_distance ? json(*min_distance) : json()},
-                    {"reconstruction_mismatches", mismatches},
-                    {"lost_packets", {{"sensor", lost_s}, {"actuator", lost_a}}},
+                    {"min_obstacle_distance", t.min_distance ? json(*t.min_distance) : json()},
+                    {"reconstruction_mismatches", t.mismatches},
+                    {"lost_packets", {{"sensor", t.lost_sensor}, {"actuator", t.lost_actuator}}},
                     {"initial", x0},
-                    {"delays", kind},
+                    {"delays", delays.kind},
                     {"dropouts", dropouts},
                     {"loss_bound", {{"sensor", bounds.sensor_losses}, {"actuator", bounds.actuator_losses}}},
                     {"policy", vm["policy"].as<std::string>()},
@@ -419,9 +521,13 @@ class SimulateCommand final : public Command {
                     {"trace", (dir / "trace.csv").string()},
                     {"picture", (dir / "run.svg").string()},
                     {"seconds", seconds}};
+    std::string violation_line;
     if (first_violation) {
       const SimulationRun& v = results[*first_violation];
-      summary["first_violation"] = {{"run", *first_violation}, {"step", v.violation->step}, {"what", v.violation->what}};
+      summary["first_violation"] = {
+          {"run", *first_violation}, {"step", v.violation->step}, {"what", v.violation->what}};
+      violation_line =
+          fmt::format("VIOLATION in run {} at step {}: {}\n", *first_violation, v.violation->step, v.violation->what);
     } else {
       summary["first_violation"] = nullptr;
     }
@@ -432,36 +538,18 @@ class SimulateCommand final : public Command {
                   xgrid.dimension());
       summary["violation_trace"] = (dir / fmt::format("violation-run-{}.csv", *first_violation)).string();
     }
-    const std::string title = fmt::format("{}: {} run{} from {}", fs::path(cfile).filename().string(), runs, runs == 1 ? "" : "s",
-                                          values_text(x0));
+    const std::string title = fmt::format("{}: {} run{} from {}", fs::path(cfile).filename().string(), runs,
+                                          runs == 1 ? "" : "s", values_text(x0));
     write_file_atomically(dir / "run.svg", [&](std::ostream& out) { out << run_svg(c, ax, ay, results, title); });
     write_file_atomically(dir / "summary.json", [&](std::ostream& out) { out << summary.dump(2) << '\n'; });
 
     if (globals.json) {
       std::cout << summary.dump(2) << '\n';
     } else if (globals.quiet) {
-      if (first_violation) {
-        const SimulationRun& v = results[*first_violation];
-        std::cout << fmt::format("VIOLATION in run {} at step {}: {}\n", *first_violation, v.violation->step, v.violation->what);
-      }
+      std::cout << violation_line;
     } else {
-      std::vector<std::vector<std::string>> rows = {
-          {"runs", std::to_string(runs)},
-          {"steps", runs == 1 ? std::to_string(total_steps) : fmt::format("{} ({} to {} per run)", total_steps, min_steps, max_steps)},
-          {"violations", std::to_string(violations)}};
-      for (std::size_t t = 0; t < names.size(); ++t) {
-        rows.push_back({"visits " + names[t], runs == 1 ? std::to_string(min_visits[t])
-                                                        : fmt::format("{} to {} per run", min_visits[t], max_visits[t])});
-      }
-      if (min_distance) rows.push_back({"obstacle distance", fmt::format("{:.3f} (minimum, to obstacle cells)", *min_distance)});
-      if (lost_s + lost_a) rows.push_back({"lost packets", fmt::format("{} sensor, {} actuator", lost_s, lost_a)});
-      if (mismatches) rows.push_back({"mismatches", fmt::format("{} predicted cells outside the abstraction", mismatches)});
-      rows.push_back({"seconds", fmt::format("{:.3f}", seconds)});
-      std::cout << "simulate\n" << table(rows);
-      if (first_violation) {
-        const SimulationRun& v = results[*first_violation];
-        std::cout << fmt::format("VIOLATION in run {} at step {}: {}\n", *first_violation, v.violation->step, v.violation->what);
-      }
+      print_table(t, runs, names, seconds);
+      std::cout << violation_line;
       std::cout << fmt::format("trace: {}\npicture: {}\n", (dir / "trace.csv").string(), (dir / "run.svg").string());
     }
     return first_violation ? exit_bad_input : exit_ok;

@@ -16,7 +16,9 @@ class SynthesizeCommand final : public Command {
  public:
   std::string_view name() const override { return "synthesize"; }
   std::string_view summary() const override { return "synthesize a controller for an NCS model and a specification"; }
-  std::string_view usage() const override { return "ncs.sense --spec NAME [--target SET ...] [--avoid SET ...] -o controller.sense"; }
+  std::string_view usage() const override {
+    return "ncs.sense --spec NAME [--target SET ...] [--avoid SET ...] -o controller.sense";
+  }
   std::string_view description() const override {
     return "Runs a specification plugin's fixed point on the NCS model (the controllable predecessor on the\n"
            "partitioned form) and writes the controller: every admissible action of every winning state,\n"
@@ -25,6 +27,7 @@ class SynthesizeCommand final : public Command {
   }
   void add_options(po::options_description& visible, po::options_description& hidden,
                    po::positional_options_description& positional) override {
+    // clang-format off
     visible.add_options()
         ("spec", po::value<std::string>()->required()->value_name("NAME"), "the specification plugin")
         ("target", po::value<std::vector<std::string>>()->composing()->value_name("SET"), "a target set (repeatable; one per mode for generalized_recurrence)")
@@ -34,6 +37,7 @@ class SynthesizeCommand final : public Command {
         ("initial-state", po::value<std::string>()->value_name("X0"),
          "check this plant state (with the model's initial input) against the domain; default: the model's initial state")
         ("output,o", po::value<std::string>()->required()->value_name("FILE"), "the controller to write");
+    // clang-format on
     hidden.add_options()("ncs", po::value<std::string>()->required(), "the NCS model");
     positional.add("ncs", 1);
   }
@@ -52,12 +56,14 @@ class SynthesizeCommand final : public Command {
     stage.avoid = many("avoid");
     if (vm.count("safe")) stage.safe = vm["safe"].as<std::string>();
     stage.spec_options = key_values(many("spec-option"), "--spec-option");
-    if (vm.count("initial-state")) stage.initial_state = parse_numbers(vm["initial-state"].as<std::string>(), "--initial-state");
+    if (vm.count("initial-state"))
+      stage.initial_state = parse_numbers(vm["initial-state"].as<std::string>(), "--initial-state");
     stage.output = vm["output"].as<std::string>();
     const PluginRegistry registry(globals.plugin_search);
     const nlohmann::json summary = run_synthesize(stage, registry);
-    print_summary(globals, summary,
-                  [&] { return fmt::format("{}: controller written to {}\n", program, stage.output) + synthesize_table(summary); });
+    print_summary(globals, summary, [&] {
+      return fmt::format("{}: controller written to {}\n", program, stage.output) + synthesize_table(summary);
+    });
     return exit_ok;
   }
 };

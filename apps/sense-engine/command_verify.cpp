@@ -31,7 +31,9 @@ std::string action_text(const Layout& layout, std::size_t input, const Element& 
 class VerifyCommand final : public Command {
  public:
   std::string_view name() const override { return "verify"; }
-  std::string_view summary() const override { return "check that a controller enforces its specification on an NCS model"; }
+  std::string_view summary() const override {
+    return "check that a controller enforces its specification on an NCS model";
+  }
   std::string_view usage() const override { return "controller.sense [ncs.sense] [options]"; }
   std::string_view description() const override {
     return "Explores the closed loop of the controller and the NCS model from every domain state and mode on\n"
@@ -58,7 +60,8 @@ class VerifyCommand final : public Command {
     } else if (const auto r = recorded_file(cf.controller.provenance, "ncs_file", cfile)) {
       nfile = *r;
     } else {
-      throw Error("give the NCS model: the controller does not name the file it was synthesized from", ErrorCategory::usage);
+      throw Error("give the NCS model: the controller does not name the file it was synthesized from",
+                  ErrorCategory::usage);
     }
     const NcsFile nf = read_ncs(nfile);
     const Controller c = rebase(cf.controller, nf.model.layout);
@@ -90,9 +93,10 @@ class VerifyCommand final : public Command {
       std::cout << fmt::format("{}: verified: {}\n", program, r.property)
                 << table({{"controller", cfile},
                           {"model", nfile},
-                          {"reachable", r.reachable.str() + " (state, mode) pairs" +
-                                            (r.history.empty() ? std::string()
-                                                               : fmt::format(" (history {} left out)", fmt::join(r.history, ", ")))},
+                          {"reachable",
+                           r.reachable.str() + " (state, mode) pairs" +
+                               (r.history.empty() ? std::string()
+                                                  : fmt::format(" (history {} left out)", fmt::join(r.history, ", ")))},
                           {"iterations", std::to_string(r.iterations)},
                           {"seconds", fmt::format("{:.3f}", r.seconds)}});
     } else {
@@ -123,10 +127,12 @@ class DeterminizeCommand final : public Command {
   }
   void add_options(po::options_description& visible, po::options_description& hidden,
                    po::positional_options_description& positional) override {
+    // clang-format off
     visible.add_options()
         ("policy", po::value<std::string>()->required()->value_name("P"), "first, last, min, max or random")
         ("seed", po::value<std::uint64_t>()->default_value(1)->value_name("S"), "seed of the random policy")
         ("output,o", po::value<std::string>()->required()->value_name("FILE"), "the controller to write");
+    // clang-format on
     hidden.add_options()("controller", po::value<std::string>()->required(), "the controller");
     positional.add("controller", 1);
   }
@@ -153,7 +159,8 @@ class DeterminizeCommand final : public Command {
       std::cout << fmt::format("{}: deterministic controller written to {}\n", program, output)
                 << table({{"policy", det.policy},
                           {"domain", det.domain_size().str() + " states"},
-                          {"BDD nodes", fmt::format("{} (from {})", j["bdd_nodes"].get<int>(), j["bdd_nodes_before"].get<int>())},
+                          {"BDD nodes",
+                           fmt::format("{} (from {})", j["bdd_nodes"].get<int>(), j["bdd_nodes_before"].get<int>())},
                           {"seconds", fmt::format("{:.3f}", j["seconds"].get<double>())}});
     }
     return exit_ok;

@@ -25,7 +25,8 @@ struct CoveragePicture {
   std::uint64_t cells = 0, free_cells = 0, winning_cells = 0;
   bool from_initial = false;  // winning = from the initial NCS state of each x0
 };
-CoveragePicture coverage_picture(const Controller& controller, std::size_t ax, std::size_t ay, std::optional<std::size_t> mode);
+CoveragePicture coverage_picture(const Controller& controller, std::size_t ax, std::size_t ay,
+                                 std::optional<std::size_t> mode);
 
 // "KEY=VALUE" options of --rule-option / --spec-option.
 std::map<std::string, OptionValue> key_values(const std::vector<std::string>& given, const char* option);

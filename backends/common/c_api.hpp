@@ -20,8 +20,10 @@ inline std::string c_header(const CodegenModel& m, const std::string& name, cons
   const std::string N = upper(name);
   std::string h = fmt::format("/* {}.h: the controller as C code (backend {}).\n", name, backend);
   h += commented(interface_lines(m, source), " *") + " */\n";
-  h += fmt::format("#ifndef {0}_H\n#define {0}_H\n\n#include <stdint.h>\n\n#ifdef __cplusplus\nextern \"C\" {{\n#endif\n\n", N);
-  h += fmt::format("#define {}_FIELDS {}        /* state slots a user gives (q flags folded in) */\n", N, m.fields.size());
+  h += fmt::format(
+      "#ifndef {0}_H\n#define {0}_H\n\n#include <stdint.h>\n\n#ifdef __cplusplus\nextern \"C\" {{\n#endif\n\n", N);
+  h += fmt::format("#define {}_FIELDS {}        /* state slots a user gives (q flags folded in) */\n", N,
+                   m.fields.size());
   h += fmt::format("#define {}_STATE_VALUES {}  /* their values, slot by slot, axis by axis */\n", N, m.state_values);
   h += fmt::format("#define {}_ACTION_VALUES {}\n", N, m.action_axes.size());
   h += fmt::format("#define {}_ACTIONS {}       /* flat action indices 0 .. {}_ACTIONS-1 */\n", N, m.action_points, N);
@@ -30,9 +32,11 @@ inline std::string c_header(const CodegenModel& m, const std::string& name, cons
                    m.mode_bits, N, m.action_bits);
   h += fmt::format("#define {}_WORDS {}         /* 32-bit words of the encoded state and mode */\n\n", N,
                    words_for(m.input_bits()));
-  h += fmt::format("/* Field i: its values start at {0}_FIELD_OFFSET[i]; {0}_FIELD_CAN_WAIT[i] != 0 if it may hold no\n"
-                   "   packet yet (q). The grid of state value j: {0}_STATE_FIRST[j] + {0}_STATE_ETA[j] * k,\n"
-                   "   k = 0 .. {0}_STATE_POINTS[j]-1; the same for the action. */\n", N);
+  h += fmt::format(
+      "/* Field i: its values start at {0}_FIELD_OFFSET[i]; {0}_FIELD_CAN_WAIT[i] != 0 if it may hold no\n"
+      "   packet yet (q). The grid of state value j: {0}_STATE_FIRST[j] + {0}_STATE_ETA[j] * k,\n"
+      "   k = 0 .. {0}_STATE_POINTS[j]-1; the same for the action. */\n",
+      N);
   h += fmt::format("extern const char* const {0}_FIELD_NAME[{0}_FIELDS];\n", N);
   h += fmt::format("extern const unsigned {0}_FIELD_OFFSET[{0}_FIELDS];\n", N);
   h += fmt::format("extern const unsigned char {0}_FIELD_CAN_WAIT[{0}_FIELDS];\n", N);
@@ -125,9 +129,10 @@ static int quantise(double v, double first, double eta, uint64_t points, uint64_
 )";
   bool any_wait = false;
   for (const CodegenField& f : m.fields) any_wait = any_wait || f.can_wait;
-  c += fmt::format("int {0}_encode(const double values[{1}_STATE_VALUES], const unsigned char waiting[{1}_FIELDS], {0}_state* out) {{\n"
-                   "  unsigned i;\n  uint64_t k = 0;\n  for (i = 0; i < {1}_WORDS; ++i) out->bits[i] = 0;\n",
-                   name, N);
+  c += fmt::format(
+      "int {0}_encode(const double values[{1}_STATE_VALUES], const unsigned char waiting[{1}_FIELDS], {0}_state* out) {{\n"
+      "  unsigned i;\n  uint64_t k = 0;\n  for (i = 0; i < {1}_WORDS; ++i) out->bits[i] = 0;\n",
+      name, N);
   if (!any_wait) c += "  (void)waiting;\n";
   for (std::size_t fi = 0; fi < m.fields.size(); ++fi) {
     const CodegenField& f = m.fields[fi];
@@ -135,22 +140,25 @@ static int quantise(double v, double first, double eta, uint64_t points, uint64_
     std::string body;
     for (std::size_t a = 0; a < s.axes.size(); ++a) {
       const std::size_t v = f.first_value + a;
-      body += fmt::format("{0}if (!quantise(values[{1}], {2}_STATE_FIRST[{1}], {2}_STATE_ETA[{1}], {2}_STATE_POINTS[{1}], &k)) return 0;\n"
-                          "{0}put_bits(out->bits, {3}u, {4}u, k);\n",
-                          f.can_wait ? "    " : "  ", v, N, s.axes[a].first_bit, s.axes[a].bits);
+      body += fmt::format(
+          "{0}if (!quantise(values[{1}], {2}_STATE_FIRST[{1}], {2}_STATE_ETA[{1}], {2}_STATE_POINTS[{1}], &k)) return 0;\n"
+          "{0}put_bits(out->bits, {3}u, {4}u, k);\n",
+          f.can_wait ? "    " : "  ", v, N, s.axes[a].first_bit, s.axes[a].bits);
     }
     if (f.can_wait) {
       const CodegenSlot& flag = m.slots[*s.flag];
-      c += fmt::format("  /* {}: may wait (flag {}) */\n  if (waiting[{}]) {{\n    put_bits(out->bits, {}u, 1u, 1u);\n  }} else {{\n{}  }}\n",
-                       s.name, flag.name, fi, flag.axes[0].first_bit, body);
+      c += fmt::format(
+          "  /* {}: may wait (flag {}) */\n  if (waiting[{}]) {{\n    put_bits(out->bits, {}u, 1u, 1u);\n  }} else {{\n{}  }}\n",
+          s.name, flag.name, fi, flag.axes[0].first_bit, body);
     } else {
       c += fmt::format("  /* {} */\n{}", s.name, body);
     }
   }
   c += "  return 1;\n}\n\n";
-  c += fmt::format("void {0}_decode_action(const uint64_t index[{1}_ACTION_VALUES], double action[{1}_ACTION_VALUES]) {{\n"
-                   "  unsigned i;\n  for (i = 0; i < {1}_ACTION_VALUES; ++i) action[i] = {1}_ACTION_ETA[i] * (double)index[i] + {1}_ACTION_FIRST[i];\n}}\n\n",
-                   name, N);
+  c += fmt::format(
+      "void {0}_decode_action(const uint64_t index[{1}_ACTION_VALUES], double action[{1}_ACTION_VALUES]) {{\n"
+      "  unsigned i;\n  for (i = 0; i < {1}_ACTION_VALUES; ++i) action[i] = {1}_ACTION_ETA[i] * (double)index[i] + {1}_ACTION_FIRST[i];\n}}\n\n",
+      name, N);
   c += fmt::format("void {}_init({}_controller* c) {{ c->mode = 0; }}\n\n", name, name);
   c += fmt::format(
       "int {0}_control({0}_controller* c, const double values[{1}_STATE_VALUES],\n"

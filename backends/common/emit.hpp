@@ -50,14 +50,16 @@ inline std::vector<std::string> interface_lines(const CodegenModel& m, const std
   for (const CodegenSlot& s : m.slots) {
     for (std::size_t a = 0; a < s.axes.size(); ++a) {
       const CodegenAxis& x = s.axes[a];
-      out.push_back(fmt::format("  bits {:>3}..{:<3} {}[{}]{}", x.first_bit, x.first_bit + static_cast<std::size_t>(x.bits) - 1,
-                                s.name, a, s.is_flag ? " (1: the flagged slot holds no packet yet, and cell 0)" : ""));
+      out.push_back(fmt::format("  bits {:>3}..{:<3} {}[{}]{}", x.first_bit,
+                                x.first_bit + static_cast<std::size_t>(x.bits) - 1, s.name, a,
+                                s.is_flag ? " (1: the flagged slot holds no packet yet, and cell 0)" : ""));
     }
   }
   if (m.dynamic()) {
     out.push_back(fmt::format("  bits {:>3}..{:<3} mode (0 .. {}), after the state bits", m.state_bits,
                               m.state_bits + m.mode_bits - 1, m.modes - 1));
-    for (std::size_t k = 0; k < m.modes; ++k) out.push_back(fmt::format("  mode {}: drives to {}", k, m.mode_targets[k]));
+    for (std::size_t k = 0; k < m.modes; ++k)
+      out.push_back(fmt::format("  mode {}: drives to {}", k, m.mode_targets[k]));
     out.push_back("Mode logic: in mode k at state s, if s advances k the mode becomes (k+1) mod K, then the new");
     out.push_back("mode's action; outside the domain nothing changes.");
   }

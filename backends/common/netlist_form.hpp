@@ -23,11 +23,14 @@ enum class NetlistForm { functions, table };
 inline constexpr std::size_t table_form_above = 20000;
 
 inline OptionSpec netlist_form_option() {
-  return {"form", OptionType::text, std::string("auto"),
+  return {"form",
+          OptionType::text,
+          std::string("auto"),
           fmt::format("functions (one per netlist node), table (a constant node table and a loop) or auto (a table "
                       "above {} nodes)",
                       table_form_above),
-          false};
+          false,
+          {"auto", "functions", "table"}};
 }
 
 inline NetlistForm netlist_form(const Options& options, const BooleanNetlist& net, const std::string& backend) {
@@ -41,8 +44,9 @@ inline NetlistForm netlist_form(const Options& options, const BooleanNetlist& ne
 
 // The form in words, for the generated README.
 inline std::string netlist_form_text(NetlistForm form, const BooleanNetlist& net) {
-  return form == NetlistForm::functions ? fmt::format("one function per node, {} nodes", net.nodes().size())
-                                        : fmt::format("a constant table of {} nodes and a loop that walks it", net.nodes().size());
+  return form == NetlistForm::functions
+      ? fmt::format("one function per node, {} nodes", net.nodes().size())
+      : fmt::format("a constant table of {} nodes and a loop that walks it", net.nodes().size());
 }
 
 // The node table as the initialiser of an array of 3 * max(1, nodes) unsigned
@@ -56,7 +60,8 @@ inline std::string node_table_initialiser(const BooleanNetlist& net) {
   out.reserve(n * 24);
   for (std::size_t i = 0; i < n; ++i) {
     const BooleanNetlist::Node& node = net.nodes()[i];
-    out += fmt::format("{}{}, {}, {}{}", i % 4 == 0 ? "  " : " ", node.input, node.low, node.high, i + 1 < n ? "," : "");
+    out +=
+        fmt::format("{}{}, {}, {}{}", i % 4 == 0 ? "  " : " ", node.input, node.low, node.high, i + 1 < n ? "," : "");
     if (i % 4 == 3 || i + 1 == n) out += '\n';
   }
   return out;

@@ -30,13 +30,15 @@ inline std::string remote_substitute(std::string text, const std::string& name) 
 }
 
 inline OptionSpec remote_capacity_option() {
-  return {"capacity", OptionType::integer, std::int64_t{1024}, "remote controller: how many consistent states it can track", false};
+  return {"capacity", OptionType::integer, std::int64_t{1024},
+          "remote controller: how many consistent states it can track", false};
 }
 
 inline std::size_t remote_capacity(const Options& options, const std::string& backend) {
   const std::int64_t c = options.integer("capacity");
   if (c < 1 || c > (std::int64_t{1} << 20)) {
-    throw Error(fmt::format("{}: option capacity must be between 1 and 1048576, not {}", backend, c), ErrorCategory::usage);
+    throw Error(fmt::format("{}: option capacity must be between 1 and 1048576, not {}", backend, c),
+                ErrorCategory::usage);
   }
   return static_cast<std::size_t>(c);
 }
@@ -45,28 +47,32 @@ inline std::size_t remote_capacity(const Options& options, const std::string& ba
 inline std::string remote_readme(const std::string& name, const std::string& backend) {
   const std::string ext = backend == "cpp" ? "cpp" : "c", hext = backend == "cpp" ? "hpp" : "h";
   std::string r = "## The remote controller\n\n";
-  r += fmt::format("`{0}_remote.{2}` / `{0}_remote.{1}` hold the complete remote controller: what runs on the controller's side\n"
-                   "of the network. Each sampling instant, hand it the measurement packets that arrived (with the instant\n"
-                   "each was taken at) and send the action it writes; it keeps the actions it sent and tracks the states of\n"
-                   "the NCS model consistent with what it received, so no part of the model has to be rebuilt by hand.\n\n",
-                   name, ext, hext);
+  r += fmt::format(
+      "`{0}_remote.{2}` / `{0}_remote.{1}` hold the complete remote controller: what runs on the controller's side\n"
+      "of the network. Each sampling instant, hand it the measurement packets that arrived (with the instant\n"
+      "each was taken at) and send the action it writes; it keeps the actions it sent and tracks the states of\n"
+      "the NCS model consistent with what it received, so no part of the model has to be rebuilt by hand.\n\n",
+      name, ext, hext);
   r += "```c\n";
-  r += fmt::format("#include \"{0}_remote.{1}\"\n\n"
-                   "{0}_remote controller;   /* large: keep it static or on the heap */\n"
-                   "{0}_remote_init(&controller, x0, u0);\n"
-                   "for (;;) {{                                  /* once per sampling period */\n"
-                   "  {0}_packet received[8];\n"
-                   "  unsigned n = receive_packets(received);  /* each: taken_at, state (and applied, with acks) */\n"
-                   "  double action[{2}_REMOTE_ACTION_VALUES];\n"
-                   "  if ({0}_remote_step(&controller, received, n, action) == {2}_REMOTE_ACTION) send_to_actuator(action);\n"
-                   "  else {{ /* cannot act: outside the domain, or the network or plant left the model: re-initialise */ }}\n"
-                   "}}\n",
-                   name, hext, upper(name));
+  r += fmt::format(
+      "#include \"{0}_remote.{1}\"\n\n"
+      "{0}_remote controller;   /* large: keep it static or on the heap */\n"
+      "{0}_remote_init(&controller, x0, u0);\n"
+      "for (;;) {{                                  /* once per sampling period */\n"
+      "  {0}_packet received[8];\n"
+      "  unsigned n = receive_packets(received);  /* each: taken_at, state (and applied, with acks) */\n"
+      "  double action[{2}_REMOTE_ACTION_VALUES];\n"
+      "  if ({0}_remote_step(&controller, received, n, action) == {2}_REMOTE_ACTION) send_to_actuator(action);\n"
+      "  else {{ /* cannot act: outside the domain, or the network or plant left the model: re-initialise */ }}\n"
+      "}}\n",
+      name, hext, upper(name));
   r += "```\n\n";
   return r;
 }
 
-inline std::size_t remote_words(const RemoteController& r) { return (r.input_bits() + 31) / 32 + (r.input_bits() == 0 ? 1 : 0); }
+inline std::size_t remote_words(const RemoteController& r) {
+  return (r.input_bits() + 31) / 32 + (r.input_bits() == 0 ? 1 : 0);
+}
 
 inline std::string remote_c_header(const RemoteController& r, const std::string& name, const std::string& source,
                                    std::size_t capacity) {
@@ -75,13 +81,16 @@ inline std::string remote_c_header(const RemoteController& r, const std::string&
   h += " * One call of @p@_remote_step per sampling instant, with the measurement packets received since\n"
        " * the last call: it tracks the states of the NCS model consistent with what it received and sent,\n"
        " * and writes an action admissible in every one of them (docs/codegen.md, \"The remote controller\").\n */\n";
-  h += "#ifndef @P@_REMOTE_H\n#define @P@_REMOTE_H\n\n#include <stdint.h>\n\n#ifdef __cplusplus\nextern \"C\" {\n#endif\n\n";
-  h += fmt::format("#define @P@_REMOTE_PLANT_VALUES {}   /* a measurement: the plant state, user units */\n", plant.axes.size());
+  h +=
+      "#ifndef @P@_REMOTE_H\n#define @P@_REMOTE_H\n\n#include <stdint.h>\n\n#ifdef __cplusplus\nextern \"C\" {\n#endif\n\n";
+  h += fmt::format("#define @P@_REMOTE_PLANT_VALUES {}   /* a measurement: the plant state, user units */\n",
+                   plant.axes.size());
   h += fmt::format("#define @P@_REMOTE_ACTION_VALUES {}\n", r.action_axes.size());
   h += fmt::format("#define @P@_REMOTE_CAPACITY {}         /* consistent states it can track */\n", capacity);
   h += fmt::format("#define @P@_REMOTE_WORDS {}\n", remote_words(r));
-  h += fmt::format("#define @P@_REMOTE_HISTORY {}          /* steps of sent actions and measurements it keeps */\n",
-                   std::max<std::size_t>(static_cast<std::size_t>(r.oldest_action), static_cast<std::size_t>(r.delays.sc_max)) + 1);
+  h += fmt::format(
+      "#define @P@_REMOTE_HISTORY {}          /* steps of sent actions and measurements it keeps */\n",
+      std::max<std::size_t>(static_cast<std::size_t>(r.oldest_action), static_cast<std::size_t>(r.delays.sc_max)) + 1);
   h += R"(
 /* What step returns. */
 #define @P@_REMOTE_ACTION 1         /* an action was written */
@@ -133,7 +142,8 @@ int @p@_remote_step(@p@_remote* r, const @p@_packet* received, unsigned count, d
 }
 
 inline std::string remote_c_source(const RemoteController& r, const std::string& name) {
-  std::string c = fmt::format("/* {0}_remote.c: generated by sense-engine codegen; do not edit. See {0}_remote.h. */\n", name);
+  std::string c =
+      fmt::format("/* {0}_remote.c: generated by sense-engine codegen; do not edit. See {0}_remote.h. */\n", name);
   c += "#include \"@p@_remote.h\"\n\n#include <math.h>\n#include <string.h>\n\n";
   auto list = [](const auto& values, auto format) {
     std::string s;
@@ -149,27 +159,34 @@ inline std::string remote_c_source(const RemoteController& r, const std::string&
     slot_axes.push_back(static_cast<unsigned>(s.axes.size()));
     axes.insert(axes.end(), s.axes.begin(), s.axes.end());
   }
-  c += fmt::format("#define R_SLOTS {}\n#define R_STATE_BITS {}u\n#define R_ACTION_BITS {}u\n#define R_FRESH_BITS {}u\n", r.slots.size(),
-                   r.state_bits, r.action_bits, r.fresh_bits);
-  c += fmt::format("#define R_MODES {}u\n#define R_ACTIONS {}u\n#define R_PLANT_SLOT {}u\n#define R_FRESHEST {}\n#define R_CLOSED {}\n\n",
-                   r.modes, r.action_points, r.plant_slot,
-                   r.semantics.measurement == ExecutionSemantics::MeasurementUse::freshest ? 1 : 0, r.closed ? 1 : 0);
+  c +=
+      fmt::format("#define R_SLOTS {}\n#define R_STATE_BITS {}u\n#define R_ACTION_BITS {}u\n#define R_FRESH_BITS {}u\n",
+                  r.slots.size(), r.state_bits, r.action_bits, r.fresh_bits);
+  c += fmt::format(
+      "#define R_MODES {}u\n#define R_ACTIONS {}u\n#define R_PLANT_SLOT {}u\n#define R_FRESHEST {}\n#define R_CLOSED {}\n\n",
+      r.modes, r.action_points, r.plant_slot,
+      r.semantics.measurement == ExecutionSemantics::MeasurementUse::freshest ? 1 : 0, r.closed ? 1 : 0);
   c += "static const unsigned R_SLOT_AXES[R_SLOTS] = " + list(slot_axes, num) + ";\n";
   c += "static const unsigned R_SLOT_FIRST[R_SLOTS] = " + list(slot_first, num) + ";\n";
-  c += "static const unsigned R_AXIS_BIT[] = " + list(axes, [](const CodegenAxis& a) { return std::to_string(a.first_bit); }) + ";\n";
-  c += "static const unsigned R_AXIS_BITS[] = " + list(axes, [](const CodegenAxis& a) { return std::to_string(a.bits); }) + ";\n";
+  c += "static const unsigned R_AXIS_BIT[] = " +
+      list(axes, [](const CodegenAxis& a) { return std::to_string(a.first_bit); }) + ";\n";
+  c += "static const unsigned R_AXIS_BITS[] = " +
+      list(axes, [](const CodegenAxis& a) { return std::to_string(a.bits); }) + ";\n";
   c += "static const uint64_t R_AXIS_POINTS[] = " +
-       list(axes, [](const CodegenAxis& a) { return fmt::format("UINT64_C({})", a.points); }) + ";\n";
-  c += "static const double R_AXIS_FIRST[] = " + list(axes, [](const CodegenAxis& a) { return c_double(a.first); }) + ";\n";
+      list(axes, [](const CodegenAxis& a) { return fmt::format("UINT64_C({})", a.points); }) + ";\n";
+  c += "static const double R_AXIS_FIRST[] = " + list(axes, [](const CodegenAxis& a) { return c_double(a.first); }) +
+      ";\n";
   c += "static const double R_AXIS_ETA[] = " + list(axes, [](const CodegenAxis& a) { return c_double(a.eta); }) + ";\n";
   c += "static const unsigned R_ACTION_BIT[] = " +
-       list(r.action_axes, [](const CodegenAxis& a) { return std::to_string(a.first_bit); }) + ";\n";
+      list(r.action_axes, [](const CodegenAxis& a) { return std::to_string(a.first_bit); }) + ";\n";
   c += "static const unsigned R_ACTION_AXIS_BITS[] = " +
-       list(r.action_axes, [](const CodegenAxis& a) { return std::to_string(a.bits); }) + ";\n";
+      list(r.action_axes, [](const CodegenAxis& a) { return std::to_string(a.bits); }) + ";\n";
   c += "static const uint64_t R_ACTION_POINTS[] = " +
-       list(r.action_axes, [](const CodegenAxis& a) { return fmt::format("UINT64_C({})", a.points); }) + ";\n";
-  c += "static const double R_ACTION_FIRST[] = " + list(r.action_axes, [](const CodegenAxis& a) { return c_double(a.first); }) + ";\n";
-  c += "static const double R_ACTION_ETA[] = " + list(r.action_axes, [](const CodegenAxis& a) { return c_double(a.eta); }) + ";\n";
+      list(r.action_axes, [](const CodegenAxis& a) { return fmt::format("UINT64_C({})", a.points); }) + ";\n";
+  c += "static const double R_ACTION_FIRST[] = " +
+      list(r.action_axes, [](const CodegenAxis& a) { return c_double(a.first); }) + ";\n";
+  c += "static const double R_ACTION_ETA[] = " +
+      list(r.action_axes, [](const CodegenAxis& a) { return c_double(a.eta); }) + ";\n";
   // Observations: kind (0 measurement, 1 its age, 2 a sent action, 3 an acknowledged one), slot, age, flag slot.
   std::vector<int> ok, os, oa, of;
   for (const RemoteObservation& o : r.observations) {
@@ -193,7 +210,8 @@ inline std::string remote_c_source(const RemoteController& r, const std::string&
     }
   }
   c += "static const int R_INIT_KIND[R_SLOTS] = " + list(ik, num) + ";\n";
-  c += "static const uint64_t R_INIT_CODE[] = " + list(icode, [](std::uint64_t v) { return fmt::format("UINT64_C({})", v); }) + ";\n";
+  c += "static const uint64_t R_INIT_CODE[] = " +
+      list(icode, [](std::uint64_t v) { return fmt::format("UINT64_C({})", v); }) + ";\n";
   std::vector<int> src, dst;
   for (const RemoteController::Shift& s : r.shift) {
     src.push_back(s.source ? static_cast<int>(*s.source) : -1);
@@ -211,10 +229,11 @@ inline std::string remote_c_source(const RemoteController& r, const std::string&
   c += "static const unsigned R_FRESH_SLOT[] = " + list(fs, num) + ";\n";
   c += "static const unsigned R_FRESH_BIT[] = " + list(fb, num) + ";\n";
   c += "static const uint32_t R_ACTION_ORDER[R_ACTIONS] = " + list(r.action_order, num) + ";\n";
-  c += fmt::format("\n/* The functions, as a table of {} if-then-else nodes (node i: NODES[3i] ? NODES[3i+2] : NODES[3i+1];\n"
-                   "   references 0 false, 1 true, r >= 2 node r-2). Inputs: the state's bits, the action's, the fresh\n"
-                   "   slots' next bits. */\nstatic const uint32_t R_NODES[{}] = {{\n{}}};\n",
-                   r.netlist.nodes().size(), node_table_entries(r.netlist), node_table_initialiser(r.netlist));
+  c += fmt::format(
+      "\n/* The functions, as a table of {} if-then-else nodes (node i: NODES[3i] ? NODES[3i+2] : NODES[3i+1];\n"
+      "   references 0 false, 1 true, r >= 2 node r-2). Inputs: the state's bits, the action's, the fresh\n"
+      "   slots' next bits. */\nstatic const uint32_t R_NODES[{}] = {{\n{}}};\n",
+      r.netlist.nodes().size(), node_table_entries(r.netlist), node_table_initialiser(r.netlist));
   c += "static const uint32_t R_PAIRS[R_MODES] = " + list(r.pairs, num) + ";\n";
   c += "static const uint32_t R_ADVANCE[R_MODES] = " + list(r.advance, num) + ";\n";
   c += fmt::format("#define R_DOMAIN {}u\n#define R_STEP {}u\n#define R_VALID {}u\n", r.domain, r.step, r.valid);

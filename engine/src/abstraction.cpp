@@ -104,7 +104,6 @@ struct FirstError {
   }
 };
 
-
 // The successor boxes of all threads, as the bulk constructions read them.
 struct BoxSource {
   std::vector<Chunk>& chunks;
@@ -118,7 +117,8 @@ struct BoxSource {
 // Fills keys[offset[t]..offset[t+1]) on thread t with `emit(chunk, out)` and
 // sorts the whole array (each thread its part, then merges).
 template <class Emit>
-std::vector<detail::Key> parallel_keys(const BoxSource& src, const std::vector<std::uint64_t>& offset, const Emit& emit) {
+std::vector<detail::Key> parallel_keys(const BoxSource& src, const std::vector<std::uint64_t>& offset,
+                                       const Emit& emit) {
   std::vector<detail::Key> keys(offset.back());
   std::vector<std::thread> pool;
   for (unsigned t = 0; t < src.threads; ++t) {
@@ -215,7 +215,8 @@ bdd build_by_bounds(const BoxSource& src, const Layout& plant, Context& context)
   b.slot("u", "U", {"input", false});
   const auto work = b.build(context);
   const std::size_t x = 0, l = 1, h = 2, u = 3;
-  const detail::SpaceCodec codec(*work, {{x, Copy::current}, {u, Copy::current}, {l, Copy::current}, {h, Copy::current}});
+  const detail::SpaceCodec codec(*work,
+                                 {{x, Copy::current}, {u, Copy::current}, {l, Copy::current}, {h, Copy::current}});
   require_key_width(codec);
   require_memory(static_cast<double>(src.pairs) * sizeof(detail::Key) * 1.5,
                  fmt::format("building the BDD of {} state-input pairs", src.pairs));
@@ -257,8 +258,9 @@ bdd build_by_bounds(const BoxSource& src, const Layout& plant, Context& context)
   // Onto the plant layout's variables: the relative order is the same, so the
   // renaming is a cheap relabelling.
   std::vector<int> from, to;
-  for (const auto& [wf, pf] : std::vector<std::pair<SlotRef, SlotRef>>{
-           {{x, Copy::current}, {0, Copy::current}}, {{x, Copy::next}, {0, Copy::next}}, {{u, Copy::current}, {1, Copy::current}}}) {
+  for (const auto& [wf, pf] : std::vector<std::pair<SlotRef, SlotRef>>{{{x, Copy::current}, {0, Copy::current}},
+                                                                       {{x, Copy::next}, {0, Copy::next}},
+                                                                       {{u, Copy::current}, {1, Copy::current}}}) {
     const auto a = work->vars(wf), c = plant.vars(pf);
     from.insert(from.end(), a.begin(), a.end());
     to.insert(to.end(), c.begin(), c.end());
@@ -297,9 +299,10 @@ std::shared_ptr<const Layout> plant_layout(const Grid& states, const Grid& input
   return b.build(context);
 }
 
-PlantAbstraction abstract_plant(const Plant& plant, const Grid& xg, const Grid& ug, const std::vector<bool>& removed,
-                                const AbstractionOptions& options, Context& context) {
-  const auto start = Clock::now();
+namespace {
+
+// The sizes abstract_plant can hold, checked before any work; the pairs' memory up front.
+void check_abstraction_sizes(const Plant& plant, const Grid& xg, const Grid& ug, const std::vector<bool>& removed) {
   const std::size_t d = xg.dimension(), m = ug.dimension();
   if (plant.state_dimension() != d) {
     throw Error(fmt::format("the plant has {} state dimensions, the state grid {}", plant.state_dimension(), d));
@@ -307,8 +310,10 @@ PlantAbstraction abstract_plant(const Plant& plant, const Grid& xg, const Grid& 
   if (plant.input_dimension() != m) {
     throw Error(fmt::format("the plant has {} input dimensions, the input grid {}", plant.input_dimension(), m));
   }
+  if (d > 16) throw Error("plants of more than 16 state dimensions are not supported", ErrorCategory::resource);
   for (const Axis& a : xg.axes()) {
-    if (a.points > UINT32_MAX) throw Error("state grid axes of more than 2^32 points are not supported", ErrorCategory::resource);
+    if (a.points > UINT32_MAX)
+      throw Error("state grid axes of more than 2^32 points are not supported", ErrorCategory::resource);
   }
   const std::uint64_t n_states = xg.points(), n_inputs = ug.points();
   if (n_inputs > UINT32_MAX) throw Error("more than 2^32 inputs are not supported", ErrorCategory::resource);
@@ -317,119 +322,164 @@ PlantAbstraction abstract_plant(const Plant& plant, const Grid& xg, const Grid& 
   require_memory(static_cast<double>(n_states) * static_cast<double>(n_inputs) * pair_bytes,
                  fmt::format("the successor boxes of {} states and {} inputs", n_states, n_inputs));
   if (removed.size() != n_states) throw Error("internal: obstacle mask of the wrong size", ErrorCategory::internal);
-  const std::uint64_t kept = static_cast<std::uint64_t>(std::count(removed.begin(), removed.end(), false));
+}
 
-  unsigned threads = options.threads ? options.threads : std::max(1u, std::thread::hardware_concurrency());
-  threads = static_cast<unsigned>(std::min<std::uint64_t>(threads, std::max<std::uint64_t>(1, n_states / 64)));
-
-  // Inputs in user units and the reached radius per input (as in SCOTS, the
-  // growth bound depends on r and u only).
-  std::vector<double> input_values(n_inputs * m), radius(n_inputs * d, 0.0);
-  {
-    std::vector<std::uint64_t> idx(m);
-    for (std::uint64_t a = 0; a < n_inputs; ++a) {
-      ug.unflat(a, idx);
-      for (std::size_t j = 0; j < m; ++j) input_values[a * m + j] = ug.axis(j).value(idx[j]);
-    }
-    if (!plant.deterministic()) {
-      auto eval = plant.evaluator();
-      std::vector<double> r0(d);
-      for (std::size_t i = 0; i < d; ++i) r0[i] = xg.axis(i).radius();
-      for (std::uint64_t a = 0; a < n_inputs; ++a) {
-        eval->radius_post(r0.data(), &input_values[a * m], &radius[a * d]);
-        for (std::size_t i = 0; i < d; ++i) {
-          if (!std::isfinite(radius[a * d + i]) || radius[a * d + i] < 0) {
-            throw Error(fmt::format("the plant's growth bound gives radius {} for input {}",
-                                    format_vector(&radius[a * d], d), format_vector(&input_values[a * m], m)));
-          }
-        }
+// Inputs in user units and the reached radius per input (as in SCOTS, the growth bound
+// depends on r and u only; zero for a deterministic plant).
+struct InputTable {
+  std::size_t d = 0, m = 0;  // state and input dimensions
+  std::uint64_t count = 0;
+  std::vector<double> values, radius;  // count × m, count × d
+};
+InputTable input_table(const Plant& plant, const Grid& xg, const Grid& ug) {
+  const std::size_t d = xg.dimension(), m = ug.dimension();
+  const std::uint64_t n_inputs = ug.points();
+  InputTable t{d, m, n_inputs, std::vector<double>(n_inputs * m), std::vector<double>(n_inputs * d, 0.0)};
+  std::vector<std::uint64_t> idx(m);
+  for (std::uint64_t a = 0; a < n_inputs; ++a) {
+    ug.unflat(a, idx);
+    for (std::size_t j = 0; j < m; ++j) t.values[a * m + j] = ug.axis(j).value(idx[j]);
+  }
+  if (plant.deterministic()) return t;
+  auto eval = plant.evaluator();
+  std::vector<double> r0(d);
+  for (std::size_t i = 0; i < d; ++i) r0[i] = xg.axis(i).radius();
+  for (std::uint64_t a = 0; a < n_inputs; ++a) {
+    eval->radius_post(r0.data(), &t.values[a * m], &t.radius[a * d]);
+    for (std::size_t i = 0; i < d; ++i) {
+      if (!std::isfinite(t.radius[a * d + i]) || t.radius[a * d + i] < 0) {
+        throw Error(fmt::format("the plant's growth bound gives radius {} for input {}",
+                                format_vector(&t.radius[a * d], d), format_vector(&t.values[a * m], m)));
       }
     }
   }
+  return t;
+}
 
-  std::unique_ptr<RemovedCounter> obstacles;
-  if (kept < n_states) obstacles = std::make_unique<RemovedCounter>(xg, removed);
+// The successor boxes of the states [begin, end) into one chunk; `done` counts the states
+// for the progress bar, and the work stops early once another thread failed.
+void boxes_of_range(const Plant& plant, const Grid& xg, const InputTable& inputs, const std::vector<bool>& removed,
+                    const RemovedCounter* obstacles, std::uint64_t begin, std::uint64_t end, Chunk& c,
+                    std::atomic<std::uint64_t>& done, const FirstError& first_error) {
+  const std::size_t d = inputs.d, m = inputs.m;
+  const std::uint64_t n_inputs = inputs.count;
+  auto eval = plant.evaluator();
+  std::vector<std::uint64_t> idx(d);
+  std::vector<double> x(d), next(d);
+  std::uint32_t lo[16], hi[16];
+  for (std::uint64_t s = begin; s < end; ++s) {
+    if ((s & 1023) == 0) {
+      if (first_error.failed) return;
+      done.fetch_add(std::min<std::uint64_t>(1024, end - s), std::memory_order_relaxed);
+    }
+    if (removed[s]) continue;
+    xg.unflat(s, idx);
+    for (std::size_t i = 0; i < d; ++i) x[i] = xg.axis(i).value(idx[i]);
+    for (std::uint64_t a = 0; a < n_inputs; ++a) {
+      const double* u = &inputs.values[a * m];
+      eval->post(x.data(), u, next.data());
+      const double* r = &inputs.radius[a * d];
+      bool inside = true;
+      std::uint64_t cells = 1;
+      for (std::size_t i = 0; i < d; ++i) {
+        if (!std::isfinite(next[i])) {
+          throw Error(fmt::format("the plant's dynamics give {} at state {} under input {}",
+                                  format_vector(next.data(), d), format_vector(x.data(), d), format_vector(u, m)));
+        }
+        const Axis& ax = xg.axis(i);
+        // SCOTS v0.2: lround((((x' -/+ r') -/+ z) - first)/eta), pair dropped outside the grid.
+        const long l = std::lround((((next[i] - r[i]) - ax.z) - ax.first) / ax.eta);
+        const long h = std::lround((((next[i] + r[i]) + ax.z) - ax.first) / ax.eta);
+        if (l < 0 || h >= static_cast<long>(ax.points) || h < l) {
+          inside = false;
+          break;
+        }
+        lo[i] = static_cast<std::uint32_t>(l);
+        hi[i] = static_cast<std::uint32_t>(h);
+        cells *= static_cast<std::uint64_t>(h - l + 1);
+      }
+      if (!inside) continue;
+      if (obstacles && obstacles->count(lo, hi) > 0) continue;  // the box touches a removed cell
+      c.states.push_back(s);
+      c.inputs.push_back(static_cast<std::uint32_t>(a));
+      c.boxes.insert(c.boxes.end(), lo, lo + d);
+      c.boxes.insert(c.boxes.end(), hi, hi + d);
+      c.transitions += cells;
+      if (cells != 1) c.deterministic = false;
+    }
+  }
+}
 
-  // Explicit part: successor boxes, threads over contiguous state ranges.
+// Explicit part: successor boxes, threads over contiguous state ranges, with a progress bar.
+std::vector<Chunk> successor_chunks(const Plant& plant, const Grid& xg, const InputTable& inputs,
+                                    const std::vector<bool>& removed, const RemovedCounter* obstacles, unsigned threads,
+                                    bool show_progress) {
+  const std::uint64_t n_states = xg.points();
   std::vector<Chunk> chunks(threads);
   std::atomic<std::uint64_t> done{0};
   FirstError first_error;
-  auto work = [&](unsigned t) {
-    try {
-      const std::uint64_t begin = n_states * t / threads, end = n_states * (t + 1) / threads;
-      Chunk& c = chunks[t];
-      auto eval = plant.evaluator();
-      std::vector<std::uint64_t> idx(d);
-      std::vector<double> x(d), next(d);
-      std::uint32_t lo[16], hi[16];
-      if (d > 16) throw Error("plants of more than 16 state dimensions are not supported", ErrorCategory::resource);
-      for (std::uint64_t s = begin; s < end; ++s) {
-        if ((s & 1023) == 0) {
-          if (first_error.failed) return;
-          done.fetch_add(std::min<std::uint64_t>(1024, end - s), std::memory_order_relaxed);
-        }
-        if (removed[s]) continue;
-        xg.unflat(s, idx);
-        for (std::size_t i = 0; i < d; ++i) x[i] = xg.axis(i).value(idx[i]);
-        for (std::uint64_t a = 0; a < n_inputs; ++a) {
-          const double* u = &input_values[a * m];
-          eval->post(x.data(), u, next.data());
-          const double* r = &radius[a * d];
-          bool inside = true;
-          std::uint64_t cells = 1;
-          for (std::size_t i = 0; i < d; ++i) {
-            if (!std::isfinite(next[i])) {
-              throw Error(fmt::format("the plant's dynamics give {} at state {} under input {}",
-                                      format_vector(next.data(), d), format_vector(x.data(), d), format_vector(u, m)));
-            }
-            const Axis& ax = xg.axis(i);
-            // SCOTS v0.2: lround((((x' -/+ r') -/+ z) - first)/eta), pair dropped outside the grid.
-            const long l = std::lround((((next[i] - r[i]) - ax.z) - ax.first) / ax.eta);
-            const long h = std::lround((((next[i] + r[i]) + ax.z) - ax.first) / ax.eta);
-            if (l < 0 || h >= static_cast<long>(ax.points) || h < l) {
-              inside = false;
-              break;
-            }
-            lo[i] = static_cast<std::uint32_t>(l);
-            hi[i] = static_cast<std::uint32_t>(h);
-            cells *= static_cast<std::uint64_t>(h - l + 1);
-          }
-          if (!inside) continue;
-          if (obstacles && obstacles->count(lo, hi) > 0) continue;  // the box touches a removed cell
-          c.states.push_back(s);
-          c.inputs.push_back(static_cast<std::uint32_t>(a));
-          c.boxes.insert(c.boxes.end(), lo, lo + d);
-          c.boxes.insert(c.boxes.end(), hi, hi + d);
-          c.transitions += cells;
-          if (cells != 1) c.deterministic = false;
-        }
+  detail::Progress progress("abstraction: successor boxes", n_states, show_progress);
+  std::mutex mutex;
+  std::condition_variable all_done;
+  unsigned finished = 0;
+  std::vector<std::thread> pool;
+  for (unsigned t = 0; t < threads; ++t) {
+    pool.emplace_back([&, t] {
+      try {
+        boxes_of_range(plant, xg, inputs, removed, obstacles, n_states * t / threads, n_states * (t + 1) / threads,
+                       chunks[t], done, first_error);
+      } catch (...) {
+        first_error.set(std::current_exception());
       }
-    } catch (...) {
-      first_error.set(std::current_exception());
-    }
-  };
-  {
-    detail::Progress progress("abstraction: successor boxes", n_states, options.progress);
-    std::mutex mutex;
-    std::condition_variable all_done;
-    unsigned finished = 0;
-    std::vector<std::thread> pool;
-    for (unsigned t = 0; t < threads; ++t) {
-      pool.emplace_back([&, t] {
-        work(t);
-        std::lock_guard lock(mutex);
-        if (++finished == threads) all_done.notify_one();
-      });
-    }
-    {
-      std::unique_lock lock(mutex);
-      while (!all_done.wait_for(lock, std::chrono::milliseconds(100), [&] { return finished == threads; })) {
-        progress.update(done.load());
-      }
-    }
-    for (std::thread& th : pool) th.join();
+      std::lock_guard lock(mutex);
+      if (++finished == threads) all_done.notify_one();
+    });
   }
+  {
+    std::unique_lock lock(mutex);
+    while (!all_done.wait_for(lock, std::chrono::milliseconds(100), [&] { return finished == threads; })) {
+      progress.update(done.load());
+    }
+  }
+  for (std::thread& th : pool) th.join();
   if (first_error.error) std::rethrow_exception(first_error.error);
+  return chunks;
+}
+
+// Every grid point but the removed ones.
+Set kept_states(const std::shared_ptr<const Layout>& layout, const Grid& xg, const std::vector<bool>& removed) {
+  Set all = Set::all(layout, {{0, Copy::current}});
+  if (std::find(removed.begin(), removed.end(), true) == removed.end()) return all;
+  const std::size_t d = xg.dimension();
+  const detail::SpaceCodec xcodec(*layout, {{0, Copy::current}});
+  std::vector<detail::Key> removed_keys;
+  std::vector<std::uint64_t> idx(d);
+  for (std::uint64_t s = 0; s < xg.points(); ++s) {
+    if (!removed[s]) continue;
+    xg.unflat(s, idx);
+    detail::Key k = 0;
+    for (std::size_t i = 0; i < d; ++i) k |= xcodec.key_part(i, idx[i]);
+    removed_keys.push_back(k);
+  }
+  std::sort(removed_keys.begin(), removed_keys.end());
+  return all - Set(layout, {{0, Copy::current}}, detail::build_from_sorted_keys(removed_keys, xcodec.sorted_vars()));
+}
+
+}  // namespace
+
+PlantAbstraction abstract_plant(const Plant& plant, const Grid& xg, const Grid& ug, const std::vector<bool>& removed,
+                                const AbstractionOptions& options, Context& context) {
+  const auto start = Clock::now();
+  check_abstraction_sizes(plant, xg, ug, removed);
+  const std::uint64_t n_states = xg.points(), n_inputs = ug.points();
+  const std::uint64_t kept = static_cast<std::uint64_t>(std::count(removed.begin(), removed.end(), false));
+  unsigned threads = options.threads ? options.threads : std::max(1u, std::thread::hardware_concurrency());
+  threads = static_cast<unsigned>(std::min<std::uint64_t>(threads, std::max<std::uint64_t>(1, n_states / 64)));
+
+  const InputTable inputs = input_table(plant, xg, ug);
+  std::unique_ptr<RemovedCounter> obstacles;
+  if (kept < n_states) obstacles = std::make_unique<RemovedCounter>(xg, removed);
+  std::vector<Chunk> chunks = successor_chunks(plant, xg, inputs, removed, obstacles.get(), threads, options.progress);
   const double seconds_explicit = since(start);
 
   // Bulk part: the relation BDD, directly in the plant layout's order.
@@ -452,23 +502,7 @@ PlantAbstraction abstract_plant(const Plant& plant, const Grid& xg, const Grid& 
   const bdd relation = method == BulkConstruction::bounds ? build_by_bounds(source, *layout, context)
                                                           : build_by_transitions(source, *layout);
   auto boxes = std::make_shared<PlantBoxes>(successor_boxes(chunks, xg, ug));
-
-  // The state set: every grid point but the removed ones.
-  Set state_set = Set::all(layout, {{0, Copy::current}});
-  if (kept < n_states) {
-    const detail::SpaceCodec xcodec(*layout, {{0, Copy::current}});
-    std::vector<detail::Key> removed_keys;
-    std::vector<std::uint64_t> idx(d);
-    for (std::uint64_t s = 0; s < n_states; ++s) {
-      if (!removed[s]) continue;
-      xg.unflat(s, idx);
-      detail::Key k = 0;
-      for (std::size_t i = 0; i < d; ++i) k |= xcodec.key_part(i, idx[i]);
-      removed_keys.push_back(k);
-    }
-    std::sort(removed_keys.begin(), removed_keys.end());
-    state_set = state_set - Set(layout, {{0, Copy::current}}, detail::build_from_sorted_keys(removed_keys, xcodec.sorted_vars()));
-  }
+  Set state_set = kept_states(layout, xg, removed);
 
   Relation transitions(layout, {0}, {1}, {0}, relation);
   AbstractionStats stats;

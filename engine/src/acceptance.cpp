@@ -43,14 +43,12 @@ Acceptance::Goal acceptance_goal_from(std::string_view name) {
 
 std::string Acceptance::property() const {
   switch (goal) {
-    case Goal::stay:
-      return "every run stays allowed";
-    case Goal::reach:
-      return "every run reaches the target, allowed until then";
+    case Goal::stay: return "every run stays allowed";
+    case Goal::reach: return "every run reaches the target, allowed until then";
     case Goal::visit_each:
-      return fmt::format("every run stays allowed and visits each of its {} target(s) infinitely often", targets.size());
-    case Goal::stay_eventually:
-      return "every run stays allowed and eventually in the target forever";
+      return fmt::format("every run stays allowed and visits each of its {} target(s) infinitely often",
+                         targets.size());
+    case Goal::stay_eventually: return "every run stays allowed and eventually in the target forever";
   }
   return "unknown";
 }

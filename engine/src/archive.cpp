@@ -28,9 +28,9 @@ using nlohmann::json;
 // the last 8 bytes.
 constexpr char magic[8] = {'\x89', 'S', 'N', 'S', '\r', '\n', '\x1a', '\n'};
 constexpr char end_marker[4] = {'E', 'N', 'D', '\n'};
-constexpr std::size_t header_size = 24;   // magic, version u32, flags u32, total length u64
-constexpr std::size_t trailer_size = 8;   // crc32 u32, end marker
-constexpr std::size_t node_size = 12;     // var position u32, low u32, high u32
+constexpr std::size_t header_size = 24;  // magic, version u32, flags u32, total length u64
+constexpr std::size_t trailer_size = 8;  // crc32 u32, end marker
+constexpr std::size_t node_size = 12;  // var position u32, low u32, high u32
 
 class Writer {
  public:
@@ -50,7 +50,8 @@ class Writer {
 
 class Reader {
  public:
-  Reader(std::string_view data, std::size_t offset, std::string_view source) : data_(data), pos_(offset), source_(source) {}
+  Reader(std::string_view data, std::size_t offset, std::string_view source)
+      : data_(data), pos_(offset), source_(source) {}
   std::uint32_t u32(const char* what) {
     need(4, what);
     std::uint32_t v = 0;
@@ -220,8 +221,8 @@ const Payload& Archive::at(std::string_view name) const {
 json grid_to_json(const Grid& grid) {
   json axes = json::array();
   for (const Axis& a : grid.axes()) {
-    axes.push_back({{"first", a.first}, {"eta", a.eta}, {"points", a.points}, {"bits", a.bits}, {"z", a.z},
-                    {"last", a.last()}});
+    axes.push_back(
+        {{"first", a.first}, {"eta", a.eta}, {"points", a.points}, {"bits", a.bits}, {"z", a.z}, {"last", a.last()}});
   }
   return {{"axes", axes}};
 }
@@ -316,7 +317,10 @@ std::string encode_archive(const Archive& archive) {
   return std::move(out);
 }
 
-Archive decode_archive(std::string_view data, std::string_view source, Context& context) {
+namespace {
+
+// The header and trailer: magic, version, flags, length, checksum. Returns the version.
+std::uint32_t check_envelope(std::string_view data, std::string_view source) {
   if (data.size() < sizeof magic || std::memcmp(data.data(), magic, sizeof magic) != 0) {
     if (data.size() < sizeof magic && !data.empty() && std::memcmp(data.data(), magic, data.size()) == 0) {
       throw Error(fmt::format("'{}' is truncated: {} bytes, not even a complete header", source, data.size()));
@@ -343,82 +347,95 @@ Archive decode_archive(std::string_view data, std::string_view source, Context& 
     throw Error(fmt::format("'{}' is corrupted: checksum mismatch", source));
   }
   if (version > archive_format_version) {
-    throw Error(fmt::format("'{}' has format version {}, written by a newer sense; this build reads format "
-                            "version {} and older",
-                            source, version, archive_format_version));
+    throw Error(
+        fmt::format("'{}' has format version {}, written by a newer sense; this build reads format "
+                    "version {} and older",
+                    source, version, archive_format_version));
   }
   if (version == 0 || flags != 0) throw Error(fmt::format("'{}' is corrupted: invalid version or flags", source));
+  return version;
+}
 
-  Reader r(body, header_size, source);
-  const std::uint64_t metadata_size = r.u64("the metadata length");
-  const std::string_view metadata_text = r.bytes(metadata_size, "the metadata");
-  Archive archive;
-  archive.format_version = version;
-  archive.source = std::string(source);
-  json j;
-  struct PayloadInfo {
-    std::string name;
-    Space space;
-    bool raw = false;
-  };
-  std::vector<PayloadInfo> payload_spaces;
-  std::vector<std::pair<std::string, std::uint64_t>> section_sizes;
+// What the metadata says the binary part holds.
+struct PayloadInfo {
+  std::string name;
+  Space space;
+  bool raw = false;
+};
+struct Contents {
+  std::vector<PayloadInfo> payloads;
+  std::vector<std::pair<std::string, std::uint64_t>> sections;
+};
+
+Metadata metadata_from_json(const json& j) {
+  Metadata m;
+  m.kind = artifact_kind_from(j.at("kind").get<std::string>());
+  m.tool_version = j.at("tool").get<std::string>();
+  m.created = j.at("created").get<std::string>();
+  if (!j.at("tau").is_null()) m.tau = j.at("tau").get<double>();
+  if (const json& d = j.at("delays"); d.is_array()) {
+    // Files before the one shape of delays: (N, M); ncs and controller files of time-varying
+    // models carry the ranges in their NCS description (ncs_model_from reads them there).
+    m.delays = checked_delay_bounds({d.at(0).get<int>(), d.at(0).get<int>()}, {d.at(1).get<int>(), d.at(1).get<int>()},
+                                    "delays");
+  } else if (!d.is_null()) {
+    m.delays = delay_bounds_from_json(d, "delays");
+  }
+  m.rule = j.at("rule").get<std::string>();
+  m.spec = j.at("spec").get<std::string>();
+  m.extra = j.at("extra");
+  return m;
+}
+
+// The layout a file describes; only the variable order the layout policy gives is accepted.
+std::shared_ptr<const Layout> layout_from_json(const json& lj, Context& context) {
+  LayoutBuilder builder;
+  for (const json& g : lj.at("grids")) builder.grid(g.at("name").get<std::string>(), grid_from_json(g));
+  for (const json& s : lj.at("slots")) {
+    builder.slot(s.at("name").get<std::string>(), s.at("grid").get<std::string>(),
+                 {s.at("group").get<std::string>(), s.at("primed").get<bool>()});
+  }
+  if (lj.contains("interleave")) {
+    for (const json& p : lj.at("interleave"))
+      builder.interleave(p.at(0).get<std::string>(), p.at(1).get<std::string>());
+  }
+  if (lj.contains("axis_order")) {
+    for (const json& p : lj.at("axis_order")) {
+      builder.axis_order(p.at(0).get<std::string>(), p.at(1).get<std::vector<std::size_t>>());
+    }
+  }
+  std::vector<Variable> stored;
+  std::map<std::string, std::size_t> slot_ids;
+  std::size_t index = 0;
+  for (const json& s : lj.at("slots")) slot_ids[s.at("name").get<std::string>()] = index++;
+  for (const json& v : lj.at("variables")) {
+    const auto it = slot_ids.find(v.at(0).get<std::string>());
+    if (it == slot_ids.end()) throw Error("variable of an unknown slot");
+    stored.push_back(
+        {it->second, v.at(1).get<std::size_t>(), v.at(2).get<int>(), v.at(3).get<int>() ? Copy::next : Copy::current});
+  }
+  // Files always store the order the layout policy gives; anything else is not ours.
+  if (stored != builder.order()) throw Error("the variable table does not match the layout");
+  return builder.build(context);
+}
+
+// The metadata into `archive` (its metadata and layout); what the binary part holds.
+Contents decode_metadata(std::string_view text, std::uint32_t version, std::string_view source, Context& context,
+                         Archive& archive) {
+  Contents contents;
   try {
-    j = json::parse(metadata_text);
-    Metadata& m = archive.metadata;
-    m.kind = artifact_kind_from(j.at("kind").get<std::string>());
-    m.tool_version = j.at("tool").get<std::string>();
-    m.created = j.at("created").get<std::string>();
-    if (!j.at("tau").is_null()) m.tau = j.at("tau").get<double>();
-    if (const json& d = j.at("delays"); d.is_array()) {
-      // Files before the one shape of delays: (N, M); ncs and controller files of time-varying
-      // models carry the ranges in their NCS description (ncs_model_from reads them there).
-      m.delays = checked_delay_bounds({d.at(0).get<int>(), d.at(0).get<int>()}, {d.at(1).get<int>(), d.at(1).get<int>()}, "delays");
-    } else if (!d.is_null()) {
-      m.delays = delay_bounds_from_json(d, "delays");
-    }
-    m.rule = j.at("rule").get<std::string>();
-    m.spec = j.at("spec").get<std::string>();
-    m.extra = j.at("extra");
-
-    const json& lj = j.at("layout");
-    LayoutBuilder builder;
-    for (const json& g : lj.at("grids")) builder.grid(g.at("name").get<std::string>(), grid_from_json(g));
-    for (const json& s : lj.at("slots")) {
-      builder.slot(s.at("name").get<std::string>(), s.at("grid").get<std::string>(),
-                   {s.at("group").get<std::string>(), s.at("primed").get<bool>()});
-    }
-    if (lj.contains("interleave")) {
-      for (const json& p : lj.at("interleave")) builder.interleave(p.at(0).get<std::string>(), p.at(1).get<std::string>());
-    }
-    if (lj.contains("axis_order")) {
-      for (const json& p : lj.at("axis_order")) {
-        builder.axis_order(p.at(0).get<std::string>(), p.at(1).get<std::vector<std::size_t>>());
-      }
-    }
-    std::vector<Variable> stored;
-    std::map<std::string, std::size_t> slot_ids;
-    std::size_t index = 0;
-    for (const json& s : lj.at("slots")) slot_ids[s.at("name").get<std::string>()] = index++;
-    for (const json& v : lj.at("variables")) {
-      const auto it = slot_ids.find(v.at(0).get<std::string>());
-      if (it == slot_ids.end()) throw Error("variable of an unknown slot");
-      stored.push_back({it->second, v.at(1).get<std::size_t>(), v.at(2).get<int>(),
-                        v.at(3).get<int>() ? Copy::next : Copy::current});
-    }
-    if (stored != builder.order()) {
-      // Files always store the order the layout policy gives; anything else is not ours.
-      throw Error("the variable table does not match the layout");
-    }
-    archive.layout = builder.build(context);
+    const json j = json::parse(text);
+    archive.metadata = metadata_from_json(j);
+    archive.layout = layout_from_json(j.at("layout"), context);
     for (const json& p : j.at("payloads")) {
       Space space;
       for (const json& ref : p.at("space")) space.push_back(parse_ref(*archive.layout, ref.get<std::string>(), source));
-      payload_spaces.push_back({p.at("name").get<std::string>(), std::move(space), p.value("raw", false)});
+      contents.payloads.push_back({p.at("name").get<std::string>(), std::move(space), p.value("raw", false)});
     }
     if (j.contains("sections")) {
       if (version < 2) throw Error("sections in a version-1 file");
-      for (const json& s : j.at("sections")) section_sizes.emplace_back(s.at("name").get<std::string>(), s.at("bytes").get<std::uint64_t>());
+      for (const json& s : j.at("sections"))
+        contents.sections.emplace_back(s.at("name").get<std::string>(), s.at("bytes").get<std::uint64_t>());
     }
   } catch (const nlohmann::json::exception& e) {
     throw Error(fmt::format("'{}' is corrupted: malformed metadata ({})", source, e.what()));
@@ -426,110 +443,153 @@ Archive decode_archive(std::string_view data, std::string_view source, Context& 
     if (e.category() == ErrorCategory::resource) throw;
     throw Error(fmt::format("'{}' is corrupted: invalid metadata ({})", source, e.what()));
   }
+  return contents;
+}
 
-  const Layout& layout = *archive.layout;
+// The variables' levels in BuDDy's order, and whether they are the file's order (the engine
+// never reorders, but check).
+struct Levels {
+  std::vector<unsigned> of;
+  bool in_order = true;
+};
+Levels levels_of(const Layout& layout) {
+  Levels l;
+  const std::size_t n = layout.variables().size();
+  l.of.resize(n);
+  for (std::size_t v = 0; v < n; ++v) {
+    l.of[v] = static_cast<unsigned>(bdd_var2level(layout.variable(v)));
+    l.in_order = l.in_order && (v == 0 || l.of[v] > l.of[v - 1]);
+  }
+  return l;
+}
+
+// One payload's node table, checked node by node, as a BDD.
+bdd read_payload(Reader& r, const Layout& layout, const PayloadInfo& info, const Levels& levels,
+                 std::string_view source) {
   const std::size_t variable_count = layout.variables().size();
-  const std::uint32_t payload_count = r.u32("the payload count");
-  if (payload_count != payload_spaces.size()) {
-    throw Error(fmt::format("'{}' is corrupted: {} payloads stored, {} described", source, payload_count,
-                            payload_spaces.size()));
-  }
-  std::vector<unsigned> level(variable_count);
-  bool in_order = true;  // the file's order is the table's (the engine never reorders, but check)
-  for (std::size_t v = 0; v < variable_count; ++v) {
-    level[v] = static_cast<unsigned>(bdd_var2level(layout.variable(v)));
-    in_order = in_order && (v == 0 || level[v] > level[v - 1]);
-  }
-  for (const auto& [name, space, raw] : payload_spaces) {
-    std::vector<bool> allowed(variable_count, false);
-    for (int v : layout.vars(space)) allowed[static_cast<std::size_t>(v - layout.first_variable())] = true;
-    const std::uint64_t nodes = r.u64("a payload's node count");
-    const std::uint32_t root = r.u32("a payload's root");
-    r.need(nodes * node_size, "a payload's node table");
-    if (root >= nodes + 2) throw Error(fmt::format("'{}' is corrupted: invalid root of payload '{}'", source, name));
-    std::vector<std::uint32_t> position_of(static_cast<std::size_t>(nodes) + 2, static_cast<std::uint32_t>(variable_count));
-    struct Node {
-      std::uint32_t var, low, high;
-    };
-    auto read_node = [&](std::uint64_t i) {
-      const Node n{r.u32("a node"), r.u32("a node"), r.u32("a node")};
-      const std::uint64_t self = i + 2;
-      // Children come first and lie strictly below their parent in the order.
-      if (n.var >= variable_count || !allowed[n.var] || n.low >= self || n.high >= self || n.low == n.high ||
-          position_of[n.low] <= n.var || position_of[n.high] <= n.var) {
-        throw Error(fmt::format("'{}' is corrupted: invalid node {} in payload '{}'", source, i, name));
-      }
-      position_of[self] = n.var;
-      return n;
-    };
-    // Room for the nodes first: a collection half-way would find nothing to
-    // free. With room, the nodes go straight into BuDDy's table on raw
-    // indices, without a handle, a reference or an operator-cache lookup per
-    // node (detail/buddy_internals.hpp): the two-robots controller (5.4 M
-    // nodes) reads in about half the time.
-    Context::get().reserve_nodes(static_cast<std::size_t>(nodes) + 2);
-    bdd function;
-    if (in_order && static_cast<std::uint64_t>(bdd_getallocnum() - bdd_getnodenum()) >= nodes + 2) {
-      // The nodes made here are unreferenced until adopt(): a collection in between would free
-      // them. With a free node per node none can run; the collection counter proves it.
-      const std::size_t collections = Context::get().stats().gc_count;
-      std::vector<int> id(static_cast<std::size_t>(nodes) + 2);
-      id[1] = 1;
-      for (std::uint64_t i = 0; i < nodes; ++i) {
-        const Node n = read_node(i);
-        id[i + 2] = bdd_makenode(level[n.var], id[n.low], id[n.high]);
-      }
-      if (Context::get().stats().gc_count != collections) {
-        throw Error("internal: a garbage collection ran while a payload's unreferenced nodes were built",
-                    ErrorCategory::internal);
-      }
-      function = detail::adopt(id[root]);
-    } else {
-      std::vector<bdd> built;
-      built.reserve(static_cast<std::size_t>(nodes) + 2);
-      built.push_back(bddfalse);
-      built.push_back(bddtrue);
-      for (std::uint64_t i = 0; i < nodes; ++i) {
-        const Node n = read_node(i);
-        built.push_back(bdd_ite(bdd_ithvar(layout.variable(n.var)), built[n.high], built[n.low]));
-      }
-      function = built[root];
+  std::vector<bool> allowed(variable_count, false);
+  for (int v : layout.vars(info.space)) allowed[static_cast<std::size_t>(v - layout.first_variable())] = true;
+  const std::uint64_t nodes = r.u64("a payload's node count");
+  const std::uint32_t root = r.u32("a payload's root");
+  r.need(nodes * node_size, "a payload's node table");
+  if (root >= nodes + 2) throw Error(fmt::format("'{}' is corrupted: invalid root of payload '{}'", source, info.name));
+  std::vector<std::uint32_t> position_of(static_cast<std::size_t>(nodes) + 2,
+                                         static_cast<std::uint32_t>(variable_count));
+  struct Node {
+    std::uint32_t var, low, high;
+  };
+  auto read_node = [&](std::uint64_t i) {
+    const Node n{r.u32("a node"), r.u32("a node"), r.u32("a node")};
+    const std::uint64_t self = i + 2;
+    // Children come first and lie strictly below their parent in the order.
+    if (n.var >= variable_count || !allowed[n.var] || n.low >= self || n.high >= self || n.low == n.high ||
+        position_of[n.low] <= n.var || position_of[n.high] <= n.var) {
+      throw Error(fmt::format("'{}' is corrupted: invalid node {} in payload '{}'", source, i, info.name));
     }
-    if (raw) {
-      archive.payloads.push_back({name, Set::raw(archive.layout, space, function)});
-    } else if (auto set = Set::of_valid_codes(archive.layout, space, function)) {
-      archive.payloads.push_back({name, std::move(*set)});
-    } else {
-      throw Error(fmt::format("'{}' is corrupted: payload '{}' holds codes beyond its grids", source, name));
+    position_of[self] = n.var;
+    return n;
+  };
+  // Room for the nodes first: a collection half-way would find nothing to
+  // free. With room, the nodes go straight into BuDDy's table on raw
+  // indices, without a handle, a reference or an operator-cache lookup per
+  // node (detail/buddy_internals.hpp): the two-robots controller (5.4 M
+  // nodes) reads in about half the time.
+  Context::get().reserve_nodes(static_cast<std::size_t>(nodes) + 2);
+  if (levels.in_order && static_cast<std::uint64_t>(bdd_getallocnum() - bdd_getnodenum()) >= nodes + 2) {
+    // The nodes made here are unreferenced until adopt(): a collection in between would free
+    // them. With a free node per node none can run; the collection counter proves it.
+    const std::size_t collections = Context::get().stats().gc_count;
+    std::vector<int> id(static_cast<std::size_t>(nodes) + 2);
+    id[1] = 1;
+    for (std::uint64_t i = 0; i < nodes; ++i) {
+      const Node n = read_node(i);
+      id[i + 2] = bdd_makenode(levels.of[n.var], id[n.low], id[n.high]);
     }
+    if (Context::get().stats().gc_count != collections) {
+      throw Error("internal: a garbage collection ran while a payload's unreferenced nodes were built",
+                  ErrorCategory::internal);
+    }
+    return detail::adopt(id[root]);
   }
-  if (version >= 2 && r.position() != body.size()) {
+  std::vector<bdd> built;
+  built.reserve(static_cast<std::size_t>(nodes) + 2);
+  built.push_back(bddfalse);
+  built.push_back(bddtrue);
+  for (std::uint64_t i = 0; i < nodes; ++i) {
+    const Node n = read_node(i);
+    built.push_back(bdd_ite(bdd_ithvar(layout.variable(n.var)), built[n.high], built[n.low]));
+  }
+  return built[root];
+}
+
+// The opaque sections after the payloads (format version 2).
+void read_sections(Reader& r, std::size_t body_size, std::uint32_t version, const Contents& contents,
+                   std::string_view source, Archive& archive) {
+  if (version >= 2 && r.position() != body_size) {
     const std::uint32_t section_count = r.u32("the section count");
-    if (section_count != section_sizes.size()) {
-      throw Error(fmt::format("'{}' is corrupted: {} sections stored, {} described", source, section_count, section_sizes.size()));
+    if (section_count != contents.sections.size()) {
+      throw Error(fmt::format("'{}' is corrupted: {} sections stored, {} described", source, section_count,
+                              contents.sections.size()));
     }
-    for (const auto& [name, size] : section_sizes) {
-      if (r.u64("a section's length") != size) throw Error(fmt::format("'{}' is corrupted: section '{}' has another length than described", source, name));
+    for (const auto& [name, size] : contents.sections) {
+      if (r.u64("a section's length") != size)
+        throw Error(fmt::format("'{}' is corrupted: section '{}' has another length than described", source, name));
       archive.sections.push_back({name, std::string(r.bytes(size, "a section"))});
     }
-  } else if (!section_sizes.empty()) {
+  } else if (!contents.sections.empty()) {
     throw Error(fmt::format("'{}' is truncated: its sections are missing", source));
   }
+}
+
+}  // namespace
+
+Archive decode_archive(std::string_view data, std::string_view source, Context& context) {
+  const std::uint32_t version = check_envelope(data, source);
+  const std::string_view body = data.substr(0, data.size() - trailer_size);
+  Reader r(body, header_size, source);
+  const std::uint64_t metadata_size = r.u64("the metadata length");
+  const std::string_view metadata_text = r.bytes(metadata_size, "the metadata");
+  Archive archive;
+  archive.format_version = version;
+  archive.source = std::string(source);
+  const Contents contents = decode_metadata(metadata_text, version, source, context, archive);
+
+  const Layout& layout = *archive.layout;
+  const std::uint32_t payload_count = r.u32("the payload count");
+  if (payload_count != contents.payloads.size()) {
+    throw Error(fmt::format("'{}' is corrupted: {} payloads stored, {} described", source, payload_count,
+                            contents.payloads.size()));
+  }
+  const Levels levels = levels_of(layout);
+  for (const PayloadInfo& info : contents.payloads) {
+    const bdd function = read_payload(r, layout, info, levels, source);
+    if (info.raw) {
+      archive.payloads.push_back({info.name, Set::raw(archive.layout, info.space, function)});
+    } else if (auto set = Set::of_valid_codes(archive.layout, info.space, function)) {
+      archive.payloads.push_back({info.name, std::move(*set)});
+    } else {
+      throw Error(fmt::format("'{}' is corrupted: payload '{}' holds codes beyond its grids", source, info.name));
+    }
+  }
+  read_sections(r, body.size(), version, contents, source, archive);
   if (r.position() != body.size()) {
-    throw Error(fmt::format("'{}' is corrupted: {} unexpected bytes after the payloads", source, body.size() - r.position()));
+    throw Error(
+        fmt::format("'{}' is corrupted: {} unexpected bytes after the payloads", source, body.size() - r.position()));
   }
   return archive;
 }
 
 void write_archive(const std::filesystem::path& path, const Archive& archive) {
   const std::string bytes = encode_archive(archive);
-  write_file_atomically(path, [&](std::ostream& out) { out.write(bytes.data(), static_cast<std::streamsize>(bytes.size())); });
+  write_file_atomically(
+      path, [&](std::ostream& out) { out.write(bytes.data(), static_cast<std::streamsize>(bytes.size())); });
 }
 
 Archive read_archive(const std::filesystem::path& path, Context& context) {
   std::error_code ec;
   if (!std::filesystem::exists(path, ec)) throw Error(fmt::format("'{}' does not exist", path.string()));
-  if (std::filesystem::is_directory(path, ec)) throw Error(fmt::format("'{}' is a directory, not a sense file", path.string()));
+  if (std::filesystem::is_directory(path, ec))
+    throw Error(fmt::format("'{}' is a directory, not a sense file", path.string()));
   std::ifstream in(path, std::ios::binary);
   if (!in) throw Error(fmt::format("cannot open '{}': {}", path.string(), std::strerror(errno)));
   std::string data((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());

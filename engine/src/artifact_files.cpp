@@ -29,11 +29,13 @@ ControllerFile read_controller(const std::string& path) {
   }
 }
 
-std::optional<std::string> recorded_file(const nlohmann::json& provenance, const char* key, const std::string& artifact) {
+std::optional<std::string> recorded_file(const nlohmann::json& provenance, const char* key,
+                                         const std::string& artifact) {
   if (!provenance.contains(key) || !provenance[key].is_string()) return std::nullopt;
   const std::string path = provenance[key].get<std::string>();
   if (std::filesystem::exists(path)) return path;
-  const std::filesystem::path near = std::filesystem::path(artifact).parent_path() / std::filesystem::path(path).filename();
+  const std::filesystem::path near = std::filesystem::path(artifact).parent_path() /
+      std::filesystem::path(path).filename();
   if (std::filesystem::exists(near)) return near.string();
   return path;  // reading it will say that it is missing
 }

@@ -33,7 +33,8 @@ struct TemporaryFile {
 
 void write_file_atomically(const std::filesystem::path& path, const std::function<void(std::ostream&)>& write) {
   const std::filesystem::path target = path.empty() ? path : std::filesystem::absolute(path);
-  if (target.empty() || target.filename().empty()) throw Error(fmt::format("cannot write '{}': not a file name", path.string()));
+  if (target.empty() || target.filename().empty())
+    throw Error(fmt::format("cannot write '{}': not a file name", path.string()));
   std::error_code ec;
   if (std::filesystem::is_directory(target, ec)) {
     throw Error(fmt::format("cannot write '{}': it is a directory", path.string()));

@@ -86,8 +86,9 @@ CodegenModel make_codegen_model(const Controller& controller, DeterminizationPol
     for (std::size_t i = 0; i < controller.state.size(); ++i) {
       if (controller.state[i].slot == slot) return i;
     }
-    throw Error(fmt::format("internal: slot {} of the controller's structure is outside its state", layout.slot(slot).name),
-                ErrorCategory::internal);
+    throw Error(
+        fmt::format("internal: slot {} of the controller's structure is outside its state", layout.slot(slot).name),
+        ErrorCategory::internal);
   };
   for (const SlotDeclaration& d : controller.ncs.slots) {
     if (d.role != SlotRole::packet_flag) continue;

@@ -22,7 +22,8 @@ class ElementSampler {
   Element draw(std::mt19937_64& rng) const {
     Element e;
     // Sets hold valid codes only, so every draw decodes.
-    if (!codec_.decode(sampler_.sample(rng), e)) throw Error("internal: sampled an invalid code", ErrorCategory::internal);
+    if (!codec_.decode(sampler_.sample(rng), e))
+      throw Error("internal: sampled an invalid code", ErrorCategory::internal);
     return e;
   }
 
@@ -47,7 +48,8 @@ std::vector<Element> outside_states(const CodegenModel& m, std::size_t count, st
     std::vector<std::size_t> offset;
     for (const CodegenSlot& s : m.slots) {
       offset.push_back(e.size());
-      for (const CodegenAxis& a : s.axes) e.push_back(std::uniform_int_distribution<std::uint64_t>(0, a.points - 1)(rng));
+      for (const CodegenAxis& a : s.axes)
+        e.push_back(std::uniform_int_distribution<std::uint64_t>(0, a.points - 1)(rng));
     }
     for (std::size_t i = 0; i < m.slots.size(); ++i) {
       if (m.slots[i].flag && e[offset[*m.slots[i].flag]] == 1) {
@@ -149,7 +151,8 @@ std::vector<CodegenStep> codegen_mode_sequence(const CodegenModel& m, std::size_
     step.valid = true;
     step.mode_after = moving ? (mode + 1) % K : mode;
     const std::vector<Element> a = det.actions(step.state, step.mode_after);
-    if (a.size() != 1) throw Error("internal: the determinised controller has no single action", ErrorCategory::internal);
+    if (a.size() != 1)
+      throw Error("internal: the determinised controller has no single action", ErrorCategory::internal);
     step.action = a[0];
     mode = step.mode_after;
     out.push_back(std::move(step));
@@ -167,7 +170,8 @@ std::size_t write_expected_actions(const CodegenModel& m, std::ostream& out, std
   const int index_bytes = max_points <= 0x100 ? 1 : max_points <= 0x10000 ? 2 : max_points <= 0x100000000ull ? 4 : 8;
   const std::size_t n_fields = m.fields.size();
   const std::size_t mask_bytes = static_cast<std::size_t>((m.action_points + 7) / 8);
-  out << fmt::format("sense-expected 1 {} {} {} {} {}\n", m.modes, n_fields, m.state_values, index_bytes, m.action_points);
+  out << fmt::format("sense-expected 1 {} {} {} {} {}\n", m.modes, n_fields, m.state_values, index_bytes,
+                     m.action_points);
   const std::size_t n_state = state_axes(m);
   std::vector<std::size_t> slot_offset;
   {
@@ -176,7 +180,8 @@ std::size_t write_expected_actions(const CodegenModel& m, std::ostream& out, std
   }
   std::size_t records = 0;
   std::string record;
-  auto emit = [&](std::size_t mode, bool advance, bool valid, const Element& state, const std::vector<std::uint64_t>& actions) {
+  auto emit = [&](std::size_t mode, bool advance, bool valid, const Element& state,
+                  const std::vector<std::uint64_t>& actions) {
     record.clear();
     record.push_back(static_cast<char>(mode));
     record.push_back(static_cast<char>((advance ? 1 : 0) | (valid ? 2 : 0)));
@@ -184,7 +189,8 @@ std::size_t write_expected_actions(const CodegenModel& m, std::ostream& out, std
     std::string indices;
     for (std::size_t f = 0; f < n_fields; ++f) {
       const CodegenSlot& s = m.slots[m.fields[f].slot];
-      if (s.flag && state[slot_offset[*s.flag]] == 1) waiting[f / 8] = static_cast<char>(waiting[f / 8] | (1 << (f % 8)));
+      if (s.flag && state[slot_offset[*s.flag]] == 1)
+        waiting[f / 8] = static_cast<char>(waiting[f / 8] | (1 << (f % 8)));
       for (std::size_t a = 0; a < s.axes.size(); ++a) {
         const std::uint64_t k = state[slot_offset[m.fields[f].slot] + a];
         for (int b = 0; b < index_bytes; ++b) indices.push_back(static_cast<char>((k >> (8 * b)) & 0xff));
@@ -230,7 +236,8 @@ std::size_t write_expected_actions(const CodegenModel& m, std::ostream& out, std
 
 namespace sense {
 
-void for_each_decision(const CodegenModel& m, const std::function<void(std::size_t, const Element&, const Element&)>& visit) {
+void for_each_decision(const CodegenModel& m,
+                       const std::function<void(std::size_t, const Element&, const Element&)>& visit) {
   const Controller& det = *m.deterministic;
   const std::size_t n_state = state_axes(m);
   Element state, action;

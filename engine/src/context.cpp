@@ -14,7 +14,6 @@
 #include <climits>
 #include <memory>
 
-
 namespace sense {
 namespace {
 
@@ -47,8 +46,8 @@ void on_bdd_gc(int pre, bddGbcStat* stat) {
   if (pre) return;
   ++gc_count;
   if (verbose_gc && stat) {
-    log::detail(fmt::format("BDD garbage collection #{}: {} of {} nodes free, {} ms total", stat->num,
-                            stat->freenodes, stat->nodes, stat->sumtime * 1000 / CLOCKS_PER_SEC));
+    log::detail(fmt::format("BDD garbage collection #{}: {} of {} nodes free, {} ms total", stat->num, stat->freenodes,
+                            stat->nodes, stat->sumtime * 1000 / CLOCKS_PER_SEC));
   }
 }
 

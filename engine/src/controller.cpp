@@ -22,13 +22,15 @@ Space Controller::pair_space() const {
 }
 
 std::size_t Controller::effective_mode(const Element& s, std::size_t mode) const {
-  if (mode >= modes.size()) throw Error(fmt::format("mode {} does not exist (the controller has {})", mode, modes.size()));
+  if (mode >= modes.size())
+    throw Error(fmt::format("mode {} does not exist (the controller has {})", mode, modes.size()));
   const Set advance(layout, state, modes[mode].advance & domain);
   return advance.contains(s) ? (mode + 1) % modes.size() : mode;
 }
 
 std::vector<Element> Controller::actions(const Element& s, std::size_t mode) const {
-  if (mode >= modes.size()) throw Error(fmt::format("mode {} does not exist (the controller has {})", mode, modes.size()));
+  if (mode >= modes.size())
+    throw Error(fmt::format("mode {} does not exist (the controller has {})", mode, modes.size()));
   const bdd at = Set::point(layout, state, s).function() & domain;
   const bdd inputs = bdd_exist(modes[mode].pairs & at, layout->cube(state));
   return Set(layout, {{input, Copy::current}}, inputs).elements();
@@ -61,19 +63,22 @@ Archive controller_archive(const Controller& c) {
     return n;
   };
   const Acceptance& sp = c.acceptance;
-  a.metadata.extra["controller"] = {
-      {"modes", modes},
-      {"policy", c.policy},
-      {"acceptance",
-       {{"goal", to_string(sp.goal)}, {"targets", names(sp.targets)}, {"avoid", names(sp.avoid)},
-        {"safe", sp.safe ? nlohmann::json(sp.safe->first) : nlohmann::json()}}}};
+  a.metadata.extra["controller"] = {{"modes", modes},
+                                    {"policy", c.policy},
+                                    {"acceptance",
+                                     {{"goal", to_string(sp.goal)},
+                                      {"targets", names(sp.targets)},
+                                      {"avoid", names(sp.avoid)},
+                                      {"safe", sp.safe ? nlohmann::json(sp.safe->first) : nlohmann::json()}}}};
   a.payloads.push_back({"domain", Set(c.layout, c.state, c.domain)});
   for (std::size_t k = 0; k < c.modes.size(); ++k) {
     a.payloads.push_back({mode_payload(k), Set(c.layout, c.pair_space(), c.modes[k].pairs)});
     a.payloads.push_back({advance_payload(k), Set(c.layout, c.state, c.modes[k].advance)});
   }
-  for (std::size_t i = 0; i < sp.targets.size(); ++i) a.payloads.push_back({fmt::format("target:{}", i), sp.targets[i].second});
-  for (std::size_t i = 0; i < sp.avoid.size(); ++i) a.payloads.push_back({fmt::format("avoid:{}", i), sp.avoid[i].second});
+  for (std::size_t i = 0; i < sp.targets.size(); ++i)
+    a.payloads.push_back({fmt::format("target:{}", i), sp.targets[i].second});
+  for (std::size_t i = 0; i < sp.avoid.size(); ++i)
+    a.payloads.push_back({fmt::format("avoid:{}", i), sp.avoid[i].second});
   if (sp.safe) a.payloads.push_back({"safe", sp.safe->second});
   for (const auto& [name, set] : c.sets) a.payloads.push_back({"set:" + name, set});
   return a;
@@ -81,7 +86,8 @@ Archive controller_archive(const Controller& c) {
 
 Controller controller_from(const Archive& a) {
   if (a.metadata.kind != ArtifactKind::controller) {
-    throw Error(fmt::format("expected a controller (kind controller), got a file of kind {}", to_string(a.metadata.kind)));
+    throw Error(
+        fmt::format("expected a controller (kind controller), got a file of kind {}", to_string(a.metadata.kind)));
   }
   Controller c;
   c.layout = a.layout;
@@ -162,7 +168,8 @@ DeterminizationPolicy determinization_policy_from(std::string_view name) {
   if (name == "min") return DeterminizationPolicy::min;
   if (name == "max") return DeterminizationPolicy::max;
   if (name == "random") return DeterminizationPolicy::random;
-  throw Error(fmt::format("unknown determinisation policy '{}' (first, last, min, max, random)", name), ErrorCategory::usage);
+  throw Error(fmt::format("unknown determinisation policy '{}' (first, last, min, max, random)", name),
+              ErrorCategory::usage);
 }
 
 std::string_view to_string(DeterminizationPolicy p) {
@@ -212,9 +219,10 @@ bdd random_choice(const Controller& c, const bdd& pairs, std::mt19937_64& rng) {
   const detail::SpaceCodec codec(*c.layout, c.pair_space());
   const std::vector<int>& vars = codec.sorted_vars();
   if (vars.size() > 128) {
-    throw Error(fmt::format("random determinisation enumerates the controller and supports up to 128 BDD variables of "
-                            "state and action (this one has {}); use first, last, min or max",
-                            vars.size()));
+    throw Error(
+        fmt::format("random determinisation enumerates the controller and supports up to 128 BDD variables of "
+                    "state and action (this one has {}); use first, last, min or max",
+                    vars.size()));
   }
   const Count n = Set(c.layout, c.pair_space(), pairs).count();
   const double count = n.convert_to<double>();

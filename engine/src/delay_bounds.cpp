@@ -13,7 +13,8 @@ int whole(std::string_view t, std::string_view text, std::string_view what) {
   int v = 0;
   const auto [end, ec] = std::from_chars(t.data(), t.data() + t.size(), v);
   if (t.empty() || ec != std::errc() || end != t.data() + t.size()) {
-    throw Error(fmt::format("{} '{}': expected N or MIN:MAX (whole sampling periods)", what, text), ErrorCategory::usage);
+    throw Error(fmt::format("{} '{}': expected N or MIN:MAX (whole sampling periods)", what, text),
+                ErrorCategory::usage);
   }
   return v;
 }
@@ -23,9 +24,11 @@ int whole(std::string_view t, std::string_view text, std::string_view what) {
 DelayBounds checked_delay_bounds(std::pair<int, int> sc, std::pair<int, int> ca, std::string_view what) {
   const DelayBounds d{sc.first, sc.second, ca.first, ca.second};
   if (d.sc_min < 1 || d.ca_min < 1) {
-    throw Error(fmt::format("{} {}: every bound must be at least 1 (one slot is the plant's own step)", what, to_string(d)));
+    throw Error(
+        fmt::format("{} {}: every bound must be at least 1 (one slot is the plant's own step)", what, to_string(d)));
   }
-  if (d.sc_min > d.sc_max || d.ca_min > d.ca_max) throw Error(fmt::format("{} {}: a minimum exceeds its maximum", what, to_string(d)));
+  if (d.sc_min > d.sc_max || d.ca_min > d.ca_max)
+    throw Error(fmt::format("{} {}: a minimum exceeds its maximum", what, to_string(d)));
   return d;
 }
 
@@ -44,8 +47,8 @@ DelayBounds parse_delay_bounds(std::string_view text, std::string_view what) {
     throw Error(fmt::format("{} '{}': expected N,M or Nmin:Nmax,Mmin:Mmax (whole sampling periods)", what, text),
                 ErrorCategory::usage);
   }
-  return checked_delay_bounds(parse_delay_range(text.substr(0, comma), what), parse_delay_range(text.substr(comma + 1), what),
-                              what);
+  return checked_delay_bounds(parse_delay_range(text.substr(0, comma), what),
+                              parse_delay_range(text.substr(comma + 1), what), what);
 }
 
 std::string to_string(const DelayBounds& d) {
@@ -53,9 +56,7 @@ std::string to_string(const DelayBounds& d) {
   return range(d.sc_min, d.sc_max) + "," + range(d.ca_min, d.ca_max);
 }
 
-nlohmann::json to_json(const DelayBounds& d) {
-  return {{"sc", {d.sc_min, d.sc_max}}, {"ca", {d.ca_min, d.ca_max}}};
-}
+nlohmann::json to_json(const DelayBounds& d) { return {{"sc", {d.sc_min, d.sc_max}}, {"ca", {d.ca_min, d.ca_max}}}; }
 
 DelayBounds delay_bounds_from_json(const nlohmann::json& j, std::string_view what) {
   auto range = [&](const char* key) -> std::pair<int, int> {

@@ -12,12 +12,9 @@ BddError::~BddError() = default;
 int exit_code_for(ErrorCategory category) noexcept {
   switch (category) {
     case ErrorCategory::input:
-    case ErrorCategory::resource:
-      return 1;
-    case ErrorCategory::usage:
-      return 2;
-    case ErrorCategory::internal:
-      return 3;
+    case ErrorCategory::resource: return 1;
+    case ErrorCategory::usage: return 2;
+    case ErrorCategory::internal: return 3;
   }
   return 3;
 }

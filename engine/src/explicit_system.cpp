@@ -109,7 +109,8 @@ Relation ExplicitSystem::to_relation(std::shared_ptr<const Layout> layout, std::
   const Slot& fs = layout->slot(from);
   const Slot& ls = layout->slot(label);
   const Slot& ts = layout->slot(to);
-  if (fs.grid != ts.grid) throw Error("explicit system: source and target slots need the same grid", ErrorCategory::internal);
+  if (fs.grid != ts.grid)
+    throw Error("explicit system: source and target slots need the same grid", ErrorCategory::internal);
   if (fs.grid.points() != states_ || ls.grid.points() != inputs_) {
     throw Error(fmt::format("explicit system of {} states and {} inputs does not fit slots of {} and {} points",
                             states_, inputs_, fs.grid.points(), ls.grid.points()),
@@ -179,8 +180,8 @@ ExplicitSystem ExplicitSystem::from_relation(const Relation& relation) {
   Element e;
   detail::for_each_minterm(relation.function(), codec.sorted_vars(), [&](const std::vector<std::uint8_t>& bits) {
     if (codec.decode(bits, e)) {
-      transitions.push_back({fs.grid.flat({e.data(), dx}), ls.grid.flat({e.data() + dx, du}),
-                             fs.grid.flat({e.data() + dx + du, dx})});
+      transitions.push_back(
+          {fs.grid.flat({e.data(), dx}), ls.grid.flat({e.data() + dx, du}), fs.grid.flat({e.data() + dx + du, dx})});
     }
     return true;
   });

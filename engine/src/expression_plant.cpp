@@ -26,7 +26,7 @@ class ExpressionPlant final : public Plant {
     return out + "), growth bound: " + spec_.growth;
   }
   void configure(const PlantSettings& settings, const Options&) override { sampling_ = settings; }
-  std::unique_ptr<PlantEvaluator> evaluator() const override;
+  std::unique_ptr<PlantEvaluator> make_evaluator() const override;
 
   const ExpressionPlantSpec& spec() const { return spec_; }
   std::size_t d() const { return d_; }
@@ -43,8 +43,7 @@ class ExpressionPlant final : public Plant {
 
 class ExpressionEvaluator final : public PlantEvaluator {
  public:
-  explicit ExpressionEvaluator(const ExpressionPlant& p)
-      : p_(p), x_(p.d(), 0.0), u_(p.m(), 0.0), r_(p.d(), 0.0) {
+  explicit ExpressionEvaluator(const ExpressionPlant& p) : p_(p), x_(p.d(), 0.0), u_(p.m(), 0.0), r_(p.d(), 0.0) {
     const auto& s = p.spec();
     setup(dynamics_, join(s.dynamics), "dynamics", true);
     if (s.growth == "radius") setup(growth_, join(s.radius), "radius", false);
@@ -147,7 +146,7 @@ class ExpressionEvaluator final : public PlantEvaluator {
   mu::Parser dynamics_, growth_;
 };
 
-std::unique_ptr<PlantEvaluator> ExpressionPlant::evaluator() const {
+std::unique_ptr<PlantEvaluator> ExpressionPlant::make_evaluator() const {
   return std::make_unique<ExpressionEvaluator>(*this);
 }
 
@@ -194,18 +193,22 @@ std::shared_ptr<Plant> make_expression_plant(const ExpressionPlantSpec& spec, st
     }
   } else if (spec.growth == "matrix") {
     if (spec.matrix.size() != d) {
-      throw Error(fmt::format("{}: plant.matrix has {} rows, the state grid {} dimensions", where, spec.matrix.size(), d));
+      throw Error(
+          fmt::format("{}: plant.matrix has {} rows, the state grid {} dimensions", where, spec.matrix.size(), d));
     }
     for (std::size_t i = 0; i < d; ++i) {
       if (spec.matrix[i].size() != d) {
-        throw Error(fmt::format("{}: plant.matrix row {} has {} entries, expected {}", where, i, spec.matrix[i].size(), d));
+        throw Error(
+            fmt::format("{}: plant.matrix row {} has {} entries, expected {}", where, i, spec.matrix[i].size(), d));
       }
       for (std::size_t k = 0; k < d; ++k) {
-        check_expression(spec.matrix[i][k], fmt::format("{}: plant.matrix[{}][{}]", where, i, k), d, m, spec, false, false);
+        check_expression(spec.matrix[i][k], fmt::format("{}: plant.matrix[{}][{}]", where, i, k), d, m, spec, false,
+                         false);
       }
     }
   } else if (spec.growth != "none") {
-    throw Error(fmt::format("{}: plant.growth must be \"none\", \"radius\" or \"matrix\" (got \"{}\")", where, spec.growth));
+    throw Error(
+        fmt::format("{}: plant.growth must be \"none\", \"radius\" or \"matrix\" (got \"{}\")", where, spec.growth));
   }
   return std::make_shared<ExpressionPlant>(spec, d, m, sampling, where);
 }

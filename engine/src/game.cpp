@@ -38,8 +38,7 @@ std::vector<std::size_t> history_slots(const NcsModel& m) {
   for (std::size_t s : m.state) {
     if (contains(m.fresh, s)) continue;
     const SlotRef ref{s, Copy::current};
-    if (!in_step.count(s) ||
-        (bdd_exist(m.step, m.layout->cube({ref})) & m.layout->valid(ref)) == m.step) {
+    if (!in_step.count(s) || (bdd_exist(m.step, m.layout->cube({ref})) & m.layout->valid(ref)) == m.step) {
       h.push_back(s);
     }
   }
@@ -59,15 +58,18 @@ std::vector<std::size_t> history_slots(const NcsModel& m) {
 
 Game::Game(const NcsModel& model, bool reduce) : model_(model) {
   if (model.raw_codes) {
-    throw Error("synthesis needs a model over grid points; a SENSE-compatible (raw-code) model only reproduces "
-                "SENSE's counts (expand without compat = \"sense\")");
+    throw Error(
+        "synthesis needs a model over grid points; a SENSE-compatible (raw-code) model only reproduces "
+        "SENSE's counts (expand without compat = \"sense\")");
   }
   std::vector<std::size_t> h;
   if (reduce && model.closed) h = history_slots(model);
   reduced_ = !h.empty();
   for (std::size_t s : model.state) {
-    if (contains(h, s)) history_.push_back({s, Copy::current});
-    else state_space_.push_back({s, Copy::current});
+    if (contains(h, s))
+      history_.push_back({s, Copy::current});
+    else
+      state_space_.push_back({s, Copy::current});
   }
   pair_space_ = state_space_;
   pair_space_.push_back({model.input, Copy::current});
@@ -122,13 +124,14 @@ Game::Game(const NcsModel& model, bool reduce) : model_(model) {
     Space with_fresh = pair_space_;
     for (std::size_t f : model.fresh) with_fresh.push_back({f, Copy::next});
     deterministic_ = count_assignments(step_, model.layout->vars(with_fresh)) ==
-                     count_assignments(step_pairs, model.layout->vars(pair_space_));
+        count_assignments(step_pairs, model.layout->vars(pair_space_));
   }
   if (reduced_) {
     std::string names;
     for (const SlotRef& r : history_) names += (names.empty() ? "" : ", ") + model.layout->slot(r.slot).name;
-    log::detail(fmt::format("synthesis on the slots that drive the future: history ({}) left out, {} of {} BDD variables",
-                            names, model.layout->vars(pair_space_).size(), model.layout->vars(model.pair_space()).size()));
+    log::detail(
+        fmt::format("synthesis on the slots that drive the future: history ({}) left out, {} of {} BDD variables",
+                    names, model.layout->vars(pair_space_).size(), model.layout->vars(model.pair_space()).size()));
   }
 }
 
@@ -155,8 +158,8 @@ bdd Game::pre_within(const bdd& z, const bdd& care) const {
   const bdd restricted = step_ & care;  // implication from false is true: the ∀ skips the states outside care
   // Deterministic: the one successor lies in z; a relational product (∃) instead of the ∀.
   const bdd out = deterministic_
-                      ? care & valid_ & bdd_appex(restricted, to_successor_.apply(z), bddop_and, fresh_cube_)
-                      : enabled_ & care & bdd_appall(restricted, to_successor_.apply(z), bddop_imp, fresh_cube_);
+      ? care & valid_ & bdd_appex(restricted, to_successor_.apply(z), bddop_and, fresh_cube_)
+      : enabled_ & care & bdd_appall(restricted, to_successor_.apply(z), bddop_imp, fresh_cube_);
   ++pre_calls_;
   pre_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return out;
@@ -184,10 +187,11 @@ bdd Game::on_arena(const bdd& f, const char* what) const {
   if (expand(projected) == (f & expand(bddtrue))) return projected;
   std::string names;
   for (const SlotRef& r : history_) names += (names.empty() ? "" : ", ") + model_.layout->slot(r.slot).name;
-  throw Error(fmt::format("{} reads the history slots ({}) beyond what the model's valid states say, but the game "
-                          "iterates without them: build sets with Game::lift, Game::valid and the fixed points' "
-                          "results, or play a game built with reduce = false (docs/writing-a-spec.md)",
-                          what, names));
+  throw Error(
+      fmt::format("{} reads the history slots ({}) beyond what the model's valid states say, but the game "
+                  "iterates without them: build sets with Game::lift, Game::valid and the fixed points' "
+                  "results, or play a game built with reduce = false (docs/writing-a-spec.md)",
+                  what, names));
 }
 
 bdd Game::expand(const bdd& f) const {

@@ -57,15 +57,16 @@ ExportGraph build_export_graph(const GraphSource& source, const GraphRequest& re
     const Count transitions = source.transition_count(), states = source.state_count();
     if (!request.force && (transitions > request.limit || states > request.limit)) {
       const bool by_transitions = transitions > request.limit;
-      throw GraphTooLarge(fmt::format("the model has {} {}, more than the limit of {}",
-                                      (by_transitions ? transitions : states).str(),
-                                      by_transitions ? "transitions" : "states", request.limit),
-                          by_transitions ? transitions : states, true);
+      throw GraphTooLarge(
+          fmt::format("the model has {} {}, more than the limit of {}", (by_transitions ? transitions : states).str(),
+                      by_transitions ? "transitions" : "states", request.limit),
+          by_transitions ? transitions : states, true);
     }
     source.for_each_state([&](const Element& e) { builder.vertex(e); });
   }
   // FSM files need a state, and an empty graph is never what was asked for.
-  if (boost::num_vertices(g) == 0) throw Error("nothing to export: the model has no state (an empty controller domain?)");
+  if (boost::num_vertices(g) == 0)
+    throw Error("nothing to export: the model has no state (an empty controller domain?)");
   g[0].initial = true;
   depth.assign(boost::num_vertices(g), 0);
   const std::size_t seeds = boost::num_vertices(g);

@@ -15,14 +15,14 @@ namespace sense {
 struct GraphSource::Impl {
   Kind kind = Kind::plant;
   std::shared_ptr<const Layout> layout;
-  Space space;                       // the state (current copies)
+  Space space;  // the state (current copies)
   std::vector<std::size_t> offsets;  // of each slot of `space` in an Element
   std::size_t input = 0;
-  std::vector<bdd> valid_parts;      // a state is an element of their conjunction
-  bdd domain = bddtrue;              // closed loop: the controller's domain
-  bdd step;                          // over the state, the input and `successor_space`'s next copies
+  std::vector<bdd> valid_parts;  // a state is an element of their conjunction
+  bdd domain = bddtrue;  // closed loop: the controller's domain
+  bdd step;  // over the state, the input and `successor_space`'s next copies
   bdd state_cube;
-  Space successor_space;             // the input, then the next copies the step constrains
+  Space successor_space;  // the input, then the next copies the step constrains
   // Where each component of a successor comes from: the successor element of
   // `successor_space` (the input and fresh slots) or the current state (shifted slots).
   struct Source {
@@ -41,7 +41,7 @@ struct GraphSource::Impl {
   // Not when the support covers the whole state (closed loops: the pairs).
   std::vector<std::size_t> step_key;  // offsets in the NCS state of the components the step reads
   bool cache_steps = false;
-  bool closed = false;                // NcsModel::closed
+  bool closed = false;  // NcsModel::closed
   // Mutable: a cache behind a const interface (BuDDy, and hence all of this, is single-threaded).
   mutable std::map<std::pair<std::uint64_t, Element>, std::vector<Element>> step_cache;
 
@@ -55,7 +55,7 @@ struct GraphSource::Impl {
   std::vector<std::size_t> read_slot_end;  // reads of one written slot end here (for the '/' text)
   std::vector<GraphComponent> state_components, input_components;
   std::vector<GraphSet> sets;
-  std::vector<std::size_t> set_offsets;    // offset in an Element of the slot each set ranges over
+  std::vector<std::size_t> set_offsets;  // offset in an Element of the slot each set ranges over
   // Each set as a bitmap over its slot's grid (flat index), when the grid is small
   // enough: a lookup instead of a BDD point per state (empty: use the BDD).
   std::vector<Grid> set_grids;
@@ -65,7 +65,8 @@ struct GraphSource::Impl {
     for (std::size_t i = 0; i < space.size(); ++i) {
       if (space[i].slot == slot) return offsets[i];
     }
-    throw Error(fmt::format("internal: slot {} is not part of the state", layout->slot(slot).name), ErrorCategory::internal);
+    throw Error(fmt::format("internal: slot {} is not part of the state", layout->slot(slot).name),
+                ErrorCategory::internal);
   }
 };
 
@@ -81,7 +82,8 @@ void set_step_key(Impl& impl) {
   steps.push_back(impl.step);
   for (const bdd& step : steps) {
     for (bdd cube = bdd_support(step); cube != bddtrue && cube != bddfalse; cube = bdd_high(cube)) {
-      const Variable& v = impl.layout->variables().at(static_cast<std::size_t>(bdd_var(cube) - impl.layout->first_variable()));
+      const Variable& v =
+          impl.layout->variables().at(static_cast<std::size_t>(bdd_var(cube) - impl.layout->first_variable()));
       if (v.copy != Copy::current) continue;
       for (std::size_t i = 0; i < impl.space.size(); ++i) {
         if (impl.space[i].slot == v.slot) read.at(impl.offsets[i] + v.axis) = true;
@@ -144,7 +146,8 @@ void set_input(Impl& impl, std::size_t input) {
 void set_sets(Impl& impl, std::vector<GraphSet> sets, std::size_t slot) {
   constexpr double bitmap_points = 1 << 26;
   for (GraphSet& s : sets) {
-    if (s.set.space().size() != 1) throw Error(fmt::format("internal: set '{}' is not a state set", s.name), ErrorCategory::internal);
+    if (s.set.space().size() != 1)
+      throw Error(fmt::format("internal: set '{}' is not a state set", s.name), ErrorCategory::internal);
     impl.set_offsets.push_back(impl.offset_of(slot));
     const Grid& grid = s.set.layout()->slot(s.set.space()[0].slot).grid;
     std::vector<bool> bitmap;
@@ -164,8 +167,9 @@ void set_sets(Impl& impl, std::vector<GraphSet> sets, std::size_t slot) {
 // The NCS part shared by the open and the closed loop.
 std::shared_ptr<Impl> ncs_impl(const NcsModel& m, Kind kind) {
   if (m.raw_codes) {
-    throw Error("this model counts codes that are no grid points (SENSE compatibility): its states cannot be "
-                "exported as values; expand it without compat=sense");
+    throw Error(
+        "this model counts codes that are no grid points (SENSE compatibility): its states cannot be "
+        "exported as values; expand it without compat=sense");
   }
   auto impl = std::make_shared<Impl>();
   impl->kind = kind;
@@ -231,7 +235,8 @@ GraphSource GraphSource::plant(const PlantModel& plant, std::vector<GraphSet> se
   auto impl = std::make_shared<Impl>();
   const Relation& f = plant.transitions;
   if (f.from().size() != 1 || f.labels().size() != 1 || f.to() != f.from()) {
-    throw Error("internal: a plant relation over one state slot and one input slot was expected", ErrorCategory::internal);
+    throw Error("internal: a plant relation over one state slot and one input slot was expected",
+                ErrorCategory::internal);
   }
   impl->kind = Kind::plant;
   impl->layout = plant.layout;

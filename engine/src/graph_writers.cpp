@@ -51,7 +51,8 @@ void add_common_properties(boost::dynamic_properties& dp, const ExportGraph& gra
   const StateGraph& g = graph.graph;
   // Read-only maps: dynamic_properties would otherwise want to write into the const graph.
   dp.property("label", boost::make_function_property_map<Vertex, std::string>([&g](Vertex v) { return g[v].label; }));
-  dp.property("initial", boost::make_function_property_map<Vertex, int>([&g](Vertex v) { return g[v].initial ? 1 : 0; }));
+  dp.property("initial",
+              boost::make_function_property_map<Vertex, int>([&g](Vertex v) { return g[v].initial ? 1 : 0; }));
   for (std::size_t k = 0; k < graph.sets.size(); ++k) {
     dp.property(set_property(graph.sets[k]),
                 boost::make_function_property_map<Vertex, int>([&g, k](Vertex v) { return g[v].sets[k] ? 1 : 0; }));
@@ -112,12 +113,15 @@ void write_csv_directory(const std::filesystem::path& path, const ExportGraph& g
   };
   std::error_code ec;
   const std::filesystem::path target = std::filesystem::absolute(path, ec);
-  if (ec || target.filename().empty()) throw Error(fmt::format("cannot write '{}': not a directory name", path.string()));
+  if (ec || target.filename().empty())
+    throw Error(fmt::format("cannot write '{}': not a directory name", path.string()));
   const auto status = std::filesystem::status(target, ec);
   if (std::filesystem::exists(status)) {
     if (!std::filesystem::is_directory(status)) {
-      throw Error(fmt::format("cannot write '{}': the csv format writes a directory (nodes.csv, edges.csv), and this "
-                              "is a file", path.string()));
+      throw Error(
+          fmt::format("cannot write '{}': the csv format writes a directory (nodes.csv, edges.csv), and this "
+                      "is a file",
+                      path.string()));
     }
     write_both(target);
     return;
@@ -130,9 +134,11 @@ void write_csv_directory(const std::filesystem::path& path, const ExportGraph& g
   }
   temp.path = pattern;
   write_both(temp.path);
-  std::filesystem::permissions(temp.path, std::filesystem::perms::owner_all | std::filesystem::perms::group_read |
-                                              std::filesystem::perms::group_exec | std::filesystem::perms::others_read |
-                                              std::filesystem::perms::others_exec, ec);
+  std::filesystem::permissions(temp.path,
+                               std::filesystem::perms::owner_all | std::filesystem::perms::group_read |
+                                   std::filesystem::perms::group_exec | std::filesystem::perms::others_read |
+                                   std::filesystem::perms::others_exec,
+                               ec);
   std::filesystem::rename(temp.path, target, ec);
   if (ec) throw Error(fmt::format("cannot write '{}': {}", path.string(), ec.message()));
   temp.path.clear();
@@ -188,7 +194,8 @@ void write_csv_nodes(std::ostream& out, const ExportGraph& graph) {
   for (std::size_t v = 0; v < boost::num_vertices(g); ++v) {
     const GraphState& s = g[v];
     out << v << ',' << csv_field(s.label);
-    for (std::size_t i = 0; i < s.values.size(); ++i) out << ',' << csv_field(graph.state_components[i].values.at(s.values[i]));
+    for (std::size_t i = 0; i < s.values.size(); ++i)
+      out << ',' << csv_field(graph.state_components[i].values.at(s.values[i]));
     out << ',' << (s.initial ? 1 : 0);
     for (bool in : s.sets) out << ',' << (in ? 1 : 0);
     out << '\n';
@@ -203,7 +210,8 @@ void write_csv_edges(std::ostream& out, const ExportGraph& graph) {
   for_each_edge(g, [&](const Edge& e) {
     out << boost::source(e, g) << ',' << boost::target(e, g) << ',' << csv_field(g[e].label);
     const Element& input = g[e].input;
-    for (std::size_t i = 0; i < input.size(); ++i) out << ',' << csv_field(graph.input_components[i].values.at(input[i]));
+    for (std::size_t i = 0; i < input.size(); ++i)
+      out << ',' << csv_field(graph.input_components[i].values.at(input[i]));
     out << '\n';
   });
 }
@@ -213,11 +221,14 @@ void write_dot(std::ostream& out, const ExportGraph& graph) {
   boost::dynamic_properties dp;
   dp.property("node_id", boost::get(boost::vertex_index, g));
   add_common_properties(dp, graph);
-  dp.property("style", boost::make_function_property_map<Vertex, std::string>([](Vertex) { return std::string("filled"); }));
-  dp.property("fillcolor", boost::make_function_property_map<Vertex, std::string>(
-                               [&graph](Vertex v) { return fill_colour(graph, graph.graph[v]); }));
-  dp.property("penwidth", boost::make_function_property_map<Vertex, std::string>(
-                              [&g](Vertex v) { return std::string(g[v].initial ? "3" : "1"); }));
+  dp.property("style",
+              boost::make_function_property_map<Vertex, std::string>([](Vertex) { return std::string("filled"); }));
+  dp.property("fillcolor", boost::make_function_property_map<Vertex, std::string>([&graph](Vertex v) {
+                return fill_colour(graph, graph.graph[v]);
+              }));
+  dp.property("penwidth", boost::make_function_property_map<Vertex, std::string>([&g](Vertex v) {
+                return std::string(g[v].initial ? "3" : "1");
+              }));
   boost::write_graphviz_dp(out, g, dp);
 }
 
@@ -231,7 +242,8 @@ void write_graph(const std::filesystem::path& path, GraphFormat format, const Ex
   switch (format) {
     case GraphFormat::fsm: return write_file_atomically(path, [&](std::ostream& o) { write_fsm(o, graph); });
     case GraphFormat::dot: return write_file_atomically(path, [&](std::ostream& o) { write_dot(o, graph); });
-    case GraphFormat::graphml: return write_file_atomically(path, [&](std::ostream& o) { write_graphml_file(o, graph); });
+    case GraphFormat::graphml:
+      return write_file_atomically(path, [&](std::ostream& o) { write_graphml_file(o, graph); });
     case GraphFormat::csv: return write_csv_directory(path, graph);
   }
 }

@@ -66,8 +66,8 @@ Grid Grid::from_bounds(std::span<const double> lb, std::span<const double> ub, s
     }
     if (zi < 0) throw Error(fmt::format("grid dimension {}: z must not be negative (got {})", i, format_value(zi)));
     if (u - l < e) {
-      throw Error(fmt::format("grid dimension {}: the interval [{}, {}] is shorter than eta {}, so it holds no cell",
-                              i, format_value(l), format_value(u), format_value(e)));
+      throw Error(fmt::format("grid dimension {}: the interval [{}, {}] is shorter than eta {}, so it holds no cell", i,
+                              format_value(l), format_value(u), format_value(e)));
     }
     // IEEE double division on purpose: SCOTS does it so, and Jet, DC-DC and
     // onedim lose points against exact arithmetic (CASES.md 15).
@@ -76,9 +76,10 @@ Grid Grid::from_bounds(std::span<const double> lb, std::span<const double> ub, s
     const double count = nu - nl + 1;
     if (!(count >= 1) || count > static_cast<double>(max_axis_points) || std::fabs(nl) > 9.0e15 ||
         std::fabs(nu) > 9.0e15) {
-      throw Error(fmt::format("grid dimension {}: [{}, {}] with eta {} has about {:.3g} points, more than the "
-                              "2^62 an axis can hold",
-                              i, format_value(l), format_value(u), format_value(e), count));
+      throw Error(
+          fmt::format("grid dimension {}: [{}, {}] with eta {} has about {:.3g} points, more than the "
+                      "2^62 an axis can hold",
+                      i, format_value(l), format_value(u), format_value(e), count));
     }
     Axis& a = axes[i];
     a.points = static_cast<std::uint64_t>(count);
@@ -157,7 +158,7 @@ std::vector<double> Grid::values_of(std::span<const std::uint64_t> indices) cons
 }
 
 std::optional<std::pair<std::uint64_t, std::uint64_t>> Grid::cell_range(std::size_t axis, double a, double b,
-                                                                         BoxMode mode) const {
+                                                                        BoxMode mode) const {
   const Axis& ax = axes_.at(axis);
   const double rho = ax.radius();
   // The exact evaluation of CASES.md 0.7: cell bounds are eta*k + (first -/+ rho).
@@ -176,13 +177,19 @@ std::optional<std::pair<std::uint64_t, std::uint64_t>> Grid::cell_range(std::siz
   std::uint64_t first_ok = 0, end = ax.points;  // first k with lower_ok
   while (first_ok < end) {
     const std::uint64_t mid = first_ok + (end - first_ok) / 2;
-    if (lower_ok(mid)) end = mid; else first_ok = mid + 1;
+    if (lower_ok(mid))
+      end = mid;
+    else
+      first_ok = mid + 1;
   }
   std::uint64_t past_ok = 0;  // first k without upper_ok
   end = ax.points;
   while (past_ok < end) {
     const std::uint64_t mid = past_ok + (end - past_ok) / 2;
-    if (upper_ok(mid)) past_ok = mid + 1; else end = mid;
+    if (upper_ok(mid))
+      past_ok = mid + 1;
+    else
+      end = mid;
   }
   if (first_ok >= ax.points || past_ok == 0 || first_ok > past_ok - 1) return std::nullopt;
   const std::uint64_t lo = first_ok, hi = past_ok - 1;

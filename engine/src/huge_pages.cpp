@@ -20,8 +20,8 @@ void use_huge_pages(char** argv) noexcept {
     std::ifstream mode("/sys/kernel/mm/transparent_hugepage/enabled");
     std::string line;
     if (!std::getline(mode, line) || line.find("[never]") != std::string::npos) return;
-    const std::string value =
-        tunables && *tunables ? std::string(tunables) + ":glibc.malloc.hugetlb=1" : std::string("glibc.malloc.hugetlb=1");
+    const std::string value = tunables && *tunables ? std::string(tunables) + ":glibc.malloc.hugetlb=1"
+                                                    : std::string("glibc.malloc.hugetlb=1");
     if (setenv("GLIBC_TUNABLES", value.c_str(), 1) != 0) return;
     execv("/proc/self/exe", argv);
     // Still here: carry on with the pages we have (the variable stays set, so no retry).

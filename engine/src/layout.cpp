@@ -125,8 +125,8 @@ bdd Layout::point(SlotRef ref, std::span<const std::uint64_t> indices) const {
 bdd Layout::box(SlotRef ref, std::span<const std::uint64_t> lo, std::span<const std::uint64_t> hi) const {
   const Slot& s = slots_.at(ref.slot);
   if (lo.size() != s.domains.size() || hi.size() != s.domains.size()) {
-    throw Error(fmt::format("slot '{}' has {} axes, got a box of {} and {} bounds", s.name, s.domains.size(),
-                            lo.size(), hi.size()));
+    throw Error(fmt::format("slot '{}' has {} axes, got a box of {} and {} bounds", s.name, s.domains.size(), lo.size(),
+                            hi.size()));
   }
   bdd out = bddtrue;
   for (std::size_t a = 0; a < s.domains.size(); ++a) out &= interval(ref, a, lo[a], hi[a]);
@@ -235,7 +235,8 @@ std::vector<Variable> LayoutBuilder::order() const {
     for (const auto& [g, perm] : axis_orders_) {
       if (g != group) continue;
       if (perm.size() != blocks.size()) {
-        throw Error(fmt::format("the axis order of group '{}' names {} axes; it has {}", group, perm.size(), blocks.size()));
+        throw Error(
+            fmt::format("the axis order of group '{}' names {} axes; it has {}", group, perm.size(), blocks.size()));
       }
       axes = perm;
     }

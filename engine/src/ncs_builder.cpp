@@ -16,11 +16,14 @@
 namespace sense {
 
 OptionSpec order_option() {
-  return {"order", OptionType::text, std::string("inputs-below"),
+  return {"order",
+          OptionType::text,
+          std::string("inputs-below"),
           "BDD variable order: inputs-below (all inputs below all states) or interleaved (each input axis after "
           "the state axis of the same index: much faster synthesis when input i drives state axis i, as for the "
           "robots; slower construction otherwise)",
-          false};
+          false,
+          {"inputs-below", "interleaved"}};
 }
 
 bool interleaved_order(const Options& options, const char* rule) {
@@ -74,12 +77,12 @@ NcsModel ncs_skeleton(const PlantModel& plant, const NcsLayoutSpec& spec, Contex
   // Refuse a layout beyond BuDDy's variable limit before building anything.
   auto bits_of = [](std::uint64_t values) { return values > 1 ? Grid::discrete(values).total_bits() : 0; };
   const double variables = 2.0 * static_cast<double>(n) * xg.total_bits() + 2.0 * static_cast<double>(n) +
-                           (2.0 * static_cast<double>(m) + 1) * ug.total_bits() +
-                           2.0 * static_cast<double>(n) * bits_of(spec.sc_delay_values) +
-                           2.0 * static_cast<double>(m) * bits_of(spec.ca_delay_values);
+      (2.0 * static_cast<double>(m) + 1) * ug.total_bits() +
+      2.0 * static_cast<double>(n) * bits_of(spec.sc_delay_values) +
+      2.0 * static_cast<double>(m) * bits_of(spec.ca_delay_values);
   if (variables > 0x1FFFFF - static_cast<double>(context.variable_count())) {
-    throw Error(fmt::format("{} state slots and {} input slots need about {:.0f} BDD variables; BuDDy supports {}", n, m,
-                            variables, 0x1FFFFF),
+    throw Error(fmt::format("{} state slots and {} input slots need about {:.0f} BDD variables; BuDDy supports {}", n,
+                            m, variables, 0x1FFFFF),
                 ErrorCategory::resource);
   }
   LayoutBuilder b;
@@ -123,23 +126,42 @@ NcsModel ncs_skeleton(const PlantModel& plant, const NcsLayoutSpec& spec, Contex
   // (u0 at the start), the delay codes at their maximum at the start.
   const std::size_t first_flagged = spec.flag_current_state ? 0 : 1;
   for (std::size_t i = 0; i < n; ++i) {
-    const InitialValue init = i == 0 ? InitialValue{InitialValue::Kind::plant_state, {}}
-                                     : InitialValue{InitialValue::Kind::code, std::vector<std::uint64_t>(xg.dimension(), 0)};
+    const InitialValue init = i == 0
+        ? InitialValue{InitialValue::Kind::plant_state, {}}
+        : InitialValue{InitialValue::Kind::code, std::vector<std::uint64_t>(xg.dimension(), 0)};
     model.slots.push_back({x[i], SlotRole::plant_state, static_cast<int>(i), std::nullopt, Channel::none, init});
     if (i >= first_flagged) {
-      model.slots.push_back({q[i - first_flagged], SlotRole::packet_flag, 0, x[i], Channel::none,
+      model.slots.push_back({q[i - first_flagged],
+                             SlotRole::packet_flag,
+                             0,
+                             x[i],
+                             Channel::none,
                              {InitialValue::Kind::code, {i == 0 ? 0u : 1u}}});
     }
   }
   for (std::size_t i = 0; i < m; ++i) {
-    model.slots.push_back({u[i], SlotRole::sent_action, static_cast<int>(i + 1), std::nullopt, Channel::none,
+    model.slots.push_back({u[i],
+                           SlotRole::sent_action,
+                           static_cast<int>(i + 1),
+                           std::nullopt,
+                           Channel::none,
                            {InitialValue::Kind::initial_input, {}}});
   }
   for (std::size_t s : dsc) {
-    model.slots.push_back({s, SlotRole::delay_code, 0, std::nullopt, Channel::sensor, {InitialValue::Kind::code, {spec.sc_delay_values - 1}}});
+    model.slots.push_back({s,
+                           SlotRole::delay_code,
+                           0,
+                           std::nullopt,
+                           Channel::sensor,
+                           {InitialValue::Kind::code, {spec.sc_delay_values - 1}}});
   }
   for (std::size_t s : dca) {
-    model.slots.push_back({s, SlotRole::delay_code, 0, std::nullopt, Channel::actuator, {InitialValue::Kind::code, {spec.ca_delay_values - 1}}});
+    model.slots.push_back({s,
+                           SlotRole::delay_code,
+                           0,
+                           std::nullopt,
+                           Channel::actuator,
+                           {InitialValue::Kind::code, {spec.ca_delay_values - 1}}});
   }
   // Fresh: the new plant state, the first flag (a new state is never q), the new delays.
   model.fresh.push_back(x[0]);
@@ -162,7 +184,8 @@ void prolonged_execution(NcsModel& m) {
   e.measurement = ExecutionSemantics::MeasurementUse::fixed_age;
   const std::vector<std::size_t> x = m.plant_slots(), u = m.action_slots();
   e.observations.push_back({Observation::Kind::measurement, x.back(), static_cast<int>(x.size()) - 1});
-  for (std::size_t i = 0; i < u.size(); ++i) e.observations.push_back({Observation::Kind::sent_action, u[i], static_cast<int>(i + 1)});
+  for (std::size_t i = 0; i < u.size(); ++i)
+    e.observations.push_back({Observation::Kind::sent_action, u[i], static_cast<int>(i + 1)});
   m.execution = e;
 }
 
@@ -221,7 +244,8 @@ bdd chain_link(const NcsModel& m, const PlantModel& plant, std::size_t i) {
   const Layout& pl = *plant.layout;
   const std::size_t x = pl.slot_index("x"), pu = pl.slot_index("u");
   if (!plant.projection) {
-    plant.projection = std::make_shared<const bdd>(bdd_exist(plant.transitions.function(), pl.cube({{pu, Copy::current}})));
+    plant.projection =
+        std::make_shared<const bdd>(bdd_exist(plant.transitions.function(), pl.cube({{pu, Copy::current}})));
   }
   const bdd& projected = *plant.projection;
   const std::vector<std::size_t> xs = m.plant_slots();
@@ -232,7 +256,8 @@ bdd chain_link(const NcsModel& m, const PlantModel& plant, std::size_t i) {
 
 bdd in_state_set(const NcsModel& m, const PlantModel& plant) {
   const std::size_t x = plant.layout->slot_index("x");
-  return transfer(plant.states.function(), *plant.layout, *m.layout, {{{x, Copy::current}, {m.plant_slots().at(0), Copy::current}}});
+  return transfer(plant.states.function(), *plant.layout, *m.layout,
+                  {{{x, Copy::current}, {m.plant_slots().at(0), Copy::current}}});
 }
 
 std::vector<bdd> chain_valid_parts(const NcsModel& m, const PlantModel& plant) {
@@ -246,7 +271,8 @@ std::vector<bdd> chain_valid_parts(const NcsModel& m, const PlantModel& plant) {
     const bdd waits = bdd_ithvar(m.layout->slot(*q).domains[0].current[0]);
     flags_part &= waits >> cell_zero(m, {xs[i], Copy::current});
     if (i + 1 < xs.size()) {
-      if (const auto older = m.flag_of(xs[i + 1])) flags_part &= waits >> bdd_ithvar(m.layout->slot(*older).domains[0].current[0]);
+      if (const auto older = m.flag_of(xs[i + 1]))
+        flags_part &= waits >> bdd_ithvar(m.layout->slot(*older).domains[0].current[0]);
     }
   }
   std::vector<bdd> parts{Set(m.layout, m.state_space(), flags_part).function()};

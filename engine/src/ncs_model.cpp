@@ -118,7 +118,9 @@ bdd NcsModel::monolithic() const {
 }
 
 Relation NcsModel::relation() const {
-  if (raw_codes) throw Error("the monolithic relation of a raw-code (SENSE compat) model is not a Relation", ErrorCategory::internal);
+  if (raw_codes)
+    throw Error("the monolithic relation of a raw-code (SENSE compat) model is not a Relation",
+                ErrorCategory::internal);
   return Relation(layout, state, {input}, state, monolithic());
 }
 
@@ -142,11 +144,8 @@ bdd initial_values(const NcsStructure& s, const Layout& layout, const bdd& x0,
       case InitialValue::Kind::initial_input:
         if (u0) f &= layout.point(ref, *u0);
         break;
-      case InitialValue::Kind::code:
-        f &= layout.point(ref, d.initial.code);
-        break;
-      case InitialValue::Kind::any:
-        break;
+      case InitialValue::Kind::code: f &= layout.point(ref, d.initial.code); break;
+      case InitialValue::Kind::any: break;
     }
   }
   return f;
@@ -160,8 +159,9 @@ void record_expansion(NcsModel& m, std::string rule, std::string version, const 
   try {
     m.validate(*m.layout);
   } catch (const Error& e) {
-    throw Error(fmt::format("rule '{}' returned an inconsistent model: {} (a bug of the rule: see docs/writing-a-rule.md)",
-                            m.rule, e.what()));
+    throw Error(
+        fmt::format("rule '{}' returned an inconsistent model: {} (a bug of the rule: see docs/writing-a-rule.md)",
+                    m.rule, e.what()));
   }
 }
 
@@ -203,7 +203,8 @@ NcsModel ncs_model_from(const Archive& a) {
   m.layout = a.layout;
   if (!a.metadata.extra.contains("ncs")) throw corrupted("it has no NCS description (metadata extra.ncs)");
   try {
-    static_cast<NcsStructure&>(m) = NcsStructure::from_json(a.metadata.extra["ncs"], *a.layout, a.metadata.delays, a.metadata.rule);
+    static_cast<NcsStructure&>(m) =
+        NcsStructure::from_json(a.metadata.extra["ncs"], *a.layout, a.metadata.delays, a.metadata.rule);
   } catch (const Error& e) {
     if (e.category() != ErrorCategory::input) throw;
     throw corrupted(fmt::format("its NCS description is invalid: {}", e.what()));
@@ -216,7 +217,8 @@ NcsModel ncs_model_from(const Archive& a) {
   if (m.valid_parts.empty()) throw corrupted("it has no payload valid:0 (the valid states)");
   const Payload* step = a.find("step");
   if (!step) throw corrupted("it has no payload step (G)");
-  if (step->set.space() != m.step_space()) throw corrupted("payload step is not over the state, the action and the fresh slots");
+  if (step->set.space() != m.step_space())
+    throw corrupted("payload step is not over the state, the action and the fresh slots");
   m.step = step->set.function();
   return m;
 }
@@ -231,8 +233,14 @@ PlantModel plant_model_from(const Archive& a) {
   const Payload& t = a.at("transitions");
   const Space expected{{*x, Copy::current}, {*u, Copy::current}, {*x, Copy::next}};
   if (t.set.space() != expected) throw Error("the plant model's transitions are not over (x, u, x')");
-  PlantModel p{a.layout, Relation(a.layout, {*x}, {*u}, {*x}, t.set.function()), a.at("states").set, {},
-               a.metadata.tau.value_or(0), nullptr, nullptr, nullptr};
+  PlantModel p{a.layout,
+               Relation(a.layout, {*x}, {*u}, {*x}, t.set.function()),
+               a.at("states").set,
+               {},
+               a.metadata.tau.value_or(0),
+               nullptr,
+               nullptr,
+               nullptr};
   for (const Payload& pl : a.payloads) {
     if (pl.name.rfind("set:", 0) == 0) p.sets.emplace_back(pl.name.substr(4), pl.set);
   }

@@ -90,7 +90,8 @@ nlohmann::json NcsStateCodec::to_json(const Element& x) const {
       continue;
     }
     nlohmann::json values = nlohmann::json::array();
-    for (std::size_t a = 0; a < slot.grid.dimension(); ++a) values.push_back(slot.grid.axis(a).value(x.at(e.offset + a)));
+    for (std::size_t a = 0; a < slot.grid.dimension(); ++a)
+      values.push_back(slot.grid.axis(a).value(x.at(e.offset + a)));
     out[slot.name] = values;
   }
   return out;
@@ -114,7 +115,8 @@ Element NcsStateCodec::parse(std::string_view text) const {
     const Slot& slot = layout_->slot(e.slot);
     const std::string& p = parts[part++];
     if (p == "q") {
-      if (!e.flag) throw Error(fmt::format("slot {} cannot be q (only state slots that wait for a packet can)", slot.name));
+      if (!e.flag)
+        throw Error(fmt::format("slot {} cannot be q (only state slots that wait for a packet can)", slot.name));
       out[*e.flag] = 1;
       continue;  // a flagged slot holds cell 0
     }
@@ -128,7 +130,8 @@ Element NcsStateCodec::parse(std::string_view text) const {
       double v = 0;
       const auto [end, ec] = std::from_chars(values[a].data(), values[a].data() + values[a].size(), v);
       if (ec != std::errc() || end != values[a].data() + values[a].size()) {
-        throw Error(fmt::format("slot {} of state '{}': '{}' is not a number", slot.name, text, values[a]), ErrorCategory::usage);
+        throw Error(fmt::format("slot {} of state '{}': '{}' is not a number", slot.name, text, values[a]),
+                    ErrorCategory::usage);
       }
       const Axis& axis = slot.grid.axis(a);
       const double k = std::round((v - axis.first) / axis.eta);
@@ -138,8 +141,8 @@ Element NcsStateCodec::parse(std::string_view text) const {
       }
       const std::uint64_t idx = static_cast<std::uint64_t>(k);
       if (std::abs(axis.value(idx) - v) > 1e-9 * axis.eta) {
-        throw Error(fmt::format("slot {} of state '{}': {} is not a grid point of axis {} (nearest: {})", slot.name, text,
-                                values[a], a, format_value(axis.value(idx))));
+        throw Error(fmt::format("slot {} of state '{}': {} is not a grid point of axis {} (nearest: {})", slot.name,
+                                text, values[a], a, format_value(axis.value(idx))));
       }
       out[e.offset + a] = idx;
     }
@@ -150,7 +153,8 @@ Element NcsStateCodec::parse(std::string_view text) const {
 std::vector<double> NcsStateCodec::plant_state(const Element& x) const {
   const Slot& slot = layout_->slot(plant_slot_);
   std::vector<double> out;
-  for (std::size_t a = 0; a < slot.grid.dimension(); ++a) out.push_back(slot.grid.axis(a).value(x.at(plant_offset_ + a)));
+  for (std::size_t a = 0; a < slot.grid.dimension(); ++a)
+    out.push_back(slot.grid.axis(a).value(x.at(plant_offset_ + a)));
   return out;
 }
 

@@ -40,7 +40,8 @@ constexpr Names<SlotRole, 8> role_names{{{{SlotRole::plant_state, "plant_state"}
                                           {SlotRole::held_input, "held_input"},
                                           {SlotRole::memory, "memory"},
                                           {SlotRole::other, "other"}}}};
-constexpr Names<Channel, 3> channel_names{{{{Channel::none, "none"}, {Channel::sensor, "sensor"}, {Channel::actuator, "actuator"}}}};
+constexpr Names<Channel, 3> channel_names{
+    {{{Channel::none, "none"}, {Channel::sensor, "sensor"}, {Channel::actuator, "actuator"}}}};
 constexpr Names<InitialValue::Kind, 4> initial_names{{{{InitialValue::Kind::plant_state, "x0"},
                                                        {InitialValue::Kind::initial_input, "u0"},
                                                        {InitialValue::Kind::code, "code"},
@@ -50,7 +51,8 @@ constexpr Names<Observation::Kind, 4> observation_names{{{{Observation::Kind::me
                                                           {Observation::Kind::sent_action, "sent_action"},
                                                           {Observation::Kind::applied_action, "applied_action"}}}};
 constexpr Names<ExecutionSemantics::MeasurementUse, 2> use_names{
-    {{{ExecutionSemantics::MeasurementUse::fixed_age, "fixed_age"}, {ExecutionSemantics::MeasurementUse::freshest, "freshest"}}}};
+    {{{ExecutionSemantics::MeasurementUse::fixed_age, "fixed_age"},
+      {ExecutionSemantics::MeasurementUse::freshest, "freshest"}}}};
 
 bool contains(const std::vector<std::size_t>& v, std::size_t x) { return std::find(v.begin(), v.end(), x) != v.end(); }
 
@@ -79,27 +81,41 @@ void read_slot_lists(NcsStructure& s, const json& j, const Layout& layout) {
   for (std::size_t i = 0; i < x.size(); ++i) {
     SlotDeclaration dx{x[i], SlotRole::plant_state, static_cast<int>(i), std::nullopt, Channel::none, {}};
     const bool waits = i >= q_offset && i - q_offset < q.size();
-    dx.initial = i == 0 ? InitialValue{InitialValue::Kind::plant_state, {}}
-                        : InitialValue{InitialValue::Kind::code, std::vector<std::uint64_t>(layout.slot(x[i]).grid.dimension(), 0)};
+    dx.initial = i == 0
+        ? InitialValue{InitialValue::Kind::plant_state, {}}
+        : InitialValue{InitialValue::Kind::code, std::vector<std::uint64_t>(layout.slot(x[i]).grid.dimension(), 0)};
     s.slots.push_back(dx);
     if (waits) {
-      s.slots.push_back({q[i - q_offset], SlotRole::packet_flag, 0, x[i], Channel::none,
+      s.slots.push_back({q[i - q_offset],
+                         SlotRole::packet_flag,
+                         0,
+                         x[i],
+                         Channel::none,
                          {InitialValue::Kind::code, {i == 0 ? 0u : 1u}}});
     }
   }
   for (std::size_t i = 0; i < u.size(); ++i) {
-    s.slots.push_back({u[i], SlotRole::sent_action, static_cast<int>(i + 1), std::nullopt, Channel::none,
+    s.slots.push_back({u[i],
+                       SlotRole::sent_action,
+                       static_cast<int>(i + 1),
+                       std::nullopt,
+                       Channel::none,
                        {InitialValue::Kind::initial_input, {}}});
   }
   for (std::size_t slot : d) {
     const std::string& name = layout.slot(slot).name;
     const Channel channel = name.rfind("dsc", 0) == 0 ? Channel::sensor : Channel::actuator;
-    s.slots.push_back({slot, SlotRole::delay_code, 0, std::nullopt, channel,
+    s.slots.push_back({slot,
+                       SlotRole::delay_code,
+                       0,
+                       std::nullopt,
+                       channel,
                        {InitialValue::Kind::code, {layout.slot(slot).grid.axis(0).points - 1}}});
   }
   ExecutionSemantics e;
   e.observations.push_back({Observation::Kind::measurement, x.back(), static_cast<int>(x.size()) - 1});
-  for (std::size_t i = 0; i < u.size(); ++i) e.observations.push_back({Observation::Kind::sent_action, u[i], static_cast<int>(i + 1)});
+  for (std::size_t i = 0; i < u.size(); ++i)
+    e.observations.push_back({Observation::Kind::sent_action, u[i], static_cast<int>(i + 1)});
   s.execution = e;
 }
 
@@ -161,7 +177,8 @@ void NcsStructure::validate(const Layout& layout) const {
     }
   }
   for (std::size_t f : fresh) {
-    if (!contains(state, f) || !layout.slot(f).primed) throw Error(fmt::format("fresh slot {} is no primed state slot", name(f)));
+    if (!contains(state, f) || !layout.slot(f).primed)
+      throw Error(fmt::format("fresh slot {} is no primed state slot", name(f)));
   }
   for (const auto& [from, to] : shift) {
     if (!(contains(state, from) || from == input) || !contains(state, to) || !layout.slot(to).primed) {
@@ -186,29 +203,34 @@ void NcsStructure::validate(const Layout& layout) const {
   for (std::size_t s : state) {
     std::size_t declared = 0;
     for (const SlotDeclaration& d : slots) declared += d.slot == s ? 1 : 0;
-    if (declared != 1) throw Error(fmt::format("state slot {} has {} role declarations (one expected)", name(s), declared));
+    if (declared != 1)
+      throw Error(fmt::format("state slot {} has {} role declarations (one expected)", name(s), declared));
   }
   const Grid* plant_grid = nullptr;
   for (const SlotDeclaration& d : slots) {
-    if (!contains(state, d.slot)) throw Error(fmt::format("a role is declared for {}, which is no state slot", name(d.slot)));
+    if (!contains(state, d.slot))
+      throw Error(fmt::format("a role is declared for {}, which is no state slot", name(d.slot)));
     const Grid& g = layout.slot(d.slot).grid;
     if (d.age < 0) throw Error(fmt::format("slot {} has a negative age", name(d.slot)));
     switch (d.role) {
       case SlotRole::plant_state:
-        if (plant_grid && !(*plant_grid == g)) throw Error(fmt::format("plant-state slot {} is on another grid", name(d.slot)));
+        if (plant_grid && !(*plant_grid == g))
+          throw Error(fmt::format("plant-state slot {} is on another grid", name(d.slot)));
         plant_grid = &g;
         if (d.slot == plant_state) set_slot = &d;
         break;
       case SlotRole::packet_flag:
-        if (g.dimension() != 1 || g.axis(0).points != 2) throw Error(fmt::format("flag slot {} is not a bit", name(d.slot)));
-        if (!d.flagged || !contains(state, *d.flagged)) throw Error(fmt::format("flag slot {} flags no state slot", name(d.slot)));
+        if (g.dimension() != 1 || g.axis(0).points != 2)
+          throw Error(fmt::format("flag slot {} is not a bit", name(d.slot)));
+        if (!d.flagged || !contains(state, *d.flagged))
+          throw Error(fmt::format("flag slot {} flags no state slot", name(d.slot)));
         break;
       case SlotRole::sent_action:
       case SlotRole::held_input:
-        if (!(g == input_grid)) throw Error(fmt::format("slot {} ({}) is not on the input grid", name(d.slot), to_string(d.role)));
+        if (!(g == input_grid))
+          throw Error(fmt::format("slot {} ({}) is not on the input grid", name(d.slot), to_string(d.role)));
         break;
-      default:
-        break;
+      default: break;
     }
     const InitialValue& init = d.initial;
     if (init.kind == InitialValue::Kind::plant_state && d.role != SlotRole::plant_state) {
@@ -218,9 +240,11 @@ void NcsStructure::validate(const Layout& layout) const {
       throw Error(fmt::format("slot {} starts at u0 but is not on the input grid", name(d.slot)));
     }
     if (init.kind == InitialValue::Kind::code) {
-      if (init.code.size() != g.dimension()) throw Error(fmt::format("the initial code of slot {} has the wrong dimension", name(d.slot)));
+      if (init.code.size() != g.dimension())
+        throw Error(fmt::format("the initial code of slot {} has the wrong dimension", name(d.slot)));
       for (std::size_t a = 0; a < init.code.size(); ++a) {
-        if (init.code[a] >= g.axis(a).points) throw Error(fmt::format("the initial code of slot {} lies off its grid", name(d.slot)));
+        if (init.code[a] >= g.axis(a).points)
+          throw Error(fmt::format("the initial code of slot {} lies off its grid", name(d.slot)));
       }
     }
   }
@@ -228,14 +252,15 @@ void NcsStructure::validate(const Layout& layout) const {
   if (execution) {
     std::vector<std::size_t> seen;
     for (const Observation& o : execution->observations) {
-      if (!contains(state, o.slot)) throw Error(fmt::format("an observation names {}, which is no state slot", name(o.slot)));
+      if (!contains(state, o.slot))
+        throw Error(fmt::format("an observation names {}, which is no state slot", name(o.slot)));
       if (contains(seen, o.slot)) throw Error(fmt::format("slot {} is observed twice", name(o.slot)));
       seen.push_back(o.slot);
       const SlotRole role = declaration(o.slot).role;
       const bool fits = (o.kind == Observation::Kind::measurement && role == SlotRole::plant_state) ||
-                        o.kind == Observation::Kind::measurement_age ||
-                        ((o.kind == Observation::Kind::sent_action || o.kind == Observation::Kind::applied_action) &&
-                         layout.slot(o.slot).grid == input_grid);
+          o.kind == Observation::Kind::measurement_age ||
+          ((o.kind == Observation::Kind::sent_action || o.kind == Observation::Kind::applied_action) &&
+           layout.slot(o.slot).grid == input_grid);
       if (!fits) {
         throw Error(fmt::format("slot {} ({}) cannot hold the observation '{}'", name(o.slot), to_string(role),
                                 observation_names.name(o.kind)));
@@ -263,9 +288,14 @@ json NcsStructure::to_json(const Layout& layout) const {
     if (d.initial.kind == InitialValue::Kind::code) e["code"] = d.initial.code;
     decl.push_back(e);
   }
-  json out = {{"state", names(state)},  {"input", layout.slot(input).name}, {"fresh", names(fresh)},
-              {"shift", sh},            {"plant_state", layout.slot(plant_state).name},
-              {"raw_codes", raw_codes}, {"closed", closed},                  {"slots", decl},
+  json out = {{"state", names(state)},
+              {"input", layout.slot(input).name},
+              {"fresh", names(fresh)},
+              {"shift", sh},
+              {"plant_state", layout.slot(plant_state).name},
+              {"raw_codes", raw_codes},
+              {"closed", closed},
+              {"slots", decl},
               {"rule_version", rule_version}};
   if (execution) {
     json obs = json::array();
@@ -305,7 +335,8 @@ NcsStructure NcsStructure::from_json(const json& j, const Layout& layout, const 
         if (d.contains("flags")) decl.flagged = slot_named(layout, d.at("flags"));
         if (d.contains("channel")) decl.channel = channel_names.value(d.at("channel").get<std::string>(), "channel");
         decl.initial.kind = initial_names.value(d.value("initial", std::string("any")), "initial value");
-        if (decl.initial.kind == InitialValue::Kind::code) decl.initial.code = d.at("code").get<std::vector<std::uint64_t>>();
+        if (decl.initial.kind == InitialValue::Kind::code)
+          decl.initial.code = d.at("code").get<std::vector<std::uint64_t>>();
         s.slots.push_back(std::move(decl));
       }
       if (const json& e = j.at("execution"); !e.is_null()) {
@@ -325,8 +356,8 @@ NcsStructure NcsStructure::from_json(const json& j, const Layout& layout, const 
     }
     if (j.contains("delay_bounds")) {  // files before the one shape of delays
       const json& d = j.at("delay_bounds");
-      s.delays = checked_delay_bounds({d.at(0).get<int>(), d.at(1).get<int>()}, {d.at(2).get<int>(), d.at(3).get<int>()},
-                                      "delay_bounds");
+      s.delays = checked_delay_bounds({d.at(0).get<int>(), d.at(1).get<int>()},
+                                      {d.at(2).get<int>(), d.at(3).get<int>()}, "delay_bounds");
     } else if (recorded) {
       s.delays = *recorded;
     } else {

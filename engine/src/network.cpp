@@ -13,7 +13,8 @@ namespace sense {
 NetworkBounds network_bounds(const DelayBounds& d, const ExecutionSemantics& e) {
   NetworkBounds b;
   b.sensor_max = static_cast<double>(d.sc_max - 1);
-  b.sensor_min = e.measurement == ExecutionSemantics::MeasurementUse::freshest ? static_cast<double>(d.sc_min - 1) : 0.0;
+  b.sensor_min = e.measurement == ExecutionSemantics::MeasurementUse::freshest ? static_cast<double>(d.sc_min - 1)
+                                                                               : 0.0;
   b.actuator_max = static_cast<double>(d.ca_max);
   b.sensor_losses = e.sensor_losses;
   b.actuator_losses = e.actuator_losses;
@@ -50,7 +51,8 @@ std::vector<PacketDelays> read_delay_trace(const std::filesystem::path& file, co
     const auto a = comma == std::string::npos ? std::nullopt : number(line.substr(comma + 1));
     if (!s || !a) {
       if (out.empty() && number_of_line == 1) continue;  // a header
-      throw Error(fmt::format("{}:{}: expected 'sensor,actuator' delays in sampling periods", file.string(), number_of_line));
+      throw Error(
+          fmt::format("{}:{}: expected 'sensor,actuator' delays in sampling periods", file.string(), number_of_line));
     }
     if (*s < bounds.sensor_min - 1e-9 || *s > sc + 1e-9) {
       throw Error(fmt::format("{}:{}: sensor delay {} is outside the model's bounds [{}, {}] (periods)", file.string(),
@@ -76,18 +78,14 @@ Network::Network(NetworkBounds bounds, DelayProfile profile, std::vector<PacketD
 Network::Sent Network::send(std::size_t step) {
   PacketDelays d;
   switch (profile_) {
-    case DelayProfile::max:
-      d = {bounds_.sensor_max, bounds_.actuator_max};
-      break;
+    case DelayProfile::max: d = {bounds_.sensor_max, bounds_.actuator_max}; break;
     case DelayProfile::uniform: {
       std::uniform_real_distribution<double> unit(0.0, 1.0);
       d.sensor = bounds_.sensor_min + unit(rng_) * (bounds_.sensor_max - bounds_.sensor_min);
       d.actuator = unit(rng_) * bounds_.actuator_max;
       break;
     }
-    case DelayProfile::trace:
-      d = trace_[step % trace_.size()];
-      break;
+    case DelayProfile::trace: d = trace_[step % trace_.size()]; break;
   }
   Sent out{d.sensor, d.actuator};
   if (dropout_ > 0) {
@@ -96,7 +94,8 @@ Network::Sent Network::send(std::size_t step) {
     // within the bounds: a packet that would make one loss too many in a row arrives.
     const bool sensor_lost = lost(rng_), actuator_lost = lost(rng_);
     if (sensor_lost && (bounds_.sensor_losses < 0 || lost_sensor_ < bounds_.sensor_losses)) out.sensor.reset();
-    if (actuator_lost && (bounds_.actuator_losses < 0 || lost_actuator_ < bounds_.actuator_losses)) out.actuator.reset();
+    if (actuator_lost && (bounds_.actuator_losses < 0 || lost_actuator_ < bounds_.actuator_losses))
+      out.actuator.reset();
   }
   lost_sensor_ = out.sensor ? 0 : lost_sensor_ + 1;
   lost_actuator_ = out.actuator ? 0 : lost_actuator_ + 1;

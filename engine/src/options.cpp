@@ -3,6 +3,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 
@@ -51,7 +52,15 @@ OptionValue coerce(const OptionSpec& spec, const OptionValue& v, std::string_vie
       if (text && (*text == "false" || *text == "no" || *text == "0")) return false;
       return fail();
     case OptionType::text:
-      if (text) return *text;
+      if (text) {
+        if (!spec.choices.empty() && std::find(spec.choices.begin(), spec.choices.end(), *text) == spec.choices.end()) {
+          std::string allowed;
+          for (const std::string& c : spec.choices) allowed += (allowed.empty() ? "" : ", ") + c;
+          throw Error(fmt::format("{}: option '{}' must be one of {} (got '{}')", owner, spec.name, allowed, *text),
+                      ErrorCategory::usage);
+        }
+        return *text;
+      }
       return fail();
     case OptionType::numbers:
       if (const auto* l = std::get_if<std::vector<double>>(&v)) return *l;
@@ -63,7 +72,10 @@ OptionValue coerce(const OptionSpec& spec, const OptionValue& v, std::string_vie
         while (true) {
           const std::size_t comma = text->find(',', start);
           double d = 0;
-          if (!parse_double(std::string_view(*text).substr(start, comma == std::string::npos ? std::string::npos : comma - start), d)) return fail();
+          if (!parse_double(
+                  std::string_view(*text).substr(start, comma == std::string::npos ? std::string::npos : comma - start),
+                  d))
+            return fail();
           out.push_back(d);
           if (comma == std::string::npos) break;
           start = comma + 1;
@@ -131,7 +143,8 @@ bool Options::has(std::string_view name) const { return values_.find(name) != va
 
 const OptionValue& Options::at(std::string_view name) const {
   const auto it = values_.find(name);
-  if (it == values_.end()) throw Error(fmt::format("internal: option '{}' is not in the schema", name), ErrorCategory::internal);
+  if (it == values_.end())
+    throw Error(fmt::format("internal: option '{}' is not in the schema", name), ErrorCategory::internal);
   return it->second;
 }
 
@@ -139,6 +152,8 @@ double Options::number(std::string_view name) const { return std::get<double>(at
 std::int64_t Options::integer(std::string_view name) const { return std::get<std::int64_t>(at(name)); }
 bool Options::boolean(std::string_view name) const { return std::get<bool>(at(name)); }
 const std::string& Options::text(std::string_view name) const { return std::get<std::string>(at(name)); }
-const std::vector<double>& Options::numbers(std::string_view name) const { return std::get<std::vector<double>>(at(name)); }
+const std::vector<double>& Options::numbers(std::string_view name) const {
+  return std::get<std::vector<double>>(at(name));
+}
 
 }  // namespace sense

@@ -36,7 +36,8 @@ std::vector<std::uint64_t> grid_indices(const Grid& grid, const std::vector<doub
 std::vector<double> values_of(const json& j) { return j.get<std::vector<double>>(); }
 
 // A plant set named in the model's file ("set:NAME"), or a box "lo:hi,lo:hi,..." on x1's grid (outer cells).
-std::pair<std::string, Set> resolve_set(const std::string& arg, const Archive& file, const NcsModel& m, const char* role) {
+std::pair<std::string, Set> resolve_set(const std::string& arg, const Archive& file, const NcsModel& m,
+                                        const char* role) {
   const Space x1{{m.plant_state, Copy::current}};
   if (arg.find(':') == std::string::npos) {
     if (const Payload* p = file.find("set:" + arg)) return {arg, p->set};
@@ -44,8 +45,8 @@ std::pair<std::string, Set> resolve_set(const std::string& arg, const Archive& f
     for (const Payload& p : file.payloads) {
       if (p.name.rfind("set:", 0) == 0) names += (names.empty() ? "" : ", ") + p.name.substr(4);
     }
-    throw Error(fmt::format("{} '{}': the model has no set of that name (it has: {}); a box is written lo:hi,lo:hi,...", role,
-                            arg, names.empty() ? "none" : names));
+    throw Error(fmt::format("{} '{}': the model has no set of that name (it has: {}); a box is written lo:hi,lo:hi,...",
+                            role, arg, names.empty() ? "none" : names));
   }
   const Grid& grid = m.layout->slot(m.plant_state).grid;
   const std::vector<std::string> parts = split(arg, ',');
@@ -57,7 +58,8 @@ std::pair<std::string, Set> resolve_set(const std::string& arg, const Archive& f
   Box box;
   for (const std::string& part : parts) {
     const std::size_t colon = part.find(':');
-    if (colon == std::string::npos) throw Error(fmt::format("{} '{}': interval '{}' is not lo:hi", role, arg, part), ErrorCategory::usage);
+    if (colon == std::string::npos)
+      throw Error(fmt::format("{} '{}': interval '{}' is not lo:hi", role, arg, part), ErrorCategory::usage);
     const double lo = parse_numbers(part.substr(0, colon), role).at(0);
     const double hi = parse_numbers(part.substr(colon + 1), role).at(0);
     if (lo > hi) throw Error(fmt::format("{} '{}': interval '{}' has lo > hi", role, arg, part));
@@ -65,10 +67,10 @@ std::pair<std::string, Set> resolve_set(const std::string& arg, const Archive& f
   }
   named.boxes.push_back(box);
   Set cells = cells_of(named, m.layout, x1[0]);
-  if (cells.is_empty()) throw Error(fmt::format("{} '{}' lies outside the state space (it touches no cell of the grid)", role, arg));
+  if (cells.is_empty())
+    throw Error(fmt::format("{} '{}' lies outside the state space (it touches no cell of the grid)", role, arg));
   return {arg, cells};
 }
-
 
 }  // namespace
 
@@ -90,8 +92,8 @@ NcsModel expand_model(const PluginRegistry& registry, const PlantModel& plant, c
 json run_abstract(const AbstractStage& stage, const PluginRegistry& registry) {
   const Problem& problem = stage.problem;
   const auto plant = make_plant(problem, registry);
-  const PlantAbstraction a = abstract_plant(*plant, problem.states, problem.inputs, removed_cells(problem), stage.options,
-                                            Context::get());
+  const PlantAbstraction a =
+      abstract_plant(*plant, problem.states, problem.inputs, removed_cells(problem), stage.options, Context::get());
   write_archive(stage.output, plant_archive(problem, *plant, a));
   json j = abstraction_summary(a.stats);
   j["file"] = stage.output;
@@ -114,7 +116,8 @@ json run_expand(const ExpandStage& stage, const PluginRegistry& registry) {
   const Grid& xgrid = plant.layout->slot(plant.layout->slot_index("x")).grid;
   std::optional<std::vector<std::uint64_t>> u0;
   if (stage.initial_input) u0 = grid_indices(ugrid, *stage.initial_input, "the initial input");
-  if (stage.initial_state && !u0) throw Error("an initial state needs an initial input (--initial-input)", ErrorCategory::usage);
+  if (stage.initial_state && !u0)
+    throw Error("an initial state needs an initial input (--initial-input)", ErrorCategory::usage);
 
   const DelayBounds& delays = stage.delays;
   const NcsModel model = expand_model(registry, plant, stage.rule, delays, u0, stage.rule_options);
@@ -134,11 +137,13 @@ json run_expand(const ExpandStage& stage, const PluginRegistry& registry) {
   json provenance = plant_archive.metadata.extra;
   provenance["plant_file"] = stage.plant_file;
   if (u0) provenance["initial_input"] = ugrid.values_of(*u0);
-  if (stage.initial_state) provenance["initial_state"] = xgrid.values_of(grid_indices(xgrid, *stage.initial_state, "the initial state"));
+  if (stage.initial_state)
+    provenance["initial_state"] = xgrid.values_of(grid_indices(xgrid, *stage.initial_state, "the initial state"));
   const Count states = model.states(), transitions = model.valid_transitions();
   const std::size_t nodes = model.nodes(), step_nodes = static_cast<std::size_t>(bdd_nodecount(model.step));
   std::vector<bdd> parts = model.valid_parts;
-  const std::size_t valid_nodes = static_cast<std::size_t>(bdd_anodecount(parts.data(), static_cast<int>(parts.size())));
+  const std::size_t valid_nodes =
+      static_cast<std::size_t>(bdd_anodecount(parts.data(), static_cast<int>(parts.size())));
   json summary = {{"rule", model.rule},
                   {"delays", to_json(delays)},
                   {"state_slots", delays.sc_max},
@@ -188,7 +193,8 @@ json run_synthesize(const SynthesizeStage& stage, const PluginRegistry& registry
   for (const std::string& t : stage.targets) {
     auto set = resolve_set(t, file, model, "target");
     if (game.lift(set.second) == bddfalse) {
-      throw Error(fmt::format("target '{}' holds no state of the model (it is empty or removed by obstacles): nothing to reach", t));
+      throw Error(fmt::format(
+          "target '{}' holds no state of the model (it is empty or removed by obstacles): nothing to reach", t));
     }
     request.targets.push_back(std::move(set));
   }
@@ -199,7 +205,8 @@ json run_synthesize(const SynthesizeStage& stage, const PluginRegistry& registry
   }
   if (stage.safe) {
     request.safe = resolve_set(*stage.safe, file, model, "safe set");
-    if (game.lift(request.safe->second) == bddfalse) throw Error(fmt::format("safe set '{}' holds no state of the model", *stage.safe));
+    if (game.lift(request.safe->second) == bddfalse)
+      throw Error(fmt::format("safe set '{}' holds no state of the model", *stage.safe));
   }
   const SpecificationResult result = spec->synthesize(request, options, Context::get());
   const SynthesisResult& s = result.synthesis;
@@ -215,7 +222,8 @@ json run_synthesize(const SynthesizeStage& stage, const PluginRegistry& registry
     for (const SlotRef& r : c.state) {
       if (r.slot != model.plant_state) others.push_back(r);
     }
-    const Set on_x1(model.layout, {{model.plant_state, Copy::current}}, bdd_exist(game.valid(), model.layout->cube(others)));
+    const Set on_x1(model.layout, {{model.plant_state, Copy::current}},
+                    bdd_exist(game.valid(), model.layout->cube(others)));
     c.sets.emplace_back("obstacles", on_x1.complement());
     for (const Payload& p : file.payloads) {
       if (p.name.rfind("set:", 0) == 0) c.sets.emplace_back(p.name.substr(4), p.set);
@@ -225,8 +233,10 @@ json run_synthesize(const SynthesizeStage& stage, const PluginRegistry& registry
   std::optional<Set> initial;
   if (stage.initial_state) {
     if (!file.metadata.extra.contains("initial_input")) {
-      throw Error(fmt::format("{} was expanded without an initial input: its initial state is not defined (expand with "
-                              "--initial-input)", stage.ncs_file));
+      throw Error(
+          fmt::format("{} was expanded without an initial input: its initial state is not defined (expand with "
+                      "--initial-input)",
+                      stage.ncs_file));
     }
     const Grid& xgrid = model.layout->slot(model.plant_state).grid;
     const Grid& ugrid = model.layout->slot(model.input).grid;
@@ -254,7 +264,8 @@ json run_synthesize(const SynthesizeStage& stage, const PluginRegistry& registry
                   {"peak_nodes", s.statistics.peak_nodes},
                   {"initial_winning", nullptr}};
   if (initial) {
-    if (initial->is_empty()) throw Error(fmt::format("{}: the initial state is not a state of the model", stage.ncs_file));
+    if (initial->is_empty())
+      throw Error(fmt::format("{}: the initial state is not a state of the model", stage.ncs_file));
     summary["initial_winning"] = static_cast<bool>((initial->function() & !c.domain) == bddfalse);
     if (!summary["initial_winning"].get<bool>()) log::warning("the initial state is not in the winning domain");
   }

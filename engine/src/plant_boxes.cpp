@@ -30,7 +30,9 @@ void put_varint(std::string& out, std::uint64_t v) {
   out.push_back(static_cast<char>(v));
 }
 
-std::uint64_t zigzag(std::int64_t v) { return (static_cast<std::uint64_t>(v) << 1) ^ static_cast<std::uint64_t>(v >> 63); }
+std::uint64_t zigzag(std::int64_t v) {
+  return (static_cast<std::uint64_t>(v) << 1) ^ static_cast<std::uint64_t>(v >> 63);
+}
 std::int64_t unzigzag(std::uint64_t v) { return static_cast<std::int64_t>(v >> 1) ^ -static_cast<std::int64_t>(v & 1); }
 
 [[noreturn]] void corrupted(std::string_view source, std::string_view what) {
@@ -83,7 +85,8 @@ class Inflater {
     unsigned char probe;
     stream_.next_out = &probe;
     stream_.avail_out = 1;
-    if (inflate(&stream_, Z_FINISH) != Z_STREAM_END || stream_.avail_out != 1) corrupted(source_, "bytes after its last pair");
+    if (inflate(&stream_, Z_FINISH) != Z_STREAM_END || stream_.avail_out != 1)
+      corrupted(source_, "bytes after its last pair");
   }
 
  private:
@@ -283,7 +286,8 @@ PlantBoxes encoded_boxes(std::string bytes, const Grid& xg, const Grid& ug, std:
     bl.pairs = read_u64(bytes, pos, source);
     bl.offset = offset;
     if (bl.packed > bytes.size() - offset) corrupted(source, "ended early");
-    if (bl.pairs > pairs || bl.raw > (bl.pairs * (1 + 2 * d) + b.block_states) * 10) corrupted(source, "an impossible block table");
+    if (bl.pairs > pairs || bl.raw > (bl.pairs * (1 + 2 * d) + b.block_states) * 10)
+      corrupted(source, "an impossible block table");
     offset += bl.packed;
     total_pairs += bl.pairs;
     b.blocks.push_back(bl);

@@ -48,9 +48,9 @@ std::optional<Wide> checked_total(const std::vector<P>& p) {
   return total;
 }
 
-
 // No BDD work in here: it may run beside the rule's (prefetch_plant_graph).
-std::shared_ptr<PlantGraph> graph_from_boxes(const std::shared_ptr<const PlantBoxes>& boxes, std::vector<bool> in_state_set) {
+std::shared_ptr<PlantGraph> graph_from_boxes(const std::shared_ptr<const PlantBoxes>& boxes,
+                                             std::vector<bool> in_state_set) {
   const auto start = std::chrono::steady_clock::now();
   auto graph = std::make_shared<PlantGraph>();
   auto terms = box_terms(*boxes, graph->degree, graph->transitions);
@@ -65,7 +65,8 @@ std::shared_ptr<PlantGraph> graph_from_boxes(const std::shared_ptr<const PlantBo
 }
 
 template <std::size_t K>
-std::optional<std::array<std::vector<Weight>, K>> forward_all(const PlantGraph& g, const std::array<const std::vector<Weight>*, K>& v) {
+std::optional<std::array<std::vector<Weight>, K>> forward_all(const PlantGraph& g,
+                                                              const std::array<const std::vector<Weight>*, K>& v) {
   std::array<std::vector<Weight>, K> out;
   if (!g.boxes) {
     for (auto& o : out) o.assign(g.states, 0);
@@ -160,7 +161,8 @@ std::optional<std::vector<std::pair<Count, Count>>> PlantGraph::chain_sums(std::
     if (ones) {
       const auto deg = checked_total(degree);
       if (!deg) return std::nullopt;
-      out.emplace_back(count_of(*deg), Count(static_cast<std::uint64_t>(std::count(in_state_set.begin(), in_state_set.end(), true))));
+      out.emplace_back(count_of(*deg),
+                       Count(static_cast<std::uint64_t>(std::count(in_state_set.begin(), in_state_set.end(), true))));
     } else if (is_wide) {
       out.emplace_back(dot(wide, degree), dot(wide, in_state_set));
     } else {
@@ -206,7 +208,8 @@ bool PlantGraph::has_edge(std::uint64_t from, std::uint64_t to) const {
     if (x < from) return true;
     for (std::size_t k = 0; k < n && !found; ++k) {
       bool inside = true;
-      for (std::size_t i = 0; i < d; ++i) inside = inside && bounds[k * 2 * d + i] <= cell[i] && cell[i] <= bounds[k * 2 * d + d + i];
+      for (std::size_t i = 0; i < d; ++i)
+        inside = inside && bounds[k * 2 * d + i] <= cell[i] && cell[i] <= bounds[k * 2 * d + d + i];
       found = inside;
     }
     return false;
@@ -227,7 +230,8 @@ namespace {
 std::shared_ptr<const PlantGraph> checked(const PlantModel& plant, std::shared_ptr<const PlantGraph> graph) {
   const Count relation = plant.transitions.count();
   if (graph->transitions != relation) {
-    const std::string source = graph->boxes->source.empty() ? std::string("the plant") : "'" + graph->boxes->source + "'";
+    const std::string source = graph->boxes->source.empty() ? std::string("the plant")
+                                                            : "'" + graph->boxes->source + "'";
     throw Error(fmt::format("{} is corrupted: its successor boxes hold {} transitions, its relation {}", source,
                             to_string(graph->transitions), to_string(relation)));
   }
@@ -270,15 +274,16 @@ std::shared_ptr<const PlantGraph> plant_graph(const PlantModel& plant) {
   const detail::SpaceCodec codec(l, plant.transitions.full_space());
   const std::size_t d = g.dimension(), m = l.slot(u).grid.dimension();
   Element e;
-  detail::for_each_minterm(plant.transitions.function(), codec.sorted_vars(), [&](const std::vector<std::uint8_t>& bits) {
-    if (codec.decode(bits, e)) {
-      const std::uint64_t from = g.flat({e.data(), d});
-      ++graph->degree[from];
-      from_of.push_back(from);
-      to_of.push_back(g.flat({e.data() + d + m, d}));
-    }
-    return true;
-  });
+  detail::for_each_minterm(plant.transitions.function(), codec.sorted_vars(),
+                           [&](const std::vector<std::uint8_t>& bits) {
+                             if (codec.decode(bits, e)) {
+                               const std::uint64_t from = g.flat({e.data(), d});
+                               ++graph->degree[from];
+                               from_of.push_back(from);
+                               to_of.push_back(g.flat({e.data() + d + m, d}));
+                             }
+                             return true;
+                           });
   std::vector<std::uint64_t> start(graph->states + 1, 0);
   for (std::uint64_t f : from_of) ++start[f + 1];
   for (std::uint64_t i = 1; i <= graph->states; ++i) start[i] += start[i - 1];

@@ -9,11 +9,16 @@ namespace sense {
 
 nlohmann::json abstraction_summary(const AbstractionStats& s) {
   const nlohmann::json transitions = count_to_json<nlohmann::json>(s.transitions);
-  return {{"states", s.states},         {"removed", s.removed},
-          {"inputs", s.inputs},         {"pairs", s.pairs},
-          {"transitions", transitions}, {"deterministic", s.deterministic},
-          {"bdd_nodes", s.bdd_nodes},   {"threads", s.threads},
-          {"seconds_explicit", s.seconds_explicit}, {"seconds_bdd", s.seconds_bdd},
+  return {{"states", s.states},
+          {"removed", s.removed},
+          {"inputs", s.inputs},
+          {"pairs", s.pairs},
+          {"transitions", transitions},
+          {"deterministic", s.deterministic},
+          {"bdd_nodes", s.bdd_nodes},
+          {"threads", s.threads},
+          {"seconds_explicit", s.seconds_explicit},
+          {"seconds_bdd", s.seconds_bdd},
           {"seconds", s.seconds}};
 }
 

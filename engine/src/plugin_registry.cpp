@@ -93,8 +93,9 @@ struct PluginRegistry::Impl {
       if (e.kind == *kind && records[e.record].name == name) {
         rec.status = PluginRecord::Status::shadowed;
         rec.reason = fmt::format("shadowed by {}", records[e.record].path.string());
-        log::warning(fmt::format("{} plugin '{}' in {} is shadowed by the one in {} (the first in the search path wins)",
-                                 kind_text, name, file.string(), records[e.record].path.string()));
+        log::warning(
+            fmt::format("{} plugin '{}' in {} is shadowed by the one in {} (the first in the search path wins)",
+                        kind_text, name, file.string(), records[e.record].path.string()));
         records.push_back(rec);
         return;
       }
@@ -111,9 +112,10 @@ struct PluginRegistry::Impl {
     // Only plain data is read before the checks pass.
     const sense_plugin_info& info = lib->get_alias<const sense_plugin_info>(plugin_info_symbol);
     if (info.abi_version != plugin_abi_version) {
-      return refuse(fmt::format("built for plugin ABI version {}, this sense needs version {}; rebuild it against "
-                                "this SDK",
-                                info.abi_version, plugin_abi_version));
+      return refuse(
+          fmt::format("built for plugin ABI version {}, this sense needs version {}; rebuild it against "
+                      "this SDK",
+                      info.abi_version, plugin_abi_version));
     }
     if (info.kind != static_cast<std::uint32_t>(*kind)) {
       return refuse(fmt::format("the file name says a {} plugin, the library says kind {}", kind_text, info.kind));
@@ -138,7 +140,8 @@ PluginRegistry::PluginRegistry(const PluginSearch& search) : impl_(std::make_uni
   for (const fs::path& p : search.paths) {
     std::error_code ec;
     if (!fs::is_directory(p, ec)) {
-      throw Error(fmt::format("plugin path '{}' {}", p.string(), fs::exists(p, ec) ? "is not a directory" : "does not exist"));
+      throw Error(
+          fmt::format("plugin path '{}' {}", p.string(), fs::exists(p, ec) ? "is not a directory" : "does not exist"));
     }
     dirs.push_back(fs::absolute(p));
   }
@@ -196,7 +199,9 @@ std::shared_ptr<Plugin> PluginRegistry::create(PluginKind kind, std::string_view
                   ErrorCategory::internal);
     }
     // The deleter holds the library: the object's destructor runs while its code is mapped.
+    // The object knows its library too, for what it hands out (Plant::evaluator).
     std::shared_ptr<Library> library = e.library;
+    raw->library_ = library;
     return std::shared_ptr<Plugin>(raw.release(), [library](Plugin* p) { delete p; });
   }
   std::string known;

@@ -76,7 +76,8 @@ class Reader {
   Box box(const toml::node* n, const std::string& key, std::size_t dims) const {
     const toml::array* a = n ? n->as_array() : nullptr;
     if (!a) fail(key, "expected a box [[lo, hi], ...]");
-    if (a->size() != dims) fail(key, fmt::format("the box has {} intervals, the state grid {} dimensions", a->size(), dims));
+    if (a->size() != dims)
+      fail(key, fmt::format("the box has {} intervals, the state grid {} dimensions", a->size(), dims));
     Box b;
     for (std::size_t i = 0; i < a->size(); ++i) {
       const auto iv = numbers(a->get(i), fmt::format("{}[{}]", key, i));
@@ -98,16 +99,20 @@ class Reader {
     }
     if (t.contains("box")) s.boxes.push_back(box(t.get("box"), key + ".box", dims));
     if (const toml::array* many = t["boxes"].as_array()) {
-      for (std::size_t i = 0; i < many->size(); ++i) s.boxes.push_back(box(many->get(i), fmt::format("{}.boxes[{}]", key, i), dims));
+      for (std::size_t i = 0; i < many->size(); ++i)
+        s.boxes.push_back(box(many->get(i), fmt::format("{}.boxes[{}]", key, i), dims));
     } else if (t.contains("boxes")) {
       fail(key + ".boxes", "expected an array of boxes");
     }
     if (s.boxes.empty()) fail(key, "a set needs 'box' or 'boxes'");
     if (t.contains("mode")) {
       const std::string mode = text(t.get("mode"), key + ".mode");
-      if (mode == "outer") s.mode = BoxMode::outer;
-      else if (mode == "inner") s.mode = BoxMode::inner;
-      else fail(key + ".mode", "expected \"outer\" or \"inner\"");
+      if (mode == "outer")
+        s.mode = BoxMode::outer;
+      else if (mode == "inner")
+        s.mode = BoxMode::inner;
+      else
+        fail(key + ".mode", "expected \"outer\" or \"inner\"");
     }
     return s;
   }
@@ -129,8 +134,9 @@ void parse_pipeline(const toml::table& root, const Reader& r, Problem& p) {
   PipelineSpec& s = p.pipeline;
   if (const toml::node* d = root.get("delays")) {
     const std::string what = fmt::format("{}: delays", p.file.string());
-    const char* expected = "expected [N, M] (whole sampling periods), a string \"Nmin:Nmax,Mmin:Mmax\" or "
-                           "{ sc = [min, max], ca = [min, max] }";
+    const char* expected =
+        "expected [N, M] (whole sampling periods), a string \"Nmin:Nmax,Mmin:Mmax\" or "
+        "{ sc = [min, max], ca = [min, max] }";
     auto whole = [&](double v) {
       if (v != std::floor(v) || std::abs(v) > 1e6) r.fail("delays", expected);
       return static_cast<int>(v);
@@ -155,11 +161,13 @@ void parse_pipeline(const toml::table& root, const Reader& r, Problem& p) {
   if (const toml::node* rule = root.get("rule")) {
     if (const toml::table* t = rule->as_table()) {
       for (const auto& [k, v] : *t) {
-        if (k.str() != "name" && k.str() != "options") r.fail("rule." + std::string(k.str()), "unknown key (name, options)");
+        if (k.str() != "name" && k.str() != "options")
+          r.fail("rule." + std::string(k.str()), "unknown key (name, options)");
       }
       s.rule = r.text(t->get("name"), "rule.name");
       if (const toml::table* o = (*t)["options"].as_table()) {
-        for (const auto& [k, v] : *o) s.rule_options[std::string(k.str())] = r.option(v, "rule.options." + std::string(k.str()));
+        for (const auto& [k, v] : *o)
+          s.rule_options[std::string(k.str())] = r.option(v, "rule.options." + std::string(k.str()));
       }
     } else {
       s.rule = r.text(rule, "rule");
@@ -169,15 +177,20 @@ void parse_pipeline(const toml::table& root, const Reader& r, Problem& p) {
     const toml::table* t = init->as_table();
     if (!t) r.fail("initial", "expected a table { state = [...], input = [...] }");
     for (const auto& [k, v] : *t) {
-      if (k.str() != "state" && k.str() != "input") r.fail("initial." + std::string(k.str()), "unknown key (state, input)");
+      if (k.str() != "state" && k.str() != "input")
+        r.fail("initial." + std::string(k.str()), "unknown key (state, input)");
     }
     if (t->contains("state")) s.initial_state = r.numbers(t->get("state"), "initial.state");
     if (t->contains("input")) s.initial_input = r.numbers(t->get("input"), "initial.input");
     if (s.initial_state && s.initial_state->size() != p.states.dimension()) {
-      r.fail("initial.state", fmt::format("has {} values, the state grid has {} dimensions", s.initial_state->size(), p.states.dimension()));
+      r.fail("initial.state",
+             fmt::format("has {} values, the state grid has {} dimensions", s.initial_state->size(),
+                         p.states.dimension()));
     }
     if (s.initial_input && s.initial_input->size() != p.inputs.dimension()) {
-      r.fail("initial.input", fmt::format("has {} values, the input grid has {} dimensions", s.initial_input->size(), p.inputs.dimension()));
+      r.fail("initial.input",
+             fmt::format("has {} values, the input grid has {} dimensions", s.initial_input->size(),
+                         p.inputs.dimension()));
     }
   }
   if (const toml::node* spec = root.get("spec")) {
@@ -194,7 +207,8 @@ void parse_pipeline(const toml::table& root, const Reader& r, Problem& p) {
     if (t->contains("avoid")) s.avoid = r.texts(t->get("avoid"), "spec.avoid");
     if (t->contains("safe")) s.safe = r.text(t->get("safe"), "spec.safe");
     if (const toml::table* o = (*t)["options"].as_table()) {
-      for (const auto& [k, v] : *o) s.spec_options[std::string(k.str())] = r.option(v, "spec.options." + std::string(k.str()));
+      for (const auto& [k, v] : *o)
+        s.spec_options[std::string(k.str())] = r.option(v, "spec.options." + std::string(k.str()));
     }
     std::vector<std::string> names = s.targets;
     names.insert(names.end(), s.avoid.begin(), s.avoid.end());
@@ -225,8 +239,8 @@ Problem parse_problem(std::string_view text, const std::filesystem::path& name) 
   const Reader r(file);
   Problem p;
   p.file = name;
-  static const char* known[] = {"name", "description", "tau", "nint", "plant", "states", "inputs", "obstacles",
-                                "sets", "initial", "delays", "rule", "spec", "synthesis", "simulation"};
+  static const char* known[] = {"name", "description", "tau",    "nint", "plant", "states",    "inputs",    "obstacles",
+                                "sets", "initial",     "delays", "rule", "spec",  "synthesis", "simulation"};
   for (const auto& [k, v] : root) {
     if (std::find(std::begin(known), std::end(known), k.str()) == std::end(known)) {
       r.fail(std::string(k.str()), "unknown key");
@@ -250,16 +264,19 @@ Problem parse_problem(std::string_view text, const std::filesystem::path& name) 
   if (plant->contains("plugin")) {
     p.plant.plugin = r.text(plant->get("plugin"), "plant.plugin");
     for (const auto& [k, v] : *plant) {
-      if (k.str() != "plugin" && k.str() != "options") r.fail("plant." + std::string(k.str()), "unknown key for a plugin plant");
+      if (k.str() != "plugin" && k.str() != "options")
+        r.fail("plant." + std::string(k.str()), "unknown key for a plugin plant");
     }
     if (const toml::table* o = (*plant)["options"].as_table()) {
-      for (const auto& [k, v] : *o) p.plant.options[std::string(k.str())] = r.option(v, "plant.options." + std::string(k.str()));
+      for (const auto& [k, v] : *o)
+        p.plant.options[std::string(k.str())] = r.option(v, "plant.options." + std::string(k.str()));
     }
   } else {
     ExpressionPlantSpec& e = p.plant.expressions;
     for (const auto& [k, v] : *plant) {
       const std::string key(k.str());
-      if (key != "dynamics" && key != "map" && key != "constants" && key != "growth" && key != "radius" && key != "matrix") {
+      if (key != "dynamics" && key != "map" && key != "constants" && key != "growth" && key != "radius" &&
+          key != "matrix") {
         r.fail("plant." + key, "unknown key (a plant is 'plugin' with 'options', or 'dynamics' with 'growth')");
       }
     }
@@ -271,12 +288,14 @@ Problem parse_problem(std::string_view text, const std::filesystem::path& name) 
       e.one_step_map = *m;
     }
     if (const toml::table* c = (*plant)["constants"].as_table()) {
-      for (const auto& [k, v] : *c) e.constants[std::string(k.str())] = r.number(v, "plant.constants." + std::string(k.str()));
+      for (const auto& [k, v] : *c)
+        e.constants[std::string(k.str())] = r.number(v, "plant.constants." + std::string(k.str()));
     }
     if (plant->contains("growth")) e.growth = r.text(plant->get("growth"), "plant.growth");
     if (plant->contains("radius")) e.radius = r.texts(plant->get("radius"), "plant.radius");
     if (const toml::array* rows = (*plant)["matrix"].as_array()) {
-      for (std::size_t i = 0; i < rows->size(); ++i) e.matrix.push_back(r.texts(rows->get(i), fmt::format("plant.matrix[{}]", i)));
+      for (std::size_t i = 0; i < rows->size(); ++i)
+        e.matrix.push_back(r.texts(rows->get(i), fmt::format("plant.matrix[{}]", i)));
     }
   }
 
@@ -288,7 +307,8 @@ Problem parse_problem(std::string_view text, const std::filesystem::path& name) 
       if (!t) r.fail(key, "expected a table");
       const std::string oname = t->contains("name") ? r.text(t->get("name"), key + ".name") : fmt::format("O{}", i + 1);
       NamedSet s = r.named_set(*t, key, oname, dims);
-      if (s.mode != BoxMode::outer) r.fail(key + ".mode", "obstacles are removed with the cells that touch them (outer)");
+      if (s.mode != BoxMode::outer)
+        r.fail(key + ".mode", "obstacles are removed with the cells that touch them (outer)");
       p.obstacles.push_back(std::move(s));
     }
   } else if (root.contains("obstacles")) {
@@ -308,9 +328,12 @@ Problem parse_problem(std::string_view text, const std::filesystem::path& name) 
     for (const Box& b : o.boxes) {
       bool touches = true;
       for (std::size_t i = 0; i < dims; ++i) {
-        touches = touches && p.states.cell_range(i, b.intervals[i].first, b.intervals[i].second, BoxMode::outer).has_value();
+        touches = touches &&
+            p.states.cell_range(i, b.intervals[i].first, b.intervals[i].second, BoxMode::outer).has_value();
       }
-      if (!touches) p.warnings.push_back(fmt::format("{}: obstacle '{}' lies outside the state grid and removes nothing", file, o.name));
+      if (!touches)
+        p.warnings.push_back(
+            fmt::format("{}: obstacle '{}' lies outside the state grid and removes nothing", file, o.name));
     }
   }
   return p;

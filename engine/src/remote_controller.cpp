@@ -55,7 +55,8 @@ RemoteController make_remote_controller(const Controller& c, const NcsModel& mod
     throw Error(fmt::format("rule '{}' declares no execution semantics: there is no remote controller to generate",
                             model.rule));
   }
-  if (c.layout != model.layout) throw Error("internal: the controller is not on its model's layout", ErrorCategory::internal);
+  if (c.layout != model.layout)
+    throw Error("internal: the controller is not on its model's layout", ErrorCategory::internal);
   const Layout& l = *model.layout;
   RemoteController r;
   r.modes = c.modes.size();
@@ -97,7 +98,8 @@ RemoteController make_remote_controller(const Controller& c, const NcsModel& mod
   r.fresh_bits = fbit;
 
   auto slot_index = [&](std::size_t slot) {
-    if (!index_of.at(slot)) throw Error("internal: a slot of the model is outside the controller's state", ErrorCategory::internal);
+    if (!index_of.at(slot))
+      throw Error("internal: a slot of the model is outside the controller's state", ErrorCategory::internal);
     return *index_of[slot];
   };
   r.plant_slot = slot_index(model.plant_state);
@@ -115,7 +117,8 @@ RemoteController make_remote_controller(const Controller& c, const NcsModel& mod
   r.initial.resize(r.slots.size());
   for (const SlotDeclaration& d : model.slots) r.initial[slot_index(d.slot)] = {d.initial.kind, d.initial.code};
   for (const auto& [from, to] : model.shift) {
-    r.shift.push_back({from == model.input ? std::nullopt : std::optional<std::size_t>(slot_index(from)), slot_index(to)});
+    r.shift.push_back(
+        {from == model.input ? std::nullopt : std::optional<std::size_t>(slot_index(from)), slot_index(to)});
   }
 
   // The functions, one netlist.

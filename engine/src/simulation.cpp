@@ -32,7 +32,8 @@ std::string values_text(const std::vector<double>& v) {
 // would make BuDDy collect the controller's large node table again and again.
 bool evaluate(const bdd& f, const std::vector<std::uint8_t>& value_of) {
   bdd node = f;
-  while (node != bddtrue && node != bddfalse) node = value_of[static_cast<std::size_t>(bdd_var(node))] ? bdd_high(node) : bdd_low(node);
+  while (node != bddtrue && node != bddfalse)
+    node = value_of[static_cast<std::size_t>(bdd_var(node))] ? bdd_high(node) : bdd_low(node);
   return node == bddtrue;
 }
 
@@ -90,16 +91,18 @@ struct ClosedLoop::Impl {
   bdd domain, valid_all, shift, pair_cube, state_cube;
   Renaming to_current;
   std::vector<std::uint8_t> value_of;  // by BDD variable: the state (and action) being evaluated
-  std::vector<Element> all_actions;    // the input grid in index order
+  std::vector<Element> all_actions;  // the input grid in index order
 
   Impl(const Controller& controller, const NcsModel& m, PlantEvaluator& p, std::vector<double> u0v)
       : c(controller), model(m), plant(p), source(GraphSource::ncs(m, {})), u0_values(std::move(u0v)) {
     if (!m.execution) {
-      throw Error(fmt::format("rule '{}' declares no execution semantics (what the remote controller observes and "
-                              "which network the model covers): its controllers cannot be simulated",
-                              m.rule.empty() ? "?" : m.rule));
+      throw Error(
+          fmt::format("rule '{}' declares no execution semantics (what the remote controller observes and "
+                      "which network the model covers): its controllers cannot be simulated",
+                      m.rule.empty() ? "?" : m.rule));
     }
-    if (c.layout != m.layout) throw Error("internal: the controller is not on its NCS model's layout", ErrorCategory::internal);
+    if (c.layout != m.layout)
+      throw Error("internal: the controller is not on its NCS model's layout", ErrorCategory::internal);
     semantics = *m.execution;
     const Layout& l = *c.layout;
     value_of.assign(static_cast<std::size_t>(bdd_varnum()), 0);
@@ -198,7 +201,9 @@ struct ClosedLoop::Impl {
     for (const Fact& f : facts) out &= c.layout->point(f.slot, f.value);
     return out;
   }
-  Fact fact(std::size_t slot, Element value) const { return {{slot, Copy::current}, offset_of[slot], std::move(value)}; }
+  Fact fact(std::size_t slot, Element value) const {
+    return {{slot, Copy::current}, offset_of[slot], std::move(value)};
+  }
 
   double distance_to_obstacles(const std::vector<double>& x) const {
     double best = std::numeric_limits<double>::infinity();
@@ -232,7 +237,8 @@ class Belief {
   // Successors under action a (the model's images).
   Belief image(ClosedLoop::Impl& s, const Element& a) const {
     if (!listed_) {
-      const bdd f = symbolic_ & s.c.layout->point({s.model.input, Copy::current}, a) & s.valid_all & s.model.step & s.shift;
+      const bdd f = symbolic_ & s.c.layout->point({s.model.input, Copy::current}, a) & s.valid_all & s.model.step &
+          s.shift;
       const Set next(s.c.layout, s.c.state, s.to_current.apply(bdd_exist(f, s.pair_cube)));
       // Back to a list once few states are left (after a mismatch started the belief afresh).
       if (next.count() <= Count(max_explicit_belief)) return Belief(next.elements());
@@ -265,7 +271,7 @@ class Belief {
     if (listed_) return list_.size();
     const Count n = Set(s.c.layout, s.c.state, symbolic_).count();
     return n > Count(std::numeric_limits<std::size_t>::max()) ? std::numeric_limits<std::size_t>::max()
-                                                               : static_cast<std::size_t>(n);
+                                                              : static_cast<std::size_t>(n);
   }
   Element representative(const ClosedLoop::Impl& s) const {
     if (listed_) return list_.empty() ? Element() : list_.front();
@@ -345,12 +351,14 @@ const ExecutionSemantics& ClosedLoop::semantics() const noexcept { return impl_-
 std::vector<Element> ClosedLoop::initial_states(const std::vector<double>& x0) const {
   const Impl& s = *impl_;
   if (x0.size() != s.xgrid.dimension()) {
-    throw Error(fmt::format("the initial state has {} values; the plant has {} state variables", x0.size(), s.xgrid.dimension()));
+    throw Error(fmt::format("the initial state has {} values; the plant has {} state variables", x0.size(),
+                            s.xgrid.dimension()));
   }
   const auto idx = s.xgrid.indices_of(x0);
   if (!idx) throw Error(fmt::format("the initial state {} lies outside the state grid", values_text(x0)));
   const Set init = s.model.initial(*idx, s.u0);
-  if (init.is_empty()) throw Error(fmt::format("the initial state {} is no state of the model (an obstacle?)", values_text(x0)));
+  if (init.is_empty())
+    throw Error(fmt::format("the initial state {} is no state of the model (an obstacle?)", values_text(x0)));
   return init.elements(max_explicit_belief);
 }
 
@@ -361,230 +369,295 @@ bool ClosedLoop::in_domain(const Element& state) const {
   return impl_->in(impl_->domain);
 }
 
-SimulationRun ClosedLoop::run(const SimulationOptions& o, Network& network, std::uint64_t seed) {
-  Impl& s = *impl_;
-  const DelayBounds& bounds = s.model.delays;
-  const auto ca_min = static_cast<std::size_t>(bounds.ca_min), ca_max = static_cast<std::size_t>(bounds.ca_max);
-  const bool freshest = s.semantics.measurement == ExecutionSemantics::MeasurementUse::freshest;
-  std::mt19937_64 rng(seed);
-  SimulationRun run;
-  run.visits.assign(s.targets.size(), 0);
-  std::vector<bool> was_in(s.targets.size(), false);
+namespace {
 
-  std::vector<double> x = o.initial;
-  // Per step: the true state, the sensor packet's delay (none: lost), the issued action and its
-  // delay, and the input the actuator applied from that step on.
-  std::vector<std::vector<double>> states;
-  std::vector<std::optional<double>> sensor_delay, actuator_delay;
-  std::vector<Element> issued, applied_at;
-  std::vector<double> applied = s.u0_values;  // held by the actuator
-  Element applied_index = s.u0;
-  std::size_t mode = 0;
-  Belief belief;
-  auto issued_or_u0 = [&](std::ptrdiff_t t) -> const Element& { return t < 0 ? s.u0 : issued[static_cast<std::size_t>(t)]; };
-  auto violate = [&](std::size_t step, std::string what) {
-    if (!run.violation) run.violation = SimulationViolation{step, std::move(what)};
-  };
-  auto arrived = [&](std::ptrdiff_t t, std::size_t k) {  // the measurement of step t, at the controller by step k
-    if (t < 0) return false;
-    const auto ts = static_cast<std::size_t>(t);
-    return sensor_delay[ts] && static_cast<double>(ts) + *sensor_delay[ts] <= static_cast<double>(k) + 1e-9;
-  };
+// One closed-loop run: the true plant, the network's packets, and what the
+// controller sees, believes and sends, step by step.
+class Episode {
+ public:
+  Episode(ClosedLoop::Impl& s, const Controller& controller, const SimulationOptions& o, Network& network,
+          std::uint64_t seed)
+      : s_(s),
+        controller_(controller),
+        o_(o),
+        network_(network),
+        rng_(seed),
+        x_(o.initial),
+        step_input_(s.u0_values),
+        applied_index_(s.u0),
+        freshest_(s.semantics.measurement == ExecutionSemantics::MeasurementUse::freshest) {
+    run_.visits.assign(s.targets.size(), 0);
+    was_in_.assign(s.targets.size(), false);
+  }
 
-  for (std::size_t k = 0;; ++k) {
-    SimulationStep step;
-    step.step = k;
-    step.time = static_cast<double>(k) * controller_.tau.value_or(1.0);
-    step.state = x;
-    states.push_back(x);
+  SimulationRun play() {
+    for (std::size_t k = 0;; ++k) {
+      SimulationStep step;
+      step.step = k;
+      step.time = static_cast<double>(k) * controller_.tau.value_or(1.0);
+      step.state = x_;
+      states_.push_back(x_);
+      check_specification(k);
+      const bool visited_enough = o_.until_visits > 0 &&
+          std::all_of(run_.visits.begin(), run_.visits.end(), [&](std::size_t v) { return v >= o_.until_visits; });
+      run_.length = k;
+      send_packets(k, step);
+      const std::vector<Element> choices = decide(k, step);
+      if (run_.violation || visited_enough || k == o_.max_steps) {
+        if (o_.keep_steps) run_.steps.push_back(std::move(step));
+        break;
+      }
+      if (choices.empty()) {
+        violate(k, why_no_action());
+        if (o_.keep_steps) run_.steps.push_back(std::move(step));
+        break;
+      }
+      issued_.push_back(choices[pick(choices)]);
+      step.action = issued_.back();
+      actuate(k, step);
+      if (o_.keep_steps) run_.steps.push_back(std::move(step));
+      // The plant over one period under the held input.
+      std::vector<double> next(x_.size());
+      s_.plant.post(x_.data(), step_input_.data(), next.data());
+      x_ = next;
+    }
+    check_liveness();
+    return std::move(run_);
+  }
 
-    // The specification, on the true state.
-    const std::uint64_t cell = s.cell_of(x);
+ private:
+  void violate(std::size_t step, std::string what) {
+    if (!run_.violation) run_.violation = SimulationViolation{step, std::move(what)};
+  }
+
+  // The specification's safety part and the target visits, on the true state.
+  void check_specification(std::size_t k) {
+    const std::vector<double>& x = x_;
+    const std::uint64_t cell = s_.cell_of(x);
     if (cell == off_grid) {
       violate(k, fmt::format("the plant left the state space at {}", values_text(x)));
     } else {
-      std::vector<std::uint64_t> idx(s.xgrid.dimension());
-      s.xgrid.unflat(cell, idx);
-      if (s.obstacles && s.contains(*s.obstacles, idx)) violate(k, fmt::format("the plant entered an obstacle at {}", values_text(x)));
-      for (const auto& [name, set] : s.avoid) {
-        if (s.contains(set, idx)) violate(k, fmt::format("the plant entered the avoid set {} at {}", name, values_text(x)));
+      std::vector<std::uint64_t> idx(s_.xgrid.dimension());
+      s_.xgrid.unflat(cell, idx);
+      if (s_.obstacles && s_.contains(*s_.obstacles, idx))
+        violate(k, fmt::format("the plant entered an obstacle at {}", values_text(x)));
+      for (const auto& [name, set] : s_.avoid) {
+        if (s_.contains(set, idx))
+          violate(k, fmt::format("the plant entered the avoid set {} at {}", name, values_text(x)));
       }
-      if (s.safe && !s.contains(*s.safe, idx)) violate(k, fmt::format("the plant left the safe set at {}", values_text(x)));
-      for (std::size_t t = 0; t < s.targets.size(); ++t) {
-        const bool in = s.contains(s.targets[t].second, idx);
-        if (in && !was_in[t]) ++run.visits[t];
-        was_in[t] = in;
+      if (s_.safe && !s_.contains(*s_.safe, idx))
+        violate(k, fmt::format("the plant left the safe set at {}", values_text(x)));
+      for (std::size_t t = 0; t < s_.targets.size(); ++t) {
+        const bool in = s_.contains(s_.targets[t].second, idx);
+        if (in && !was_in_[t]) ++run_.visits[t];
+        was_in_[t] = in;
       }
     }
-    if (!s.obstacle_centres.empty()) {
-      const double d = s.distance_to_obstacles(x);
-      run.min_obstacle_distance = std::min(run.min_obstacle_distance.value_or(d), d);
+    if (!s_.obstacle_centres.empty()) {
+      const double d = s_.distance_to_obstacles(x);
+      run_.min_obstacle_distance = std::min(run_.min_obstacle_distance.value_or(d), d);
     }
-    const bool visited_enough =
-        o.until_visits > 0 && std::all_of(run.visits.begin(), run.visits.end(), [&](std::size_t v) { return v >= o.until_visits; });
-    run.length = k;
+  }
 
-    // The network: this step's packets.
-    const Network::Sent sent = network.send(k);
-    sensor_delay.push_back(sent.sensor);
-    actuator_delay.push_back(sent.actuator);
+  void send_packets(std::size_t k, SimulationStep& step) {
+    const Network::Sent sent = network_.send(k);
+    sensor_delay_.push_back(sent.sensor);
+    actuator_delay_.push_back(sent.actuator);
     step.sensor_delay = sent.sensor;
     step.actuator_delay = sent.actuator;
-    if (!sent.sensor) ++run.lost_sensor;
-    if (!sent.actuator) ++run.lost_actuator;
+    if (!sent.sensor) ++run_.lost_sensor;
+    if (!sent.actuator) ++run_.lost_actuator;
+  }
 
-    // What the controller observes now.
+  // The measurement of step t, at the controller by step k.
+  bool arrived(std::ptrdiff_t t, std::size_t k) const {
+    if (t < 0) return false;
+    const auto ts = static_cast<std::size_t>(t);
+    return sensor_delay_[ts] && static_cast<double>(ts) + *sensor_delay_[ts] <= static_cast<double>(k) + 1e-9;
+  }
+  const Element& issued_or_u0(std::ptrdiff_t t) const { return t < 0 ? s_.u0 : issued_[static_cast<std::size_t>(t)]; }
+
+  // What the controller observes at step k, as facts on its state; outside_: a measurement
+  // off the grid (or older than the model can hold).
+  std::vector<Fact> observe(std::size_t k, SimulationStep& step) {
     std::vector<Fact> facts;
-    bool outside = false;
-    auto measured = [&](std::size_t t, const Impl::Watched& w) {
+    auto measured = [&](std::size_t t, const ClosedLoop::Impl::Watched& w) {
       step.measurement_step = t;
-      step.measurement = states[t];
-      const std::uint64_t c = s.cell_of(states[t]);
+      step.measurement = states_[t];
+      const std::uint64_t c = s_.cell_of(states_[t]);
       if (c == off_grid) {
-        outside = true;
+        outside_ = true;
         return;
       }
-      Element idx(s.xgrid.dimension());
-      s.xgrid.unflat(c, idx);
-      facts.push_back(s.fact(w.o.slot, idx));
-      if (w.flag) facts.push_back(s.fact(*w.flag, {0}));
+      Element idx(s_.xgrid.dimension());
+      s_.xgrid.unflat(c, idx);
+      facts.push_back(s_.fact(w.o.slot, idx));
+      if (w.flag) facts.push_back(s_.fact(*w.flag, {0}));
     };
     std::optional<std::size_t> newest;  // the freshest measurement at the controller
     for (std::ptrdiff_t t = static_cast<std::ptrdiff_t>(k); t >= 0 && !newest; --t) {
       if (arrived(t, k)) newest = static_cast<std::size_t>(t);
     }
-    for (const Impl::Watched& w : s.watched) {
+    const auto now = static_cast<std::ptrdiff_t>(k);
+    for (const ClosedLoop::Impl::Watched& w : s_.watched) {
       switch (w.o.kind) {
         case Observation::Kind::measurement:
-          if (freshest) {
-            if (newest) measured(*newest, w);
-            else if (w.flag) facts.push_back(s.fact(*w.flag, {1}));
-          } else {
-            const std::ptrdiff_t t = static_cast<std::ptrdiff_t>(k) - w.o.age;
-            if (t < 0) {
-              if (w.flag) facts.push_back(s.fact(*w.flag, {1}));
-            } else if (arrived(t, k)) {
-              measured(static_cast<std::size_t>(t), w);
-            }
+          if (freshest_) {
+            if (newest)
+              measured(*newest, w);
+            else if (w.flag)
+              facts.push_back(s_.fact(*w.flag, {1}));
+          } else if (now - w.o.age < 0) {
+            if (w.flag) facts.push_back(s_.fact(*w.flag, {1}));
+          } else if (arrived(now - w.o.age, k)) {
+            measured(static_cast<std::size_t>(now - w.o.age), w);
           }
           break;
         case Observation::Kind::measurement_age:
           if (newest) {
             const std::ptrdiff_t code = static_cast<std::ptrdiff_t>(k - *newest) - w.o.age;
-            if (code < 0) outside = true;
-            else facts.push_back(s.fact(w.o.slot, {static_cast<std::uint64_t>(code)}));
+            if (code < 0)
+              outside_ = true;
+            else
+              facts.push_back(s_.fact(w.o.slot, {static_cast<std::uint64_t>(code)}));
           }
           break;
-        case Observation::Kind::sent_action:
-          facts.push_back(s.fact(w.o.slot, issued_or_u0(static_cast<std::ptrdiff_t>(k) - w.o.age)));
-          break;
-        case Observation::Kind::applied_action: {
+        case Observation::Kind::sent_action: facts.push_back(s_.fact(w.o.slot, issued_or_u0(now - w.o.age))); break;
+        case Observation::Kind::applied_action:
           // Acknowledged by the measurement taken after it was applied.
-          const std::ptrdiff_t t = static_cast<std::ptrdiff_t>(k) - w.o.age;
-          if (t < 0) facts.push_back(s.fact(w.o.slot, s.u0));
-          else if (arrived(t + 1, k)) facts.push_back(s.fact(w.o.slot, applied_at[static_cast<std::size_t>(t)]));
+          if (now - w.o.age < 0)
+            facts.push_back(s_.fact(w.o.slot, s_.u0));
+          else if (arrived(now - w.o.age + 1, k))
+            facts.push_back(s_.fact(w.o.slot, applied_at_[static_cast<std::size_t>(now - w.o.age)]));
           break;
-        }
       }
     }
+    return facts;
+  }
 
-    // The belief: the model's initial states, then its images under the actions sent, met with
-    // what is observed. Nothing consistent: the plant or the network left the model.
-    Belief predicted = k == 0 ? Belief(s.model.initial(*s.xgrid.indices_of(o.initial), s.u0).elements(max_explicit_belief))
-                              : belief.image(s, issued.back());
-    belief = predicted.restrict(s, facts);
-    bool contradicted = false;
-    if (belief.empty() && !outside) {
-      ++run.mismatches;
-      contradicted = true;
-      belief = Belief(s.valid_all & s.facts_bdd(facts));
+  // The belief (the model's initial states, then its images under the actions sent, met with
+  // what is observed), the mode, and the actions admissible in every consistent state.
+  // Nothing consistent: the plant or the network left the model.
+  std::vector<Element> decide(std::size_t k, SimulationStep& step) {
+    outside_ = false;
+    contradicted_ = false;
+    const std::vector<Fact> facts = observe(k, step);
+    const Belief predicted = k == 0
+        ? Belief(s_.model.initial(*s_.xgrid.indices_of(o_.initial), s_.u0).elements(max_explicit_belief))
+        : belief_.image(s_, issued_.back());
+    belief_ = predicted.restrict(s_, facts);
+    if (belief_.empty() && !outside_) {
+      ++run_.mismatches;
+      contradicted_ = true;
+      belief_ = Belief(s_.valid_all & s_.facts_bdd(facts));
     }
-    step.ncs_state = belief.representative(s);
-    step.consistent_states = belief.size(s);
-
-    // Mode logic and the choice among the actions admissible in every consistent state.
+    step.ncs_state = belief_.representative(s_);
+    step.consistent_states = belief_.size(s_);
     std::vector<Element> choices;
-    if (!outside && !belief.empty() && belief.all_in(s, s.domain)) {
-      if (belief.all_in(s, s.advance[mode])) mode = (mode + 1) % s.pairs.size();
-      choices = belief.robust_actions(s, mode);
+    if (!outside_ && !belief_.empty() && belief_.all_in(s_, s_.domain)) {
+      if (belief_.all_in(s_, s_.advance[mode_])) mode_ = (mode_ + 1) % s_.pairs.size();
+      choices = belief_.robust_actions(s_, mode_);
     }
-    step.mode = mode;
-    if (run.violation || visited_enough || k == o.max_steps) {
-      if (o.keep_steps) run.steps.push_back(std::move(step));
-      break;
-    }
-    if (choices.empty()) {
-      const std::string why = outside ? "the measured state lies outside the state grid"
-                              : belief.empty() ? "no NCS state of the model is consistent with what the controller has seen"
-                              : !belief.all_in(s, s.domain)
-                                  ? "an NCS state consistent with what the controller has seen is outside the controller's domain"
-                                  : "no action is admissible in every NCS state consistent with what the controller has seen";
-      violate(k, contradicted ? "what the controller observed contradicts the model (the plant or the network left the "
-                                "model's bounds), and " + why
-                              : why);
-      if (o.keep_steps) run.steps.push_back(std::move(step));
-      break;
-    }
-    std::size_t pick = 0;
-    switch (o.policy) {
-      case DeterminizationPolicy::first: pick = 0; break;
-      case DeterminizationPolicy::last: pick = choices.size() - 1; break;
-      case DeterminizationPolicy::random: pick = std::uniform_int_distribution<std::size_t>(0, choices.size() - 1)(rng); break;
-      case DeterminizationPolicy::min:
-      case DeterminizationPolicy::max: {
-        double best = 0;
-        for (std::size_t i = 0; i < choices.size(); ++i) {
-          double sq = 0;
-          for (double v : s.ugrid.values_of(choices[i])) sq += v * v;
-          const bool better = o.policy == DeterminizationPolicy::min ? sq < best : sq > best;
-          if (i == 0 || better) best = sq, pick = i;
-        }
-        break;
-      }
-    }
-    issued.push_back(choices[pick]);
-    step.action = choices[pick];
+    step.mode = mode_;
+    return choices;
+  }
 
-    // The actuator: the newest arrived action among those sent ca_min..ca_max steps ago; with
-    // none, it holds its input.
+  std::string why_no_action() {
+    const std::string why = outside_ ? "the measured state lies outside the state grid"
+        : belief_.empty()            ? "no NCS state of the model is consistent with what the controller has seen"
+        : !belief_.all_in(s_, s_.domain)
+        ? "an NCS state consistent with what the controller has seen is outside the controller's domain"
+        : "no action is admissible in every NCS state consistent with what the controller has seen";
+    if (!contradicted_) return why;
+    return "what the controller observed contradicts the model (the plant or the network left the model's bounds), "
+           "and " +
+        why;
+  }
+
+  std::size_t pick(const std::vector<Element>& choices) {
+    switch (o_.policy) {
+      case DeterminizationPolicy::first: return 0;
+      case DeterminizationPolicy::last: return choices.size() - 1;
+      case DeterminizationPolicy::random:
+        return std::uniform_int_distribution<std::size_t>(0, choices.size() - 1)(rng_);
+      case DeterminizationPolicy::min:
+      case DeterminizationPolicy::max: break;
+    }
+    std::size_t best_at = 0;
+    double best = 0;
+    for (std::size_t i = 0; i < choices.size(); ++i) {
+      double sq = 0;
+      for (double v : s_.ugrid.values_of(choices[i])) sq += v * v;
+      const bool better = o_.policy == DeterminizationPolicy::min ? sq < best : sq > best;
+      if (i == 0 || better) best = sq, best_at = i;
+    }
+    return best_at;
+  }
+
+  // The actuator: the newest arrived action among those sent ca_min..ca_max steps ago; with
+  // none, it holds its input.
+  void actuate(std::size_t k, SimulationStep& step) {
+    const auto ca_min = static_cast<std::size_t>(s_.model.delays.ca_min);
+    const auto ca_max = static_cast<std::size_t>(s_.model.delays.ca_max);
     for (std::size_t i = ca_min; i <= ca_max; ++i) {
       if (i > k) {
-        applied_index = s.u0;  // channel initialisation: u0 until the first action is due
+        applied_index_ = s_.u0;  // channel initialisation: u0 until the first action is due
         break;
       }
       const std::size_t t = k - i;
-      if (actuator_delay[t] && *actuator_delay[t] <= static_cast<double>(i) + 1e-9) {
-        applied_index = issued[t];
+      if (actuator_delay_[t] && *actuator_delay_[t] <= static_cast<double>(i) + 1e-9) {
+        applied_index_ = issued_[t];
         break;
       }
     }
-    applied = s.ugrid.values_of(applied_index);
-    applied_at.push_back(applied_index);
-    step.applied = applied;
-    if (o.keep_steps) run.steps.push_back(std::move(step));
-
-    // The plant over one period under the held input.
-    std::vector<double> next(x.size());
-    s.plant.post(x.data(), applied.data(), next.data());
-    x = next;
+    step_input_ = s_.ugrid.values_of(applied_index_);
+    applied_at_.push_back(applied_index_);
+    step.applied = step_input_;
   }
 
   // Liveness, as far as a finite run can show it.
-  const std::size_t last = states.size() - 1;
-  if (!run.violation) {
+  void check_liveness() {
+    if (run_.violation) return;
     using Goal = Acceptance::Goal;
+    const std::size_t last = states_.size() - 1;
     const Goal goal = controller_.acceptance.goal;
-    const std::size_t need = std::max<std::size_t>(1, o.until_visits);
-    for (std::size_t t = 0; t < s.targets.size(); ++t) {
-      if (goal == Goal::stay_eventually && !was_in[t]) {
-        violate(last, fmt::format("the run ends outside the target {} (eventually always inside)", s.targets[t].first));
-      } else if ((goal == Goal::reach || goal == Goal::visit_each) && run.visits[t] < need) {
-        violate(last, fmt::format("the target {} was visited {} time{} in {} steps ({} required)", s.targets[t].first,
-                                  run.visits[t], run.visits[t] == 1 ? "" : "s", last, need));
+    const std::size_t need = std::max<std::size_t>(1, o_.until_visits);
+    for (std::size_t t = 0; t < s_.targets.size(); ++t) {
+      if (goal == Goal::stay_eventually && !was_in_[t]) {
+        violate(last,
+                fmt::format("the run ends outside the target {} (eventually always inside)", s_.targets[t].first));
+      } else if ((goal == Goal::reach || goal == Goal::visit_each) && run_.visits[t] < need) {
+        violate(last,
+                fmt::format("the target {} was visited {} time{} in {} steps ({} required)", s_.targets[t].first,
+                            run_.visits[t], run_.visits[t] == 1 ? "" : "s", last, need));
       }
     }
   }
-  return run;
+
+  ClosedLoop::Impl& s_;
+  const Controller& controller_;
+  const SimulationOptions& o_;
+  Network& network_;
+  std::mt19937_64 rng_;
+  SimulationRun run_;
+  std::vector<bool> was_in_;
+  std::vector<double> x_;
+  // Per step: the true state, the sensor packet's delay (none: lost), the issued action and its
+  // delay, and the input the actuator applied from that step on.
+  std::vector<std::vector<double>> states_;
+  std::vector<std::optional<double>> sensor_delay_, actuator_delay_;
+  std::vector<Element> issued_, applied_at_;
+  std::vector<double> step_input_;
+  Element applied_index_;
+  std::size_t mode_ = 0;
+  Belief belief_;
+  bool freshest_ = false, outside_ = false, contradicted_ = false;
+};
+
+}  // namespace
+
+SimulationRun ClosedLoop::run(const SimulationOptions& o, Network& network, std::uint64_t seed) {
+  return Episode(*impl_, controller_, o, network, seed).play();
 }
 
 }  // namespace sense

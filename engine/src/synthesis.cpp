@@ -64,8 +64,9 @@ SynthesisResult on_full_state(const Game& game, SynthesisResult& r, Run& run) {
 }  // namespace
 
 nlohmann::json SynthesisStatistics::to_json() const {
-  return {{"iterations", iterations}, {"inner_iterations", inner_iterations}, {"pre_calls", pre_calls},
-          {"pre_seconds", pre_seconds}, {"seconds", seconds}, {"peak_nodes", peak_nodes}};
+  return {{"iterations", iterations}, {"inner_iterations", inner_iterations},
+          {"pre_calls", pre_calls},   {"pre_seconds", pre_seconds},
+          {"seconds", seconds},       {"peak_nodes", peak_nodes}};
 }
 
 LayeredReach layered_reach(const Game& game, const bdd& base, const bdd& base_pairs, const bdd& within,
@@ -82,8 +83,9 @@ LayeredReach layered_reach(const Game& game, const bdd& base, const bdd& base_pa
     ++out.layers;
     run.track(out.states);
     if (log::level() >= log::Level::verbose) {
-      log::detail(fmt::format("  layer {}: {} nodes (states), {} nodes (pairs), {} pre calls, {:.2f} s in pre", out.layers,
-                              bdd_nodecount(out.states), bdd_nodecount(out.pairs), game.pre_calls(), game.pre_seconds()));
+      log::detail(fmt::format("  layer {}: {} nodes (states), {} nodes (pairs), {} pre calls, {:.2f} s in pre",
+                              out.layers, bdd_nodecount(out.states), bdd_nodecount(out.pairs), game.pre_calls(),
+                              game.pre_seconds()));
     }
   }
   return out;
@@ -109,7 +111,8 @@ SynthesisResult solve_safety(const Game& game, const bdd& allowed_given) {
   return on_full_state(game, r, run);
 }
 
-SynthesisResult solve_reach(const Game& game, const bdd& target_given, const bdd& allowed_given, std::size_t max_steps) {
+SynthesisResult solve_reach(const Game& game, const bdd& target_given, const bdd& allowed_given,
+                            std::size_t max_steps) {
   const bdd target = game.on_arena(target_given, "the target");
   const bdd allowed = game.on_arena(allowed_given, "the allowed set");
   SynthesisResult r;
@@ -160,8 +163,8 @@ SynthesisResult solve_persistence(const Game& game, const bdd& target_given, con
   return on_full_state(game, r, run);
 }
 
-SynthesisResult solve_recurrence(const Game& game, const std::vector<bdd>& targets_given, const std::vector<std::string>& names,
-                                 const bdd& allowed_given) {
+SynthesisResult solve_recurrence(const Game& game, const std::vector<bdd>& targets_given,
+                                 const std::vector<std::string>& names, const bdd& allowed_given) {
   if (targets_given.empty()) throw Error("recurrence needs at least one target");
   std::vector<bdd> targets;
   for (const bdd& t : targets_given) targets.push_back(game.on_arena(t, "a target"));
@@ -192,9 +195,9 @@ SynthesisResult solve_recurrence(const Game& game, const std::vector<bdd>& targe
       next &= rings[k].back();
       if (next == bddfalse) break;
     }
-    log::detail(fmt::format("recurrence: outer iteration {}, {} nodes, {:.2f} s, {:.2f} s in pre", r.statistics.iterations,
-                            bdd_nodecount(next), std::chrono::duration<double>(Clock::now() - run.started()).count(),
-                            game.pre_seconds()));
+    log::detail(fmt::format("recurrence: outer iteration {}, {} nodes, {:.2f} s, {:.2f} s in pre",
+                            r.statistics.iterations, bdd_nodecount(next),
+                            std::chrono::duration<double>(Clock::now() - run.started()).count(), game.pre_seconds()));
     if (next == x) break;
     x = next;
   }
@@ -209,8 +212,9 @@ SynthesisResult solve_recurrence(const Game& game, const std::vector<bdd>& targe
       const bdd pairs = disjoin(std::move(layers));
       run.track(pairs);
       r.modes.push_back({names.at(k), pairs, targets[k] & x});
-      log::detail(fmt::format("recurrence: mode {} extracted, {} nodes, {:.2f} s, {:.2f} s in pre", k, bdd_nodecount(pairs),
-                              std::chrono::duration<double>(Clock::now() - run.started()).count(), game.pre_seconds()));
+      log::detail(fmt::format("recurrence: mode {} extracted, {} nodes, {:.2f} s, {:.2f} s in pre", k,
+                              bdd_nodecount(pairs), std::chrono::duration<double>(Clock::now() - run.started()).count(),
+                              game.pre_seconds()));
     }
   } else {
     for (std::size_t k = 0; k < k_count; ++k) r.modes.push_back({names.at(k), bddfalse, bddfalse});

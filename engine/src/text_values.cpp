@@ -13,7 +13,8 @@ std::vector<double> parse_numbers(std::string_view text, std::string_view option
   std::size_t start = 0;
   while (true) {
     const std::size_t comma = text.find(',', start);
-    std::string_view item = text.substr(start, comma == std::string_view::npos ? std::string_view::npos : comma - start);
+    std::string_view item =
+        text.substr(start, comma == std::string_view::npos ? std::string_view::npos : comma - start);
     while (!item.empty() && item.front() == ' ') item.remove_prefix(1);
     while (!item.empty() && item.back() == ' ') item.remove_suffix(1);
     double value = 0;
@@ -33,7 +34,8 @@ std::vector<std::string> split(std::string_view text, char separator) {
   std::size_t start = 0;
   while (start <= text.size()) {
     const std::size_t at = text.find(separator, start);
-    const std::string_view part = text.substr(start, at == std::string_view::npos ? std::string_view::npos : at - start);
+    const std::string_view part =
+        text.substr(start, at == std::string_view::npos ? std::string_view::npos : at - start);
     if (!part.empty()) out.emplace_back(part);
     if (at == std::string_view::npos) break;
     start = at + 1;

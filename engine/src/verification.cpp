@@ -81,7 +81,9 @@ class ClosedLoop {
     return to_successor_.apply(bdd_appex(pairs_set & valid_, step_, bddop_and, dropped_cube_));
   }
   // The state-action pairs with a successor in z (states, current copies).
-  bdd pairs_into(const bdd& z) const { return valid_ & bdd_appex(step_, to_shifted_.apply(z), bddop_and, fresh_next_cube_); }
+  bdd pairs_into(const bdd& z) const {
+    return valid_ & bdd_appex(step_, to_shifted_.apply(z), bddop_and, fresh_next_cube_);
+  }
   std::vector<bdd> post(const std::vector<bdd>& at) const {
     const std::vector<bdd> act = acting(at);
     std::vector<bdd> out(k_);
@@ -163,7 +165,8 @@ using Product = std::vector<bdd>;  // one state set per mode
 Product at_view(const ClosedLoop& loop, const Product& at, const std::vector<bdd>& per_acting_mode) {
   Product out(loop.modes());
   for (std::size_t k = 0; k < loop.modes(); ++k) {
-    out[k] = at[k] & ((bdd_not(loop.advance(k)) & per_acting_mode[k]) | (loop.advance(k) & per_acting_mode[loop.after(k)]));
+    out[k] = at[k] &
+        ((bdd_not(loop.advance(k)) & per_acting_mode[k]) | (loop.advance(k) & per_acting_mode[loop.after(k)]));
   }
   return out;
 }
@@ -198,7 +201,8 @@ std::vector<ClosedLoopStep> prefix_to(const ClosedLoop& loop, const std::vector<
                                       const Element& v, std::size_t k) {
   std::size_t i = 0;
   while (i < rings.size() && (rings[i][k] & loop.point(v)) == bddfalse) ++i;
-  if (i == rings.size()) throw Error("internal: a counterexample state outside the reached rings", ErrorCategory::internal);
+  if (i == rings.size())
+    throw Error("internal: a counterexample state outside the reached rings", ErrorCategory::internal);
   std::vector<ClosedLoopStep> back{{v, k, std::nullopt}};
   Element cur = v;
   std::size_t mode = k;
@@ -257,110 +261,203 @@ void walk_to(const ClosedLoop& loop, const std::vector<Product>& layers, std::ve
 
 namespace {
 
-VerificationReport verify_on(const Controller& c, const NcsModel& m) {
-  const auto start = std::chrono::steady_clock::now();
-  if (c.modes.empty()) throw Error("the controller has no modes");
-  VerificationReport report;
-  const Acceptance& spec = c.acceptance;
-  const ClosedLoop loop(c, m);
-  log::detail(fmt::format("verify: the closed loop is set up ({:.2f} s)", std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count()));
-  const std::size_t k_count = loop.modes();
-
-  const bdd valid = m.valid();
-  auto lift = [&](const Set& s) { return m.lift(s).function() & valid; };
-  bdd allowed = valid;
-  if (spec.safe) allowed &= lift(spec.safe->second);
-  for (const auto& [name, set] : spec.avoid) allowed &= !lift(set);
-  bdd target_union = bddfalse;
-  std::vector<bdd> targets;
-  for (const auto& [name, set] : spec.targets) {
-    targets.push_back(lift(set));
-    target_union |= targets.back();
+// One verification: the closed loop, the acceptance condition lifted onto the
+// model's state, and the rings of the forward search that counterexamples walk.
+class Verifier {
+ public:
+  Verifier(const Controller& c, const NcsModel& m)
+      : c_(c),
+        spec_(c.acceptance),
+        start_(std::chrono::steady_clock::now()),
+        loop_(checked(c), m),
+        k_count_(loop_.modes()) {
+    log::detail(fmt::format("verify: the closed loop is set up ({:.2f} s)", elapsed()));
+    const bdd valid = m.valid();
+    auto lift = [&](const Set& s) { return m.lift(s).function() & valid; };
+    allowed_ = valid;
+    if (spec_.safe) allowed_ &= lift(spec_.safe->second);
+    for (const auto& [name, set] : spec_.avoid) allowed_ &= !lift(set);
+    for (const auto& [name, set] : spec_.targets) {
+      targets_.push_back(lift(set));
+      target_union_ |= targets_.back();
+    }
+    // A reach run is done in the target only where the target is allowed.
+    if (is_reach()) target_union_ &= allowed_;
+    report_.property = spec_.property();
+    if (spec_.has_targets() && targets_.empty()) throw Error("the controller's acceptance condition has no target");
+    expandable_ = is_reach() ? !target_union_ : bddtrue;
   }
+
+  VerificationReport run() {
+    if (auto failed = explore_reachable()) return *failed;
+    report_.reachable = 0;
+    for (const bdd& r : reached_) report_.reachable += Set(c_.layout, c_.state, r).count();
+    return check_liveness();
+  }
+
+ private:
   using Goal = Acceptance::Goal;
-  const bool is_reach = spec.goal == Goal::reach;
-  // A reach run is done in the target only where the target is allowed.
-  if (is_reach) target_union &= allowed;
-  report.property = spec.property();
-  if (spec.has_targets() && targets.empty()) throw Error("the controller's acceptance condition has no target");
-  const bdd expandable = is_reach ? !target_union : bddtrue;
 
-  auto finish = [&](std::string failure, std::vector<ClosedLoopStep> path, std::optional<std::size_t> cycle) {
-    report.passed = failure.empty();
-    report.failure = std::move(failure);
-    report.path = std::move(path);
-    report.cycle_start = cycle;
-    report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    return report;
-  };
-
-  // Forward reachability of the product, ring by ring; checks on every new ring.
-  std::vector<Product> rings{Product(k_count, c.domain)};
-  Product reached = rings.back(), fresh = reached;
-  std::vector<bdd> undefined(k_count), blocked(k_count);
-  auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
-  for (std::size_t j = 0; j < k_count; ++j) {
-    undefined[j] = !loop.with_action(j);
-    log::detail(fmt::format("verify: mode {}: with action ({:.2f} s, {} nodes)", j, elapsed(), bdd_nodecount(undefined[j])));
-    blocked[j] = loop.blocked_states(j);
-    log::detail(fmt::format("verify: mode {}: states without an action, blocked actions ({:.2f} s)", j, elapsed()));
+  static const Controller& checked(const Controller& c) {
+    if (c.modes.empty()) throw Error("the controller has no modes");
+    return c;
   }
-  for (;;) {
-    const Product active = with(fresh, expandable);
-    const Product no_action = at_view(loop, active, undefined);
-    if (any(no_action)) {
-      const auto [k, v] = pick(loop, no_action);
-      return finish("the controller has no action at a reachable state", prefix_to(loop, rings, expandable, v, k), std::nullopt);
+  bool is_reach() const { return spec_.goal == Goal::reach; }
+  double elapsed() const { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count(); }
+
+  VerificationReport finish(std::string failure, std::vector<ClosedLoopStep> path, std::optional<std::size_t> cycle) {
+    report_.passed = failure.empty();
+    report_.failure = std::move(failure);
+    report_.path = std::move(path);
+    report_.cycle_start = cycle;
+    report_.seconds = elapsed();
+    return report_;
+  }
+  VerificationReport fail_at(const Product& where, std::string failure) {
+    const auto [k, v] = pick(loop_, where);
+    return finish(std::move(failure), prefix_to(loop_, rings_, expandable_, v, k), std::nullopt);
+  }
+
+  // Forward reachability of the product, ring by ring, with the safety checks on every new
+  // ring; a failure when one fails.
+  std::optional<VerificationReport> explore_reachable() {
+    rings_ = {Product(k_count_, c_.domain)};
+    reached_ = rings_.back();
+    Product fresh = reached_;
+    std::vector<bdd> undefined(k_count_), blocked(k_count_);
+    for (std::size_t j = 0; j < k_count_; ++j) {
+      undefined[j] = !loop_.with_action(j);
+      log::detail(
+          fmt::format("verify: mode {}: with action ({:.2f} s, {} nodes)", j, elapsed(), bdd_nodecount(undefined[j])));
+      blocked[j] = loop_.blocked_states(j);
+      log::detail(fmt::format("verify: mode {}: states without an action, blocked actions ({:.2f} s)", j, elapsed()));
     }
-    log::detail(fmt::format("verify: ring {}: actions everywhere ({:.2f} s)", rings.size() - 1, elapsed()));
-    const Product stuck = at_view(loop, active, blocked);
-    if (any(stuck)) {
-      const auto [k, v] = pick(loop, stuck);
-      auto path = prefix_to(loop, rings, expandable, v, k);
-      path.back().action = loop.blocked_action(v, loop.acting_mode(v, k));
-      return finish("the controller admits an action that has no successor in the model", std::move(path), std::nullopt);
+    for (;;) {
+      const std::size_t ring = rings_.size() - 1;
+      const Product active = with(fresh, expandable_);
+      const Product no_action = at_view(loop_, active, undefined);
+      if (any(no_action)) return fail_at(no_action, "the controller has no action at a reachable state");
+      log::detail(fmt::format("verify: ring {}: actions everywhere ({:.2f} s)", ring, elapsed()));
+      const Product stuck = at_view(loop_, active, blocked);
+      if (any(stuck)) {
+        const auto [k, v] = pick(loop_, stuck);
+        auto path = prefix_to(loop_, rings_, expandable_, v, k);
+        path.back().action = loop_.blocked_action(v, loop_.acting_mode(v, k));
+        return finish("the controller admits an action that has no successor in the model", std::move(path),
+                      std::nullopt);
+      }
+      log::detail(fmt::format("verify: ring {}: every action has a successor ({:.2f} s)", ring, elapsed()));
+      const Product outside = with(active, !allowed_);
+      if (any(outside)) {
+        return fail_at(outside,
+                       "a reachable state is not allowed (outside the model or the safe set, or in an avoid set)");
+      }
+      ++report_.iterations;
+      log::detail(fmt::format("verify: ring {}: allowed ({:.2f} s)", ring, elapsed()));
+      if (closed(fresh, ring)) break;
+      const Product next = reached_ | loop_.post(with(fresh, expandable_));
+      if (next == reached_) break;
+      for (std::size_t k = 0; k < k_count_; ++k) fresh[k] = next[k] & !reached_[k];
+      reached_ = next;
+      rings_.push_back(reached_);
+      log::detail(fmt::format("verify: ring {}", rings_.size() - 1));
     }
-    log::detail(fmt::format("verify: ring {}: every action has a successor ({:.2f} s)", rings.size() - 1, elapsed()));
-    const Product outside = with(active, !allowed);
-    if (any(outside)) {
-      const auto [k, v] = pick(loop, outside);
-      return finish("a reachable state is not allowed (outside the model or the safe set, or in an avoid set)",
-                    prefix_to(loop, rings, expandable, v, k), std::nullopt);
-    }
-    ++report.iterations;
-    // Closed already? No action of a fresh state leads outside what is reached: an
-    // existential predecessor of the complement, much cheaper than the image of the
-    // whole domain on large models (the image quantifies the current slots of a large
-    // product; this quantifies the fresh next slots of G only).
-    log::detail(fmt::format("verify: ring {}: allowed ({:.2f} s)", rings.size() - 1, elapsed()));
-    const std::vector<bdd> acting_now = loop.acting(with(fresh, expandable));
+    return std::nullopt;
+  }
+
+  // Closed already? No action of a fresh state leads outside what is reached: an existential
+  // predecessor of the complement, much cheaper than the image of the whole domain on large
+  // models (the image quantifies the current slots of a large product; this quantifies the
+  // fresh next slots of G only).
+  bool closed(const Product& fresh, std::size_t ring) const {
+    const std::vector<bdd> acting_now = loop_.acting(with(fresh, expandable_));
     bool escapes = false;
-    for (std::size_t j = 0; j < k_count && !escapes; ++j) {
-      escapes = acting_now[j] != bddfalse && (acting_now[j] & loop.predecessors(j, bdd_not(reached[j]))) != bddfalse;
-      log::detail(fmt::format("verify: ring {}: mode {} closed: {} ({:.2f} s)", rings.size() - 1, j, !escapes, elapsed()));
+    for (std::size_t j = 0; j < k_count_ && !escapes; ++j) {
+      escapes = acting_now[j] != bddfalse && (acting_now[j] & loop_.predecessors(j, bdd_not(reached_[j]))) != bddfalse;
+      log::detail(fmt::format("verify: ring {}: mode {} closed: {} ({:.2f} s)", ring, j, !escapes, elapsed()));
     }
-    log::detail(fmt::format("verify: ring {} checked{} ({:.2f} s)", rings.size() - 1, escapes ? "" : ", closed", elapsed()));
-    if (!escapes) break;
-    const Product succ = loop.post(with(fresh, expandable));
-    Product next = reached | succ;
-    if (next == reached) break;
-    fresh.assign(k_count, bddfalse);
-    for (std::size_t k = 0; k < k_count; ++k) fresh[k] = next[k] & !reached[k];
-    reached = next;
-    rings.push_back(reached);
-    log::detail(fmt::format("verify: ring {}", rings.size() - 1));
+    log::detail(fmt::format("verify: ring {} checked{} ({:.2f} s)", ring, escapes ? "" : ", closed", elapsed()));
+    return !escapes;
   }
-  report.reachable = 0;
-  for (const bdd& r : reached) report.reachable += Set(c.layout, c.state, r).count();
 
   // Liveness on the reachable product.
-  auto lasso = [&](const Product& z, std::string failure) {
-    const auto [k, v] = pick(loop, z);
-    std::vector<ClosedLoopStep> path = prefix_to(loop, rings, expandable, v, k);
-    const std::vector<Product> layers = layers_to(loop, z, reached);
+  VerificationReport check_liveness() {
+    if (is_reach()) {
+      const Product z = greatest_avoiding(target_union_);
+      if (any(z)) return lasso(z, "a run of the closed loop never reaches the target");
+    } else if (spec_.goal == Goal::stay_eventually) {
+      // Emerson-Lei for "outside the target infinitely often": νZ. B ∧ EX E[reached U Z].
+      const Product b = with(reached_, !target_union_);
+      Product z = b;
+      for (;;) {
+        const std::vector<Product> ef = layers_to(loop_, z, reached_);
+        const Product next = z & loop_.pre_exists(ef.back());
+        if (next == z) break;
+        z = next;
+      }
+      if (any(z)) return lasso(z, "a run of the closed loop leaves the target infinitely often");
+    } else if (spec_.goal == Goal::visit_each) {
+      if (modes_cycle()) return finish("", {}, std::nullopt);
+      for (std::size_t t = 0; t < targets_.size(); ++t) {
+        const Product z = greatest_avoiding(targets_[t]);
+        if (any(z))
+          return lasso(z, fmt::format("a run of the closed loop stops visiting target '{}'", spec_.targets[t].first));
+      }
+    }
+    return finish("", {}, std::nullopt);
+  }
+
+  // A sufficient condition for visiting every target, one mode at a time (the product check
+  // costs a predecessor per mode per step): when every mode switches only inside its own
+  // target, the modes cover all targets, and no run stays in a mode forever, then the modes
+  // cycle and every target is visited infinitely often. Otherwise the product check decides.
+  bool modes_cycle() const {
+    std::map<std::string, bdd> target_of;
+    for (std::size_t t = 0; t < targets_.size(); ++t) target_of[spec_.targets[t].first] = targets_[t];
+    std::set<std::string> covered;
+    for (std::size_t k = 0; k < k_count_; ++k) {
+      const auto it = target_of.find(c_.modes[k].target);
+      if (it == target_of.end()) return false;
+      covered.insert(it->first);
+      if ((reached_[k] & loop_.advance(k) & bdd_not(it->second)) != bddfalse) return false;
+    }
+    if (covered.size() != target_of.size()) return false;
+    for (std::size_t k = 0; k < k_count_; ++k) {
+      const bdd region = reached_[k] & bdd_not(loop_.advance(k));
+      bdd z = region;
+      std::size_t steps = 0;
+      for (;;) {
+        const bdd next = region & loop_.predecessors(k, z);
+        ++steps;
+        if (next == z) break;
+        z = next;
+      }
+      log::detail(fmt::format("verify: mode {}: {} after {} steps ({:.2f} s)", k,
+                              z == bddfalse ? "every run advances" : "a run may stay", steps, elapsed()));
+      if (z != bddfalse) return false;
+    }
+    return true;
+  }
+
+  // The reachable states from which some run avoids `avoided` forever.
+  Product greatest_avoiding(const bdd& avoided) const {
+    const Product region = with(reached_, bdd_not(avoided) & expandable_);
+    Product z = region;
+    for (;;) {
+      const Product next = region & loop_.pre_exists(z);
+      if (next == z) return z;
+      z = next;
+    }
+  }
+
+  // A counterexample lasso: a prefix to z, then around inside z until a state repeats.
+  VerificationReport lasso(const Product& z, std::string failure) {
+    const auto [k, v] = pick(loop_, z);
+    std::vector<ClosedLoopStep> path = prefix_to(loop_, rings_, expandable_, v, k);
+    const std::vector<Product> layers = layers_to(loop_, z, reached_);
     std::vector<std::size_t> waypoints{path.size() - 1};
     for (;;) {
-      walk_to(loop, layers, path);
+      walk_to(loop_, layers, path);
       const ClosedLoopStep& end = path.back();
       for (std::size_t w : waypoints) {
         if (path[w].state == end.state && path[w].mode == end.mode) {
@@ -370,71 +467,21 @@ VerificationReport verify_on(const Controller& c, const NcsModel& m) {
       }
       waypoints.push_back(path.size() - 1);
     }
-  };
-  auto greatest_avoiding = [&](const bdd& avoided) {
-    const Product region = with(reached, bdd_not(avoided) & expandable);
-    Product z = region;
-    for (;;) {
-      const Product next = region & loop.pre_exists(z);
-      if (next == z) return z;
-      z = next;
-    }
-  };
-  if (is_reach) {
-    const Product z = greatest_avoiding(target_union);
-    if (any(z)) return lasso(z, "a run of the closed loop never reaches the target");
-  } else if (spec.goal == Goal::stay_eventually) {
-    // Emerson-Lei for "outside the target infinitely often": νZ. B ∧ EX E[reached U Z].
-    const Product b = with(reached, !target_union);
-    Product z = b;
-    for (;;) {
-      const std::vector<Product> ef = layers_to(loop, z, reached);
-      const Product next = z & loop.pre_exists(ef.back());
-      if (next == z) break;
-      z = next;
-    }
-    if (any(z)) return lasso(z, "a run of the closed loop leaves the target infinitely often");
-  } else if (spec.goal == Goal::visit_each) {
-    // A sufficient condition first, one mode at a time (the product check below costs a
-    // predecessor per mode per step): when every mode switches only inside its own target,
-    // the modes cover all targets, and no run stays in a mode forever, then the modes cycle
-    // and every target is visited infinitely often. Otherwise the product check decides.
-    bool modes_cycle = true;
-    std::map<std::string, bdd> target_of;
-    for (std::size_t t = 0; t < targets.size(); ++t) target_of[spec.targets[t].first] = targets[t];
-    std::set<std::string> covered;
-    for (std::size_t k = 0; k < k_count && modes_cycle; ++k) {
-      const auto it = target_of.find(c.modes[k].target);
-      if (it == target_of.end()) {
-        modes_cycle = false;
-        break;
-      }
-      covered.insert(it->first);
-      if ((reached[k] & loop.advance(k) & bdd_not(it->second)) != bddfalse) modes_cycle = false;
-    }
-    modes_cycle = modes_cycle && covered.size() == target_of.size();
-    for (std::size_t k = 0; k < k_count && modes_cycle; ++k) {
-      const bdd region = reached[k] & bdd_not(loop.advance(k));
-      bdd z = region;
-      std::size_t steps = 0;
-      for (;;) {
-        const bdd next = region & loop.predecessors(k, z);
-        ++steps;
-        if (next == z) break;
-        z = next;
-      }
-      log::detail(fmt::format("verify: mode {}: {} after {} steps ({:.2f} s)", k,
-                              z == bddfalse ? "every run advances" : "a run may stay", steps, elapsed()));
-      if (z != bddfalse) modes_cycle = false;
-    }
-    if (modes_cycle) return finish("", {}, std::nullopt);
-    for (std::size_t t = 0; t < targets.size(); ++t) {
-      const Product z = greatest_avoiding(targets[t]);
-      if (any(z)) return lasso(z, fmt::format("a run of the closed loop stops visiting target '{}'", spec.targets[t].first));
-    }
   }
-  return finish("", {}, std::nullopt);
-}
+
+  const Controller& c_;
+  const Acceptance& spec_;
+  std::chrono::steady_clock::time_point start_;
+  const ClosedLoop loop_;
+  std::size_t k_count_;
+  VerificationReport report_;
+  bdd allowed_, target_union_ = bddfalse, expandable_;
+  std::vector<bdd> targets_;
+  std::vector<Product> rings_;
+  Product reached_;
+};
+
+VerificationReport verify_on(const Controller& c, const NcsModel& m) { return Verifier(c, m).run(); }
 
 bool reads_any(const bdd& f, const bdd& cube) { return bdd_exist(f, cube) != f; }
 
@@ -470,7 +517,8 @@ std::optional<std::vector<std::size_t>> history_of(const Controller& c, const Nc
 }  // namespace
 
 VerificationReport verify_controller(const Controller& c, const NcsModel& m) {
-  if (c.layout != m.layout) throw Error("internal: verify needs the controller on the model's layout", ErrorCategory::internal);
+  if (c.layout != m.layout)
+    throw Error("internal: verify needs the controller on the model's layout", ErrorCategory::internal);
   const auto h = history_of(c, m);
   if (!h) return verify_on(c, m);
   Space hs;

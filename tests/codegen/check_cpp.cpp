@@ -63,7 +63,8 @@ int main(int argc, char** argv) {
         ok = flat < actions && ((mask[flat / 8] >> (flat % 8)) & 1u) && ctrl::decode(*index) == *action;
       }
     }
-    if (!ok && ++errors <= 10) std::cerr << "MISMATCH record " << checked << " mode " << mode << " valid " << valid << '\n';
+    if (!ok && ++errors <= 10)
+      std::cerr << "MISMATCH record " << checked << " mode " << mode << " valid " << valid << '\n';
   }
   ctrl::StateValues off = ctrl::state_first;
   off[0] -= ctrl::state_eta[0];

@@ -38,7 +38,7 @@ class Cli : public ::testing::Test {
   // Runs sense-engine with `args` (shell words) in the test directory.
   Result run(const std::string& args) const {
     const std::string cmd = "cd '" + dir.string() + "' && SOURCE_DATE_EPOCH=0 '" SENSE_ENGINE_EXE "' " + args +
-                            " >stdout.txt 2>stderr.txt";
+        " >stdout.txt 2>stderr.txt";
     const int status = std::system(cmd.c_str());
     Result r;
     r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;

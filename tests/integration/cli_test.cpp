@@ -32,7 +32,7 @@ TEST_F(Cli, HelpForTheProgramAndEveryCommand) {
   for (const char* command : {"dump", "set"}) {
     EXPECT_NE(r.out.find(std::string("  ") + command), std::string::npos) << command;
     for (const std::string& form : {std::string(command) + " --help", std::string(command) + " -h",
-                                   std::string("help ") + command, std::string("--help ") + command}) {
+                                    std::string("help ") + command, std::string("--help ") + command}) {
       const Result h = run(form);
       EXPECT_EQ(h.code, 0) << form;
       EXPECT_NE(h.out.find(std::string("Usage: sense-engine ") + command), std::string::npos) << form << h.out;
@@ -124,7 +124,8 @@ TEST_F(Cli, SetsFromInnerBoxesPointsAndRemovals) {
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_EQ(nlohmann::json::parse(r.out)["elements"], 20);
   // robot64: the nine obstacles remove 656 cells, 3440 remain (CASES.md 3).
-  r = run("--json set --lb 0,0 --ub 63,63 --eta 1,1 --box 0:63,0:63 --remove 5:15,20:22 --remove 15:17,5:22 "
+  r =
+      run("--json set --lb 0,0 --ub 63,63 --eta 1,1 --box 0:63,0:63 --remove 5:15,20:22 --remove 15:17,5:22 "
           "--remove 48:50,45:60 --remove 51:58,45:47 --remove 27:36,20:45 --remove 44:49,27:36 "
           "--remove 27:36,52:57 --remove 27:36,5:10 --remove 14:19,27:36 -o free.sense");
   ASSERT_EQ(r.code, 0) << r.err;
@@ -180,7 +181,8 @@ TEST_F(Cli, UnwritableOutputKeepsTheOldFile) {
   r = run("set --lb 0,0 --ub 63,63 --eta 1,1 --box 5:6,5:6 -o targets.sense");
   EXPECT_EQ(r.code, 0);
   std::size_t files = 0;
-  for (const auto& e : fs::directory_iterator(dir)) files += e.path().extension() == ".sense" || e.path().filename().string().find(".tmp") != std::string::npos;
+  for (const auto& e : fs::directory_iterator(dir))
+    files += e.path().extension() == ".sense" || e.path().filename().string().find(".tmp") != std::string::npos;
   EXPECT_EQ(files, 1u);
 }
 
@@ -225,8 +227,9 @@ TEST_F(CliPipeline, AbstractBadInput) {
   Result r = run("abstract syntax.toml -o p.sense");
   EXPECT_EQ(r.code, 1);
   EXPECT_NE(r.err.find("syntax.toml:2:"), std::string::npos) << r.err;
-  std::ofstream(dir / "unknown.toml") << "tau = 1\n[plant]\nplugin = \"warp\"\n[states]\nlb = [0]\nub = [3]\neta = [1]\n"
-                                         "[inputs]\nlb = [0]\nub = [1]\neta = [1]\n";
+  std::ofstream(dir / "unknown.toml")
+      << "tau = 1\n[plant]\nplugin = \"warp\"\n[states]\nlb = [0]\nub = [3]\neta = [1]\n"
+         "[inputs]\nlb = [0]\nub = [1]\neta = [1]\n";
   r = run("abstract unknown.toml -o p.sense");
   EXPECT_EQ(r.code, 1);
   EXPECT_NE(r.err.find("unknown plant plugin 'warp'"), std::string::npos) << r.err;
@@ -276,7 +279,8 @@ TEST_F(CliExpand, SenseCompatibleCountOfTheDoubleIntegrator) {
   const nlohmann::json j = nlohmann::json::parse(r.out);
   EXPECT_EQ(j["transitions"], 14096);
   EXPECT_EQ(j["raw_codes"], true);
-  r = run("expand di.sense --rule prolonged --delays 3,2 --initial-input 0.3 --initial-state 0.6,0.6 --monolithic -o ncs.sense --json");
+  r = run(
+      "expand di.sense --rule prolonged --delays 3,2 --initial-input 0.3 --initial-state 0.6,0.6 --monolithic -o ncs.sense --json");
   ASSERT_EQ(r.code, 0) << r.err;
   const nlohmann::json k = nlohmann::json::parse(r.out);
   EXPECT_GT(k["monolithic_nodes"].get<int>(), 0);
@@ -299,7 +303,8 @@ TEST_F(CliExpand, SenseCompatibleCountOfTheDoubleIntegrator) {
 // The syntax and JSON fields: --sc/--ca, state_bits, transitions over
 // valid codes beside SENSE's count, the monolithic relation's size and time.
 TEST_F(CliExpand, SensorAndActuatorDelaysAndTheSummary) {
-  Result r = run("expand di.sense --rule prolonged --rule-option compat=sense --sc 2 --ca 3 --monolithic -o s.sense --json");
+  Result r =
+      run("expand di.sense --rule prolonged --rule-option compat=sense --sc 2 --ca 3 --monolithic -o s.sense --json");
   ASSERT_EQ(r.code, 0) << r.err;
   const nlohmann::json j = nlohmann::json::parse(r.out);
   EXPECT_EQ(j["transitions_sense"], 56336);

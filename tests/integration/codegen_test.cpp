@@ -32,8 +32,9 @@ const fs::path& robot_controller() {
     const fs::path dir = fs::temp_directory_path() / ("sense-codegen-robot-" + std::to_string(::getpid()));
     fs::remove_all(dir);
     fs::create_directories(dir);
-    const std::string cmd = "cd '" + dir.string() + "' && SOURCE_DATE_EPOCH=0 '" SENSE_ENGINE_EXE "' -q run '" SENSE_EXAMPLES_DIR
-                            "/robot.toml' -o robot >run.txt 2>&1";
+    const std::string cmd = "cd '" + dir.string() +
+        "' && SOURCE_DATE_EPOCH=0 '" SENSE_ENGINE_EXE "' -q run '" SENSE_EXAMPLES_DIR
+        "/robot.toml' -o robot >run.txt 2>&1";
     if (std::system(cmd.c_str()) != 0) ADD_FAILURE() << "robot synthesis failed: " << read(dir / "run.txt");
     return dir / "robot" / "controller.sense";
   }();
@@ -45,8 +46,10 @@ const fs::path& robot_controller() {
 const fs::path& robot_expected() {
   static const fs::path path = [] {
     const fs::path dir = robot_controller().parent_path();
-    const std::string cmd = "cd '" + dir.string() + "' && '" SENSE_ENGINE_EXE "' -q codegen controller.sense --backend c -o expgen "
-                            "--force --expected expected.bin >codegen.txt 2>&1";
+    const std::string cmd = "cd '" + dir.string() +
+        "' && '" SENSE_ENGINE_EXE
+        "' -q codegen controller.sense --backend c -o expgen "
+        "--force --expected expected.bin >codegen.txt 2>&1";
     if (std::system(cmd.c_str()) != 0) ADD_FAILURE() << "codegen --expected failed: " << read(dir / "codegen.txt");
     return dir / "expected.bin";
   }();
@@ -85,16 +88,18 @@ class Codegen : public Cli {
  protected:
   // Compiles the generated C (c or c-lut) in `out` with the checker and runs it on `expected`.
   void check_c(const std::string& out, const std::string& expected) {
-    const Result build = shell(dir, "cc -std=c99 -O1 -Wall -Wextra -Werror -pedantic -I" + out + " -o check_c '" SENSE_CODEGEN_DIR
-                                     "/check_c.c' " + out + "/ctrl.c -lm");
+    const Result build = shell(dir,
+                               "cc -std=c99 -O1 -Wall -Wextra -Werror -pedantic -I" + out +
+                                   " -o check_c '" SENSE_CODEGEN_DIR "/check_c.c' " + out + "/ctrl.c -lm");
     ASSERT_EQ(build.code, 0) << build.out;
     const Result run = shell(dir, "./check_c " + expected);
     EXPECT_EQ(run.code, 0) << run.out;
     EXPECT_NE(run.out.find(": 0 errors"), std::string::npos) << run.out;
   }
   void check_cpp(const std::string& out, const std::string& expected) {
-    const Result build = shell(dir, "c++ -std=c++17 -O1 -Wall -Wextra -Werror -pedantic -I" + out + " -o check_cpp '" SENSE_CODEGEN_DIR
-                                     "/check_cpp.cpp' " + out + "/ctrl.cpp");
+    const Result build = shell(dir,
+                               "c++ -std=c++17 -O1 -Wall -Wextra -Werror -pedantic -I" + out +
+                                   " -o check_cpp '" SENSE_CODEGEN_DIR "/check_cpp.cpp' " + out + "/ctrl.cpp");
     ASSERT_EQ(build.code, 0) << build.out;
     const Result run = shell(dir, "./check_cpp " + expected);
     EXPECT_EQ(run.code, 0) << run.out;
@@ -111,7 +116,8 @@ class Codegen : public Cli {
     }
   }
   void check_vhdl(const std::string& out, bool dynamic) {
-    const Result r = shell(dir / out, "ghdl -a --std=08 ctrl.vhd tb_ctrl.vhd && ghdl -e --std=08 tb_ctrl && ghdl -r --std=08 tb_ctrl");
+    const Result r = shell(
+        dir / out, "ghdl -a --std=08 ctrl.vhd tb_ctrl.vhd && ghdl -e --std=08 tb_ctrl && ghdl -r --std=08 tb_ctrl");
     ASSERT_EQ(r.code, 0) << r.out;
     EXPECT_EQ(r.out.find("FAIL"), std::string::npos) << r.out;
     EXPECT_EQ(r.out.find("MISMATCH"), std::string::npos) << r.out;
@@ -158,7 +164,7 @@ TEST_F(Codegen, CTableFormRobotEveryDomainState) {
 TEST_F(Codegen, AnUnknownNetlistFormIsAUsageError) {
   const Result r = run("codegen " + robot() + " --backend cpp --backend-option form=tree -o out");
   EXPECT_EQ(r.code, 2);
-  EXPECT_NE(r.err.find("form must be functions, table or auto"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("option 'form' must be one of auto, functions, table (got 'tree')"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(dir / "out"));
 }
 
@@ -178,17 +184,19 @@ TEST_F(Codegen, CRemoteControllerDrivesTheRobotLoop) {
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find("\"remote_controller\": true"), std::string::npos) << r.out;
   EXPECT_NE(read(dir / "out" / "README.md").find("ctrl_remote_step(&controller"), std::string::npos);
-  const Result build = shell(dir, std::string("cc -std=c99 -O2 -Wall -Wextra -Werror -pedantic -Iout") + robot_loop_flags +
-                                      " -o loop '" SENSE_CODEGEN_DIR "/remote_loop.c' out/ctrl_remote.c -lm");
+  const Result build = shell(dir,
+                             std::string("cc -std=c99 -O2 -Wall -Wextra -Werror -pedantic -Iout") + robot_loop_flags +
+                                 " -o loop '" SENSE_CODEGEN_DIR "/remote_loop.c' out/ctrl_remote.c -lm");
   ASSERT_EQ(build.code, 0) << build.out;
   const Result loop = shell(dir, "./loop 20 600 2 1");
   EXPECT_EQ(loop.code, 0) << loop.out;
   EXPECT_NE(loop.out.find("0 without an action, 0 with too few visits"), std::string::npos) << loop.out;
   // A network the model does not cover (actions applied after one period instead of two) is
   // caught: the remote controller reports the contradiction instead of acting on a wrong state.
-  const Result wrong = shell(dir, std::string("cc -std=c99 -O2 -Iout") + robot_loop_flags +
-                                      " -UACTUATOR_DELAY -DACTUATOR_DELAY=1 -o wrong '" SENSE_CODEGEN_DIR
-                                      "/remote_loop.c' out/ctrl_remote.c -lm 2>&1 && ./wrong 3 600 2 1");
+  const Result wrong = shell(dir,
+                             std::string("cc -std=c99 -O2 -Iout") + robot_loop_flags +
+                                 " -UACTUATOR_DELAY -DACTUATOR_DELAY=1 -o wrong '" SENSE_CODEGEN_DIR
+                                 "/remote_loop.c' out/ctrl_remote.c -lm 2>&1 && ./wrong 3 600 2 1");
   EXPECT_NE(wrong.out.find("answered -1"), std::string::npos) << wrong.out;
 }
 
@@ -198,9 +206,12 @@ TEST_F(Codegen, CppRemoteControllerCompilesAsCpp) {
   }
   const Result r = run("codegen " + robot() + " --backend cpp --name ctrl -o out");
   ASSERT_EQ(r.code, 0) << r.err;
-  const Result build = shell(dir, std::string("cp '" SENSE_CODEGEN_DIR "/remote_loop.c' loop.cpp && sed -i 's/ctrl_remote.h/ctrl_remote.hpp/' loop.cpp && "
-                                              "c++ -std=c++17 -O2 -Wall -Wextra -Werror -pedantic -Iout") + robot_loop_flags +
-                                      " -o loop loop.cpp out/ctrl_remote.cpp");
+  const Result build =
+      shell(dir,
+            std::string("cp '" SENSE_CODEGEN_DIR
+                        "/remote_loop.c' loop.cpp && sed -i 's/ctrl_remote.h/ctrl_remote.hpp/' loop.cpp && "
+                        "c++ -std=c++17 -O2 -Wall -Wextra -Werror -pedantic -Iout") +
+                robot_loop_flags + " -o loop loop.cpp out/ctrl_remote.cpp");
   ASSERT_EQ(build.code, 0) << build.out;
   const Result loop = shell(dir, "./loop 5 600 2 3");
   EXPECT_EQ(loop.code, 0) << loop.out;
@@ -252,19 +263,29 @@ TEST_F(Codegen, RandomSmallControllersAgreeOnEveryState) {
       SCOPED_TRACE(problem + "\nbackend " + backend + ", policy " + policy);
       fs::remove_all(dir / backend);
       // Both netlist forms of c and cpp (the small netlists would get functions by default).
-      const std::string form = backend == "c-lut" ? "" : i % 2 ? " --backend-option form=table" : " --backend-option form=functions";
+      const std::string form = backend == "c-lut" ? ""
+          : i % 2                                 ? " --backend-option form=table"
+                                                  : " --backend-option form=functions";
       const Result r = run("codegen small/controller.sense --backend " + backend + " --name ctrl -o " + backend +
-                           " --determinize " + policy + " --seed " + std::to_string(i) + " --expected " + backend + ".bin" + form);
+                           " --determinize " + policy + " --seed " + std::to_string(i) + " --expected " + backend +
+                           ".bin" + form);
       if (r.err.find("domain is empty") != std::string::npos) break;
       ASSERT_EQ(r.code, 0) << r.err;
-      if (backend == "cpp") check_cpp(backend, backend + ".bin"); else check_c(backend, backend + ".bin");
+      if (backend == "cpp")
+        check_cpp(backend, backend + ".bin");
+      else
+        check_c(backend, backend + ".bin");
     }
     if (verilog && i % 3 == 2) {
-      ASSERT_EQ(run("codegen small/controller.sense --backend verilog --name ctrl -o v --force --determinize " + policy).code, 0);
+      ASSERT_EQ(
+          run("codegen small/controller.sense --backend verilog --name ctrl -o v --force --determinize " + policy).code,
+          0);
       check_verilog("v", true);
     }
     if (vhdl && i % 3 == 1) {
-      ASSERT_EQ(run("codegen small/controller.sense --backend vhdl --name ctrl -o h --force --determinize " + policy).code, 0);
+      ASSERT_EQ(
+          run("codegen small/controller.sense --backend vhdl --name ctrl -o h --force --determinize " + policy).code,
+          0);
       check_vhdl("h", false);
     }
     ++controllers;
@@ -300,7 +321,8 @@ TEST_F(Codegen, LookupTableSizeIsReportedAndLargeTablesRefused) {
 TEST_F(Codegen, PluginsListsTheBackends) {
   const Result r = run("plugins");
   ASSERT_EQ(r.code, 0) << r.err;
-  for (const char* b : {"c ", "cpp", "vhdl", "verilog", "c-lut"}) EXPECT_NE(r.out.find(std::string("backend  ") + b), std::string::npos) << b << "\n" << r.out;
+  for (const char* b : {"c ", "cpp", "vhdl", "verilog", "c-lut"})
+    EXPECT_NE(r.out.find(std::string("backend  ") + b), std::string::npos) << b << "\n" << r.out;
 }
 
 TEST_F(Codegen, RefusesAFileThatIsNoController) {

@@ -86,12 +86,15 @@ struct Outcome {
 
 Outcome shell(const fs::path& dir, const std::string& command, const std::string& environment) {
   const fs::path log = dir / ".doc-test-output";
-  const std::string cmd = "cd '" + dir.string() + "' && " + environment + " bash -c '" + command + "' >'" + log.string() + "' 2>&1";
+  const std::string cmd = "cd '" + dir.string() + "' && " + environment + " bash -c '" + command + "' >'" +
+      log.string() + "' 2>&1";
   const int status = std::system(cmd.c_str());
   return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, read(log)};
 }
 
-std::string tail(const std::string& s, std::size_t n = 3000) { return s.size() <= n ? s : "..." + s.substr(s.size() - n); }
+std::string tail(const std::string& s, std::size_t n = 3000) {
+  return s.size() <= n ? s : "..." + s.substr(s.size() - n);
+}
 
 class Docs : public ::testing::TestWithParam<std::string> {};
 
@@ -112,17 +115,18 @@ TEST_P(Docs, EveryBlockRunsOrCompiles) {
   fs::path bin = fs::path(SENSE_ENGINE_EXE).parent_path();
   fs::path include;
   if (install) {
-    const Outcome r = shell(dir, "cmake --install \"" SENSE_BUILD_DIR "\" --prefix \"" + (home / "sense").string() + "\"", "");
+    const Outcome r =
+        shell(dir, "cmake --install \"" SENSE_BUILD_DIR "\" --prefix \"" + (home / "sense").string() + "\"", "");
     ASSERT_EQ(r.code, 0) << r.output;
     bin = home / "sense" / "bin";
     include = home / "sense" / "include";
   }
   // Hermetic: no SENSE_* from the caller, reproducible files.
   const std::string environment = "env -u SENSE_PLUGIN_PATH -u SENSE_MEMORY_LIMIT SOURCE_DATE_EPOCH=0 HOME='" +
-                                  home.string() + "' PATH='" + bin.string() + ":" + std::getenv("PATH") + "'";
-  const std::string includes = include.empty()
-                                   ? " -I\"" SENSE_SOURCE_DIR "/engine/include\" -I\"" SENSE_SOURCE_DIR "/plugins/include\" -I\"" SENSE_BUILD_DIR "/engine/generated\""
-                                   : " -I\"" + include.string() + "\"";
+      home.string() + "' PATH='" + bin.string() + ":" + std::getenv("PATH") + "'";
+  const std::string includes = include.empty() ? " -I\"" SENSE_SOURCE_DIR "/engine/include\" -I\"" SENSE_SOURCE_DIR
+                                                 "/plugins/include\" -I\"" SENSE_BUILD_DIR "/engine/generated\""
+                                               : " -I\"" + include.string() + "\"";
   int ran = 0;
   for (std::size_t i = 0; i < blocks.size(); ++i) {
     const Block& b = blocks[i];
@@ -148,7 +152,8 @@ TEST_P(Docs, EveryBlockRunsOrCompiles) {
       const fs::path source = dir / (".block-" + std::to_string(i) + (b.language == "cpp" ? ".cpp" : ".c"));
       std::ofstream(source) << b.body;
       const std::string compiler = b.language == "cpp" ? "c++ -std=c++20" : "cc -std=c99";
-      const Outcome r = shell(dir, compiler + " -fsyntax-only -I/usr/include/eigen3" + includes + " " + source.string(), environment);
+      const Outcome r =
+          shell(dir, compiler + " -fsyntax-only -I/usr/include/eigen3" + includes + " " + source.string(), environment);
       EXPECT_EQ(r.code, 0) << where << ": does not compile:\n" << tail(r.output);
       ++ran;
     } else if (b.language == "toml") {

@@ -23,7 +23,8 @@ class CliExport : public Cli {
   void SetUp() override {
     Cli::SetUp();
     ASSERT_EQ(run("abstract '" SENSE_EXAMPLES_DIR "/robot16.toml' -o plant.sense").code, 0);
-    const Result r = run("expand plant.sense --rule prolonged --delays 2,2 --initial-input 1,1 --initial-state 10,10 -o ncs.sense");
+    const Result r =
+        run("expand plant.sense --rule prolonged --delays 2,2 --initial-input 1,1 --initial-state 10,10 -o ncs.sense");
     ASSERT_EQ(r.code, 0) << r.err;
   }
   json run_json(const std::string& args) const {
@@ -46,7 +47,8 @@ TEST_F(CliExport, GoldenFilesOfTheRobotsReachablePart) {
     EXPECT_EQ(j["transitions"], 10);
     expect_golden(std::string("export-robot16-22.") + format, read(dir / ("part." + std::string(format))));
   }
-  const json j = run_json(std::string("export ncs.sense --format csv -o part --reachable-from ") + start + " --depth 2");
+  const json j =
+      run_json(std::string("export ncs.sense --format csv -o part --reachable-from ") + start + " --depth 2");
   EXPECT_EQ(j["format"], "csv");
   EXPECT_EQ(j["initial"], start);
   expect_golden("export-robot16-22-nodes.csv", read(dir / "part/nodes.csv"));
@@ -67,7 +69,8 @@ TEST_F(CliExport, WholePlantMatchesTheAbstraction) {
     sense::test::ParsedGraph g;
     const std::string f = format;
     if (f == "fsm") g = sense::test::parse_fsm(read(dir / "plant-graph"));
-    if (f == "csv") g = sense::test::parse_csv(read(dir / "plant-graph/nodes.csv"), read(dir / "plant-graph/edges.csv"), 2);
+    if (f == "csv")
+      g = sense::test::parse_csv(read(dir / "plant-graph/nodes.csv"), read(dir / "plant-graph/edges.csv"), 2);
     if (f == "dot") g = sense::test::parse_dot(read(dir / "plant-graph"));
     if (f == "graphml") g = sense::test::parse_graphml(read(dir / "plant-graph"));
     EXPECT_EQ(std::max(g.values.size(), g.attributes.size()), states);
@@ -101,10 +104,12 @@ TEST_F(CliExport, ClosedLoopOfADeterministicController) {
     const auto& e = dot.edges.at(i);
     const json x = run_json("explore d.sense --state " + dot.attributes.at(e.from).at("label"));
     ASSERT_EQ(x["actions"].size(), 1u);
-    const std::string action = std::to_string(x["actions"][0][0].get<int>()) + "," + std::to_string(x["actions"][0][1].get<int>());
+    const std::string action = std::to_string(x["actions"][0][0].get<int>()) + "," +
+        std::to_string(x["actions"][0][1].get<int>());
     EXPECT_EQ(e.label, action);
   }
-  ASSERT_EQ(run(std::string("export ncs.sense --controlled d.sense -f fsm -o loop2.fsm --reachable-from ") + start).code, 0);
+  ASSERT_EQ(
+      run(std::string("export ncs.sense --controlled d.sense -f fsm -o loop2.fsm --reachable-from ") + start).code, 0);
   EXPECT_EQ(read(dir / "loop2.fsm"), read(dir / "loop.fsm"));
 }
 
@@ -132,7 +137,8 @@ TEST_F(CliExport, ClosedLoopWithModes) {
       const std::string state = label.substr(0, label.find(' '));
       const json x = run_json("explore d.sense --state " + state + " --mode " + mode);
       ASSERT_EQ(x["actions"].size(), 1u);
-      EXPECT_EQ(e.label, std::to_string(x["actions"][0][0].get<int>()) + "," + std::to_string(x["actions"][0][1].get<int>()));
+      EXPECT_EQ(e.label,
+                std::to_string(x["actions"][0][0].get<int>()) + "," + std::to_string(x["actions"][0][1].get<int>()));
       EXPECT_EQ(g.values.at(e.to).back(), std::to_string(x["acting_mode"].get<int>()));
       break;
     }

@@ -17,7 +17,8 @@ class CliSimulation : public Cli {
 };
 
 TEST_F(CliSimulation, TheRobotExampleRunsAThousandSeededSimulationsWithoutViolation) {
-  const Result r = run("simulate robot/controller.sense --initial 10,10 --runs 1000 --delays uniform --seed 7 -o sim --json");
+  const Result r =
+      run("simulate robot/controller.sense --initial 10,10 --runs 1000 --delays uniform --seed 7 -o sim --json");
   ASSERT_EQ(r.code, 0) << r.err << r.out;
   const json j = json::parse(r.out);
   EXPECT_EQ(j["runs"], 1000);
@@ -30,7 +31,11 @@ TEST_F(CliSimulation, TheRobotExampleRunsAThousandSeededSimulationsWithoutViolat
   EXPECT_TRUE(j["first_violation"].is_null());
   // The trace of the first run: a header, then one line per step from (10, 10) with its NCS state.
   const std::string trace = read(dir / "sim" / "trace.csv");
-  EXPECT_EQ(trace.rfind("step,time,x0,x1,measured_at,y0,y1,ncs_state,mode,action0,action1,applied0,applied1,sensor_delay,actuator_delay,consistent_states\n", 0), 0u);
+  EXPECT_EQ(
+      trace.rfind(
+          "step,time,x0,x1,measured_at,y0,y1,ncs_state,mode,action0,action1,applied0,applied1,sensor_delay,actuator_delay,consistent_states\n",
+          0),
+      0u);
   EXPECT_NE(trace.find("\n0,0,10,10,,,,\"10,10/q/1,1/1,1\",0,"), std::string::npos) << trace.substr(0, 400);
   const std::string svg = read(dir / "sim" / "run.svg");
   EXPECT_NE(svg.find("<polyline"), std::string::npos);
@@ -54,7 +59,8 @@ TEST_F(CliSimulation, AnInitialStateOutsideTheDomainIsRefusedUnlessForced) {
   EXPECT_EQ(r.code, 1) << r.err;
   const json j = json::parse(r.out);
   EXPECT_EQ(j["violations"], 1);
-  EXPECT_NE(j["first_violation"]["what"].get<std::string>().find("outside the controller's domain"), std::string::npos) << r.out;
+  EXPECT_NE(j["first_violation"]["what"].get<std::string>().find("outside the controller's domain"), std::string::npos)
+      << r.out;
 }
 
 TEST_F(CliSimulation, AProblemThatDoesNotMatchThePlantIsRefused) {
@@ -76,7 +82,8 @@ TEST_F(CliSimulation, DelaysOutsideTheModelsBoundsAreRefused) {
   std::ofstream(dir / "delays.csv") << "sensor,actuator\n0.5,1\n1.5,1\n";
   const Result r = run("simulate robot/controller.sense --delays trace --trace delays.csv -o sim");
   EXPECT_EQ(r.code, 1);
-  EXPECT_NE(r.err.find("delays.csv:3: sensor delay 1.5 is outside the model's bounds [0, 1]"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("delays.csv:3: sensor delay 1.5 is outside the model's bounds [0, 1]"), std::string::npos)
+      << r.err;
   std::ofstream(dir / "good.csv") << "0.5,1\n1,2\n0,0\n";
   const Result ok = run("simulate robot/controller.sense --delays trace --trace good.csv -o sim2 --json");
   ASSERT_EQ(ok.code, 0) << ok.err;
@@ -101,7 +108,10 @@ class CliTimeVarying : public Cli {};
 
 TEST_F(CliTimeVarying, SafetyRunsCleanAndARecurrenceControllerThatNeedsHiddenDelaysIsReported) {
   ASSERT_EQ(run("abstract '" SENSE_EXAMPLES_DIR "/robot16.toml' -o plant.sense").code, 0);
-  ASSERT_EQ(run("expand plant.sense --rule time_varying --delays 1:2,1:2 --initial-input 0,0 --initial-state 2,2 -o ncs.sense").code, 0);
+  ASSERT_EQ(
+      run("expand plant.sense --rule time_varying --delays 1:2,1:2 --initial-input 0,0 --initial-state 2,2 -o ncs.sense")
+          .code,
+      0);
   ASSERT_EQ(run("synthesize ncs.sense --spec safety --safe 1:14,1:14 -o safe.sense").code, 0);
   const Result r = run("simulate safe.sense --runs 20 --steps 50 -o sim --json");
   ASSERT_EQ(r.code, 0) << r.err << r.out;
@@ -112,7 +122,8 @@ TEST_F(CliTimeVarying, SafetyRunsCleanAndARecurrenceControllerThatNeedsHiddenDel
   const Result rec = run("simulate rec.sense --runs 5 -o sim2");
   EXPECT_EQ(rec.code, 1);
   EXPECT_NE(rec.out.find("no action is admissible in every NCS state consistent with what the controller has seen"),
-            std::string::npos) << rec.out;
+            std::string::npos)
+      << rec.out;
 }
 
 }  // namespace

@@ -14,7 +14,8 @@ TEST_F(Cli, TheTwoRobotsExampleVerifiesAndRunsAThousandSeededSimulationsWithoutV
   EXPECT_EQ(stages["synthesize"]["winning_states"], 8306560603LL);
   EXPECT_TRUE(stages["synthesize"]["initial_winning"].get<bool>());
   EXPECT_TRUE(stages["verify"]["passed"].get<bool>()) << stages["verify"].dump();
-  const Result r = run("simulate tworobots/controller.sense --runs 1000 --delays uniform --seed 11 --project 0,1 -o sim --json");
+  const Result r =
+      run("simulate tworobots/controller.sense --runs 1000 --delays uniform --seed 11 --project 0,1 -o sim --json");
   ASSERT_EQ(r.code, 0) << r.err << r.out;
   const nlohmann::json j = nlohmann::json::parse(r.out);
   EXPECT_EQ(j["runs"], 1000);

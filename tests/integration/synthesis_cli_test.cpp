@@ -17,7 +17,8 @@ class CliSynthesis : public Cli {
   void SetUp() override {
     Cli::SetUp();
     ASSERT_EQ(run("abstract '" SENSE_EXAMPLES_DIR "/robot16.toml' -o plant.sense").code, 0);
-    const Result r = run("expand plant.sense --rule prolonged --delays 2,2 --initial-input 0,1 --initial-state 0,0 -o ncs.sense");
+    const Result r =
+        run("expand plant.sense --rule prolonged --delays 2,2 --initial-input 0,1 --initial-state 0,0 -o ncs.sense");
     ASSERT_EQ(r.code, 0) << r.err;
   }
   json run_json(const std::string& args) const {
@@ -31,7 +32,8 @@ TEST_F(CliSynthesis, TheRobotExampleEndToEnd) {
   const Result r = run("run '" SENSE_EXAMPLES_DIR "/robot.toml' -o robot --json");
   ASSERT_EQ(r.code, 0) << r.err;
   const json j = json::parse(r.out);
-  for (const char* stage : {"abstract", "expand", "synthesize", "verify", "coverage"}) EXPECT_TRUE(j.contains(stage)) << stage;
+  for (const char* stage : {"abstract", "expand", "synthesize", "verify", "coverage"})
+    EXPECT_TRUE(j.contains(stage)) << stage;
   EXPECT_EQ(j["abstract"]["states"], 3440);
   EXPECT_EQ(j["synthesize"]["spec"], "generalized_recurrence");
   EXPECT_EQ(j["synthesize"]["modes"], 2);

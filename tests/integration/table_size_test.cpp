@@ -85,7 +85,7 @@ class TableSize : public Cli {
     for (const Config& c : configs) {
       fs::create_directories(dir / c.name);
       const std::string cmd = "cd '" + (dir / c.name).string() + "' && SOURCE_DATE_EPOCH=0 '" SENSE_ENGINE_EXE "' " +
-                              c.globals + " " + args + " >../stdout.txt 2>../stderr.txt";
+          c.globals + " " + args + " >../stdout.txt 2>../stderr.txt";
       const int status = std::system(cmd.c_str());
       Result r;
       r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
@@ -129,7 +129,8 @@ TEST_F(TableSize, PipelineStagesWriteTheSameFiles) {
   both("verify robot/controller.sense --json >verify.json");
   both("verify reach.sense --json >verify-reach.json");
   for (const char* policy : {"first", "last", "min", "max", "random"}) {
-    both(std::string("-q determinize robot/controller.sense --seed 5 --policy ") + policy + " -o det-" + policy + ".sense");
+    both(std::string("-q determinize robot/controller.sense --seed 5 --policy ") + policy + " -o det-" + policy +
+         ".sense");
   }
   both("explore robot/controller.sense --state 10,10/q/1,1/1,1 >explore-controller.txt");
   both("explore robot/ncs.sense --state 10,10/q/1,1/1,1 --inputs 1,0/0,1/1,1 >explore-ncs.txt");
@@ -143,8 +144,9 @@ TEST_F(TableSize, PipelineStagesWriteTheSameFiles) {
 TEST_F(TableSize, RulesAndExportsWriteTheSameFiles) {
   both("-q abstract '" SENSE_EXAMPLES_DIR "/robot16.toml' -o plant.sense");
   both("-q expand plant.sense --rule prolonged --delays 2,2 --initial-input 1,1 --initial-state 10,10 -o ncs.sense");
-  both("-q expand plant.sense --rule time_varying --sc 1:2 --ca 1:2 --initial-input 1,1 --initial-state 10,10 "
-       "-o tv.sense");
+  both(
+      "-q expand plant.sense --rule time_varying --sc 1:2 --ca 1:2 --initial-input 1,1 --initial-state 10,10 "
+      "-o tv.sense");
   both("-q synthesize ncs.sense --spec generalized_recurrence --target T1 --target T2 -o gr.sense");
   both("-q synthesize tv.sense --spec reach --target T1 -o tv-reach.sense");
   both("verify tv-reach.sense --json >verify-tv.json");
@@ -153,7 +155,8 @@ TEST_F(TableSize, RulesAndExportsWriteTheSameFiles) {
     both("-q export plant.sense -f " + f + " -o plant-" + f);
     both("-q export ncs.sense -f " + f + " -o ncs-" + f + " --reachable-from 10,10/q/1,1/1,1 --depth 4");
     both("-q export gr.sense -f " + f + " -o loop-" + f + " --modes --reachable-from 10,10/q/1,1/1,1 --depth 12");
-    both("-q export tv-reach.sense -f " + f + " -o tv-loop-" + f + " --reachable-from 10,10/q/1/1/1/1/1,1/1,1 --depth 4");
+    both("-q export tv-reach.sense -f " + f + " -o tv-loop-" + f +
+         " --reachable-from 10,10/q/1/1/1/1/1,1/1,1 --depth 4");
   }
   both("simulate tv-reach.sense --initial 10,10 --runs 20 --seed 4 -o tv-sim --json >tv-sim.json");
   expect_same_files();
@@ -172,9 +175,12 @@ TEST_F(TableSize, RandomRobotCodeIsTheSameAtEveryTableSizeAndRight) {
   if (!have("cc")) GTEST_SKIP() << "no C compiler (cc) on this machine";
   const fs::path d = dir / "default";
   ASSERT_EQ(run("-q codegen default/robot/controller.sense --backend c --name ctrl -o expected-code --expected "
-                "expected.bin").code, 0);
-  const std::string compile = "cd '" + d.string() + "' && cc -std=c99 -O1 -Wall -Wextra -Werror -pedantic -Igen -o check_c '"
-                              SENSE_CODEGEN_DIR "/check_c.c' gen/ctrl.c -lm >cc.txt 2>&1";
+                "expected.bin")
+                .code,
+            0);
+  const std::string compile = "cd '" + d.string() +
+      "' && cc -std=c99 -O1 -Wall -Wextra -Werror -pedantic -Igen -o check_c '" SENSE_CODEGEN_DIR
+      "/check_c.c' gen/ctrl.c -lm >cc.txt 2>&1";
   ASSERT_EQ(std::system(compile.c_str()), 0) << read(d / "cc.txt");
   const std::string check = "cd '" + d.string() + "' && ./check_c ../expected.bin >check.txt 2>&1";
   EXPECT_EQ(std::system(check.c_str()), 0) << read(d / "check.txt");
@@ -201,6 +207,8 @@ TEST_P(TableSizeBackend, EveryPolicyWritesTheSameCode) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Backends, TableSizeBackend, ::testing::Values("c", "cpp", "vhdl", "verilog", "c-lut"),
-                         [](const auto& info) { return std::string(info.param) == "c-lut" ? std::string("c_lut") : std::string(info.param); });
+                         [](const auto& info) {
+                           return std::string(info.param) == "c-lut" ? std::string("c_lut") : std::string(info.param);
+                         });
 
 }  // namespace

@@ -35,7 +35,8 @@ class HoldOnLoss final : public sense::Rule {
     return {{"losses", sense::OptionType::integer, std::int64_t{1}, "the most consecutive lost actions L", false}};
   }
 
-  sense::NcsModel expand(const sense::ExpansionRequest& r, const sense::Options& o, sense::Context& context) const override {
+  sense::NcsModel expand(const sense::ExpansionRequest& r, const sense::Options& o,
+                         sense::Context& context) const override {
     using sense::Copy;
     if (r.delays.sc_max != 1 || r.delays.ca_min != 1 || r.delays.ca_max != 1) {
       throw sense::Error("rule 'hold_on_loss' models delays 1,1 only (give --sc 1 --ca 1)");
@@ -48,7 +49,9 @@ class HoldOnLoss final : public sense::Rule {
     // The layout: next copies interleaved with the current ones inside each group, inputs below
     // the states (DESIGN.md 4.0); the action `a` and the slots it is copied into share a group.
     sense::LayoutBuilder b;
-    b.grid("X", pl.slot(px).grid).grid("U", pl.slot(pu).grid).grid("L", sense::Grid::discrete(static_cast<std::uint64_t>(losses) + 1));
+    b.grid("X", pl.slot(px).grid)
+        .grid("U", pl.slot(pu).grid)
+        .grid("L", sense::Grid::discrete(static_cast<std::uint64_t>(losses) + 1));
     b.slot("x1", "X", {"x", true}).slot("lost", "L", {"lost", true});
     b.slot("a", "U", {"u", false}).slot("in_flight", "U", {"u", true}).slot("held", "U", {"u", true});
     sense::NcsModel m;
@@ -66,14 +69,16 @@ class HoldOnLoss final : public sense::Rule {
     // The roles, and where the initial states start: x0, nothing lost, u0 sent and held.
     using sense::InitialValue;
     using sense::SlotRole;
-    m.slots = {{x1, SlotRole::plant_state, 0, std::nullopt, sense::Channel::none, {InitialValue::Kind::plant_state, {}}},
-               {lost, SlotRole::loss_counter, 0, std::nullopt, sense::Channel::actuator, {InitialValue::Kind::code, {0}}},
-               {flight, SlotRole::sent_action, 1, std::nullopt, sense::Channel::none, {InitialValue::Kind::initial_input, {}}},
-               {held, SlotRole::held_input, 0, std::nullopt, sense::Channel::none, {InitialValue::Kind::initial_input, {}}}};
+    m.slots = {
+        {x1, SlotRole::plant_state, 0, std::nullopt, sense::Channel::none, {InitialValue::Kind::plant_state, {}}},
+        {lost, SlotRole::loss_counter, 0, std::nullopt, sense::Channel::actuator, {InitialValue::Kind::code, {0}}},
+        {flight, SlotRole::sent_action, 1, std::nullopt, sense::Channel::none, {InitialValue::Kind::initial_input, {}}},
+        {held, SlotRole::held_input, 0, std::nullopt, sense::Channel::none, {InitialValue::Kind::initial_input, {}}}};
     // The closed loop: the controller sees x1 and what it sent; up to L actions lost in a row.
     sense::ExecutionSemantics e;
     e.actuator_losses = static_cast<int>(losses);
-    e.observations = {{sense::Observation::Kind::measurement, x1, 0}, {sense::Observation::Kind::sent_action, flight, 1}};
+    e.observations = {{sense::Observation::Kind::measurement, x1, 0},
+                      {sense::Observation::Kind::sent_action, flight, 1}};
     m.execution = e;
 
     // C: x1 is a plant state (the other slots take every valid code).
@@ -90,7 +95,7 @@ class HoldOnLoss final : public sense::Rule {
     bdd one_more = bddfalse;
     for (std::uint64_t k = 0; k < static_cast<std::uint64_t>(losses); ++k) {
       one_more |= l.point({lost, Copy::current}, std::vector<std::uint64_t>{k}) &
-                  l.point({lost, Copy::next}, std::vector<std::uint64_t>{k + 1});
+          l.point({lost, Copy::next}, std::vector<std::uint64_t>{k + 1});
     }
     const bdd lost_packet = one_more & sense::slots_equal(l, {held, Copy::next}, {held, Copy::current});
     // x1' follows held': write F over held's next copy through held' = in_flight or held.

@@ -10,7 +10,8 @@ namespace {
 class Passthrough final : public sense::Rule {
  public:
   std::string describe() const override { return "no network: the plant model as an NCS model"; }
-  sense::NcsModel expand(const sense::ExpansionRequest& r, const sense::Options&, sense::Context& context) const override {
+  sense::NcsModel expand(const sense::ExpansionRequest& r, const sense::Options&,
+                         sense::Context& context) const override {
     if (r.delays.sc_max != 1 || r.delays.ca_max != 1) throw sense::Error("rule 'passthrough' takes delays 1,1 only");
     sense::NcsLayoutSpec spec;
     sense::NcsModel m = sense::ncs_skeleton(r.plant, spec, context);

@@ -15,8 +15,8 @@ add_executable(sense_unit_tests
   problem_test.cpp
   set_test.cpp
   synthesis_test.cpp
+  explicit_oracle.hpp
   simulation_test.cpp
-  source_rules_test.cpp
 )
 # Engine internals (detail/) are tested directly too.
 target_include_directories(sense_unit_tests PRIVATE ${PROJECT_SOURCE_DIR}/engine/src)

@@ -80,7 +80,7 @@ TEST(Abstraction, ExpressionPlantsEqualPluginPlants) {
 struct RandomPlant {
   std::vector<std::vector<double>> a;  // dx_i = sum_k a[i][k] x_k + b[i] u_{i % m} + c[i] + s[i] sin(x_i)
   std::vector<double> b, c, s;
-  std::vector<double> growth;          // r_i' = g_i * r_i (0: deterministic)
+  std::vector<double> growth;  // r_i' = g_i * r_i (0: deterministic)
   std::vector<std::string> expressions, radius;
 };
 
@@ -104,7 +104,7 @@ RandomPlant random_plant(std::mt19937_64& rng, std::size_t d, std::size_t m, boo
     p.c.push_back(coef(rng));
     p.s.push_back(rng() % 2 ? coef(rng) : 0.0);
     e += " + (" + num(p.b[i]) + ")*u" + std::to_string(i % m) + " + (" + num(p.c[i]) + ") + (" + num(p.s[i]) +
-         ")*sin(x" + std::to_string(i) + ")";
+        ")*sin(x" + std::to_string(i) + ")";
     p.expressions.push_back(e);
     p.growth.push_back(deterministic ? 0.0 : 1.0 + std::fabs(coef(rng)));
     p.radius.push_back("(" + num(p.growth[i]) + ")*r" + std::to_string(i));
@@ -250,11 +250,13 @@ TEST(Abstraction, DimensionMismatchAndHugeGridsAreRefused) {
   const PluginRegistry registry;
   const auto di = registry.create_as<Plant>(PluginKind::plant, "di");
   di->configure({0.3, 5}, Options::validate(di->options(), {}, "di"));
-  const Grid three = Grid::from_bounds(std::vector<double>{0, 0, 0}, std::vector<double>{1, 1, 1}, std::vector<double>{1, 1, 1});
+  const Grid three =
+      Grid::from_bounds(std::vector<double>{0, 0, 0}, std::vector<double>{1, 1, 1}, std::vector<double>{1, 1, 1});
   const Grid one = Grid::from_bounds(std::vector<double>{0}, std::vector<double>{1}, std::vector<double>{1});
   EXPECT_THROW(abstract_plant(*di, three, one, std::vector<bool>(8, false), {}, Context::get()), Error);
   // 10^10 states: refused with the estimate, before anything is allocated.
-  const Grid huge = Grid::from_bounds(std::vector<double>{0, 0}, std::vector<double>{1e5, 1e5}, std::vector<double>{1, 1});
+  const Grid huge =
+      Grid::from_bounds(std::vector<double>{0, 0}, std::vector<double>{1e5, 1e5}, std::vector<double>{1, 1});
   try {
     abstract_plant(*di, huge, one, std::vector<bool>(1, false), {}, Context::get());
     FAIL();

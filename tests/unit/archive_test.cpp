@@ -27,8 +27,8 @@ struct Fixture {
 
 Fixture make_fixture() {
   Fixture f;
-  const Grid x = Grid::from_bounds(std::vector<double>{0.6, 0.3}, std::vector<double>{3.4, 3.3},
-                                   std::vector<double>{0.2, 0.3});
+  const Grid x =
+      Grid::from_bounds(std::vector<double>{0.6, 0.3}, std::vector<double>{3.4, 3.3}, std::vector<double>{0.2, 0.3});
   const Grid u = Grid::from_bounds(std::vector<double>{0}, std::vector<double>{1}, std::vector<double>{0.3});
   f.layout = test::plant_layout(x, u);
   std::mt19937_64 rng(7);
@@ -145,8 +145,9 @@ TEST(Archive, EveryFlippedByteIsDetected) {
 }
 
 TEST(Archive, ForeignFilesAreNamedAsSuch) {
-  for (const std::string& foreign : {std::string(""), std::string("hello, world\n"), std::string("\x89PNG\r\n\x1a\n....."),
-                                    std::string(100, '\0'), std::string("#scots dimension: 2\n")}) {
+  for (const std::string& foreign :
+       {std::string(""), std::string("hello, world\n"), std::string("\x89PNG\r\n\x1a\n....."), std::string(100, '\0'),
+        std::string("#scots dimension: 2\n")}) {
     const std::string m = message_of([&] { decode_archive(foreign, "foreign.bdd", Context::get()); });
     EXPECT_NE(m.find("is not a sense file"), std::string::npos) << m;
   }
@@ -156,37 +157,41 @@ TEST(Archive, NewerFormatVersionIsRefused) {
   std::string bytes = encode_archive(make_fixture().archive);
   bytes[8] = static_cast<char>(archive_format_version + 1);
   const std::string m = message_of([&] { decode_archive(reseal(bytes), "new.sense", Context::get()); });
-  EXPECT_NE(m.find(fmt::format("format version {}, written by a newer sense", archive_format_version + 1)), std::string::npos) << m;
+  EXPECT_NE(m.find(fmt::format("format version {}, written by a newer sense", archive_format_version + 1)),
+            std::string::npos)
+      << m;
 }
 
 TEST(Archive, MalformedMetadataIsACleanError) {
   const std::string bytes = encode_archive(make_fixture().archive);
   const std::string meta = metadata_of(bytes);
-  EXPECT_NE(message_of([&] { decode_archive(with_metadata(bytes, "{not json"), "m", Context::get()); })
-                .find("malformed metadata"),
+  EXPECT_NE(message_of([&] {
+              decode_archive(with_metadata(bytes, "{not json"), "m", Context::get());
+            }).find("malformed metadata"),
             std::string::npos);
   EXPECT_NE(message_of([&] { decode_archive(with_metadata(bytes, "{}"), "m", Context::get()); }).find("corrupted"),
             std::string::npos);
   nlohmann::json j = nlohmann::json::parse(meta);
   j["layout"]["variables"].erase(0);
-  EXPECT_NE(message_of([&] { decode_archive(with_metadata(bytes, j.dump()), "m", Context::get()); })
-                .find("variable table"),
-            std::string::npos);
+  EXPECT_NE(
+      message_of([&] { decode_archive(with_metadata(bytes, j.dump()), "m", Context::get()); }).find("variable table"),
+      std::string::npos);
   j = nlohmann::json::parse(meta);
   j["layout"]["grids"][0]["axes"][0]["bits"] = 9;
   EXPECT_NE(message_of([&] { decode_archive(with_metadata(bytes, j.dump()), "m", Context::get()); }).find("corrupted"),
             std::string::npos);
   j = nlohmann::json::parse(meta);
   j["kind"] = "spaceship";
-  EXPECT_NE(message_of([&] { decode_archive(with_metadata(bytes, j.dump()), "m", Context::get()); })
-                .find("unknown artifact kind"),
+  EXPECT_NE(message_of([&] {
+              decode_archive(with_metadata(bytes, j.dump()), "m", Context::get());
+            }).find("unknown artifact kind"),
             std::string::npos);
   // A payload whose nodes use variables outside its declared space.
   j = nlohmann::json::parse(meta);
   j["payloads"][0]["space"] = nlohmann::json::array({"u"});
-  EXPECT_NE(message_of([&] { decode_archive(with_metadata(bytes, j.dump()), "m", Context::get()); })
-                .find("invalid node"),
-            std::string::npos);
+  EXPECT_NE(
+      message_of([&] { decode_archive(with_metadata(bytes, j.dump()), "m", Context::get()); }).find("invalid node"),
+      std::string::npos);
 }
 
 TEST(Archive, APayloadWithCodesBeyondItsGridsIsRefused) {
@@ -199,8 +204,10 @@ TEST(Archive, APayloadWithCodesBeyondItsGridsIsRefused) {
   EXPECT_EQ(back.payloads.back().set.function(), bddtrue);
   nlohmann::json j = nlohmann::json::parse(metadata_of(bytes));
   for (auto& p : j["payloads"]) p.erase("raw");
-  const std::string m = message_of([&] { decode_archive(with_metadata(bytes, j.dump()), "edited.sense", Context::get()); });
-  EXPECT_NE(m.find("'edited.sense' is corrupted: payload 'all codes' holds codes beyond its grids"), std::string::npos) << m;
+  const std::string m =
+      message_of([&] { decode_archive(with_metadata(bytes, j.dump()), "edited.sense", Context::get()); });
+  EXPECT_NE(m.find("'edited.sense' is corrupted: payload 'all codes' holds codes beyond its grids"), std::string::npos)
+      << m;
   // The others count as before (the decoded layout has variables of its own).
   for (std::size_t k = 0; k + 1 < f.archive.payloads.size(); ++k) {
     EXPECT_EQ(back.payloads[k].set.count(), f.archive.payloads[k].set.count()) << f.archive.payloads[k].name;
@@ -223,7 +230,9 @@ class ArchiveFiles : public ::testing::Test {
     std::ifstream in(p, std::ios::binary);
     return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
   }
-  std::size_t entries() const { return static_cast<std::size_t>(std::distance(fs::directory_iterator(dir), fs::directory_iterator())); }
+  std::size_t entries() const {
+    return static_cast<std::size_t>(std::distance(fs::directory_iterator(dir), fs::directory_iterator()));
+  }
   fs::path dir;
 };
 

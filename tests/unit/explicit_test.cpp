@@ -77,12 +77,14 @@ TEST_P(ExplicitBdd, RoundTripAndOperatorsAgree) {
     const std::vector<bool> expected_pairs = sys.pre_pairs(pick);
     std::vector<bool> got_pairs(expected_pairs.size(), false);
     for (const Element& e : pairs.elements()) {
-      got_pairs[gx.flat({e.data(), gx.dimension()}) * gu.points() + gu.flat({e.data() + gx.dimension(), gu.dimension()})] = true;
+      got_pairs[gx.flat({e.data(), gx.dimension()}) * gu.points() +
+                gu.flat({e.data() + gx.dimension(), gu.dimension()})] = true;
     }
     EXPECT_EQ(got_pairs, expected_pairs);
     // domain: pairs with a successor
     std::uint64_t with_successor = 0;
-    for (std::uint64_t r = 0; r + 1 < sys.offsets().size(); ++r) with_successor += sys.offsets()[r + 1] > sys.offsets()[r];
+    for (std::uint64_t r = 0; r + 1 < sys.offsets().size(); ++r)
+      with_successor += sys.offsets()[r + 1] > sys.offsets()[r];
     EXPECT_EQ(rel.domain().count(), with_successor);
   }
 }
@@ -101,9 +103,9 @@ INSTANTIATE_TEST_SUITE_P(RandomSystems, ExplicitBdd,
                          });
 
 TEST(ExplicitSystem, ValidatesItsArrays) {
-  EXPECT_THROW(ExplicitSystem(2, 1, {0, 1}, {0}), Error);        // too few offsets
-  EXPECT_THROW(ExplicitSystem(2, 1, {0, 1, 1}, {2}), Error);     // target out of range
-  EXPECT_THROW(ExplicitSystem(2, 1, {0, 2, 1}, {0}), Error);     // not monotone
+  EXPECT_THROW(ExplicitSystem(2, 1, {0, 1}, {0}), Error);  // too few offsets
+  EXPECT_THROW(ExplicitSystem(2, 1, {0, 1, 1}, {2}), Error);  // target out of range
+  EXPECT_THROW(ExplicitSystem(2, 1, {0, 2, 1}, {0}), Error);  // not monotone
   EXPECT_NO_THROW(ExplicitSystem(2, 1, {0, 1, 1}, {1}));
   EXPECT_THROW(ExplicitSystem::from_transitions(2, 1, {{0, 1, 0}}), Error);
 }

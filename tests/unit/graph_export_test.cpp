@@ -114,9 +114,9 @@ TEST(GraphExport, WholePlantInEveryFormat) {
   const GraphSource source = GraphSource::plant(plant, {{"left side", left}});
   const ExportGraph graph = build_export_graph(source, {});
   const Grid& xg = plant.layout->slot(0).grid;
-  expect_graph(graph, plant.states.count(), plant.transitions.count(),
-               [&](const std::string& t) { return grid_point(xg, t); }, plant.layout->slot(1).grid,
-               plant.transitions.as_set());
+  expect_graph(
+      graph, plant.states.count(), plant.transitions.count(), [&](const std::string& t) { return grid_point(xg, t); },
+      plant.layout->slot(1).grid, plant.transitions.as_set());
   // Set flags are attributes named as identifiers.
   for (const auto& [format, g] : round_trips(graph)) {
     if (format == "fsm") continue;
@@ -174,8 +174,9 @@ void expect_reachable_part(const PlantModel& plant, const NcsModel& m) {
   request.start = start;
   const ExportGraph graph = build_export_graph(source, request);
   const NcsStateCodec codec(m.layout, m);
-  expect_graph(graph, reach.count(), transitions, [&](const std::string& t) { return codec.parse(t); },
-               m.layout->slot(m.input).grid, monolithic);
+  expect_graph(
+      graph, reach.count(), transitions, [&](const std::string& t) { return codec.parse(t); },
+      m.layout->slot(m.input).grid, monolithic);
   EXPECT_EQ(graph.graph[0].element, start);
   // The q slot x2: its components take the extra value "q" (the last of the domain).
   EXPECT_EQ(graph.state_components.at(1).name, "x2");
@@ -199,7 +200,8 @@ TEST(GraphExport, ReachablePartOfATimeVaryingModel) {
 // SENSE-compatible models hold codes that are no grid points: refused.
 TEST(GraphExport, RawCodeModelsAreRefused) {
   const PlantModel plant = small_plant(3, {4}, {2});
-  const NcsModel m = test::expand(plant, "prolonged", test::constant(2, 2), std::nullopt, {{"compat", std::string("sense")}});
+  const NcsModel m =
+      test::expand(plant, "prolonged", test::constant(2, 2), std::nullopt, {{"compat", std::string("sense")}});
   ASSERT_TRUE(m.raw_codes);
   EXPECT_NE(test::message_of([&] { GraphSource::ncs(m, {}); }).find("compat=sense"), std::string::npos);
 }
@@ -209,8 +211,9 @@ TEST(GraphExport, WholeNcsModelCountsAreTheModels) {
   const NcsModel m = test::expand(plant, "prolonged", test::constant(2, 1));
   const ExportGraph graph = build_export_graph(GraphSource::ncs(m, {}), {});
   const NcsStateCodec codec(m.layout, m);
-  expect_graph(graph, m.states(), m.transitions(), [&](const std::string& t) { return codec.parse(t); },
-               m.layout->slot(m.input).grid, m.relation().as_set());
+  expect_graph(
+      graph, m.states(), m.transitions(), [&](const std::string& t) { return codec.parse(t); },
+      m.layout->slot(m.input).grid, m.relation().as_set());
 }
 
 // A controller that admits input 0 only: the closed loop has exactly the model's
@@ -229,12 +232,14 @@ TEST(GraphExport, ClosedLoopKeepsTheAdmissibleActionsOnly) {
   const ExportGraph graph = build_export_graph(GraphSource::closed_loop(m, c, {}), {});
   const Set allowed(m.layout, m.full_space(), m.monolithic() & action0);
   const NcsStateCodec codec(m.layout, m);
-  expect_graph(graph, m.states(), allowed.count(), [&](const std::string& t) { return codec.parse(t); },
-               m.layout->slot(m.input).grid, allowed);
+  expect_graph(
+      graph, m.states(), allowed.count(), [&](const std::string& t) { return codec.parse(t); },
+      m.layout->slot(m.input).grid, allowed);
   // An empty domain leaves nothing to draw: an error, not an empty (invalid FSM) file.
   c.domain = bddfalse;
-  EXPECT_NE(test::message_of([&] { build_export_graph(GraphSource::closed_loop(m, c, {}), {}); }).find("nothing to export"),
-            std::string::npos);
+  EXPECT_NE(
+      test::message_of([&] { build_export_graph(GraphSource::closed_loop(m, c, {}), {}); }).find("nothing to export"),
+      std::string::npos);
 }
 
 // Mode-product states follow the controller's mode logic: in mode k at s the
@@ -280,7 +285,8 @@ TEST(GraphExport, ClosedLoopWithModeProductStates) {
       const std::size_t acting = c.effective_mode(Element(from.begin(), from.end() - 1), from.back());
       EXPECT_EQ(to.back(), acting);
       EXPECT_EQ(g[edge].input, (Element{acting}));  // mode k admits input k only
-      const Element full = concat(Element(from.begin(), from.end() - 1), g[edge].input, Element(to.begin(), to.end() - 1));
+      const Element full =
+          concat(Element(from.begin(), from.end() - 1), g[edge].input, Element(to.begin(), to.end() - 1));
       EXPECT_TRUE(monolithic.contains(full));
     }
   }
@@ -332,8 +338,10 @@ TEST(GraphExport, OutputIsDeterministic) {
   for (int i = 0; i < 2; ++i) {
     std::ostringstream out;
     write_dot(out, build_export_graph(GraphSource::ncs(m, {}), {}));
-    if (i == 0) first = out.str();
-    else EXPECT_EQ(out.str(), first);
+    if (i == 0)
+      first = out.str();
+    else
+      EXPECT_EQ(out.str(), first);
   }
 }
 

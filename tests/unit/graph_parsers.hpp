@@ -18,8 +18,8 @@ struct ParsedEdge {
 };
 
 struct ParsedGraph {
-  std::vector<std::string> components;               // FSM parameters / CSV columns (empty for DOT, GraphML)
-  std::vector<std::vector<std::string>> values;      // per state, per component: the value text (FSM, CSV)
+  std::vector<std::string> components;  // FSM parameters / CSV columns (empty for DOT, GraphML)
+  std::vector<std::vector<std::string>> values;  // per state, per component: the value text (FSM, CSV)
   std::vector<std::map<std::string, std::string>> attributes;  // per state (CSV columns, DOT, GraphML)
   std::vector<ParsedEdge> edges;
 };
@@ -59,12 +59,15 @@ inline ParsedGraph parse_fsm(const std::string& text) {
     std::istringstream in(lines[i]);
     std::vector<std::string> state;
     for (std::string word; in >> word;) {
-      if (!std::regex_match(word, std::regex("0|[1-9][0-9]*"))) throw std::runtime_error("bad value index: " + lines[i]);
+      if (!std::regex_match(word, std::regex("0|[1-9][0-9]*")))
+        throw std::runtime_error("bad value index: " + lines[i]);
       const std::size_t k = std::stoul(word), c = state.size();
-      if (c >= domains.size() || k >= domains[c].size()) throw std::runtime_error("value index out of range: " + lines[i]);
+      if (c >= domains.size() || k >= domains[c].size())
+        throw std::runtime_error("value index out of range: " + lines[i]);
       state.push_back(domains[c][k]);
     }
-    if (state.size() != domains.size()) throw std::runtime_error("a state line without a value per parameter: " + lines[i]);
+    if (state.size() != domains.size())
+      throw std::runtime_error("a state line without a value per parameter: " + lines[i]);
     g.values.push_back(state);
   }
   if (i == lines.size()) throw std::runtime_error("no transition section");
@@ -89,9 +92,12 @@ inline std::vector<std::string> csv_fields(const std::string& line) {
   for (std::size_t i = 0; i < line.size(); ++i) {
     const char c = line[i];
     if (quoted) {
-      if (c == '"' && i + 1 < line.size() && line[i + 1] == '"') out.back() += '"', ++i;
-      else if (c == '"') quoted = false;
-      else out.back() += c;
+      if (c == '"' && i + 1 < line.size() && line[i + 1] == '"')
+        out.back() += '"', ++i;
+      else if (c == '"')
+        quoted = false;
+      else
+        out.back() += c;
     } else if (c == '"') {
       quoted = true;
     } else if (c == ',') {
@@ -111,7 +117,8 @@ inline ParsedGraph parse_csv(const std::string& nodes, const std::string& edges,
   const std::vector<std::string> n = lines_of(nodes), e = lines_of(edges);
   if (n.empty() || e.empty()) throw std::runtime_error("a file without its header");
   const std::vector<std::string> header = csv_fields(n[0]);
-  if (header.size() < 3 + components || header[0] != "id" || header[1] != "label") throw std::runtime_error("bad nodes header");
+  if (header.size() < 3 + components || header[0] != "id" || header[1] != "label")
+    throw std::runtime_error("bad nodes header");
   g.components.assign(header.begin() + 2, header.begin() + 2 + static_cast<std::ptrdiff_t>(components));
   for (std::size_t i = 1; i < n.size(); ++i) {
     const std::vector<std::string> f = csv_fields(n[i]);
@@ -123,12 +130,14 @@ inline ParsedGraph parse_csv(const std::string& nodes, const std::string& edges,
     g.attributes.push_back(attributes);
   }
   const std::vector<std::string> eh = csv_fields(e[0]);
-  if (eh.size() < 3 || eh[0] != "source" || eh[1] != "target" || eh[2] != "label") throw std::runtime_error("bad edges header");
+  if (eh.size() < 3 || eh[0] != "source" || eh[1] != "target" || eh[2] != "label")
+    throw std::runtime_error("bad edges header");
   for (std::size_t i = 1; i < e.size(); ++i) {
     const std::vector<std::string> f = csv_fields(e[i]);
     if (f.size() != eh.size()) throw std::runtime_error("an edge row of another width: " + e[i]);
     const std::size_t from = std::stoul(f[0]), to = std::stoul(f[1]);
-    if (from >= g.values.size() || to >= g.values.size()) throw std::runtime_error("an edge between unknown nodes: " + e[i]);
+    if (from >= g.values.size() || to >= g.values.size())
+      throw std::runtime_error("an edge between unknown nodes: " + e[i]);
     g.edges.push_back({from, to, f[2]});
   }
   return g;
@@ -164,7 +173,8 @@ inline std::map<std::string, std::string> dot_attributes(const std::string& list
 // A digraph with one statement per line: `ID [attrs];` and `ID->ID [attrs];`.
 inline ParsedGraph parse_dot(const std::string& text) {
   const std::vector<std::string> lines = lines_of(text);
-  if (lines.size() < 2 || lines.front() != "digraph G {" || lines.back() != "}") throw std::runtime_error("not a digraph");
+  if (lines.size() < 2 || lines.front() != "digraph G {" || lines.back() != "}")
+    throw std::runtime_error("not a digraph");
   ParsedGraph g;
   std::map<std::string, std::size_t> ids;
   const std::regex node(R"re(^([0-9]+) \[(.*)\];$)re"), edge(R"re(^([0-9]+)->([0-9]+) *\[(.*)\];$)re");
@@ -184,9 +194,11 @@ inline ParsedGraph parse_dot(const std::string& text) {
 }
 
 inline std::string xml_text(std::string s) {
-  const std::pair<const char*, const char*> entities[] = {{"&lt;", "<"}, {"&gt;", ">"}, {"&quot;", "\""}, {"&apos;", "'"}, {"&amp;", "&"}};
+  const std::pair<const char*, const char*> entities[] = {
+      {"&lt;", "<"}, {"&gt;", ">"}, {"&quot;", "\""}, {"&apos;", "'"}, {"&amp;", "&"}};
   for (const auto& [from, to] : entities) {
-    for (std::size_t at = s.find(from); at != std::string::npos; at = s.find(from, at + 1)) s.replace(at, std::string(from).size(), to);
+    for (std::size_t at = s.find(from); at != std::string::npos; at = s.find(from, at + 1))
+      s.replace(at, std::string(from).size(), to);
   }
   return s;
 }
@@ -197,9 +209,11 @@ inline ParsedGraph parse_graphml(const std::string& text) {
   std::map<std::string, std::pair<std::string, std::string>> keys;  // id -> (for, name)
   std::map<std::string, std::size_t> ids;
   const std::regex key(R"re(<key id="([^"]+)" for="(node|edge)" attr.name="([^"]+)" attr.type="([^"]+)" */>)re");
-  const std::regex node(R"re(<node id="([^"]+)">)re"), edge(R"re(<edge id="[^"]+" source="([^"]+)" target="([^"]+)">)re");
+  const std::regex node(R"re(<node id="([^"]+)">)re"),
+      edge(R"re(<edge id="[^"]+" source="([^"]+)" target="([^"]+)">)re");
   const std::regex data(R"re(<data key="([^"]+)">([^<]*)</data>)re");
-  if (text.find("<graphml") == std::string::npos || text.find("</graphml>") == std::string::npos) throw std::runtime_error("not GraphML");
+  if (text.find("<graphml") == std::string::npos || text.find("</graphml>") == std::string::npos)
+    throw std::runtime_error("not GraphML");
   enum { none, in_node, in_edge } where = none;
   for (const std::string& line : lines_of(text)) {
     std::smatch m;
@@ -215,9 +229,12 @@ inline ParsedGraph parse_graphml(const std::string& text) {
       where = in_edge;
     } else if (std::regex_search(line, m, data)) {
       const auto& [owner, name] = keys.at(m[1]);
-      if (where == in_node && owner == "node") g.attributes.back()[name] = xml_text(m[2]);
-      else if (where == in_edge && owner == "edge" && name == "label") g.edges.back().label = xml_text(m[2]);
-      else throw std::runtime_error("data outside its element: " + line);
+      if (where == in_node && owner == "node")
+        g.attributes.back()[name] = xml_text(m[2]);
+      else if (where == in_edge && owner == "edge" && name == "label")
+        g.edges.back().label = xml_text(m[2]);
+      else
+        throw std::runtime_error("data outside its element: " + line);
     } else if (line.find("</node>") != std::string::npos || line.find("</edge>") != std::string::npos) {
       where = none;
     }

@@ -73,7 +73,7 @@ TEST(Grid, SinglePointAxisHasOneBit) {
 TEST(Grid, IndexOfRoundsHalfAwayFromZeroAndRejectsOutside) {
   const Grid g = grid({0}, {15}, {1});
   const Axis& a = g.axis(0);
-  EXPECT_EQ(a.index_of(2.5), 3u);   // lround rounds half away from zero
+  EXPECT_EQ(a.index_of(2.5), 3u);  // lround rounds half away from zero
   EXPECT_EQ(a.index_of(2.49), 2u);
   EXPECT_EQ(a.index_of(-0.49), 0u);
   EXPECT_EQ(a.index_of(-0.5), std::nullopt);  // lround(-0.5) = -1: SCOTS would compute an invalid code

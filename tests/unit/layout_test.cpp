@@ -14,8 +14,8 @@ TEST(Layout, PlantOrderInterleavesNextAboveCurrentMostSignificantFirstInputsBelo
   const auto layout = test::plant_layout(test::box_grid({4, 3}), test::box_grid({2}));
   std::vector<std::string> names;
   for (std::size_t i = 0; i < layout->variables().size(); ++i) names.push_back(layout->variable_name(i));
-  const std::vector<std::string> expected = {"x'[0].1", "x[0].1", "x'[0].0", "x[0].0", "x'[1].1",
-                                             "x[1].1",  "x'[1].0", "x[1].0", "u[0].0"};
+  const std::vector<std::string> expected = {"x'[0].1", "x[0].1",  "x'[0].0", "x[0].0", "x'[1].1",
+                                             "x[1].1",  "x'[1].0", "x[1].0",  "u[0].0"};
   EXPECT_EQ(names, expected);
 }
 
@@ -26,8 +26,8 @@ TEST(Layout, NcsGroupInterleavesAllSlotsOfADimensionBitByBit) {
   const auto layout = b.build(Context::get());
   std::vector<std::string> names;
   for (std::size_t i = 0; i < layout->variables().size(); ++i) names.push_back(layout->variable_name(i));
-  const std::vector<std::string> expected = {"x1'[0].1", "x1[0].1", "x2'[0].1", "x2[0].1", "x1'[0].0",
-                                             "x1[0].0",  "x2'[0].0", "x2[0].0", "u1'[0].0", "u1[0].0"};
+  const std::vector<std::string> expected = {"x1'[0].1", "x1[0].1",  "x2'[0].1", "x2[0].1",  "x1'[0].0",
+                                             "x1[0].0",  "x2'[0].0", "x2[0].0",  "u1'[0].0", "u1[0].0"};
   EXPECT_EQ(names, expected);
   // Variables are contiguous and in index order: the order is the layout's.
   for (std::size_t i = 0; i < layout->variables().size(); ++i) {
@@ -71,8 +71,9 @@ TEST(Layout, PointAndValidCodes) {
   for (std::uint64_t k = 0; k < 8; ++k) {
     // Encode the raw code by hand (point() refuses invalid codes).
     bdd code = bddtrue;
-    for (int j = 0; j < 3; ++j) code &= ((k >> j) & 1) ? bdd_ithvar(layout->slot(0).domains[0].current[j])
-                                                      : bdd_nithvar(layout->slot(0).domains[0].current[j]);
+    for (int j = 0; j < 3; ++j)
+      code &= ((k >> j) & 1) ? bdd_ithvar(layout->slot(0).domains[0].current[j])
+                             : bdd_nithvar(layout->slot(0).domains[0].current[j]);
     EXPECT_EQ((code & valid) != bddfalse, k < 5) << k;
     if (k < 5) {
       const std::uint64_t idx[] = {k};

@@ -58,16 +58,17 @@ Plant random_plant(std::mt19937_64& rng, std::vector<std::uint64_t> x_axes, std:
     xg.unflat(s, idx);
     states = states | Set::point(layout, {{0, Copy::current}}, idx);
   }
-  return Plant{PlantModel{layout, sys.to_relation(layout, 0, 1, 0), states, {}, 1.0, nullptr, nullptr, nullptr}, sys, in_set, xg, ug};
+  return Plant{PlantModel{layout, sys.to_relation(layout, 0, 1, 0), states, {}, 1.0, nullptr, nullptr, nullptr}, sys,
+               in_set, xg, ug};
 }
 
 // ---- the explicit NCS, from DESIGN.md 4.1 / 4.2, written out by hand ----
 
 struct NcsState {
-  std::vector<std::uint64_t> x;      // flat plant states x1..xN (0 where q)
-  std::vector<std::uint64_t> q;      // flags of x2..xN
+  std::vector<std::uint64_t> x;  // flat plant states x1..xN (0 where q)
+  std::vector<std::uint64_t> q;  // flags of x2..xN
   std::vector<std::uint64_t> dsc, dca;  // delay codes
-  std::vector<std::uint64_t> u;      // flat inputs u1..uM
+  std::vector<std::uint64_t> u;  // flat inputs u1..uM
 };
 
 // The element of the model's full space (state slots, a, next state slots) of one transition.
@@ -133,7 +134,8 @@ std::set<Element> explicit_ncs(const Plant& p, DelayBounds d, std::optional<std:
     chains(s, 0, k);
   }
   // Times every combination of buffered inputs and delay codes.
-  auto for_each_vector = [](std::size_t len, std::uint64_t base, const std::function<void(const std::vector<std::uint64_t>&)>& f) {
+  auto for_each_vector = [](std::size_t len, std::uint64_t base,
+                            const std::function<void(const std::vector<std::uint64_t>&)>& f) {
     std::vector<std::uint64_t> v(len, 0);
     while (true) {
       f(v);
@@ -154,8 +156,9 @@ std::set<Element> explicit_ncs(const Plant& p, DelayBounds d, std::optional<std:
           // i* = min{ i in [ca_min, ca_max] : N̂_i <= i }
           std::size_t applied = m;
           for (int i = d.ca_min; i <= d.ca_max; ++i) {
-            const std::uint64_t delay = dca.empty() ? static_cast<std::uint64_t>(d.ca_max)
-                                                    : static_cast<std::uint64_t>(d.ca_min) + dca[static_cast<std::size_t>(i - 1)];
+            const std::uint64_t delay = dca.empty()
+                ? static_cast<std::uint64_t>(d.ca_max)
+                : static_cast<std::uint64_t>(d.ca_min) + dca[static_cast<std::size_t>(i - 1)];
             if (delay <= static_cast<std::uint64_t>(i)) {
               applied = static_cast<std::size_t>(i);
               break;
@@ -313,7 +316,8 @@ TEST(Ncs, SenseCompatibleCountsFollowSensesFormula) {
         p.explicit_form = ExplicitSystem::from_transitions(p.xg.points(), p.ug.points(), t);
         p.model.transitions = p.explicit_form.to_relation(p.model.layout, 0, 1, 0);
       }
-      const NcsModel model = expand(p.model, "prolonged", constant(n, m), std::nullopt, {{"compat", std::string("sense")}});
+      const NcsModel model =
+          expand(p.model, "prolonged", constant(n, m), std::nullopt, {{"compat", std::string("sense")}});
       EXPECT_TRUE(model.raw_codes);
       const Count expected = sense_formula(p, n, m);
       EXPECT_EQ(model.transitions(), expected) << n << "," << m << " variant " << variant;
@@ -326,11 +330,12 @@ TEST(Ncs, SenseCompatibleCountsFollowSensesFormula) {
 TEST(Ncs, SenseCountsOfTheDoubleIntegratorRowOfThePaper) {
   const Problem problem = load_problem(std::string(SENSE_EXAMPLES_DIR) + "/di.toml");
   const auto plant = make_plant(problem, registry());
-  const PlantAbstraction a = abstract_plant(*plant, problem.states, problem.inputs, removed_cells(problem), {}, Context::get());
+  const PlantAbstraction a =
+      abstract_plant(*plant, problem.states, problem.inputs, removed_cells(problem), {}, Context::get());
   const PlantModel pm = sense::plant_model_of(a, problem.sampling.tau);
   const std::vector<std::tuple<int, int, std::uint64_t>> table = {
-      {2, 2, 14096},  {2, 3, 56336},  {2, 4, 225296}, {2, 5, 901136}, {3, 2, 22832},
-      {3, 3, 91184},  {3, 4, 364592}, {3, 5, 1458224}, {4, 2, 38340}, {4, 3, 152964}};
+      {2, 2, 14096}, {2, 3, 56336},  {2, 4, 225296},  {2, 5, 901136}, {3, 2, 22832},
+      {3, 3, 91184}, {3, 4, 364592}, {3, 5, 1458224}, {4, 2, 38340},  {4, 3, 152964}};
   for (const auto& [n, m, count] : table) {
     const NcsModel model = expand(pm, "prolonged", constant(n, m), std::nullopt, {{"compat", std::string("sense")}});
     EXPECT_EQ(model.transitions(), count) << "(" << n << ", " << m << ")";
@@ -362,9 +367,11 @@ TEST(Ncs, LiftedSetsAndInitialStates) {
 TEST(Ncs, PartitionedPreEqualsTheMonolithicOne) {
   std::mt19937_64 rng(51);
   int nonempty = 0;
-  for (const auto& [rule, d] : std::vector<std::pair<std::string, DelayBounds>>{
-           {"prolonged", constant(1, 1)}, {"prolonged", constant(2, 2)}, {"prolonged", constant(3, 2)},
-           {"prolonged", constant(2, 3)}, {"time_varying", {1, 2, 1, 2}}}) {
+  for (const auto& [rule, d] : std::vector<std::pair<std::string, DelayBounds>>{{"prolonged", constant(1, 1)},
+                                                                                {"prolonged", constant(2, 2)},
+                                                                                {"prolonged", constant(3, 2)},
+                                                                                {"prolonged", constant(2, 3)},
+                                                                                {"time_varying", {1, 2, 1, 2}}}) {
     for (int round = 0; round < 4; ++round) {
       const Plant p = random_plant(rng, {4, 2}, {2});
       const NcsModel m = expand(p.model, rule, d, std::vector<std::uint64_t>{1});
@@ -399,7 +406,8 @@ TEST(Ncs, ArchiveRoundTripAndKindChecks) {
   std::mt19937_64 rng(50);
   const Plant p = random_plant(rng, {5}, {2});
   const NcsModel model = expand(p.model, "prolonged", constant(3, 2), std::vector<std::uint64_t>{1});
-  const Archive a = decode_archive(encode_archive(ncs_archive(model, nlohmann::json::object(), {})), "m", Context::get());
+  const Archive a =
+      decode_archive(encode_archive(ncs_archive(model, nlohmann::json::object(), {})), "m", Context::get());
   const NcsModel back = ncs_model_from(a);
   EXPECT_EQ(back.valid_parts.size(), model.valid_parts.size());
   EXPECT_EQ(back.transitions_symbolic(), model.transitions());
@@ -421,7 +429,8 @@ TEST(Ncs, AnAxisOrderKeepsTheModel) {
   for (const char* rule : {"prolonged", "time_varying"}) {
     const Plant p = random_plant(rng, {3, 2}, {2, 2});
     const DelayBounds d = std::string(rule) == "prolonged" ? constant(2, 2) : DelayBounds{1, 2, 1, 2};
-    const NcsModel plain = expand(p.model, rule, d, std::vector<std::uint64_t>{1, 0}, {{"order", std::string("interleaved")}});
+    const NcsModel plain =
+        expand(p.model, rule, d, std::vector<std::uint64_t>{1, 0}, {{"order", std::string("interleaved")}});
     const NcsModel swapped = expand(p.model, rule, d, std::vector<std::uint64_t>{1, 0},
                                     {{"order", std::string("interleaved")}, {"axis_order", std::string("1,0")}});
     ASSERT_EQ(swapped.layout->axis_orders().size(), 1u) << rule;
@@ -429,13 +438,15 @@ TEST(Ncs, AnAxisOrderKeepsTheModel) {
     EXPECT_EQ(swapped.transitions_symbolic(), plain.transitions_symbolic()) << rule;
     EXPECT_EQ(swapped.states_symbolic(), plain.states_symbolic()) << rule;
     EXPECT_EQ(symbolic(swapped), symbolic(plain)) << rule;
-    const Archive a = decode_archive(encode_archive(ncs_archive(swapped, nlohmann::json::object(), {})), "m", Context::get());
+    const Archive a =
+        decode_archive(encode_archive(ncs_archive(swapped, nlohmann::json::object(), {})), "m", Context::get());
     EXPECT_EQ(a.layout->axis_orders(), swapped.layout->axis_orders());
     EXPECT_EQ(ncs_model_from(a).transitions_symbolic(), plain.transitions_symbolic());
   }
   const Plant p = random_plant(rng, {3, 2}, {2});
   EXPECT_THROW(expand(p.model, "prolonged", constant(2, 2), std::nullopt, {{"axis_order", std::string("0,0")}}), Error);
-  EXPECT_THROW(expand(p.model, "prolonged", constant(2, 2), std::nullopt, {{"axis_order", std::string("0,1,2")}}), Error);
+  EXPECT_THROW(expand(p.model, "prolonged", constant(2, 2), std::nullopt, {{"axis_order", std::string("0,1,2")}}),
+               Error);
   EXPECT_THROW(expand(p.model, "prolonged", constant(2, 2), std::nullopt, {{"axis_order", std::string("x,y")}}), Error);
 }
 

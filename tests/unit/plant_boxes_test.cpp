@@ -122,7 +122,8 @@ std::vector<Weight> random_vector(std::mt19937_64& rng, std::uint64_t n) {
 TEST(PlantBoxes, TheBoxGraphAgreesWithTheEnumeratedGraph) {
   std::mt19937_64 rng(71);
   int chains = 0, others = 0, groups = 0;
-  const std::vector<std::vector<std::uint64_t>> shapes = {{9}, {5, 4}, {4, 3, 3}, {3, 2, 3, 2}, {60}, {12, 10}, {12, 4, 5, 4}};
+  const std::vector<std::vector<std::uint64_t>> shapes = {{9},  {5, 4},   {4, 3, 3},    {3, 2, 3, 2},
+                                                          {60}, {12, 10}, {12, 4, 5, 4}};
   for (int round = 0; round < 49; ++round) {
     const std::vector<std::uint64_t>& axes = shapes[static_cast<std::size_t>(round) % shapes.size()];
     const BoxPlant p = random_box_plant(rng, axes, 2 + rng() % 5);
@@ -221,7 +222,8 @@ TEST(PlantBoxes, NcsCountsFromBoxesEqualTheSymbolicCounts) {
 TEST(PlantBoxes, TheAbstractionGivesBoxesThatMakeItsRelation) {
   const Problem problem = load_problem(std::string(SENSE_EXAMPLES_DIR) + "/di.toml");
   const auto plant = make_plant(problem, test::registry());
-  const PlantAbstraction a = abstract_plant(*plant, problem.states, problem.inputs, removed_cells(problem), {}, Context::get());
+  const PlantAbstraction a =
+      abstract_plant(*plant, problem.states, problem.inputs, removed_cells(problem), {}, Context::get());
   ASSERT_TRUE(a.boxes);
   EXPECT_EQ(a.boxes->pairs(), a.stats.pairs);
   EXPECT_EQ(a.boxes->transitions(), a.stats.transitions);
@@ -247,16 +249,22 @@ TEST(PlantBoxes, TheSectionRoundTripsAndRefusesDamage) {
   EXPECT_EQ(back.bounds, p.boxes->bounds);
 
   auto walk = [&](std::string damaged) { materialize(encoded_boxes(std::move(damaged), xg, ug, "p.sense")); };
-  EXPECT_NE(message_of([&] { walk(bytes.substr(0, bytes.size() - 5)); }).find("'p.sense' is corrupted: the boxes section has"),
+  EXPECT_NE(message_of([&] {
+              walk(bytes.substr(0, bytes.size() - 5));
+            }).find("'p.sense' is corrupted: the boxes section has"),
             std::string::npos);
   EXPECT_NE(message_of([&] { walk(bytes.substr(0, 20)); }).find("ended early"), std::string::npos);
   EXPECT_NE(message_of([&] { walk("JUNK" + bytes.substr(4)); }).find("unknown header"), std::string::npos);
   std::string flipped = bytes;
   flipped[flipped.size() / 2] ^= 0x5A;
-  EXPECT_NE(message_of([&] { walk(flipped); }).find("'p.sense' is corrupted: the boxes section has"), std::string::npos);
-  EXPECT_NE(message_of([&] { encoded_boxes(bytes, test::box_grid({5, 5}), ug, "p.sense"); }).find("axis 1 of 4 points"),
+  EXPECT_NE(message_of([&] { walk(flipped); }).find("'p.sense' is corrupted: the boxes section has"),
             std::string::npos);
-  EXPECT_NE(message_of([&] { encoded_boxes(bytes, xg, test::box_grid({3}), "p.sense"); }).find("4 inputs"), std::string::npos);
+  EXPECT_NE(message_of([&] {
+              encoded_boxes(bytes, test::box_grid({5, 5}), ug, "p.sense");
+            }).find("axis 1 of 4 points"),
+            std::string::npos);
+  EXPECT_NE(message_of([&] { encoded_boxes(bytes, xg, test::box_grid({3}), "p.sense"); }).find("4 inputs"),
+            std::string::npos);
 }
 
 TEST(PlantBoxes, LargePlantsDecodeInBlocksOnThreads) {
@@ -268,7 +276,8 @@ TEST(PlantBoxes, LargePlantsDecodeInBlocksOnThreads) {
   encoded.boxes = std::make_shared<const PlantBoxes>(encoded_boxes(encode_boxes(*p.boxes), xg, ug, "big.sense"));
   ASSERT_GT(encoded.boxes->blocks.size(), 2u);
   EXPECT_EQ(materialize(*encoded.boxes).bounds, p.boxes->bounds);
-  const auto from_file = plant_graph(encoded), in_memory = plant_graph(p.with_boxes), plain = plant_graph(p.without_boxes);
+  const auto from_file = plant_graph(encoded), in_memory = plant_graph(p.with_boxes),
+             plain = plant_graph(p.without_boxes);
   EXPECT_EQ(from_file->degree, plain->degree);
   EXPECT_EQ(in_memory->degree, plain->degree);
   const auto v = random_vector(rng, plain->states);
@@ -289,7 +298,8 @@ TEST(PlantBoxes, LargePlantsDecodeInBlocksOnThreads) {
 TEST(PlantBoxes, PlantFilesCarryTheBoxes) {
   const Problem problem = load_problem(std::string(SENSE_EXAMPLES_DIR) + "/di.toml");
   const auto plant = make_plant(problem, test::registry());
-  const PlantAbstraction a = abstract_plant(*plant, problem.states, problem.inputs, removed_cells(problem), {}, Context::get());
+  const PlantAbstraction a =
+      abstract_plant(*plant, problem.states, problem.inputs, removed_cells(problem), {}, Context::get());
   const Archive archive = plant_archive(problem, *plant, a);
   const std::string bytes = encode_archive(archive);
   const Archive back = decode_archive(bytes, "di.sense", Context::get());
@@ -310,7 +320,9 @@ TEST(PlantBoxes, PlantFilesCarryTheBoxes) {
   wrong.sections = {{"boxes", encode_boxes(fewer)}};
   const Archive read = decode_archive(encode_archive(wrong), "di.sense", Context::get());
   const PlantModel damaged = plant_model_from(read);
-  EXPECT_NE(message_of([&] { expand(damaged, "prolonged", constant(2, 2)); }).find("'di.sense' is corrupted: its successor boxes hold"),
+  EXPECT_NE(message_of([&] {
+              expand(damaged, "prolonged", constant(2, 2));
+            }).find("'di.sense' is corrupted: its successor boxes hold"),
             std::string::npos);
 }
 

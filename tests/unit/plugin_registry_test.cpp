@@ -47,6 +47,24 @@ TEST(PluginRegistry, ObjectsOutliveTheRegistry) {
   EXPECT_NEAR(next[1], 3, 1e-12);
 }
 
+// An evaluator keeps its plugin's library loaded after the plant object is gone too.
+TEST(PluginRegistry, EvaluatorsOutliveTheirPlant) {
+  PlantEvaluatorPtr eval;
+  {
+    const PluginRegistry registry;
+    std::shared_ptr<Plant> plant = registry.create_as<Plant>(PluginKind::plant, "robot");
+    plant->configure({1, 5}, Options());
+    eval = plant->evaluator();
+    EXPECT_TRUE(plant->library());
+  }
+  const double x[] = {3, 4}, u[] = {-1, 1};
+  double next[2];
+  eval->post(x, u, next);  // the plugin's code, still mapped
+  EXPECT_NEAR(next[0], 2, 1e-12);
+  EXPECT_NEAR(next[1], 5, 1e-12);
+  eval.reset();  // deleted, then the library goes
+}
+
 TEST(PluginRegistry, RefusesBrokenPluginsWithTheReason) {
   PluginSearch search;
   search.paths = {SENSE_FIXTURE_PLUGIN_DIR};
@@ -56,7 +74,8 @@ TEST(PluginRegistry, RefusesBrokenPluginsWithTheReason) {
   const PluginRecord* abi = find(registry, "wrongabi");
   ASSERT_NE(abi, nullptr);
   EXPECT_EQ(abi->status, PluginRecord::Status::refused);
-  EXPECT_NE(abi->reason.find("ABI version " + std::to_string(SENSE_PLUGIN_ABI_VERSION + 41)), std::string::npos) << abi->reason;
+  EXPECT_NE(abi->reason.find("ABI version " + std::to_string(SENSE_PLUGIN_ABI_VERSION + 41)), std::string::npos)
+      << abi->reason;
   const PluginRecord* nofactory = find(registry, "nofactory");
   ASSERT_NE(nofactory, nullptr);
   EXPECT_NE(nofactory->reason.find("missing the factory symbol"), std::string::npos) << nofactory->reason;
@@ -125,6 +144,26 @@ TEST(Options, ValidationChecksTypesAndFillsDefaults) {
   EXPECT_THROW(Options::validate(schema, {{"speed", 1.0}}, "test"), Error);
   EXPECT_THROW(Options::validate(schema, {{"steps", 1.5}}, "test"), Error);
   EXPECT_THROW(Options::validate(schema, {{"gain", std::string("fast")}}, "test"), Error);
+}
+
+}  // namespace
+}  // namespace sense
+
+namespace sense {
+namespace {
+
+TEST(Options, TextChoicesAreEnforced) {
+  const std::vector<OptionSpec> schema = {{"order", OptionType::text, std::string("a"), "", false, {"a", "b"}}};
+  EXPECT_EQ(Options::validate(schema, {{"order", std::string("b")}}, "test").text("order"), "b");
+  EXPECT_EQ(Options::validate(schema, {}, "test").text("order"), "a");
+  try {
+    (void)Options::validate(schema, {{"order", std::string("c")}}, "test");
+    FAIL() << "no error";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.category(), ErrorCategory::usage);
+    EXPECT_NE(std::string(e.what()).find("option 'order' must be one of a, b (got 'c')"), std::string::npos)
+        << e.what();
+  }
 }
 
 }  // namespace

@@ -43,8 +43,8 @@ TEST(Problem, EveryExampleLoadsAndItsPlantIsMade) {
 }
 
 TEST(Problem, ReadsGridsSamplingAndSets) {
-  const Problem p = parse_problem(std::string(minimal) + "[sets.T]\nbox = [[2.4, 3.4], [1.5, 3.3]]\nmode = \"inner\"\n",
-                                  "mini.toml");
+  const Problem p =
+      parse_problem(std::string(minimal) + "[sets.T]\nbox = [[2.4, 3.4], [1.5, 3.3]]\nmode = \"inner\"\n", "mini.toml");
   EXPECT_EQ(p.name, "mini");
   EXPECT_EQ(p.sampling.tau, 0.3);
   EXPECT_EQ(p.sampling.nint, 5);
@@ -65,13 +65,16 @@ TEST(Problem, BadKeysAndValuesAreNamed) {
   EXPECT_NE(message_of([] { parse_problem("[plant]\nplugin = \"di\"\n", "p.toml"); }).find("tau"), std::string::npos);
   std::string bad_grid = base;
   bad_grid.replace(bad_grid.find("ub = [1]"), 8, "ub = [-1]");
-  EXPECT_NE(message_of([&] { parse_problem(bad_grid, "p.toml"); }).find("p.toml: inputs: grid dimension 0: upper bound"),
+  EXPECT_NE(
+      message_of([&] { parse_problem(bad_grid, "p.toml"); }).find("p.toml: inputs: grid dimension 0: upper bound"),
+      std::string::npos);
+  EXPECT_NE(message_of([&] {
+              parse_problem(base + "[sets.T]\nbox = [[1, 2]]\n", "p.toml");
+            }).find("the box has 1 intervals, the state grid 2 dimensions"),
             std::string::npos);
-  EXPECT_NE(message_of([&] { parse_problem(base + "[sets.T]\nbox = [[1, 2]]\n", "p.toml"); })
-                .find("the box has 1 intervals, the state grid 2 dimensions"),
-            std::string::npos);
-  EXPECT_NE(message_of([&] { parse_problem(base + "[sets.T]\nbox = [[1, 2], [3, 4]]\nmode = \"middle\"\n", "p.toml"); })
-                .find("sets.T.mode"),
+  EXPECT_NE(message_of([&] {
+              parse_problem(base + "[sets.T]\nbox = [[1, 2], [3, 4]]\nmode = \"middle\"\n", "p.toml");
+            }).find("sets.T.mode"),
             std::string::npos);
 }
 
@@ -85,7 +88,9 @@ TEST(Problem, PlantErrors) {
   const PluginRegistry registry;
   std::string unknown = minimal;
   unknown.replace(unknown.find("\"di\""), 4, "\"warp-drive\"");
-  EXPECT_NE(message_of([&] { make_plant(parse_problem(unknown, "p.toml"), registry); }).find("unknown plant plugin 'warp-drive'"),
+  EXPECT_NE(message_of([&] {
+              make_plant(parse_problem(unknown, "p.toml"), registry);
+            }).find("unknown plant plugin 'warp-drive'"),
             std::string::npos);
   std::string robot = minimal;
   robot.replace(robot.find("\"di\""), 4, "\"tworobots\"");

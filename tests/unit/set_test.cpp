@@ -82,7 +82,8 @@ TEST(Set, AgreesWithBruteForceOnRandomSets) {
     std::set<Element> uni = a, inter, diff, comp;
     uni.insert(b.begin(), b.end());
     for (const Element& e : a) (b.count(e) ? inter : diff).insert(e);
-    for (const Element& e : universe) if (!a.count(e)) comp.insert(e);
+    for (const Element& e : universe)
+      if (!a.count(e)) comp.insert(e);
     EXPECT_EQ((sa | sb).elements(), std::vector<Element>(uni.begin(), uni.end()));
     EXPECT_EQ((sa & sb).elements(), std::vector<Element>(inter.begin(), inter.end()));
     EXPECT_EQ((sa - sb).elements(), std::vector<Element>(diff.begin(), diff.end()));

@@ -36,7 +36,7 @@ class Translation final : public OdePlant<2, 2, Translation> {
 // The translation plant, configured, with the simulated plant's and the controller's evaluators.
 struct ConfiguredPlant {
   std::unique_ptr<Translation> plant = std::make_unique<Translation>();
-  std::unique_ptr<PlantEvaluator> truth;
+  PlantEvaluatorPtr truth;
   ConfiguredPlant() {
     plant->configure({1.0, 1}, Options());
     truth = plant->evaluator();
@@ -102,7 +102,8 @@ TEST(Simulation, MaximalDelaysFollowAPathOfTheModel) {
       o.max_steps = 40;
       o.policy = DeterminizationPolicy::random;
       const SimulationRun run = loop.run(o, net, rng());
-      const std::string label = fmt::format("{}x{} grid, delays ({},{}), from ({},{})", w, h, d.sc_max, d.ca_max, x0[0], x0[1]);
+      const std::string label =
+          fmt::format("{}x{} grid, delays ({},{}), from ({},{})", w, h, d.sc_max, d.ca_max, x0[0], x0[1]);
       ASSERT_FALSE(run.violation) << label << ": " << run.violation->what;
       ASSERT_EQ(run.steps.size(), 41u) << label;
       EXPECT_EQ(run.mismatches, 0u) << label;
@@ -232,7 +233,8 @@ TEST(Simulation, DelayTracesOutsideTheBoundsAreRefused) {
     read_delay_trace(dir / "bad.csv", d);
     ADD_FAILURE() << "no error";
   } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find(":2: actuator delay 2.5 is outside the model's bounds"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find(":2: actuator delay 2.5 is outside the model's bounds"), std::string::npos)
+        << e.what();
   }
   EXPECT_THROW(read_delay_trace(dir / "junk.csv", d), Error);
   Network net(d, DelayProfile::trace, read_delay_trace(dir / "ok.csv", d), 0.0, 1);

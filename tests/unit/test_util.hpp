@@ -52,7 +52,8 @@ inline ExplicitSystem random_system(std::mt19937_64& rng, std::uint64_t states, 
 }
 
 // A random plant on `x_axes` x `u_axes` points: one state removed, 0..2 successors per pair.
-inline PlantModel small_plant(std::uint64_t seed, std::vector<std::uint64_t> x_axes, std::vector<std::uint64_t> u_axes) {
+inline PlantModel small_plant(std::uint64_t seed, std::vector<std::uint64_t> x_axes,
+                              std::vector<std::uint64_t> u_axes) {
   std::mt19937_64 rng(seed);
   const Grid xg = box_grid(x_axes), ug = box_grid(u_axes);
   const std::uint64_t ns = xg.points(), nu = ug.points(), removed = ns / 2;

@@ -23,35 +23,35 @@ struct PlantBoxes;
 
 // How the relation BDD is built from the successor boxes (docs/performance.md).
 enum class BulkConstruction {
-  automatic,    // bounds when boxes average more than two cells, else transitions
+  automatic,  // bounds when boxes average more than two cells, else transitions
   transitions,  // one sorted key per transition (x, u, x')
-  bounds,       // one sorted key per pair (x, u, lo, hi), then exists lo, hi. lo <= x' <= hi
+  bounds,  // one sorted key per pair (x, u, lo, hi), then exists lo, hi. lo <= x' <= hi
 };
 
 struct AbstractionOptions {
-  unsigned threads = 0;   // 0: all hardware threads
+  unsigned threads = 0;  // 0: all hardware threads
   bool progress = false;  // a progress bar on stderr for runs over a second
   BulkConstruction construction = BulkConstruction::automatic;
 };
 
 struct AbstractionStats {
-  std::uint64_t states = 0;       // grid points in the state set
-  std::uint64_t removed = 0;      // grid points removed from it (obstacles)
+  std::uint64_t states = 0;  // grid points in the state set
+  std::uint64_t removed = 0;  // grid points removed from it (obstacles)
   std::uint64_t inputs = 0;
-  std::uint64_t pairs = 0;        // state-input pairs with a transition
-  Count transitions = 0;          // |F|
-  bool deterministic = true;      // every pair has exactly one successor
+  std::uint64_t pairs = 0;  // state-input pairs with a transition
+  Count transitions = 0;  // |F|
+  bool deterministic = true;  // every pair has exactly one successor
   std::size_t bdd_nodes = 0;
   unsigned threads = 1;
-  double seconds_explicit = 0;    // successor boxes
-  double seconds_bdd = 0;         // bulk construction
+  double seconds_explicit = 0;  // successor boxes
+  double seconds_bdd = 0;  // bulk construction
   double seconds = 0;
 };
 
 struct PlantAbstraction {
   std::shared_ptr<const Layout> layout;  // slots x (with x'), u
-  Relation transitions;                  // F(x, u, x')
-  Set state_set;                         // over x
+  Relation transitions;  // F(x, u, x')
+  Set state_set;  // over x
   AbstractionStats stats;
   std::shared_ptr<const PlantBoxes> boxes;  // the successor box of every pair (explicit side)
 };

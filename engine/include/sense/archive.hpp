@@ -34,7 +34,7 @@ SENSE_API ArtifactKind artifact_kind_from(std::string_view name);  // throws on 
 struct Metadata {
   ArtifactKind kind = ArtifactKind::set;
   std::string tool_version;  // filled in by write_archive when empty
-  std::string created;       // ISO 8601 UTC; filled in by write_archive when empty
+  std::string created;  // ISO 8601 UTC; filled in by write_archive when empty
   std::optional<double> tau;
   std::optional<DelayBounds> delays;
   std::string rule;
@@ -60,7 +60,7 @@ struct SENSE_API Archive {
   std::vector<Payload> payloads;
   std::vector<Section> sections;
   std::uint32_t format_version = archive_format_version;  // as read from a file
-  std::string source;                                      // the name it was read under, for messages
+  std::string source;  // the name it was read under, for messages
 
   const Payload* find(std::string_view name) const;
   const Payload& at(std::string_view name) const;  // throws sense::Error if absent

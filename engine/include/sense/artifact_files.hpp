@@ -27,7 +27,8 @@ SENSE_API NcsFile read_ncs(const std::string& path);
 // the path as recorded (relative to where the command that wrote it ran), or
 // the file of that name beside `artifact` when the recorded path does not
 // exist from here. Nothing when the provenance does not name one.
-SENSE_API std::optional<std::string> recorded_file(const nlohmann::json& provenance, const char* key, const std::string& artifact);
+SENSE_API std::optional<std::string> recorded_file(const nlohmann::json& provenance, const char* key,
+                                                   const std::string& artifact);
 SENSE_API ControllerFile read_controller(const std::string& path);
 
 }  // namespace sense

@@ -24,8 +24,8 @@ class SENSE_API BooleanNetlist {
 
   struct Node {
     std::uint32_t input = 0;  // the input it tests
-    Ref low = zero;           // its value when the input is 0
-    Ref high = zero;          // ... and when it is 1
+    Ref low = zero;  // its value when the input is 0
+    Ref high = zero;  // ... and when it is 1
   };
   struct Output {
     std::string name;
@@ -57,7 +57,7 @@ class SENSE_API BooleanNetlist {
   struct KeyHash {
     std::size_t operator()(const Node& n) const noexcept {
       return (static_cast<std::size_t>(n.input) * 0x9E3779B97F4A7C15ull) ^ (static_cast<std::size_t>(n.low) << 21) ^
-             n.high;
+          n.high;
     }
   };
   struct KeyEqual {

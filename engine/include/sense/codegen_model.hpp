@@ -44,37 +44,37 @@ struct CodegenAxis {
 
 // One slot of the encoded state.
 struct CodegenSlot {
-  std::string name;                 // the layout's slot name: x1, x2, q2, u1, ...
+  std::string name;  // the layout's slot name: x1, x2, q2, u1, ...
   std::vector<CodegenAxis> axes;
-  bool is_flag = false;             // a q flag (one bit)
+  bool is_flag = false;  // a q flag (one bit)
   std::optional<std::size_t> flag;  // a slot that may wait: the index of its flag slot
 };
 
 // The state as a user gives it: the slots that are not flags, in state order,
 // their values flattened axis by axis (value offset), and whether it may wait.
 struct CodegenField {
-  std::size_t slot = 0;          // index into CodegenModel::slots
-  std::size_t first_value = 0;   // offset of its axis 0 among the state values
+  std::size_t slot = 0;  // index into CodegenModel::slots
+  std::size_t first_value = 0;  // offset of its axis 0 among the state values
   bool can_wait = false;
 };
 
 class SENSE_API CodegenModel {
  public:
-  std::vector<CodegenSlot> slots;    // encoding order
+  std::vector<CodegenSlot> slots;  // encoding order
   std::vector<CodegenField> fields;  // the user's view
-  std::size_t state_values = 0;      // sum of the fields' axes
+  std::size_t state_values = 0;  // sum of the fields' axes
   std::size_t state_bits = 0;
   std::size_t modes = 1;
-  std::size_t mode_bits = 0;         // 0 for a static controller
+  std::size_t mode_bits = 0;  // 0 for a static controller
   std::vector<std::string> mode_targets;
-  std::string action_name;           // the input slot, e.g. "a"
+  std::string action_name;  // the input slot, e.g. "a"
   std::vector<CodegenAxis> action_axes;
   std::size_t action_bits = 0;
-  std::uint64_t action_points = 1;   // number of actions (flat indices 0 .. action_points-1)
+  std::uint64_t action_points = 1;  // number of actions (flat indices 0 .. action_points-1)
   BooleanNetlist netlist;
-  std::string policy;                // the determinisation, e.g. "first" or "random:7"
+  std::string policy;  // the determinisation, e.g. "first" or "random:7"
   Count domain_states = 0;
-  nlohmann::json provenance;         // of the controller (plant, rule, delays...)
+  nlohmann::json provenance;  // of the controller (plant, rule, delays...)
 
   std::size_t input_bits() const noexcept { return state_bits + mode_bits; }
   bool dynamic() const noexcept { return modes > 1; }

@@ -61,6 +61,7 @@ namespace sense {
 SENSE_API void for_each_decision(const CodegenModel& model,
                                  const std::function<void(std::size_t, const Element&, const Element&)>& visit);
 // Every (mode, domain state) at which the mode advances (dynamic controllers).
-SENSE_API void for_each_advance(const CodegenModel& model, const std::function<void(std::size_t, const Element&)>& visit);
+SENSE_API void for_each_advance(const CodegenModel& model,
+                                const std::function<void(std::size_t, const Element&)>& visit);
 
 }  // namespace sense

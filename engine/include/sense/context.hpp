@@ -13,15 +13,15 @@ namespace sense {
 
 struct ContextOptions {
   std::size_t initial_nodes = std::size_t{1} << 20;  // node table at start (20 bytes a node)
-  std::size_t cache_size = std::size_t{1} << 18;     // entries per operator cache at start
-  int cache_ratio = 4;                               // caches grow with the table: nodes/ratio
-  std::size_t max_increase = std::size_t{1} << 23;   // nodes added per table resize at most
+  std::size_t cache_size = std::size_t{1} << 18;  // entries per operator cache at start
+  int cache_ratio = 4;  // caches grow with the table: nodes/ratio
+  std::size_t max_increase = std::size_t{1} << 23;  // nodes added per table resize at most
   // Grow the table when a garbage collection frees less than this share (BuDDy:
   // 20). Fixed points keep many large iterates alive; growing early saves most
   // collections and keeps the operator caches (which grow with the table) large.
   int min_free_percent = 70;  // two-robots reach: 21.7 s at 20, 15.8 s at 50, 13.7 s at 70
-  std::size_t node_limit = 0;                        // 0: unlimited
-  bool verbose = false;                              // report garbage collections on stderr
+  std::size_t node_limit = 0;  // 0: unlimited
+  bool verbose = false;  // report garbage collections on stderr
   // A test mode: the table grows in small steps and only when a collection frees
   // almost nothing, so BuDDy collects garbage very often. Every output must be
   // the same as without it (docs/architecture.md, "Raw node indices").
@@ -34,7 +34,7 @@ inline constexpr std::size_t min_initial_nodes = 1024;
 
 struct ContextStats {
   std::size_t allocated_nodes = 0;  // node table size
-  std::size_t live_nodes = 0;       // nodes in use (including dead, uncollected ones)
+  std::size_t live_nodes = 0;  // nodes in use (including dead, uncollected ones)
   std::size_t gc_count = 0;
   int variables = 0;
   bool gc_stress = false;

@@ -33,24 +33,24 @@ namespace sense {
 // which keeps them as small as the game's sets); use them with the domain.
 struct ControllerMode {
   std::string target;  // the set this mode drives to (empty for static controllers)
-  bdd pairs;           // admissible (state, action) pairs (on the domain)
-  bdd advance;         // states at which the mode advances to the next one (on the domain)
+  bdd pairs;  // admissible (state, action) pairs (on the domain)
+  bdd advance;  // states at which the mode advances to the next one (on the domain)
 };
 
 class SENSE_API Controller {
  public:
   std::shared_ptr<const Layout> layout;
-  Space state;                        // the NCS state (current copies)
-  std::size_t input = 0;              // the action slot
+  Space state;  // the NCS state (current copies)
+  std::size_t input = 0;  // the action slot
   std::vector<ControllerMode> modes;  // at least one
-  bdd domain;                         // states where the controller is defined (every mode)
-  std::string spec;                   // the plugin that wrote it, e.g. "generalized_recurrence"
-  Acceptance acceptance;             // what every run must satisfy (acceptance.hpp)
-  std::string policy;                 // determinisation policy; empty: all admissible actions
+  bdd domain;  // states where the controller is defined (every mode)
+  std::string spec;  // the plugin that wrote it, e.g. "generalized_recurrence"
+  Acceptance acceptance;  // what every run must satisfy (acceptance.hpp)
+  std::string policy;  // determinisation policy; empty: all admissible actions
   // The NCS model's structure: slot roles, closed-loop semantics, rule and
   // delays (ncs_structure.hpp); its state and input are `state` and `input`.
   NcsStructure ncs;
-  nlohmann::json provenance;          // plant, rule options, synthesis summary
+  nlohmann::json provenance;  // plant, rule options, synthesis summary
   // Named sets over x1 for pictures and reports ("obstacles" and the problem's sets).
   std::vector<std::pair<std::string, Set>> sets;
   std::optional<double> tau;

@@ -10,8 +10,8 @@
 namespace sense {
 
 enum class ErrorCategory {
-  input,     // bad input: malformed or foreign file, bad parameters (exit 1)
-  usage,     // the command line itself is wrong (exit 2)
+  input,  // bad input: malformed or foreign file, bad parameters (exit 1)
+  usage,  // the command line itself is wrong (exit 2)
   resource,  // memory or BDD node limits (exit 1: the input is too large)
   internal,  // a bug in sense or a plugin (exit 3)
 };

@@ -42,13 +42,12 @@ class SENSE_API ExplicitSystem {
   // Explicit fixed-point building blocks (the oracle for the symbolic ones).
   std::vector<bool> post(const std::vector<bool>& states) const;
   std::vector<bool> pre_exists(const std::vector<bool>& states) const;  // some input, some successor in
-  std::vector<bool> pre_pairs(const std::vector<bool>& states) const;   // per row: some successor in
+  std::vector<bool> pre_pairs(const std::vector<bool>& states) const;  // per row: some successor in
 
   // The relation over (from, label, to') of `layout`: states are flat indices of
   // the `from` slot's grid (axis 0 fastest), inputs of the `label` slot's grid;
   // `to` must have the same grid as `from`.
-  Relation to_relation(std::shared_ptr<const Layout> layout, std::size_t from, std::size_t label,
-                       std::size_t to) const;
+  Relation to_relation(std::shared_ptr<const Layout> layout, std::size_t from, std::size_t label, std::size_t to) const;
   // The explicit form of a single-slot relation (from, label, to').
   static ExplicitSystem from_relation(const Relation& relation);
 

@@ -33,9 +33,9 @@ class SENSE_API Game {
   const Space& state_space() const noexcept { return state_space_; }  // R (or the full state)
   const Space& pair_space() const noexcept { return pair_space_; }
   bool reduced() const noexcept { return reduced_; }
-  const Space& history() const noexcept { return history_; }           // H: slots left out
+  const Space& history() const noexcept { return history_; }  // H: slots left out
 
-  const bdd& valid() const noexcept { return valid_; }      // ∃H. C: the valid (reduced) states
+  const bdd& valid() const noexcept { return valid_; }  // ∃H. C: the valid (reduced) states
   const bdd& enabled() const noexcept { return enabled_; }  // pairs of valid states with a successor
 
   // Pairs (s, a) of valid states with a successor, all of whose successors lie in z:

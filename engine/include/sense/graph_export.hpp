@@ -24,16 +24,16 @@
 namespace sense {
 
 struct GraphState {
-  Element element;                    // grid indices over the source's state space
-  std::string label;                  // e.g. "10,10/q/1,1/1,1"
+  Element element;  // grid indices over the source's state space
+  std::string label;  // e.g. "10,10/q/1,1/1,1"
   std::vector<std::uint32_t> values;  // per state component, an index into its values
-  std::vector<bool> sets;             // membership in ExportGraph::sets, in order
+  std::vector<bool> sets;  // membership in ExportGraph::sets, in order
   bool initial = false;
 };
 
 struct GraphEdge {
-  Element input;                      // input-grid indices
-  std::string label;                  // e.g. "1,-1"
+  Element input;  // input-grid indices
+  std::string label;  // e.g. "1,-1"
 };
 
 // vecS edges: parallel edges (same ends, other inputs) are kept, as an LTS needs.
@@ -43,14 +43,14 @@ struct ExportGraph {
   StateGraph graph;
   std::vector<GraphComponent> state_components;
   std::vector<GraphComponent> input_components;
-  std::vector<std::string> sets;      // names of the sets of GraphState::sets
+  std::vector<std::string> sets;  // names of the sets of GraphState::sets
 };
 
 struct GraphRequest {
-  std::optional<Element> start;       // only the part reachable from this state
-  std::optional<std::size_t> depth;   // only states within this many steps of the start
-  std::uint64_t limit = 100000;       // at most this many transitions (and states) ...
-  bool force = false;                 // ... unless forced
+  std::optional<Element> start;  // only the part reachable from this state
+  std::optional<std::size_t> depth;  // only states within this many steps of the start
+  std::uint64_t limit = 100000;  // at most this many transitions (and states) ...
+  bool force = false;  // ... unless forced
 };
 
 // The graph has more transitions or states than the request's limit. Thrown

@@ -25,14 +25,14 @@ namespace sense {
 // One component of the state (or input) vector: an axis of a slot, with the
 // values it can take as text in user units.
 struct GraphComponent {
-  std::string name;                 // e.g. "x1_0" (slot, then axis when the slot has several)
-  std::string domain;               // the value domain's name, e.g. "X_0" ("X_0q" when q is a value)
+  std::string name;  // e.g. "x1_0" (slot, then axis when the slot has several)
+  std::string domain;  // the value domain's name, e.g. "X_0" ("X_0q" when q is a value)
   std::vector<std::string> values;  // grid values; "q" last for state slots that can be empty
 };
 
 // One outgoing transition of a state.
 struct Successor {
-  Element input;   // input-grid indices
+  Element input;  // input-grid indices
   Element target;  // the successor, over the source's state space
 };
 
@@ -54,7 +54,7 @@ class SENSE_API GraphSource {
   static GraphSource ncs(const NcsModel& model, std::vector<GraphSet> sets);
   // How a closed loop treats a dynamic controller's modes.
   enum class Modes {
-    merged,   // states are NCS states; their actions those that some mode admits (the union)
+    merged,  // states are NCS states; their actions those that some mode admits (the union)
     product,  // states are (NCS state, mode): the controller's mode logic (controller.hpp), exact
   };
   // The closed loop of an NCS model and a controller on the model's layout

@@ -16,11 +16,11 @@
 namespace sense {
 
 struct SENSE_API Axis {
-  double first = 0;     // value of index 0
-  double eta = 1;       // spacing
+  double first = 0;  // value of index 0
+  double eta = 1;  // spacing
   std::uint64_t points = 1;
-  int bits = 1;         // BDD bits of the index, max(1, ceil(log2 points))
-  double z = 0;         // measurement-error bound (cell radius is eta/2 + z)
+  int bits = 1;  // BDD bits of the index, max(1, ceil(log2 points))
+  double z = 0;  // measurement-error bound (cell radius is eta/2 + z)
 
   double value(std::uint64_t k) const noexcept { return eta * static_cast<double>(k) + first; }
   double last() const noexcept { return value(points - 1); }
@@ -41,8 +41,8 @@ class SENSE_API Grid {
 
   // Throws sense::Error on lb > ub, eta <= 0, non-finite values, ub - lb < eta,
   // or an axis of more than 2^62 points.
-  static Grid from_bounds(std::span<const double> lb, std::span<const double> ub,
-                          std::span<const double> eta, std::span<const double> z = {});
+  static Grid from_bounds(std::span<const double> lb, std::span<const double> ub, std::span<const double> eta,
+                          std::span<const double> z = {});
   // A 1-D grid of n points with values 0 .. n-1 (counters, modes, flags).
   static Grid discrete(std::uint64_t n);
 
@@ -64,7 +64,7 @@ class SENSE_API Grid {
   std::vector<double> values_of(std::span<const std::uint64_t> indices) const;
 
   std::optional<std::pair<std::uint64_t, std::uint64_t>> cell_range(std::size_t axis, double a, double b,
-                                                                     BoxMode mode) const;
+                                                                    BoxMode mode) const;
 
   bool operator==(const Grid&) const = default;
 

@@ -31,10 +31,10 @@ enum class Copy : std::uint8_t { current = 0, next = 1 };
 struct Domain {
   std::size_t slot = 0;
   std::size_t axis = 0;
-  std::uint64_t size = 0;    // valid codes 0 .. size-1
+  std::uint64_t size = 0;  // valid codes 0 .. size-1
   int bits = 0;
   std::vector<int> current;  // BDD variable of bit j (weight 2^j)
-  std::vector<int> next;     // empty unless the slot is primed
+  std::vector<int> next;  // empty unless the slot is primed
   const std::vector<int>& vars(Copy c) const { return c == Copy::current ? current : next; }
 };
 
@@ -90,7 +90,7 @@ class SENSE_API Layout {
   int first_variable() const noexcept { return first_var_; }
   int variable(std::size_t position) const noexcept { return first_var_ + static_cast<int>(position); }
   std::string variable_name(std::size_t position) const;  // e.g. "x'[0].3"
-  std::string describe(const Space& space) const;          // e.g. "x, u, x'"
+  std::string describe(const Space& space) const;  // e.g. "x, u, x'"
   std::string describe(SlotRef ref) const;
 
   // BDD variables of a slot copy (all axes, each LSB first) and of a space.
@@ -112,7 +112,9 @@ class SENSE_API Layout {
   // Group pairs (host, guest) placed axis by axis (LayoutBuilder::interleave).
   const std::vector<std::pair<std::string, std::string>>& interleaved() const noexcept { return interleaved_; }
   // Groups whose axes are placed in another order than 0, 1, ... (LayoutBuilder::axis_order).
-  const std::vector<std::pair<std::string, std::vector<std::size_t>>>& axis_orders() const noexcept { return axis_orders_; }
+  const std::vector<std::pair<std::string, std::vector<std::size_t>>>& axis_orders() const noexcept {
+    return axis_orders_;
+  }
 
   // True when both layouts have the same slots, grids and variable table.
   bool same_structure(const Layout& other) const;
@@ -129,8 +131,8 @@ class SENSE_API Layout {
 };
 
 struct SlotOptions {
-  std::string group;     // empty: the slot's own name
-  bool primed = false;   // has a next copy
+  std::string group;  // empty: the slot's own name
+  bool primed = false;  // has a next copy
 };
 
 class SENSE_API LayoutBuilder {

@@ -11,8 +11,8 @@ enum class Level { quiet = 0, normal = 1, verbose = 2 };
 
 SENSE_API void set_level(Level level) noexcept;
 SENSE_API Level level() noexcept;
-SENSE_API void info(std::string_view message);     // shown unless quiet
-SENSE_API void detail(std::string_view message);   // shown when verbose
+SENSE_API void info(std::string_view message);  // shown unless quiet
+SENSE_API void detail(std::string_view message);  // shown when verbose
 SENSE_API void warning(std::string_view message);  // shown unless quiet
 
 }  // namespace sense::log

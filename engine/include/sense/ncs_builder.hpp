@@ -12,11 +12,11 @@ namespace sense {
 class Context;
 
 struct NcsLayoutSpec {
-  std::size_t state_slots = 1;       // N
-  std::size_t input_slots = 1;       // M
-  bool flag_current_state = false;   // q1 too (SENSE compat); otherwise q2..qN
-  std::uint64_t sc_delay_values = 1; // > 1: delay slots Ñ1..ÑN with this many values
-  std::uint64_t ca_delay_values = 1; // > 1: delay slots N̂1..N̂M
+  std::size_t state_slots = 1;  // N
+  std::size_t input_slots = 1;  // M
+  bool flag_current_state = false;  // q1 too (SENSE compat); otherwise q2..qN
+  std::uint64_t sc_delay_values = 1;  // > 1: delay slots Ñ1..ÑN with this many values
+  std::uint64_t ca_delay_values = 1;  // > 1: delay slots N̂1..N̂M
   // Each input axis right after the same state axis (x1..xN bits of axis i, then
   // a, u1..uM of axis i) instead of all inputs below all states.
   bool interleave_inputs = false;

@@ -32,31 +32,31 @@ namespace sense {
 class SENSE_API NcsModel : public NcsStructure {
  public:
   std::shared_ptr<const Layout> layout;
-  std::vector<bdd> valid_parts;       // C as a conjunction of parts, over the state (never conjoined
-                                      // by the rules: chains of several slots are large as one BDD)
-  bdd step;                           // G, over the state, the action and the fresh next slots;
-                                      // valid codes on the action and fresh slots (C has the rest)
-  std::optional<Count> state_count;       // set by rules that count explicitly (chain sums)
+  std::vector<bdd> valid_parts;  // C as a conjunction of parts, over the state (never conjoined
+      // by the rules: chains of several slots are large as one BDD)
+  bdd step;  // G, over the state, the action and the fresh next slots;
+      // valid codes on the action and fresh slots (C has the rest)
+  std::optional<Count> state_count;  // set by rules that count explicitly (chain sums)
   std::optional<Count> transition_count;
   std::optional<Count> valid_transition_count;  // raw-code models: the count over valid codes
 
-  bdd valid() const;                  // C, conjoined (may be large for many slots)
-  Space state_space() const;          // current copies of `state`
-  Space step_space() const;           // state, action, next copies of `fresh`
-  Space full_space() const;           // state, action, next copies of `state`
+  bdd valid() const;  // C, conjoined (may be large for many slots)
+  Space state_space() const;  // current copies of `state`
+  Space step_space() const;  // state, action, next copies of `fresh`
+  Space full_space() const;  // state, action, next copies of `state`
 
-  Count states() const;               // |C|: the rule's count, else counted on C
-  Count transitions() const;          // |R|: the rule's count, else |C ∧ G| (σ is a function of (s, a))
+  Count states() const;  // |C|: the rule's count, else counted on C
+  Count transitions() const;  // |R|: the rule's count, else |C ∧ G| (σ is a function of (s, a))
   Count states_symbolic() const;
   Count transitions_symbolic() const;
   // Over valid codes (grid points) only: transitions() for ordinary models; for
   // raw-code models (SENSE compat) the part of their relation on valid codes.
   Count valid_transitions() const;
-  std::size_t nodes() const;          // nodes of C and G together
+  std::size_t nodes() const;  // nodes of C and G together
 
-  bdd shift_constraint() const;       // [s'_shift = σ(s, a)]
-  bdd monolithic() const;             // C ∧ G ∧ shift
-  Relation relation() const;          // the monolithic relation (not for raw-code models)
+  bdd shift_constraint() const;  // [s'_shift = σ(s, a)]
+  bdd monolithic() const;  // C ∧ G ∧ shift
+  Relation relation() const;  // the monolithic relation (not for raw-code models)
 
   // The controllable predecessor on the partitioned form (DESIGN.md 5):
   //   pre(Z) = C ∧ (∃s'_fresh. G) ∧ ∀s'_fresh. (G → Z[s'_shift := σ(s, a)])
@@ -65,7 +65,7 @@ class SENSE_API NcsModel : public NcsStructure {
   // slots are quantified. Returns the state-action pairs (over state, input)
   // whose successors all lie in Z, and that have one.
   Set pre_pairs(const Set& z) const;
-  Space pair_space() const;           // state, action
+  Space pair_space() const;  // state, action
 
   // A plant set S as a set of plant states on the plant_state slot (space
   // {x1}); the NCS states it stands for are {s ∈ C : x1 ∈ S}.
@@ -106,8 +106,8 @@ struct PlantModel {
   std::vector<std::pair<std::string, Set>> sets;  // "set:<name>" payloads, without the prefix
   double tau = 0;
   mutable std::shared_ptr<const PlantGraph> graph;  // plant_graph() caches it here
-  mutable std::shared_ptr<const bdd> projection;    // ∃u F, cached by chain_link()
-  std::shared_ptr<const PlantBoxes> boxes;          // successor boxes, when the abstraction gave them
+  mutable std::shared_ptr<const bdd> projection;  // ∃u F, cached by chain_link()
+  std::shared_ptr<const PlantBoxes> boxes;  // successor boxes, when the abstraction gave them
   mutable std::shared_future<std::shared_ptr<const PlantGraph>> pending_graph = {};  // prefetch_plant_graph()
 };
 // Reads the section "boxes" too when the file has it (checked against |F|).

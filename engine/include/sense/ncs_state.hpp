@@ -26,8 +26,8 @@ class SENSE_API NcsStateCodec {
   // The slots a user writes, in order (flags excluded), e.g. {"x1", "x2", "u1", "u2"}.
   std::vector<std::string> written_slots() const;
 
-  std::string format(const Element& state) const;        // "x1 = (10, 10)  x2 = q  u1 = (1, 1)  u2 = (1, 1)"
-  nlohmann::json to_json(const Element& state) const;    // {"x1": [10, 10], "x2": "q", ...}
+  std::string format(const Element& state) const;  // "x1 = (10, 10)  x2 = q  u1 = (1, 1)  u2 = (1, 1)"
+  nlohmann::json to_json(const Element& state) const;  // {"x1": [10, 10], "x2": "q", ...}
   // Values must be grid points (within 1e-9 of a cell centre, relative to
   // eta): otherwise the error names the nearest one. Throws sense::Error.
   Element parse(std::string_view text) const;
@@ -38,8 +38,8 @@ class SENSE_API NcsStateCodec {
  private:
   struct Entry {
     std::size_t slot = 0;
-    std::size_t offset = 0;                // in the Element
-    std::optional<std::size_t> flag;       // offset of its flag component
+    std::size_t offset = 0;  // in the Element
+    std::optional<std::size_t> flag;  // offset of its flag component
     bool is_flag = false;
   };
   std::shared_ptr<const Layout> layout_;

@@ -31,13 +31,13 @@ class Layout;
 
 // What a slot of the NCS state stands for.
 enum class SlotRole {
-  plant_state,   // a plant state, `age` samples old (x_i of the prolonged family: age i-1)
-  packet_flag,   // 1 while slot `flagged` holds no packet yet ("q"); that slot then holds cell 0
-  sent_action,   // the action the controller sent `age` steps ago (u_i: age i)
-  delay_code,    // the delay a buffered packet suffered (time-varying delays)
+  plant_state,  // a plant state, `age` samples old (x_i of the prolonged family: age i-1)
+  packet_flag,  // 1 while slot `flagged` holds no packet yet ("q"); that slot then holds cell 0
+  sent_action,  // the action the controller sent `age` steps ago (u_i: age i)
+  delay_code,  // the delay a buffered packet suffered (time-varying delays)
   loss_counter,  // consecutive lost packets (counted, or left before the bound)
-  held_input,    // the input the actuator holds
-  memory,        // a rule's or specification's memory (an automaton state, a phase)
+  held_input,  // the input the actuator holds
+  memory,  // a rule's or specification's memory (an automaton state, a phase)
   other,
 };
 enum class Channel { none, sensor, actuator };
@@ -48,10 +48,10 @@ SENSE_API std::string_view to_string(Channel channel);
 // The slot's value in the model's initial states (NcsModel::initial).
 struct InitialValue {
   enum class Kind {
-    plant_state,    // the initial plant state x0 (a plant_state slot)
+    plant_state,  // the initial plant state x0 (a plant_state slot)
     initial_input,  // the initial input u0 (a slot on the input grid)
-    code,           // these grid indices, one per axis
-    any,            // every value C allows
+    code,  // these grid indices, one per axis
+    any,  // every value C allows
   } kind = Kind::any;
   std::vector<std::uint64_t> code;
 };
@@ -59,9 +59,9 @@ struct InitialValue {
 struct SlotDeclaration {
   std::size_t slot = 0;
   SlotRole role = SlotRole::other;
-  int age = 0;                          // plant_state, sent_action: how old (see SlotRole)
-  std::optional<std::size_t> flagged;   // packet_flag: the slot it flags
-  Channel channel = Channel::none;      // delay_code, loss_counter: the channel it belongs to
+  int age = 0;  // plant_state, sent_action: how old (see SlotRole)
+  std::optional<std::size_t> flagged;  // packet_flag: the slot it flags
+  Channel channel = Channel::none;  // delay_code, loss_counter: the channel it belongs to
   InitialValue initial;
 };
 
@@ -70,12 +70,12 @@ struct SlotDeclaration {
 // consistent with what it has seen (simulate, and codegen's step function).
 struct Observation {
   enum class Kind {
-    measurement,      // the cell of a measurement: the one `age` samples old (MeasurementUse::fixed_age),
-                      // or the newest the controller holds (freshest); its packet flag, if any, is
-                      // observed with it (set while there is none yet)
+    measurement,  // the cell of a measurement: the one `age` samples old (MeasurementUse::fixed_age),
+    // or the newest the controller holds (freshest); its packet flag, if any, is
+    // observed with it (set while there is none yet)
     measurement_age,  // the age of the newest measurement (freshest), as the code age - `age`
-    sent_action,      // the action the controller sent `age` steps ago (u0 before the first)
-    applied_action,   // the action the actuator applied `age` steps ago, acknowledged by the sensor
+    sent_action,  // the action the controller sent `age` steps ago (u0 before the first)
+    applied_action,  // the action the actuator applied `age` steps ago, acknowledged by the sensor
   } kind = Kind::measurement;
   std::size_t slot = 0;
   int age = 0;
@@ -87,10 +87,10 @@ struct Observation {
 struct ExecutionSemantics {
   enum class MeasurementUse {
     fixed_age,  // the controller buffers each measurement until it is sc_max - 1 samples old
-    freshest,   // the controller uses the newest measurement it has received
+    freshest,  // the controller uses the newest measurement it has received
   } measurement = MeasurementUse::fixed_age;
-  int sensor_losses = 0;          // consecutive lost measurements the model covers
-  int actuator_losses = 0;        // consecutive lost actions the model covers (the actuator holds its input)
+  int sensor_losses = 0;  // consecutive lost measurements the model covers
+  int actuator_losses = 0;  // consecutive lost actions the model covers (the actuator holds its input)
   bool acknowledgements = false;  // measurement packets carry the action the actuator applied
   std::vector<Observation> observations;
 };
@@ -98,23 +98,23 @@ struct ExecutionSemantics {
 class SENSE_API NcsStructure {
  public:
   // The relation's shape (DESIGN.md 4.0, NcsModel).
-  std::vector<std::size_t> state;     // slots of the NCS state, in layout order
-  std::size_t input = 0;              // the action (the relation's label)
-  std::vector<std::size_t> fresh;     // slots whose next copy G constrains
+  std::vector<std::size_t> state;  // slots of the NCS state, in layout order
+  std::size_t input = 0;  // the action (the relation's label)
+  std::vector<std::size_t> fresh;  // slots whose next copy G constrains
   std::vector<std::pair<std::size_t, std::size_t>> shift;  // (source slot, target slot): target' := source
   // The plant_state slot where plant sets are lifted (specifications and
   // pictures): x1, the current plant state, for the prolonged family.
   std::size_t plant_state = 0;
-  bool raw_codes = false;             // count over all codes, not only grid points (SENSE compat)
+  bool raw_codes = false;  // count over all codes, not only grid points (SENSE compat)
   // Every successor of a valid state is valid (C(s) ∧ G ∧ σ implies C(s')):
   // synthesis and verify may then leave history slots out.
   bool closed = false;
 
-  std::vector<SlotDeclaration> slots;           // one per state slot, in any order
+  std::vector<SlotDeclaration> slots;  // one per state slot, in any order
   std::optional<ExecutionSemantics> execution;  // none: the model cannot be simulated or run
 
   // Recorded by the host after expansion; rules leave them alone.
-  std::string rule;                   // the rule plugin's name
+  std::string rule;  // the rule plugin's name
   std::string rule_version;
   DelayBounds delays;
 
@@ -138,8 +138,8 @@ class SENSE_API NcsStructure {
   // Reads the "ncs" description of a file (this version's, or the slot lists of
   // earlier files) and validates it; throws sense::Error.
   // `recorded`: the delays of the file's metadata (earlier files keep ranges in the description).
-  static NcsStructure from_json(const nlohmann::json& j, const Layout& layout, const std::optional<DelayBounds>& recorded,
-                                std::string rule);
+  static NcsStructure from_json(const nlohmann::json& j, const Layout& layout,
+                                const std::optional<DelayBounds>& recorded, std::string rule);
 };
 
 }  // namespace sense

@@ -47,7 +47,8 @@ SENSE_API std::vector<PacketDelays> read_delay_trace(const std::filesystem::path
 class SENSE_API Network {
  public:
   // `dropout`: the probability that a packet is lost, within the loss bounds.
-  Network(NetworkBounds bounds, DelayProfile profile, std::vector<PacketDelays> trace, double dropout, std::uint64_t seed);
+  Network(NetworkBounds bounds, DelayProfile profile, std::vector<PacketDelays> trace, double dropout,
+          std::uint64_t seed);
 
   // The packets sent at step `step`: their delays, or nothing when lost.
   struct Sent {

@@ -23,16 +23,16 @@ namespace sense {
 class Grid;
 
 struct SENSE_API PlantBoxes {
-  std::vector<std::uint64_t> extent;   // points per state axis
-  std::uint64_t inputs = 0;            // input grid points
+  std::vector<std::uint64_t> extent;  // points per state axis
+  std::uint64_t inputs = 0;  // input grid points
   // Materialized:
   std::vector<std::uint64_t> offsets;  // pairs of state s (flat index, axis 0 fastest): [offsets[s], offsets[s+1])
-  std::vector<std::uint32_t> input;    // per pair: flat input index, increasing within a state
-  std::vector<std::uint32_t> bounds;   // per pair: 2d cell indices, lo[0..d) then hi[0..d)
+  std::vector<std::uint32_t> input;  // per pair: flat input index, increasing within a state
+  std::vector<std::uint32_t> bounds;  // per pair: 2d cell indices, lo[0..d) then hi[0..d)
   // Encoded (offsets, input and bounds empty), in blocks of block_states
   // states compressed one by one, so that threads can decode ranges:
   std::string encoded;
-  std::string source;                  // the file, for "is corrupted" messages
+  std::string source;  // the file, for "is corrupted" messages
   std::uint64_t encoded_pairs = 0;
   std::uint64_t block_states = 0;
   struct Block {

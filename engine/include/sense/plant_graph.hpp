@@ -25,9 +25,9 @@ struct PlantModel;
 struct SENSE_API PlantGraph {
   __extension__ typedef unsigned __int128 Weight;
 
-  std::uint64_t states = 0;              // grid points (flat index, axis 0 fastest)
-  std::vector<std::uint64_t> degree;     // deg(x)
-  Count transitions = 0;                 // |F| = Σ deg (from boxes: checked against the relation)
+  std::uint64_t states = 0;  // grid points (flat index, axis 0 fastest)
+  std::vector<std::uint64_t> degree;  // deg(x)
+  Count transitions = 0;  // |F| = Σ deg (from boxes: checked against the relation)
   std::vector<bool> in_state_set;
 
   // (A v)[x] = sum over x -> y of v[y], in 128-bit arithmetic; nothing on overflow.

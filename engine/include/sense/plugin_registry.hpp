@@ -21,9 +21,9 @@ namespace sense {
 
 struct PluginSearch {
   std::vector<std::filesystem::path> paths;  // highest precedence first; must exist
-  bool use_environment = true;               // SENSE_PLUGIN_PATH
-  bool use_default = true;                   // the build/install directory
-  std::vector<std::string> selected;         // load only these names (empty: all)
+  bool use_environment = true;  // SENSE_PLUGIN_PATH
+  bool use_default = true;  // the build/install directory
+  std::vector<std::string> selected;  // load only these names (empty: all)
 };
 
 struct PluginRecord {

@@ -34,16 +34,16 @@ struct NamedSet {
 };
 
 struct ExpressionPlantSpec {
-  std::vector<std::string> dynamics;               // dx_i/dt (or x_i' for maps), over x0.., u0.., constants
+  std::vector<std::string> dynamics;  // dx_i/dt (or x_i' for maps), over x0.., u0.., constants
   bool one_step_map = false;
   std::map<std::string, double> constants;
-  std::string growth = "none";                     // none | radius | matrix
-  std::vector<std::string> radius;                 // growth = radius: r_i' over r0.., u0.., constants, tau
-  std::vector<std::vector<std::string>> matrix;    // growth = matrix: dr/dt = L(u) r
+  std::string growth = "none";  // none | radius | matrix
+  std::vector<std::string> radius;  // growth = radius: r_i' over r0.., u0.., constants, tau
+  std::vector<std::vector<std::string>> matrix;  // growth = matrix: dr/dt = L(u) r
 };
 
 struct PlantSpec {
-  std::string plugin;                              // empty: an expression plant
+  std::string plugin;  // empty: an expression plant
   std::map<std::string, OptionValue> options;
   ExpressionPlantSpec expressions;
 };
@@ -55,8 +55,8 @@ struct PipelineSpec {
   std::map<std::string, OptionValue> rule_options;
   std::optional<std::vector<double>> initial_state;  // x0, user units
   std::optional<std::vector<double>> initial_input;  // u0, user units
-  std::string spec;                                  // empty: no synthesis
-  std::vector<std::string> targets, avoid;           // set names
+  std::string spec;  // empty: no synthesis
+  std::vector<std::string> targets, avoid;  // set names
   std::optional<std::string> safe;
   std::map<std::string, OptionValue> spec_options;
 };
@@ -70,7 +70,7 @@ struct SENSE_API Problem {
   Grid states;
   Grid inputs;
   std::vector<NamedSet> obstacles;  // removed from the state set before the abstraction (OUTER)
-  std::vector<NamedSet> sets;       // targets, safe sets, avoid sets for later stages
+  std::vector<NamedSet> sets;  // targets, safe sets, avoid sets for later stages
   PipelineSpec pipeline;
   std::vector<std::string> warnings;
 

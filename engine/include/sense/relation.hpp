@@ -25,10 +25,10 @@ class SENSE_API Relation {
   const std::vector<std::size_t>& to() const noexcept { return to_; }
   const bdd& function() const noexcept { return fn_; }
 
-  Space from_space() const;       // from (current)
-  Space pair_space() const;       // from, labels (current)
-  Space target_space() const;     // to (current): where images live
-  Space full_space() const;       // from, labels (current), to (next)
+  Space from_space() const;  // from (current)
+  Space pair_space() const;  // from, labels (current)
+  Space target_space() const;  // to (current): where images live
+  Space full_space() const;  // from, labels (current), to (next)
 
   // Successors of the elements of s; s ranges over some of from ∪ labels.
   Set image(const Set& s) const;
@@ -40,7 +40,7 @@ class SENSE_API Relation {
   Set domain() const;
 
   Set as_set() const;  // over full_space()
-  Count count() const; // number of transitions (valid codes only)
+  Count count() const;  // number of transitions (valid codes only)
   std::size_t nodes() const;
 
  private:

@@ -34,9 +34,9 @@ struct RemoteSlot {
 
 struct RemoteObservation {
   Observation::Kind kind = Observation::Kind::measurement;
-  std::size_t slot = 0;               // index into RemoteController::slots
+  std::size_t slot = 0;  // index into RemoteController::slots
   int age = 0;
-  std::optional<std::size_t> flag;    // measurement: the slot's packet flag
+  std::optional<std::size_t> flag;  // measurement: the slot's packet flag
 };
 
 struct RemoteInitial {
@@ -46,17 +46,17 @@ struct RemoteInitial {
 
 class SENSE_API RemoteController {
  public:
-  std::vector<RemoteSlot> slots;          // the encoded state, in state order
+  std::vector<RemoteSlot> slots;  // the encoded state, in state order
   std::size_t state_bits = 0;
-  std::vector<CodegenAxis> action_axes;   // first_bit: among the action bits
+  std::vector<CodegenAxis> action_axes;  // first_bit: among the action bits
   std::size_t action_bits = 0;
   std::uint64_t action_points = 1;
   std::size_t modes = 1;
-  std::size_t plant_slot = 0;             // the slot whose grid measurements are quantised on (and x0)
-  ExecutionSemantics semantics;           // slots of its observations as indices into `slots`
+  std::size_t plant_slot = 0;  // the slot whose grid measurements are quantised on (and x0)
+  ExecutionSemantics semantics;  // slots of its observations as indices into `slots`
   DelayBounds delays;
   std::vector<RemoteObservation> observations;
-  std::vector<RemoteInitial> initial;     // per slot
+  std::vector<RemoteInitial> initial;  // per slot
   // Each step: target := source slot (none: the action sent), and every fresh
   // slot takes the next values G allows.
   struct Shift {
@@ -66,18 +66,19 @@ class SENSE_API RemoteController {
   std::vector<Shift> shift;
   struct Fresh {
     std::size_t slot = 0;
-    std::size_t first_bit = 0;            // among the fresh inputs (after the state and action bits)
+    std::size_t first_bit = 0;  // among the fresh inputs (after the state and action bits)
   };
   std::vector<Fresh> fresh;
   std::size_t fresh_bits = 0;
-  bool closed = false;                    // successors of valid states are valid: C is not evaluated
+  bool closed = false;  // successors of valid states are valid: C is not evaluated
 
   // Inputs: state bits 0..state_bits-1, then the action's bits, then the fresh slots' next bits.
   BooleanNetlist netlist;
   std::vector<BooleanNetlist::Ref> pairs, advance;  // per mode: (state, action) admissible; state advances
-  BooleanNetlist::Ref domain = BooleanNetlist::zero, step = BooleanNetlist::zero, valid = BooleanNetlist::one;  // valid: C
+  BooleanNetlist::Ref domain = BooleanNetlist::zero, step = BooleanNetlist::zero,
+                      valid = BooleanNetlist::one;  // valid: C
   std::vector<std::uint64_t> action_order;  // flat action indices, in the order the policy prefers them
-  int oldest_action = 1;                    // the oldest sent action an observation reads (steps)
+  int oldest_action = 1;  // the oldest sent action an observation reads (steps)
 
   std::size_t input_bits() const noexcept { return state_bits + action_bits + fresh_bits; }
 };

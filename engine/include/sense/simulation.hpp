@@ -46,14 +46,14 @@ namespace sense {
 struct SimulationStep {
   std::size_t step = 0;
   double time = 0;
-  std::vector<double> state;                  // the true plant state at the sampling instant
+  std::vector<double> state;  // the true plant state at the sampling instant
   std::optional<std::size_t> measurement_step;  // when the newest measurement the controller used was taken
-  std::vector<double> measurement;            // its values (empty: none)
-  Element ncs_state;                          // one NCS state consistent with what the controller has seen
-  std::size_t consistent_states = 0;          // how many are (0: none, the belief was given up)
-  std::size_t mode = 0;                       // the acting mode (after advancing)
-  std::optional<Element> action;              // issued (input-grid indices); none when nothing is admissible
-  std::vector<double> applied;                // the input the actuator applies from this instant (user units)
+  std::vector<double> measurement;  // its values (empty: none)
+  Element ncs_state;  // one NCS state consistent with what the controller has seen
+  std::size_t consistent_states = 0;  // how many are (0: none, the belief was given up)
+  std::size_t mode = 0;  // the acting mode (after advancing)
+  std::optional<Element> action;  // issued (input-grid indices); none when nothing is admissible
+  std::vector<double> applied;  // the input the actuator applies from this instant (user units)
   std::optional<double> sensor_delay, actuator_delay;  // of the packets sent at this step (none: lost)
 };
 
@@ -63,21 +63,21 @@ struct SimulationViolation {
 };
 
 struct SimulationRun {
-  std::vector<SimulationStep> steps;         // with SimulationOptions::keep_steps
-  std::size_t length = 0;                     // steps taken (the last state is step `length`)
-  std::vector<std::size_t> visits;            // per target of the specification (entries into it)
+  std::vector<SimulationStep> steps;  // with SimulationOptions::keep_steps
+  std::size_t length = 0;  // steps taken (the last state is step `length`)
+  std::vector<std::size_t> visits;  // per target of the specification (entries into it)
   std::optional<double> min_obstacle_distance;  // Euclidean, from the true states to obstacle cells
   std::optional<SimulationViolation> violation;
-  std::size_t mismatches = 0;                 // observations the model could not explain
+  std::size_t mismatches = 0;  // observations the model could not explain
   std::size_t lost_sensor = 0, lost_actuator = 0;
 };
 
 struct SimulationOptions {
-  std::vector<double> initial;                // x0, user units
+  std::vector<double> initial;  // x0, user units
   std::size_t max_steps = 1000;
-  std::size_t until_visits = 0;               // > 0: stop once every target has this many visits
+  std::size_t until_visits = 0;  // > 0: stop once every target has this many visits
   DeterminizationPolicy policy = DeterminizationPolicy::first;
-  bool keep_steps = true;                     // record every step (else only the summary)
+  bool keep_steps = true;  // record every step (else only the summary)
 };
 
 // What the closed loop is made of: the controller (on the model's layout, see
@@ -87,7 +87,8 @@ class SENSE_API ClosedLoop {
  public:
   // Throws sense::Error when the model declares no execution semantics, or the
   // controller is not on its layout.
-  ClosedLoop(const Controller& controller, const NcsModel& model, PlantEvaluator& plant, std::vector<double> initial_input);
+  ClosedLoop(const Controller& controller, const NcsModel& model, PlantEvaluator& plant,
+             std::vector<double> initial_input);
   ~ClosedLoop();
   ClosedLoop(const ClosedLoop&) = delete;
   ClosedLoop& operator=(const ClosedLoop&) = delete;

@@ -23,17 +23,17 @@
 namespace sense {
 
 struct SynthesisStatistics {
-  std::size_t iterations = 0;        // outer iterations (the only loop's for safety and reach)
+  std::size_t iterations = 0;  // outer iterations (the only loop's for safety and reach)
   std::size_t inner_iterations = 0;  // inner iterations, summed
   std::size_t pre_calls = 0;
   double pre_seconds = 0;
   double seconds = 0;
-  std::size_t peak_nodes = 0;        // the largest iterate
+  std::size_t peak_nodes = 0;  // the largest iterate
   nlohmann::json to_json() const;
 };
 
 struct SynthesisResult {
-  bdd winning;                        // states
+  bdd winning;  // states
   std::vector<ControllerMode> modes;  // pairs over the game's pair space; advance over states
   SynthesisStatistics statistics;
 };

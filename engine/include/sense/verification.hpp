@@ -29,20 +29,20 @@
 namespace sense {
 
 struct ClosedLoopStep {
-  Element state;                  // over the model's state space
-  std::size_t mode = 0;           // the mode before advancing at this state
+  Element state;  // over the model's state space
+  std::size_t mode = 0;  // the mode before advancing at this state
   std::optional<Element> action;  // the action taken (absent at the last step)
 };
 
 struct VerificationReport {
   bool passed = false;
-  std::string property;                // what was checked, in words
-  std::string failure;                 // empty when passed
-  std::vector<ClosedLoopStep> path;    // counterexample from a domain state
+  std::string property;  // what was checked, in words
+  std::string failure;  // empty when passed
+  std::vector<ClosedLoopStep> path;  // counterexample from a domain state
   std::optional<std::size_t> cycle_start;  // the path's last step returns to path[*cycle_start]
-  Count reachable;                     // reachable product states (state, mode)
-  std::vector<std::string> history;    // history slots left out of `reachable` (closed models)
-  std::size_t iterations = 0;          // forward image steps
+  Count reachable;  // reachable product states (state, mode)
+  std::vector<std::string> history;  // history slots left out of `reachable` (closed models)
+  std::size_t iterations = 0;  // forward image steps
   double seconds = 0;
 };
 

@@ -38,7 +38,8 @@ std::vector<int> sort_by_level(std::span<const int> vars) {
 
 std::vector<int> positions_by_level(std::span<const int> sorted_vars) {
   std::vector<int> pos(static_cast<std::size_t>(bdd_varnum()) + 1, -1);
-  for (std::size_t i = 0; i < sorted_vars.size(); ++i) pos[static_cast<std::size_t>(bdd_var2level(sorted_vars[i]))] = static_cast<int>(i);
+  for (std::size_t i = 0; i < sorted_vars.size(); ++i)
+    pos[static_cast<std::size_t>(bdd_var2level(sorted_vars[i]))] = static_cast<int>(i);
   return pos;
 }
 
@@ -179,7 +180,8 @@ class KeyBuilder {
 }  // namespace
 
 bdd build_from_sorted_keys(std::span<const Key> keys, std::span<const int> sorted_vars) {
-  if (sorted_vars.size() > 128) throw Error("bulk BDD construction supports at most 128 variables", ErrorCategory::internal);
+  if (sorted_vars.size() > 128)
+    throw Error("bulk BDD construction supports at most 128 variables", ErrorCategory::internal);
   KeyBuilder builder(sorted_vars);
   const BDD root = bdd_addref(builder.build(keys.data(), keys.data() + keys.size(), 0));
   bdd handle = adopt(root);

@@ -188,7 +188,8 @@ void parallel_parts(std::size_t n, const Body& body) {
 }
 
 template <std::size_t K, class T>
-void forward_groups(const BoxTerms& t, const std::vector<const std::vector<Weight>*>& v, std::vector<std::vector<Weight>>& out) {
+void forward_groups(const BoxTerms& t, const std::vector<const std::vector<Weight>*>& v,
+                    std::vector<std::vector<Weight>>& out) {
   // Kept between calls (one call at a time): the tables are large, and fresh
   // pages cost more than the sums.
   static std::mutex busy;
@@ -291,13 +292,14 @@ void backward_groups(const BoxTerms& t, const T* p, std::vector<T>& out) {
   static std::mutex busy;  // the tables are kept between calls: fresh pages cost more than the sums
   const std::lock_guard lock(busy);
   static std::vector<PushTables<T>> tables;
-  const std::size_t threads =
-      std::min<std::size_t>(std::max(1u, std::thread::hardware_concurrency()), std::max<std::size_t>(1, t.groups.size()));
+  const std::size_t threads = std::min<std::size_t>(std::max(1u, std::thread::hardware_concurrency()),
+                                                    std::max<std::size_t>(1, t.groups.size()));
   tables.resize(threads);
   // The largest groups first, each to the thread with the fewest terms so far.
   std::vector<std::size_t> order(t.groups.size());
   for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;
-  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return t.groups[a].size() > t.groups[b].size(); });
+  std::sort(order.begin(), order.end(),
+            [&](std::size_t a, std::size_t b) { return t.groups[a].size() > t.groups[b].size(); });
   std::vector<std::vector<std::size_t>> mine(threads);
   std::vector<std::size_t> load(threads, 0);
   for (std::size_t k : order) {
@@ -337,7 +339,8 @@ void backward_groups(const BoxTerms& t, const T* p, std::vector<T>& out) {
 }
 
 template <class T>
-void forward_dispatch(const BoxTerms& t, const std::vector<const std::vector<Weight>*>& v, std::vector<std::vector<Weight>>& out) {
+void forward_dispatch(const BoxTerms& t, const std::vector<const std::vector<Weight>*>& v,
+                      std::vector<std::vector<Weight>>& out) {
   const std::size_t k_count = v.size();
   if (k_count == 1) {
     forward_groups<1, T>(t, v, out);
@@ -417,67 +420,69 @@ void build_range(const PlantBoxes& b, BoxTerms& t, std::uint64_t first, std::uin
 
   std::vector<std::uint32_t> cells, at(d), meet(2 * d);
   std::array<std::uint32_t, 2 * max_corner_dimension> merged{}, done{};
-  b.for_each_state([&](std::uint64_t x, const std::uint32_t*, const std::uint32_t* boxes, std::size_t n) {
-    std::uint64_t total = 0;
-    for (std::size_t k = 0; k < n; ++k) total += box_cells(boxes + k * 2 * d, d);
-    degree[x] = total;
-    part.cells += total;
-    if (n == 0) return true;
-    if (d <= max_corner_dimension && is_chain(boxes, n, d)) {
-      // The chain's runs that are boxes merge first (see merges_into), with
-      // fewer terms (Inver: 10.2 M -> 3.5 M). The merged boxes are a chain
-      // again: a run's union is its bounding box, whose bounds along each
-      // axis are its first box's and its last's, so they move the same way.
-      std::copy(boxes, boxes + 2 * d, merged.begin());
-      bool have_done = false;
-      auto finish = [&] {
-        add(x, merged.data(), merged.data() + d, 0);
-        if (have_done) {
-          bool empty = false;
-          for (std::size_t i = 0; i < d; ++i) {
-            meet[i] = std::max(merged[i], done[i]);
-            meet[d + i] = std::min(merged[d + i], done[d + i]);
-            empty = empty || meet[i] > meet[d + i];
+  b.for_each_state(
+      [&](std::uint64_t x, const std::uint32_t*, const std::uint32_t* boxes, std::size_t n) {
+        std::uint64_t total = 0;
+        for (std::size_t k = 0; k < n; ++k) total += box_cells(boxes + k * 2 * d, d);
+        degree[x] = total;
+        part.cells += total;
+        if (n == 0) return true;
+        if (d <= max_corner_dimension && is_chain(boxes, n, d)) {
+          // The chain's runs that are boxes merge first (see merges_into), with
+          // fewer terms (Inver: 10.2 M -> 3.5 M). The merged boxes are a chain
+          // again: a run's union is its bounding box, whose bounds along each
+          // axis are its first box's and its last's, so they move the same way.
+          std::copy(boxes, boxes + 2 * d, merged.begin());
+          bool have_done = false;
+          auto finish = [&] {
+            add(x, merged.data(), merged.data() + d, 0);
+            if (have_done) {
+              bool empty = false;
+              for (std::size_t i = 0; i < d; ++i) {
+                meet[i] = std::max(merged[i], done[i]);
+                meet[d + i] = std::min(merged[d + i], done[d + i]);
+                empty = empty || meet[i] > meet[d + i];
+              }
+              if (!empty) add(x, meet.data(), meet.data() + d, 1);
+            }
+            done = merged;
+            have_done = true;
+          };
+          for (std::size_t k = 1; k < n; ++k) {
+            const std::uint32_t* box = boxes + k * 2 * d;
+            if (merges_into(box, merged.data(), d)) continue;
+            finish();
+            std::copy(box, box + 2 * d, merged.begin());
           }
-          if (!empty) add(x, meet.data(), meet.data() + d, 1);
+          finish();
+        } else {
+          if (part.union_cells.size() + total > max_union_cells) {
+            part.too_many = true;
+            return false;
+          }
+          cells.clear();
+          for (std::size_t k = 0; k < n; ++k) {
+            const std::uint32_t* lo = boxes + k * 2 * d;
+            const std::uint32_t* hi = lo + d;
+            std::copy(lo, lo + d, at.begin());
+            while (true) {
+              std::uint64_t flat = 0;
+              for (std::size_t i = 0; i < d; ++i) flat += at[i] * t.stride[i];
+              cells.push_back(static_cast<std::uint32_t>(flat));
+              std::size_t i = 0;
+              while (i < d && at[i] == hi[i]) at[i] = lo[i], ++i;
+              if (i == d) break;
+              ++at[i];
+            }
+          }
+          std::sort(cells.begin(), cells.end());
+          cells.erase(std::unique(cells.begin(), cells.end()), cells.end());
+          part.union_cells.insert(part.union_cells.end(), cells.begin(), cells.end());
+          t.union_offsets[x + 1] = cells.size();
         }
-        done = merged;
-        have_done = true;
-      };
-      for (std::size_t k = 1; k < n; ++k) {
-        const std::uint32_t* box = boxes + k * 2 * d;
-        if (merges_into(box, merged.data(), d)) continue;
-        finish();
-        std::copy(box, box + 2 * d, merged.begin());
-      }
-      finish();
-    } else {
-      if (part.union_cells.size() + total > max_union_cells) {
-        part.too_many = true;
-        return false;
-      }
-      cells.clear();
-      for (std::size_t k = 0; k < n; ++k) {
-        const std::uint32_t* lo = boxes + k * 2 * d;
-        const std::uint32_t* hi = lo + d;
-        std::copy(lo, lo + d, at.begin());
-        while (true) {
-          std::uint64_t flat = 0;
-          for (std::size_t i = 0; i < d; ++i) flat += at[i] * t.stride[i];
-          cells.push_back(static_cast<std::uint32_t>(flat));
-          std::size_t i = 0;
-          while (i < d && at[i] == hi[i]) at[i] = lo[i], ++i;
-          if (i == d) break;
-          ++at[i];
-        }
-      }
-      std::sort(cells.begin(), cells.end());
-      cells.erase(std::unique(cells.begin(), cells.end()), cells.end());
-      part.union_cells.insert(part.union_cells.end(), cells.begin(), cells.end());
-      t.union_offsets[x + 1] = cells.size();
-    }
-    return true;
-  }, first, last);
+        return true;
+      },
+      first, last);
 }
 
 std::optional<BoxTerms> box_terms(const PlantBoxes& b, std::vector<std::uint64_t>& degree, Count& transitions) {
@@ -500,14 +505,16 @@ std::optional<BoxTerms> box_terms(const PlantBoxes& b, std::vector<std::uint64_t
   // Threads take ranges of states that start on block boundaries; each builds
   // its own groups, merged in range order so that every group stays in state order.
   const std::uint64_t grain = b.range_granularity();
-  const unsigned threads = static_cast<unsigned>(std::min<std::uint64_t>(
-      std::max(1u, std::thread::hardware_concurrency()), std::max<std::uint64_t>(1, t.states / std::max<std::uint64_t>(grain, 4096))));
+  const unsigned threads = static_cast<unsigned>(
+      std::min<std::uint64_t>(std::max(1u, std::thread::hardware_concurrency()),
+                              std::max<std::uint64_t>(1, t.states / std::max<std::uint64_t>(grain, 4096))));
   std::vector<RangeTerms> parts(threads);
   std::vector<std::thread> pool;
   std::vector<std::exception_ptr> errors(threads);
   for (unsigned k = 0; k < threads; ++k) {
     const std::uint64_t blocks = (t.states + grain - 1) / grain;
-    const std::uint64_t first = blocks * k / threads * grain, last = std::min(t.states, blocks * (k + 1) / threads * grain);
+    const std::uint64_t first = blocks * k / threads * grain,
+                        last = std::min(t.states, blocks * (k + 1) / threads * grain);
     auto work = [&, k, first, last] {
       try {
         build_range(b, t, first, last, degree, parts[k]);
@@ -549,7 +556,8 @@ bool windowed(const BoxTerms& t, const BoxTerms::Group& g) {
   return static_cast<double>(g.size()) > t.window_cost * static_cast<double>(t.padded);
 }
 
-bool forward_terms(const BoxTerms& t, const std::vector<const std::vector<Weight>*>& v, std::vector<std::vector<Weight>>& out) {
+bool forward_terms(const BoxTerms& t, const std::vector<const std::vector<Weight>*>& v,
+                   std::vector<std::vector<Weight>>& out) {
   // Every entry of A·v is at most Σ v: when that fits the type, the modular sums are exact.
   bool narrow = true;  // every Σ v[k] < 2^64
   for (const auto* vk : v) {
@@ -591,7 +599,8 @@ void backward_terms(const BoxTerms& t, const std::vector<T>* p, std::vector<T>& 
   if (!t.groups.empty()) backward_groups<T>(t, p ? p->data() : nullptr, out);
 }
 
-template SENSE_API void backward_terms<std::uint64_t>(const BoxTerms&, const std::vector<std::uint64_t>*, std::vector<std::uint64_t>&);
+template SENSE_API void backward_terms<std::uint64_t>(const BoxTerms&, const std::vector<std::uint64_t>*,
+                                                      std::vector<std::uint64_t>&);
 template SENSE_API void backward_terms<Weight>(const BoxTerms&, const std::vector<Weight>*, std::vector<Weight>&);
 
 }  // namespace sense

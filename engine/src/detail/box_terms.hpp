@@ -38,7 +38,9 @@ struct BoxTerms {
     static constexpr unsigned first_chunk = 12, last_chunk = 19;  // log2 of the terms per chunk
     std::vector<std::shared_ptr<Term[]>> chunks;
     std::size_t size = 0;
-    static std::size_t capacity(std::size_t c) { return std::size_t{1} << std::min<std::size_t>(first_chunk + c, last_chunk); }
+    static std::size_t capacity(std::size_t c) {
+      return std::size_t{1} << std::min<std::size_t>(first_chunk + c, last_chunk);
+    }
     void push_back(Term t) {
       if (left == 0) {
         left = capacity(chunks.size());
@@ -94,7 +96,8 @@ struct BoxTerms {
 // The terms of `boxes`, deg(x) = Σ cells per state and |F| = Σ deg; nothing
 // when the padded grid has 2^32 points or more or the non-chain states would
 // need too many cells.
-SENSE_API std::optional<BoxTerms> box_terms(const PlantBoxes& boxes, std::vector<std::uint64_t>& degree, Count& transitions);
+SENSE_API std::optional<BoxTerms> box_terms(const PlantBoxes& boxes, std::vector<std::uint64_t>& degree,
+                                            Count& transitions);
 
 // Whether forward_terms computes the group's sums at every position first.
 SENSE_API bool windowed(const BoxTerms& terms, const BoxTerms::Group& group);
@@ -103,7 +106,7 @@ SENSE_API bool windowed(const BoxTerms& terms, const BoxTerms::Group& group);
 // When every Σ v[k] < 2^64 the tables are 64-bit: half the memory traffic,
 // and still exact, since every entry of A v[k] is at most Σ v[k].
 SENSE_API bool forward_terms(const BoxTerms& terms, const std::vector<const std::vector<PlantGraph::Weight>*>& v,
-                   std::vector<std::vector<PlantGraph::Weight>>& out);
+                             std::vector<std::vector<PlantGraph::Weight>>& out);
 
 // out = Aᵀ p modulo 2^64 or 2^128 (p = nullptr: all ones), out[y] = Σ_x p[x]
 // [y ∈ U(x)]: exact when Σ p fits the type, which the caller checks. With

@@ -34,9 +34,9 @@ class NetlistBuilder {
     BooleanNetlist::Ref operator()(int node, BooleanNetlist::Ref low, BooleanNetlist::Ref high) const {
       const auto in = input_of->find(bdd_var(node));
       if (in == input_of->end()) {
-        throw Error(fmt::format("internal: a generated function depends on BDD variable {}, which is no input",
-                                bdd_var(node)),
-                    ErrorCategory::internal);
+        throw Error(
+            fmt::format("internal: a generated function depends on BDD variable {}, which is no input", bdd_var(node)),
+            ErrorCategory::internal);
       }
       return netlist->mux(in->second, low, high);
     }

@@ -14,10 +14,10 @@
 extern "C" {
 struct sense_plugin_info {
   std::uint32_t abi_version;  // SENSE_PLUGIN_ABI_VERSION of the SDK it was built with
-  std::uint32_t kind;         // a sense::PluginKind
-  const char* name;           // e.g. "prolonged", "dcdc"
-  const char* version;        // the plugin's own version
-  const char* summary;        // one line for `sense-engine plugins`
+  std::uint32_t kind;  // a sense::PluginKind
+  const char* name;  // e.g. "prolonged", "dcdc"
+  const char* version;  // the plugin's own version
+  const char* summary;  // one line for `sense-engine plugins`
 };
 }
 

@@ -18,11 +18,11 @@ namespace sense {
 
 struct BackendRequest {
   const CodegenModel& model;
-  std::string name;      // the prefix of every generated identifier and file; a valid identifier
-  std::string source;    // the controller file, for comments
-  bool force = false;    // the user accepts outputs beyond the backend's size limits
+  std::string name;  // the prefix of every generated identifier and file; a valid identifier
+  std::string source;  // the controller file, for comments
+  bool force = false;  // the user accepts outputs beyond the backend's size limits
   std::size_t vectors = 20000;  // test-bench size: all domain states up to this many, else a sample
-  std::uint64_t seed = 1;       // of the samples
+  std::uint64_t seed = 1;  // of the samples
   // Says something to the user before the files are written (e.g. a table's size).
   std::function<void(const std::string&)> report = [](const std::string&) {};
   // The complete remote controller (remote_controller.hpp), for backends that emit it
@@ -31,7 +31,7 @@ struct BackendRequest {
 };
 
 struct GeneratedFile {
-  std::string name;      // relative to the output folder
+  std::string name;  // relative to the output folder
   std::string contents;
 };
 

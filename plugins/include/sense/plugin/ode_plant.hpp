@@ -34,11 +34,11 @@ class OdePlant : public Plant {
   bool deterministic() const final { return Derived::growth == Growth::none; }
   void configure(const PlantSettings& settings, const Options& options) override {
     settings_ = settings;
-    if constexpr (requires(Derived& d, const Options& o) { d.set_options(o); }) {
+    if constexpr (requires(Derived & d, const Options& o) { d.set_options(o); }) {
       static_cast<Derived&>(*this).set_options(options);
     }
   }
-  std::unique_ptr<PlantEvaluator> evaluator() const final {
+  std::unique_ptr<PlantEvaluator> make_evaluator() const final {
     return std::make_unique<Evaluator>(static_cast<const Derived&>(*this), settings_);
   }
   const PlantSettings& settings() const noexcept { return settings_; }

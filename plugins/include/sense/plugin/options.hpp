@@ -8,6 +8,7 @@
 #include <map>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <variant>
 #include <vector>
 
@@ -18,11 +19,22 @@ enum class OptionType { number, integer, boolean, text, numbers };
 using OptionValue = std::variant<double, std::int64_t, bool, std::string, std::vector<double>>;
 
 struct OptionSpec {
+  OptionSpec() = default;
+  OptionSpec(std::string name_, OptionType type_, OptionValue default_value_, std::string help_, bool required_ = false,
+             std::vector<std::string> choices_ = {})
+      : name(std::move(name_)),
+        type(type_),
+        default_value(std::move(default_value_)),
+        help(std::move(help_)),
+        required(required_),
+        choices(std::move(choices_)) {}
+
   std::string name;
   OptionType type = OptionType::number;
   OptionValue default_value;  // used when the user gives none
   std::string help;
   bool required = false;
+  std::vector<std::string> choices;  // text options: the only values allowed (empty: any)
 };
 
 class SENSE_API Options {

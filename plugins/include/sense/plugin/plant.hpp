@@ -16,7 +16,7 @@ namespace sense {
 
 struct PlantSettings {
   double tau = 1;  // sampling period
-  int nint = 5;    // RK4 sub-steps per period (unused by one-step maps)
+  int nint = 5;  // RK4 sub-steps per period (unused by one-step maps)
 };
 
 class SENSE_API PlantEvaluator {
@@ -28,6 +28,14 @@ class SENSE_API PlantEvaluator {
   // As in SCOTS, it depends on r and u only, so the engine calls it once per input.
   virtual void radius_post(const double* r, const double* u, double* r_next) = 0;
 };
+
+// Deletes an evaluator, then lets its plugin's library go: the evaluator's code
+// stays mapped until its destructor has returned.
+struct PlantEvaluatorDeleter {
+  std::shared_ptr<const void> library;
+  void operator()(PlantEvaluator* e) const { delete e; }
+};
+using PlantEvaluatorPtr = std::unique_ptr<PlantEvaluator, PlantEvaluatorDeleter>;
 
 class SENSE_API Plant : public Plugin {
  public:
@@ -41,7 +49,12 @@ class SENSE_API Plant : public Plugin {
   virtual std::string describe() const = 0;
   // Called once before evaluators are made: sampling and the validated options.
   virtual void configure(const PlantSettings& settings, const Options& options) = 0;
-  virtual std::unique_ptr<PlantEvaluator> evaluator() const = 0;
+  // An evaluator for one thread, which keeps the plugin's library loaded for as
+  // long as it lives (it may outlive the plant object).
+  PlantEvaluatorPtr evaluator() const { return PlantEvaluatorPtr(make_evaluator().release(), {library()}); }
+
+ protected:
+  virtual std::unique_ptr<PlantEvaluator> make_evaluator() const = 0;
 };
 
 }  // namespace sense

@@ -17,6 +17,13 @@ class SENSE_API Plugin {
   virtual PluginKind kind() const = 0;
   // The options this plugin understands (merged into --help).
   virtual std::vector<OptionSpec> options() const { return {}; }
+  // The shared object the plugin's code lives in (set by the registry; empty for
+  // objects of the engine). Objects a plugin hands out keep it loaded with this.
+  const std::shared_ptr<const void>& library() const noexcept { return library_; }
+
+ private:
+  friend class PluginRegistry;
+  std::shared_ptr<const void> library_;
 };
 
 }  // namespace sense
