@@ -32,6 +32,7 @@ add_library(sense_engine SHARED
   src/memory.cpp
   src/ncs_builder.cpp
   src/ncs_model.cpp
+  src/observability.cpp
   src/ncs_state.cpp
   src/ncs_structure.cpp
   src/network.cpp

@@ -4,7 +4,9 @@
 
 #include <sense/artifact_files.hpp>
 #include <sense/error.hpp>
+#include <sense/log.hpp>
 #include <sense/ncs_state.hpp>
+#include <sense/observability.hpp>
 #include <sense/verification.hpp>
 
 #include <fmt/format.h>
@@ -66,6 +68,7 @@ class VerifyCommand final : public Command {
     const NcsFile nf = read_ncs(nfile);
     const Controller c = rebase(cf.controller, nf.model.layout);
     const VerificationReport r = verify_controller(c, nf.model);
+    if (const auto warning = unobservable_state_warning(nf.model)) log::warning(*warning);
     const NcsStateCodec codec(nf.model.layout, nf.model);
     const std::size_t limit = vm["limit"].as<std::size_t>();
     if (globals.json) {

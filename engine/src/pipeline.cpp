@@ -4,6 +4,7 @@
 #include <sense/error.hpp>
 #include <sense/game.hpp>
 #include <sense/log.hpp>
+#include <sense/observability.hpp>
 #include <sense/pipeline.hpp>
 #include <sense/plant_model.hpp>
 #include <sense/plugin/rule.hpp>
@@ -268,6 +269,12 @@ json run_synthesize(const SynthesizeStage& stage, const PluginRegistry& registry
       throw Error(fmt::format("{}: the initial state is not a state of the model", stage.ncs_file));
     summary["initial_winning"] = static_cast<bool>((initial->function() & !c.domain) == bddfalse);
     if (!summary["initial_winning"].get<bool>()) log::warning("the initial state is not in the winning domain");
+  }
+  if (const auto warning = unobservable_state_warning(model)) {
+    log::warning(*warning);
+    json hidden = json::array();
+    for (std::size_t slot : hidden_branching_slots(model)) hidden.push_back(model.layout->slot(slot).name);
+    summary["unobservable"] = hidden;
   }
   summary["seconds"] = since(start);
   c.provenance["synthesis"] = summary;

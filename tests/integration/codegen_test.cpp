@@ -200,6 +200,31 @@ TEST_F(Codegen, CRemoteControllerDrivesTheRobotLoop) {
   EXPECT_NE(wrong.out.find("answered -1"), std::string::npos) << wrong.out;
 }
 
+// Rule `information`: the same robot, its controller a function of what the remote controller
+// received and sent. Its coverage is prolonged's (deterministic plant); simulated 200 times and
+// driving the C closed loop, it never lacks an action; its remote controller's belief is one
+// state throughout (the step never reports a full or contradicted belief).
+TEST_F(Codegen, CRemoteInformationControllerDrivesTheRobotLoop) {
+  if (!have("cc")) {
+    GTEST_SKIP() << "no C compiler (cc) on this machine";
+  }
+  const Result pipeline = run("run '" SENSE_EXAMPLES_DIR "/robot-information.toml' -o ri --json");
+  ASSERT_EQ(pipeline.code, 0) << pipeline.err;
+  EXPECT_NE(pipeline.out.find("\"winning_cells\": 2612"), std::string::npos) << pipeline.out;
+  const Result sim = run("simulate ri/controller.sense -o sim --runs 200 --json");
+  ASSERT_EQ(sim.code, 0) << sim.out << sim.err;
+  EXPECT_NE(sim.out.find("\"violations\": 0"), std::string::npos) << sim.out;
+  const Result r = run("codegen ri/controller.sense --backend c --name ctrl -o out");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const Result build = shell(dir,
+                             std::string("cc -std=c99 -O2 -Wall -Wextra -Werror -pedantic -Iout") + robot_loop_flags +
+                                 " -o loop '" SENSE_CODEGEN_DIR "/remote_loop.c' out/ctrl_remote.c -lm");
+  ASSERT_EQ(build.code, 0) << build.out;
+  const Result loop = shell(dir, "./loop 20 600 2 7");
+  EXPECT_EQ(loop.code, 0) << loop.out;
+  EXPECT_NE(loop.out.find("0 without an action, 0 with too few visits"), std::string::npos) << loop.out;
+}
+
 TEST_F(Codegen, CppRemoteControllerCompilesAsCpp) {
   if (!have("c++")) {
     GTEST_SKIP() << "no C++ compiler (c++) on this machine";

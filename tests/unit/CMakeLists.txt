@@ -16,6 +16,8 @@ add_executable(sense_unit_tests
   set_test.cpp
   synthesis_test.cpp
   explicit_oracle.hpp
+  information_test.cpp
+  random_plants.hpp
   simulation_test.cpp
 )
 # Engine internals (detail/) are tested directly too.
@@ -28,7 +30,7 @@ target_compile_definitions(sense_unit_tests PRIVATE
 # The tests load the built-in plugins and the broken fixtures.
 add_dependencies(sense_unit_tests sense-plant-di sense-plant-robot sense-plant-tworobots sense-plant-jet
   sense-plant-dcdc sense-plant-vehicle sense-plant-inver fixture-wrong_abi fixture-no_factory fixture-foreign
-  sense-rule-prolonged sense-rule-time_varying)
+  sense-rule-prolonged sense-rule-time_varying sense-rule-information)
 set(sanitizer_environment "")
 if(SENSE_SANITIZE)
   set(sanitizer_environment ENVIRONMENT

@@ -16,6 +16,7 @@
 
 #include "explicit_oracle.hpp"
 #include "ncs_util.hpp"
+#include "random_plants.hpp"
 #include "test_util.hpp"
 
 #include <gtest/gtest.h>
@@ -35,64 +36,9 @@ namespace {
 
 using namespace sense::test;  // the oracle, expand, constant, registry
 
-struct Plant {
-  PlantModel model;
-  std::vector<bool> in_set;
-  Grid xg, ug;
-};
-
-// Inputs centred on 0 (values -1, 0, 1 for 3 points, -0.5, 0.5 for 2), so that the least
-// and greatest norms are not simply the first and last indices (and ties occur).
-Grid centred_grid(const std::vector<std::uint64_t>& points) {
-  std::vector<Axis> axes;
-  for (std::uint64_t n : points) {
-    Axis a = Grid::discrete(n).axis(0);
-    a.first = -static_cast<double>(n - 1) / 2;
-    axes.push_back(a);
-  }
-  return Grid(axes);
-}
-
-// A random plant: some states removed (no transitions in or out), 0..2 successors per
-// pair (ncs_test's plants); dense plants have 1..2 successors for most pairs.
-enum class Density { sparse, dense, deterministic };
-
-Plant random_plant(std::mt19937_64& rng, std::vector<std::uint64_t> x_axes, std::vector<std::uint64_t> u_axes,
-                   Density density) {
-  const bool dense = density == Density::dense;
-  const Grid xg = test::box_grid(x_axes), ug = centred_grid(u_axes);
-  const std::uint64_t ns = xg.points(), nu = ug.points();
-  std::vector<bool> in_set(ns, true);
-  for (std::uint64_t s = 0; s < ns; ++s) in_set[s] = rng() % 6 != 0;
-  std::vector<Transition> t;
-  for (std::uint64_t s = 0; s < ns; ++s) {
-    if (!in_set[s]) continue;
-    for (std::uint64_t a = 0; a < nu; ++a) {
-      const int k = density == Density::deterministic ? (rng() % 6 == 0 ? 0 : 1)
-          : dense                                     ? (rng() % 10 == 0 ? 0 : 1 + static_cast<int>(rng() % 2))
-                                                      : static_cast<int>(rng() % 3);
-      for (int i = 0; i < k; ++i) {
-        const std::uint64_t target = rng() % ns;
-        if (in_set[target]) t.push_back({s, a, target});
-      }
-    }
-  }
-  const ExplicitSystem sys = ExplicitSystem::from_transitions(ns, nu, t);
-  const auto layout = test::plant_layout(xg, ug);
-  Set states = Set::empty(layout, {{0, Copy::current}});
-  std::vector<std::uint64_t> idx(xg.dimension());
-  for (std::uint64_t s = 0; s < ns; ++s) {
-    if (!in_set[s]) continue;
-    xg.unflat(s, idx);
-    states = states | Set::point(layout, {{0, Copy::current}}, idx);
-  }
-  return Plant{PlantModel{layout, sys.to_relation(layout, 0, 1, 0), states, {}, 1.0, nullptr, nullptr, nullptr}, in_set,
-               xg, ug};
-}
-
 struct Instance {
   std::string label;
-  Plant plant;
+  RandomPlant plant;
   NcsModel model;
 };
 
@@ -108,8 +54,8 @@ void for_each_instance(std::uint64_t seed, const std::function<void(const Instan
   for (const auto& [rule, d] : rules) {
     for (int variant = 0; variant < 3; ++variant) {
       const Density density = seed % 2 == 0 ? Density::dense : variant == 1 ? Density::deterministic : Density::sparse;
-      Plant p = random_plant(rng, variant == 2 ? std::vector<std::uint64_t>{3, 2} : std::vector<std::uint64_t>{5},
-                             {variant == 1 ? std::uint64_t{3} : std::uint64_t{2}}, density);
+      RandomPlant p = random_plant(rng, variant == 2 ? std::vector<std::uint64_t>{3, 2} : std::vector<std::uint64_t>{5},
+                                   {variant == 1 ? std::uint64_t{3} : std::uint64_t{2}}, density);
       std::optional<std::vector<std::uint64_t>> u0;
       if (variant != 0) u0 = std::vector<std::uint64_t>{1};
       NcsModel m = expand(p.model, rule, d, u0);
@@ -132,7 +78,7 @@ struct PlantSet {
   Bits ncs;  // the valid NCS states whose x1 lies in it
 };
 
-PlantSet random_plant_set(std::mt19937_64& rng, const Plant& p, const ExplicitGame& g, int percent) {
+PlantSet random_plant_set(std::mt19937_64& rng, const RandomPlant& p, const ExplicitGame& g, int percent) {
   const std::uint64_t ns = p.xg.points();
   std::vector<bool> chosen(ns, false);
   Set set = Set::empty(p.model.layout, {{0, Copy::current}});

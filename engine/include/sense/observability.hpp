@@ -1,0 +1,28 @@
+#pragma once
+// What the remote controller cannot tell apart (DESIGN.md 4.4): the hidden
+// fresh slots of a model along which one step branches while everything the
+// controller observes of the successor is the same. A model without such
+// slots keeps the controller's belief one state from a known start (the
+// `information` rule, or `prolonged` on a deterministic abstraction); with
+// them, a controller synthesized on the full state may read what no remote
+// controller knows (`prolonged` on a nondeterministic abstraction, the delay
+// slots of `time_varying`), and synthesize and verify say so.
+#include <sense/export.hpp>
+#include <sense/ncs_model.hpp>
+
+#include <cstddef>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace sense {
+
+// The hidden fresh slots along which some step of G branches with the same
+// observed successor slots, in the order of m.fresh; empty without execution
+// semantics (nothing is known about what is observed).
+SENSE_API std::vector<std::size_t> hidden_branching_slots(const NcsModel& m);
+
+// The warning synthesize and verify print for such a model, or nothing.
+SENSE_API std::optional<std::string> unobservable_state_warning(const NcsModel& m);
+
+}  // namespace sense
