@@ -42,7 +42,7 @@ struct Instance {
   NcsModel model;
 };
 
-// 18 instances per seed: 5 prolonged delay pairs and one time-varying range,
+// 24 instances per seed: 5 prolonged delay pairs, one time-varying range and 2 information pairs,
 // times 3 plant shapes ({5} x {2} without u0, {5} x {3} and {3, 2} x {2} with u0 = {1});
 // dense plants for even seeds; for odd seeds variant 1 is deterministic (at most
 // one successor per pair: the games of prolonged are deterministic then).
@@ -50,7 +50,8 @@ void for_each_instance(std::uint64_t seed, const std::function<void(const Instan
   std::mt19937_64 rng(seed);
   const std::vector<std::pair<std::string, DelayBounds>> rules = {
       {"prolonged", constant(1, 1)}, {"prolonged", constant(2, 1)}, {"prolonged", constant(1, 2)},
-      {"prolonged", constant(2, 2)}, {"prolonged", constant(3, 2)}, {"time_varying", {1, 2, 1, 2}}};
+      {"prolonged", constant(2, 2)}, {"prolonged", constant(3, 2)}, {"time_varying", {1, 2, 1, 2}},
+      {"information", constant(2, 1)}, {"information", constant(2, 2)}};
   for (const auto& [rule, d] : rules) {
     for (int variant = 0; variant < 3; ++variant) {
       const Density density = seed % 2 == 0 ? Density::dense : variant == 1 ? Density::deterministic : Density::sparse;
@@ -337,7 +338,7 @@ TEST(Synthesis, SafetyAgreesWithTheExplicitGame) {
       tally.nontrivial += count(win) > 0 && win != allowed;
     });
   }
-  EXPECT_EQ(tally.cases, 108);
+  EXPECT_EQ(tally.cases, 144);
   EXPECT_GE(tally.nontrivial, 40) << "the random instances are too often trivial";
   EXPECT_EQ(tally.verified, tally.cases);
   EXPECT_EQ(tally.determinized, 5 * tally.nonempty);
@@ -391,7 +392,7 @@ TEST(Synthesis, ReachAgreesWithTheExplicitGame) {
       tally.nontrivial += count(win) > count(target.ncs & allowed) && win != allowed;
     });
   }
-  EXPECT_EQ(tally.cases, 108);
+  EXPECT_EQ(tally.cases, 144);
   EXPECT_GE(tally.nontrivial, 15) << "the random instances are too often trivial";
   EXPECT_GE(bounded, 30) << "the horizons never cut the reach";
   EXPECT_EQ(tally.verified, tally.cases);
@@ -429,7 +430,7 @@ TEST(Synthesis, PersistenceAgreesWithTheExplicitGame) {
       beyond_safe += count(win) > count(explicit_safety(g.arena, target.ncs & allowed));
     });
   }
-  EXPECT_EQ(tally.cases, 108);
+  EXPECT_EQ(tally.cases, 144);
   EXPECT_GE(tally.nontrivial, 20) << "the random instances are too often trivial";
   EXPECT_GE(beyond_safe, 5) << "the winning sets are only the safe parts of the target";
   EXPECT_EQ(tally.verified, tally.cases);
@@ -492,7 +493,7 @@ TEST(Synthesis, RecurrenceAgreesWithTheExplicitGame) {
       }
     });
   }
-  EXPECT_EQ(tally.cases, 324);
+  EXPECT_EQ(tally.cases, 432);
   EXPECT_GE(tally.nontrivial, 50) << "the random instances are too often trivial";
   EXPECT_GE(nontrivial_by_k[1], 20);
   EXPECT_GE(nontrivial_by_k[2], 12);
