@@ -5,6 +5,9 @@
 // bench/results/synthesis.md and synthesis.csv.
 //
 //   sense_bench_synthesis [EXAMPLES_DIR] [RESULTS_DIR] [--cases a,b,...] [--limit SECONDS]
+//                         [--rule NAME] [--delays N,M] [--out STEM]
+// --rule and --delays (default prolonged, 2,2; the examples keep their own delays) write
+// RESULTS_DIR/STEM.md and .csv (default stem: synthesis, or synthesis-RULE-N-M).
 #include <sense/pipeline.hpp>
 #include <sense/huge_pages.hpp>
 #include <sense/abstraction.hpp>
@@ -59,7 +62,12 @@ double peak_rss_mb() {
 }
 
 // case,spec,N,M,ncs states,winning states,iterations,inner,pre calls,expand s,synthesis s,peak nodes,controller nodes,rss
-void run_case(const Case& c, const fs::path& file, int fd) {
+struct Setting {
+  std::string rule = "prolonged";
+  int n = 2, m = 2;
+};
+
+void run_case(const Case& c, const fs::path& file, const Setting& setting, int fd) {
   sense::Context::init({});
   const sense::Problem p = sense::load_problem(file);
   const sense::PluginRegistry registry;
@@ -67,11 +75,12 @@ void run_case(const Case& c, const fs::path& file, int fd) {
   const auto a = sense::abstract_plant(*plant, p.states, p.inputs, sense::removed_cells(p), {}, sense::Context::get());
   const sense::PlantModel pm = sense::plant_model_of(a, p.sampling.tau);
   const bool own = c.spec == "problem";
-  const sense::DelayBounds d = own && p.pipeline.delays ? *p.pipeline.delays : sense::DelayBounds{2, 2, 2, 2};
+  const sense::DelayBounds d =
+      own && p.pipeline.delays ? *p.pipeline.delays : sense::DelayBounds{setting.n, setting.n, setting.m, setting.m};
   std::optional<std::vector<std::uint64_t>> u0;
   if (own && p.pipeline.initial_input) u0 = p.inputs.indices_of(*p.pipeline.initial_input);
   auto t = Clock::now();
-  const sense::NcsModel model = sense::expand_model(registry, pm, "prolonged", d, u0, p.pipeline.rule_options);
+  const sense::NcsModel model = sense::expand_model(registry, pm, setting.rule, d, u0, p.pipeline.rule_options);
   const double expand_seconds = since(t);
   t = Clock::now();
   const sense::Game game(model);
@@ -110,13 +119,28 @@ int main(int argc, char** argv) {
   const fs::path results = argc > 2 && argv[2][0] != '-' ? argv[2] : "bench/results";
   double limit = 600;
   std::vector<std::string> only;
+  Setting setting;
+  std::string stem;
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
     if (arg == "--limit" && i + 1 < argc) limit = std::stod(argv[++i]);
+    if (arg == "--rule" && i + 1 < argc) setting.rule = argv[++i];
+    if (arg == "--out" && i + 1 < argc) stem = argv[++i];
+    if (arg == "--delays" && i + 1 < argc) {
+      const std::string v = argv[++i];
+      const auto comma = v.find(',');
+      setting.n = std::stoi(v.substr(0, comma));
+      setting.m = comma == std::string::npos ? setting.n : std::stoi(v.substr(comma + 1));
+    }
     if (arg == "--cases" && i + 1 < argc) {
       std::stringstream list(argv[++i]);
       for (std::string s; std::getline(list, s, ',');) only.push_back(s);
     }
+  }
+  if (stem.empty()) {
+    stem = setting.rule == "prolonged" && setting.n == 2 && setting.m == 2
+        ? "synthesis"
+        : fmt::format("synthesis-{}-{}-{}", setting.rule, setting.n, setting.m);
   }
   std::vector<Case> cases = {{"robot", "problem"}, {"tworobots", "problem"}};
   for (const char* name : {"di", "robot16", "robot64", "jet", "dcdc", "vehi", "inver"}) {
@@ -131,17 +155,21 @@ int main(int argc, char** argv) {
       "`build/release/bin/sense_bench_synthesis` (one process per case; " +
       fmt::format("{:.0f}", limit) +
       " s limit). *robot*, *tworobots*: the examples' own specifications (generalized recurrence over their "
-      "targets, their delays and initial input). Table 1 cases, delays (2,2): *safety* of the box over the middle "
-      "80% of every state axis; *reach* of the problem's set `target`, or the box over the middle 20%. Rule "
-      "`prolonged` (the examples' order: interleaved for the robots, inputs below the states otherwise), the reduced arena (docs/specs.md). *synthesis s*: the fixed point and "
+      "targets, their delays and initial input). Table 1 cases, delays (" +
+      fmt::format("{},{}", setting.n, setting.m) +
+      "): *safety* of the box over the middle "
+      "80% of every state axis; *reach* of the problem's set `target`, or the box over the middle 20%. Rule `" +
+      setting.rule +
+      "` (the examples' order: interleaved for the robots, inputs below the states otherwise), the reduced arena "
+      "(docs/specs.md). *synthesis s*: the fixed point and "
       "the controller extraction; *expand s*: the NCS construction.\n\n"
       "| case | spec | N,M | NCS states | winning | iterations (inner) | pre calls | expand s | synthesis s | peak nodes | controller nodes | peak RSS MiB |\n"
       "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const Case& c : cases) {
     if (!only.empty() && std::find(only.begin(), only.end(), c.name) == only.end()) continue;
     std::cerr << "synthesis: " << c.name << " " << c.spec << "..." << std::endl;
-    const auto child =
-        sense::bench::run_in_child([&](int fd) { run_case(c, examples / (c.name + ".toml"), fd); }, limit, limit);
+    const auto child = sense::bench::run_in_child(
+        [&](int fd) { run_case(c, examples / (c.name + ".toml"), setting, fd); }, limit, limit);
     std::string line = child.lines;
     if (child.timed_out || line.empty()) line = fmt::format("{},{},,,over the {:.0f} s limit\n", c.name, c.spec, limit);
     csv += line;
@@ -156,8 +184,8 @@ int main(int argc, char** argv) {
                       f[4], f[5], f[6], f[7], f[8], f[9], f[10], f[11], f[12], f[13]);
   }
   fs::create_directories(results);
-  std::ofstream(results / "synthesis.csv") << csv;
-  std::ofstream(results / "synthesis.md") << md;
-  std::cerr << "wrote " << (results / "synthesis.md").string() << "\n";
+  std::ofstream(results / (stem + ".csv")) << csv;
+  std::ofstream(results / (stem + ".md")) << md;
+  std::cerr << "wrote " << (results / (stem + ".md")).string() << "\n";
   return 0;
 }

@@ -10,7 +10,9 @@
 //   wi  the action sent i steps ago (u0 before the first), w1 the newest; wD was
 //       applied to y's plant state.
 // Under action a: w' = (a, w1..w(D-1)); p' = min(p+1, N-1); y' = y while p < N-1,
-// else y' ∈ F(y, wD). While p < N-1 the action is u0 (no measurement yet: as
+// else y' ∈ F(y, wD). Option ca_losses = L: at most L consecutive actions are lost
+// (the actuator holds its input); the state keeps L more sent actions and y' ∈ F(y, wi)
+// for any i in D..D+L (a named cover, docs/rules.md). While p < N-1 the action is u0 (no measurement yet: as
 // `prolonged`'s channel initialisation). Specifications hold on y, the plant's
 // trajectory delayed by N-1 steps: every plant state is checked, x0 during the
 // warm-up. For a deterministic F the initial states that win equal `prolonged`'s;
@@ -39,7 +41,14 @@ class Information final : public Rule {
     return "the controller's information: its newest guaranteed measurement and the actions it sent";
   }
 
-  std::vector<OptionSpec> options() const override { return {order_option(), axis_order_option()}; }
+  std::vector<OptionSpec> options() const override {
+    return {{"ca_losses", OptionType::integer, std::int64_t{0},
+             "the most consecutive lost actions L (the actuator holds its input); covered: the input applied is any "
+             "of the L+1 actions due",
+             false},
+            order_option(),
+            axis_order_option()};
+  }
 
   NcsModel expand(const ExpansionRequest& r, const Options& o, Context& context) const override {
     const DelayBounds& d = r.delays;
@@ -49,9 +58,14 @@ class Information final : public Rule {
           "ranges",
           to_string(d)));
     }
+    const std::int64_t ca_losses = o.integer("ca_losses");
+    if (ca_losses < 0 || ca_losses > 8)
+      throw Error(fmt::format("rule 'information': option ca_losses must be between 0 and 8, not {}", ca_losses));
     const auto n = static_cast<std::size_t>(d.sc_max), m_delay = static_cast<std::size_t>(d.ca_max);
-    const std::size_t depth = n - 1 + m_delay;  // D
-    if (depth > 64) throw Error(fmt::format("rule 'information': N-1+M = {} sent actions are too many", depth));
+    const auto losses = static_cast<std::size_t>(ca_losses);
+    const std::size_t due = n - 1 + m_delay;  // D: wD is the action due at y's step
+    const std::size_t depth = due + losses;  // with losses, one of wD..w(D+L) is applied
+    if (depth > 64) throw Error(fmt::format("rule 'information': N-1+M+L = {} sent actions are too many", depth));
     const Layout& pl = *r.plant.layout;
     const std::size_t px = pl.slot_index("x"), pu = pl.slot_index("u");
 
@@ -104,6 +118,7 @@ class Information final : public Rule {
     // the phase follows from the step count (tracked, never ambiguous).
     ExecutionSemantics e;
     e.measurement = ExecutionSemantics::MeasurementUse::fixed_age;
+    e.actuator_losses = static_cast<int>(losses);
     e.observations = {{Observation::Kind::measurement, y, static_cast<int>(n - 1)}};
     for (std::size_t i = 0; i < depth; ++i)
       e.observations.push_back({Observation::Kind::sent_action, w[i], int(i + 1)});
@@ -113,11 +128,23 @@ class Information final : public Rule {
     const bdd y_state = transfer(r.plant.states.function(), pl, l, {{{px, Copy::current}, {y, Copy::current}}});
     m.valid_parts = {Set(m.layout, m.state_space(), y_state).function()};
 
-    // G: the plant step from y under wD once the warm-up is over, y kept before.
-    const bdd plant_step = transfer(r.plant.transitions.function(), pl, l,
-                                    {{{px, Copy::current}, {y, Copy::current}},
-                                     {{pu, Copy::current}, {w.back(), Copy::current}},
-                                     {{px, Copy::next}, {y, Copy::next}}});
+    // G: the plant step from y under the action applied at its step once the warm-up is
+    // over, y kept before. Without losses that is wD; with up to L lost in a row the actuator
+    // holds the newest delivered one, any of wD..w(D+L) (a cover: it forgets that holds come
+    // in runs of at most L and that a held input stays held).
+    // Every input that may be applied must have a successor: a branch the plant leaves the
+    // state space by is lost, not unavailable to the environment.
+    bdd plant_step = bddfalse, every_branch_moves = bddtrue;
+    const bdd y_next_cube = l.cube({{y, Copy::next}});
+    for (std::size_t i = due; i <= depth; ++i) {
+      const bdd branch = transfer(r.plant.transitions.function(), pl, l,
+                                  {{{px, Copy::current}, {y, Copy::current}},
+                                   {{pu, Copy::current}, {w[i - 1], Copy::current}},
+                                   {{px, Copy::next}, {y, Copy::next}}});
+      plant_step |= branch;
+      if (losses > 0) every_branch_moves &= bdd_exist(branch, y_next_cube);
+    }
+    plant_step &= every_branch_moves;
     bdd g = plant_step;
     if (p) {
       const auto last = static_cast<std::uint64_t>(n - 1);

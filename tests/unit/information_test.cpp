@@ -186,6 +186,64 @@ TEST(Information, NamesTheHiddenSlotsAlongWhichAStepBranches) {
   EXPECT_TRUE(unobservable_state_warning(expand(branching.model, "prolonged", constant(2, 1), u0)).has_value());
 }
 
+// Up to L lost actions in a row: the environment gets more choices, so the starts that win
+// are a subset of the lossless ones, and the model covers the actuator's losses.
+TEST(Information, ActuatorLossesOnlyTakeStartsAway) {
+  std::size_t shrunk = 0, cases = 0;
+  for (const std::uint64_t seed : {41, 42, 43, 44, 45, 46}) {
+    std::mt19937_64 rng(seed);
+    for (const auto& [n, mm] : std::vector<std::pair<int, int>>{{1, 1}, {2, 1}, {2, 2}}) {
+      const RandomPlant p = test::random_plant(rng, {6}, {3}, Density::deterministic);
+      const std::optional<std::vector<std::uint64_t>> u0 = std::vector<std::uint64_t>{1};
+      const Sets sets{random_set(rng, p, 40), random_set(rng, p, 40), random_set(rng, p, 15)};
+      const NcsModel lossless = expand(p.model, "information", constant(n, mm), u0);
+      for (std::int64_t losses : {1, 2}) {
+        const NcsModel lossy =
+            expand(p.model, "information", constant(n, mm), u0, {{"ca_losses", OptionValue{losses}}});
+        ASSERT_TRUE(lossy.execution.has_value());
+        EXPECT_EQ(lossy.execution->actuator_losses, losses);
+        EXPECT_EQ(lossy.action_slots().size(), lossless.action_slots().size() + static_cast<std::size_t>(losses));
+        for (Spec spec : {Spec::safety, Spec::reach, Spec::recurrence}) {
+          const std::vector<bool> w0 = winning_starts(lossless, p, solve(lossless, spec, sets), u0);
+          const std::vector<bool> wl = winning_starts(lossy, p, solve(lossy, spec, sets), u0);
+          for (std::size_t x = 0; x < w0.size(); ++x) {
+            EXPECT_TRUE(!wl[x] || w0[x]) << name(spec) << " (" << n << "," << mm << ") L " << losses << " start " << x;
+          }
+          shrunk += count(wl) < count(w0);
+          ++cases;
+        }
+      }
+    }
+  }
+  EXPECT_EQ(cases, 6u * 3 * 2 * 3);
+  EXPECT_GE(shrunk, 2u) << "losses never cost a start: the test shows nothing";  // 2 of these 108
+}
+
+// With losses the environment picks which of the due actions is applied; a branch on which
+// the plant leaves the state space is lost for the controller, not a branch the environment
+// cannot take. From 0, input 1 leaves the grid: once 1 was sent, a lost successor packet may
+// apply it at 0, so (y = 0, w1 = 1, w2 = 0) is losing, while (0, 0, 0) wins by sending 0.
+TEST(Information, ABranchThatLeavesTheStateSpaceIsLost) {
+  const Grid xg = test::box_grid({3}), ug = test::box_grid({2});
+  const std::vector<Transition> t = {{0, 0, 0}, {1, 0, 1}, {1, 1, 1}, {2, 0, 2}, {2, 1, 2}};
+  const auto layout = test::plant_layout(xg, ug);
+  const ExplicitSystem sys = ExplicitSystem::from_transitions(3, 2, t);
+  const PlantModel plant{
+      layout, sys.to_relation(layout, 0, 1, 0), Set::all(layout, {{0, Copy::current}}), {}, 1.0, nullptr, nullptr,
+      nullptr};
+  const NcsModel m =
+      expand(plant, "information", constant(1, 1), std::vector<std::uint64_t>{0}, {{"ca_losses", OptionValue{1}}});
+  const Game game(m);
+  const SynthesisResult r = solve_safety(game, game.valid());
+  auto state = [&](std::uint64_t y, std::uint64_t w1, std::uint64_t w2) {
+    return Set::point(m.layout, m.state_space(), std::vector<std::uint64_t>{y, w1, w2}).function();
+  };
+  EXPECT_NE(state(0, 0, 0) & r.winning, bddfalse);
+  EXPECT_EQ(state(0, 1, 0) & r.winning, bddfalse);
+  EXPECT_EQ(state(0, 0, 1) & r.winning, bddfalse);
+  EXPECT_NE(state(1, 1, 1) & r.winning, bddfalse);
+}
+
 // The model declares a controller that observes everything but the warm-up
 // phase, which follows from the step count.
 TEST(Information, TheControllerObservesItsWholeStateButThePhase) {
