@@ -49,8 +49,8 @@ struct Instance {
 void for_each_instance(std::uint64_t seed, const std::function<void(const Instance&, std::mt19937_64&)>& f) {
   std::mt19937_64 rng(seed);
   const std::vector<std::pair<std::string, DelayBounds>> rules = {
-      {"prolonged", constant(1, 1)}, {"prolonged", constant(2, 1)}, {"prolonged", constant(1, 2)},
-      {"prolonged", constant(2, 2)}, {"prolonged", constant(3, 2)}, {"time_varying", {1, 2, 1, 2}},
+      {"prolonged", constant(1, 1)},   {"prolonged", constant(2, 1)},  {"prolonged", constant(1, 2)},
+      {"prolonged", constant(2, 2)},   {"prolonged", constant(3, 2)},  {"time_varying", {1, 2, 1, 2}},
       {"information", constant(2, 1)}, {"information", constant(2, 2)}};
   for (const auto& [rule, d] : rules) {
     for (int variant = 0; variant < 3; ++variant) {
