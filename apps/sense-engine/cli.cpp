@@ -1,6 +1,7 @@
 #include "cli.hpp"
 #include "text.hpp"
 
+#include <sense/artifact_files.hpp>
 #include <sense/context.hpp>
 #include <sense/error.hpp>
 #include <sense/log.hpp>
@@ -211,6 +212,12 @@ int run(int argc, char** argv) {
 }
 
 }  // namespace
+
+std::optional<std::string> ncs_file_for(const po::variables_map& vm, const char* option,
+                                        const nlohmann::json& provenance, const std::string& controller_file) {
+  if (vm.count(option)) return vm[option].as<std::string>();
+  return recorded_file(provenance, "ncs_file", controller_file);
+}
 
 void print_summary(const Globals& globals, const nlohmann::json& summary, const std::function<std::string()>& text) {
   if (globals.json) {

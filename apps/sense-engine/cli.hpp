@@ -9,6 +9,7 @@
 #include <functional>
 
 #include <memory>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -44,6 +45,11 @@ class Command {
 // A command's summary on stdout: the JSON object with --json, else the text
 // (made only then) unless --quiet.
 void print_summary(const Globals& globals, const nlohmann::json& summary, const std::function<std::string()>& text);
+
+// The NCS model file of a controller: the one option `option` names, else the one the
+// controller's provenance records (relative to the controller file), else none.
+std::optional<std::string> ncs_file_for(const po::variables_map& vm, const char* option,
+                                        const nlohmann::json& provenance, const std::string& controller_file);
 
 // The loaded plugins of a kind with their option schemas, for --help.
 std::string plugin_options_help(PluginKind kind, const char* heading);

@@ -148,14 +148,12 @@ class CodegenCommand final : public Command {
     std::optional<NcsFile> nf;
     std::optional<Controller> on_model;
     if (backend->emits_remote_controller() && !vm.count("no-remote")) {
-      std::string mfile;
-      if (vm.count("model"))
-        mfile = vm["model"].as<std::string>();
-      else if (const auto r = recorded_file(cf.controller.provenance, "ncs_file", cfile))
-        mfile = *r;
-      else
+      const auto named = ncs_file_for(vm, "model", cf.controller.provenance, cfile);
+      if (!named) {
         throw Error(
             "the controller does not name its NCS model: give it (--model) for the remote controller, or --no-remote");
+      }
+      const std::string& mfile = *named;
       if (!std::filesystem::exists(mfile)) {
         throw Error(fmt::format(
             "the NCS model {} is missing: give it (--model) for the remote controller, or --no-remote", mfile));

@@ -98,10 +98,8 @@ Loaded load(const Archive& a, const std::string& file, const po::variables_map& 
   std::string model_file;
   if (is_controller) {
     controller = controller_from(a);
-    if (vm.count("model")) {
-      model_file = vm["model"].as<std::string>();
-    } else if (const auto r = recorded_file(controller->provenance, "ncs_file", file)) {
-      model_file = *r;
+    if (const auto named = ncs_file_for(vm, "model", controller->provenance, file)) {
+      model_file = *named;
     } else {
       throw Error("give the NCS model (--model): the controller does not name the file it was synthesized from",
                   ErrorCategory::usage);

@@ -172,13 +172,9 @@ std::string run_svg(const Controller& c, std::size_t ax, std::size_t ay, const s
 
 // The NCS model the controller's belief follows: --model, or the one the controller names.
 NcsFile model_for(const po::variables_map& vm, const ControllerFile& cf, const std::string& cfile) {
-  std::string mfile;
-  if (vm.count("model"))
-    mfile = vm["model"].as<std::string>();
-  else if (const auto r = recorded_file(cf.controller.provenance, "ncs_file", cfile))
-    mfile = *r;
-  else
-    throw Error("give the NCS model (--model): the controller does not name the file", ErrorCategory::usage);
+  const auto named = ncs_file_for(vm, "model", cf.controller.provenance, cfile);
+  if (!named) throw Error("give the NCS model (--model): the controller does not name the file", ErrorCategory::usage);
+  const std::string& mfile = *named;
   NcsFile nf = read_ncs(mfile);
   if (!nf.model.execution) {
     throw Error(

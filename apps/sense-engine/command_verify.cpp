@@ -56,15 +56,12 @@ class VerifyCommand final : public Command {
   int run(const po::variables_map& vm, const Globals& globals) override {
     const std::string cfile = vm["controller"].as<std::string>();
     ControllerFile cf = read_controller(cfile);
-    std::string nfile;
-    if (vm.count("ncs")) {
-      nfile = vm["ncs"].as<std::string>();
-    } else if (const auto r = recorded_file(cf.controller.provenance, "ncs_file", cfile)) {
-      nfile = *r;
-    } else {
+    const auto named = ncs_file_for(vm, "ncs", cf.controller.provenance, cfile);
+    if (!named) {
       throw Error("give the NCS model: the controller does not name the file it was synthesized from",
                   ErrorCategory::usage);
     }
+    const std::string& nfile = *named;
     const NcsFile nf = read_ncs(nfile);
     const Controller c = rebase(cf.controller, nf.model.layout);
     const VerificationReport r = verify_controller(c, nf.model);
