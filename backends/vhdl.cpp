@@ -4,6 +4,7 @@
 // for dynamic controllers a clocked wrapper with the mode register; and a
 // self-checking test bench for GHDL.
 #include "common/hdl.hpp"
+#include "common/hdl_remote.hpp"
 
 #include <sense/plugin/register.hpp>
 
@@ -220,18 +221,325 @@ std::string readme(const CodegenModel& m, const std::string& name, const std::st
   return r;
 }
 
+std::string range(const HdlRemote::Range& r) { return fmt::format("({} downto {})", r.first + r.bits - 1, r.first); }
+
+std::string bits_literal(std::uint64_t value, std::size_t bits) {
+  std::vector<bool> b(bits, false);
+  for (std::size_t j = 0; j < bits; ++j) b[j] = ((value >> j) & 1) != 0;
+  return "\"" + bit_string(b) + "\"";
+}
+
+// The tracking functions and the clocked remote controller (hdl_remote.hpp).
+std::string remote_entities(const HdlRemote& h, const std::string& name) {
+  const RemoteController& r = *h.r;
+  const std::size_t S = h.state_bits, A = h.action_bits, B = h.mode_bits, P = h.plant_bits, F = r.fresh_bits;
+  const std::size_t I = r.input_bits(), O = h.tracking_outputs(), T = remote_instant_bits;
+  const bool dynamic = h.m->dynamic();
+  std::string v = fmt::format(
+      "-- {0}_remote.vhd: the remote controller as a clocked VHDL-2008 entity (backend vhdl); do not edit.\n"
+      "-- Its belief is one state, kept in a register (README.md, \"The remote controller\").\n\n",
+      name);
+  v += fmt::format(
+      "-- For each fresh bit i, whether the model's step G lets it be 1 (y(2i)) or 0 (y(2i+1)) from the state and\n"
+      "-- the action (x({0} downto 0), x({1} downto {2})); G at y({3}) and C at y({4}) (x({6} downto {5}): the\n"
+      "-- fresh slots' next bits).\n",
+      S - 1, S + A - 1, S, 2 * F, 2 * F + 1, S + A, I - 1);
+  v += "library ieee;\nuse ieee.std_logic_1164.all;\n\n";
+  v += fmt::format(
+      "entity {0}_tracking is\n  port (\n    x : in  std_logic_vector({1} downto 0);\n"
+      "    y : out std_logic_vector({2} downto 0));\nend entity {0}_tracking;\n\n",
+      name, I - 1, O - 1);
+  const BooleanNetlist& net = r.tracking;
+  auto tref = [&](BooleanNetlist::Ref x) {
+    return BooleanNetlist::is_constant(x) ? ref(x) : fmt::format("t{}", BooleanNetlist::node_index(x));
+  };
+  v += fmt::format("architecture netlist of {}_tracking is\n", name);
+  for (std::size_t i = 0; i < net.nodes().size(); ++i) v += fmt::format("  signal t{} : std_logic;\n", i);
+  v += "begin\n";
+  for (std::size_t i = 0; i < net.nodes().size(); ++i) {
+    const BooleanNetlist::Node& n = net.nodes()[i];
+    v += fmt::format("  t{} <= {} when x({}) = '1' else {};\n", i, tref(n.high), n.input, tref(n.low));
+  }
+  for (std::size_t i = 0; i < F; ++i) {
+    v += fmt::format("  y({}) <= {};\n  y({}) <= {};\n", 2 * i, tref(r.can_be_one[i]), 2 * i + 1,
+                     tref(r.can_be_zero[i]));
+  }
+  v += fmt::format("  y({}) <= {};\n  y({}) <= {};\nend architecture netlist;\n\n", 2 * F, tref(r.tracking_step),
+                   2 * F + 1, tref(r.tracking_valid));
+  // The remote controller.
+  v += "library ieee;\nuse ieee.std_logic_1164.all;\nuse ieee.numeric_std.all;\n\n";
+  v += fmt::format(
+      "entity {0}_remote is\n"
+      "  port (\n"
+      "    clk          : in  std_logic;\n"
+      "    rst          : in  std_logic;  -- synchronous: instant 0, the initial state from x0 and u0\n"
+      "    x0           : in  std_logic_vector({1} downto 0);  -- the initial plant cell\n"
+      "    u0           : in  std_logic_vector({2} downto 0);  -- the initial input (encoded action)\n"
+      "    pkt_valid    : in  std_logic;  -- a measurement packet, stored at the rising edge unless sample\n"
+      "    pkt_taken_at : in  std_logic_vector({3} downto 0);  -- the instant it was taken at\n"
+      "    pkt_cell     : in  std_logic_vector({1} downto 0);\n"
+      "    sample       : in  std_logic;  -- one sampling instant: the entity steps at this rising edge\n"
+      "    action       : out std_logic_vector({2} downto 0);\n"
+      "    status       : out std_logic_vector(1 downto 0);  -- 0 act, 1 outside the domain, 2 contradiction, 3 ambiguous\n",
+      name, P - 1, A - 1, T - 1);
+  if (dynamic) v += fmt::format("    mode         : out std_logic_vector({} downto 0);\n", B - 1);
+  v += fmt::format(
+      "    instant      : out std_logic_vector({} downto 0));  -- of the next sample\nend entity {}_remote;\n\n", T - 1,
+      name);
+  v += fmt::format("architecture rtl of {}_remote is\n", name);
+  v += fmt::format(
+      "  type actions_t is array (0 to {0}) of std_logic_vector({1} downto 0);\n"
+      "  type cells_t is array (0 to {2}) of std_logic_vector({3} downto 0);\n"
+      "  type instants_t is array (0 to {2}) of unsigned({4} downto 0);\n"
+      "  signal s, init, advanced, c : std_logic_vector({5} downto 0);\n"
+      "  signal hist : actions_t;  -- hist(j): the action sent j+1 instants ago\n"
+      "  signal lost : std_logic := '0';\n"
+      "  signal buf_cell : cells_t;  -- measurements by instant mod {6}\n"
+      "  signal buf_at : instants_t;\n"
+      "  signal buf_ok : std_logic_vector({2} downto 0) := (others => '0');\n"
+      "  signal k : unsigned({4} downto 0) := (others => '0');\n"
+      "  signal last, act, action_r : std_logic_vector({1} downto 0);\n"
+      "  signal status_r, answer : std_logic_vector(1 downto 0);\n"
+      "  signal first, ambiguous, consistent, valid : std_logic;\n"
+      "  signal x_deduce, x_step, x_check : std_logic_vector({7} downto 0);\n"
+      "  signal deduced, at_step, at_state : std_logic_vector({8} downto 0);\n"
+      "  signal can_be_one, can_be_zero, fresh_next : std_logic_vector({9} downto 0);\n"
+      "  constant no_fresh : std_logic_vector({9} downto 0) := (others => '0');\n"
+      "  constant no_input : std_logic_vector({10} downto 0) := (others => '0');\n",
+      h.sent_depth - 1, A - 1, h.buffer - 1, P - 1, T - 1, S - 1, h.buffer, I - 1, O - 1, F - 1, F + A - 1);
+  if (dynamic) {
+    v += fmt::format(
+        "  signal mode_r, next_mode : std_logic_vector({} downto 0) := (others => '0');\n  signal advance : std_logic;\n",
+        B - 1);
+  }
+  for (std::size_t o = 0; o < r.observations.size(); ++o) {
+    if (r.observations[o].kind != Observation::Kind::measurement) continue;
+    v += fmt::format(
+        "  signal t{0} : unsigned({1} downto 0) := (others => '0');\n  signal before{0}, present{0} : std_logic;\n"
+        "  signal value{0} : std_logic_vector({2} downto 0);\n",
+        o, T - 1, P - 1);
+  }
+  v += "begin\n  last <= hist(0);\n  first <= '1' when k = 0 else '0';\n";
+  for (std::size_t i = 0; i < r.slots.size(); ++i) {
+    const RemoteInitial& init = r.initial[i];
+    const std::string value = init.kind == InitialValue::Kind::plant_state ? "x0"
+        : init.kind == InitialValue::Kind::initial_input                   ? "u0"
+                                                         : bits_literal(initial_code(h, i), h.slots[i].bits);
+    v += fmt::format("  init{} <= {};  -- {}\n", range(h.slots[i]), value, r.slots[i].name);
+  }
+  const std::string index_bits = fmt::format("({} downto 0)", h.buffer_bits - 1);
+  for (std::size_t o = 0; o < r.observations.size(); ++o) {
+    const RemoteObservation& ob = r.observations[o];
+    if (ob.kind != Observation::Kind::measurement) continue;
+    v += fmt::format(
+        "  -- observation {0}: the measurement of age {1} (instants), in slot {2}\n"
+        "  t{0} <= k - {1};\n"
+        "  before{0} <= '1' when k < {1} else '0';\n"
+        "  present{0} <= '1' when before{0} = '0' and buf_ok(to_integer(t{0}{3})) = '1' and "
+        "buf_at(to_integer(t{0}{3})) = t{0} else '0';\n"
+        "  value{0} <= buf_cell(to_integer(t{0}{3}));\n",
+        o, ob.age, r.slots[ob.slot].name, index_bits);
+  }
+  v += fmt::format(
+      "  x_deduce <= no_fresh & last & s;\n  deduce : entity work.{}_tracking port map (x => x_deduce, y => deduced);\n",
+      name);
+  for (std::size_t i = 0; i < F; ++i)
+    v += fmt::format("  can_be_one({0}) <= deduced({1});\n  can_be_zero({0}) <= deduced({2});\n", i, 2 * i, 2 * i + 1);
+  std::vector<std::string> ambiguous;
+  const std::vector<SlotSource> sources = slot_sources(h);
+  for (std::size_t i = 0; i < r.slots.size(); ++i) {
+    const SlotSource& src = sources[i];
+    const std::string at = range(h.slots[i]);
+    switch (src.kind) {
+      case SlotSource::Kind::keep: v += fmt::format("  advanced{0} <= s{0};\n", at); break;
+      case SlotSource::Kind::slot: v += fmt::format("  advanced{} <= s{};\n", at, range(h.slots[src.slot])); break;
+      case SlotSource::Kind::action: v += fmt::format("  advanced{} <= last;\n", at); break;
+      case SlotSource::Kind::fresh: {
+        const HdlRemote::Range fr{*h.fresh_first[i], h.slots[i].bits};
+        std::string value, any = "false";
+        for (const std::size_t o : src.measured_by) {
+          value += fmt::format("value{0} when present{0} = '1' else ", o);
+          any += fmt::format(" or present{} = '1'", o);
+        }
+        v += fmt::format("  advanced{} <= {}can_be_one{};\n", at, value, range(fr));
+        ambiguous.push_back(
+            fmt::format("(not ({}) and unsigned(can_be_one{} and can_be_zero{}) /= 0)", any, range(fr), range(fr)));
+        v += fmt::format("  fresh_next{} <= c{};\n", range(fr), at);
+        break;
+      }
+    }
+  }
+  v += "  c <= s when first = '1' else advanced;  -- the candidate state\n";
+  v += "  ambiguous <= '1' when first = '0' and (" + (ambiguous.empty() ? std::string("false") : ambiguous.front());
+  for (std::size_t i = 1; i < ambiguous.size(); ++i) v += "\n    or " + ambiguous[i];
+  v += ") else '0';\n";
+  v += fmt::format(
+      "  x_step <= fresh_next & last & s;\n  x_check <= no_input & c;\n"
+      "  stepping : entity work.{0}_tracking port map (x => x_step, y => at_step);\n"
+      "  checking : entity work.{0}_tracking port map (x => x_check, y => at_state);\n",
+      name);
+  std::string observed = "true";
+  for (std::size_t o = 0; o < r.observations.size(); ++o) {
+    const RemoteObservation& ob = r.observations[o];
+    const std::string at = range(h.slots[ob.slot]);
+    if (ob.kind == Observation::Kind::sent_action) {
+      observed += fmt::format("\n    and c{} = hist({})", at, ob.age - 1);
+    } else if (ob.flag) {
+      const std::size_t f = h.slots[*ob.flag].first;
+      observed += fmt::format(
+          "\n    and ((before{0} = '1' and c({1}) = '1') or (before{0} = '0' and (present{0} = '0' or (c{2} = value{0} "
+          "and c({1}) = '0'))))",
+          o, f, at);
+    } else {
+      observed += fmt::format("\n    and (present{0} = '0' or c{1} = value{0})", o, at);
+    }
+  }
+  v += fmt::format(
+      "  consistent <= '1' when (first = '1' or at_step({0}) = '1') and ({1}at_state({2}) = '1')\n    and {3} else '0';\n",
+      2 * F, r.closed ? "first = '0' or " : "", 2 * F + 1, observed);
+  if (dynamic) {
+    v += fmt::format(
+        "  switching : entity work.{0} port map (state => c, mode => mode_r, action => open, valid => open, advance => advance);\n"
+        "  next_mode <= mode_r when advance /= '1' else\n"
+        "               (others => '0') when unsigned(mode_r) = {1} else\n"
+        "               std_logic_vector(unsigned(mode_r) + 1);\n"
+        "  acting : entity work.{0} port map (state => c, mode => next_mode, action => act, valid => valid, advance => open);\n",
+        name, h.modes() - 1);
+  } else {
+    v += fmt::format("  acting : entity work.{} port map (state => c, action => act, valid => valid);\n", name);
+  }
+  v += "  answer <= \"10\" when lost = '1' else \"11\" when ambiguous = '1' else \"10\" when consistent = '0' else\n"
+       "            \"01\" when valid = '0' else \"00\";\n";
+  v += fmt::format(
+      "  registers : process (clk)\n"
+      "  begin\n"
+      "    if rising_edge(clk) then\n"
+      "      if rst = '1' then\n"
+      "        s <= init;\n"
+      "        hist <= (others => u0);\n"
+      "        buf_ok <= (others => '0');\n"
+      "        lost <= '0';\n"
+      "        k <= (others => '0');\n"
+      "        status_r <= \"00\";\n"
+      "        action_r <= (others => '0');\n"
+      "{0}"
+      "      elsif sample = '1' then\n"
+      "        status_r <= answer;\n"
+      "        action_r <= act;\n"
+      "        k <= k + 1;\n"
+      "        if answer = \"00\" then\n"
+      "          s <= c;\n"
+      "{1}"
+      "          for j in {2} downto 1 loop\n"
+      "            hist(j) <= hist(j - 1);\n"
+      "          end loop;\n"
+      "          hist(0) <= act;\n"
+      "        else\n"
+      "          lost <= '1';\n"
+      "        end if;\n"
+      "      elsif pkt_valid = '1' and unsigned(pkt_taken_at) <= k and k - unsigned(pkt_taken_at) < {3} then\n"
+      "        buf_cell(to_integer(unsigned(pkt_taken_at{4}))) <= pkt_cell;\n"
+      "        buf_at(to_integer(unsigned(pkt_taken_at{4}))) <= unsigned(pkt_taken_at);\n"
+      "        buf_ok(to_integer(unsigned(pkt_taken_at{4}))) <= '1';\n"
+      "      end if;\n"
+      "    end if;\n"
+      "  end process registers;\n"
+      "  action <= action_r;\n  status <= status_r;\n  instant <= std_logic_vector(k);\n{5}"
+      "end architecture rtl;\n",
+      dynamic ? "        mode_r <= (others => '0');\n" : "", dynamic ? "          mode_r <= next_mode;\n" : "",
+      h.sent_depth - 1, h.buffer, index_bits, dynamic ? "  mode <= mode_r;\n" : "");
+  return v;
+}
+
+std::string remote_bench(const HdlRemote& h, const std::string& name, const RemoteTrace& t) {
+  const std::size_t A = h.action_bits, B = h.mode_bits, P = h.plant_bits, W = t.width, T = remote_instant_bits;
+  const bool dynamic = h.m->dynamic();
+  std::string v = fmt::format(
+      "-- tb_{0}_remote.vhd: replays {0}_remote_trace.txt ({1} cycles, {2} samples) and compares every answer.\n"
+      "library ieee;\nuse ieee.std_logic_1164.all;\nuse std.textio.all;\n\n"
+      "entity tb_{0}_remote is\nend entity tb_{0}_remote;\n\narchitecture bench of tb_{0}_remote is\n"
+      "  signal clk, rst, pkt_valid, sample : std_logic := '0';\n"
+      "  signal x0, pkt_cell : std_logic_vector({3} downto 0);\n"
+      "  signal u0, action : std_logic_vector({4} downto 0);\n"
+      "  signal pkt_taken_at, instant : std_logic_vector({5} downto 0);\n"
+      "  signal status : std_logic_vector(1 downto 0);\n",
+      name, t.cycles, t.samples, P - 1, A - 1, T - 1);
+  if (dynamic) v += fmt::format("  signal mode : std_logic_vector({} downto 0);\n", B - 1);
+  v += fmt::format(
+      "begin\n"
+      "  dut : entity work.{0}_remote port map (clk => clk, rst => rst, x0 => x0, u0 => u0, pkt_valid => pkt_valid,\n"
+      "    pkt_taken_at => pkt_taken_at, pkt_cell => pkt_cell, sample => sample, action => action, status => status{1},\n"
+      "    instant => instant);\n",
+      name, dynamic ? ", mode => mode" : "");
+  v += fmt::format(
+      "  replay : process\n"
+      "    file trace : text open read_mode is \"{0}_remote_trace.txt\";\n"
+      "    variable l : line;\n"
+      "    variable v : std_logic_vector({1} downto 0);\n"
+      "    variable errors, samples, cycle : natural := 0;\n"
+      "  begin\n"
+      "    while not endfile(trace) loop\n"
+      "      readline(trace, l);\n"
+      "      read(l, v);\n"
+      "      rst <= '0';\n      pkt_valid <= '0';\n      sample <= '0';\n"
+      "      if v({2} downto {3}) = \"10\" then\n        rst <= '1';\n"
+      "      elsif v({2} downto {3}) = \"01\" then\n        pkt_valid <= '1';\n"
+      "      else\n        sample <= '1';\n      end if;\n"
+      "      x0 <= v({4} downto 0);\n      u0 <= v({5} downto {6});\n"
+      "      pkt_cell <= v({4} downto 0);\n      pkt_taken_at <= v({7} downto {6});\n"
+      "      wait for 1 ns;\n      clk <= '1';\n      wait for 1 ns;\n      clk <= '0';\n"
+      "      if v({2} downto {3}) = \"00\" then\n"
+      "        samples := samples + 1;\n"
+      "        if status /= v(1 downto 0) or (v(1 downto 0) = \"00\" and action /= v({8} downto 2)){9} then\n"
+      "          errors := errors + 1;\n"
+      "          if errors <= 10 then\n"
+      "            report \"MISMATCH at cycle \" & integer'image(cycle) severity error;\n"
+      "          end if;\n"
+      "        end if;\n"
+      "      end if;\n"
+      "      cycle := cycle + 1;\n"
+      "    end loop;\n"
+      "    if errors = 0 then\n"
+      "      report \"PASS: \" & integer'image(samples) & \" samples of the remote controller\";\n"
+      "    else\n"
+      "      report \"FAIL: \" & integer'image(errors) & \" of \" & integer'image(samples) & \" samples differ\" severity failure;\n"
+      "    end if;\n"
+      "    wait;\n"
+      "  end process replay;\nend architecture bench;\n",
+      name, W - 1, W - 1, W - 2, P - 1, P + A - 1, P, P + T - 1, A + 1,
+      dynamic ? fmt::format(" or mode /= v({} downto {})", A + B + 1, A + 2) : "");
+  return v;
+}
+
 class VhdlBackend final : public Backend {
  public:
   std::string describe() const override {
     return "VHDL-2008 combinational entity (+ clocked mode wrapper) and a self-checking test bench";
   }
+  bool emits_remote_controller() const override { return true; }
+  RemoteTracking remote_tracking() const override { return RemoteTracking::one_state; }
   std::vector<GeneratedFile> generate(const BackendRequest& q, const Options&) const override {
     const HdlTestData d = hdl_test_data(q);
     std::vector<GeneratedFile> out{{q.name + ".vhd", entity(q.model, q.name, q.source)},
                                    {"tb_" + q.name + ".vhd", bench(q.model, q.name, d)},
                                    {q.name + "_vectors.txt", d.vectors}};
     if (q.model.dynamic()) out.push_back({q.name + "_sequence.txt", d.sequence});
-    out.push_back({"README.md", readme(q.model, q.name, q.source, d)});
+    std::string remote_section;
+    if (const auto h = hdl_remote_for(q)) {
+      const RemoteTrace t = remote_trace(*h, q.seed, 100);
+      out.push_back({q.name + "_remote.vhd", remote_entities(*h, q.name)});
+      if (t.samples > 0) {
+        out.push_back({"tb_" + q.name + "_remote.vhd", remote_bench(*h, q.name, t)});
+        out.push_back({q.name + "_remote_trace.txt", t.lines});
+      } else {
+        q.report("no test bench for the remote controller: no initial state in the domain was found");
+      }
+      remote_section = hdl_remote_readme(*h, q.name, "vhd", t) +
+          fmt::format("```\nghdl -a --std=08 {0}.vhd {0}_remote.vhd tb_{0}_remote.vhd\nghdl -e --std=08 tb_{0}_remote\n"
+                      "ghdl -r --std=08 tb_{0}_remote\n```\n\n",
+                      q.name);
+    }
+    out.push_back({"README.md", readme(q.model, q.name, q.source, d) + remote_section});
     return out;
   }
 };

@@ -171,7 +171,9 @@ class CodegenCommand final : public Command {
     const Controller& controller = on_model ? *on_model : cf.controller;
     const CodegenModel model = make_codegen_model(controller, policy, vm["seed"].as<std::uint64_t>());
     std::optional<RemoteController> remote;
-    if (on_model) remote = make_remote_controller(*on_model, nf->model, policy, vm["seed"].as<std::uint64_t>());
+    if (on_model)
+      remote = make_remote_controller(*on_model, nf->model, policy, vm["seed"].as<std::uint64_t>(),
+                                      backend->remote_tracking());
     const double model_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 
     std::vector<std::string> reports;

@@ -1,4 +1,5 @@
 #include <sense/error.hpp>
+#include <sense/observability.hpp>
 #include <sense/remote_controller.hpp>
 
 #include "detail/netlist_builder.hpp"
@@ -47,10 +48,59 @@ std::vector<std::uint64_t> action_order(const Grid& grid, DeterminizationPolicy 
   return order;
 }
 
+// Why the belief of `model` can hold more than one state, or nothing.
+std::optional<std::string> why_not_one_state(const NcsModel& model) {
+  const Layout& l = *model.layout;
+  for (const SlotDeclaration& d : model.slots) {
+    if (d.initial.kind == InitialValue::Kind::any) {
+      return fmt::format("slot {} starts at any value (give the problem an initial input?)", l.slot(d.slot).name);
+    }
+  }
+  const std::vector<std::size_t> hidden = hidden_branching_slots(model);
+  if (!hidden.empty()) {
+    return fmt::format("under rule '{}' a step branches along slot {}, which the controller does not observe",
+                       model.rule, l.slot(hidden.front()).name);
+  }
+  for (const Observation& o : model.execution->observations) {
+    if (o.kind == Observation::Kind::measurement_age || o.kind == Observation::Kind::applied_action ||
+        model.execution->measurement == ExecutionSemantics::MeasurementUse::freshest) {
+      return fmt::format("rule '{}' observes the freshest measurement or acknowledgements", model.rule);
+    }
+  }
+  return std::nullopt;
+}
+
+// The one-state tracking functions (RemoteController::tracking).
+void build_tracking(RemoteController& r, const NcsModel& model,
+                    const std::unordered_map<int, std::uint32_t>& input_of) {
+  const Layout& l = *model.layout;
+  r.tracking = BooleanNetlist(r.input_bits());
+  detail::NetlistBuilder builder(r.tracking, input_of);
+  Space fresh_next;
+  std::vector<int> fresh_vars;
+  for (std::size_t f : model.fresh) {
+    fresh_next.push_back({f, Copy::next});
+    for (const Domain& d : l.slot(f).domains) fresh_vars.insert(fresh_vars.end(), d.next.begin(), d.next.end());
+  }
+  const bdd cube = l.cube(fresh_next);
+  for (std::size_t i = 0; i < fresh_vars.size(); ++i) {
+    const bdd one = bdd_exist(model.step & bdd_ithvar(fresh_vars[i]), cube);
+    const bdd zero = bdd_exist(model.step & bdd_nithvar(fresh_vars[i]), cube);
+    r.can_be_one.push_back(builder.convert(one));
+    r.can_be_zero.push_back(builder.convert(zero));
+    r.tracking.add_output(fmt::format("can_be_one{}", i), r.can_be_one.back());
+    r.tracking.add_output(fmt::format("can_be_zero{}", i), r.can_be_zero.back());
+  }
+  r.tracking_step = builder.convert(model.step);
+  r.tracking_valid = builder.convert(model.valid());
+  r.tracking.add_output("step", r.tracking_step);
+  r.tracking.add_output("valid", r.tracking_valid);
+}
+
 }  // namespace
 
 RemoteController make_remote_controller(const Controller& c, const NcsModel& model, DeterminizationPolicy policy,
-                                        std::uint64_t seed) {
+                                        std::uint64_t seed, RemoteTracking tracking) {
   if (!model.execution) {
     throw Error(fmt::format("rule '{}' declares no execution semantics: there is no remote controller to generate",
                             model.rule));
@@ -140,6 +190,10 @@ RemoteController make_remote_controller(const Controller& c, const NcsModel& mod
   r.netlist.add_output("step", r.step);
   r.netlist.add_output("valid", r.valid);
   r.action_order = action_order(input.grid, policy, seed);
+  if (tracking == RemoteTracking::one_state) {
+    r.not_one_state = why_not_one_state(model);
+    if (!r.not_one_state) build_tracking(r, model, input_of);
+  }
   return r;
 }
 

@@ -58,7 +58,8 @@ const fs::path& robot_expected() {
 
 // A small random problem on the robot plant: a 6x6..9x9 arena, random
 // obstacles, targets and delays, one of three specifications.
-std::string random_problem(std::mt19937_64& rng, int variant) {
+std::string random_problem(std::mt19937_64& rng, int variant, const std::string& rule = "prolonged",
+                           bool initial_input = false) {
   std::uniform_int_distribution<int> size(6, 9), delay(1, 2);
   const int nx = size(rng), ny = size(rng);
   std::uniform_int_distribution<int> px(0, nx - 2), py(0, ny - 2);
@@ -66,7 +67,8 @@ std::string random_problem(std::mt19937_64& rng, int variant) {
   const std::string spec = specs[variant % 3];
   std::ostringstream t;
   t << "name = \"small\"\ntau = 1\nnint = 1\ndelays = [" << delay(rng) << ", " << delay(rng) << "]\n"
-    << "rule = { name = \"prolonged\" }\n";
+    << "rule = { name = \"" << rule << "\" }\n";
+  if (initial_input) t << "initial = { input = [0, 0] }\n";
   if (spec == "safety") {
     t << "spec = { name = \"safety\", safe = \"S\" }\n";
   } else if (spec == "reach") {
@@ -359,6 +361,69 @@ TEST_F(Codegen, RandomSmallControllersAgreeOnEveryState) {
     ++controllers;
   }
   EXPECT_GE(controllers, 3) << "too few random problems had a controller";
+}
+
+// The clocked remote controller (<name>_remote.v/.vhd) of small random problems under rules
+// information and prolonged (deterministic plant: the belief is one state), Verilog and VHDL in
+// turn: its test bench replays runs of the model (packets in any order, stale and future ones,
+// lost ones, one the model cannot explain) and compares every answer with the reference.
+TEST_F(Codegen, HdlRemoteControllersReplayRunsOfTheModel) {
+  const bool verilog = have("iverilog") && have("vvp"), vhdl = have("ghdl");
+  if (!verilog && !vhdl) {
+    GTEST_SKIP() << "neither Icarus Verilog nor GHDL is installed";
+  }
+  std::mt19937_64 rng(77);
+  int simulated = 0, contradictions = 0;
+  for (int i = 0; i < 6; ++i) {
+    const std::string rule = i % 2 == 0 ? "information" : "prolonged";
+    const std::string problem = random_problem(rng, i + 1, rule, true);
+    SCOPED_TRACE(problem);
+    std::ofstream(dir / "small.toml") << problem;
+    fs::remove_all(dir / "small");
+    if (run("-q run small.toml -o small").code != 0) continue;  // no winning state: not this test's concern
+    const bool use_verilog = verilog && (i % 4 < 2 || !vhdl);
+    const std::string backend = use_verilog ? "verilog" : "vhdl";
+    fs::remove_all(dir / "r");
+    const Result r = run("codegen small/controller.sense --backend " + backend + " --name ctrl -o r --force --json");
+    if (r.err.find("domain is empty") != std::string::npos) continue;
+    ASSERT_EQ(r.code, 0) << r.err;
+    ASSERT_TRUE(fs::exists(dir / "r" / (use_verilog ? "ctrl_remote.v" : "ctrl_remote.vhd"))) << r.out;
+    if (!fs::exists(dir / "r" / "ctrl_remote_trace.txt")) continue;  // no initial state acts
+    const Result sim = use_verilog
+        ? shell(dir / "r", "iverilog -g2005 -o tbr ctrl.v ctrl_remote.v tb_ctrl_remote.v && vvp -n tbr")
+        : shell(dir / "r",
+                "ghdl -a --std=08 ctrl.vhd ctrl_remote.vhd tb_ctrl_remote.vhd && ghdl -e "
+                "--std=08 tb_ctrl_remote && ghdl -r --std=08 tb_ctrl_remote");
+    ASSERT_EQ(sim.code, 0) << sim.out;
+    EXPECT_EQ(sim.out.find("MISMATCH"), std::string::npos) << sim.out;
+    EXPECT_NE(sim.out.find("PASS: 700 samples of the remote controller"), std::string::npos) << sim.out;
+    EXPECT_NE(read(dir / "r" / "README.md").find("clocked entity `ctrl_remote`"), std::string::npos);
+    // Sample lines (kind 00) expecting status 2 (contradiction).
+    std::istringstream trace(read(dir / "r" / "ctrl_remote_trace.txt"));
+    for (std::string line; std::getline(trace, line);) {
+      if (line.rfind("00", 0) == 0 && line.size() > 2 && line.substr(line.size() - 2) == "10") {
+        ++contradictions;
+        break;
+      }
+    }
+    ++simulated;
+  }
+  EXPECT_GE(simulated, 3) << "too few random problems had a remote controller to simulate";
+  EXPECT_GE(contradictions, 1) << "no trace exercised a contradiction";
+}
+
+// A model whose belief can hold several states gets no clocked remote controller, and says why.
+TEST_F(Codegen, HdlRemoteControllerIsRefusedWhereTheBeliefBranches) {
+  ASSERT_EQ(run("-q abstract '" SENSE_EXAMPLES_DIR "/robot16.toml' -o plant.sense").code, 0);
+  ASSERT_EQ(run("-q expand plant.sense --rule time_varying --sc 1:2 --ca 1:2 --initial-input 0,0 -o tv.sense").code, 0);
+  ASSERT_EQ(run("-q synthesize tv.sense --spec reach --target T1 -o tvc.sense").code, 0);
+  const Result r = run("codegen tvc.sense --backend verilog --name ctrl -o r");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("no clocked remote controller: under rule 'time_varying' a step branches along slot dsc1"),
+            std::string::npos)
+      << r.out;
+  EXPECT_FALSE(fs::exists(dir / "r" / "ctrl_remote.v"));
+  EXPECT_TRUE(fs::exists(dir / "r" / "ctrl.v"));
 }
 
 TEST_F(Codegen, RobotInterfacesMatchGoldenFiles) {

@@ -17,6 +17,7 @@ add_executable(sense_unit_tests
   synthesis_test.cpp
   explicit_oracle.hpp
   information_test.cpp
+  remote_tracking_test.cpp
   random_plants.hpp
   simulation_test.cpp
 )

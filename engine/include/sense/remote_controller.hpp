@@ -39,6 +39,12 @@ struct RemoteObservation {
   std::optional<std::size_t> flag;  // measurement: the slot's packet flag
 };
 
+// How a generated remote controller tracks the NCS states consistent with what it saw.
+enum class RemoteTracking {
+  belief_set,  // a set of states, enumerated each step (c, cpp)
+  one_state,  // one state, each hidden bit deduced from the last (the HDL entities)
+};
+
 struct RemoteInitial {
   InitialValue::Kind kind = InitialValue::Kind::any;
   std::vector<std::uint64_t> code;
@@ -80,14 +86,28 @@ class SENSE_API RemoteController {
   std::vector<std::uint64_t> action_order;  // flat action indices, in the order the policy prefers them
   int oldest_action = 1;  // the oldest sent action an observation reads (steps)
 
+  // One-state tracking (RemoteTracking::one_state). A model whose belief is always one state
+  // (no hidden slot along which a step branches, every initial value fixed) has, for each
+  // fresh bit i, "can be 1" = ∃ fresh'. G ∧ f'_i and "can be 0" = ∃ fresh'. G ∧ ¬f'_i,
+  // functions of the state and the action: where exactly one holds, the bit is known without
+  // a measurement. `tracking` holds them and G and C over the same inputs as `netlist` (its
+  // own table, so the belief-set runtimes do not carry them). Otherwise why not.
+  std::optional<std::string> not_one_state;
+  BooleanNetlist tracking;
+  std::vector<BooleanNetlist::Ref> can_be_one, can_be_zero;  // per fresh bit
+  BooleanNetlist::Ref tracking_step = BooleanNetlist::zero, tracking_valid = BooleanNetlist::one;
+
   std::size_t input_bits() const noexcept { return state_bits + action_bits + fresh_bits; }
 };
 
 // The remote controller of `controller` (on the model's layout: see rebase)
 // for `model`; the policy orders the actions among which it picks the first
-// that every consistent state admits (random: a seeded fixed order). Throws
-// sense::Error when the model declares no execution semantics.
+// that every consistent state admits (random: a seeded fixed order). With
+// RemoteTracking::one_state it also decides whether the belief is always one
+// state and, if so, builds `tracking`. Throws sense::Error when the model
+// declares no execution semantics.
 SENSE_API RemoteController make_remote_controller(const Controller& controller, const NcsModel& model,
-                                                  DeterminizationPolicy policy, std::uint64_t seed);
+                                                  DeterminizationPolicy policy, std::uint64_t seed,
+                                                  RemoteTracking tracking = RemoteTracking::belief_set);
 
 }  // namespace sense

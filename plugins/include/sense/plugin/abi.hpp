@@ -9,7 +9,7 @@
 // and flags as the host: interfaces pass std::string, std::vector and bdd.
 #include <cstdint>
 
-#define SENSE_PLUGIN_ABI_VERSION 2
+#define SENSE_PLUGIN_ABI_VERSION 3
 
 extern "C" {
 struct sense_plugin_info {

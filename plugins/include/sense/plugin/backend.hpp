@@ -42,6 +42,9 @@ class SENSE_API Backend : public Plugin {
   virtual std::string describe() const = 0;
   // Whether generate() writes the remote controller when the request has one.
   virtual bool emits_remote_controller() const { return false; }
+  // How its remote controller tracks the model's states (one_state: the host adds the
+  // deduction functions, RemoteController::tracking).
+  virtual RemoteTracking remote_tracking() const { return RemoteTracking::belief_set; }
   // Throws sense::Error for controllers or options it cannot serve.
   virtual std::vector<GeneratedFile> generate(const BackendRequest& request, const Options& options) const = 0;
 };
