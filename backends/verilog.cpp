@@ -431,7 +431,8 @@ class VerilogBackend final : public Backend {
       remote_section =
           hdl_remote_readme(*h, q.name, "v", t) +
           fmt::format(
-              "```\niverilog -g2005 -o tb_{0}_remote {0}.v {0}_remote.v tb_{0}_remote.v\nvvp tb_{0}_remote\n```\n\n",
+              "```\niverilog -g2005 -o tb_{0}_remote {0}.v {0}_remote.v tb_{0}_remote.v\nvvp tb_{0}_remote\nyosys -q -p "
+              "'read_verilog {0}.v {0}_remote.v; synth -top {0}_remote; stat'\n```\n\n",
               q.name);
     }
     out.push_back({"README.md", readme(q.model, q.name, q.source, d) + remote_section});
