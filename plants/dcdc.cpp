@@ -11,6 +11,7 @@ namespace {
 class DcDc final : public sense::OdePlant<2, 1, DcDc> {
  public:
   static constexpr sense::Growth growth = sense::Growth::closed;
+  static constexpr bool bounds_disturbance = true;  // dr = M_u r + w̄
 
   std::vector<sense::OptionSpec> options() const override {
     return {{"r0", sense::OptionType::number, 1.0, "load resistance", false},
@@ -37,14 +38,9 @@ class DcDc final : public sense::OdePlant<2, 1, DcDc> {
     const Matrix& a = u[0] == 1 ? a1_ : a2_;
     return State(a(0, 0) * x[0] + a(0, 1) * x[1] + b_, a(1, 0) * x[0] + a(1, 1) * x[1]);
   }
-  State radius(const State& r, const Input& u) const {
-    const Matrix& m = u[0] == 1 ? m1_ : m2_;
-    return integrate(
-        [&](const State& s) { return State(m(0, 0) * s[0] + m(0, 1) * s[1], m(1, 0) * s[0] + m(1, 1) * s[1]); }, r,
-        settings().tau, settings().nint);
-  }
+  State radius(const State& r, const Input& u) const { return linear_radius(u[0] == 1 ? m1_ : m2_, r); }
   std::string describe() const override {
-    return "boost DC-DC converter: dx = A_u x + b, u in {1, 2}; growth bound dr = M_u r";
+    return "boost DC-DC converter: dx = A_u x + b, u in {1, 2}; growth bound dr = M_u r (+ w̄ with a disturbance)";
   }
 
  private:

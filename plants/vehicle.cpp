@@ -10,6 +10,9 @@ namespace {
 class Vehicle final : public sense::OdePlant<3, 2, Vehicle> {
  public:
   static constexpr sense::Growth growth = sense::Growth::closed;
+  // The closed form is the flow of dr = L r with L = [[0, 0, c], [0, 0, c], [0, 0, 0]]; with a
+  // disturbance bound w̄ that flow adds w̄ tau, and c w̄2 tau^2 / 2 to the first two axes.
+  static constexpr bool bounds_disturbance = true;
   State f(const State& x, const Input& u) const {
     const double alpha = std::atan(std::tan(u[1]) / 2.0);
     return State(u[0] * std::cos(alpha + x[2]) / std::cos(alpha), u[0] * std::sin(alpha + x[2]) / std::cos(alpha),
@@ -18,7 +21,11 @@ class Vehicle final : public sense::OdePlant<3, 2, Vehicle> {
   State radius(const State& r, const Input& u) const {
     const double c = std::fabs(u[0] * std::sqrt(std::tan(u[1]) * std::tan(u[1]) / 4.0 + 1));
     const double tau = settings().tau;
-    return State(r[0] + c * r[2] * tau, r[1] + c * r[2] * tau, r[2]);
+    const State& w = disturbance_bound();
+    if (w.isZero()) return State(r[0] + c * r[2] * tau, r[1] + c * r[2] * tau, r[2]);
+    const double spread = c * w[2] * tau * tau / 2;
+    return State(r[0] + c * r[2] * tau + w[0] * tau + spread, r[1] + c * r[2] * tau + w[1] * tau + spread,
+                 r[2] + w[2] * tau);
   }
   std::string describe() const override {
     return "kinematic bicycle: dx = u0 cos(a + x2)/cos a, dy = u0 sin(a + x2)/cos a, dtheta = u0 tan u1, "

@@ -312,6 +312,35 @@ SimulationOptions run_options(const po::variables_map& vm, const Controller& c, 
   return o;
 }
 
+// The disturbance the runs draw: --disturbance (default: uniform when the problem bounds one) within
+// --disturbance-bound (default: the problem's [disturbance] w).
+void set_disturbance(const po::variables_map& vm, const Problem& problem, SimulationOptions& o) {
+  std::vector<double> bound = problem.sampling.disturbance;
+  if (vm.count("disturbance-bound")) {
+    bound = parse_numbers(vm["disturbance-bound"].as<std::string>(), "--disturbance-bound");
+    if (bound.size() != problem.states.dimension())
+      throw Error(fmt::format("--disturbance-bound: expected {} values (one per state axis), got {}",
+                              problem.states.dimension(), bound.size()),
+                  ErrorCategory::usage);
+    for (double w : bound) {
+      if (!std::isfinite(w) || w < 0) throw Error("--disturbance-bound: expected bounds >= 0", ErrorCategory::usage);
+    }
+  }
+  const bool bounded = std::any_of(bound.begin(), bound.end(), [](double w) { return w > 0; });
+  const std::string mode = vm.count("disturbance") ? vm["disturbance"].as<std::string>() : bounded ? "uniform" : "none";
+  if (mode == "none") return;
+  if (mode != "uniform" && mode != "extreme")
+    throw Error(fmt::format("--disturbance {}: expected none, uniform or extreme", mode), ErrorCategory::usage);
+  if (!bounded) {
+    throw Error(fmt::format("--disturbance {}: the problem bounds no disturbance ([disturbance] w = [...]); give "
+                            "--disturbance-bound",
+                            mode),
+                ErrorCategory::usage);
+  }
+  o.disturbance = mode == "uniform" ? DisturbanceMode::uniform : DisturbanceMode::extreme;
+  o.disturbance_bound = bound;
+}
+
 // What the runs add up to.
 struct Totals {
   std::size_t steps = 0, violations = 0, min_steps = SIZE_MAX, max_steps = 0, mismatches = 0, lost_sensor = 0,
@@ -408,6 +437,8 @@ class SimulateCommand final : public Command {
         ("loss-bound", po::value<std::string>()->value_name("S,A"), "the most consecutive lost sensor and actuator packets (default: what the model covers; none: no limit)")
         ("policy", po::value<std::string>()->default_value("random")->value_name("NAME"), "choice among admissible actions: first, last, min, max, random")
         ("substeps", po::value<int>()->value_name("K"), "RK4 sub-steps per period of the simulated plant (default: the abstraction's)")
+        ("disturbance", po::value<std::string>()->value_name("KIND"), "none | uniform | extreme: the additive disturbance w, held over each period, uniform within its bound or at a random corner (default: uniform when the problem bounds one)")
+        ("disturbance-bound", po::value<std::string>()->value_name("W"), "|w_i| <= W_i per state axis (default: the problem's [disturbance] w; larger: beyond the model)")
         ("project", po::value<std::string>()->value_name("I,J"), "state axes of the picture (default 0,1)")
         ("force", po::bool_switch(), "simulate from an initial state outside the domain, until the first violation");
     // clang-format on
@@ -429,6 +460,8 @@ class SimulateCommand final : public Command {
     // The simulated plant: the problem's ODE (--substeps: its own RK4 steps).
     const PluginRegistry registry(globals.plugin_search);
     Problem truth_problem = problem;
+    // The disturbance is drawn by the runs and passed to the plant; its bound is the abstraction's business.
+    truth_problem.sampling.disturbance.clear();
     if (vm.count("substeps")) {
       truth_problem.sampling.nint = vm["substeps"].as<int>();
       if (truth_problem.sampling.nint < 1) throw Error("--substeps must be at least 1", ErrorCategory::usage);
@@ -464,6 +497,7 @@ class SimulateCommand final : public Command {
     }
     const auto [ax, ay] = picture_axes(vm, xgrid);
     SimulationOptions o = run_options(vm, c, x0);
+    set_disturbance(vm, problem, o);
     const std::size_t runs = vm["runs"].as<std::size_t>();
     if (runs == 0) throw Error("--runs must be at least 1", ErrorCategory::usage);
     const std::uint64_t seed = vm["seed"].as<std::uint64_t>();
@@ -511,6 +545,12 @@ class SimulateCommand final : public Command {
                     {"initial", x0},
                     {"delays", delays.kind},
                     {"dropouts", dropouts},
+                    {"disturbance",
+                     {{"mode",
+                       o.disturbance == DisturbanceMode::none          ? "none"
+                           : o.disturbance == DisturbanceMode::uniform ? "uniform"
+                                                                       : "extreme"},
+                      {"bound", o.disturbance_bound}}},
                     {"loss_bound", {{"sensor", bounds.sensor_losses}, {"actuator", bounds.actuator_losses}}},
                     {"policy", vm["policy"].as<std::string>()},
                     {"seed", seed},
@@ -545,6 +585,11 @@ class SimulateCommand final : public Command {
       std::cout << violation_line;
     } else {
       print_table(t, runs, names, seconds);
+      if (o.disturbance != DisturbanceMode::none) {
+        std::cout << fmt::format("disturbance: {} within ±{} per period\n",
+                                 o.disturbance == DisturbanceMode::uniform ? "uniform" : "extreme (corners)",
+                                 values_text(o.disturbance_bound));
+      }
       std::cout << violation_line;
       std::cout << fmt::format("trace: {}\npicture: {}\n", (dir / "trace.csv").string(), (dir / "run.svg").string());
     }

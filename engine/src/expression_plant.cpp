@@ -25,7 +25,14 @@ class ExpressionPlant final : public Plant {
     for (std::size_t i = 0; i < spec_.dynamics.size(); ++i) out += (i ? ", " : "") + spec_.dynamics[i];
     return out + "), growth bound: " + spec_.growth;
   }
-  void configure(const PlantSettings& settings, const Options&) override { sampling_ = settings; }
+  void configure(const PlantSettings& settings, const Options&) override {
+    // A disturbance enters the growth bound through the comparison system dr = L r + w̄.
+    if (settings.disturbed() && spec_.growth != "matrix") {
+      throw Error(fmt::format("{}: [disturbance] needs plant.growth = \"matrix\" (dr = L r + w), not \"{}\"", where_,
+                              spec_.growth));
+    }
+    sampling_ = settings;
+  }
   std::unique_ptr<PlantEvaluator> make_evaluator() const override;
 
   const ExpressionPlantSpec& spec() const { return spec_; }
@@ -54,22 +61,9 @@ class ExpressionEvaluator final : public PlantEvaluator {
     }
   }
 
-  void post(const double* x, const double* u, double* x_next) override {
-    for (std::size_t j = 0; j < p_.m(); ++j) u_[j] = u[j];
-    const std::size_t d = p_.d();
-    if (p_.spec().one_step_map) {
-      for (std::size_t i = 0; i < d; ++i) x_[i] = x[i];
-      const double* v = eval(dynamics_, d);
-      for (std::size_t i = 0; i < d; ++i) x_next[i] = v[i];
-      return;
-    }
-    std::vector<double> state(x, x + d);
-    integrate(state, [&](const std::vector<double>& at, std::vector<double>& out) {
-      for (std::size_t i = 0; i < d; ++i) x_[i] = at[i];
-      const double* v = eval(dynamics_, d);
-      for (std::size_t i = 0; i < d; ++i) out[i] = v[i];
-    });
-    for (std::size_t i = 0; i < d; ++i) x_next[i] = state[i];
+  void post(const double* x, const double* u, double* x_next) override { step(x, u, nullptr, x_next); }
+  void post_disturbed(const double* x, const double* u, const double* w, double* x_next) override {
+    step(x, u, w, x_next);
   }
 
   void radius_post(const double* r, const double* u, double* r_next) override {
@@ -86,10 +80,12 @@ class ExpressionEvaluator final : public PlantEvaluator {
       const double* l = eval(growth_, d * d);
       const std::vector<double> matrix(l, l + d * d);
       std::vector<double> radius(r, r + d);
+      const std::vector<double>& w = p_.sampling().disturbance;
       integrate(radius, [&](const std::vector<double>& at, std::vector<double>& out) {
         for (std::size_t i = 0; i < d; ++i) {
           out[i] = matrix[i * d] * at[0];
           for (std::size_t k = 1; k < d; ++k) out[i] += matrix[i * d + k] * at[k];
+          if (!w.empty()) out[i] += w[i];
         }
       });
       for (std::size_t i = 0; i < d; ++i) r_next[i] = radius[i];
@@ -97,6 +93,25 @@ class ExpressionEvaluator final : public PlantEvaluator {
   }
 
  private:
+  // One period from x (w: an additive disturbance held over it, or none).
+  void step(const double* x, const double* u, const double* w, double* x_next) {
+    for (std::size_t j = 0; j < p_.m(); ++j) u_[j] = u[j];
+    const std::size_t d = p_.d();
+    if (p_.spec().one_step_map) {
+      for (std::size_t i = 0; i < d; ++i) x_[i] = x[i];
+      const double* v = eval(dynamics_, d);
+      for (std::size_t i = 0; i < d; ++i) x_next[i] = w ? v[i] + w[i] : v[i];
+      return;
+    }
+    std::vector<double> state(x, x + d);
+    integrate(state, [&](const std::vector<double>& at, std::vector<double>& out) {
+      for (std::size_t i = 0; i < d; ++i) x_[i] = at[i];
+      const double* v = eval(dynamics_, d);
+      for (std::size_t i = 0; i < d; ++i) out[i] = w ? v[i] + w[i] : v[i];
+    });
+    for (std::size_t i = 0; i < d; ++i) x_next[i] = state[i];
+  }
+
   static std::string join(const std::vector<std::string>& parts) {
     std::string out;
     for (const std::string& p : parts) out += (out.empty() ? "" : ",") + p;

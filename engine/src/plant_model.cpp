@@ -33,6 +33,7 @@ Archive plant_archive(const Problem& problem, const Plant& plant, const PlantAbs
              {"dynamics", plant.describe()},
              {"nint", problem.sampling.nint},
              {"abstraction", abstraction_summary(a.stats)}};
+  if (problem.sampling.disturbed()) m.extra["disturbance"] = problem.sampling.disturbance;
   // simulate reads the plant's ODE from here (the plant file holds its abstraction only).
   if (!problem.file.empty()) m.extra["problem_file"] = std::filesystem::absolute(problem.file).string();
   archive.payloads.push_back({"transitions", a.transitions.as_set()});

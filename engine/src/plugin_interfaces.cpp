@@ -1,5 +1,6 @@
 // Key functions of the plugin interfaces: their vtables and typeinfo live
 // here, in libsense-engine.so, once for the host and all plugins.
+#include <sense/error.hpp>
 #include <sense/plugin/backend.hpp>
 #include <sense/plugin/plant.hpp>
 #include <sense/plugin/plugin.hpp>
@@ -10,6 +11,9 @@ namespace sense {
 
 Plugin::~Plugin() = default;
 PlantEvaluator::~PlantEvaluator() = default;
+void PlantEvaluator::post_disturbed(const double*, const double*, const double*, double*) {
+  throw Error("this plant cannot be simulated under a disturbance (its evaluator has no post_disturbed)");
+}
 Plant::~Plant() = default;
 Rule::~Rule() = default;
 Specification::~Specification() = default;

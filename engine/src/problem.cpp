@@ -239,8 +239,9 @@ Problem parse_problem(std::string_view text, const std::filesystem::path& name) 
   const Reader r(file);
   Problem p;
   p.file = name;
-  static const char* known[] = {"name", "description", "tau",    "nint", "plant", "states",    "inputs",    "obstacles",
-                                "sets", "initial",     "delays", "rule", "spec",  "synthesis", "simulation"};
+  static const char* known[] = {"name",   "description", "tau",        "nint",       "plant",  "states",
+                                "inputs", "obstacles",   "sets",       "initial",    "delays", "rule",
+                                "spec",   "synthesis",   "simulation", "disturbance"};
   for (const auto& [k, v] : root) {
     if (std::find(std::begin(known), std::end(known), k.str()) == std::end(known)) {
       r.fail(std::string(k.str()), "unknown key");
@@ -258,6 +259,24 @@ Problem parse_problem(std::string_view text, const std::filesystem::path& name) 
   }
   p.states = r.grid(root["states"].as_table(), "states");
   p.inputs = r.grid(root["inputs"].as_table(), "inputs");
+  if (const toml::node* d = root.get("disturbance")) {
+    const toml::table* t = d->as_table();
+    if (!t) r.fail("disturbance", "expected a table { w = [...] }");
+    for (const auto& [k, v] : *t) {
+      if (k.str() != "w") r.fail("disturbance." + std::string(k.str()), "unknown key (w)");
+    }
+    p.sampling.disturbance = r.numbers(t->get("w"), "disturbance.w");
+    if (p.sampling.disturbance.size() != p.states.dimension()) {
+      r.fail("disturbance.w",
+             fmt::format("has {} values, the state grid has {} dimensions", p.sampling.disturbance.size(),
+                         p.states.dimension()));
+    }
+    for (std::size_t i = 0; i < p.sampling.disturbance.size(); ++i) {
+      const double w = p.sampling.disturbance[i];
+      if (!std::isfinite(w) || w < 0)
+        r.fail(fmt::format("disturbance.w[{}]", i), "expected a bound >= 0 (|w_i| <= bound)");
+    }
+  }
 
   const toml::table* plant = root["plant"].as_table();
   if (!plant) r.fail("plant", "missing table");
@@ -426,7 +445,11 @@ std::shared_ptr<Plant> make_plant(const Problem& problem, const PluginRegistry& 
     throw Error(fmt::format("{}: plant '{}' has {} input dimensions, but [inputs] has {}", where, problem.plant.plugin,
                             plant->input_dimension(), problem.inputs.dimension()));
   }
-  plant->configure(problem.sampling, options);
+  try {
+    plant->configure(problem.sampling, options);
+  } catch (const Error& e) {
+    throw Error(fmt::format("{}: plant '{}': {}", where, problem.plant.plugin, e.what()), e.category());
+  }
   return plant;
 }
 

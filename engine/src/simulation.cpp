@@ -382,6 +382,7 @@ class Episode {
         o_(o),
         network_(network),
         rng_(seed),
+        disturbance_rng_(seed ^ 0xD1B54A32D192ED03ull),
         x_(o.initial),
         step_input_(s.u0_values),
         applied_index_(s.u0),
@@ -418,7 +419,12 @@ class Episode {
       if (o_.keep_steps) run_.steps.push_back(std::move(step));
       // The plant over one period under the held input.
       std::vector<double> next(x_.size());
-      s_.plant.post(x_.data(), step_input_.data(), next.data());
+      if (o_.disturbance == DisturbanceMode::none) {
+        s_.plant.post(x_.data(), step_input_.data(), next.data());
+      } else {
+        const std::vector<double> w = draw_disturbance();
+        s_.plant.post_disturbed(x_.data(), step_input_.data(), w.data(), next.data());
+      }
       x_ = next;
     }
     check_liveness();
@@ -426,6 +432,18 @@ class Episode {
   }
 
  private:
+  // w for one period: uniform in [-bound, bound] per axis, or one of the box's corners.
+  std::vector<double> draw_disturbance() {
+    std::vector<double> w(x_.size(), 0.0);
+    for (std::size_t i = 0; i < w.size() && i < o_.disturbance_bound.size(); ++i) {
+      const double b = o_.disturbance_bound[i];
+      w[i] = o_.disturbance == DisturbanceMode::uniform
+          ? std::uniform_real_distribution<double>(-b, b)(disturbance_rng_)
+          : (disturbance_rng_() & 1 ? b : -b);
+    }
+    return w;
+  }
+
   void violate(std::size_t step, std::string what) {
     if (!run_.violation) run_.violation = SimulationViolation{step, std::move(what)};
   }
@@ -639,6 +657,7 @@ class Episode {
   const SimulationOptions& o_;
   Network& network_;
   std::mt19937_64 rng_;
+  std::mt19937_64 disturbance_rng_;  // its own stream: a disturbance leaves the action choices' draws alone
   SimulationRun run_;
   std::vector<bool> was_in_;
   std::vector<double> x_;

@@ -379,3 +379,37 @@ TEST_F(CliExpand, BadInput) {
 }
 
 }  // namespace
+
+// Disturbances end to end: the double integrator with a sound growth bound and a bounded
+// additive disturbance (examples/di-disturbed.toml), under rule information, holds in 1,000
+// runs with the disturbance drawn uniformly and 1,000 at the bound's corners. SENSE's model of
+// the same plant (r' = 0, examples/di.toml) wins from more states, and from some of them its
+// controller fails even without a disturbance; the sound model does not claim them.
+TEST_F(Cli, TheDisturbedDoubleIntegratorHoldsWhereItsSoundModelSaysSo) {
+  const Result r = run("-q run '" SENSE_EXAMPLES_DIR "/di-disturbed.toml' -o dd");
+  ASSERT_EQ(r.code, 0) << r.err;
+  for (const std::string mode : {"uniform", "extreme"}) {
+    const Result sim = run("simulate dd/controller.sense -o s --runs 1000 --disturbance " + mode + " --json");
+    ASSERT_EQ(sim.code, 0) << sim.out << sim.err;
+    const nlohmann::json j = nlohmann::json::parse(sim.out);
+    EXPECT_EQ(j["violations"], 0) << mode;
+    EXPECT_EQ(j["disturbance"]["mode"], mode);
+    EXPECT_EQ(j["disturbance"]["bound"], nlohmann::json::parse("[0.02, 0.05]"));
+  }
+  // SENSE's r' = 0.
+  ASSERT_EQ(run("-q abstract '" SENSE_EXAMPLES_DIR "/di.toml' -o p0.sense").code, 0);
+  ASSERT_EQ(run("-q expand p0.sense --rule information --sc 2 --ca 2 --initial-input 0 -o i0.sense").code, 0);
+  ASSERT_EQ(run("-q synthesize i0.sense --spec reach --target target -o c0.sense").code, 0);
+  const Result unsound = run("simulate c0.sense --problem '" SENSE_EXAMPLES_DIR
+                             "/di.toml' --initial 1.2,0.9 -o u --runs 200 --disturbance none --json");
+  EXPECT_EQ(unsound.code, 1) << unsound.out << unsound.err;
+  EXPECT_GT(nlohmann::json::parse(unsound.out)["violations"].get<int>(), 100) << unsound.out;
+  const Result claimed = run("simulate dd/controller.sense --initial 1.2,0.9 -o c --runs 1");
+  EXPECT_EQ(claimed.code, 1);
+  EXPECT_NE(claimed.err.find("outside the controller's domain"), std::string::npos) << claimed.err;
+  // A disturbance needs a bound.
+  const Result unbounded =
+      run("simulate c0.sense --problem '" SENSE_EXAMPLES_DIR "/di.toml' --initial 2,2.4 -o n --disturbance extreme");
+  EXPECT_EQ(unbounded.code, 2);
+  EXPECT_NE(unbounded.err.find("the problem bounds no disturbance"), std::string::npos) << unbounded.err;
+}

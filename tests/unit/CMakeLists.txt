@@ -18,6 +18,7 @@ add_executable(sense_unit_tests
   explicit_oracle.hpp
   information_test.cpp
   remote_tracking_test.cpp
+  disturbance_test.cpp
   random_plants.hpp
   simulation_test.cpp
 )

@@ -72,8 +72,14 @@ struct SimulationRun {
   std::size_t lost_sensor = 0, lost_actuator = 0;
 };
 
+// How simulate draws the plant's additive disturbance w (|w_i| <= bound_i), held
+// over each sampling period: not at all, uniformly in the box, or at a random corner.
+enum class DisturbanceMode { none, uniform, extreme };
+
 struct SimulationOptions {
   std::vector<double> initial;  // x0, user units
+  DisturbanceMode disturbance = DisturbanceMode::none;
+  std::vector<double> disturbance_bound;  // per state axis
   std::size_t max_steps = 1000;
   std::size_t until_visits = 0;  // > 0: stop once every target has this many visits
   DeterminizationPolicy policy = DeterminizationPolicy::first;

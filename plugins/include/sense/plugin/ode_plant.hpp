@@ -8,13 +8,23 @@
 //   Growth::none                                       deterministic (r' = 0)
 //   Growth::matrix:  Matrix L(const Input& u)          dr/dt = L(u) r, integrated like the ODE
 //   Growth::closed:  State radius(const State& r, const Input& u)   r' in closed form
-// Optional: void set_options(const Options&) and std::vector<OptionSpec> parameters().
+// Optional: void set_options(const Options&) and std::vector<OptionSpec> parameters();
+// bool growth_free() const, for a plant whose options switch its growth bound off
+// (then deterministic() asks it).
+//
+// Disturbances (PlantSettings::disturbance, dx = f(x, u) + w, |w| <= w̄): Growth::matrix
+// integrates dr/dt = L(u) r + w̄; a Growth::closed plant that folds w̄ into radius()
+// (disturbance_bound(), linear_radius()) says so with `static constexpr bool
+// bounds_disturbance = true`; any other plant refuses a disturbance in configure().
 //
 // Integration is SCOTS v0.2's RK4, operation for operation (nint steps of
 // h = tau/nint, input held), so that abstractions agree with SCOTS bit for bit.
 #include <sense/plugin/plant.hpp>
 
+#include <sense/error.hpp>
+
 #include <Eigen/Core>
+#include <fmt/format.h>
 
 #include <memory>
 
@@ -31,9 +41,27 @@ class OdePlant : public Plant {
 
   std::size_t state_dimension() const final { return N; }
   std::size_t input_dimension() const final { return M; }
-  bool deterministic() const final { return Derived::growth == Growth::none; }
+  bool deterministic() const final {
+    if constexpr (requires(const Derived& d) { d.growth_free(); }) {
+      return static_cast<const Derived&>(*this).growth_free();
+    } else {
+      return Derived::growth == Growth::none;
+    }
+  }
   void configure(const PlantSettings& settings, const Options& options) override {
     settings_ = settings;
+    w_ = State::Zero();
+    if (settings.disturbed()) {
+      if (settings.disturbance.size() != N) {
+        throw Error(fmt::format("the disturbance bound has {} values, the plant {} state dimensions",
+                                settings.disturbance.size(), N));
+      }
+      constexpr bool folds = Derived::growth == Growth::matrix || requires { Derived::bounds_disturbance; };
+      if (!folds) {
+        throw Error("this plant cannot take a disturbance: its growth bound does not account for one");
+      }
+      for (int i = 0; i < N; ++i) w_[i] = settings.disturbance[static_cast<std::size_t>(i)];
+    }
     if constexpr (requires(Derived & d, const Options& o) { d.set_options(o); }) {
       static_cast<Derived&>(*this).set_options(options);
     }
@@ -42,6 +70,23 @@ class OdePlant : public Plant {
     return std::make_unique<Evaluator>(static_cast<const Derived&>(*this), settings_);
   }
   const PlantSettings& settings() const noexcept { return settings_; }
+  // The disturbance bound w̄ (zero without one).
+  const State& disturbance_bound() const noexcept { return w_; }
+  // The growth bound of the comparison system dr/dt = L r + w̄ over one period from r.
+  State linear_radius(const Matrix& l, const State& r) const {
+    // Sums in index order, as the undisturbed closed forms do (the same doubles without w̄).
+    return integrate(
+        [&](const State& s) {
+          State d;
+          for (int i = 0; i < N; ++i) {
+            d[i] = l(i, 0) * s[0];
+            for (int k = 1; k < N; ++k) d[i] += l(i, k) * s[k];
+            d[i] += w_[i];
+          }
+          return d;
+        },
+        r, settings_.tau, settings_.nint);
+  }
 
   // SCOTS's RK4 over one period for any right-hand side g(State) -> State.
   template <class G>
@@ -76,18 +121,32 @@ class OdePlant : public Plant {
       }
       for (int i = 0; i < N; ++i) x_next[i] = out[i];
     }
+    void post_disturbed(const double* x, const double* u, const double* w, double* x_next) override {
+      const State x0 = Eigen::Map<const State>(x);
+      const Input in = Eigen::Map<const Input>(u);
+      const State d = Eigen::Map<const State>(w);
+      State out;
+      if constexpr (requires { Derived::one_step_map; }) {
+        out = plant_.step(x0, in) + d;
+      } else {
+        out = integrate([&](const State& s) { return State(plant_.f(s, in) + d); }, x0, s_.tau, s_.nint);
+      }
+      for (int i = 0; i < N; ++i) x_next[i] = out[i];
+    }
     void radius_post(const double* r, const double* u, double* r_next) override {
       const State r0 = Eigen::Map<const State>(r);
       const Input in = Eigen::Map<const Input>(u);
       State out = State::Zero();
       if constexpr (Derived::growth == Growth::matrix) {
         const Matrix l = plant_.L(in);
+        const State& w = plant_.disturbance_bound();
         out = integrate(
             [&](const State& s) {
               State d;
               for (int i = 0; i < N; ++i) {
                 d[i] = l(i, 0) * s[0];
                 for (int k = 1; k < N; ++k) d[i] += l(i, k) * s[k];
+                d[i] += w[i];
               }
               return d;
             },
@@ -104,6 +163,7 @@ class OdePlant : public Plant {
   };
 
   PlantSettings settings_;
+  State w_ = State::Zero();
 };
 
 }  // namespace sense

@@ -11,12 +11,23 @@
 #include <cstddef>
 #include <memory>
 #include <string>
+#include <vector>
 
 namespace sense {
 
 struct PlantSettings {
   double tau = 1;  // sampling period
   int nint = 5;  // RK4 sub-steps per period (unused by one-step maps)
+  // The bound of an additive disturbance, per state axis: dx = f(x, u) + w with
+  // |w_i| <= disturbance[i] (one-step maps: x' = phi(x, u) + w). Empty: none. A
+  // plant must fold it into its growth bound or refuse it in configure().
+  std::vector<double> disturbance;
+  bool disturbed() const {
+    for (double w : disturbance) {
+      if (w != 0) return true;
+    }
+    return false;
+  }
 };
 
 class SENSE_API PlantEvaluator {
@@ -27,6 +38,10 @@ class SENSE_API PlantEvaluator {
   // r_next = the growth bound over one period from radius r under input u.
   // As in SCOTS, it depends on r and u only, so the engine calls it once per input.
   virtual void radius_post(const double* r, const double* u, double* r_next) = 0;
+  // x_next = the state after one period under the disturbance w held over it
+  // (dx = f(x, u) + w), for simulate. The default throws sense::Error: the plant
+  // cannot be simulated disturbed.
+  virtual void post_disturbed(const double* x, const double* u, const double* w, double* x_next);
 };
 
 // Deletes an evaluator, then lets its plugin's library go: the evaluator's code
