@@ -255,13 +255,18 @@ std::string remote_modules(const HdlRemote& h, const std::string& name) {
         "  wire [{6}:0] value{0} = buf_cell[t{0}{5}];\n",
         o, ob.age, r.slots[ob.slot].name, remote_instant_bits - 1, remote_instant_bits, tb, P - 1);
   }
-  // The deduction and the candidate.
-  v += fmt::format("  wire [{}:0] deduced;  // from the last state and action\n", O - 1);
+  // The deduction: a measured slot's bits from the last state and action alone (for a missing
+  // measurement), a hidden slot's also from the measured slots' next values.
+  v += fmt::format("  wire [{}:0] deduced, deduced_hidden;\n  wire [{}:0] measured_next;\n", O - 1, F - 1);
   v += fmt::format("  {}_tracking deduce (.x({{{{{}{{1'b0}}}}, last, s}}), .y(deduced));\n", name, F);
-  v += fmt::format("  wire [{0}:0] can_be_one, can_be_zero;\n", F - 1);
-  for (std::size_t i = 0; i < F; ++i)
-    v += fmt::format("  assign can_be_one[{0}] = deduced[{1}];\n  assign can_be_zero[{0}] = deduced[{2}];\n", i, 2 * i,
-                     2 * i + 1);
+  v += fmt::format("  {}_tracking deduce_hidden (.x({{measured_next, last, s}}), .y(deduced_hidden));\n", name);
+  // The bits 2j (can be 1) or 2j+1 (can be 0) of a deduction, for the fresh bits of `fr`, MSB first.
+  auto pick = [](const std::string& from, const HdlRemote::Range& fr, std::size_t odd) {
+    std::string out;
+    for (std::size_t j = fr.bits; j-- > 0;)
+      out += fmt::format("{}{}[{}]", out.empty() ? "" : ", ", from, 2 * (fr.first + j) + odd);
+    return "{" + out + "}";
+  };
   v += fmt::format("  wire [{0}:0] advanced;\n  wire [{1}:0] fresh_next;\n", S - 1, F - 1);
   std::vector<std::string> ambiguous;
   const std::vector<SlotSource> sources = slot_sources(h);
@@ -276,13 +281,17 @@ std::string remote_modules(const HdlRemote& h, const std::string& name) {
       case SlotSource::Kind::action: v += fmt::format("  assign advanced{} = last;\n", at); break;
       case SlotSource::Kind::fresh: {
         const HdlRemote::Range fr{*h.fresh_first[i], h.slots[i].bits};
-        std::string value = fmt::format("can_be_one{}", range(fr)), any = "1'b0";
+        const std::string from = src.measured() ? "deduced" : "deduced_hidden";
+        std::string value = pick(from, fr, 0), any = "1'b0";
         for (auto o = src.measured_by.rbegin(); o != src.measured_by.rend(); ++o) {
           value = fmt::format("present{0} ? value{0} : {1}", *o, value);
           any = fmt::format("present{} || {}", *o, any);
         }
-        v += fmt::format("  assign advanced{} = {};\n", at, value);
-        ambiguous.push_back(fmt::format("(!({}) && |(can_be_one{} & can_be_zero{}))", any, range(fr), range(fr)));
+        v += fmt::format("  wire [{}:0] next{} = {};  // {}\n", fr.bits - 1, i, value, r.slots[i].name);
+        v += fmt::format("  assign advanced{} = next{};\n", at, i);
+        v += fmt::format("  assign measured_next{} = {};\n", range(fr),
+                         src.measured() ? fmt::format("next{}", i) : fmt::format("{}'d0", fr.bits));
+        ambiguous.push_back(fmt::format("(!({}) && |({} & {}))", any, pick(from, fr, 0), pick(from, fr, 1)));
         v += fmt::format("  assign fresh_next{} = c{};\n", range(fr), at);
         break;
       }

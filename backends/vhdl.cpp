@@ -301,9 +301,10 @@ std::string remote_entities(const HdlRemote& h, const std::string& name) {
       "  signal last, act, action_r : std_logic_vector({1} downto 0);\n"
       "  signal status_r, answer : std_logic_vector(1 downto 0);\n"
       "  signal first, ambiguous, consistent, valid : std_logic;\n"
-      "  signal x_deduce, x_step, x_check : std_logic_vector({7} downto 0);\n"
-      "  signal deduced, at_step, at_state : std_logic_vector({8} downto 0);\n"
-      "  signal can_be_one, can_be_zero, fresh_next : std_logic_vector({9} downto 0);\n"
+      "  signal x_deduce, x_hidden, x_step, x_check : std_logic_vector({7} downto 0);\n"
+      "  signal deduced, deduced_hidden, at_step, at_state : std_logic_vector({8} downto 0);\n"
+      "  -- can be 1 / 0, per fresh bit: m from the state and action, h also from the measured next values\n"
+      "  signal one_m, zero_m, one_h, zero_h, measured_next, fresh_next : std_logic_vector({9} downto 0);\n"
       "  constant no_fresh : std_logic_vector({9} downto 0) := (others => '0');\n"
       "  constant no_input : std_logic_vector({10} downto 0) := (others => '0');\n",
       h.sent_depth - 1, A - 1, h.buffer - 1, P - 1, T - 1, S - 1, h.buffer, I - 1, O - 1, F - 1, F + A - 1);
@@ -341,10 +342,16 @@ std::string remote_entities(const HdlRemote& h, const std::string& name) {
         o, ob.age, r.slots[ob.slot].name, index_bits);
   }
   v += fmt::format(
-      "  x_deduce <= no_fresh & last & s;\n  deduce : entity work.{}_tracking port map (x => x_deduce, y => deduced);\n",
+      "  x_deduce <= no_fresh & last & s;\n  deduce : entity work.{0}_tracking port map (x => x_deduce, y => deduced);\n"
+      "  x_hidden <= measured_next & last & s;\n"
+      "  deduce_hidden : entity work.{0}_tracking port map (x => x_hidden, y => deduced_hidden);\n",
       name);
-  for (std::size_t i = 0; i < F; ++i)
-    v += fmt::format("  can_be_one({0}) <= deduced({1});\n  can_be_zero({0}) <= deduced({2});\n", i, 2 * i, 2 * i + 1);
+  for (std::size_t i = 0; i < F; ++i) {
+    v += fmt::format(
+        "  one_m({0}) <= deduced({1});\n  zero_m({0}) <= deduced({2});\n"
+        "  one_h({0}) <= deduced_hidden({1});\n  zero_h({0}) <= deduced_hidden({2});\n",
+        i, 2 * i, 2 * i + 1);
+  }
   std::vector<std::string> ambiguous;
   const std::vector<SlotSource> sources = slot_sources(h);
   for (std::size_t i = 0; i < r.slots.size(); ++i) {
@@ -356,14 +363,17 @@ std::string remote_entities(const HdlRemote& h, const std::string& name) {
       case SlotSource::Kind::action: v += fmt::format("  advanced{} <= last;\n", at); break;
       case SlotSource::Kind::fresh: {
         const HdlRemote::Range fr{*h.fresh_first[i], h.slots[i].bits};
+        const std::string one = src.measured() ? "one_m" : "one_h", zero = src.measured() ? "zero_m" : "zero_h";
         std::string value, any = "false";
         for (const std::size_t o : src.measured_by) {
           value += fmt::format("value{0} when present{0} = '1' else ", o);
           any += fmt::format(" or present{} = '1'", o);
         }
-        v += fmt::format("  advanced{} <= {}can_be_one{};\n", at, value, range(fr));
+        v += fmt::format("  advanced{} <= {}{}{};  -- {}\n", at, value, one, range(fr), r.slots[i].name);
+        v += fmt::format("  measured_next{} <= {};\n", range(fr),
+                         src.measured() ? fmt::format("advanced{}", at) : "(others => '0')");
         ambiguous.push_back(
-            fmt::format("(not ({}) and unsigned(can_be_one{} and can_be_zero{}) /= 0)", any, range(fr), range(fr)));
+            fmt::format("(not ({}) and unsigned({}{} and {}{}) /= 0)", any, one, range(fr), zero, range(fr)));
         v += fmt::format("  fresh_next{} <= c{};\n", range(fr), at);
         break;
       }

@@ -18,6 +18,15 @@
 // warm-up. For a deterministic F the initial states that win equal `prolonged`'s;
 // for a nondeterministic F they are a subset, and the controller needs no
 // prediction of the current state.
+//
+// Time-varying delays (--sc a:N --ca c:M): the controller buffers each measurement
+// until it is N-1 samples old, when it has surely arrived, so the sensor side is the
+// constant one of N; the actuator applies the newest action that arrived, one sent
+// c..M steps before (+ L with losses): y' ∈ F(y, wi) for i in N-1+c .. N-1+M+L.
+// Option applied = any (default) lets it be any of them each step, a named cover that
+// forgets that the newest-wins actuator never goes back to an older action; applied =
+// tracked keeps that in a slot h (the oldest age the applied action may have), which
+// makes the model exact for the delays (tested against the explicit knowledge game).
 #include <sense/context.hpp>
 #include <sense/error.hpp>
 #include <sense/ncs_builder.hpp>
@@ -46,25 +55,34 @@ class Information final : public Rule {
              "the most consecutive lost actions L (the actuator holds its input); covered: the input applied is any "
              "of the L+1 actions due",
              false},
+            {"applied",
+             OptionType::text,
+             std::string("any"),
+             "which sent action the actuator may apply, with time-varying actuator delays or losses: any (any in the "
+             "window: a cover) or tracked (a slot h keeps the oldest age it may have, since the newest-wins actuator "
+             "never goes back to an older action: exact for the delays, about twice the synthesis time)",
+             false,
+             {"tracked", "any"}},
             order_option(),
             axis_order_option()};
   }
 
   NcsModel expand(const ExpansionRequest& r, const Options& o, Context& context) const override {
     const DelayBounds& d = r.delays;
-    if (d.sc_min != d.sc_max || d.ca_min != d.ca_max) {
-      throw Error(fmt::format(
-          "rule 'information' models constant delays so far (--sc N --ca M), not {}; use rule 'time_varying' for "
-          "ranges",
-          to_string(d)));
-    }
     const std::int64_t ca_losses = o.integer("ca_losses");
     if (ca_losses < 0 || ca_losses > 8)
       throw Error(fmt::format("rule 'information': option ca_losses must be between 0 and 8, not {}", ca_losses));
+    // Sensor delays up to sc_max: the controller buffers every measurement until it is
+    // sc_max - 1 samples old (then it has surely arrived), which makes the sensor side
+    // constant (N = sc_max). Actuator delays ca_min..ca_max: the input applied at y's step
+    // is any action sent ca_min..ca_max (+ L with losses) steps before it.
     const auto n = static_cast<std::size_t>(d.sc_max), m_delay = static_cast<std::size_t>(d.ca_max);
     const auto losses = static_cast<std::size_t>(ca_losses);
-    const std::size_t due = n - 1 + m_delay;  // D: wD is the action due at y's step
-    const std::size_t depth = due + losses;  // with losses, one of wD..w(D+L) is applied
+    const std::size_t first_due = n - 1 + static_cast<std::size_t>(d.ca_min);  // the newest action that may apply
+    const std::size_t due = n - 1 + m_delay;  // D: wD, the oldest one that surely arrived
+    const std::size_t depth = due + losses;  // with losses, one of w(first_due)..w(D+L) is applied
+    const std::size_t window = depth - first_due + 1;  // how many sent actions may be the applied one
+    const bool tracked = window > 1 && o.text("applied") == "tracked";
     if (depth > 64) throw Error(fmt::format("rule 'information': N-1+M+L = {} sent actions are too many", depth));
     const Layout& pl = *r.plant.layout;
     const std::size_t px = pl.slot_index("x"), pu = pl.slot_index("u");
@@ -74,8 +92,10 @@ class Information final : public Rule {
     LayoutBuilder b;
     b.grid("X", pl.slot(px).grid).grid("U", pl.slot(pu).grid);
     if (n > 1) b.grid("P", Grid::discrete(n));
+    if (tracked) b.grid("H", Grid::discrete(window));
     b.slot("y", "X", {"x", true});
     if (n > 1) b.slot("p", "P", {"p", true});
+    if (tracked) b.slot("h", "H", {"h", true});
     if (interleaved_order(o, "information")) b.interleave("x", "u");
     if (const auto order = state_axis_order(o, "information", pl.slot(px).grid.dimension()); !order.empty())
       b.axis_order("x", order);
@@ -86,15 +106,18 @@ class Information final : public Rule {
     const Layout& l = *m.layout;
     const std::size_t y = l.slot_index("y"), a = l.slot_index("a");
     const std::optional<std::size_t> p = n > 1 ? std::optional<std::size_t>(l.slot_index("p")) : std::nullopt;
+    const std::size_t h_slot = tracked ? l.slot_index("h") : 0;  // meaningful when tracked
     std::vector<std::size_t> w;
     for (std::size_t i = 1; i <= depth; ++i) w.push_back(l.slot_index("w" + std::to_string(i)));
 
     m.state = {y};
     if (p) m.state.push_back(*p);
+    if (tracked) m.state.push_back(h_slot);
     m.state.insert(m.state.end(), w.begin(), w.end());
     m.input = a;
     m.fresh = {y};
     if (p) m.fresh.push_back(*p);
+    if (tracked) m.fresh.push_back(h_slot);
     m.shift = {{a, w[0]}};
     for (std::size_t i = 0; i + 1 < depth; ++i) m.shift.push_back({w[i], w[i + 1]});
     m.plant_state = y;
@@ -110,6 +133,14 @@ class Information final : public Rule {
                 Channel::none,
                 {InitialValue::Kind::plant_state, {}}}};
     if (p) m.slots.push_back({*p, SlotRole::memory, 0, std::nullopt, Channel::none, {InitialValue::Kind::code, {0}}});
+    if (tracked) {
+      m.slots.push_back({h_slot,
+                         SlotRole::memory,
+                         0,
+                         std::nullopt,
+                         Channel::none,
+                         {InitialValue::Kind::code, {static_cast<std::uint64_t>(window - 1)}}});
+    }
     for (std::size_t i = 0; i < depth; ++i) {
       m.slots.push_back(
           {w[i], SlotRole::sent_action, static_cast<int>(i + 1), std::nullopt, Channel::none, sent_before});
@@ -119,6 +150,8 @@ class Information final : public Rule {
     ExecutionSemantics e;
     e.measurement = ExecutionSemantics::MeasurementUse::fixed_age;
     e.actuator_losses = static_cast<int>(losses);
+    // Packets of both channels carry no more than what the fixed age needs: the simulator's
+    // network draws sensor delays up to sc_max - 1 and actuator delays within ca_min..ca_max.
     e.observations = {{Observation::Kind::measurement, y, static_cast<int>(n - 1)}};
     for (std::size_t i = 0; i < depth; ++i)
       e.observations.push_back({Observation::Kind::sent_action, w[i], int(i + 1)});
@@ -134,17 +167,41 @@ class Information final : public Rule {
     // in runs of at most L and that a held input stays held).
     // Every input that may be applied must have a successor: a branch the plant leaves the
     // state space by is lost, not unavailable to the environment.
-    bdd plant_step = bddfalse, every_branch_moves = bddtrue;
     const bdd y_next_cube = l.cube({{y, Copy::next}});
-    for (std::size_t i = due; i <= depth; ++i) {
-      const bdd branch = transfer(r.plant.transitions.function(), pl, l,
+    std::vector<bdd> branches, moves;  // per offset j: the action w(first_due + j) applied
+    for (std::size_t i = first_due; i <= depth; ++i) {
+      branches.push_back(transfer(r.plant.transitions.function(), pl, l,
                                   {{{px, Copy::current}, {y, Copy::current}},
                                    {{pu, Copy::current}, {w[i - 1], Copy::current}},
-                                   {{px, Copy::next}, {y, Copy::next}}});
-      plant_step |= branch;
-      if (losses > 0) every_branch_moves &= bdd_exist(branch, y_next_cube);
+                                   {{px, Copy::next}, {y, Copy::next}}}));
+      moves.push_back(bdd_exist(branches.back(), y_next_cube));
     }
-    plant_step &= every_branch_moves;
+    bdd plant_step = bddfalse;
+    if (!tracked) {
+      bdd every_branch_moves = bddtrue;
+      for (std::size_t j = 0; j < window; ++j) {
+        plant_step |= branches[j];
+        if (window > 1) every_branch_moves &= moves[j];
+      }
+      plant_step &= every_branch_moves;
+    } else {
+      // h = k: the applied action is one of offsets 0..k. The observed y' tells which
+      // offsets explain it; the newest-wins rule lets the next one be at most one older
+      // than the oldest of them: h' = min(m + 1, W - 1), m the largest offset <= k with
+      // y' ∈ F(y, w(first_due + m)). Exact for the delays; a cover with losses.
+      auto code = [&](Copy c, std::size_t k) {
+        return l.point({h_slot, c}, std::vector<std::uint64_t>{static_cast<std::uint64_t>(k)});
+      };
+      for (std::size_t k = 0; k < window; ++k) {
+        bdd all_move = bddtrue, explained = bddfalse, newer_not = bddtrue;
+        for (std::size_t j = 0; j <= k; ++j) all_move &= moves[j];
+        for (std::size_t m = k + 1; m-- > 0;) {  // m = k, k-1, ..., 0: the largest explaining offset
+          explained |= branches[m] & newer_not & code(Copy::next, std::min(m + 1, window - 1));
+          newer_not &= !branches[m];
+        }
+        plant_step |= code(Copy::current, k) & all_move & explained;
+      }
+    }
     bdd g = plant_step;
     if (p) {
       const auto last = static_cast<std::uint64_t>(n - 1);
@@ -152,7 +209,8 @@ class Information final : public Rule {
       const bdd measuring = phase(Copy::current, last);
       bdd advance = measuring & phase(Copy::next, last);
       for (std::uint64_t k = 0; k < last; ++k) advance |= phase(Copy::current, k) & phase(Copy::next, k + 1);
-      const bdd hold = slots_equal(l, {y, Copy::next}, {y, Copy::current});
+      bdd hold = slots_equal(l, {y, Copy::next}, {y, Copy::current});
+      if (tracked) hold &= slots_equal(l, {h_slot, Copy::next}, {h_slot, Copy::current});
       g = advance & ((measuring & plant_step) | ((!measuring) & hold));
       if (r.initial_input) g &= measuring | l.point({a, Copy::current}, *r.initial_input);
     }

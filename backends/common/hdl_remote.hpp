@@ -137,6 +137,7 @@ struct SlotSource {
   enum class Kind { keep, slot, action, fresh } kind = Kind::keep;
   std::size_t slot = 0;  // Kind::slot: the source slot
   std::vector<std::size_t> measured_by;  // Kind::fresh: measurement observations reporting it, in order
+  bool measured() const { return !measured_by.empty(); }
 };
 
 inline std::vector<SlotSource> slot_sources(const HdlRemote& h) {
@@ -242,18 +243,25 @@ class OneStateTracker {
         const HdlRemote::Range to = h_.slots[sh.target];
         put_bits(c, to.first, to.bits, sh.source ? bits_value(s_, h_.slots[*sh.source].first, to.bits) : last);
       }
-      for (std::size_t i = 0; i < r.slots.size(); ++i) {
-        if (!h_.fresh_first[i]) continue;
-        const HdlRemote::Range range = h_.slots[i];
-        if (const auto measured = measurement_of(i)) {
-          put_bits(c, range.first, range.bits, *measured);
-          continue;
-        }
-        for (std::size_t j = 0; j < range.bits; ++j) {
-          const std::size_t f = *h_.fresh_first[i] + j;
-          const bool one = r.tracking.evaluate(r.can_be_one[f], x), zero = r.tracking.evaluate(r.can_be_zero[f], x);
-          if (one && zero) ambiguous = true;
-          c[range.first + j] = one;
+      // The measured slots first (from their packets, else deduced from the state and
+      // action), then the hidden ones, whose deduction may read the measured next values.
+      for (const bool measured_pass : {true, false}) {
+        for (const RemoteController::Fresh& fr : r.fresh) {
+          if (fr.measured != measured_pass) continue;
+          const HdlRemote::Range range = h_.slots[fr.slot];
+          if (const auto measured = measured_pass ? measurement_of(fr.slot) : std::nullopt) {
+            put_bits(c, range.first, range.bits, *measured);
+          } else {
+            for (std::size_t j = 0; j < range.bits; ++j) {
+              const std::size_t f = fr.first_bit + j;
+              const bool one = r.tracking.evaluate(r.can_be_one[f], x), zero = r.tracking.evaluate(r.can_be_zero[f], x);
+              if (one && zero) ambiguous = true;
+              c[range.first + j] = one;
+            }
+          }
+          if (measured_pass) {
+            for (std::size_t j = 0; j < range.bits; ++j) x[S + A + fr.first_bit + j] = c[range.first + j];
+          }
         }
       }
     }

@@ -76,14 +76,21 @@ void build_tracking(RemoteController& r, const NcsModel& model,
   const Layout& l = *model.layout;
   r.tracking = BooleanNetlist(r.input_bits());
   detail::NetlistBuilder builder(r.tracking, input_of);
-  Space fresh_next;
+  Space fresh_next, hidden_next;
   std::vector<int> fresh_vars;
-  for (std::size_t f : model.fresh) {
+  std::vector<bool> measured_var;
+  for (std::size_t k = 0; k < model.fresh.size(); ++k) {
+    const std::size_t f = model.fresh[k];
     fresh_next.push_back({f, Copy::next});
-    for (const Domain& d : l.slot(f).domains) fresh_vars.insert(fresh_vars.end(), d.next.begin(), d.next.end());
+    if (!r.fresh[k].measured) hidden_next.push_back({f, Copy::next});
+    for (const Domain& d : l.slot(f).domains) {
+      fresh_vars.insert(fresh_vars.end(), d.next.begin(), d.next.end());
+      measured_var.insert(measured_var.end(), d.next.size(), r.fresh[k].measured);
+    }
   }
-  const bdd cube = l.cube(fresh_next);
+  const bdd every = l.cube(fresh_next), hidden = l.cube(hidden_next);
   for (std::size_t i = 0; i < fresh_vars.size(); ++i) {
+    const bdd& cube = measured_var[i] ? every : hidden;
     const bdd one = bdd_exist(model.step & bdd_ithvar(fresh_vars[i]), cube);
     const bdd zero = bdd_exist(model.step & bdd_nithvar(fresh_vars[i]), cube);
     r.can_be_one.push_back(builder.convert(one));
@@ -154,6 +161,11 @@ RemoteController make_remote_controller(const Controller& c, const NcsModel& mod
   };
   r.plant_slot = slot_index(model.plant_state);
   r.semantics = *model.execution;
+  for (RemoteController::Fresh& f : r.fresh) {
+    for (const Observation& o : model.execution->observations) {
+      if (o.kind == Observation::Kind::measurement && slot_index(o.slot) == f.slot) f.measured = true;
+    }
+  }
   for (const Observation& o : model.execution->observations) {
     RemoteObservation ro{o.kind, slot_index(o.slot), o.age, std::nullopt};
     if (o.kind == Observation::Kind::measurement) {

@@ -413,3 +413,28 @@ TEST_F(Cli, TheDisturbedDoubleIntegratorHoldsWhereItsSoundModelSaysSo) {
   EXPECT_EQ(unbounded.code, 2);
   EXPECT_NE(unbounded.err.find("the problem bounds no disturbance"), std::string::npos) << unbounded.err;
 }
+
+// Rule information with time-varying delays: robot16, sensor delays 1..2 and actuator delays
+// 1..2 periods; the controller waits for each measurement to be one period old and covers
+// which of the two due actions the actuator applies. 1,000 runs with delays drawn within the
+// bounds and 200 at the bounds: no violation, and its belief never contradicts the model.
+TEST_F(Cli, InformationControllersHoldUnderTimeVaryingDelays) {
+  ASSERT_EQ(run("-q abstract '" SENSE_EXAMPLES_DIR "/robot16.toml' -o plant.sense").code, 0);
+  const Result e =
+      run("-q expand plant.sense --rule information --sc 1:2 --ca 1:2 --initial-input 1,1 "
+          "--rule-option order=interleaved -o tv.sense");
+  ASSERT_EQ(e.code, 0) << e.err;
+  const Result s =
+      run("synthesize tv.sense --spec generalized_recurrence --target T1 --target T2 --initial-state 0,10 "
+          "-o c.sense --json");
+  ASSERT_EQ(s.code, 0) << s.err;
+  EXPECT_NE(s.out.find("\"initial_winning\": true"), std::string::npos) << s.out;
+  EXPECT_EQ(s.err.find("cannot observe"), std::string::npos) << s.err;  // no hidden state to warn of
+  for (const std::string delays : {"uniform --runs 1000", "max --runs 200"}) {
+    const Result sim = run("simulate c.sense --initial 0,10 -o sim --json --delays " + delays);
+    ASSERT_EQ(sim.code, 0) << sim.out << sim.err;
+    const nlohmann::json j = nlohmann::json::parse(sim.out);
+    EXPECT_EQ(j["violations"], 0) << delays;
+    EXPECT_EQ(j["reconstruction_mismatches"], 0) << delays;
+  }
+}

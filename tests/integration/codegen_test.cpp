@@ -376,7 +376,15 @@ TEST_F(Codegen, HdlRemoteControllersReplayRunsOfTheModel) {
   int simulated = 0, contradictions = 0;
   for (int i = 0; i < 6; ++i) {
     const std::string rule = i % 2 == 0 ? "information" : "prolonged";
-    const std::string problem = random_problem(rng, i + 1, rule, true);
+    std::string problem = random_problem(rng, i + 1, rule, true);
+    if (i == 2) {
+      // Time-varying actuator delays with the applied action's age tracked (a hidden slot the
+      // measurements determine).
+      const std::size_t at = problem.find("delays = ["), end = problem.find('\n', at);
+      problem.replace(at, end - at, "delays = \"2:2,1:2\"");
+      const std::size_t r = problem.find("rule = {"), rend = problem.find('\n', r);
+      problem.replace(r, rend - r, "rule = { name = \"information\", options = { applied = \"tracked\" } }");
+    }
     SCOPED_TRACE(problem);
     std::ofstream(dir / "small.toml") << problem;
     fs::remove_all(dir / "small");

@@ -21,9 +21,12 @@
 #include <algorithm>
 
 #include <cstdint>
+#include <iostream>
+#include <map>
 #include <optional>
 #include <random>
 #include <string>
+#include <tuple>
 #include <vector>
 
 namespace sense {
@@ -143,7 +146,7 @@ RandomPlant branching_plant() {
                            nullptr,
                            nullptr,
                            nullptr},
-                std::vector<bool>(6, true), xg, ug};
+                std::vector<bool>(6, true), xg, ug, t};
   return p;
 }
 
@@ -231,8 +234,8 @@ TEST(Information, ABranchThatLeavesTheStateSpaceIsLost) {
   const PlantModel plant{
       layout, sys.to_relation(layout, 0, 1, 0), Set::all(layout, {{0, Copy::current}}), {}, 1.0, nullptr, nullptr,
       nullptr};
-  const NcsModel m =
-      expand(plant, "information", constant(1, 1), std::vector<std::uint64_t>{0}, {{"ca_losses", OptionValue{1}}});
+  const NcsModel m = expand(plant, "information", constant(1, 1), std::vector<std::uint64_t>{0},
+                            {{"ca_losses", OptionValue{1}}, {"applied", OptionValue{std::string("any")}}});
   const Game game(m);
   const SynthesisResult r = solve_safety(game, game.valid());
   auto state = [&](std::uint64_t y, std::uint64_t w1, std::uint64_t w2) {
@@ -256,7 +259,188 @@ TEST(Information, TheControllerObservesItsWholeStateButThePhase) {
   for (std::size_t s : m.state) hidden += m.hidden(s);
   EXPECT_EQ(hidden, 1u);
   EXPECT_EQ(m.declaration(m.plant_state).age, 2);
-  EXPECT_THROW(expand(p.model, "information", {1, 2, 1, 1}), Error);
+}
+
+// Sensor delays 1..N: the controller waits until each measurement is N-1 samples old, so the
+// model is the constant one of N, the same relation.
+TEST(Information, SensorDelayRangesAreTheConstantModelOfTheirBound) {
+  std::mt19937_64 rng(9);
+  const RandomPlant p = test::random_plant(rng, {5}, {3}, Density::dense);
+  const std::vector<std::uint64_t> u0{1};
+  for (int n : {1, 2, 3}) {
+    for (int low = 1; low <= n; ++low) {
+      const NcsModel range = expand(p.model, "information", {low, n, 2, 2}, u0);
+      const NcsModel fixed = expand(p.model, "information", constant(n, 2), u0);
+      ASSERT_EQ(range.layout->slots().size(), fixed.layout->slots().size());
+      EXPECT_EQ(Set(range.layout, range.step_space(), range.step).count(),
+                Set(fixed.layout, fixed.step_space(), fixed.step).count())
+          << low << ":" << n;
+      const Sets sets{random_set(rng, p, 40), random_set(rng, p, 40), random_set(rng, p, 15)};
+      EXPECT_EQ(winning_starts(range, p, solve(range, Spec::reach, sets), u0),
+                winning_starts(fixed, p, solve(fixed, Spec::reach, sets), u0));
+    }
+  }
+}
+
+// The knowledge game of an actuator delay window, built explicitly from its definition: the
+// applied action at the measured state's step is one sent b = c..d steps before it, and the
+// newest-wins actuator never goes back to an older action (b' <= b + 1). The controller keeps
+// the set B of ages that explain what it observed: B' = {b' in c..d : b' <= b + 1 for some b in
+// B with y' ∈ F(y, w(b))}. States (y, phase, sent actions, B), reached from the initial ones.
+struct KnowledgeState {
+  std::uint64_t y = 0;
+  int phase = 0;
+  std::vector<std::uint64_t> sent;  // newest first
+  unsigned ages = 0;  // bit b - c: age b is possible
+  auto operator<=>(const KnowledgeState&) const = default;
+};
+
+std::vector<bool> knowledge_winning_starts(const RandomPlant& p, int n, int c, int d, std::uint64_t u0, Spec spec,
+                                           const std::vector<bool>& target, const std::vector<bool>& avoid) {
+  const std::uint64_t nx = p.xg.points(), nu = p.ug.points();
+  std::vector<std::vector<std::vector<std::uint64_t>>> f(nx, std::vector<std::vector<std::uint64_t>>(nu));
+  for (const Transition& t : p.transitions) f[t.state][t.input].push_back(t.target);
+  for (auto& row : f) {
+    for (auto& s : row) {
+      std::sort(s.begin(), s.end());
+      s.erase(std::unique(s.begin(), s.end()), s.end());
+    }
+  }
+  const std::size_t depth = static_cast<std::size_t>(n - 1 + d);
+  const unsigned all_ages = (1u << (d - c + 1)) - 1;
+  std::map<KnowledgeState, std::size_t> id;
+  std::vector<KnowledgeState> states;
+  std::vector<std::vector<std::vector<std::size_t>>> succ;  // per state, per action; SIZE_MAX: lost
+  auto intern = [&](const KnowledgeState& k) {
+    const auto [it, fresh] = id.emplace(k, states.size());
+    if (fresh) states.push_back(k);
+    return it->second;
+  };
+  std::vector<std::size_t> start(nx, SIZE_MAX);
+  for (std::uint64_t x = 0; x < nx; ++x) {
+    if (p.in_set[x]) start[x] = intern({x, 0, std::vector<std::uint64_t>(depth, u0), all_ages});
+  }
+  for (std::size_t i = 0; i < states.size(); ++i) {
+    const KnowledgeState k = states[i];
+    std::vector<std::vector<std::size_t>> per_action(nu);
+    for (std::uint64_t a = 0; a < nu; ++a) {
+      KnowledgeState next = k;
+      next.sent.insert(next.sent.begin(), a);
+      next.sent.pop_back();
+      if (k.phase < n - 1) {  // warm-up: y is x0, the action u0
+        if (a != u0) continue;
+        next.phase = k.phase + 1;
+        per_action[a].push_back(intern(next));
+        continue;
+      }
+      auto applied = [&](int b) { return k.sent[static_cast<std::size_t>(n - 1 + b - 1)]; };
+      bool lost = false;
+      std::vector<std::uint64_t> ys;
+      for (int b = c; b <= d; ++b) {
+        if (!(k.ages >> (b - c) & 1)) continue;
+        const auto& image = f[k.y][applied(b)];
+        if (image.empty()) lost = true;
+        ys.insert(ys.end(), image.begin(), image.end());
+      }
+      std::sort(ys.begin(), ys.end());
+      ys.erase(std::unique(ys.begin(), ys.end()), ys.end());
+      if (lost || ys.empty()) {
+        per_action[a].push_back(SIZE_MAX);
+        continue;
+      }
+      for (std::uint64_t y2 : ys) {
+        unsigned ages = 0;
+        for (int b = c; b <= d; ++b) {
+          const auto& image = f[k.y][applied(b)];
+          if (!(k.ages >> (b - c) & 1) || !std::binary_search(image.begin(), image.end(), y2)) continue;
+          for (int b2 = c; b2 <= d && b2 <= b + 1; ++b2) ages |= 1u << (b2 - c);
+        }
+        next.y = y2;
+        next.ages = ages;
+        per_action[a].push_back(intern(next));
+      }
+    }
+    succ.push_back(std::move(per_action));
+  }
+  // The fixed points on y: safety avoids `avoid`; reach gets to `target` avoiding it.
+  const std::size_t count_states = states.size();
+  std::vector<char> win(count_states, spec == Spec::safety ? 1 : 0);
+  auto controllable = [&](std::size_t s) {
+    for (const auto& targets : succ[s]) {
+      if (targets.empty()) continue;
+      bool all = true;
+      for (std::size_t t : targets) all = all && t != SIZE_MAX && win[t];
+      if (all) return true;
+    }
+    return false;
+  };
+  for (bool changed = true; changed;) {
+    changed = false;
+    for (std::size_t s = 0; s < count_states; ++s) {
+      const bool allowed = !avoid[states[s].y];
+      const bool now = spec == Spec::safety ? allowed && controllable(s)
+                                            : allowed && (target[states[s].y] || controllable(s));
+      if (now != static_cast<bool>(win[s])) {
+        win[s] = now;
+        changed = true;
+      }
+    }
+  }
+  std::vector<bool> out(nx, false);
+  for (std::uint64_t x = 0; x < nx; ++x) out[x] = start[x] != SIZE_MAX && win[start[x]];
+  return out;
+}
+
+std::vector<bool> members(const Set& s, const RandomPlant& p) {
+  std::vector<bool> out(p.xg.points(), false);
+  std::vector<std::uint64_t> idx(p.xg.dimension());
+  for (std::uint64_t x = 0; x < p.xg.points(); ++x) {
+    p.xg.unflat(x, idx);
+    out[x] = (Set::point(p.model.layout, {{0, Copy::current}}, idx).function() & s.function()) != bddfalse;
+  }
+  return out;
+}
+
+// Actuator delays c..d: with option applied = tracked the model wins exactly where the
+// explicit knowledge game does; applied = any (the default: every action of the window, the
+// order forgotten) wins a subset, rarely a smaller one.
+TEST(Information, TrackedActuatorWindowsAreTheKnowledgeGame) {
+  std::size_t cases = 0, won = 0, cover_lost = 0;
+  for (std::uint64_t seed = 61; seed < 101; ++seed) {
+    std::mt19937_64 rng(seed);
+    for (const auto& [n, c, d] :
+         std::vector<std::tuple<int, int, int>>{{1, 1, 2}, {2, 1, 2}, {1, 1, 3}, {2, 2, 3}, {1, 1, 4}}) {
+      const Density density = seed % 3 == 0 ? Density::deterministic : seed % 3 == 1 ? Density::sparse : Density::dense;
+      const RandomPlant p = test::random_plant(rng, {6}, {2}, density);
+      const std::uint64_t u0 = 1;
+      const Set avoid = random_set(rng, p, 15);
+      const Sets sets{random_set(rng, p, 40) - avoid, random_set(rng, p, 40), avoid};
+      const DelayBounds delays{n, n, c, d};
+      const NcsModel tracked = expand(p.model, "information", delays, std::vector<std::uint64_t>{u0},
+                                      {{"applied", OptionValue{std::string("tracked")}}});
+      const NcsModel any = expand(p.model, "information", delays, std::vector<std::uint64_t>{u0});
+      ASSERT_EQ(tracked.state.size(), any.state.size() + 1);  // the slot h
+      ASSERT_TRUE(hidden_branching_slots(tracked).empty());
+      for (Spec spec : {Spec::safety, Spec::reach}) {
+        const std::string label = fmt::format("{} n {} ca {}:{} seed {}", name(spec), n, c, d, seed);
+        const std::vector<bool> oracle =
+            knowledge_winning_starts(p, n, c, d, u0, spec, members(sets.first, p), members(sets.avoid, p));
+        const std::vector<bool> wt =
+            winning_starts(tracked, p, solve(tracked, spec, sets), std::vector<std::uint64_t>{u0});
+        const std::vector<bool> wa = winning_starts(any, p, solve(any, spec, sets), std::vector<std::uint64_t>{u0});
+        EXPECT_EQ(wt, oracle) << label << ": tracked " << count(wt) << ", knowledge game " << count(oracle);
+        for (std::size_t x = 0; x < wa.size(); ++x) EXPECT_TRUE(!wa[x] || wt[x]) << label << " start " << x;
+        ++cases;
+        won += count(oracle) > 0;
+        cover_lost += count(wa) < count(wt);
+      }
+    }
+  }
+  EXPECT_EQ(cases, 40u * 5 * 2);
+  EXPECT_GE(won, cases / 3) << "the random instances are too often lost everywhere";
+  // The cover rarely costs a start (4 of 1,000 such cases over seeds 61..160; seeds 77 and 93 here).
+  EXPECT_GE(cover_lost, 2u) << "the cover never lost a start: the comparison shows nothing";
+  RecordProperty("cover_loses_starts", static_cast<int>(cover_lost));
 }
 
 }  // namespace

@@ -18,6 +18,7 @@ struct RandomPlant {
   PlantModel model;
   std::vector<bool> in_set;
   Grid xg, ug;
+  std::vector<Transition> transitions;  // (state, input, successor), flat indices
 };
 
 // Inputs centred on 0 (values -1, 0, 1 for 3 points, -0.5, 0.5 for 2), so that the least
@@ -66,7 +67,7 @@ inline RandomPlant random_plant(std::mt19937_64& rng, std::vector<std::uint64_t>
     states = states | Set::point(layout, {{0, Copy::current}}, idx);
   }
   return RandomPlant{PlantModel{layout, sys.to_relation(layout, 0, 1, 0), states, {}, 1.0, nullptr, nullptr, nullptr},
-                     in_set, xg, ug};
+                     in_set, xg, ug, t};
 }
 
 }  // namespace sense::test

@@ -34,29 +34,50 @@ RemoteController one_state_remote(const NcsModel& m) {
   return make_remote_controller(c, m, DeterminizationPolicy::first, 1, RemoteTracking::one_state);
 }
 
-// Every (state, action) input: for each fresh bit, whether some fresh assignment G allows sets it.
+// Every (state, action) input and every value of the measured slots' next bits: a measured
+// slot's bit can be v if some fresh assignment G allows has it; a hidden slot's bit if some
+// assignment with those measured values has it.
 void expect_exact_deduction(const RemoteController& r) {
   const std::size_t sa = r.state_bits + r.action_bits;
   ASSERT_LE(sa + r.fresh_bits, 22u) << "too large to enumerate";
   ASSERT_EQ(r.can_be_one.size(), r.fresh_bits);
+  std::vector<bool> measured(r.fresh_bits, false);
+  for (const RemoteController::Fresh& f : r.fresh) {
+    std::size_t bits = 0;
+    for (const CodegenAxis& a : r.slots[f.slot].axes) bits += static_cast<std::size_t>(a.bits);
+    for (std::size_t j = 0; j < bits; ++j) measured[f.first_bit + j] = f.measured;
+  }
   std::vector<bool> in(r.input_bits(), false);
   std::size_t checked = 0;
+  const std::uint64_t assignments = std::uint64_t{1} << r.fresh_bits;
   for (std::uint64_t x = 0; x < (std::uint64_t{1} << sa); ++x) {
     for (std::size_t b = 0; b < sa; ++b) in[b] = ((x >> b) & 1) != 0;
-    std::vector<bool> one(r.fresh_bits, false), zero(r.fresh_bits, false);
-    for (std::uint64_t f = 0; f < (std::uint64_t{1} << r.fresh_bits); ++f) {
+    // allowed[f]: G holds with fresh assignment f.
+    std::vector<bool> allowed(assignments, false);
+    for (std::uint64_t f = 0; f < assignments; ++f) {
       for (std::size_t b = 0; b < r.fresh_bits; ++b) in[sa + b] = ((f >> b) & 1) != 0;
-      const bool g = r.netlist.evaluate(r.step, in);
-      ASSERT_EQ(r.tracking.evaluate(r.tracking_step, in), g);
+      allowed[f] = r.netlist.evaluate(r.step, in);
+      ASSERT_EQ(r.tracking.evaluate(r.tracking_step, in), allowed[f]);
       ASSERT_EQ(r.tracking.evaluate(r.tracking_valid, in), r.netlist.evaluate(r.valid, in));
-      if (!g) continue;
-      for (std::size_t b = 0; b < r.fresh_bits; ++b) (in[sa + b] ? one : zero)[b] = true;
     }
-    for (std::size_t b = 0; b < r.fresh_bits; ++b) {
-      ASSERT_EQ(r.tracking.evaluate(r.can_be_one[b], in), one[b]) << "input " << x << ", fresh bit " << b;
-      ASSERT_EQ(r.tracking.evaluate(r.can_be_zero[b], in), zero[b]) << "input " << x << ", fresh bit " << b;
+    std::uint64_t measured_mask = 0;
+    for (std::size_t b = 0; b < r.fresh_bits; ++b) measured_mask |= static_cast<std::uint64_t>(measured[b]) << b;
+    // The inputs' fresh bits: every pattern of the measured ones (the hidden ones stay 0).
+    for (std::uint64_t o = measured_mask;; o = (o - 1) & measured_mask) {
+      for (std::size_t b = 0; b < r.fresh_bits; ++b) in[sa + b] = ((o >> b) & 1) != 0;
+      for (std::size_t b = 0; b < r.fresh_bits; ++b) {
+        bool one = false, zero = false;
+        for (std::uint64_t f = 0; f < assignments; ++f) {
+          // A hidden bit's deduction fixes the measured bits to o's.
+          if (!allowed[f] || (!measured[b] && (f & measured_mask) != o)) continue;
+          ((f >> b) & 1 ? one : zero) = true;
+        }
+        ASSERT_EQ(r.tracking.evaluate(r.can_be_one[b], in), one) << "input " << x << "/" << o << ", fresh bit " << b;
+        ASSERT_EQ(r.tracking.evaluate(r.can_be_zero[b], in), zero) << "input " << x << "/" << o << ", fresh bit " << b;
+      }
+      ++checked;
+      if (o == 0) break;
     }
-    ++checked;
   }
   EXPECT_GT(checked, 0u);
 }
@@ -74,6 +95,12 @@ TEST(RemoteTracking, DeducesEveryFreshBitExactlyWhereTheBeliefIsOneState) {
     ASSERT_FALSE(info.not_one_state.has_value()) << *info.not_one_state;
     expect_exact_deduction(info);
     ++one_state;
+    // Actuator delays 1..2 with the applied age tracked: the hidden slot h follows the measured y'.
+    const RemoteController window = one_state_remote(
+        expand(p.model, "information", {n, n, 1, 2}, u0, {{"applied", OptionValue{std::string("tracked")}}}));
+    ASSERT_FALSE(window.not_one_state.has_value()) << *window.not_one_state;
+    ASSERT_EQ(window.fresh.size(), n > 1 ? 3u : 2u);
+    if (window.state_bits + window.action_bits + window.fresh_bits <= 19) expect_exact_deduction(window);
     const RemoteController pro = one_state_remote(expand(p.model, "prolonged", constant(n, 1), u0));
     if (density == Density::deterministic) {
       ASSERT_FALSE(pro.not_one_state.has_value()) << *pro.not_one_state;

@@ -73,6 +73,7 @@ class SENSE_API RemoteController {
   struct Fresh {
     std::size_t slot = 0;
     std::size_t first_bit = 0;  // among the fresh inputs (after the state and action bits)
+    bool measured = false;  // a measurement observation reports it
   };
   std::vector<Fresh> fresh;
   std::size_t fresh_bits = 0;
@@ -88,10 +89,12 @@ class SENSE_API RemoteController {
 
   // One-state tracking (RemoteTracking::one_state). A model whose belief is always one state
   // (no hidden slot along which a step branches, every initial value fixed) has, for each
-  // fresh bit i, "can be 1" = ∃ fresh'. G ∧ f'_i and "can be 0" = ∃ fresh'. G ∧ ¬f'_i,
-  // functions of the state and the action: where exactly one holds, the bit is known without
-  // a measurement. `tracking` holds them and G and C over the same inputs as `netlist` (its
-  // own table, so the belief-set runtimes do not carry them). Otherwise why not.
+  // fresh bit i, "can be 1" = ∃ F. G ∧ f'_i and "can be 0" = ∃ F. G ∧ ¬f'_i: for a bit of a
+  // measured slot F is every fresh slot (a function of the state and the action: it stands in
+  // for a missing measurement), for a bit of a hidden slot F is the hidden fresh slots (the
+  // measured slots' next values are inputs too). Where exactly one holds, the bit is known.
+  // `tracking` holds them and G and C over the same inputs as `netlist` (its own table, so
+  // the belief-set runtimes do not carry them). Otherwise why not.
   std::optional<std::string> not_one_state;
   BooleanNetlist tracking;
   std::vector<BooleanNetlist::Ref> can_be_one, can_be_zero;  // per fresh bit
