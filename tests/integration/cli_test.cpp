@@ -438,3 +438,19 @@ TEST_F(Cli, InformationControllersHoldUnderTimeVaryingDelays) {
     EXPECT_EQ(j["reconstruction_mismatches"], 0) << delays;
   }
 }
+
+// The disturbed DC-DC converter (examples/dcdc-disturbed.toml): time-varying sensor delays
+// 1..3, a disturbance in the growth bound, rule information, safety. Its controller holds in
+// 200 runs with the disturbance drawn uniformly and 200 at the bound's corners.
+TEST_F(Cli, TheDisturbedDcDcConverterStaysSafe) {
+  const Result r = run("-q run '" SENSE_EXAMPLES_DIR "/dcdc-disturbed.toml' -o dc");
+  ASSERT_EQ(r.code, 0) << r.err;
+  for (const std::string mode : {"uniform", "extreme"}) {
+    const Result sim =
+        run("simulate dc/controller.sense -o s --runs 200 --steps 100 --disturbance " + mode + " --json");
+    ASSERT_EQ(sim.code, 0) << sim.out << sim.err;
+    const nlohmann::json j = nlohmann::json::parse(sim.out);
+    EXPECT_EQ(j["violations"], 0) << mode;
+    EXPECT_EQ(j["steps"], 200 * 100) << mode;
+  }
+}
