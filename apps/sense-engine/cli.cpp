@@ -118,6 +118,26 @@ int usage_error(std::string_view command, const std::string& message) {
   return exit_usage;
 }
 
+// program_options reads "-3" into an unsigned option as 2^64 - 3 (`simulate --runs -3` ran
+// forever): a count option takes no sign. Throws po::error for the usage message.
+void refuse_negative_counts(const po::parsed_options& parsed, const po::options_description& all) {
+  for (const po::option& o : parsed.options) {
+    const po::option_description* d = all.find_nothrow(o.string_key, false);
+    if (!d) continue;
+    const po::value_semantic* v = d->semantic().get();
+    const bool unsigned_count = dynamic_cast<const po::typed_value<unsigned long>*>(v) != nullptr ||
+        dynamic_cast<const po::typed_value<unsigned long long>*>(v) != nullptr ||
+        dynamic_cast<const po::typed_value<unsigned>*>(v) != nullptr;
+    if (!unsigned_count) continue;
+    for (const std::string& value : o.value) {
+      const auto first = value.find_first_not_of(" \t");
+      if (first != std::string::npos && (value[first] == '-' || value[first] == '+')) {
+        throw po::error(fmt::format("--{}: expected a whole number >= 0, not '{}'", o.string_key, value));
+      }
+    }
+  }
+}
+
 int run(int argc, char** argv) {
   auto commands = make_commands();
   std::vector<std::string> args(argv + 1, argv + argc);
@@ -135,7 +155,13 @@ int run(int argc, char** argv) {
     po::options_description g = common_options();
     g.add_options()("version", "show the version");
     po::variables_map vm;
-    po::store(po::command_line_parser(before).options(g).run(), vm);
+    try {
+      const po::parsed_options parsed = po::command_line_parser(before).options(g).run();
+      refuse_negative_counts(parsed, g);
+      po::store(parsed, vm);
+    } catch (const po::error& e) {
+      return usage_error("", e.what());
+    }
     global = read_common(vm);
     show_version = vm.count("version") > 0;
   }
@@ -175,7 +201,9 @@ int run(int argc, char** argv) {
   all.add(visible).add(hidden).add(common_options());
   po::variables_map vm;
   try {
-    po::store(po::command_line_parser(rest).options(all).positional(positional).run(), vm);
+    const po::parsed_options parsed = po::command_line_parser(rest).options(all).positional(positional).run();
+    refuse_negative_counts(parsed, all);
+    po::store(parsed, vm);
     global.merge(read_common(vm));
     if (global.help) {
       std::cout << command_help(*command);

@@ -18,6 +18,24 @@ namespace {
 
 std::string errno_text(int err) { return std::strerror(err); }
 
+// Only a regular file or a new path may be replaced: never a device (/dev/null), a FIFO, a
+// socket or a directory, and not a symbolic link either (the rename would replace the link,
+// and writing through it would touch a file the command does not name).
+void check_replaceable(const std::filesystem::path& target, const std::filesystem::path& given) {
+  struct stat st {};
+  if (::lstat(target.c_str(), &st) != 0) return;  // a new path
+  const char* what = S_ISREG(st.st_mode) ? nullptr
+      : S_ISDIR(st.st_mode)              ? "a directory"
+      : S_ISLNK(st.st_mode)              ? "a symbolic link (name its target)"
+      : S_ISCHR(st.st_mode)              ? "a character device"
+      : S_ISBLK(st.st_mode)              ? "a block device"
+      : S_ISFIFO(st.st_mode)             ? "a FIFO"
+      : S_ISSOCK(st.st_mode)             ? "a socket"
+                                         : "not a regular file";
+  if (what)
+    throw Error(fmt::format("cannot write '{}': it is {}; only a regular file is replaced", given.string(), what));
+}
+
 // Removes the temporary unless released: every failure path cleans up.
 struct TemporaryFile {
   std::string path;
@@ -35,10 +53,7 @@ void write_file_atomically(const std::filesystem::path& path, const std::functio
   const std::filesystem::path target = path.empty() ? path : std::filesystem::absolute(path);
   if (target.empty() || target.filename().empty())
     throw Error(fmt::format("cannot write '{}': not a file name", path.string()));
-  std::error_code ec;
-  if (std::filesystem::is_directory(target, ec)) {
-    throw Error(fmt::format("cannot write '{}': it is a directory", path.string()));
-  }
+  check_replaceable(target, path);
 
   TemporaryFile temp;
   temp.path = (target.parent_path() / ("." + target.filename().string() + ".tmp-XXXXXX")).string();
@@ -72,6 +87,7 @@ void write_file_atomically(const std::filesystem::path& path, const std::functio
     }
     temp.fd = -1;  // closed by the filebuf's destructor
   }
+  check_replaceable(target, path);  // again: something may have appeared while writing
   if (::rename(temp.path.c_str(), target.c_str()) != 0) {
     const int err = errno;
     throw Error(fmt::format("cannot write '{}': {}", path.string(), errno_text(err)));

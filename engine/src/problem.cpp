@@ -248,6 +248,16 @@ Problem parse_problem(std::string_view text, const std::filesystem::path& name) 
     }
   }
   p.name = root.contains("name") ? r.text(root.get("name"), "name") : name.stem().string();
+  // The name becomes a path (`run` without -o writes out/<name>): one plain file name only.
+  const bool control =
+      std::any_of(p.name.begin(), p.name.end(), [](char c) { return static_cast<unsigned char>(c) < 0x20; });
+  if (p.name.empty() || p.name == "." || p.name == ".." || p.name.find_first_of("/\\") != std::string::npos ||
+      control) {
+    r.fail("name",
+           fmt::format("'{}' is not a plain file name (no '/', no '..', not empty): it names the output "
+                       "folder out/<name>",
+                       p.name));
+  }
   if (root.contains("description")) p.description = r.text(root.get("description"), "description");
   if (!root.contains("tau")) r.fail("tau", "missing (the sampling period)");
   p.sampling.tau = r.number(*root.get("tau"), "tau");

@@ -7,6 +7,7 @@
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -453,4 +454,32 @@ TEST_F(Cli, TheDisturbedDcDcConverterStaysSafe) {
     EXPECT_EQ(j["violations"], 0) << mode;
     EXPECT_EQ(j["steps"], 200 * 100) << mode;
   }
+}
+
+// Regression (issue 19, findings 1, 2 and 5): a negative count wrapped to 2^64 - n (`simulate
+// --runs -3` ran forever; the error echoed 18446744073709551615); `-o` replaced a FIFO (and, as
+// root, /dev/null) with a regular file; a problem named "../x" wrote outside out/.
+TEST_F(Cli, NegativeCountsDevicesAndEscapingNamesAreRefused) {
+  ASSERT_EQ(run("-q abstract '" SENSE_EXAMPLES_DIR "/robot16.toml' -o plant.sense").code, 0);
+  for (const std::string args :
+       {"simulate plant.sense --runs -3 -o s", "simulate plant.sense --steps -1 -o s", "explore plant.sense --limit -1",
+        "abstract x.toml --threads -1 -o p.sense", "--bdd-nodes -5 plugins", "codegen plant.sense --vectors -1 -o g"}) {
+    const Result r = run(args);
+    EXPECT_EQ(r.code, 2) << args << "\n" << r.err;
+    EXPECT_NE(r.err.find("expected a whole number >= 0, not '-"), std::string::npos) << args << "\n" << r.err;
+    EXPECT_EQ(r.err.find("18446744073709551"), std::string::npos) << r.err;
+  }
+  ASSERT_EQ(::mkfifo((dir / "fifo").c_str(), 0644), 0);
+  const Result fifo = run("abstract '" SENSE_EXAMPLES_DIR "/robot16.toml' -o fifo");
+  EXPECT_EQ(fifo.code, 1);
+  EXPECT_NE(fifo.err.find("it is a FIFO; only a regular file is replaced"), std::string::npos) << fifo.err;
+  EXPECT_TRUE(fs::is_fifo(fs::symlink_status(dir / "fifo")));
+  std::string problem = read(fs::path(SENSE_EXAMPLES_DIR) / "robot16.toml");
+  problem.replace(problem.find("name = \"robot16\""), std::string("name = \"robot16\"").size(),
+                  "name = \"../escaped\"");
+  std::ofstream(dir / "escape.toml") << problem;
+  const Result escape = run("run escape.toml");
+  EXPECT_EQ(escape.code, 1);
+  EXPECT_NE(escape.err.find("name: '../escaped' is not a plain file name"), std::string::npos) << escape.err;
+  EXPECT_FALSE(fs::exists(dir.parent_path() / "escaped"));
 }

@@ -9,6 +9,7 @@
 #include <boost/crc.hpp>
 #include <fmt/format.h>
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <filesystem>
@@ -262,6 +263,34 @@ TEST_F(ArchiveFiles, FailedWriteLeavesTheOldFileIntact) {
                Error);
   EXPECT_EQ(read(target), "old contents");
   EXPECT_EQ(entries(), 1u);
+}
+
+// Regression (issue 19, finding 1): `-o` replaced whatever was at the path (as root,
+// `abstract p.toml -o /dev/null` replaced the system's /dev/null). Only a regular file or a
+// new path is replaced; a FIFO, a directory and a symbolic link are refused and left as they are.
+TEST_F(ArchiveFiles, OnlyARegularFileIsReplaced) {
+  auto write = [](const fs::path& p) { write_file_atomically(p, [](std::ostream& out) { out << "new"; }); };
+  const fs::path fifo = dir / "fifo";
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0644), 0);
+  std::string m = message_of([&] { write(fifo); });
+  EXPECT_NE(m.find("it is a FIFO; only a regular file is replaced"), std::string::npos) << m;
+  EXPECT_TRUE(fs::is_fifo(fs::symlink_status(fifo)));
+  fs::create_directories(dir / "folder");
+  m = message_of([&] { write(dir / "folder"); });
+  EXPECT_NE(m.find("it is a directory"), std::string::npos) << m;
+  { std::ofstream(dir / "target") << "old"; }
+  fs::create_symlink(dir / "target", dir / "link");
+  m = message_of([&] { write(dir / "link"); });
+  EXPECT_NE(m.find("it is a symbolic link"), std::string::npos) << m;
+  EXPECT_TRUE(fs::is_symlink(fs::symlink_status(dir / "link")));
+  EXPECT_EQ(read(dir / "target"), "old");
+  // A character device is refused before anything is written (checked on /dev/null without writing:
+  // the check runs first).
+  m = message_of([&] { write_file_atomically("/dev/null", [](std::ostream&) { throw Error("reached the writer"); }); });
+  EXPECT_NE(m.find("it is a character device"), std::string::npos) << m;
+  write(dir / "target");
+  EXPECT_EQ(read(dir / "target"), "new");
+  EXPECT_EQ(entries(), 4u);  // fifo, folder, target, link: no temporary left
 }
 
 TEST_F(ArchiveFiles, UnwritableOutputDirectoryIsAnErrorAndKeepsTheOldFile) {

@@ -5,6 +5,7 @@
 
 #include "test_util.hpp"
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -114,6 +115,24 @@ TEST(Problem, PlantErrors) {
   unknown_var.replace(unknown_var.find("plugin = \"di\""), 13, "dynamics = [\"x1\", \"u7\"]");
   EXPECT_NE(message_of([&] { make_plant(parse_problem(unknown_var, "p.toml"), registry); }).find("plant.dynamics[1]"),
             std::string::npos);
+}
+
+}  // namespace
+}  // namespace sense
+
+namespace sense {
+namespace {
+
+// Regression (issue 19, finding 2): a problem's name becomes the folder out/<name> of `run`;
+// "../../../x", an absolute path or "" wrote anywhere. Only a plain file name is accepted.
+TEST(Problem, ANameIsOnePlainFileName) {
+  for (const char* bad : {"../../../x", "/tmp/abs", "a/b", "", "..", ".", "a\\b"}) {
+    const std::string text = fmt::format("name = \"{}\"\n{}", bad, minimal);
+    const std::string m = message_of([&] { parse_problem(text, "p.toml"); });
+    EXPECT_NE(m.find("p.toml: name: '"), std::string::npos) << bad << ": " << m;
+    EXPECT_NE(m.find("is not a plain file name"), std::string::npos) << bad << ": " << m;
+  }
+  EXPECT_EQ(parse_problem(std::string("name = \"robot-2.v1\"\n") + minimal, "p.toml").name, "robot-2.v1");
 }
 
 }  // namespace
