@@ -75,6 +75,10 @@ inline constexpr int exit_ok = 0;
 inline constexpr int exit_bad_input = 1;
 inline constexpr int exit_usage = 2;
 inline constexpr int exit_internal = 3;
+// `run` only: every stage worked, but the specification cannot be enforced from the problem's
+// initial state (the controller is written), or the independent verification failed.
+inline constexpr int exit_not_winning = 4;
+inline constexpr int exit_verify_failed = 5;
 
 int main(int argc, char** argv);
 

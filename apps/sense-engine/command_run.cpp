@@ -34,7 +34,8 @@ class RunCommand final : public Command {
            "out/<problem name>): abstract (plant.sense), expand with 'delays' and 'rule' (ncs.sense; the\n"
            "initial state from 'initial'), synthesize with 'spec' (controller.sense), verify, and for 2-D\n"
            "plants a coverage picture (coverage.svg). Prints one summary table; --json prints one object with\n"
-           "a member per stage.";
+           "a member per stage. Exit 4: every stage worked but the problem's initial state is not winning;\n"
+           "exit 5: the verification found the controller wrong.";
   }
   void add_options(po::options_description& visible, po::options_description& hidden,
                    po::positional_options_description& positional) override {
@@ -153,8 +154,11 @@ class RunCommand final : public Command {
           table(rows) + fmt::format("  total {:.3f} s\n", summary["seconds"].get<double>()) +
           (summary.contains("coverage") ? "\n" + terminal_picture : std::string());
     });
-    const bool failed = summary.contains("verify") && !summary["verify"]["passed"].get<bool>();
-    return failed ? exit_bad_input : exit_ok;
+    if (summary.contains("verify") && !summary["verify"]["passed"].get<bool>()) return exit_verify_failed;
+    const bool losing = summary.contains("synthesize") && summary["synthesize"]["initial_winning"].is_boolean() &&
+        !summary["synthesize"]["initial_winning"].get<bool>();
+    if (losing) log::warning("the specification cannot be enforced from the problem's initial state (exit 4)");
+    return losing ? exit_not_winning : exit_ok;
   }
 };
 

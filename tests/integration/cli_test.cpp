@@ -483,3 +483,17 @@ TEST_F(Cli, NegativeCountsDevicesAndEscapingNamesAreRefused) {
   EXPECT_NE(escape.err.find("name: '../escaped' is not a plain file name"), std::string::npos) << escape.err;
   EXPECT_FALSE(fs::exists(dir.parent_path() / "escaped"));
 }
+
+// Regression (issue 19, finding 12): `run` exited 0 when the initial state is not winning, so a
+// script could not tell. Now exit 4, with the controller written; 0 when it wins.
+TEST_F(Cli, RunSaysWhenTheInitialStateIsNotWinning) {
+  std::string problem = read(fs::path(SENSE_EXAMPLES_DIR) / "di-disturbed.toml");
+  const std::string winning = "state = [2.0, 2.4]";
+  problem.replace(problem.find(winning), winning.size(), "state = [1.2, 0.9]");
+  std::ofstream(dir / "losing.toml") << problem;
+  const Result r = run("run losing.toml -o losing --json");
+  EXPECT_EQ(r.code, 4) << r.out << r.err;
+  EXPECT_NE(r.err.find("cannot be enforced from the problem's initial state"), std::string::npos) << r.err;
+  EXPECT_TRUE(fs::exists(dir / "losing" / "controller.sense"));
+  EXPECT_EQ(run("-q run '" SENSE_EXAMPLES_DIR "/di-disturbed.toml' -o winning").code, 0);
+}
