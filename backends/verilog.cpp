@@ -236,10 +236,8 @@ std::string remote_modules(const HdlRemote& h, const std::string& name) {
   // The initial state.
   v += fmt::format("  wire [{}:0] init;\n", S - 1);
   for (std::size_t i = 0; i < r.slots.size(); ++i) {
-    const RemoteInitial& init = r.initial[i];
-    const std::string value = init.kind == InitialValue::Kind::plant_state ? "x0"
-        : init.kind == InitialValue::Kind::initial_input                   ? "u0"
-                                                         : fmt::format("{}'d{}", h.slots[i].bits, initial_code(h, i));
+    const std::string value =
+        initial_value(h, i, [](std::uint64_t code, std::size_t bits) { return fmt::format("{}'d{}", bits, code); });
     v += fmt::format("  assign init{} = {};  // {}\n", range(h.slots[i]), value, r.slots[i].name);
   }
   // Measurements.

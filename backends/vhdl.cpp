@@ -322,11 +322,7 @@ std::string remote_entities(const HdlRemote& h, const std::string& name) {
   }
   v += "begin\n  last <= hist(0);\n  first <= '1' when k = 0 else '0';\n";
   for (std::size_t i = 0; i < r.slots.size(); ++i) {
-    const RemoteInitial& init = r.initial[i];
-    const std::string value = init.kind == InitialValue::Kind::plant_state ? "x0"
-        : init.kind == InitialValue::Kind::initial_input                   ? "u0"
-                                                         : bits_literal(initial_code(h, i), h.slots[i].bits);
-    v += fmt::format("  init{} <= {};  -- {}\n", range(h.slots[i]), value, r.slots[i].name);
+    v += fmt::format("  init{} <= {};  -- {}\n", range(h.slots[i]), initial_value(h, i, bits_literal), r.slots[i].name);
   }
   const std::string index_bits = fmt::format("({} downto 0)", h.buffer_bits - 1);
   for (std::size_t o = 0; o < r.observations.size(); ++o) {

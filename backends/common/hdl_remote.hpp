@@ -183,6 +183,17 @@ inline std::optional<HdlRemote> hdl_remote_for(const BackendRequest& q) {
   return h;
 }
 
+// The source of slot i's value at reset, in either HDL: the port x0 or u0, or its code as a
+// literal of the slot's width (`literal(code, bits)`).
+template <class Literal>
+std::string initial_value(const HdlRemote& h, std::size_t i, const Literal& literal) {
+  switch (h.r->initial[i].kind) {
+    case InitialValue::Kind::plant_state: return "x0";
+    case InitialValue::Kind::initial_input: return "u0";
+    default: return literal(initial_code(h, i), h.slots[i].bits);
+  }
+}
+
 inline std::uint64_t bits_value(const std::vector<bool>& b, std::size_t first, std::size_t count) {
   std::uint64_t v = 0;
   for (std::size_t j = 0; j < count; ++j) v |= static_cast<std::uint64_t>(b[first + j]) << j;

@@ -210,7 +210,7 @@ TEST(Abstraction, AgreesWithBruteForceOnRandomPlants) {
       spec.growth = "radius";
       spec.radius = rp.radius;
     }
-    const PlantSettings sampling{0.3, 1 + static_cast<int>(round % 4)};
+    const PlantSettings sampling{0.3, 1 + static_cast<int>(round % 4), {}};
     const auto plant = make_expression_plant(spec, d, m, sampling, "random");
     plant->configure(sampling, Options());
     AbstractionOptions o;
@@ -234,7 +234,7 @@ TEST(Abstraction, NonFiniteDynamicsNameTheStateAndInput) {
   ExpressionPlantSpec spec;
   spec.dynamics = {"sqrt(x0 - 1.5)"};
   spec.one_step_map = true;
-  const PlantSettings s{1, 1};
+  const PlantSettings s{1, 1, {}};
   const auto plant = make_expression_plant(spec, 1, 1, s, "nan");
   try {
     abstract_plant(*plant, xg, ug, std::vector<bool>(4, false), {}, Context::get());
@@ -249,7 +249,7 @@ TEST(Abstraction, NonFiniteDynamicsNameTheStateAndInput) {
 TEST(Abstraction, DimensionMismatchAndHugeGridsAreRefused) {
   const PluginRegistry registry;
   const auto di = registry.create_as<Plant>(PluginKind::plant, "di");
-  di->configure({0.3, 5}, Options::validate(di->options(), {}, "di"));
+  di->configure({0.3, 5, {}}, Options::validate(di->options(), {}, "di"));
   const Grid three =
       Grid::from_bounds(std::vector<double>{0, 0, 0}, std::vector<double>{1, 1, 1}, std::vector<double>{1, 1, 1});
   const Grid one = Grid::from_bounds(std::vector<double>{0}, std::vector<double>{1}, std::vector<double>{1});

@@ -38,7 +38,7 @@ TEST(PluginRegistry, ObjectsOutliveTheRegistry) {
     plant = registry.create_as<Plant>(PluginKind::plant, "robot");
   }
   // The registry (and its handle on the library) is gone; the object keeps the library mapped.
-  plant->configure({1, 5}, Options());
+  plant->configure({1, 5, {}}, Options());
   auto eval = plant->evaluator();
   const double x[] = {3, 4}, u[] = {1, -1};
   double next[2];
@@ -53,7 +53,7 @@ TEST(PluginRegistry, EvaluatorsOutliveTheirPlant) {
   {
     const PluginRegistry registry;
     std::shared_ptr<Plant> plant = registry.create_as<Plant>(PluginKind::plant, "robot");
-    plant->configure({1, 5}, Options());
+    plant->configure({1, 5, {}}, Options());
     eval = plant->evaluator();
     EXPECT_TRUE(plant->library());
   }

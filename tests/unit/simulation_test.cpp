@@ -38,7 +38,7 @@ struct ConfiguredPlant {
   std::unique_ptr<Translation> plant = std::make_unique<Translation>();
   PlantEvaluatorPtr truth;
   ConfiguredPlant() {
-    plant->configure({1.0, 1}, Options());
+    plant->configure({1.0, 1, {}}, Options());
     truth = plant->evaluator();
   }
 };

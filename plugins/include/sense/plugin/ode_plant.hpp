@@ -138,19 +138,7 @@ class OdePlant : public Plant {
       const Input in = Eigen::Map<const Input>(u);
       State out = State::Zero();
       if constexpr (Derived::growth == Growth::matrix) {
-        const Matrix l = plant_.L(in);
-        const State& w = plant_.disturbance_bound();
-        out = integrate(
-            [&](const State& s) {
-              State d;
-              for (int i = 0; i < N; ++i) {
-                d[i] = l(i, 0) * s[0];
-                for (int k = 1; k < N; ++k) d[i] += l(i, k) * s[k];
-                d[i] += w[i];
-              }
-              return d;
-            },
-            r0, s_.tau, s_.nint);
+        out = plant_.linear_radius(plant_.L(in), r0);  // dr/dt = L(u) r + w̄
       } else if constexpr (Derived::growth == Growth::closed) {
         out = plant_.radius(r0, in);
       }
