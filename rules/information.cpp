@@ -27,6 +27,11 @@
 // forgets that the newest-wins actuator never goes back to an older action; applied =
 // tracked keeps that in a slot h (the oldest age the applied action may have), which
 // makes the model exact for the delays (tested against the explicit knowledge game).
+// Option acks = true: each measurement packet carries the input the actuator applied
+// before it was taken (a smart actuator beside the sensor), so the controller knows
+// which action moved y's predecessor to y. A slot v holds it (observed); the step picks
+// the applied action v' among those h allows, y' ∈ F(y, v'), and h' follows from v'
+// rather than from y': exact for the delays however nondeterministic the plant.
 #include <sense/context.hpp>
 #include <sense/error.hpp>
 #include <sense/ncs_builder.hpp>
@@ -63,6 +68,11 @@ class Information final : public Rule {
              "never goes back to an older action: exact for the delays, about twice the synthesis time)",
              false,
              {"tracked", "any"}},
+            {"acks", OptionType::boolean, false,
+             "measurement packets carry the input the actuator applied before they were taken: the controller "
+             "knows which action was applied, with time-varying actuator delays or losses (a slot v; `applied` is "
+             "then tracked from it)",
+             false},
             order_option(),
             axis_order_option()};
   }
@@ -82,7 +92,9 @@ class Information final : public Rule {
     const std::size_t due = n - 1 + m_delay;  // D: wD, the oldest one that surely arrived
     const std::size_t depth = due + losses;  // with losses, one of w(first_due)..w(D+L) is applied
     const std::size_t window = depth - first_due + 1;  // how many sent actions may be the applied one
-    const bool tracked = window > 1 && o.text("applied") == "tracked";
+    // With acknowledgements the applied action is observed, so its age is tracked from it.
+    const bool acks = window > 1 && o.boolean("acks");
+    const bool tracked = window > 1 && (acks || o.text("applied") == "tracked");
     if (depth > 64) throw Error(fmt::format("rule 'information': N-1+M+L = {} sent actions are too many", depth));
     const Layout& pl = *r.plant.layout;
     const std::size_t px = pl.slot_index("x"), pu = pl.slot_index("u");
@@ -96,6 +108,7 @@ class Information final : public Rule {
     b.slot("y", "X", {"x", true});
     if (n > 1) b.slot("p", "P", {"p", true});
     if (tracked) b.slot("h", "H", {"h", true});
+    if (acks) b.slot("v", "U", {"u", true});
     if (interleaved_order(o, "information")) b.interleave("x", "u");
     if (const auto order = state_axis_order(o, "information", pl.slot(px).grid.dimension()); !order.empty())
       b.axis_order("x", order);
@@ -107,17 +120,20 @@ class Information final : public Rule {
     const std::size_t y = l.slot_index("y"), a = l.slot_index("a");
     const std::optional<std::size_t> p = n > 1 ? std::optional<std::size_t>(l.slot_index("p")) : std::nullopt;
     const std::size_t h_slot = tracked ? l.slot_index("h") : 0;  // meaningful when tracked
+    const std::size_t v_slot = acks ? l.slot_index("v") : 0;  // meaningful with acks
     std::vector<std::size_t> w;
     for (std::size_t i = 1; i <= depth; ++i) w.push_back(l.slot_index("w" + std::to_string(i)));
 
     m.state = {y};
     if (p) m.state.push_back(*p);
     if (tracked) m.state.push_back(h_slot);
+    if (acks) m.state.push_back(v_slot);
     m.state.insert(m.state.end(), w.begin(), w.end());
     m.input = a;
     m.fresh = {y};
     if (p) m.fresh.push_back(*p);
     if (tracked) m.fresh.push_back(h_slot);
+    if (acks) m.fresh.push_back(v_slot);
     m.shift = {{a, w[0]}};
     for (std::size_t i = 0; i + 1 < depth; ++i) m.shift.push_back({w[i], w[i + 1]});
     m.plant_state = y;
@@ -141,6 +157,9 @@ class Information final : public Rule {
                          Channel::none,
                          {InitialValue::Kind::code, {static_cast<std::uint64_t>(window - 1)}}});
     }
+    // v: the input applied before y was measured (u0 before the first step), from the packet.
+    if (acks)
+      m.slots.push_back({v_slot, SlotRole::held_input, static_cast<int>(n), std::nullopt, Channel::none, sent_before});
     for (std::size_t i = 0; i < depth; ++i) {
       m.slots.push_back(
           {w[i], SlotRole::sent_action, static_cast<int>(i + 1), std::nullopt, Channel::none, sent_before});
@@ -150,11 +169,14 @@ class Information final : public Rule {
     ExecutionSemantics e;
     e.measurement = ExecutionSemantics::MeasurementUse::fixed_age;
     e.actuator_losses = static_cast<int>(losses);
+    e.acknowledgements = acks;
     // Packets of both channels carry no more than what the fixed age needs: the simulator's
     // network draws sensor delays up to sc_max - 1 and actuator delays within ca_min..ca_max.
     e.observations = {{Observation::Kind::measurement, y, static_cast<int>(n - 1)}};
     for (std::size_t i = 0; i < depth; ++i)
       e.observations.push_back({Observation::Kind::sent_action, w[i], int(i + 1)});
+    // The packet of y (taken N-1 steps ago) acknowledges the input applied from N steps ago on.
+    if (acks) e.observations.push_back({Observation::Kind::applied_action, v_slot, static_cast<int>(n)});
     m.execution = e;
 
     // C: y is a plant state, every slot a valid code.
@@ -192,12 +214,20 @@ class Information final : public Rule {
       auto code = [&](Copy c, std::size_t k) {
         return l.point({h_slot, c}, std::vector<std::uint64_t>{static_cast<std::uint64_t>(k)});
       };
+      // With acks the applied value v' is observed instead: the offsets that explain it are
+      // those holding v', the plant moves under v', and m is the largest offset <= k holding it.
+      std::vector<bdd> applied_is;  // per offset j: v' = w(first_due + j)
+      if (acks) {
+        for (std::size_t j = 0; j < window; ++j)
+          applied_is.push_back(slots_equal(l, {v_slot, Copy::next}, {w[first_due + j - 1], Copy::current}));
+      }
       for (std::size_t k = 0; k < window; ++k) {
         bdd all_move = bddtrue, explained = bddfalse, newer_not = bddtrue;
         for (std::size_t j = 0; j <= k; ++j) all_move &= moves[j];
         for (std::size_t m = k + 1; m-- > 0;) {  // m = k, k-1, ..., 0: the largest explaining offset
-          explained |= branches[m] & newer_not & code(Copy::next, std::min(m + 1, window - 1));
-          newer_not &= !branches[m];
+          const bdd explains = acks ? applied_is[m] & branches[m] : branches[m];
+          explained |= explains & newer_not & code(Copy::next, std::min(m + 1, window - 1));
+          newer_not &= acks ? !applied_is[m] : !branches[m];
         }
         plant_step |= code(Copy::current, k) & all_move & explained;
       }
@@ -211,6 +241,7 @@ class Information final : public Rule {
       for (std::uint64_t k = 0; k < last; ++k) advance |= phase(Copy::current, k) & phase(Copy::next, k + 1);
       bdd hold = slots_equal(l, {y, Copy::next}, {y, Copy::current});
       if (tracked) hold &= slots_equal(l, {h_slot, Copy::next}, {h_slot, Copy::current});
+      if (acks) hold &= slots_equal(l, {v_slot, Copy::next}, {v_slot, Copy::current});
       g = advance & ((measuring & plant_step) | ((!measuring) & hold));
       if (r.initial_input) g &= measuring | l.point({a, Copy::current}, *r.initial_input);
     }

@@ -1,20 +1,34 @@
 /* A closed loop around a generated remote controller (prefix ctrl): the plant,
-   a sensor channel with random delays and an actuator channel with a constant
-   delay and random losses (the actuator holds its input), and the generated
-   ctrl_remote_step in between, which sees only the packets that arrived.
+   a sensor channel with random delays and an actuator channel with random delays
+   and random losses (the actuator applies the newest action that arrived and
+   holds its input otherwise), and the generated ctrl_remote_step in between,
+   which sees only the packets that arrived.
 
    The plant and the network come from macros (the test writes them):
      PLANT_VALUES, ACTION_VALUES   dimensions (as CTRL_REMOTE_PLANT_VALUES, ...)
      PLANT_STEP(x, u)              x := the plant's state one period later under input u
      X0, U0                        initializers of the initial state and input
      SENSOR_MAX_DELAY              measurement delays drawn in 0..SENSOR_MAX_DELAY periods
-     ACTUATOR_DELAY                an action sent at instant k drives the plant over [k + ACTUATOR_DELAY, +1)
+     ACTUATOR_DELAY                an action sent at instant k drives the plant from k + ACTUATOR_DELAY on,
+                                   or, with ACTUATOR_MIN_DELAY and ACTUATOR_MAX_DELAY instead, from
+                                   k + d on, d drawn in that range (the newest arrived action wins)
+     ACKS                          (optional) each measurement packet carries the input applied over the
+                                   period before it was taken (ACK_OF(t): that period's instant, t - 1)
      ACTUATOR_LOSSES, LOSS_PERCENT at most ACTUATOR_LOSSES actions lost in a row, each with this chance
      TARGETS, TARGET_LO, TARGET_HI boxes (TARGETS x PLANT_VALUES) to visit
      END_INSIDE                    (optional) every run must end inside target 0 (reach and stay)
    Usage: remote_loop RUNS STEPS VISITS SEED. Every run must get an action at every
    step and enter every target at least VISITS times; exit 0 then. */
 #include "ctrl_remote.h"
+
+#ifndef ACTUATOR_MIN_DELAY
+#define ACTUATOR_MIN_DELAY ACTUATOR_DELAY
+#define ACTUATOR_MAX_DELAY ACTUATOR_DELAY
+#endif
+
+#ifndef ACK_OF
+#define ACK_OF(t) ((t) - 1)
+#endif
 
 #include <stdio.h>
 #include <stdlib.h>
@@ -45,6 +59,8 @@ static double history[MAX_STEPS][PLANT_VALUES];
 static unsigned arrival[MAX_STEPS];
 static double sent[MAX_STEPS][ACTION_VALUES];
 static int delivered[MAX_STEPS];
+static unsigned actuator_delay[MAX_STEPS];
+static double applied_over[MAX_STEPS][ACTION_VALUES]; /* the input from instant k to k + 1 */
 
 int main(int argc, char** argv) {
   int runs, steps, visits, run, failures = 0, short_runs = 0;
@@ -87,6 +103,12 @@ int main(int argc, char** argv) {
         in[n].taken_at = (uint64_t)t;
         memcpy(in[n].state, history[t], sizeof history[t]);
         in[n].acknowledged = 0;
+#ifdef ACKS
+        if (t >= 1) {
+          in[n].acknowledged = 1;
+          memcpy(in[n].applied, applied_over[ACK_OF(t)], sizeof in[n].applied);
+        }
+#endif
         ++n;
       }
       status = ctrl_remote_step(&controller, in, n, action);
@@ -99,8 +121,21 @@ int main(int argc, char** argv) {
       /* The actuator channel: lose the packet, at most ACTUATOR_LOSSES in a row. */
       delivered[k] = !(lost_in_a_row < ACTUATOR_LOSSES && (int)draw(100) < LOSS_PERCENT);
       lost_in_a_row = delivered[k] ? 0 : lost_in_a_row + 1;
-      t = k - ACTUATOR_DELAY;  /* the action that reaches the actuator for [k, k+1); before the first, u0 */
-      if (t >= 0 && delivered[t]) memcpy(applied, sent[t], sizeof applied);
+      actuator_delay[k] = ACTUATOR_MIN_DELAY;
+      if (ACTUATOR_MAX_DELAY > ACTUATOR_MIN_DELAY) actuator_delay[k] += draw(ACTUATOR_MAX_DELAY - ACTUATOR_MIN_DELAY + 1);
+      /* The newest action that has reached the actuator by now drives [k, k+1); u0 until the
+         first is due; with none, the actuator holds its input. */
+      for (t = k - ACTUATOR_MIN_DELAY; t >= k - ACTUATOR_MAX_DELAY; --t) {
+        if (t < 0) {
+          memcpy(applied, u0, sizeof applied);
+          break;
+        }
+        if (delivered[t] && (int)actuator_delay[t] <= k - t) {
+          memcpy(applied, sent[t], sizeof applied);
+          break;
+        }
+      }
+      memcpy(applied_over[k], applied, sizeof applied);
       PLANT_STEP(x, applied);
     }
     for (t = 0; t < TARGETS && !failed; ++t) {

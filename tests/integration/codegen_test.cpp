@@ -270,6 +270,73 @@ TEST_F(Codegen, CRemoteInformationControllerHoldsUnderLostActions) {
   EXPECT_NE(loop.out.find("0 without an action, 0 with too few visits"), std::string::npos) << loop.out;
 }
 
+// Acknowledgements (rule option acks = true) under time-varying delays: robot16 under rule
+// information, measurements delayed 0..1 periods and actions 1..2 (the actuator applies the
+// newest that arrived), then actions 1..2 periods with up to one lost in a row. Each
+// measurement packet carries the input applied before it was taken; the controller's state
+// holds it (slot v) and the bound on the applied action's age follows from it. Simulated with
+// random delays (and 30 % of the actions lost): no violation, and the acknowledgements never
+// contradict the model; the generated C remote controller, fed the acknowledgements by the C
+// loop over the same networks, acts at every step and keeps visiting both targets.
+TEST_F(Codegen, CRemoteInformationControllerUsesAcknowledgements) {
+  if (!have("cc")) {
+    GTEST_SKIP() << "no C compiler (cc) on this machine";
+  }
+  ASSERT_EQ(run("abstract '" SENSE_EXAMPLES_DIR "/robot16.toml' -o plant.sense -q").code, 0);
+  struct Case {
+    std::string delays, option, loop_flags;
+    double dropouts;
+  };
+  const std::vector<Case> cases = {
+      {"--sc 1:2 --ca 1:2", "", " -DSENSOR_MAX_DELAY=1 -DACTUATOR_LOSSES=0 -DLOSS_PERCENT=0", 0.0},
+      {"--sc 1 --ca 1:2", " --rule-option ca_losses=1", " -DSENSOR_MAX_DELAY=0 -DACTUATOR_LOSSES=1 -DLOSS_PERCENT=30",
+       0.3}};
+  for (std::size_t i = 0; i < cases.size(); ++i) {
+    const Case& c = cases[i];
+    const std::string n = std::to_string(i);
+    const Result expand =
+        run("expand plant.sense --rule information --rule-option acks=true --rule-option "
+            "order=interleaved " +
+            c.delays + c.option + " --initial-input 1,1 -o acks" + n + ".sense -q");
+    ASSERT_EQ(expand.code, 0) << expand.err;
+    const Result synth = run("synthesize acks" + n +
+                             ".sense --spec generalized_recurrence --target T1 --target T2 --initial-state 0,10 -o c" +
+                             n + ".sense --json");
+    ASSERT_EQ(synth.code, 0) << synth.err;
+    EXPECT_NE(synth.out.find("\"initial_winning\": true"), std::string::npos) << synth.out;
+    const Result sim = run("simulate c" + n + ".sense -o sim" + n + " --runs 300 --initial 0,10 --json --dropouts " +
+                           std::to_string(c.dropouts));
+    ASSERT_EQ(sim.code, 0) << sim.out << sim.err;
+    const nlohmann::json j = nlohmann::json::parse(sim.out);
+    EXPECT_EQ(j["violations"], 0) << c.delays;
+    EXPECT_EQ(j["reconstruction_mismatches"], 0) << c.delays;
+    const Result r = run("codegen c" + n + ".sense --backend c --name ctrl -o out" + n);
+    ASSERT_EQ(r.code, 0) << r.err;
+    const Result build = shell(
+        dir,
+        "cc -std=c99 -O2 -Wall -Wextra -Werror -pedantic -Iout" + n +
+            " -DPLANT_VALUES=2 -DACTION_VALUES=2 '-DPLANT_STEP(x,u)=((x)[0]+=(u)[0],(x)[1]+=(u)[1])' '-DX0={0,10}' "
+            "'-DU0={1,1}' -DACTUATOR_MIN_DELAY=1 -DACTUATOR_MAX_DELAY=2 -DACKS -DTARGETS=2 "
+            "'-DTARGET_LO={{12,12},{12,2}}' '-DTARGET_HI={{13,13},{13,3}}'" +
+            c.loop_flags + " -o loop" + n + " '" SENSE_CODEGEN_DIR "/remote_loop.c' out" + n + "/ctrl_remote.c -lm");
+    ASSERT_EQ(build.code, 0) << build.out;
+    const Result loop = shell(dir, "./loop" + n + " 50 300 2 11");
+    EXPECT_EQ(loop.code, 0) << c.delays << ": " << loop.out;
+    EXPECT_NE(loop.out.find("0 without an action, 0 with too few visits"), std::string::npos) << loop.out;
+    // The controller reads the acknowledgements: packets that acknowledge the input of the
+    // wrong period contradict what it knows, and it reports that rather than act on them.
+    const Result wrong = shell(
+        dir,
+        "cc -std=c99 -O2 -Iout" + n +
+            " -DPLANT_VALUES=2 -DACTION_VALUES=2 '-DPLANT_STEP(x,u)=((x)[0]+=(u)[0],(x)[1]+=(u)[1])' '-DX0={0,10}' "
+            "'-DU0={1,1}' -DACTUATOR_MIN_DELAY=1 -DACTUATOR_MAX_DELAY=2 -DACKS '-DACK_OF(t)=(t)' -DTARGETS=2 "
+            "'-DTARGET_LO={{12,12},{12,2}}' '-DTARGET_HI={{13,13},{13,3}}'" +
+            c.loop_flags + " -o wrong" + n + " '" SENSE_CODEGEN_DIR "/remote_loop.c' out" + n +
+            "/ctrl_remote.c -lm 2>&1 && ./wrong" + n + " 20 300 2 11");
+    EXPECT_NE(wrong.out.find("the remote controller answered -1"), std::string::npos) << wrong.out;
+  }
+}
+
 TEST_F(Codegen, CppRemoteControllerCompilesAsCpp) {
   if (!have("c++")) {
     GTEST_SKIP() << "no C++ compiler (c++) on this machine";

@@ -287,6 +287,8 @@ TEST(Information, SensorDelayRangesAreTheConstantModelOfTheirBound) {
 // newest-wins actuator never goes back to an older action (b' <= b + 1). The controller keeps
 // the set B of ages that explain what it observed: B' = {b' in c..d : b' <= b + 1 for some b in
 // B with y' ∈ F(y, w(b))}. States (y, phase, sent actions, B), reached from the initial ones.
+// With acknowledgements the controller also learns the applied value v (y' ∈ F(y, v)):
+// B' = {b' <= b + 1 : b in B with w(b) = v}.
 struct KnowledgeState {
   std::uint64_t y = 0;
   int phase = 0;
@@ -296,7 +298,8 @@ struct KnowledgeState {
 };
 
 std::vector<bool> knowledge_winning_starts(const RandomPlant& p, int n, int c, int d, std::uint64_t u0, Spec spec,
-                                           const std::vector<bool>& target, const std::vector<bool>& avoid) {
+                                           const std::vector<bool>& target, const std::vector<bool>& avoid,
+                                           bool acks = false) {
   const std::uint64_t nx = p.xg.points(), nu = p.ug.points();
   std::vector<std::vector<std::vector<std::uint64_t>>> f(nx, std::vector<std::vector<std::uint64_t>>(nu));
   for (const Transition& t : p.transitions) f[t.state][t.input].push_back(t.target);
@@ -346,6 +349,22 @@ std::vector<bool> knowledge_winning_starts(const RandomPlant& p, int n, int c, i
       ys.erase(std::unique(ys.begin(), ys.end()), ys.end());
       if (lost || ys.empty()) {
         per_action[a].push_back(SIZE_MAX);
+        continue;
+      }
+      if (acks) {
+        for (std::uint64_t v = 0; v < nu; ++v) {
+          unsigned ages = 0;
+          for (int b = c; b <= d; ++b) {
+            if (!(k.ages >> (b - c) & 1) || applied(b) != v) continue;
+            for (int b2 = c; b2 <= d && b2 <= b + 1; ++b2) ages |= 1u << (b2 - c);
+          }
+          if (!ages) continue;
+          for (std::uint64_t y2 : f[k.y][v]) {
+            next.y = y2;
+            next.ages = ages;
+            per_action[a].push_back(intern(next));
+          }
+        }
         continue;
       }
       for (std::uint64_t y2 : ys) {
@@ -441,6 +460,63 @@ TEST(Information, TrackedActuatorWindowsAreTheKnowledgeGame) {
   // The cover rarely costs a start (4 of 1,000 such cases over seeds 61..160; seeds 77 and 93 here).
   EXPECT_GE(cover_lost, 2u) << "the cover never lost a start: the comparison shows nothing";
   RecordProperty("cover_loses_starts", static_cast<int>(cover_lost));
+}
+
+// With acks = true (packets carry the input applied before they were taken) the model wins
+// exactly where the knowledge game that also learns the applied value does. That is where
+// `tracked` wins, no more: the environment may always apply the action whose acknowledgement
+// tells least, and that leaves the controller `tracked`'s bound on the applied action's age
+// (a smaller bound only removes successors). What the acknowledgement buys is a smaller
+// bound on the runs where the network is kinder: a more permissive controller, no new start.
+TEST(Information, AcknowledgedActuatorWindowsAreTheKnowledgeGame) {
+  std::size_t cases = 0, won = 0, acks_differ = 0;
+  for (std::uint64_t seed = 201; seed < 231; ++seed) {
+    std::mt19937_64 rng(seed);
+    for (const auto& [n, c, d] : std::vector<std::tuple<int, int, int>>{{1, 1, 2}, {1, 1, 3}, {2, 1, 3}, {1, 1, 4}}) {
+      const Density density = seed % 3 == 0 ? Density::deterministic : seed % 3 == 1 ? Density::sparse : Density::dense;
+      const RandomPlant p = test::random_plant(rng, {6}, {3}, density);
+      const std::uint64_t u0 = 1;
+      const Set avoid = random_set(rng, p, 15);
+      const Sets sets{random_set(rng, p, 40) - avoid, random_set(rng, p, 40), avoid};
+      const DelayBounds delays{n, n, c, d};
+      const NcsModel acked =
+          expand(p.model, "information", delays, std::vector<std::uint64_t>{u0}, {{"acks", OptionValue{true}}});
+      const NcsModel tracked = expand(p.model, "information", delays, std::vector<std::uint64_t>{u0},
+                                      {{"applied", OptionValue{std::string("tracked")}}});
+      ASSERT_EQ(acked.state.size(), tracked.state.size() + 1);  // the slot v
+      ASSERT_TRUE(acked.execution && acked.execution->acknowledgements);
+      ASSERT_TRUE(hidden_branching_slots(acked).empty());
+      for (Spec spec : {Spec::safety, Spec::reach}) {
+        const std::string label = fmt::format("{} n {} ca {}:{} seed {}", name(spec), n, c, d, seed);
+        const std::vector<bool> oracle =
+            knowledge_winning_starts(p, n, c, d, u0, spec, members(sets.first, p), members(sets.avoid, p), true);
+        const std::vector<bool> wk = winning_starts(acked, p, solve(acked, spec, sets), std::vector<std::uint64_t>{u0});
+        const std::vector<bool> wt =
+            winning_starts(tracked, p, solve(tracked, spec, sets), std::vector<std::uint64_t>{u0});
+        EXPECT_EQ(wk, oracle) << label << ": acks " << count(wk) << ", knowledge game " << count(oracle);
+        EXPECT_EQ(wk, wt) << label << ": acks " << count(wk) << ", tracked " << count(wt);
+        ++cases;
+        won += count(oracle) > 0;
+        acks_differ += wk != wt;
+      }
+    }
+  }
+  EXPECT_EQ(cases, 30u * 4 * 2);
+  EXPECT_GE(won, cases / 3) << "the random instances are too often lost everywhere";
+  EXPECT_EQ(acks_differ, 0u);
+}
+
+// A window of one (constant delays, no losses): the applied action is known without
+// acknowledgements, and the option leaves the model as it is.
+TEST(Information, AcknowledgementsChangeNothingWithoutAWindow) {
+  std::mt19937_64 rng(7);
+  const RandomPlant p = test::random_plant(rng, {6}, {2}, Density::sparse);
+  const DelayBounds delays{2, 2, 2, 2};
+  const NcsModel acked =
+      expand(p.model, "information", delays, std::vector<std::uint64_t>{1}, {{"acks", OptionValue{true}}});
+  const NcsModel plain = expand(p.model, "information", delays, std::vector<std::uint64_t>{1});
+  EXPECT_EQ(acked.state.size(), plain.state.size());
+  EXPECT_FALSE(acked.execution->acknowledgements);
 }
 
 }  // namespace
