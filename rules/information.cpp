@@ -27,6 +27,10 @@
 // forgets that the newest-wins actuator never goes back to an older action; applied =
 // tracked keeps that in a slot h (the oldest age the applied action may have), which
 // makes the model exact for the delays (tested against the explicit knowledge game).
+// Option sc_losses = K: at most K measurements in a row are lost. y is then the newest
+// measurement at least N-1 old, c = 0..K samples older (observed: its time stamp), and the
+// specification holds on a hidden slot x, the state N-1 old, which no step reads: every
+// value the controller cannot rule out must meet it (lossy_sensor_step below).
 // Option acks = true: each measurement packet carries the input the actuator applied
 // before it was taken (a smart actuator beside the sensor), so the controller knows
 // which action moved y's predecessor to y. A slot v holds it (observed); the step picks
@@ -49,6 +53,74 @@ namespace {
 
 using namespace sense;
 
+// The slots and bounds of the lossy-sensor step.
+struct LossySensor {
+  std::size_t y, x, c;  // the newest measurement at least N-1 old, the state N-1 old, how much older y is
+  std::size_t losses;  // K
+  std::size_t n;  // N
+  DelayBounds delays;
+  std::size_t actuator_losses;  // L
+};
+
+// With up to K lost measurements in a row (option sc_losses): y is the newest measurement
+// at least N-1 samples old, c samples older than that (c = 0..K, observed: its packet's
+// time stamp), x the plant state N-1 samples old. One step: the plant state N-2 samples old
+// is in F^(c+1)(y) under the actions applied since y's step (each any of its window: the
+// cover of `applied = any`), and it is x'; its measurement arrives (y' = x', c' = 0) or is
+// lost (c < K: y' = y, c' = c + 1). x is hidden and read by nothing: the specification holds
+// on it, so every state the controller cannot rule out must satisfy it; the successors
+// depend on what the controller knows only. A path of the c + 1 steps along which the plant
+// has no successor under an input that may be applied makes the action unavailable.
+bdd lossy_sensor_step(const ExpansionRequest& r, const Layout& l, const LossySensor& s,
+                      const std::vector<std::size_t>& w) {
+  const Layout& pl = *r.plant.layout;
+  const std::size_t px = pl.slot_index("x"), pu = pl.slot_index("u");
+  const bdd f = r.plant.transitions.function();
+  const bdd f_moves = bdd_exist(f, pl.cube({{px, Copy::next}}));
+  const auto ca_min = static_cast<std::size_t>(s.delays.ca_min);
+  const auto ca_last = static_cast<std::size_t>(s.delays.ca_max) + s.actuator_losses;
+  auto code = [&](Copy copy, std::size_t k) {
+    return l.point({s.c, copy}, std::vector<std::uint64_t>{static_cast<std::uint64_t>(k)});
+  };
+  bdd step = bddfalse;
+  for (std::size_t c = 0; c <= s.losses; ++c) {
+    // Step i (0..c) moves the plant from the state at y's time + i; the action applied then
+    // was sent N-1+c-i+delay steps before now. Intermediate states alternate between x's
+    // current copy and y's next copy (both free here), the last one is x'.
+    auto target = [&](std::size_t i) -> SlotRef {
+      const std::size_t left = c - i;
+      if (left == 0) return {s.x, Copy::next};
+      return left % 2 ? SlotRef{s.x, Copy::current} : SlotRef{s.y, Copy::next};
+    };
+    SlotRef from{s.y, Copy::current};
+    bdd reached = bddtrue, dead = bddfalse;
+    for (std::size_t i = 0; i <= c; ++i) {
+      const SlotRef to = target(i);
+      bdd one = bddfalse, all_move = bddtrue;
+      for (std::size_t delay = ca_min; delay <= ca_last; ++delay) {
+        const std::size_t sent = s.n - 1 + c - i + delay;  // w(sent) drove this step
+        const SlotRef u{w[sent - 1], Copy::current};
+        one |= transfer(f, pl, l, {{{px, Copy::current}, from}, {{pu, Copy::current}, u}, {{px, Copy::next}, to}});
+        all_move &= transfer(f_moves, pl, l, {{{px, Copy::current}, from}, {{pu, Copy::current}, u}});
+      }
+      if (i == 0) {
+        dead = !all_move;
+        reached = one;
+      } else {
+        const bdd from_cube = l.cube({from});
+        dead |= bdd_exist(reached & !all_move, from_cube);
+        reached = bdd_exist(reached & one, from_cube);
+      }
+      from = to;
+    }
+    const bdd arrived = slots_equal(l, {s.y, Copy::next}, {s.x, Copy::next}) & code(Copy::next, 0);
+    bdd next = arrived;
+    if (c < s.losses) next |= slots_equal(l, {s.y, Copy::next}, {s.y, Copy::current}) & code(Copy::next, c + 1);
+    step |= code(Copy::current, c) & !dead & reached & next;
+  }
+  return step;
+}
+
 class Information final : public Rule {
  public:
   std::string describe() const override {
@@ -68,6 +140,10 @@ class Information final : public Rule {
              "never goes back to an older action: exact for the delays, about twice the synthesis time)",
              false,
              {"tracked", "any"}},
+            {"sc_losses", OptionType::integer, std::int64_t{0},
+             "the most consecutive lost measurements K: the controller acts on the newest measurement at least "
+             "N-1 old it holds, up to K older, and every plant state it cannot rule out must meet the specification",
+             false},
             {"acks", OptionType::boolean, false,
              "measurement packets carry the input the actuator applied before they were taken: the controller "
              "knows which action was applied, with time-varying actuator delays or losses (a slot v; `applied` is "
@@ -95,7 +171,20 @@ class Information final : public Rule {
     // With acknowledgements the applied action is observed, so its age is tracked from it.
     const bool acks = window > 1 && o.boolean("acks");
     const bool tracked = window > 1 && (acks || o.text("applied") == "tracked");
-    if (depth > 64) throw Error(fmt::format("rule 'information': N-1+M+L = {} sent actions are too many", depth));
+    const std::int64_t sc_losses = o.integer("sc_losses");
+    if (sc_losses < 0 || sc_losses > 8)
+      throw Error(fmt::format("rule 'information': option sc_losses must be between 0 and 8, not {}", sc_losses));
+    // Lost measurements: the newest measurement y at least N-1 old may be K older, so the
+    // controller keeps K more sent actions (those that drove the plant since y).
+    const auto sensor_losses = static_cast<std::size_t>(sc_losses);
+    if (sensor_losses > 0 && window > 1 && (o.boolean("acks") || o.text("applied") == "tracked")) {
+      throw Error(
+          "rule 'information': option sc_losses works with applied = any (with tracked or acks it is not built)");
+    }
+    const std::size_t sent_count = depth + sensor_losses;
+    if (sent_count > 64) {
+      throw Error(fmt::format("rule 'information': N-1+M+L+K = {} sent actions are too many", sent_count));
+    }
     const Layout& pl = *r.plant.layout;
     const std::size_t px = pl.slot_index("x"), pu = pl.slot_index("u");
 
@@ -104,16 +193,19 @@ class Information final : public Rule {
     LayoutBuilder b;
     b.grid("X", pl.slot(px).grid).grid("U", pl.slot(pu).grid);
     if (n > 1) b.grid("P", Grid::discrete(n));
+    if (sensor_losses > 0) b.grid("C", Grid::discrete(sensor_losses + 1));
     if (tracked) b.grid("H", Grid::discrete(window));
     b.slot("y", "X", {"x", true});
+    if (sensor_losses > 0) b.slot("x", "X", {"x", true});
     if (n > 1) b.slot("p", "P", {"p", true});
+    if (sensor_losses > 0) b.slot("c", "C", {"c", true});
     if (tracked) b.slot("h", "H", {"h", true});
     if (acks) b.slot("v", "U", {"u", true});
     if (interleaved_order(o, "information")) b.interleave("x", "u");
     if (const auto order = state_axis_order(o, "information", pl.slot(px).grid.dimension()); !order.empty())
       b.axis_order("x", order);
     b.slot("a", "U", {"u", false});
-    for (std::size_t i = 1; i <= depth; ++i) b.slot("w" + std::to_string(i), "U", {"u", true});
+    for (std::size_t i = 1; i <= sent_count; ++i) b.slot("w" + std::to_string(i), "U", {"u", true});
     NcsModel m;
     m.layout = b.build(context);
     const Layout& l = *m.layout;
@@ -121,22 +213,30 @@ class Information final : public Rule {
     const std::optional<std::size_t> p = n > 1 ? std::optional<std::size_t>(l.slot_index("p")) : std::nullopt;
     const std::size_t h_slot = tracked ? l.slot_index("h") : 0;  // meaningful when tracked
     const std::size_t v_slot = acks ? l.slot_index("v") : 0;  // meaningful with acks
+    // With lost measurements: x, the plant state N-1 samples old (hidden: the measurement may be
+    // lost), and c, how many samples older than that y is (the age of the packet it came in).
+    const std::size_t x_slot = sensor_losses > 0 ? l.slot_index("x") : y;
+    const std::size_t c_slot = sensor_losses > 0 ? l.slot_index("c") : 0;
     std::vector<std::size_t> w;
-    for (std::size_t i = 1; i <= depth; ++i) w.push_back(l.slot_index("w" + std::to_string(i)));
+    for (std::size_t i = 1; i <= sent_count; ++i) w.push_back(l.slot_index("w" + std::to_string(i)));
 
     m.state = {y};
+    if (sensor_losses > 0) m.state.push_back(x_slot);
     if (p) m.state.push_back(*p);
+    if (sensor_losses > 0) m.state.push_back(c_slot);
     if (tracked) m.state.push_back(h_slot);
     if (acks) m.state.push_back(v_slot);
     m.state.insert(m.state.end(), w.begin(), w.end());
     m.input = a;
     m.fresh = {y};
+    if (sensor_losses > 0) m.fresh.push_back(x_slot);
     if (p) m.fresh.push_back(*p);
+    if (sensor_losses > 0) m.fresh.push_back(c_slot);
     if (tracked) m.fresh.push_back(h_slot);
     if (acks) m.fresh.push_back(v_slot);
     m.shift = {{a, w[0]}};
-    for (std::size_t i = 0; i + 1 < depth; ++i) m.shift.push_back({w[i], w[i + 1]});
-    m.plant_state = y;
+    for (std::size_t i = 0; i + 1 < sent_count; ++i) m.shift.push_back({w[i], w[i + 1]});
+    m.plant_state = x_slot;  // the specification holds on the plant's trajectory, N-1 samples late
     m.closed = true;  // F keeps y in the state set; the phase stays within 0..N-1
 
     // The roles and the initial state (x0, phase 0, u0 sent before the first step).
@@ -148,6 +248,16 @@ class Information final : public Rule {
                 std::nullopt,
                 Channel::none,
                 {InitialValue::Kind::plant_state, {}}}};
+    if (sensor_losses > 0) {
+      m.slots.push_back({x_slot,
+                         SlotRole::plant_state,
+                         static_cast<int>(n - 1),
+                         std::nullopt,
+                         Channel::none,
+                         {InitialValue::Kind::plant_state, {}}});
+      m.slots.push_back(
+          {c_slot, SlotRole::loss_counter, 0, std::nullopt, Channel::sensor, {InitialValue::Kind::code, {0}}});
+    }
     if (p) m.slots.push_back({*p, SlotRole::memory, 0, std::nullopt, Channel::none, {InitialValue::Kind::code, {0}}});
     if (tracked) {
       m.slots.push_back({h_slot,
@@ -160,7 +270,7 @@ class Information final : public Rule {
     // v: the input applied before y was measured (u0 before the first step), from the packet.
     if (acks)
       m.slots.push_back({v_slot, SlotRole::held_input, static_cast<int>(n), std::nullopt, Channel::none, sent_before});
-    for (std::size_t i = 0; i < depth; ++i) {
+    for (std::size_t i = 0; i < sent_count; ++i) {
       m.slots.push_back(
           {w[i], SlotRole::sent_action, static_cast<int>(i + 1), std::nullopt, Channel::none, sent_before});
     }
@@ -169,11 +279,15 @@ class Information final : public Rule {
     ExecutionSemantics e;
     e.measurement = ExecutionSemantics::MeasurementUse::fixed_age;
     e.actuator_losses = static_cast<int>(losses);
+    e.sensor_losses = static_cast<int>(sensor_losses);
     e.acknowledgements = acks;
     // Packets of both channels carry no more than what the fixed age needs: the simulator's
     // network draws sensor delays up to sc_max - 1 and actuator delays within ca_min..ca_max.
     e.observations = {{Observation::Kind::measurement, y, static_cast<int>(n - 1)}};
-    for (std::size_t i = 0; i < depth; ++i)
+    // With losses, the age of the newest measurement at least N-1 old, as the code age - (N-1).
+    if (sensor_losses > 0)
+      e.observations.push_back({Observation::Kind::measurement_age, c_slot, static_cast<int>(n - 1)});
+    for (std::size_t i = 0; i < sent_count; ++i)
       e.observations.push_back({Observation::Kind::sent_action, w[i], int(i + 1)});
     // The packet of y (taken N-1 steps ago) acknowledges the input applied from N steps ago on.
     if (acks) e.observations.push_back({Observation::Kind::applied_action, v_slot, static_cast<int>(n)});
@@ -181,7 +295,10 @@ class Information final : public Rule {
 
     // C: y is a plant state, every slot a valid code.
     const bdd y_state = transfer(r.plant.states.function(), pl, l, {{{px, Copy::current}, {y, Copy::current}}});
-    m.valid_parts = {Set(m.layout, m.state_space(), y_state).function()};
+    bdd valid = y_state;
+    if (sensor_losses > 0)
+      valid &= transfer(r.plant.states.function(), pl, l, {{{px, Copy::current}, {x_slot, Copy::current}}});
+    m.valid_parts = {Set(m.layout, m.state_space(), valid).function()};
 
     // G: the plant step from y under the action applied at its step once the warm-up is
     // over, y kept before. Without losses that is wD; with up to L lost in a row the actuator
@@ -199,7 +316,9 @@ class Information final : public Rule {
       moves.push_back(bdd_exist(branches.back(), y_next_cube));
     }
     bdd plant_step = bddfalse;
-    if (!tracked) {
+    if (sensor_losses > 0) {
+      plant_step = lossy_sensor_step(r, l, {y, x_slot, c_slot, sensor_losses, n, d, losses}, w);
+    } else if (!tracked) {
       bdd every_branch_moves = bddtrue;
       for (std::size_t j = 0; j < window; ++j) {
         plant_step |= branches[j];
@@ -242,6 +361,11 @@ class Information final : public Rule {
       bdd hold = slots_equal(l, {y, Copy::next}, {y, Copy::current});
       if (tracked) hold &= slots_equal(l, {h_slot, Copy::next}, {h_slot, Copy::current});
       if (acks) hold &= slots_equal(l, {v_slot, Copy::next}, {v_slot, Copy::current});
+      if (sensor_losses > 0) {
+        // x is y during the warm-up (both x0): x' = y keeps x read by no step.
+        hold &= slots_equal(l, {x_slot, Copy::next}, {y, Copy::current}) &
+            slots_equal(l, {c_slot, Copy::next}, {c_slot, Copy::current});
+      }
       g = advance & ((measuring & plant_step) | ((!measuring) & hold));
       if (r.initial_input) g &= measuring | l.point({a, Copy::current}, *r.initial_input);
     }

@@ -334,13 +334,23 @@ static int r_observed(const @p@_remote* r, const uint32_t* b) {
           if (R_OBS_FLAG[i] >= 0 && !r_slot_is(b, (unsigned)R_OBS_FLAG[i], zero)) return 0;
         }
         break;
-      case 1: /* the age of the newest measurement, as a code */
-        if (r->newest) {
-          const int64_t code = k - (int64_t)(r->newest - 1) - R_OBS_AGE[i];
-          uint64_t v[1];
-          if (code < 0) return 0;
-          v[0] = (uint64_t)code;
-          if (!r_slot_is(b, slot, v)) return 0;
+      case 1: /* the age of the newest measurement it uses (with a fixed age: at least that old), as a code */
+        {
+          uint64_t used = r->newest;
+          if (!R_FRESHEST) {
+            int64_t s;
+            used = 0;
+            for (s = t; s >= 0 && s + @P@_REMOTE_HISTORY > k && !used; --s) {
+              if (r->measured_at[(uint64_t)s % @P@_REMOTE_HISTORY] == (uint64_t)s + 1) used = (uint64_t)s + 1;
+            }
+          }
+          if (used) {
+            const int64_t code = k - (int64_t)(used - 1) - R_OBS_AGE[i];
+            uint64_t v[1];
+            if (code < 0) return 0;
+            v[0] = (uint64_t)code;
+            if (!r_slot_is(b, slot, v)) return 0;
+          }
         }
         break;
       case 2: /* an action it sent */

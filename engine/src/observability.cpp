@@ -39,8 +39,35 @@ std::vector<std::size_t> hidden_branching_slots(const NcsModel& m) {
   return out;
 }
 
+std::vector<std::size_t> unread_hidden_slots(const NcsModel& m) {
+  std::vector<std::size_t> out;
+  if (!m.execution) return out;
+  for (std::size_t f : m.fresh) {
+    if (!m.hidden(f)) continue;
+    const bool shifted = std::any_of(m.shift.begin(), m.shift.end(), [&](const auto& s) { return s.first == f; });
+    if (shifted) continue;
+    // Unread: the step is its own constraint on the slot's current value (C: a valid code)
+    // times a relation of everything else: f = (∃ slot. f) ∧ (∃ rest. f).
+    Space rest;
+    for (const SlotRef& r : m.step_space()) {
+      if (!(r.slot == f && r.copy == Copy::current)) rest.push_back(r);
+    }
+    const bdd without = bdd_exist(m.step, m.layout->cube({{f, Copy::current}}));
+    const bdd own = bdd_exist(m.step, m.layout->cube(rest));
+    if ((without & own) == m.step) out.push_back(f);
+  }
+  return out;
+}
+
+std::vector<std::size_t> unobservable_slots(const NcsModel& m) {
+  std::vector<std::size_t> out = hidden_branching_slots(m);
+  const std::vector<std::size_t> unread = unread_hidden_slots(m);
+  std::erase_if(out, [&](std::size_t s) { return std::find(unread.begin(), unread.end(), s) != unread.end(); });
+  return out;
+}
+
 std::optional<std::string> unobservable_state_warning(const NcsModel& m) {
-  const std::vector<std::size_t> slots = hidden_branching_slots(m);
+  const std::vector<std::size_t> slots = unobservable_slots(m);
   if (slots.empty()) return std::nullopt;
   std::vector<std::string> names;
   for (std::size_t s : slots) names.push_back(m.layout->slot(s).name);

@@ -273,7 +273,7 @@ json run_synthesize(const SynthesizeStage& stage, const PluginRegistry& registry
   if (const auto warning = unobservable_state_warning(model)) {
     log::warning(*warning);
     json hidden = json::array();
-    for (std::size_t slot : hidden_branching_slots(model)) hidden.push_back(model.layout->slot(slot).name);
+    for (std::size_t slot : unobservable_slots(model)) hidden.push_back(model.layout->slot(slot).name);
     summary["unobservable"] = hidden;
   }
   summary["seconds"] = since(start);

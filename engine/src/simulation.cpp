@@ -531,15 +531,25 @@ class Episode {
             measured(static_cast<std::size_t>(now - w.o.age), w);
           }
           break;
-        case Observation::Kind::measurement_age:
-          if (newest) {
-            const std::ptrdiff_t code = static_cast<std::ptrdiff_t>(k - *newest) - w.o.age;
+        case Observation::Kind::measurement_age: {
+          // The newest measurement it uses: the freshest, or with a fixed age the newest at
+          // least that old (fresher ones wait in the buffer).
+          std::optional<std::size_t> used = newest;
+          if (!freshest_) {
+            used.reset();
+            for (std::ptrdiff_t t = now - w.o.age; t >= 0 && !used; --t) {
+              if (arrived(t, k)) used = static_cast<std::size_t>(t);
+            }
+          }
+          if (used) {
+            const std::ptrdiff_t code = static_cast<std::ptrdiff_t>(k - *used) - w.o.age;
             if (code < 0)
               outside_ = true;
             else
               facts.push_back(s_.fact(w.o.slot, {static_cast<std::uint64_t>(code)}));
           }
           break;
+        }
         case Observation::Kind::sent_action: facts.push_back(s_.fact(w.o.slot, issued_or_u0(now - w.o.age))); break;
         case Observation::Kind::applied_action:
           // Acknowledged by the measurement taken after it was applied.

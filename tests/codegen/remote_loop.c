@@ -9,6 +9,8 @@
      PLANT_STEP(x, u)              x := the plant's state one period later under input u
      X0, U0                        initializers of the initial state and input
      SENSOR_MAX_DELAY              measurement delays drawn in 0..SENSOR_MAX_DELAY periods
+     SENSOR_LOSSES, SENSOR_LOSS_PERCENT (optional) at most SENSOR_LOSSES measurements lost in a row,
+                                   each with this chance
      ACTUATOR_DELAY                an action sent at instant k drives the plant from k + ACTUATOR_DELAY on,
                                    or, with ACTUATOR_MIN_DELAY and ACTUATOR_MAX_DELAY instead, from
                                    k + d on, d drawn in that range (the newest arrived action wins)
@@ -24,6 +26,11 @@
 #ifndef ACTUATOR_MIN_DELAY
 #define ACTUATOR_MIN_DELAY ACTUATOR_DELAY
 #define ACTUATOR_MAX_DELAY ACTUATOR_DELAY
+#endif
+
+#ifndef SENSOR_LOSSES
+#define SENSOR_LOSSES 0
+#define SENSOR_LOSS_PERCENT 0
 #endif
 
 #ifndef ACK_OF
@@ -76,7 +83,7 @@ int main(int argc, char** argv) {
   if (steps <= 0 || steps > MAX_STEPS) return 2;
   for (run = 0; run < runs; ++run) {
     double x[PLANT_VALUES], applied[ACTION_VALUES];
-    int k, t, lost_in_a_row = 0, seen[TARGETS], was[TARGETS], failed = 0;
+    int k, t, lost_in_a_row = 0, sensor_lost_in_a_row = 0, seen[TARGETS], was[TARGETS], failed = 0;
     memcpy(x, x0, sizeof x);
     memcpy(applied, u0, sizeof applied);
     memset(seen, 0, sizeof seen);
@@ -98,6 +105,12 @@ int main(int argc, char** argv) {
       /* The sensor: this instant's measurement, delayed; deliver what is due now. */
       memcpy(history[k], x, sizeof x);
       arrival[k] = (unsigned)k + draw(SENSOR_MAX_DELAY + 1);
+      if (SENSOR_LOSSES > 0 && sensor_lost_in_a_row < SENSOR_LOSSES && (int)draw(100) < SENSOR_LOSS_PERCENT) {
+        arrival[k] = (unsigned)-1; /* lost */
+        ++sensor_lost_in_a_row;
+      } else {
+        sensor_lost_in_a_row = 0;
+      }
       for (t = k - SENSOR_MAX_DELAY; t <= k; ++t) {
         if (t < 0 || arrival[t] != (unsigned)k) continue;
         in[n].taken_at = (uint64_t)t;

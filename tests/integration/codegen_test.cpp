@@ -337,6 +337,59 @@ TEST_F(Codegen, CRemoteInformationControllerUsesAcknowledgements) {
   }
 }
 
+// Lost measurements: robot16 under rule information with delays (2,1) and up to one
+// measurement lost in a row (rule option sc_losses = 1): the controller acts on the newest
+// measurement at least one period old, one period older when the last was lost. Simulated
+// 1,000 times with 30 % of the measurements lost: no violation and no contradiction; with up to
+// three lost in a row (beyond the model) the controller reports the contradiction. The generated
+// C remote controller behind the C loop's lossy sensor channel acts at every step and keeps
+// visiting both targets, and catches a sensor channel that loses more than the bound.
+TEST_F(Codegen, CRemoteInformationControllerHoldsUnderLostMeasurements) {
+  if (!have("cc")) {
+    GTEST_SKIP() << "no C compiler (cc) on this machine";
+  }
+  ASSERT_EQ(run("abstract '" SENSE_EXAMPLES_DIR "/robot16.toml' -o plant.sense -q").code, 0);
+  const Result expand = run(
+      "expand plant.sense --rule information --rule-option sc_losses=1 --rule-option order=interleaved --sc 2 --ca 1 "
+      "--initial-input 1,1 -o lossy.sense -q");
+  ASSERT_EQ(expand.code, 0) << expand.err;
+  const Result synth = run(
+      "synthesize lossy.sense --spec generalized_recurrence --target T1 --target T2 --initial-state 0,10 -o c.sense "
+      "--json");
+  ASSERT_EQ(synth.code, 0) << synth.err;
+  EXPECT_NE(synth.out.find("\"initial_winning\": true"), std::string::npos) << synth.out;
+  const Result sim = run("simulate c.sense -o sim --runs 1000 --dropouts 0.3 --initial 0,10 --json");
+  ASSERT_EQ(sim.code, 0) << sim.out << sim.err;
+  const nlohmann::json j = nlohmann::json::parse(sim.out);
+  EXPECT_EQ(j["violations"], 0);
+  EXPECT_GT(j["lost_packets"]["sensor"].get<int>(), 5000);
+  EXPECT_EQ(j["reconstruction_mismatches"], 0);
+  const Result beyond =
+      run("simulate c.sense -o beyond --runs 100 --dropouts 0.6 --loss-bound 3,0 --initial 0,10 --json");
+  EXPECT_EQ(beyond.code, 1) << beyond.out;
+  EXPECT_GT(nlohmann::json::parse(beyond.out)["violations"].get<int>(), 0);
+  const Result r = run("codegen c.sense --backend c --name ctrl -o out");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const std::string flags =
+      "-Iout -DPLANT_VALUES=2 -DACTION_VALUES=2 '-DPLANT_STEP(x,u)=((x)[0]+=(u)[0],(x)[1]+=(u)[1])' '-DX0={0,10}' "
+      "'-DU0={1,1}' -DSENSOR_MAX_DELAY=1 -DACTUATOR_DELAY=1 -DACTUATOR_LOSSES=0 -DLOSS_PERCENT=0 -DTARGETS=2 "
+      "'-DTARGET_LO={{12,12},{12,2}}' '-DTARGET_HI={{13,13},{13,3}}' '" SENSE_CODEGEN_DIR
+      "/remote_loop.c' "
+      "out/ctrl_remote.c -lm";
+  const Result build = shell(dir,
+                             "cc -std=c99 -O2 -Wall -Wextra -Werror -pedantic -DSENSOR_LOSSES=1 "
+                             "-DSENSOR_LOSS_PERCENT=30 -o loop " +
+                                 flags);
+  ASSERT_EQ(build.code, 0) << build.out;
+  const Result loop = shell(dir, "./loop 50 300 2 9");
+  EXPECT_EQ(loop.code, 0) << loop.out;
+  EXPECT_NE(loop.out.find("0 without an action, 0 with too few visits"), std::string::npos) << loop.out;
+  const Result wrong = shell(
+      dir,
+      "cc -std=c99 -O2 -DSENSOR_LOSSES=3 -DSENSOR_LOSS_PERCENT=60 -o wrong " + flags + " 2>&1 && ./wrong 20 300 2 9");
+  EXPECT_NE(wrong.out.find("the remote controller answered -1"), std::string::npos) << wrong.out;
+}
+
 TEST_F(Codegen, CppRemoteControllerCompilesAsCpp) {
   if (!have("c++")) {
     GTEST_SKIP() << "no C++ compiler (c++) on this machine";

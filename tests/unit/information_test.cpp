@@ -506,6 +506,173 @@ TEST(Information, AcknowledgedActuatorWindowsAreTheKnowledgeGame) {
   EXPECT_EQ(acks_differ, 0u);
 }
 
+// The knowledge game of lost measurements (at most K in a row), built explicitly: the
+// controller holds y, the newest measurement at least N-1 samples old, c = 0..K samples
+// older than that, and its belief of the state N-1 samples old is B = F^c(y) under the
+// actions applied since (each step any of its actuator window c_min..c_max). One step under
+// action a: the next such state is any of Y = F^(c+1)(y) (an action along which some path
+// has no successor is unavailable); its measurement arrives (y' in Y, c' = 0) or, with c < K,
+// is lost (y kept, c' = c + 1). Safety: B never meets the avoid set; reach: B inside the
+// target at some step.
+struct LossyKnowledge {
+  std::uint64_t y = 0;
+  int phase = 0, c = 0;
+  std::vector<std::uint64_t> sent;  // newest first
+  auto operator<=>(const LossyKnowledge&) const = default;
+};
+
+std::vector<bool> lossy_knowledge_winning_starts(const RandomPlant& p, int n, int losses, int ca_min, int ca_max,
+                                                 std::uint64_t u0, Spec spec, const std::vector<bool>& target,
+                                                 const std::vector<bool>& avoid) {
+  const std::uint64_t nx = p.xg.points(), nu = p.ug.points();
+  std::vector<std::vector<std::vector<std::uint64_t>>> f(nx, std::vector<std::vector<std::uint64_t>>(nu));
+  for (const Transition& t : p.transitions) f[t.state][t.input].push_back(t.target);
+  const std::size_t depth = static_cast<std::size_t>(n - 1 + ca_max + losses);
+  // The states after `steps` steps from y (steps <= c + 1), and whether some path dies.
+  auto image = [&](const LossyKnowledge& k, int steps, bool& dead) {
+    std::vector<bool> now(nx, false);
+    now[k.y] = true;
+    dead = false;
+    for (int i = 0; i < steps; ++i) {
+      std::vector<bool> next(nx, false);
+      for (std::uint64_t x = 0; x < nx; ++x) {
+        if (!now[x]) continue;
+        for (int d = ca_min; d <= ca_max; ++d) {
+          const auto& succ = f[x][k.sent[static_cast<std::size_t>(n - 1 + k.c - i + d - 1)]];
+          if (succ.empty()) dead = true;
+          for (std::uint64_t t : succ) next[t] = true;
+        }
+      }
+      now = next;
+    }
+    return now;
+  };
+  std::map<LossyKnowledge, std::size_t> id;
+  std::vector<LossyKnowledge> states;
+  std::vector<std::vector<std::vector<std::size_t>>> succ;
+  auto intern = [&](const LossyKnowledge& k) {
+    const auto [it, fresh] = id.emplace(k, states.size());
+    if (fresh) states.push_back(k);
+    return it->second;
+  };
+  std::vector<std::size_t> start(nx, SIZE_MAX);
+  for (std::uint64_t x = 0; x < nx; ++x) {
+    if (p.in_set[x]) start[x] = intern({x, 0, 0, std::vector<std::uint64_t>(depth, u0)});
+  }
+  std::vector<char> meets_avoid, inside_target;
+  for (std::size_t i = 0; i < states.size(); ++i) {
+    const LossyKnowledge k = states[i];
+    bool dead = false;
+    const std::vector<bool> belief = k.phase < n - 1 ? image(k, 0, dead) : image(k, k.c, dead);
+    bool meets = false, inside = true;
+    for (std::uint64_t x = 0; x < nx; ++x) {
+      if (!belief[x]) continue;
+      meets = meets || avoid[x];
+      inside = inside && target[x];
+    }
+    meets_avoid.push_back(meets);
+    inside_target.push_back(inside);
+    std::vector<std::vector<std::size_t>> per_action(nu);
+    for (std::uint64_t a = 0; a < nu; ++a) {
+      LossyKnowledge next = k;
+      next.sent.insert(next.sent.begin(), a);
+      next.sent.pop_back();
+      if (k.phase < n - 1) {
+        if (a != u0) continue;
+        next.phase = k.phase + 1;
+        per_action[a].push_back(intern(next));
+        continue;
+      }
+      const std::vector<bool> ys = image(k, k.c + 1, dead);
+      if (dead || std::find(ys.begin(), ys.end(), true) == ys.end()) {
+        per_action[a].push_back(SIZE_MAX);
+        continue;
+      }
+      for (std::uint64_t y2 = 0; y2 < nx; ++y2) {
+        if (!ys[y2]) continue;
+        next.y = y2;
+        next.c = 0;
+        per_action[a].push_back(intern(next));
+      }
+      if (k.c < losses) {
+        next.y = k.y;
+        next.c = k.c + 1;
+        per_action[a].push_back(intern(next));
+      }
+    }
+    succ.push_back(std::move(per_action));
+  }
+  std::vector<char> win(states.size(), spec == Spec::safety ? 1 : 0);
+  auto controllable = [&](std::size_t s) {
+    for (const auto& targets : succ[s]) {
+      if (targets.empty()) continue;
+      bool all = true;
+      for (std::size_t t : targets) all = all && t != SIZE_MAX && win[t];
+      if (all) return true;
+    }
+    return false;
+  };
+  for (bool changed = true; changed;) {
+    changed = false;
+    for (std::size_t s = 0; s < states.size(); ++s) {
+      const bool allowed = !meets_avoid[s];
+      const bool now = spec == Spec::safety ? allowed && controllable(s)
+                                            : allowed && (inside_target[s] || controllable(s));
+      if (now != static_cast<bool>(win[s])) {
+        win[s] = now;
+        changed = true;
+      }
+    }
+  }
+  std::vector<bool> out(nx, false);
+  for (std::uint64_t x = 0; x < nx; ++x) out[x] = start[x] != SIZE_MAX && win[start[x]];
+  return out;
+}
+
+// Lost measurements (option sc_losses = K): the model wins exactly where the explicit
+// knowledge game does, on random plants of every density, with constant and time-varying
+// actuator delays; more losses never win more; the hidden plant state x is read by no step.
+TEST(Information, LostMeasurementsAreTheKnowledgeGame) {
+  std::size_t cases = 0, won = 0, losses_cost = 0;
+  for (std::uint64_t seed = 301; seed < 331; ++seed) {
+    std::mt19937_64 rng(seed);
+    for (const auto& [n, k, c, d] : std::vector<std::tuple<int, int, int, int>>{
+             {1, 1, 1, 1}, {2, 1, 1, 1}, {1, 2, 1, 1}, {2, 1, 1, 2}, {1, 2, 2, 2}}) {
+      const Density density = seed % 3 == 0 ? Density::deterministic : seed % 3 == 1 ? Density::sparse : Density::dense;
+      const RandomPlant p = test::random_plant(rng, {6}, {2}, density);
+      const std::uint64_t u0 = 1;
+      const Set avoid = random_set(rng, p, 15);
+      const Sets sets{random_set(rng, p, 40) - avoid, random_set(rng, p, 40), avoid};
+      const DelayBounds delays{n, n, c, d};
+      const NcsModel lossy = expand(p.model, "information", delays, std::vector<std::uint64_t>{u0},
+                                    {{"sc_losses", OptionValue{std::int64_t{k}}}});
+      const NcsModel reliable = expand(p.model, "information", delays, std::vector<std::uint64_t>{u0});
+      ASSERT_TRUE(lossy.execution && lossy.execution->sensor_losses == k);
+      const std::size_t x = lossy.layout->slot_index("x");
+      ASSERT_EQ(lossy.plant_state, x);
+      EXPECT_EQ(unread_hidden_slots(lossy), std::vector<std::size_t>{x});
+      EXPECT_TRUE(unobservable_slots(lossy).empty());
+      for (Spec spec : {Spec::safety, Spec::reach}) {
+        const std::string label = fmt::format("{} n {} K {} ca {}:{} seed {}", name(spec), n, k, c, d, seed);
+        const std::vector<bool> oracle =
+            lossy_knowledge_winning_starts(p, n, k, c, d, u0, spec, members(sets.first, p), members(sets.avoid, p));
+        const std::vector<bool> wl = winning_starts(lossy, p, solve(lossy, spec, sets), std::vector<std::uint64_t>{u0});
+        const std::vector<bool> wr =
+            winning_starts(reliable, p, solve(reliable, spec, sets), std::vector<std::uint64_t>{u0});
+        EXPECT_EQ(wl, oracle) << label << ": model " << count(wl) << ", knowledge game " << count(oracle);
+        for (std::size_t s = 0; s < wl.size(); ++s) EXPECT_TRUE(!wl[s] || wr[s]) << label << " start " << s;
+        ++cases;
+        won += count(oracle) > 0;
+        losses_cost += count(wl) < count(wr);
+      }
+    }
+  }
+  EXPECT_EQ(cases, 30u * 5 * 2);
+  EXPECT_GE(won, cases / 3) << "the random instances are too often lost everywhere";
+  EXPECT_GE(losses_cost, 1u) << "losses never cost a start: the comparison shows nothing";
+  RecordProperty("losses_cost_starts", static_cast<int>(losses_cost));
+}
+
 // A window of one (constant delays, no losses): the applied action is known without
 // acknowledgements, and the option leaves the model as it is.
 TEST(Information, AcknowledgementsChangeNothingWithoutAWindow) {

@@ -73,7 +73,8 @@ struct Observation {
     measurement,  // the cell of a measurement: the one `age` samples old (MeasurementUse::fixed_age),
     // or the newest the controller holds (freshest); its packet flag, if any, is
     // observed with it (set while there is none yet)
-    measurement_age,  // the age of the newest measurement (freshest), as the code age - `age`
+    measurement_age,  // the age of the newest measurement it uses (freshest: the newest it holds; fixed_age: the
+    // newest at least `age` samples old), as the code age - `age`
     sent_action,  // the action the controller sent `age` steps ago (u0 before the first)
     applied_action,  // the action the actuator applied `age` steps ago, acknowledged by the sensor
   } kind = Kind::measurement;

@@ -22,7 +22,18 @@ namespace sense {
 // semantics (nothing is known about what is observed).
 SENSE_API std::vector<std::size_t> hidden_branching_slots(const NcsModel& m);
 
-// The warning synthesize and verify print for such a model, or nothing.
+// The hidden fresh slots no step reads (neither G nor the shift depends on their current
+// value): what the specification is checked on and nothing else, e.g. the plant state of
+// `information` under lost measurements. Branching along them leaves the successors of every
+// consistent state alike, so the controller's choices cannot depend on them (only the
+// specification's sets do, and every consistent value must meet those).
+SENSE_API std::vector<std::size_t> unread_hidden_slots(const NcsModel& m);
+
+// hidden_branching_slots without the unread ones: the slots a controller could read that a
+// remote controller cannot observe.
+SENSE_API std::vector<std::size_t> unobservable_slots(const NcsModel& m);
+
+// The warning synthesize and verify print for such a model (unobservable_slots), or nothing.
 SENSE_API std::optional<std::string> unobservable_state_warning(const NcsModel& m);
 
 }  // namespace sense
