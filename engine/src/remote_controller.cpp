@@ -64,7 +64,9 @@ std::optional<std::string> why_not_one_state(const NcsModel& model) {
   for (const Observation& o : model.execution->observations) {
     if (o.kind == Observation::Kind::measurement_age || o.kind == Observation::Kind::applied_action ||
         model.execution->measurement == ExecutionSemantics::MeasurementUse::freshest) {
-      return fmt::format("rule '{}' observes the freshest measurement or acknowledgements", model.rule);
+      return fmt::format(
+          "rule '{}' observes the age of the newest measurement, the freshest measurement or acknowledgements",
+          model.rule);
     }
   }
   return std::nullopt;

@@ -1,6 +1,6 @@
-// The two-robots example end to end: synthesis, verify, and 1,000 seeded
-// simulations (about two minutes: a test executable of its own with a longer
-// timeout).
+// The long end-to-end runs (a test executable of its own with a longer timeout): the
+// two-robots example with 1,000 seeded simulations (about two minutes), and the DC-DC
+// converter behind a lossy sensor channel (about a minute and a half, 1.6 GiB).
 #include "cli_fixture.hpp"
 
 #include <nlohmann/json.hpp>
@@ -22,6 +22,32 @@ TEST_F(Cli, TheTwoRobotsExampleVerifiesAndRunsAThousandSeededSimulationsWithoutV
   EXPECT_EQ(j["violations"], 0);
   for (const char* t : {"T1", "T2", "T3", "T4"}) EXPECT_GE(j["visits"][t].get<int>(), 2) << t;
   EXPECT_EQ(j["reconstruction_mismatches"], 0);
+}
+
+// examples/dcdc-lossy.toml: the disturbed DC-DC converter, sensor delays 1..2 with up to one
+// measurement lost in a row (rule information, sc_losses = 1), safety. Its controller, which
+// knows only what arrived, stays safe with 30 % of the measurements lost and the disturbance
+// drawn uniformly or at the bound's corners; losing more in a row than the model covers is
+// caught as a contradiction.
+TEST_F(Cli, TheDcDcConverterStaysSafeBehindALossySensorChannel) {
+  const Result pipeline = run("run '" SENSE_EXAMPLES_DIR "/dcdc-lossy.toml' -o lossy --json");
+  ASSERT_EQ(pipeline.code, 0) << pipeline.err;
+  const nlohmann::json stages = nlohmann::json::parse(pipeline.out);
+  EXPECT_TRUE(stages["synthesize"]["initial_winning"].get<bool>());
+  EXPECT_TRUE(stages["verify"]["passed"].get<bool>()) << stages["verify"].dump();
+  for (const std::string mode : {"uniform", "extreme"}) {
+    const Result sim = run("simulate lossy/controller.sense -o s --runs 100 --steps 100 --dropouts 0.3 --disturbance " +
+                           mode + " --json");
+    ASSERT_EQ(sim.code, 0) << sim.out << sim.err;
+    const nlohmann::json j = nlohmann::json::parse(sim.out);
+    EXPECT_EQ(j["violations"], 0) << mode;
+    EXPECT_EQ(j["reconstruction_mismatches"], 0) << mode;
+    EXPECT_GT(j["lost_packets"]["sensor"].get<int>(), 1500) << mode;
+  }
+  const Result beyond =
+      run("simulate lossy/controller.sense -o b --runs 20 --steps 100 --dropouts 0.7 --loss-bound 3,0 --json");
+  EXPECT_EQ(beyond.code, 1) << beyond.out;
+  EXPECT_GT(nlohmann::json::parse(beyond.out)["violations"].get<int>(), 0);
 }
 
 }  // namespace
