@@ -18,6 +18,9 @@ namespace sense {
 namespace {
 
 std::unique_ptr<Context> instance;
+// Set when BuDDy ran out of memory: its tables may be gone (a failed realloc in
+// bdd_noderesize leaves no node table), so nothing may touch them again.
+bool poisoned = false;
 std::size_t gc_count = 0;
 bool verbose_gc = false;
 
@@ -34,8 +37,13 @@ void on_bdd_error(int code) {
                                  instance ? instance->node_limit() : 0),
                      ErrorCategory::resource);
     case BDD_MEMORY:
-      bdd_clear_error();
-      throw BddError(code, "the BDD package ran out of memory", ErrorCategory::resource);
+      // bdd_clear_error would reset caches that the failed resize left invalid (a SIGSEGV).
+      // Stopping the package instead makes every later reference count change a no-op, so
+      // the unwinding that follows frees no node; the tables are left to the process's end.
+      poisoned = true;
+      bddrunning = 0;
+      throw BddError(code, "the BDD package ran out of memory (raise the memory limit or simplify the model)",
+                     ErrorCategory::resource);
     default:
       throw BddError(code, fmt::format("BDD package error: {} (code {})", text ? text : "unknown", code),
                      ErrorCategory::internal);
@@ -105,8 +113,9 @@ Context::Context(const ContextOptions& options) : gc_stress_(options.gc_stress) 
 
 Context::~Context() {
   // bdd objects destroyed after this point are harmless (delref is a no-op
-  // once the package has stopped); Renaming checks bdd_isrunning().
-  bdd_done();
+  // once the package has stopped); Renaming checks bdd_isrunning(). After a
+  // memory error the tables may be half gone: leave them to the process's end.
+  if (!poisoned) bdd_done();
 }
 
 int Context::allocate_variables(int count) {

@@ -456,6 +456,24 @@ TEST_F(Cli, TheDisturbedDcDcConverterStaysSafe) {
   }
 }
 
+// Regression (issue 19, finding 3): BuDDy running out of memory mid-synthesis (the robot with
+// delays (4,4) under a 120 MB address-space limit) crashed with SIGSEGV, the error hook resetting
+// caches that the failed resize had left invalid. Now: one line, exit 1, no output file.
+TEST_F(Cli, RunningOutOfMemoryInSynthesisIsOneLineAndExitOne) {
+  ASSERT_EQ(run("-q abstract '" SENSE_EXAMPLES_DIR "/robot.toml' -o plant.sense").code, 0);
+  ASSERT_EQ(run("-q expand plant.sense --rule prolonged --sc 4 --ca 4 --initial-input 1,1 -o ncs.sense").code, 0);
+  const std::string cmd = "cd '" + dir.string() +
+      "' && ulimit -v 120000 && '" SENSE_ENGINE_EXE
+      "' synthesize ncs.sense --spec generalized_recurrence --target T1 --target T2 -o c.sense "
+      ">stdout.txt 2>stderr.txt";
+  const int status = std::system(cmd.c_str());
+  ASSERT_TRUE(WIFEXITED(status)) << "killed by a signal: " << (WIFSIGNALED(status) ? WTERMSIG(status) : 0);
+  EXPECT_EQ(WEXITSTATUS(status), 1);
+  const std::string err = read(dir / "stderr.txt");
+  EXPECT_NE(err.find("ut of memory"), std::string::npos) << err;  // mid-synthesis here; at start-up elsewhere
+  EXPECT_FALSE(fs::exists(dir / "c.sense"));
+}
+
 // Regression (issue 19, findings 1, 2 and 5): a negative count wrapped to 2^64 - n (`simulate
 // --runs -3` ran forever; the error echoed 18446744073709551615); `-o` replaced a FIFO (and, as
 // root, /dev/null) with a regular file; a problem named "../x" wrote outside out/.

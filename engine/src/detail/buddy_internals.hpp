@@ -8,10 +8,14 @@
 //   run until its nodes are referenced (enough free nodes: every call takes
 //   at most one), and returns 0 when the table is full.
 // - bdd_gbc collects garbage now; for the tests that prove a structure keeps
-//   its nodes alive.
+//   its nodes alive;
+// - bddrunning, the kernel's "initialised" flag.
 extern "C" int bdd_noderesize(int rehash);
 extern "C" int bdd_makenode(unsigned int level, int low, int high);
 extern "C" void bdd_gbc(void);
+// Nonzero while the package runs; cleared after a memory error (context.cpp) so that
+// reference counting stops touching tables a failed resize may have freed.
+extern "C" int bddrunning;
 
 #include <sense/bdd.hpp>
 
