@@ -10,7 +10,9 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <optional>
 #include <iostream>
 #include <sstream>
@@ -295,9 +297,24 @@ std::vector<std::unique_ptr<Command>> make_commands() {
   return out;
 }
 
+namespace {
+
+// Everything a command printed must have reached standard output: a full disk or a closed
+// pipe (`dump ... > /dev/full`) is an error, not a truncated output and exit 0.
+int with_stdout_checked(int code) {
+  std::cout.flush();
+  const bool failed = std::cout.fail() || std::fflush(stdout) != 0 || std::ferror(stdout);
+  if (!failed) return code;
+  std::cerr << fmt::format("{}: cannot write to standard output ({})\n", program,
+                           errno ? std::strerror(errno) : "write error");
+  return code == 0 ? exit_bad_input : code;
+}
+
+}  // namespace
+
 int main(int argc, char** argv) {
   try {
-    return run(argc, argv);
+    return with_stdout_checked(run(argc, argv));
   } catch (const po::error& e) {
     return usage_error("", e.what());
   } catch (const Error& e) {

@@ -474,6 +474,21 @@ TEST_F(Cli, RunningOutOfMemoryInSynthesisIsOneLineAndExitOne) {
   EXPECT_FALSE(fs::exists(dir / "c.sense"));
 }
 
+// Regression (issue 19, finding 9): a write error on standard output (`dump ... > /dev/full`, a
+// `--json` summary into a full disk) exited 0 with the output truncated. Now one line and exit 1.
+TEST_F(Cli, AWriteErrorOnStandardOutputIsAnError) {
+  if (!fs::exists("/dev/full")) GTEST_SKIP() << "no /dev/full on this machine";
+  ASSERT_EQ(run("-q abstract '" SENSE_EXAMPLES_DIR "/robot16.toml' -o plant.sense").code, 0);
+  for (const std::string args : {"dump plant.sense", "plugins --json", "plugins"}) {
+    const std::string cmd = "cd '" + dir.string() + "' && '" SENSE_ENGINE_EXE "' " + args + " >/dev/full 2>stderr.txt";
+    const int status = std::system(cmd.c_str());
+    ASSERT_TRUE(WIFEXITED(status)) << args;
+    EXPECT_EQ(WEXITSTATUS(status), 1) << args;
+    const std::string err = read(dir / "stderr.txt");
+    EXPECT_NE(err.find("cannot write to standard output"), std::string::npos) << args << ": " << err;
+  }
+}
+
 // Regression (issue 19, findings 1, 2 and 5): a negative count wrapped to 2^64 - n (`simulate
 // --runs -3` ran forever; the error echoed 18446744073709551615); `-o` replaced a FIFO (and, as
 // root, /dev/null) with a regular file; a problem named "../x" wrote outside out/.
