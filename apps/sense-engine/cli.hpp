@@ -6,6 +6,7 @@
 #include <boost/program_options.hpp>
 #include <nlohmann/json.hpp>
 
+#include <filesystem>
 #include <functional>
 
 #include <memory>
@@ -50,6 +51,10 @@ void print_summary(const Globals& globals, const nlohmann::json& summary, const 
 // controller's provenance records (relative to the controller file), else none.
 std::optional<std::string> ncs_file_for(const po::variables_map& vm, const char* option,
                                         const nlohmann::json& provenance, const std::string& controller_file);
+
+// Creates the output folder of a command (with its parents) or says in one line why it
+// cannot: a file already at the path, no permission.
+void make_output_folder(const std::filesystem::path& dir);
 
 // The loaded plugins of a kind with their option schemas, for --help.
 std::string plugin_options_help(PluginKind kind, const char* heading);

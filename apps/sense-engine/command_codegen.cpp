@@ -190,7 +190,7 @@ class CodegenCommand final : public Command {
                            },
                            remote ? &*remote : nullptr};
     const std::vector<GeneratedFile> files = backend->generate(request, options);
-    fs::create_directories(dir);
+    make_output_folder(dir);
     json listed = json::array();
     std::size_t total_lines = 0, total_bytes = 0;
     for (const GeneratedFile& f : files) {

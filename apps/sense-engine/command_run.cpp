@@ -55,10 +55,7 @@ class RunCommand final : public Command {
     for (const std::string& w : problem.warnings) log::warning(w);
     const PipelineSpec& p = problem.pipeline;
     const fs::path dir = vm.count("output") ? fs::path(vm["output"].as<std::string>()) : fs::path("out") / problem.name;
-    std::error_code ec;
-    fs::create_directories(dir, ec);
-    if (ec || !fs::is_directory(dir))
-      throw Error(fmt::format("cannot create the output folder '{}' ({})", dir.string(), ec.message()));
+    make_output_folder(dir);
     const PluginRegistry registry(globals.plugin_search);
     json summary = json::object();
     std::vector<std::vector<std::string>> rows{{"stage", "result", "seconds", "file"}};

@@ -502,7 +502,7 @@ class SimulateCommand final : public Command {
     if (runs == 0) throw Error("--runs must be at least 1", ErrorCategory::usage);
     const std::uint64_t seed = vm["seed"].as<std::uint64_t>();
     const fs::path dir = vm["output"].as<std::string>();
-    fs::create_directories(dir);
+    make_output_folder(dir);
 
     // The runs. Only the first ones keep their steps (the picture draws up to 20); the first
     // violating run keeps its trace too.

@@ -9,6 +9,8 @@
 #include <boost/crc.hpp>
 #include <fmt/format.h>
 
+#include <algorithm>
+
 #include <chrono>
 #include <cstdlib>
 #include <cstring>
@@ -429,7 +431,13 @@ Contents decode_metadata(std::string_view text, std::uint32_t version, std::stri
     archive.layout = layout_from_json(j.at("layout"), context);
     for (const json& p : j.at("payloads")) {
       Space space;
-      for (const json& ref : p.at("space")) space.push_back(parse_ref(*archive.layout, ref.get<std::string>(), source));
+      for (const json& ref : p.at("space")) {
+        space.push_back(parse_ref(*archive.layout, ref.get<std::string>(), source));
+        if (std::find(space.begin(), space.end() - 1, space.back()) != space.end() - 1) {
+          throw Error(fmt::format("payload '{}' lists {} twice in its space", p.at("name").get<std::string>(),
+                                  ref.get<std::string>()));
+        }
+      }
       contents.payloads.push_back({p.at("name").get<std::string>(), std::move(space), p.value("raw", false)});
     }
     if (j.contains("sections")) {

@@ -189,6 +189,15 @@ void NcsStructure::validate(const Layout& layout) const {
       throw Error(fmt::format("the shift {} -> {} joins slots of different grids", name(from), name(to)));
     }
   }
+  for (const auto* list : {&state, &fresh}) {
+    for (std::size_t i = 0; i < list->size(); ++i) {
+      if (std::find(list->begin(), list->begin() + static_cast<std::ptrdiff_t>(i), (*list)[i]) !=
+          list->begin() + static_cast<std::ptrdiff_t>(i)) {
+        throw Error(fmt::format("slot {} is listed twice among the {} slots", name((*list)[i]),
+                                list == &state ? "state" : "fresh"));
+      }
+    }
+  }
   // Every state slot gets its next value one way: fresh (G constrains it) or copied (σ).
   for (std::size_t s : state) {
     std::size_t ways = contains(fresh, s) ? 1 : 0;

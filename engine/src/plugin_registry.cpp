@@ -193,10 +193,21 @@ std::shared_ptr<Plugin> PluginRegistry::create(PluginKind kind, std::string_view
   for (const Impl::Entry& e : impl_->entries) {
     if (e.kind != kind || impl_->records[e.record].name != name) continue;
     auto& factory = e.library->get_alias<Factory>(plugin_factory_symbol);
-    std::unique_ptr<Plugin> raw = factory();
+    // A plugin that fails here is the plugin's fault, not ours: named, with its file, exit 1.
+    const std::string where = impl_->records[e.record].path.string();
+    std::unique_ptr<Plugin> raw;
+    try {
+      raw = factory();
+    } catch (const std::exception& x) {
+      throw Error(fmt::format("{} plugin '{}' ({}) failed to create its object: {}", plugin_kind_name(kind), name,
+                              where, x.what()));
+    } catch (...) {
+      throw Error(fmt::format("{} plugin '{}' ({}) failed to create its object (an exception of unknown type)",
+                              plugin_kind_name(kind), name, where));
+    }
     if (!raw || raw->kind() != kind) {
-      throw Error(fmt::format("{} plugin '{}' created no object of its kind", plugin_kind_name(kind), name),
-                  ErrorCategory::internal);
+      throw Error(
+          fmt::format("{} plugin '{}' ({}) created no object of its kind", plugin_kind_name(kind), name, where));
     }
     // The deleter holds the library: the object's destructor runs while its code is mapped.
     // The object knows its library too, for what it hands out (Plant::evaluator).

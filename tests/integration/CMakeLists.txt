@@ -7,7 +7,7 @@ target_compile_definitions(sense_cli_tests PRIVATE
   SENSE_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples"
   SENSE_FIXTURE_PLUGIN_DIR="${SENSE_FIXTURE_PLUGIN_DIR}")
 add_dependencies(sense_cli_tests sense-engine sense-plant-robot sense-plant-di sense-plant-jet sense-plant-dcdc
-  fixture-wrong_abi fixture-no_factory fixture-foreign sense-rule-prolonged sense-rule-time_varying
+  fixture-wrong_abi fixture-no_factory fixture-foreign fixture-throwing_factory fixture-null_factory sense-rule-prolonged sense-rule-time_varying
   sense-spec-safety sense-spec-reach sense-spec-persistence sense-spec-recurrence sense-spec-generalized_recurrence)
 gtest_discover_tests(sense_cli_tests
   DISCOVERY_MODE PRE_TEST

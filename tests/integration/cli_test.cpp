@@ -489,6 +489,22 @@ TEST_F(Cli, AWriteErrorOnStandardOutputIsAnError) {
   }
 }
 
+// Regression (issue 19, finding 6): `simulate -o FILE` (and codegen's and run's folders) where a
+// regular file stands was an internal error (exit 3, a filesystem exception). Now one line, exit 1.
+TEST_F(Cli, AnOutputFolderWhereAFileStandsIsOneLine) {
+  ASSERT_EQ(run("-q run '" SENSE_EXAMPLES_DIR "/robot-information.toml' -o ri").code, 0);
+  std::ofstream(dir / "taken") << "keep me";
+  for (const std::string args :
+       {"simulate ri/controller.sense --runs 2 -o taken", "codegen ri/controller.sense --backend c -o taken",
+        "run '" SENSE_EXAMPLES_DIR "/robot-information.toml' -o taken"}) {
+    const Result r = run("-q " + args);
+    EXPECT_EQ(r.code, 1) << args << "\n" << r.err;
+    EXPECT_NE(r.err.find("taken"), std::string::npos) << args << "\n" << r.err;
+    EXPECT_EQ(r.err.find("internal error"), std::string::npos) << args << "\n" << r.err;
+  }
+  EXPECT_EQ(read(dir / "taken"), "keep me");
+}
+
 // Regression (issue 19, findings 1, 2 and 5): a negative count wrapped to 2^64 - n (`simulate
 // --runs -3` ran forever; the error echoed 18446744073709551615); `-o` replaced a FIFO (and, as
 // root, /dev/null) with a regular file; a problem named "../x" wrote outside out/.

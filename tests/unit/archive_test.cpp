@@ -193,6 +193,17 @@ TEST(Archive, MalformedMetadataIsACleanError) {
   EXPECT_NE(
       message_of([&] { decode_archive(with_metadata(bytes, j.dump()), "m", Context::get()); }).find("invalid node"),
       std::string::npos);
+  // Regression (issue 19, finding 6): a space listing a slot twice was an internal error.
+  j = nlohmann::json::parse(meta);
+  j["payloads"][0]["space"].push_back(j["payloads"][0]["space"][0]);
+  try {
+    decode_archive(with_metadata(bytes, j.dump()), "m", Context::get());
+    FAIL() << "accepted a space that lists a slot twice";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.category(), ErrorCategory::input) << e.what();
+    EXPECT_NE(std::string(e.what()).find("corrupted"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("twice in its space"), std::string::npos) << e.what();
+  }
 }
 
 TEST(Archive, APayloadWithCodesBeyondItsGridsIsRefused) {

@@ -90,6 +90,34 @@ TEST(PluginRegistry, RefusesBrokenPluginsWithTheReason) {
   }
 }
 
+// Regression (issue 19, finding 6): a plugin whose factory throws or returns nothing was an
+// internal error (exit 3) that did not name the plugin. It is the plugin's fault: bad input,
+// with the plugin's name and file.
+TEST(PluginRegistry, AFactoryThatFailsIsNamedWithItsFile) {
+  PluginSearch search;
+  search.paths = {SENSE_FIXTURE_PLUGIN_DIR};
+  search.use_default = false;
+  search.use_environment = false;
+  const PluginRegistry registry(search);
+  for (const auto& [name, what] : std::vector<std::pair<std::string, std::string>>{
+           {"throwingfactory", "failed to create its object: no licence file found"},
+           {"nullfactory", "created no object of its kind"}}) {
+    const PluginRecord* r = find(registry, name);
+    ASSERT_NE(r, nullptr) << name;
+    EXPECT_EQ(r->status, PluginRecord::Status::loaded) << name;
+    try {
+      registry.create(PluginKind::plant, name);
+      FAIL() << name;
+    } catch (const Error& e) {
+      const std::string m = e.what();
+      EXPECT_EQ(e.category(), ErrorCategory::input) << m;
+      EXPECT_NE(m.find("plant plugin '" + name + "'"), std::string::npos) << m;
+      EXPECT_NE(m.find("libsense-plant-" + name + ".so"), std::string::npos) << m;
+      EXPECT_NE(m.find(what), std::string::npos) << m;
+    }
+  }
+}
+
 TEST(PluginRegistry, FirstInTheSearchPathWinsAndTheRestIsShadowed) {
   const fs::path dir = fs::temp_directory_path() / ("sense-plugins-" + std::to_string(::getpid()));
   fs::create_directories(dir);
