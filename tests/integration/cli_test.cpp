@@ -474,6 +474,21 @@ TEST_F(Cli, RunningOutOfMemoryInSynthesisIsOneLineAndExitOne) {
   EXPECT_FALSE(fs::exists(dir / "c.sense"));
 }
 
+// Regression (issue 19, finding 10): the memory estimate read MemAvailable only, so under
+// `ulimit -v` the abstraction started and died later. It honours the address-space limit (and
+// a cgroup's memory.max): refused up front with the estimate.
+TEST_F(Cli, TheMemoryEstimateHonoursTheAddressSpaceLimit) {
+  const std::string cmd = "cd '" + dir.string() +
+      "' && ulimit -v 150000 && '" SENSE_ENGINE_EXE "' abstract '" SENSE_EXAMPLES_DIR
+      "/vehi.toml' -o v.sense >stdout.txt 2>stderr.txt";
+  const int status = std::system(cmd.c_str());
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 1);
+  const std::string err = read(dir / "stderr.txt");
+  EXPECT_NE(err.find("of memory is available"), std::string::npos) << err;
+  EXPECT_FALSE(fs::exists(dir / "v.sense"));
+}
+
 // Regression (issue 19, finding 9): a write error on standard output (`dump ... > /dev/full`, a
 // `--json` summary into a full disk) exited 0 with the output truncated. Now one line and exit 1.
 TEST_F(Cli, AWriteErrorOnStandardOutputIsAnError) {

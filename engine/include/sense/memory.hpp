@@ -9,8 +9,9 @@
 
 namespace sense {
 
-// Bytes the system can still give us (MemAvailable), or the value of the
-// environment variable SENSE_MEMORY_LIMIT (bytes) when that is smaller.
+// Bytes the system can still give us: the least of MemAvailable, what the address-space
+// limit (ulimit -v) and the cgroup's memory.max leave this process, and the environment
+// variable SENSE_MEMORY_LIMIT (bytes).
 SENSE_API std::uint64_t available_memory();
 // Throws sense::Error (resource) with the estimate when `bytes` exceed what is available.
 SENSE_API void require_memory(double bytes, std::string_view what);
