@@ -183,7 +183,8 @@ int run(int argc, char** argv) {
   std::string name = args[command_at];
   std::vector<std::string> rest(args.begin() + static_cast<long>(command_at) + 1, args.end());
   if (name == "help") {
-    if (rest.empty()) {
+    // `help`, `help --help` and `help -h`: the list of commands (issue 19, finding 13).
+    if (rest.empty() || rest.front() == "--help" || rest.front() == "-h") {
       std::cout << global_help(commands);
       return exit_ok;
     }

@@ -40,6 +40,12 @@ TEST_F(Cli, HelpForTheProgramAndEveryCommand) {
       EXPECT_NE(h.out.find("--json"), std::string::npos) << form;
     }
   }
+  // Regression (issue 19, finding 13): `help --help` was a usage error.
+  for (const std::string form : {"help", "help --help", "help -h"}) {
+    const Result h = run(form);
+    EXPECT_EQ(h.code, 0) << form << h.err;
+    EXPECT_NE(h.out.find("Usage: sense-engine"), std::string::npos) << form;
+  }
 }
 
 TEST_F(Cli, VersionAndUsageErrors) {
