@@ -43,6 +43,8 @@
 #include <sense/plugin/rule.hpp>
 #include <sense/transfer.hpp>
 
+#include "plant_chain.hpp"
+
 #include <fmt/format.h>
 
 #include <cstdint>
@@ -73,12 +75,8 @@ struct LossySensor {
 // has no successor under an input that may be applied makes the action unavailable.
 bdd lossy_sensor_step(const ExpansionRequest& r, const Layout& l, const LossySensor& s,
                       const std::vector<std::size_t>& w) {
-  const Layout& pl = *r.plant.layout;
-  const std::size_t px = pl.slot_index("x"), pu = pl.slot_index("u");
-  const bdd f = r.plant.transitions.function();
-  const bdd f_moves = bdd_exist(f, pl.cube({{px, Copy::next}}));
   const auto ca_min = static_cast<std::size_t>(s.delays.ca_min);
-  const auto ca_last = static_cast<std::size_t>(s.delays.ca_max) + s.actuator_losses;
+  const std::size_t window = static_cast<std::size_t>(s.delays.ca_max) + s.actuator_losses - ca_min + 1;
   auto code = [&](Copy copy, std::size_t k) {
     return l.point({s.c, copy}, std::vector<std::uint64_t>{static_cast<std::uint64_t>(k)});
   };
@@ -87,36 +85,13 @@ bdd lossy_sensor_step(const ExpansionRequest& r, const Layout& l, const LossySen
     // Step i (0..c) moves the plant from the state at y's time + i; the action applied then
     // was sent N-1+c-i+delay steps before now. Intermediate states alternate between x's
     // current copy and y's next copy (both free here), the last one is x'.
-    auto target = [&](std::size_t i) -> SlotRef {
-      const std::size_t left = c - i;
-      if (left == 0) return {s.x, Copy::next};
-      return left % 2 ? SlotRef{s.x, Copy::current} : SlotRef{s.y, Copy::next};
-    };
-    SlotRef from{s.y, Copy::current};
-    bdd reached = bddtrue, dead = bddfalse;
-    for (std::size_t i = 0; i <= c; ++i) {
-      const SlotRef to = target(i);
-      bdd one = bddfalse, all_move = bddtrue;
-      for (std::size_t delay = ca_min; delay <= ca_last; ++delay) {
-        const std::size_t sent = s.n - 1 + c - i + delay;  // w(sent) drove this step
-        const SlotRef u{w[sent - 1], Copy::current};
-        one |= transfer(f, pl, l, {{{px, Copy::current}, from}, {{pu, Copy::current}, u}, {{px, Copy::next}, to}});
-        all_move &= transfer(f_moves, pl, l, {{{px, Copy::current}, from}, {{pu, Copy::current}, u}});
-      }
-      if (i == 0) {
-        dead = !all_move;
-        reached = one;
-      } else {
-        const bdd from_cube = l.cube({from});
-        dead |= bdd_exist(reached & !all_move, from_cube);
-        reached = bdd_exist(reached & one, from_cube);
-      }
-      from = to;
-    }
+    const rules::PlantChain chain = rules::plant_chain(r, l, {s.y, Copy::current}, {s.x, Copy::next}, c + 1,
+                                                       [&](std::size_t i) { return s.n - 1 + c - i + ca_min; }, window,
+                                                       w, {s.x, Copy::current}, {s.y, Copy::next});
     const bdd arrived = slots_equal(l, {s.y, Copy::next}, {s.x, Copy::next}) & code(Copy::next, 0);
     bdd next = arrived;
     if (c < s.losses) next |= slots_equal(l, {s.y, Copy::next}, {s.y, Copy::current}) & code(Copy::next, c + 1);
-    step |= code(Copy::current, c) & !dead & reached & next;
+    step |= code(Copy::current, c) & !chain.dead & chain.reached & next;
   }
   return step;
 }
