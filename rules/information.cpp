@@ -96,6 +96,106 @@ bdd lossy_sensor_step(const ExpansionRequest& r, const Layout& l, const LossySen
   return step;
 }
 
+// Option measurement = freshest: the controller acts on the newest measurement it holds,
+// whatever its age (docs/rules.md). State (y, e, x, w1..wS): y that measurement (x0 at the
+// start, which it knows), e its age (0..E, E = N-1+K: with at most K lost in a row the newest
+// is never older; observed from its time stamp), x the current plant state (hidden, read by
+// no step: the specification holds on it), w the actions sent, S = E + M + L. One step:
+// the plant goes e+1 steps from y, step i (at y's time + i) driven by any of the actions sent
+// e-i+ca_min .. e-i+ca_max+L steps before now; a measurement of age e' in sc_min-1 ..
+// min(e, N-1) arrives (y' the state after e+1-e' of those steps, e' its age) or none does
+// (e+1 <= E: y' = y, e' = e+1); x' the state after all e+1. A path along which an input that
+// may be applied has no successor makes the action unavailable.
+NcsModel expand_freshest(const ExpansionRequest& r, std::size_t sensor_losses, std::size_t actuator_losses,
+                         const Options& o, Context& context) {
+  const DelayBounds& d = r.delays;
+  const auto n = static_cast<std::size_t>(d.sc_max);
+  const auto youngest = static_cast<std::size_t>(d.sc_min) - 1;  // the least age a measurement arrives at
+  const std::size_t oldest = n - 1 + sensor_losses;  // E
+  const auto ca_min = static_cast<std::size_t>(d.ca_min);
+  const std::size_t window = static_cast<std::size_t>(d.ca_max) + actuator_losses - ca_min + 1;
+  const std::size_t sent_count = oldest + static_cast<std::size_t>(d.ca_max) + actuator_losses;
+  if (sent_count > 64) throw Error(fmt::format("rule 'information': {} sent actions are too many", sent_count));
+  const Layout& pl = *r.plant.layout;
+  const std::size_t px = pl.slot_index("x"), pu = pl.slot_index("u");
+  LayoutBuilder b;
+  b.grid("X", pl.slot(px).grid).grid("U", pl.slot(pu).grid).grid("E", Grid::discrete(oldest + 1));
+  b.slot("y", "X", {"x", true});
+  b.slot("x", "X", {"x", true});
+  b.slot("e", "E", {"e", true});
+  if (interleaved_order(o, "information")) b.interleave("x", "u");
+  if (const auto order = state_axis_order(o, "information", pl.slot(px).grid.dimension()); !order.empty())
+    b.axis_order("x", order);
+  b.slot("a", "U", {"u", false});
+  for (std::size_t i = 1; i <= sent_count; ++i) b.slot("w" + std::to_string(i), "U", {"u", true});
+  NcsModel m;
+  m.layout = b.build(context);
+  const Layout& l = *m.layout;
+  const std::size_t y = l.slot_index("y"), x = l.slot_index("x"), e = l.slot_index("e"), a = l.slot_index("a");
+  std::vector<std::size_t> w;
+  for (std::size_t i = 1; i <= sent_count; ++i) w.push_back(l.slot_index("w" + std::to_string(i)));
+  m.state = {y, x, e};
+  m.state.insert(m.state.end(), w.begin(), w.end());
+  m.input = a;
+  m.fresh = {y, x, e};
+  m.shift = {{a, w[0]}};
+  for (std::size_t i = 0; i + 1 < sent_count; ++i) m.shift.push_back({w[i], w[i + 1]});
+  m.plant_state = x;
+  m.closed = true;
+  const InitialValue sent_before = r.initial_input ? InitialValue{InitialValue::Kind::initial_input, {}}
+                                                   : InitialValue{InitialValue::Kind::any, {}};
+  m.slots = {{y,
+              SlotRole::plant_state,
+              static_cast<int>(youngest),
+              std::nullopt,
+              Channel::none,
+              {InitialValue::Kind::plant_state, {}}},
+             {x, SlotRole::plant_state, 0, std::nullopt, Channel::none, {InitialValue::Kind::plant_state, {}}},
+             {e, SlotRole::memory, 0, std::nullopt, Channel::sensor, {InitialValue::Kind::code, {0}}}};
+  for (std::size_t i = 0; i < sent_count; ++i)
+    m.slots.push_back({w[i], SlotRole::sent_action, static_cast<int>(i + 1), std::nullopt, Channel::none, sent_before});
+  ExecutionSemantics ex;
+  ex.measurement = ExecutionSemantics::MeasurementUse::freshest;
+  ex.sensor_losses = static_cast<int>(sensor_losses);
+  ex.actuator_losses = static_cast<int>(actuator_losses);
+  ex.observations = {{Observation::Kind::measurement, y, 0}, {Observation::Kind::measurement_age, e, 0}};
+  for (std::size_t i = 0; i < sent_count; ++i)
+    ex.observations.push_back({Observation::Kind::sent_action, w[i], int(i + 1)});
+  m.execution = ex;
+  const bdd states = r.plant.states.function();
+  m.valid_parts = {Set(m.layout, m.state_space(),
+                       transfer(states, pl, l, {{{px, Copy::current}, {y, Copy::current}}}) &
+                           transfer(states, pl, l, {{{px, Copy::current}, {x, Copy::current}}}))
+                       .function()};
+  auto age = [&](Copy copy, std::size_t k) {
+    return l.point({e, copy}, std::vector<std::uint64_t>{static_cast<std::uint64_t>(k)});
+  };
+  bdd g = bddfalse;
+  for (std::size_t now = 0; now <= oldest; ++now) {  // the current age e
+    // Step i of the e+1 moves the state at y's time + i, under w(now - i + delay).
+    auto sent_at = [&, now](std::size_t offset) {
+      return [now, offset, ca_min](std::size_t i) { return now - i - offset + ca_min; };
+    };
+    const rules::PlantChain all = rules::plant_chain(r, l, {y, Copy::current}, {x, Copy::next}, now + 1, sent_at(0),
+                                                     window, w, {x, Copy::current}, {y, Copy::next});
+    bdd next = bddfalse;
+    if (now + 1 <= oldest)
+      next |= slots_equal(l, {y, Copy::next}, {y, Copy::current}) & all.reached & age(Copy::next, now + 1);
+    for (std::size_t fresh_age = youngest; fresh_age <= std::min(now, n - 1); ++fresh_age) {
+      const std::size_t j = now + 1 - fresh_age;  // the steps from y to the arriving measurement
+      const rules::PlantChain to_y = rules::plant_chain(r, l, {y, Copy::current}, {y, Copy::next}, j, sent_at(0),
+                                                        window, w, {x, Copy::current}, {x, Copy::next});
+      // From y' on, step i is step j + i of the whole run; the current copies of x and y are free.
+      const rules::PlantChain to_x = rules::plant_chain(r, l, {y, Copy::next}, {x, Copy::next}, fresh_age, sent_at(j),
+                                                        window, w, {x, Copy::current}, {y, Copy::current});
+      next |= to_y.reached & to_x.reached & age(Copy::next, fresh_age);
+    }
+    g |= age(Copy::current, now) & !all.dead & next;
+  }
+  m.step = step_relation(m, g);
+  return m;
+}
+
 class Information final : public Rule {
  public:
   std::string describe() const override {
@@ -119,6 +219,14 @@ class Information final : public Rule {
              "the most consecutive lost measurements K: the controller acts on the newest measurement at least "
              "N-1 old it holds, up to K older, and every plant state it cannot rule out must meet the specification",
              false},
+            {"measurement",
+             OptionType::text,
+             std::string("fixed_age"),
+             "which measurement the controller acts on: fixed_age (the newest at least N-1 old: it has surely "
+             "arrived, the specification holds on the state N-1 old) or freshest (the newest it holds, of any age: "
+             "the specification holds on every current state it cannot rule out)",
+             false,
+             {"fixed_age", "freshest"}},
             {"acks", OptionType::boolean, false,
              "measurement packets carry the input the actuator applied before they were taken: the controller "
              "knows which action was applied, with time-varying actuator delays or losses (a slot v; `applied` is "
@@ -155,6 +263,14 @@ class Information final : public Rule {
     if (sensor_losses > 0 && window > 1 && (o.boolean("acks") || o.text("applied") == "tracked")) {
       throw Error(
           "rule 'information': option sc_losses works with applied = any (with tracked or acks it is not built)");
+    }
+    if (o.text("measurement") == "freshest") {
+      if (window > 1 && (o.boolean("acks") || o.text("applied") == "tracked")) {
+        throw Error(
+            "rule 'information': measurement = freshest works with applied = any (with tracked or acks it is not "
+            "built)");
+      }
+      return expand_freshest(r, sensor_losses, losses, o, context);
     }
     const std::size_t sent_count = depth + sensor_losses;
     if (sent_count > 64) {

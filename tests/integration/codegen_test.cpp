@@ -390,6 +390,44 @@ TEST_F(Codegen, CRemoteInformationControllerHoldsUnderLostMeasurements) {
   EXPECT_NE(wrong.out.find("the remote controller answered -1"), std::string::npos) << wrong.out;
 }
 
+// The freshest measurement (rule option measurement = freshest): robot16 with measurements
+// delayed 0..2 periods, the controller acting on the newest it holds whatever its age (the
+// specification on every current state it cannot rule out). Simulated 500 times with random
+// delays: no violation, no contradiction; its generated C remote controller behind the C loop's
+// sensor channel (random delays, packets out of order) acts at every step and visits both targets.
+TEST_F(Codegen, CRemoteInformationControllerUsesTheFreshestMeasurement) {
+  if (!have("cc")) {
+    GTEST_SKIP() << "no C compiler (cc) on this machine";
+  }
+  ASSERT_EQ(run("abstract '" SENSE_EXAMPLES_DIR "/robot16.toml' -o plant.sense -q").code, 0);
+  const Result expand =
+      run("expand plant.sense --rule information --rule-option measurement=freshest --rule-option order=interleaved "
+          "--sc 1:3 --ca 1 --initial-input 1,1 -o fresh.sense -q");
+  ASSERT_EQ(expand.code, 0) << expand.err;
+  const Result synth = run(
+      "synthesize fresh.sense --spec generalized_recurrence --target T1 --target T2 --initial-state 0,10 -o c.sense "
+      "--json");
+  ASSERT_EQ(synth.code, 0) << synth.err;
+  EXPECT_NE(synth.out.find("\"initial_winning\": true"), std::string::npos) << synth.out;
+  const Result sim = run("simulate c.sense -o sim --runs 500 --initial 0,10 --json");
+  ASSERT_EQ(sim.code, 0) << sim.out << sim.err;
+  const nlohmann::json j = nlohmann::json::parse(sim.out);
+  EXPECT_EQ(j["violations"], 0);
+  EXPECT_EQ(j["reconstruction_mismatches"], 0);
+  const Result r = run("codegen c.sense --backend c --name ctrl -o out");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const Result build =
+      shell(dir,
+            "cc -std=c99 -O2 -Wall -Wextra -Werror -pedantic -Iout -DPLANT_VALUES=2 -DACTION_VALUES=2 "
+            "'-DPLANT_STEP(x,u)=((x)[0]+=(u)[0],(x)[1]+=(u)[1])' '-DX0={0,10}' '-DU0={1,1}' -DSENSOR_MAX_DELAY=2 "
+            "-DACTUATOR_DELAY=1 -DACTUATOR_LOSSES=0 -DLOSS_PERCENT=0 -DTARGETS=2 '-DTARGET_LO={{12,12},{12,2}}' "
+            "'-DTARGET_HI={{13,13},{13,3}}' -o loop '" SENSE_CODEGEN_DIR "/remote_loop.c' out/ctrl_remote.c -lm");
+  ASSERT_EQ(build.code, 0) << build.out;
+  const Result loop = shell(dir, "./loop 50 300 2 13");
+  EXPECT_EQ(loop.code, 0) << loop.out;
+  EXPECT_NE(loop.out.find("0 without an action, 0 with too few visits"), std::string::npos) << loop.out;
+}
+
 TEST_F(Codegen, CppRemoteControllerCompilesAsCpp) {
   if (!have("c++")) {
     GTEST_SKIP() << "no C++ compiler (c++) on this machine";

@@ -673,6 +673,162 @@ TEST(Information, LostMeasurementsAreTheKnowledgeGame) {
   RecordProperty("losses_cost_starts", static_cast<int>(losses_cost));
 }
 
+// The knowledge game of the freshest measurement (option measurement = freshest), explicitly:
+// the controller holds y, the newest measurement it has, e samples old (x0 at age 0 to start),
+// and believes the current state is in B = F^e(y) (each step any input of its actuator window).
+// Under action a the plant goes e+1 steps from y (an action along which some path has no
+// successor is unavailable); a measurement of age e' in sc_min-1..min(e, N-1) arrives (y' after
+// e+1-e' of those steps) or, with e+1 <= N-1+K, none does (y kept, e+1). Safety: B never meets
+// the avoid set; reach: B inside the target at some step.
+std::vector<bool> freshest_knowledge_winning_starts(const RandomPlant& p, int sc_min, int n, int losses, int ca_min,
+                                                    int ca_max, std::uint64_t u0, Spec spec,
+                                                    const std::vector<bool>& target, const std::vector<bool>& avoid) {
+  const std::uint64_t nx = p.xg.points(), nu = p.ug.points();
+  std::vector<std::vector<std::vector<std::uint64_t>>> f(nx, std::vector<std::vector<std::uint64_t>>(nu));
+  for (const Transition& t : p.transitions) f[t.state][t.input].push_back(t.target);
+  const int oldest = n - 1 + losses;
+  const std::size_t depth = static_cast<std::size_t>(oldest + ca_max);
+  struct State {
+    std::uint64_t y = 0;
+    int e = 0;
+    std::vector<std::uint64_t> sent;
+    auto operator<=>(const State&) const = default;
+  };
+  // The states `steps` steps after y, with the inputs of state k's sent list; dead: a path dies.
+  auto image = [&](const State& k, int steps, bool& dead) {
+    std::vector<bool> now(nx, false);
+    now[k.y] = true;
+    dead = false;
+    for (int i = 0; i < steps; ++i) {
+      std::vector<bool> next(nx, false);
+      for (std::uint64_t x = 0; x < nx; ++x) {
+        if (!now[x]) continue;
+        for (int d = ca_min; d <= ca_max; ++d) {
+          const auto& succ = f[x][k.sent[static_cast<std::size_t>(k.e - i + d - 1)]];
+          if (succ.empty()) dead = true;
+          for (std::uint64_t t : succ) next[t] = true;
+        }
+      }
+      now = next;
+    }
+    return now;
+  };
+  std::map<State, std::size_t> id;
+  std::vector<State> states;
+  auto intern = [&](const State& k) {
+    const auto [it, fresh] = id.emplace(k, states.size());
+    if (fresh) states.push_back(k);
+    return it->second;
+  };
+  std::vector<std::size_t> start(nx, SIZE_MAX);
+  for (std::uint64_t x = 0; x < nx; ++x) {
+    if (p.in_set[x]) start[x] = intern({x, 0, std::vector<std::uint64_t>(depth, u0)});
+  }
+  std::vector<std::vector<std::vector<std::size_t>>> succ;
+  std::vector<char> meets_avoid, inside_target;
+  for (std::size_t i = 0; i < states.size(); ++i) {
+    const State k = states[i];
+    bool dead = false;
+    const std::vector<bool> belief = image(k, k.e, dead);
+    bool meets = false, inside = true;
+    for (std::uint64_t x = 0; x < nx; ++x) {
+      if (!belief[x]) continue;
+      meets = meets || avoid[x];
+      inside = inside && target[x];
+    }
+    meets_avoid.push_back(meets);
+    inside_target.push_back(inside);
+    std::vector<std::vector<std::size_t>> per_action(nu);
+    for (std::uint64_t a = 0; a < nu; ++a) {
+      image(k, k.e + 1, dead);
+      if (dead) {
+        per_action[a].push_back(SIZE_MAX);
+        continue;
+      }
+      State next = k;
+      next.sent.insert(next.sent.begin(), a);
+      next.sent.pop_back();
+      for (int fresh = sc_min - 1; fresh <= std::min(k.e, n - 1); ++fresh) {
+        bool unused = false;
+        const std::vector<bool> ys = image(k, k.e + 1 - fresh, unused);
+        for (std::uint64_t y2 = 0; y2 < nx; ++y2) {
+          if (!ys[y2]) continue;
+          next.y = y2;
+          next.e = fresh;
+          per_action[a].push_back(intern(next));
+        }
+      }
+      if (k.e + 1 <= oldest) {
+        next.y = k.y;
+        next.e = k.e + 1;
+        per_action[a].push_back(intern(next));
+      }
+      if (per_action[a].empty()) per_action[a].push_back(SIZE_MAX);
+    }
+    succ.push_back(std::move(per_action));
+  }
+  std::vector<char> win(states.size(), spec == Spec::safety ? 1 : 0);
+  auto controllable = [&](std::size_t s) {
+    for (const auto& targets : succ[s]) {
+      bool all = true;
+      for (std::size_t t : targets) all = all && t != SIZE_MAX && win[t];
+      if (all) return true;
+    }
+    return false;
+  };
+  for (bool changed = true; changed;) {
+    changed = false;
+    for (std::size_t s = 0; s < states.size(); ++s) {
+      const bool allowed = !meets_avoid[s];
+      const bool now = spec == Spec::safety ? allowed && controllable(s)
+                                            : allowed && (inside_target[s] || controllable(s));
+      if (now != static_cast<bool>(win[s])) {
+        win[s] = now;
+        changed = true;
+      }
+    }
+  }
+  std::vector<bool> out(nx, false);
+  for (std::uint64_t x = 0; x < nx; ++x) out[x] = start[x] != SIZE_MAX && win[start[x]];
+  return out;
+}
+
+// measurement = freshest: the model wins exactly where that knowledge game does, with sensor
+// delay ranges, lost measurements and actuator windows; the current state x is read by no step.
+TEST(Information, TheFreshestMeasurementIsTheKnowledgeGame) {
+  std::size_t cases = 0, won = 0;
+  for (std::uint64_t seed = 401; seed < 431; ++seed) {
+    std::mt19937_64 rng(seed);
+    for (const auto& [a, n, k, c, d] : std::vector<std::tuple<int, int, int, int, int>>{
+             {1, 1, 0, 1, 1}, {1, 2, 0, 1, 1}, {1, 3, 0, 1, 1}, {2, 3, 0, 1, 1}, {1, 2, 1, 1, 1}, {1, 2, 0, 1, 2}}) {
+      const Density density = seed % 3 == 0 ? Density::deterministic : seed % 3 == 1 ? Density::sparse : Density::dense;
+      const RandomPlant p = test::random_plant(rng, {6}, {2}, density);
+      const std::uint64_t u0 = 1;
+      const Set avoid = random_set(rng, p, 15);
+      const Sets sets{random_set(rng, p, 40) - avoid, random_set(rng, p, 40), avoid};
+      const DelayBounds delays{a, n, c, d};
+      const NcsModel fresh =
+          expand(p.model, "information", delays, std::vector<std::uint64_t>{u0},
+                 {{"measurement", OptionValue{std::string("freshest")}}, {"sc_losses", OptionValue{std::int64_t{k}}}});
+      ASSERT_TRUE(fresh.execution && fresh.execution->measurement == ExecutionSemantics::MeasurementUse::freshest);
+      const std::size_t x = fresh.layout->slot_index("x");
+      EXPECT_EQ(unread_hidden_slots(fresh), std::vector<std::size_t>{x});
+      EXPECT_TRUE(unobservable_slots(fresh).empty());
+      for (Spec spec : {Spec::safety, Spec::reach}) {
+        const std::string label = fmt::format("{} sc {}:{} K {} ca {}:{} seed {}", name(spec), a, n, k, c, d, seed);
+        const std::vector<bool> oracle = freshest_knowledge_winning_starts(
+            p, a, n, k, c, d, u0, spec, members(sets.first, p), members(sets.avoid, p));
+        const std::vector<bool> wf = winning_starts(fresh, p, solve(fresh, spec, sets), std::vector<std::uint64_t>{u0});
+        EXPECT_EQ(wf, oracle) << label << ": model " << count(wf) << ", knowledge game " << count(oracle);
+        ++cases;
+        won += count(oracle) > 0;
+      }
+    }
+  }
+  EXPECT_EQ(cases, 30u * 6 * 2);
+  EXPECT_GE(won, cases / 3) << "the random instances are too often lost everywhere";
+}
+
 // A window of one (constant delays, no losses): the applied action is known without
 // acknowledgements, and the option leaves the model as it is.
 TEST(Information, AcknowledgementsChangeNothingWithoutAWindow) {
