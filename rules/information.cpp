@@ -31,6 +31,8 @@
 // measurement at least N-1 old, c = 0..K samples older (observed: its time stamp), and the
 // specification holds on a hidden slot x, the state N-1 old, which no step reads: every
 // value the controller cannot rule out must meet it (lossy_sensor_step below).
+// Option measurement = freshest: the controller acts on the newest measurement it holds
+// (any age; expand_freshest below), the specification on the current state, hidden.
 // Option acks = true: each measurement packet carries the input the actuator applied
 // before it was taken (a smart actuator beside the sensor), so the controller knows
 // which action moved y's predecessor to y. A slot v holds it (observed); the step picks
