@@ -29,6 +29,9 @@ std::string read(const fs::path& p) {
 class Cli : public ::testing::Test {
  protected:
   void SetUp() override {
+    // Hermetic: the engine runs without the user's plugin path or memory limit (issue 19, finding 11).
+    ::unsetenv("SENSE_PLUGIN_PATH");
+    ::unsetenv("SENSE_MEMORY_LIMIT");
     dir = fs::temp_directory_path() / ("sense-cli-test-" + std::to_string(::getpid()));
     fs::remove_all(dir);
     fs::create_directories(dir);

@@ -125,6 +125,7 @@ TEST(PluginRegistry, FirstInTheSearchPathWinsAndTheRestIsShadowed) {
                 fs::copy_options::overwrite_existing);
   PluginSearch search;
   search.paths = {dir};
+  search.use_environment = false;  // hermetic: a user's SENSE_PLUGIN_PATH changes the order (issue 19, finding 11)
   const PluginRegistry registry(search);
   int loaded = 0, shadowed = 0;
   for (const PluginRecord& r : registry.records()) {
