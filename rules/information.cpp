@@ -98,6 +98,15 @@ bdd lossy_sensor_step(const ExpansionRequest& r, const Layout& l, const LossySen
   return step;
 }
 
+// The layout's tail, shared by both measurement uses: the order options, then the action
+// and the sent actions w1..w(sent_count) below the states (DESIGN.md 4.0).
+void add_order_and_actions(LayoutBuilder& b, const Options& o, std::size_t state_dimension, std::size_t sent_count) {
+  if (interleaved_order(o, "information")) b.interleave("x", "u");
+  if (const auto order = state_axis_order(o, "information", state_dimension); !order.empty()) b.axis_order("x", order);
+  b.slot("a", "U", {"u", false});
+  for (std::size_t i = 1; i <= sent_count; ++i) b.slot("w" + std::to_string(i), "U", {"u", true});
+}
+
 // Option measurement = freshest: the controller acts on the newest measurement it holds,
 // whatever its age (docs/rules.md). State (y, e, x, w1..wS): y that measurement (x0 at the
 // start, which it knows), e its age (0..E, E = N-1+K: with at most K lost in a row the newest
@@ -125,11 +134,7 @@ NcsModel expand_freshest(const ExpansionRequest& r, std::size_t sensor_losses, s
   b.slot("y", "X", {"x", true});
   b.slot("x", "X", {"x", true});
   b.slot("e", "E", {"e", true});
-  if (interleaved_order(o, "information")) b.interleave("x", "u");
-  if (const auto order = state_axis_order(o, "information", pl.slot(px).grid.dimension()); !order.empty())
-    b.axis_order("x", order);
-  b.slot("a", "U", {"u", false});
-  for (std::size_t i = 1; i <= sent_count; ++i) b.slot("w" + std::to_string(i), "U", {"u", true});
+  add_order_and_actions(b, o, pl.slot(px).grid.dimension(), sent_count);
   NcsModel m;
   m.layout = b.build(context);
   const Layout& l = *m.layout;
@@ -294,11 +299,7 @@ class Information final : public Rule {
     if (sensor_losses > 0) b.slot("c", "C", {"c", true});
     if (tracked) b.slot("h", "H", {"h", true});
     if (acks) b.slot("v", "U", {"u", true});
-    if (interleaved_order(o, "information")) b.interleave("x", "u");
-    if (const auto order = state_axis_order(o, "information", pl.slot(px).grid.dimension()); !order.empty())
-      b.axis_order("x", order);
-    b.slot("a", "U", {"u", false});
-    for (std::size_t i = 1; i <= sent_count; ++i) b.slot("w" + std::to_string(i), "U", {"u", true});
+    add_order_and_actions(b, o, pl.slot(px).grid.dimension(), sent_count);
     NcsModel m;
     m.layout = b.build(context);
     const Layout& l = *m.layout;
