@@ -15,6 +15,7 @@ add_library(sense_engine SHARED
   src/codegen_vectors.cpp
   src/artifact_files.cpp
   src/atomic_file.cpp
+  src/staged_folder.cpp
   src/context.cpp
   src/error.cpp
   src/controller.cpp

@@ -8,6 +8,7 @@
 #include <sense/context.hpp>
 #include <sense/error.hpp>
 #include <sense/log.hpp>
+#include <sense/staged_folder.hpp>
 #include <sense/verification.hpp>
 
 #include <fmt/format.h>
@@ -55,7 +56,12 @@ class RunCommand final : public Command {
     for (const std::string& w : problem.warnings) log::warning(w);
     const PipelineSpec& p = problem.pipeline;
     const fs::path dir = vm.count("output") ? fs::path(vm["output"].as<std::string>()) : fs::path("out") / problem.name;
-    make_output_folder(dir);
+    // Every artifact goes into a stage that replaces the folder whole at the end: a kill or a
+    // failed stage leaves the folder of the last complete run, and a second run into the same
+    // folder is refused while this one writes (docs/cli.md, "Output folders").
+    StagedFolder folder(dir, {"plant.sense", "ncs.sense", "controller.sense", "coverage.svg", "coverage.txt"});
+    auto staged = [&](const char* name) { return folder.staged(name).string(); };
+    auto shown = [&](const char* name) { return (dir / name).string(); };
     const PluginRegistry registry(globals.plugin_search);
     json summary = json::object();
     std::vector<std::vector<std::string>> rows{{"stage", "result", "seconds", "file"}};
@@ -64,39 +70,41 @@ class RunCommand final : public Command {
     auto seconds = [](const json& j) { return fmt::format("{:.3f}", j.at("seconds").get<double>()); };
 
     progress("abstract");
-    AbstractStage a{problem, (dir / "plant.sense").string(), {}};
+    AbstractStage a{problem, staged("plant.sense"), {}};
     a.options.threads = vm["threads"].as<unsigned>();
     a.options.progress = globals.progress;
     summary["abstract"] = run_abstract(a, registry);
     rows.push_back({"abstract",
                     fmt::format("{} states, {} transitions", summary["abstract"]["states"].get<std::uint64_t>(),
                                 summary["abstract"]["transitions"].dump()),
-                    seconds(summary["abstract"]), a.output});
+                    seconds(summary["abstract"]), shown("plant.sense")});
     if (p.delays) {
       progress("expand");
       ExpandStage e;
       e.plant_file = a.output;
+      e.recorded_plant_file = shown("plant.sense");
       e.rule = p.rule;
       e.delays = *p.delays;
       e.rule_options = p.rule_options;
       e.initial_input = p.initial_input;
       if (p.initial_input) e.initial_state = p.initial_state;
-      e.output = (dir / "ncs.sense").string();
+      e.output = staged("ncs.sense");
       summary["expand"] = run_expand(e, registry);
       rows.push_back({"expand",
                       fmt::format("{} ({}), {} transitions", p.rule, to_string(*p.delays),
                                   summary["expand"]["transitions"].dump()),
-                      seconds(summary["expand"]), e.output});
+                      seconds(summary["expand"]), shown("ncs.sense")});
       if (!p.spec.empty()) {
         progress("synthesize");
         SynthesizeStage s;
         s.ncs_file = e.output;
+        s.recorded_ncs_file = shown("ncs.sense");
         s.spec = p.spec;
         s.targets = p.targets;
         s.avoid = p.avoid;
         s.safe = p.safe;
         s.spec_options = p.spec_options;
-        s.output = (dir / "controller.sense").string();
+        s.output = staged("controller.sense");
         summary["synthesize"] = run_synthesize(s, registry);
         const json& sj = summary["synthesize"];
         std::string init = sj["initial_winning"].is_null()
@@ -105,7 +113,7 @@ class RunCommand final : public Command {
         rows.push_back({"synthesize",
                         fmt::format("{}: {} winning states, {} mode(s){}", p.spec, sj["winning_states"].dump(),
                                     sj["modes"].get<std::size_t>(), init),
-                        seconds(sj), s.output});
+                        seconds(sj), shown("controller.sense")});
         // The controller as written (verify and the picture read the file, as a user would).
         const ControllerFile cf = read_controller(s.output);
         if (!vm.count("no-verify")) {
@@ -119,14 +127,14 @@ class RunCommand final : public Command {
               {"verify", r.passed ? "passed: " + r.property : "FAILED: " + r.failure, seconds(summary["verify"]), ""});
           if (!r.passed)
             log::warning(fmt::format("verify failed: {} (run sense-engine verify {} for the counterexample)", r.failure,
-                                     s.output));
+                                     shown("controller.sense")));
         }
         if (problem.states.dimension() >= 2) {
           // The picture by the coverage command itself: one code path for both.
           progress("coverage");
           const auto t0 = std::chrono::steady_clock::now();
-          const fs::path svg = dir / "coverage.svg";
-          const fs::path txt = dir / "coverage.txt";
+          const fs::path svg = staged("coverage.svg");
+          const fs::path txt = staged("coverage.txt");
           const CoveragePicture pic = coverage_picture(cf.controller, 0, 1, std::nullopt);
           write_file_atomically(svg, [&](std::ostream& o) { o << pic.svg; });
           write_file_atomically(txt, [&](std::ostream& o) { o << pic.terminal << pic.legend << '\n'; });
@@ -134,16 +142,21 @@ class RunCommand final : public Command {
               {"cells", pic.cells},
               {"free_cells", pic.free_cells},
               {"winning_cells", pic.winning_cells},
-              {"svg", svg.string()},
-              {"text", txt.string()},
+              {"svg", shown("coverage.svg")},
+              {"text", shown("coverage.txt")},
               {"result", fmt::format("{} of {} free cells winning", pic.winning_cells, pic.free_cells)}};
           terminal_picture = pic.terminal + pic.legend + "\n";
           summary["coverage"]["seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
           rows.push_back({"coverage", summary["coverage"]["result"].get<std::string>(), seconds(summary["coverage"]),
-                          svg.string()});
+                          shown("coverage.svg")});
         }
       }
     }
+    folder.publish();
+    const std::pair<const char*, const char*> files[] = {
+        {"abstract", "plant.sense"}, {"expand", "ncs.sense"}, {"synthesize", "controller.sense"}};
+    for (const auto& [stage, file] : files)
+      if (summary.contains(stage)) summary[stage]["file"] = shown(file);  // where it is now, not the stage
     summary["seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     summary["output"] = dir.string();
     print_summary(globals, summary, [&] {

@@ -600,7 +600,27 @@ Archive read_archive(const std::filesystem::path& path, Context& context) {
     throw Error(fmt::format("'{}' is a directory, not a sense file", path.string()));
   std::ifstream in(path, std::ios::binary);
   if (!in) throw Error(fmt::format("cannot open '{}': {}", path.string(), std::strerror(errno)));
-  std::string data((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::string data;
+  if (std::filesystem::is_regular_file(path, ec)) {
+    data.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  } else {
+    // A FIFO, a device or a process substitution may never end (`dump /dev/zero` hung): read
+    // the header, then only the length it states.
+    data.resize(header_size);
+    in.read(data.data(), static_cast<std::streamsize>(header_size));
+    data.resize(static_cast<std::size_t>(in.gcount()));
+    if (data.size() == header_size && std::memcmp(data.data(), magic, sizeof magic) == 0) {
+      std::uint64_t total = 0;
+      for (int i = 0; i < 8; ++i) total |= std::uint64_t(static_cast<unsigned char>(data[16 + i])) << (8 * i);
+      while (in && data.size() < total) {
+        const std::size_t chunk = static_cast<std::size_t>(std::min<std::uint64_t>(total - data.size(), 1 << 20));
+        const std::size_t at = data.size();
+        data.resize(at + chunk);
+        in.read(data.data() + at, static_cast<std::streamsize>(chunk));
+        data.resize(at + static_cast<std::size_t>(in.gcount()));
+      }
+    }
+  }
   if (in.bad()) throw Error(fmt::format("cannot read '{}': {}", path.string(), std::strerror(errno)));
   return decode_archive(data, path.string(), context);
 }

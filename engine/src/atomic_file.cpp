@@ -2,13 +2,16 @@
 #include <sense/error.hpp>
 
 #include <fcntl.h>
+#include <sys/file.h>
 #include <sys/stat.h>
 #include <fmt/format.h>
 #include <unistd.h>
 
 #include <cerrno>
+#include <chrono>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <ext/stdio_filebuf.h>
 #include <ostream>
 #include <string>
@@ -47,6 +50,26 @@ struct TemporaryFile {
   }
 };
 
+// Temporaries that a killed writer left (`.NAME.tmp-XXXXXX`) are removed by the next writer
+// of NAME. A live writer holds a lock on its temporary; one that is unlocked and a minute old
+// is stale (the age covers the instant between mkstemp and the lock, and the close before the
+// rename).
+void remove_stale_temporaries(const std::filesystem::path& target) {
+  namespace fs = std::filesystem;
+  const std::string prefix = "." + target.filename().string() + ".tmp-";
+  std::error_code ec;
+  const auto now = fs::file_time_type::clock::now();
+  for (const fs::directory_entry& e : fs::directory_iterator(target.parent_path(), ec)) {
+    const std::string name = e.path().filename().string();
+    if (!name.starts_with(prefix) || name.size() != prefix.size() + 6 || !e.is_regular_file(ec)) continue;
+    if (now - e.last_write_time(ec) < std::chrono::minutes(1) || ec) continue;
+    const int fd = ::open(e.path().c_str(), O_RDONLY | O_CLOEXEC | O_NOFOLLOW);
+    if (fd < 0) continue;
+    if (::flock(fd, LOCK_EX | LOCK_NB) == 0) ::unlink(e.path().c_str());
+    ::close(fd);
+  }
+}
+
 }  // namespace
 
 void write_file_atomically(const std::filesystem::path& path, const std::function<void(std::ostream&)>& write) {
@@ -54,6 +77,7 @@ void write_file_atomically(const std::filesystem::path& path, const std::functio
   if (target.empty() || target.filename().empty())
     throw Error(fmt::format("cannot write '{}': not a file name", path.string()));
   check_replaceable(target, path);
+  remove_stale_temporaries(target);
 
   TemporaryFile temp;
   temp.path = (target.parent_path() / ("." + target.filename().string() + ".tmp-XXXXXX")).string();
@@ -64,6 +88,7 @@ void write_file_atomically(const std::filesystem::path& path, const std::functio
     throw Error(fmt::format("cannot write '{}': {}", path.string(), errno_text(err)));
   }
   ::fchmod(temp.fd, 0644);
+  ::flock(temp.fd, LOCK_EX);  // ours: remove_stale_temporaries of another writer leaves it
 
   {
     __gnu_cxx::stdio_filebuf<char> buffer(temp.fd, std::ios::out | std::ios::binary, 1 << 16);

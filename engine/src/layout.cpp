@@ -1,12 +1,15 @@
 #include <sense/context.hpp>
 #include <sense/error.hpp>
 #include <sense/layout.hpp>
+#include <sense/log.hpp>
+#include <sense/memory.hpp>
 
 #include "detail/slot_pairs.hpp"
 
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cmath>
 
 namespace sense {
 
@@ -102,6 +105,35 @@ bdd Layout::valid(const Space& space) const {
   bdd out = bddtrue;
   for (const SlotRef& r : space) out &= valid(r);
   return out;
+}
+
+double Layout::valid_nodes_estimate(const Space& space) const {
+  struct Range {
+    int top, bottom, bits;
+  };
+  std::vector<Range> ranges;
+  for (const SlotRef& r : space) {
+    for (const Domain& d : slots_.at(r.slot).domains) {
+      const std::vector<int>& v = d.vars(r.copy);
+      if (v.empty() || d.size >= (std::uint64_t{1} << d.bits)) continue;
+      int top = bdd_var2level(v[0]), bottom = top;
+      for (int var : v) top = std::min(top, bdd_var2level(var)), bottom = std::max(bottom, bdd_var2level(var));
+      ranges.push_back({top, bottom, d.bits});
+    }
+  }
+  std::sort(ranges.begin(), ranges.end(), [](const Range& a, const Range& b) { return a.top < b.top; });
+  double nodes = 1;
+  for (std::size_t i = 0; i < ranges.size();) {  // groups of overlapping level ranges
+    std::size_t j = i;
+    int bottom = ranges[i].bottom, bits = 0;
+    for (; j < ranges.size() && ranges[j].top <= bottom; ++j) {
+      bottom = std::max(bottom, ranges[j].bottom);
+      bits = std::max(bits, ranges[j].bits);
+    }
+    nodes += static_cast<double>(bits) * std::ldexp(1.0, static_cast<int>(std::min<std::size_t>(j - i, 1000)));
+    i = j;
+  }
+  return nodes;
 }
 
 bdd Layout::point(SlotRef ref, std::span<const std::uint64_t> indices) const {
@@ -303,6 +335,20 @@ std::shared_ptr<const Layout> LayoutBuilder::build(Context& context) const {
     Domain& d = layout->slots_[v.slot].domains[v.axis];
     (v.copy == Copy::current ? d.current : d.next)[static_cast<std::size_t>(v.bit)] = layout->variable(pos);
   }
+  // Every set of the model holds the valid codes of its slots, so a layout whose valid codes
+  // alone cannot fit is refused now, not after an hour of construction (issue 19, finding 8:
+  // delays (30,30) on a small robot ran out of memory with no word). 64 bytes a node: BuDDy's
+  // 20 and the operation caches and the fixed point's other sets.
+  Space all;
+  for (std::size_t i = 0; i < layout->slots_.size(); ++i) all.push_back({i, Copy::current});
+  const double nodes = layout->valid_nodes_estimate(all);
+  require_memory(nodes * 64,
+                 fmt::format("a model of {} slots ({} BDD variables), whose valid codes alone take about "
+                             "{:.3g} BDD nodes (range constraints of grids that are not powers of two, "
+                             "interleaved over the delay slots, double with each slot),",
+                             layout->slots_.size(), layout->variables_.size(), nodes));
+  if (nodes > 1e7)
+    log::info(fmt::format("a model whose valid codes alone take about {:.3g} BDD nodes: this takes minutes", nodes));
   return layout;
 }
 

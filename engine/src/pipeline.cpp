@@ -136,7 +136,7 @@ json run_expand(const ExpandStage& stage, const PluginRegistry& registry) {
     lifted.emplace_back("initial", init);
   }
   json provenance = plant_archive.metadata.extra;
-  provenance["plant_file"] = stage.plant_file;
+  provenance["plant_file"] = stage.recorded_plant_file.empty() ? stage.plant_file : stage.recorded_plant_file;
   if (u0) provenance["initial_input"] = ugrid.values_of(*u0);
   if (stage.initial_state)
     provenance["initial_state"] = xgrid.values_of(grid_indices(xgrid, *stage.initial_state, "the initial state"));
@@ -216,7 +216,7 @@ json run_synthesize(const SynthesizeStage& stage, const PluginRegistry& registry
   c.tau = file.metadata.tau;
   c.provenance = file.metadata.extra;
   c.provenance.erase("ncs");
-  c.provenance["ncs_file"] = stage.ncs_file;
+  c.provenance["ncs_file"] = stage.recorded_ncs_file.empty() ? stage.ncs_file : stage.recorded_ncs_file;
   // For pictures: the plant cells no NCS state has as x1 (obstacles), and the model's named sets.
   {
     Space others;

@@ -371,11 +371,18 @@ Problem parse_problem(std::string_view text, const std::filesystem::path& name) 
 Problem load_problem(const std::filesystem::path& file) {
   std::error_code ec;
   if (!std::filesystem::exists(file, ec)) throw Error(fmt::format("'{}' does not exist", file.string()));
+  if (std::filesystem::is_directory(file, ec))
+    throw Error(fmt::format("'{}' is a directory, not a problem file", file.string()));
   std::ifstream in(file, std::ios::binary);
   if (!in) throw Error(fmt::format("cannot open '{}'", file.string()));
-  std::stringstream buffer;
-  buffer << in.rdbuf();
-  return parse_problem(buffer.str(), file);
+  // Bounded, so that a device or an endless pipe (/dev/zero) is refused instead of read for ever.
+  constexpr std::size_t limit = 16u << 20;
+  std::string text(limit + 1, '\0');
+  in.read(text.data(), static_cast<std::streamsize>(text.size()));
+  text.resize(static_cast<std::size_t>(in.gcount()));
+  if (in.bad()) throw Error(fmt::format("cannot read '{}'", file.string()));
+  if (text.size() > limit) throw Error(fmt::format("'{}' is larger than 16 MiB: not a problem file", file.string()));
+  return parse_problem(text, file);
 }
 
 std::vector<bool> removed_cells(const Problem& problem) {

@@ -7,6 +7,9 @@
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/file.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -17,6 +20,7 @@
 #include <sstream>
 #include <map>
 #include <string>
+#include <vector>
 
 namespace {
 
@@ -566,4 +570,108 @@ TEST_F(Cli, RunSaysWhenTheInitialStateIsNotWinning) {
   EXPECT_NE(r.err.find("cannot be enforced from the problem's initial state"), std::string::npos) << r.err;
   EXPECT_TRUE(fs::exists(dir / "losing" / "controller.sense"));
   EXPECT_EQ(run("-q run '" SENSE_EXAMPLES_DIR "/di-disturbed.toml' -o winning").code, 0);
+}
+
+namespace {
+
+std::map<std::string, std::string> folder_files(const fs::path& folder) {
+  std::map<std::string, std::string> files;
+  for (const auto& e : fs::recursive_directory_iterator(folder))
+    if (e.is_regular_file()) files[fs::relative(e.path(), folder).string()] = read(e.path());
+  return files;
+}
+
+std::vector<fs::path> stages_beside(const fs::path& folder) {
+  std::vector<fs::path> stages;
+  for (const auto& e : fs::directory_iterator(folder.parent_path()))
+    if (e.path().filename().string().starts_with("." + folder.filename().string() + ".stage-"))
+      stages.push_back(e.path());
+  return stages;
+}
+
+}  // namespace
+
+// Regression (issue 19, finding 7): two runs into one folder left plant and model of one and the
+// controller of the other, and so did `kill -9` during a run. Now a run writes into a stage
+// beside the folder and swaps it in whole at the end; a second run is refused while the folder
+// is locked; a killed run leaves the last complete folder, and the next run clears its stage.
+TEST_F(Cli, RunFoldersAreNeverMixed) {
+  std::string problem = read(fs::path(SENSE_EXAMPLES_DIR) / "robot.toml");
+  problem.replace(problem.find("delays = [2, 2]"), std::string("delays = [2, 2]").size(), "delays = [3, 3]");
+  std::ofstream(dir / "robot33.toml") << problem;
+  ASSERT_EQ(run("-q run robot33.toml -o out").code, 4);  // complete; its initial state loses with delays (3,3)
+  fs::create_directories(dir / "out" / "simulation");
+  std::ofstream(dir / "out" / "simulation" / "trace.csv") << "a user's file\n";
+  std::ofstream(dir / "out" / "notes.txt") << "kept\n";
+  const auto before = folder_files(dir / "out");
+  ASSERT_EQ(before.size(), 7u);
+
+  {  // a second writer holds the folder
+    const int fd = ::open((dir / "out").c_str(), O_RDONLY | O_DIRECTORY);
+    ASSERT_GE(fd, 0);
+    ASSERT_EQ(::flock(fd, LOCK_EX), 0);
+    const Result locked = run("-q run robot33.toml -o out");
+    ::close(fd);
+    EXPECT_EQ(locked.code, 1) << locked.err;
+    EXPECT_NE(locked.err.find("'out' is being written by another run"), std::string::npos) << locked.err;
+    EXPECT_EQ(folder_files(dir / "out"), before);
+  }
+
+  {  // kill -9 once the model is staged, before the controller
+    const std::string cmd = "cd '" + dir.string() +
+        "' && { '" SENSE_ENGINE_EXE "' -q run robot33.toml -o out >/dev/null 2>&1 & echo $! > pid; }";
+    ASSERT_EQ(std::system(cmd.c_str()), 0);
+    const pid_t pid = std::stoi(read(dir / "pid"));
+    bool staged = false;
+    for (int i = 0; i < 60000 && !staged; ++i) {
+      for (const fs::path& s : stages_beside(dir / "out")) staged = staged || fs::exists(s / "ncs.sense");
+      if (!staged) ::usleep(1000);
+    }
+    ::kill(pid, SIGKILL);
+    ::waitpid(pid, nullptr, 0);  // not our child: reaped by the shell's parent, so just wait for it to go
+    for (int i = 0; i < 1000 && ::kill(pid, 0) == 0; ++i) ::usleep(1000);
+    ASSERT_TRUE(staged) << "the run ended before its model was staged";
+    EXPECT_EQ(folder_files(dir / "out"), before);  // the last complete run, untouched
+    EXPECT_EQ(stages_beside(dir / "out").size(), 1u);
+  }
+
+  // A run with fewer stages replaces the folder whole: no model or controller of the run before.
+  ASSERT_EQ(run("-q run '" SENSE_EXAMPLES_DIR "/robot16.toml' -o out").code, 0);
+  const auto after = folder_files(dir / "out");
+  EXPECT_EQ(after.count("plant.sense"), 1u);
+  EXPECT_EQ(after.count("ncs.sense"), 0u);
+  EXPECT_EQ(after.count("controller.sense"), 0u);
+  EXPECT_EQ(after.count("coverage.svg"), 0u);
+  EXPECT_EQ(after.at("notes.txt"), "kept\n");
+  EXPECT_EQ(after.at("simulation/trace.csv"), "a user's file\n");
+  EXPECT_TRUE(stages_beside(dir / "out").empty());
+}
+
+// Regression (issue 19, finding 8): `--delays 30,30` on an 8 x 8 robot took 1 GB and never ended,
+// `time_varying 1:40` likewise, and `dump /dev/zero` read for ever. Now the model is refused at
+// once with its estimate, and a device is read no further than a sense header or 16 MiB of TOML.
+TEST_F(Cli, HopelessDelaysAndEndlessInputsAreRefusedAtOnce) {
+  std::ofstream(dir / "r8.toml") << "name = \"r8\"\ntau = 1.0\n[states]\nlb = [0, 0]\nub = [7, 7]\neta = [1, 1]\n"
+                                    "[inputs]\nlb = [-1, -1]\nub = [1, 1]\neta = [1, 1]\n[plant]\nplugin = \"robot\"\n";
+  ASSERT_EQ(run("-q abstract r8.toml -o r8.sense").code, 0);
+  for (const std::string delays : {"--rule prolonged --sc 30 --ca 30", "--rule time_varying --sc 1:40 --ca 1:2"}) {
+    const Result r = run("expand r8.sense " + delays + " --initial-input 0,0 -o n.sense");
+    EXPECT_EQ(r.code, 1) << delays << "\n" << r.err;
+    EXPECT_NE(r.err.find("valid codes alone take about"), std::string::npos) << delays << "\n" << r.err;
+    EXPECT_NE(r.err.find("of memory is available"), std::string::npos) << delays << "\n" << r.err;
+    EXPECT_FALSE(fs::exists(dir / "n.sense"));
+  }
+  if (!fs::exists("/dev/zero")) GTEST_SKIP() << "no /dev/zero on this machine";
+  const Result dump = run("dump /dev/zero");
+  EXPECT_EQ(dump.code, 1);
+  EXPECT_NE(dump.err.find("is not a sense file"), std::string::npos) << dump.err;
+  const Result problem = run("abstract /dev/zero -o p.sense");
+  EXPECT_EQ(problem.code, 1);
+  EXPECT_NE(problem.err.find("is larger than 16 MiB: not a problem file"), std::string::npos) << problem.err;
+  // A sense file through a FIFO is still read (the header says how much).
+  ASSERT_EQ(::mkfifo((dir / "pipe").c_str(), 0644), 0);
+  const std::string cmd = "cd '" + dir.string() +
+      "' && { cat r8.sense > pipe & '" SENSE_ENGINE_EXE "' dump pipe > piped.txt 2>&1; }";
+  EXPECT_EQ(std::system(cmd.c_str()), 0) << read(dir / "piped.txt");
+  EXPECT_NE(read(dir / "piped.txt").find("plant"), std::string::npos) << read(dir / "piped.txt");
 }

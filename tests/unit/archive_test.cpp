@@ -9,9 +9,12 @@
 #include <boost/crc.hpp>
 #include <fmt/format.h>
 #include <gtest/gtest.h>
+#include <fcntl.h>
+#include <sys/file.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <filesystem>
 #include <fstream>
 #include <random>
@@ -302,6 +305,32 @@ TEST_F(ArchiveFiles, OnlyARegularFileIsReplaced) {
   write(dir / "target");
   EXPECT_EQ(read(dir / "target"), "new");
   EXPECT_EQ(entries(), 4u);  // fifo, folder, target, link: no temporary left
+}
+
+// Regression (issue 19, finding 10): temporaries that a killed writer left (`.NAME.tmp-XXXXXX`)
+// stayed for ever. The next writer of NAME removes those that are stale (unlocked, a minute
+// old) and leaves a live writer's (locked) and other names' alone.
+TEST_F(ArchiveFiles, AKilledWritersTemporariesAreRemovedByTheNext) {
+  auto make = [&](const std::string& name) {
+    std::ofstream(dir / name) << "partial";
+    const auto old = fs::file_time_type::clock::now() - std::chrono::minutes(5);
+    fs::last_write_time(dir / name, old);
+  };
+  make(".out.sense.tmp-AAAAAA");  // stale
+  make(".out.sense.tmp-BBBBBB");  // a live writer's: locked below
+  make(".other.sense.tmp-CCCCCC");  // another file's
+  { std::ofstream(dir / ".out.sense.tmp-DDDDDD") << "just made"; }  // too young to tell
+  const int live = ::open((dir / ".out.sense.tmp-BBBBBB").c_str(), O_RDONLY);
+  ASSERT_GE(live, 0);
+  ASSERT_EQ(::flock(live, LOCK_EX), 0);
+  write_file_atomically(dir / "out.sense", [](std::ostream& out) { out << "new"; });
+  ::close(live);
+  EXPECT_EQ(read(dir / "out.sense"), "new");
+  EXPECT_FALSE(fs::exists(dir / ".out.sense.tmp-AAAAAA"));
+  EXPECT_TRUE(fs::exists(dir / ".out.sense.tmp-BBBBBB"));
+  EXPECT_TRUE(fs::exists(dir / ".other.sense.tmp-CCCCCC"));
+  EXPECT_TRUE(fs::exists(dir / ".out.sense.tmp-DDDDDD"));
+  EXPECT_EQ(entries(), 4u);
 }
 
 TEST_F(ArchiveFiles, UnwritableOutputDirectoryIsAnErrorAndKeepsTheOldFile) {

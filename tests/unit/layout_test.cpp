@@ -106,6 +106,39 @@ TEST(Layout, RenamingSwapsCopies) {
   EXPECT_EQ(to_next.apply(p), layout->point(layout->ref("x", Copy::next), idx));
 }
 
+// The estimate that refuses a hopeless layout up front (issue 19, finding 8) follows the real
+// size of the valid codes: within a factor 4 for every number of interleaved slots tried.
+TEST(Layout, TheValidCodesEstimateFollowsTheirSize) {
+  for (std::size_t k = 1; k <= 10; ++k) {
+    LayoutBuilder b;
+    b.grid("X", test::box_grid({3, 5})).grid("F", test::box_grid({4}));
+    for (std::size_t i = 1; i <= k; ++i) b.slot("x" + std::to_string(i), "X", {"x", true});
+    for (std::size_t i = 1; i <= k; ++i) b.slot("f" + std::to_string(i), "F", {"f", true});
+    const auto layout = b.build(Context::get());
+    Space state;
+    for (std::size_t i = 0; i < layout->slots().size(); ++i) state.push_back({i, Copy::current});
+    const double actual = bdd_nodecount(layout->valid(state));
+    const double estimate = layout->valid_nodes_estimate(state);
+    EXPECT_GE(estimate, actual / 4) << k << " slots";
+    EXPECT_LE(estimate, actual * 4) << k << " slots";
+  }
+}
+
+// Regression (issue 19, finding 8): delays of 30 on a small robot ran out of memory after
+// minutes with no word. The layout of 60 slots whose valid codes cannot fit is refused at once.
+TEST(Layout, ALayoutWhoseValidCodesCannotFitIsRefused) {
+  LayoutBuilder b;
+  b.grid("U", test::box_grid({3, 3}));
+  for (std::size_t i = 1; i <= 60; ++i) b.slot("u" + std::to_string(i), "U", {"u", true});
+  try {
+    b.build(Context::get());
+    FAIL() << "built";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.category(), ErrorCategory::resource);
+    EXPECT_NE(std::string(e.what()).find("valid codes alone take about"), std::string::npos) << e.what();
+  }
+}
+
 TEST(Layout, UnknownSlotIsAnError) {
   const auto layout = test::plant_layout(test::box_grid({2}), test::box_grid({2}));
   EXPECT_THROW(layout->slot_index("y"), Error);

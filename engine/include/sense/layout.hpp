@@ -100,6 +100,11 @@ class SENSE_API Layout {
   // Valid codes only: each axis index below its point count.
   bdd valid(const Space& space) const;
   bdd valid(SlotRef ref) const;
+  // About how many BDD nodes valid(space) has, without building it. Axes whose point count is
+  // not a power of two are range constraints; k of them whose bits are interleaved (the axis
+  // passes of the delay slots) keep up to 2^k comparisons open at once, so the estimate is
+  // Σ over such groups of bits * 2^k: exact in shape, within a small factor in size.
+  double valid_nodes_estimate(const Space& space) const;
 
   bdd point(SlotRef ref, std::span<const std::uint64_t> indices) const;
   bdd box(SlotRef ref, std::span<const std::uint64_t> lo, std::span<const std::uint64_t> hi) const;

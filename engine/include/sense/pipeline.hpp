@@ -45,6 +45,7 @@ struct ExpandStage {
   std::optional<std::vector<double>> initial_state;  // x0, user units (needs u0)
   bool monolithic = false;
   std::string output;
+  std::string recorded_plant_file;  // the plant file as the provenance names it (empty: plant_file)
 };
 SENSE_API nlohmann::json run_expand(const ExpandStage& stage, const PluginRegistry& registry);
 
@@ -56,6 +57,7 @@ struct SynthesizeStage {
   std::map<std::string, OptionValue> spec_options;
   std::optional<std::vector<double>> initial_state;  // x0 (the model's u0): overrides the file's initial state
   std::string output;
+  std::string recorded_ncs_file;  // the model file as the provenance names it (empty: ncs_file)
 };
 SENSE_API nlohmann::json run_synthesize(const SynthesizeStage& stage, const PluginRegistry& registry);
 
