@@ -12,6 +12,8 @@
 
 #include <fmt/format.h>
 
+#include <cmath>
+
 #include <iostream>
 
 namespace sense::cli {
@@ -46,6 +48,13 @@ std::vector<Element> parse_actions(const std::string& text, const Grid& grid) {
     }
     const auto idx = grid.indices_of(s);
     if (!idx) throw Error(fmt::format("--inputs: action {} is not on the input grid", values_text(s)));
+    // Grid points only, as --state asks: snapping 0.5 to 1 without a word hides a typo.
+    const std::vector<double> snapped = grid.values_of(*idx);
+    for (std::size_t a = 0; a < s.size(); ++a) {
+      if (std::abs(snapped[a] - s[a]) > 1e-9 * grid.axis(a).eta)
+        throw Error(
+            fmt::format("--inputs: action {} is not a grid point (nearest: {})", values_text(s), values_text(snapped)));
+    }
     out.push_back(*idx);
   }
   return out;

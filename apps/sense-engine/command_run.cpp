@@ -56,13 +56,14 @@ class RunCommand final : public Command {
     for (const std::string& w : problem.warnings) log::warning(w);
     const PipelineSpec& p = problem.pipeline;
     const fs::path dir = vm.count("output") ? fs::path(vm["output"].as<std::string>()) : fs::path("out") / problem.name;
+    const PluginRegistry registry(globals.plugin_search);
+    check_pipeline_plugins(problem, registry);
     // Every artifact goes into a stage that replaces the folder whole at the end: a kill or a
     // failed stage leaves the folder of the last complete run, and a second run into the same
     // folder is refused while this one writes (docs/cli.md, "Output folders").
     StagedFolder folder(dir, {"plant.sense", "ncs.sense", "controller.sense", "coverage.svg", "coverage.txt"});
     auto staged = [&](const char* name) { return folder.staged(name).string(); };
     auto shown = [&](const char* name) { return (dir / name).string(); };
-    const PluginRegistry registry(globals.plugin_search);
     json summary = json::object();
     std::vector<std::vector<std::string>> rows{{"stage", "result", "seconds", "file"}};
     auto progress = [&](const std::string& stage) { log::info(fmt::format("{}: {} ...", program, stage)); };

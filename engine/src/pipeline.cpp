@@ -90,6 +90,17 @@ NcsModel expand_model(const PluginRegistry& registry, const PlantModel& plant, c
   return model;
 }
 
+void check_pipeline_plugins(const Problem& problem, const PluginRegistry& registry) {
+  make_plant(problem, registry);
+  const PipelineSpec& p = problem.pipeline;
+  if (!p.delays) return;
+  const auto rule = registry.create_as<Rule>(PluginKind::rule, p.rule);
+  Options::validate(rule->options(), p.rule_options, fmt::format("rule '{}'", p.rule));
+  if (p.spec.empty()) return;
+  const auto spec = registry.create_as<Specification>(PluginKind::spec, p.spec);
+  Options::validate(spec->options(), p.spec_options, fmt::format("spec '{}'", p.spec));
+}
+
 json run_abstract(const AbstractStage& stage, const PluginRegistry& registry) {
   const Problem& problem = stage.problem;
   const auto plant = make_plant(problem, registry);

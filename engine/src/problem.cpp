@@ -317,8 +317,15 @@ Problem parse_problem(std::string_view text, const std::filesystem::path& name) 
       e.one_step_map = *m;
     }
     if (const toml::table* c = (*plant)["constants"].as_table()) {
-      for (const auto& [k, v] : *c)
-        e.constants[std::string(k.str())] = r.number(v, "plant.constants." + std::string(k.str()));
+      for (const auto& [k, v] : *c) {
+        const std::string name(k.str());
+        // A constant named like a variable would shadow it (or be shadowed) without a word.
+        const bool indexed = name.size() > 1 && (name[0] == 'x' || name[0] == 'u' || name[0] == 'r') &&
+            name.find_first_not_of("0123456789", 1) == std::string::npos;
+        if (indexed || name == "tau")
+          r.fail("plant.constants." + name, "is the name of a variable (x0.., u0.., r0.., tau); choose another");
+        e.constants[name] = r.number(v, "plant.constants." + name);
+      }
     }
     if (plant->contains("growth")) e.growth = r.text(plant->get("growth"), "plant.growth");
     if (plant->contains("radius")) e.radius = r.texts(plant->get("radius"), "plant.radius");
@@ -364,6 +371,23 @@ Problem parse_problem(std::string_view text, const std::filesystem::path& name) 
         p.warnings.push_back(
             fmt::format("{}: obstacle '{}' lies outside the state grid and removes nothing", file, o.name));
     }
+  }
+  // A target that holds no cell of the grid cannot be reached: say so now, not after the
+  // abstraction and the expansion have run (issue 19, finding 10).
+  for (const std::string& t : p.pipeline.targets) {
+    const NamedSet* set = p.find_set(t);
+    bool holds_a_cell = false;
+    for (const Box& b : set->boxes) {
+      bool all_axes = true;
+      for (std::size_t i = 0; i < dims; ++i)
+        all_axes = all_axes && p.states.cell_range(i, b.intervals[i].first, b.intervals[i].second, set->mode);
+      holds_a_cell = holds_a_cell || all_axes;
+    }
+    if (!holds_a_cell)
+      r.fail("spec",
+             fmt::format("target '{}' holds no cell of the state grid (its boxes lie outside it{}): "
+                         "nothing to reach",
+                         t, set->mode == BoxMode::inner ? " or hold no whole cell" : ""));
   }
   return p;
 }

@@ -68,6 +68,7 @@ int lock_folder(const fs::path& folder, const fs::path& given) {
 
 StagedFolder::StagedFolder(const fs::path& folder, std::set<std::string> owned) : owned_(std::move(owned)) {
   std::error_code ec;
+  created_ = !fs::exists(fs::symlink_status(folder, ec));
   fs::create_directories(folder, ec);
   if (ec || !fs::is_directory(folder)) {
     throw Error(fmt::format("cannot create the output folder '{}' ({})", folder.string(),
@@ -90,6 +91,7 @@ StagedFolder::StagedFolder(const fs::path& folder, std::set<std::string> owned) 
   if (::mkdtemp(stage.data()) == nullptr) {
     const int err = errno;
     ::close(lock_fd_);
+    if (created_) ::rmdir(folder_.c_str());
     throw Error(fmt::format("cannot stage the output folder '{}' in '{}': {}", folder.string(), parent.string(),
                             std::strerror(err)));
   }
@@ -100,6 +102,7 @@ StagedFolder::StagedFolder(const fs::path& folder, std::set<std::string> owned) 
 
 StagedFolder::~StagedFolder() {
   if (!published_ && !stage_.empty()) restore_and_remove(stage_, folder_, owned_);
+  if (!published_ && created_) ::rmdir(folder_.c_str());  // made for this writer, still empty: as it was
   if (lock_fd_ >= 0) ::close(lock_fd_);
 }
 

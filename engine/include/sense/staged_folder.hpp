@@ -21,7 +21,8 @@ class SENSE_API StagedFolder {
   StagedFolder(const std::filesystem::path& folder, std::set<std::string> owned);
   StagedFolder(const StagedFolder&) = delete;
   StagedFolder& operator=(const StagedFolder&) = delete;
-  // Not published: the stage is removed and the folder is as it was.
+  // Not published: the stage is removed and the folder is as it was (gone again if this
+  // writer created it).
   ~StagedFolder();
 
   // Where to write the owned file `name` before publish().
@@ -39,6 +40,7 @@ class SENSE_API StagedFolder {
   std::filesystem::path stage_;
   std::set<std::string> owned_;
   int lock_fd_ = -1;
+  bool created_ = false;  // the folder did not exist: removed again if nothing is published
   bool published_ = false;
 };
 
