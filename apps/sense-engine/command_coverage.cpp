@@ -59,7 +59,6 @@ std::string svg_picture(const Raster& obstacles, const Raster& win,
                        margin + cell * static_cast<double>(x), margin + cell * static_cast<double>(win.h - 1 - y), cell,
                        cell, fill, extra);
   };
-  const char* palette[] = {"#1f77b4", "#ff7f0e", "#9467bd", "#8c564b", "#e377c2", "#17becf"};
   for (std::uint64_t y = 0; y < win.h; ++y) {
     for (std::uint64_t x = 0; x < win.w; ++x) {
       if (obstacles.at(x, y))
@@ -73,7 +72,7 @@ std::string svg_picture(const Raster& obstacles, const Raster& win,
   for (std::size_t t = 0; t < targets.size(); ++t) {
     for (std::uint64_t y = 0; y < win.h; ++y) {
       for (std::uint64_t x = 0; x < win.w; ++x) {
-        if (targets[t].second.at(x, y)) rect(x, y, palette[t % 6], " fill-opacity=\"0.55\"");
+        if (targets[t].second.at(x, y)) rect(x, y, target_colour(t).hex, " fill-opacity=\"0.55\"");
       }
     }
   }
@@ -96,11 +95,12 @@ std::string svg_picture(const Raster& obstacles, const Raster& win,
                        format_value(Y.first));
     out += fmt::format("<text x=\"{}\" y=\"{}\" text-anchor=\"end\">{}</text>\n", margin - 4, margin + 10,
                        format_value(Y.last()));
+    out += vertical_axis_title(margin, height, ay);
   }
   out += fmt::format("<text x=\"{}\" y=\"24\" font-size=\"14\">{}</text>\n", margin, title);
   std::string legend = "green: winning  red: not winning  dark: obstacle";
   for (std::size_t t = 0; t < targets.size(); ++t)
-    legend += fmt::format("  {}: {}", t == 0 ? "blue" : palette[t % 6], targets[t].first);
+    legend += fmt::format("  {}: {}", target_colour(t).name, targets[t].first);
   if (start) legend += "  dot: initial state";
   out += fmt::format("<text x=\"{}\" y=\"{:.2f}\">{}</text>\n</svg>\n", margin, margin + height + 34, legend);
   return out;

@@ -121,7 +121,6 @@ std::string run_svg(const Controller& c, std::size_t ax, std::size_t ay, const s
                        margin + cell * static_cast<double>(x), margin + cell * static_cast<double>(obstacles.h - 1 - y),
                        cell, cell, fill, extra);
   };
-  const char* palette[] = {"#1f77b4", "#ff7f0e", "#9467bd", "#8c564b", "#e377c2", "#17becf"};
   for (std::uint64_t y = 0; y < obstacles.h; ++y) {
     for (std::uint64_t x = 0; x < obstacles.w; ++x) {
       if (obstacles.at(x, y)) rect(x, y, "#444444", "");
@@ -129,7 +128,7 @@ std::string run_svg(const Controller& c, std::size_t ax, std::size_t ay, const s
         if (r.at(x, y)) rect(x, y, "#d62728", " fill-opacity=\"0.4\"");
       }
       for (std::size_t t = 0; t < targets.size(); ++t) {
-        if (targets[t].second.at(x, y)) rect(x, y, palette[t % 6], " fill-opacity=\"0.45\"");
+        if (targets[t].second.at(x, y)) rect(x, y, target_colour(t).hex, " fill-opacity=\"0.45\"");
       }
     }
   }
@@ -159,12 +158,13 @@ std::string run_svg(const Controller& c, std::size_t ax, std::size_t ay, const s
                      margin + height + 16, format_value(X.last()), ax);
   out += fmt::format("<text x=\"{}\" y=\"{:.2f}\" text-anchor=\"end\">{}</text>\n", margin - 4, margin + height,
                      format_value(Y.first));
-  out += fmt::format("<text x=\"{}\" y=\"{}\" text-anchor=\"end\">{} (axis {})</text>\n", margin - 4, margin + 10,
-                     format_value(Y.last()), ay);
+  out += fmt::format("<text x=\"{}\" y=\"{}\" text-anchor=\"end\">{}</text>\n", margin - 4, margin + 10,
+                     format_value(Y.last()));
+  out += vertical_axis_title(margin, height, ay);
   out += fmt::format("<text x=\"{}\" y=\"24\" font-size=\"14\">{}</text>\n", margin, title);
   std::string legend = planar ? "dark: obstacle" : "obstacles not drawn (projection)";
   for (std::size_t t = 0; t < targets.size(); ++t)
-    legend += fmt::format("  {}: {}", t == 0 ? "blue" : palette[t % 6], targets[t].first);
+    legend += fmt::format("  {}: {}", target_colour(t).name, targets[t].first);
   legend += "  line: trajectory  dot: start";
   out += fmt::format("<text x=\"{}\" y=\"{:.2f}\">{}</text>\n</svg>\n", margin, margin + height + 34, legend);
   return out;
@@ -401,7 +401,7 @@ class SimulateCommand final : public Command {
   }
   std::string_view usage() const override {
     return "controller.sense -o DIR [--problem P.toml] [--plant F] [--model F] [--initial X0] [--steps K | --until-visits V]\n"
-           "       [--runs R] [--seed S] [--delays max|uniform|trace --trace FILE] [--dropouts P] [--loss-bound S,A|none]\n"
+           "       [--runs R] [--seed S] [--delays max|uniform|trace --trace FILE] [--dropouts P|S,A] [--loss-bound S,A|none]\n"
            "       [--policy NAME] [--project I,J]";
   }
   std::string_view description() const override {
@@ -433,7 +433,7 @@ class SimulateCommand final : public Command {
         ("seed", po::value<std::uint64_t>()->default_value(1)->value_name("S"), "seed of run 0 (run r uses S + r)")
         ("delays", po::value<std::string>()->default_value("uniform")->value_name("KIND"), "max | uniform | trace")
         ("trace", po::value<std::string>()->value_name("FILE"), "delay trace for --delays trace")
-        ("dropouts", po::value<double>()->default_value(0.0)->value_name("P"), "probability that a packet is lost (within the loss bound)")
+        ("dropouts", po::value<std::string>()->default_value("0")->value_name("P|S,A"), "probability that a packet is lost (within the loss bound); S,A: per channel, sensor and actuator")
         ("loss-bound", po::value<std::string>()->value_name("S,A"), "the most consecutive lost sensor and actuator packets (default: what the model covers; none: no limit)")
         ("policy", po::value<std::string>()->default_value("random")->value_name("NAME"), "choice among admissible actions: first, last, min, max, random")
         ("substeps", po::value<int>()->value_name("K"), "RK4 sub-steps per period of the simulated plant (default: the abstraction's)")
@@ -487,10 +487,17 @@ class SimulateCommand final : public Command {
 
     const NetworkBounds bounds = bounds_for(vm, c, loop);
     const DelayChoice delays = delays_for(vm, bounds);
-    const double dropouts = vm["dropouts"].as<double>();
-    if (!(dropouts >= 0 && dropouts <= 1))
-      throw Error(fmt::format("--dropouts {}: expected a probability in [0, 1]", dropouts), ErrorCategory::usage);
-    if (dropouts > 0 && bounds.sensor_losses == 0 && bounds.actuator_losses == 0) {
+    const std::string dropouts_text = vm["dropouts"].as<std::string>();
+    const std::vector<double> dropouts = parse_numbers(dropouts_text, "--dropouts");
+    if (dropouts.empty() || dropouts.size() > 2)
+      throw Error(fmt::format("--dropouts '{}': one probability, or two (sensor,actuator)", dropouts_text),
+                  ErrorCategory::usage);
+    for (const double p : dropouts)
+      if (!(p >= 0 && p <= 1))
+        throw Error(fmt::format("--dropouts {}: expected a probability in [0, 1]", format_value(p)),
+                    ErrorCategory::usage);
+    const double sensor_dropout = dropouts.front(), actuator_dropout = dropouts.back();
+    if ((sensor_dropout > 0 || actuator_dropout > 0) && bounds.sensor_losses == 0 && bounds.actuator_losses == 0) {
       log::warning(fmt::format(
           "rule '{}' covers no lost packets: --dropouts loses none unless --loss-bound allows it (beyond the model)",
           c.ncs.rule));
@@ -510,7 +517,7 @@ class SimulateCommand final : public Command {
     std::optional<std::size_t> first_violation;
     const bool progress = globals.progress && runs > 1 && ::isatty(2);  // a counter on a terminal only
     for (std::size_t r = 0; r < runs; ++r) {
-      Network net(bounds, delays.profile, delays.trace, dropouts, seed + r);
+      Network net(bounds, delays.profile, delays.trace, sensor_dropout, actuator_dropout, seed + r);
       o.keep_steps = true;
       SimulationRun one = loop.run(o, net, (seed + r) * 0x9E3779B97F4A7C15ull + 1);
       if (one.violation && !first_violation) first_violation = r;
@@ -544,7 +551,7 @@ class SimulateCommand final : public Command {
                     {"lost_packets", {{"sensor", t.lost_sensor}, {"actuator", t.lost_actuator}}},
                     {"initial", x0},
                     {"delays", delays.kind},
-                    {"dropouts", dropouts},
+                    {"dropouts", {{"sensor", sensor_dropout}, {"actuator", actuator_dropout}}},
                     {"disturbance",
                      {{"mode",
                        o.disturbance == DisturbanceMode::none          ? "none"

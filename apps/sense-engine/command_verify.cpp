@@ -39,7 +39,8 @@ class VerifyCommand final : public Command {
   std::string_view usage() const override { return "controller.sense [ncs.sense] [options]"; }
   std::string_view description() const override {
     return "Explores the closed loop of the controller and the NCS model from every domain state and mode on\n"
-           "the model's monolithic relation (independently of the synthesis code), and checks that every\n"
+           "the model's partitioned relation (C, G and the shift; the monolithic BDD is never built),\n"
+           "independently of the synthesis code, and checks that every\n"
            "reachable state has an action, every action a successor, the run stays allowed, and the targets\n"
            "are reached or visited as the specification says. Exit code 1 and a counterexample path (a lasso\n"
            "for liveness) when it fails. The model defaults to the one the controller was synthesized from.";

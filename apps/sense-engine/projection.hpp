@@ -4,10 +4,33 @@
 #include <sense/controller.hpp>
 #include <sense/set.hpp>
 
+#include <fmt/format.h>
+
+#include <cstddef>
 #include <cstdint>
+#include <string>
 #include <vector>
 
 namespace sense::cli {
+
+// The colours of the targets in both pictures, with the names their legends give.
+struct TargetColour {
+  const char* hex;
+  const char* name;
+};
+inline constexpr TargetColour target_colours[] = {{"#1f77b4", "blue"},  {"#ff7f0e", "orange"}, {"#9467bd", "purple"},
+                                                  {"#8c564b", "brown"}, {"#e377c2", "pink"},   {"#17becf", "cyan"}};
+inline const TargetColour& target_colour(std::size_t t) { return target_colours[t % std::size(target_colours)]; }
+
+// The vertical axis's title, turned along the left edge: beside the top value it was clipped
+// at the picture's border ("axis 1)").
+inline std::string vertical_axis_title(double top, double height, std::size_t axis) {
+  const double x = 12, y = top + height / 2;
+  return fmt::format(
+      "<text x=\"{0}\" y=\"{1:.2f}\" text-anchor=\"middle\" transform=\"rotate(-90 {0} {1:.2f})\">axis "
+      "{2}</text>\n",
+      x, y, axis);
+}
 
 // A 2-D boolean picture of a set over x1, projected onto axes (ax, ay).
 struct Raster {

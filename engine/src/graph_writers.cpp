@@ -144,6 +144,14 @@ void write_csv_directory(const std::filesystem::path& path, const ExportGraph& g
   temp.path.clear();
 }
 
+// The FSM format asks for alphanumeric parameter and domain names (issue 19, finding 13): the
+// axis separator of "x1_0" and "X_0q" becomes 'a' (axis), giving "x1a0" and "Xa0q".
+std::string fsm_name(std::string name) {
+  for (char& c : name)
+    if (!std::isalnum(static_cast<unsigned char>(c))) c = 'a';
+  return name;
+}
+
 }  // namespace
 
 GraphFormat graph_format_from(std::string_view name) {
@@ -167,7 +175,7 @@ std::string_view to_string(GraphFormat format) {
 void write_fsm(std::ostream& out, const ExportGraph& graph) {
   const StateGraph& g = graph.graph;
   for (const GraphComponent& c : graph.state_components) {
-    out << c.name << '(' << c.values.size() << ") " << c.domain;
+    out << fsm_name(c.name) << '(' << c.values.size() << ") " << fsm_name(c.domain);
     for (const std::string& v : c.values) out << ' ' << fsm_quoted(v);
     out << '\n';
   }

@@ -22,8 +22,11 @@ int bits_for(std::uint64_t points) {
 }  // namespace
 
 std::string format_value(double v) {
+  // 12 significant digits: a grid value first + k * eta is 0.6000000000000001 in binary
+  // (issue 19, finding 13), and no grid is that fine; a value written so still reads back
+  // onto its grid point (the parsers allow 1e-9 * eta).
   char buffer[64];
-  const auto result = std::to_chars(buffer, buffer + sizeof buffer, v);
+  const auto result = std::to_chars(buffer, buffer + sizeof buffer, v, std::chars_format::general, 12);
   return std::string(buffer, result.ptr);
 }
 

@@ -68,10 +68,16 @@ std::vector<PacketDelays> read_delay_trace(const std::filesystem::path& file, co
   return out;
 }
 
-Network::Network(NetworkBounds bounds, DelayProfile profile, std::vector<PacketDelays> trace, double dropout,
-                 std::uint64_t seed)
-    : bounds_(bounds), profile_(profile), trace_(std::move(trace)), dropout_(dropout), rng_(seed) {
-  if (!(dropout >= 0 && dropout <= 1)) throw Error(fmt::format("the dropout probability {} is not in [0, 1]", dropout));
+Network::Network(NetworkBounds bounds, DelayProfile profile, std::vector<PacketDelays> trace, double sensor_dropout,
+                 double actuator_dropout, std::uint64_t seed)
+    : bounds_(bounds),
+      profile_(profile),
+      trace_(std::move(trace)),
+      sensor_dropout_(sensor_dropout),
+      actuator_dropout_(actuator_dropout),
+      rng_(seed) {
+  for (const double p : {sensor_dropout, actuator_dropout})
+    if (!(p >= 0 && p <= 1)) throw Error(fmt::format("the dropout probability {} is not in [0, 1]", p));
   if (profile == DelayProfile::trace && trace_.empty()) throw Error("a trace delay profile needs a trace");
 }
 
@@ -88,11 +94,11 @@ Network::Sent Network::send(std::size_t step) {
     case DelayProfile::trace: d = trace_[step % trace_.size()]; break;
   }
   Sent out{d.sensor, d.actuator};
-  if (dropout_ > 0) {
-    std::bernoulli_distribution lost(dropout_);
+  if (sensor_dropout_ > 0 || actuator_dropout_ > 0) {
+    std::bernoulli_distribution sensor(sensor_dropout_), actuator(actuator_dropout_);
     // Drawn for both channels every step (the same sequence whatever the bounds), then kept
     // within the bounds: a packet that would make one loss too many in a row arrives.
-    const bool sensor_lost = lost(rng_), actuator_lost = lost(rng_);
+    const bool sensor_lost = sensor(rng_), actuator_lost = actuator(rng_);
     if (sensor_lost && (bounds_.sensor_losses < 0 || lost_sensor_ < bounds_.sensor_losses)) out.sensor.reset();
     if (actuator_lost && (bounds_.actuator_losses < 0 || lost_actuator_ < bounds_.actuator_losses))
       out.actuator.reset();

@@ -10,6 +10,8 @@
 #include <cstdlib>
 #include <map>
 #include <optional>
+#include <set>
+#include <string>
 
 namespace sense {
 namespace {
@@ -60,14 +62,31 @@ struct PluginRegistry::Impl {
   };
   std::vector<Entry> entries;
 
-  void scan(const fs::path& dir, const std::vector<std::string>& selected) {
+  // Kinds (from file names) that --plugins restricts: those of which it names a plugin. The
+  // others stay whole, so that `--plugins robot` picks the plant and keeps every rule and spec.
+  std::set<std::string> restricted_kinds;
+
+  static std::vector<fs::path> files_in(const fs::path& dir) {
     std::vector<fs::path> files;
     std::error_code ec;
     for (const auto& e : fs::directory_iterator(dir, ec)) {
       if (split_name(e.path().filename().string())) files.push_back(fs::absolute(e.path()));
     }
     std::sort(files.begin(), files.end());  // deterministic order within a directory
-    for (const fs::path& file : files) consider(file, selected);
+    return files;
+  }
+
+  void restrict_kinds(const std::vector<fs::path>& dirs, const std::vector<std::string>& selected) {
+    for (const fs::path& d : dirs) {
+      for (const fs::path& file : files_in(d)) {
+        const auto [kind_text, name] = *split_name(file.filename().string());
+        if (std::find(selected.begin(), selected.end(), name) != selected.end()) restricted_kinds.insert(kind_text);
+      }
+    }
+  }
+
+  void scan(const fs::path& dir, const std::vector<std::string>& selected) {
+    for (const fs::path& file : files_in(dir)) consider(file, selected);
   }
 
   void consider(const fs::path& file, const std::vector<std::string>& selected) {
@@ -83,9 +102,9 @@ struct PluginRegistry::Impl {
       records.push_back(rec);
     };
     if (!kind) return refuse(fmt::format("unknown plugin kind '{}' in the file name", kind_text));
-    if (!selected.empty() && std::find(selected.begin(), selected.end(), name) == selected.end()) {
+    if (restricted_kinds.contains(kind_text) && std::find(selected.begin(), selected.end(), name) == selected.end()) {
       rec.status = PluginRecord::Status::not_selected;
-      rec.reason = "not in --plugins";
+      rec.reason = fmt::format("not in --plugins, which names a {} plugin", kind_text);
       records.push_back(rec);
       return;
     }
@@ -170,8 +189,16 @@ PluginRegistry::PluginRegistry(const PluginSearch& search) : impl_(std::make_uni
   for (const fs::path& d : dirs) {
     if (std::find(impl_->directories.begin(), impl_->directories.end(), d) != impl_->directories.end()) continue;
     impl_->directories.push_back(d);
-    impl_->scan(d, search.selected);
   }
+  impl_->restrict_kinds(impl_->directories, search.selected);
+  for (const std::string& name : search.selected) {
+    bool found = false;
+    for (const fs::path& d : impl_->directories)
+      for (const fs::path& file : Impl::files_in(d))
+        found = found || split_name(file.filename().string())->second == name;
+    if (!found) log::warning(fmt::format("--plugins names '{}', which no plugin in the search path is", name));
+  }
+  for (const fs::path& d : impl_->directories) impl_->scan(d, search.selected);
 }
 
 PluginRegistry::~PluginRegistry() = default;

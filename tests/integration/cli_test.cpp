@@ -675,3 +675,86 @@ TEST_F(Cli, HopelessDelaysAndEndlessInputsAreRefusedAtOnce) {
   EXPECT_EQ(std::system(cmd.c_str()), 0) << read(dir / "piped.txt");
   EXPECT_NE(read(dir / "piped.txt").find("plant"), std::string::npos) << read(dir / "piped.txt");
 }
+
+// Regression (issue 19, finding 10): a constant named like a state variable shadowed it without a
+// word; `explore --inputs 0.5,1` snapped to the grid while `--state` refused; a spec typo or a
+// target outside the grid was reported only after the abstraction and expansion had run (and left
+// an empty output folder); `simulate --model` naming a missing file must be an error, not ignored.
+TEST_F(Cli, MistakesInProblemsAndOptionsAreReportedBeforeAnyWork) {
+  const std::string robot = read(fs::path(SENSE_EXAMPLES_DIR) / "robot.toml");
+  auto variant = [&](const std::string& name, const std::string& from, const std::string& to) {
+    std::string text = robot;
+    text.replace(text.find(from), from.size(), to);
+    std::ofstream(dir / name) << text;
+  };
+  variant("spec-typo.toml", "name = \"generalized_recurrence\"", "name = \"generalised_recurrence\"");
+  variant("rule-typo.toml", "name = \"prolonged\"", "name = \"prolonge\"");
+  variant("option-typo.toml", "order = \"interleaved\"", "ordre = \"interleaved\"");
+  variant("far-target.toml", "box = [[45, 55], [5, 15]]", "box = [[100, 110], [100, 110]]");
+  const std::pair<const char*, const char*> cases[] = {
+      {"spec-typo.toml", "unknown spec plugin 'generalised_recurrence'"},
+      {"rule-typo.toml", "unknown rule plugin 'prolonge'"},
+      {"option-typo.toml", "ordre"},
+      {"far-target.toml", "target 'T2' holds no cell of the state grid"}};
+  for (const auto& [file, message] : cases) {
+    const Result r = run(std::string("run ") + file + " -o out");
+    EXPECT_EQ(r.code, 1) << file << "\n" << r.err;
+    EXPECT_NE(r.err.find(message), std::string::npos) << file << "\n" << r.err;
+    EXPECT_EQ(r.err.find("abstract ..."), std::string::npos) << file << ": a stage ran\n" << r.err;
+    EXPECT_FALSE(fs::exists(dir / "out")) << file;
+  }
+
+  const std::string di = read(fs::path(SENSE_EXAMPLES_DIR) / "di.toml");
+  std::string expression = di;
+  expression.replace(expression.find("plugin = \"di\""), std::string("plugin = \"di\"").size(),
+                     "dynamics = [\"x1\", \"u0\"]\nconstants = { x0 = 0.5 }");
+  expression.replace(expression.find("options = { growth = \"none\" }"),
+                     std::string("options = { growth = \"none\" }").size(), "");
+  std::ofstream(dir / "shadow.toml") << expression;
+  const Result shadow = run("abstract shadow.toml -o p.sense");
+  EXPECT_EQ(shadow.code, 1) << shadow.err;
+  EXPECT_NE(shadow.err.find("plant.constants.x0: is the name of a variable"), std::string::npos) << shadow.err;
+
+  ASSERT_EQ(run("-q run '" SENSE_EXAMPLES_DIR "/robot.toml' -o r").code, 0);
+  const Result snapped = run("explore r/ncs.sense --state 10,10/q/1,1/1,1 --inputs 0.5,1");
+  EXPECT_EQ(snapped.code, 1) << snapped.err;
+  EXPECT_NE(snapped.err.find("action (0.5, 1) is not a grid point (nearest: (1, 1))"), std::string::npos)
+      << snapped.err;
+  const Result model = run("simulate r/controller.sense --model missing.sense --runs 2 -o s");
+  EXPECT_EQ(model.code, 1) << model.err;
+  EXPECT_NE(model.err.find("'missing.sense' does not exist"), std::string::npos) << model.err;
+}
+
+// Regression (issue 19, finding 13): the pictures' legends named the second target's colour
+// "#ff7f0e" and the vertical axis label was clipped ("axis 1)"); `verify --help` claimed the
+// monolithic relation; `dump` printed 0.6000000000000001; `--dropouts` could not be set per
+// channel; FSM names had underscores where the format asks for alphanumerics (checked by the
+// FSM parser of the unit tests).
+TEST_F(Cli, FirstTimeUsersTrippedOverNone) {
+  ASSERT_EQ(run("-q run '" SENSE_EXAMPLES_DIR "/robot.toml' -o r").code, 0);
+  ASSERT_EQ(run("-q simulate r/controller.sense --runs 2 --initial 10,10 -o sim").code, 0);
+  for (const fs::path svg : {dir / "r" / "coverage.svg", dir / "sim" / "run.svg"}) {
+    const std::string text = read(svg);
+    EXPECT_NE(text.find("blue: T1  orange: T2"), std::string::npos) << svg;
+    EXPECT_EQ(text.find("#ff7f0e: T2"), std::string::npos) << svg;
+    EXPECT_NE(text.find("transform=\"rotate(-90 12 "), std::string::npos) << svg;
+    EXPECT_EQ(text.find("(axis 1)"), std::string::npos) << svg;  // beside the top value, it was clipped
+  }
+  const Result help = run("verify --help");
+  EXPECT_NE(help.out.find("partitioned relation"), std::string::npos) << help.out;
+  EXPECT_EQ(help.out.find("monolithic relation"), std::string::npos) << help.out;
+
+  ASSERT_EQ(run("-q abstract '" SENSE_EXAMPLES_DIR "/di.toml' -o di.sense").code, 0);
+  const Result dump = run("dump di.sense");
+  EXPECT_EQ(dump.out.find("0.6000000000000001"), std::string::npos) << dump.out;
+  EXPECT_NE(dump.out.find("0.6"), std::string::npos) << dump.out;
+
+  const Result lossy =
+      run("simulate r/controller.sense --runs 5 --steps 40 --loss-bound 1,1 --dropouts 0.5,0 -o d --json");
+  const nlohmann::json j = nlohmann::json::parse(lossy.out);
+  EXPECT_GT(j["lost_packets"]["sensor"].get<int>(), 0) << lossy.out;
+  EXPECT_EQ(j["lost_packets"]["actuator"].get<int>(), 0) << lossy.out;
+  EXPECT_EQ(j["dropouts"]["sensor"].get<double>(), 0.5);
+  EXPECT_EQ(run("simulate r/controller.sense --dropouts 0.5,0,1 -o d").code, 2);
+  EXPECT_EQ(run("simulate r/controller.sense --dropouts 1.5 -o d").code, 2);
+}

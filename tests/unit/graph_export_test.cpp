@@ -34,7 +34,18 @@ std::vector<std::pair<std::string, ParsedGraph>> round_trips(const ExportGraph& 
     write(out, graph);
     return out.str();
   };
-  return {{"fsm", test::parse_fsm(text(write_fsm))},
+  // FSM names are alphanumeric, as the format asks ("x1a0" for the component "x1_0"); checked
+  // here, then the engine's names group the components by slot as in the other formats.
+  test::ParsedGraph fsm = test::parse_fsm(text(write_fsm));
+  EXPECT_EQ(fsm.components.size(), graph.state_components.size());
+  for (std::size_t c = 0; c < fsm.components.size() && c < graph.state_components.size(); ++c) {
+    std::string expected = graph.state_components[c].name;
+    for (char& ch : expected)
+      if (ch == '_') ch = 'a';
+    EXPECT_EQ(fsm.components[c], expected);
+    fsm.components[c] = graph.state_components[c].name;
+  }
+  return {{"fsm", fsm},
           {"csv", test::parse_csv(text(write_csv_nodes), text(write_csv_edges), graph.state_components.size())},
           {"dot", test::parse_dot(text(write_dot))},
           {"graphml", test::parse_graphml(text(write_graphml_file))}};

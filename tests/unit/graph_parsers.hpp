@@ -40,7 +40,8 @@ inline ParsedGraph parse_fsm(const std::string& text) {
   ParsedGraph g;
   std::vector<std::vector<std::string>> domains;
   std::size_t i = 0;
-  const std::regex parameter(R"re(^([A-Za-z_][A-Za-z0-9_'@]*)\(([0-9]+)\) ([A-Za-z_][A-Za-z0-9_]*)((?: "[^"]*")*)$)re");
+  // Names are alphanumeric (the format's own words; issue 19, finding 13).
+  const std::regex parameter(R"re(^([A-Za-z0-9]+)\(([0-9]+)\) ([A-Za-z0-9]+)((?: "[^"]*")*)$)re");
   const std::regex quoted("\"([^\"]*)\"");
   for (; i < lines.size() && lines[i] != "---"; ++i) {
     std::smatch m;

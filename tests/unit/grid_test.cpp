@@ -157,10 +157,22 @@ TEST(Grid, CellRangesMatchScotsPolytopeSets) {
   EXPECT_EQ(robot.cell_range(0, 3.2, 3.4, BoxMode::inner), std::nullopt);
 }
 
-TEST(Grid, FormatValueRoundTrips) {
-  EXPECT_EQ(format_value(0.6000000000000001), "0.6000000000000001");
+// Regression (issue 19, finding 13): `dump` printed 1.1500000000000001. Values are shown to 12
+// significant digits, and a value so written still names its grid point.
+TEST(Grid, FormatValueIsShortAndNamesItsGridPoint) {
+  EXPECT_EQ(format_value(0.6000000000000001), "0.6");
+  EXPECT_EQ(format_value(1.1500000000000001), "1.15");
   EXPECT_EQ(format_value(0.3), "0.3");
   EXPECT_EQ(format_value(-2), "-2");
+  EXPECT_EQ(format_value(1e-7), "1e-07");
+  const Grid g = grid({0.6, -1.0}, {3.4, 1.0}, {0.2, 0.1});
+  for (std::uint64_t i = 0; i < g.axis(0).points; ++i) {
+    for (std::uint64_t j = 0; j < g.axis(1).points; ++j) {
+      const std::vector<double> v = g.values_of(std::vector<std::uint64_t>{i, j});
+      const std::vector<double> read{std::stod(format_value(v[0])), std::stod(format_value(v[1]))};
+      EXPECT_EQ(g.indices_of(read), (std::vector<std::uint64_t>{i, j}));
+    }
+  }
 }
 
 }  // namespace

@@ -154,11 +154,21 @@ TEST(PluginRegistry, MissingPluginPathIsAnError) {
 
 TEST(PluginRegistry, SelectionLoadsOnlyTheNamedPlugins) {
   PluginSearch search;
+  search.use_environment = false;  // hermetic: the built plugins only
   search.selected = {"di"};
   const PluginRegistry registry(search);
   EXPECT_EQ(find(registry, "di")->status, PluginRecord::Status::loaded);
   EXPECT_EQ(find(registry, "jet")->status, PluginRecord::Status::not_selected);
   EXPECT_THROW(registry.create(PluginKind::plant, "jet"), Error);
+  // Regression (issue 19, finding 13): naming a plant deselected every rule and spec too. A kind
+  // of which the selection names no plugin stays whole.
+  EXPECT_EQ(find(registry, "prolonged")->status, PluginRecord::Status::loaded);
+  EXPECT_EQ(find(registry, "reach")->status, PluginRecord::Status::loaded);
+  search.selected = {"di", "reach"};
+  const PluginRegistry both(search);
+  EXPECT_EQ(find(both, "reach")->status, PluginRecord::Status::loaded);
+  EXPECT_EQ(find(both, "safety")->status, PluginRecord::Status::not_selected);
+  EXPECT_EQ(find(both, "prolonged")->status, PluginRecord::Status::loaded);
 }
 
 TEST(Options, ValidationChecksTypesAndFillsDefaults) {

@@ -72,6 +72,6 @@ class SENSE_API Grid {
   std::vector<Axis> axes_;
 };
 
-SENSE_API std::string format_value(double v);  // shortest representation that round-trips
+SENSE_API std::string format_value(double v);  // 12 significant digits, trailing zeros dropped
 
 }  // namespace sense

@@ -48,7 +48,12 @@ class SENSE_API Network {
  public:
   // `dropout`: the probability that a packet is lost, within the loss bounds.
   Network(NetworkBounds bounds, DelayProfile profile, std::vector<PacketDelays> trace, double dropout,
-          std::uint64_t seed);
+          std::uint64_t seed)
+      : Network(bounds, profile, std::move(trace), dropout, dropout, seed) {}
+  // The same, with a probability per channel (a lossy radio link to the controller, a wired one
+  // to the actuator).
+  Network(NetworkBounds bounds, DelayProfile profile, std::vector<PacketDelays> trace, double sensor_dropout,
+          double actuator_dropout, std::uint64_t seed);
 
   // The packets sent at step `step`: their delays, or nothing when lost.
   struct Sent {
@@ -62,7 +67,7 @@ class SENSE_API Network {
   NetworkBounds bounds_;
   DelayProfile profile_;
   std::vector<PacketDelays> trace_;
-  double dropout_;
+  double sensor_dropout_, actuator_dropout_;
   std::mt19937_64 rng_;
   int lost_sensor_ = 0, lost_actuator_ = 0;  // in a row, so far
 };
