@@ -22,9 +22,10 @@ target_compile_definitions(sense_cli_long_tests PRIVATE
   SENSE_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples")
 add_dependencies(sense_cli_long_tests sense-engine sense-plant-tworobots sense-rule-prolonged
   sense-spec-generalized_recurrence sense-plant-dcdc sense-rule-information sense-spec-safety)
+# Label `long` (not integration): `ctest -LE long` is the quick tier (issue 19, finding 11).
 gtest_discover_tests(sense_cli_long_tests
   DISCOVERY_MODE PRE_TEST
-  PROPERTIES LABELS integration TIMEOUT 900)
+  PROPERTIES LABELS long TIMEOUT 900)
 # Code generation: compiles and simulates generated code (cc, c++, GHDL, Icarus).
 add_executable(sense_codegen_tests codegen_test.cpp)
 target_link_libraries(sense_codegen_tests PRIVATE sense::engine GTest::gtest_main)
@@ -36,9 +37,17 @@ target_compile_definitions(sense_codegen_tests PRIVATE
 add_dependencies(sense_codegen_tests sense-engine sense-plant-robot sense-rule-prolonged sense-spec-safety
   sense-spec-reach sense-spec-generalized_recurrence sense-backend-c sense-backend-cpp sense-backend-vhdl
   sense-backend-verilog sense-backend-c-lut)
+# The HDL simulations (GHDL, Icarus) take 30-45 s alone and several times that on a loaded
+# machine (one timed out at 300 s): their own label `long` and a generous limit (a test takes one label:
+# GoogleTest's PROPERTIES splits a list).
 gtest_discover_tests(sense_codegen_tests
   DISCOVERY_MODE PRE_TEST
+  TEST_FILTER "-*Ghdl*:*Icarus*"
   PROPERTIES LABELS integration TIMEOUT 300)
+gtest_discover_tests(sense_codegen_tests
+  DISCOVERY_MODE PRE_TEST
+  TEST_FILTER "*Ghdl*:*Icarus*"
+  PROPERTIES LABELS long TIMEOUT 1200)
 
 # The table-size stress tier: every stage on the smallest node table under --bdd-gc-stress and on
 # a large one writes the same files (docs/architecture.md, "Raw node indices").
