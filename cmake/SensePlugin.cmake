@@ -13,7 +13,8 @@ function(sense_add_plugin kind name)
     VISIBILITY_INLINES_HIDDEN ON
     LIBRARY_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/lib/sense/plugins")
   # Without STB_GNU_UNIQUE symbols the library really unloads when its last
-  # user goes, so lifetime bugs show up in tests instead of hiding.
-  target_compile_options(${target} PRIVATE -fno-gnu-unique)
+  # user goes, so lifetime bugs show up in tests instead of hiding (a GCC flag:
+  # clang emits no such symbols).
+  target_compile_options(${target} PRIVATE $<$<CXX_COMPILER_ID:GNU>:-fno-gnu-unique>)
   install(TARGETS ${target} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/sense/plugins)
 endfunction()

@@ -13,6 +13,7 @@ packages=(
   ghdl iverilog                     # the codegen tests simulate generated VHDL and Verilog
   yosys                             # optional for tests; bench/codegen counts cells with it
   clang-format                      # the sanity tier checks the code against .clang-format
+  clang libclang-rt-14-dev          # the fuzz preset: libFuzzer and the sanitizers' runtimes (docs/fuzzing.md)
 )
 
 missing=()

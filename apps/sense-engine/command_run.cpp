@@ -57,7 +57,7 @@ class RunCommand final : public Command {
     const PipelineSpec& p = problem.pipeline;
     const fs::path dir = vm.count("output") ? fs::path(vm["output"].as<std::string>()) : fs::path("out") / problem.name;
     const PluginRegistry registry(globals.plugin_search);
-    check_pipeline_plugins(problem, registry);
+    check_pipeline(problem, registry);
     // Every artifact goes into a stage that replaces the folder whole at the end: a kill or a
     // failed stage leaves the folder of the last complete run, and a second run into the same
     // folder is refused while this one writes (docs/cli.md, "Output folders").

@@ -502,7 +502,8 @@ class SimulateCommand final : public Command {
           "rule '{}' covers no lost packets: --dropouts loses none unless --loss-bound allows it (beyond the model)",
           c.ncs.rule));
     }
-    const auto [ax, ay] = picture_axes(vm, xgrid);
+    const auto axes = picture_axes(vm, xgrid);
+    const std::size_t ax = axes.first, ay = axes.second;  // not a structured binding: lambdas capture them (clang 14)
     SimulationOptions o = run_options(vm, c, x0);
     set_disturbance(vm, problem, o);
     const std::size_t runs = vm["runs"].as<std::size_t>();

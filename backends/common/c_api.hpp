@@ -97,7 +97,9 @@ inline std::string c_common_source(const CodegenModel& m, const std::string& nam
   for (const CodegenField& f : m.fields) {
     for (const CodegenAxis& a : m.slots[f.slot].axes) state_axes_v.push_back(a);
   }
-  for (const auto& [what, axes] : {std::pair{"STATE", &state_axes}, std::pair{"ACTION", &m.action_axes}}) {
+  for (const auto& entry : {std::pair{"STATE", &state_axes}, std::pair{"ACTION", &m.action_axes}}) {
+    const char* what = entry.first;  // not structured bindings: clang 14's lambdas cannot capture them
+    const std::vector<CodegenAxis>* axes = entry.second;
     c += fmt::format("const double {}_{}_FIRST[{}_{}_VALUES] = {};\n", N, what, N, what, list([&](auto add) {
                        for (const CodegenAxis& a : *axes) add(c_double(a.first));
                      }));

@@ -4,6 +4,7 @@
 #include <sense/error.hpp>
 #include <sense/version.hpp>
 
+#include "detail/archive_seal.hpp"
 #include "detail/buddy_internals.hpp"
 
 #include <boost/crc.hpp>
@@ -312,11 +313,19 @@ std::string encode_archive(const Archive& archive) {
     }
   }
   std::string& out = w.str();
-  const std::uint64_t total = out.size() + trailer_size;
-  for (int i = 0; i < 8; ++i) out[16 + i] = static_cast<char>(total >> (8 * i));
-  w.u32(crc32(out));
-  w.bytes(end_marker, sizeof end_marker);
+  out.resize(out.size() + trailer_size);
+  detail::seal_archive_bytes(out);
   return std::move(out);
+}
+
+void detail::seal_archive_bytes(std::string& bytes) {
+  if (bytes.size() < header_size + trailer_size) return;
+  const std::uint64_t total = bytes.size();
+  for (int i = 0; i < 8; ++i) bytes[16 + i] = static_cast<char>(total >> (8 * i));
+  const std::size_t trailer = bytes.size() - trailer_size;
+  const std::uint32_t crc = crc32(std::string_view(bytes).substr(0, trailer));
+  for (int i = 0; i < 4; ++i) bytes[trailer + i] = static_cast<char>(crc >> (8 * i));
+  std::memcpy(bytes.data() + trailer + 4, end_marker, sizeof end_marker);
 }
 
 namespace {
@@ -479,7 +488,8 @@ bdd read_payload(Reader& r, const Layout& layout, const PayloadInfo& info, const
   for (int v : layout.vars(info.space)) allowed[static_cast<std::size_t>(v - layout.first_variable())] = true;
   const std::uint64_t nodes = r.u64("a payload's node count");
   const std::uint32_t root = r.u32("a payload's root");
-  r.need(nodes * node_size, "a payload's node table");
+  // Divided, not multiplied: a count near 2^64 / 12 would wrap around to a few bytes.
+  r.need(nodes > UINT64_MAX / node_size ? UINT64_MAX : nodes * node_size, "a payload's node table");
   if (root >= nodes + 2) throw Error(fmt::format("'{}' is corrupted: invalid root of payload '{}'", source, info.name));
   std::vector<std::uint32_t> position_of(static_cast<std::size_t>(nodes) + 2,
                                          static_cast<std::uint32_t>(variable_count));

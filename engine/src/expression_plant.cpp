@@ -175,7 +175,15 @@ void check_expression(const std::string& expr, const std::string& key, std::size
     if (radius_vars) p.DefineVar("r" + std::to_string(i), &dummy[d + m + i]);
   }
   for (std::size_t j = 0; j < m; ++j) p.DefineVar("u" + std::to_string(j), &dummy[d + j]);
-  for (const auto& [name, value] : spec.constants) p.DefineConst(name, value);
+  // muparser refuses some names with its own exception type, which is no std::exception: a
+  // constant `0 = 0.1` aborted the CLI (found by fuzz_problem).
+  for (const auto& [name, value] : spec.constants) {
+    try {
+      p.DefineConst(name, value);
+    } catch (const mu::Parser::exception_type& e) {
+      throw Error(fmt::format("{}: constant '{}': {}", key, name, e.GetMsg()));
+    }
+  }
   p.DefineConst("tau", 1.0);
   try {
     p.SetExpr(expr);

@@ -5,7 +5,9 @@
 // GCC 12 reports Boost's own edge iterator (a boost::optional inside) as maybe
 // uninitialized when the writers walk edges(g): a false positive, silenced for
 // this file only (the warning is issued where Boost's code is, hence before the includes).
+#if defined(__GNUC__) && !defined(__clang__)
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
 #include <boost/graph/graphml.hpp>
 #include <boost/graph/graphviz.hpp>
 #include <boost/property_map/dynamic_property_map.hpp>

@@ -90,9 +90,28 @@ NcsModel expand_model(const PluginRegistry& registry, const PlantModel& plant, c
   return model;
 }
 
-void check_pipeline_plugins(const Problem& problem, const PluginRegistry& registry) {
+void check_pipeline(const Problem& problem, const PluginRegistry& registry) {
   make_plant(problem, registry);
   const PipelineSpec& p = problem.pipeline;
+  // A target that holds no cell of the grid cannot be reached: say so now, not after the
+  // abstraction and the expansion have run (issue 19, finding 10).
+  const std::size_t dims = problem.states.dimension();
+  for (const std::string& t : p.targets) {
+    const NamedSet* set = problem.find_set(t);
+    if (!set) continue;  // the problem reader refuses an unknown name
+    bool holds_a_cell = false;
+    for (const Box& b : set->boxes) {
+      bool all_axes = true;
+      for (std::size_t i = 0; i < dims; ++i)
+        all_axes = all_axes && problem.states.cell_range(i, b.intervals[i].first, b.intervals[i].second, set->mode);
+      holds_a_cell = holds_a_cell || all_axes;
+    }
+    if (!holds_a_cell)
+      throw Error(
+          fmt::format("{}: spec: target '{}' holds no cell of the state grid (its boxes lie outside it{}): "
+                      "nothing to reach",
+                      problem.file.string(), t, set->mode == BoxMode::inner ? " or hold no whole cell" : ""));
+  }
   if (!p.delays) return;
   const auto rule = registry.create_as<Rule>(PluginKind::rule, p.rule);
   Options::validate(rule->options(), p.rule_options, fmt::format("rule '{}'", p.rule));

@@ -274,7 +274,8 @@ PlantBoxes encoded_boxes(std::string bytes, const Grid& xg, const Grid& ug, std:
   const std::uint64_t block_count = read_u64(bytes, pos, source);
   if (states != xg.points()) corrupted(source, fmt::format("{} states, the state grid {}", states, xg.points()));
   if (pairs > states * b.inputs) corrupted(source, fmt::format("{} pairs, more than states times inputs", pairs));
-  if (b.block_states == 0 || block_count != (states + b.block_states - 1) / b.block_states) {
+  // Divided, not rounded up by adding: a block size near 2^64 would wrap around to no blocks at all.
+  if (b.block_states == 0 || block_count != states / b.block_states + (states % b.block_states != 0 ? 1 : 0)) {
     corrupted(source, "an impossible block table");
   }
   if ((bytes.size() - pos) / 24 < block_count) corrupted(source, "ended early");

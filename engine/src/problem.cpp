@@ -7,6 +7,10 @@
 
 #include <fmt/format.h>
 
+#include <cctype>
+
+#include <algorithm>
+
 #include <cmath>
 #include <toml++/toml.h>
 
@@ -324,6 +328,14 @@ Problem parse_problem(std::string_view text, const std::filesystem::path& name) 
             name.find_first_not_of("0123456789", 1) == std::string::npos;
         if (indexed || name == "tau")
           r.fail("plant.constants." + name, "is the name of a variable (x0.., u0.., r0.., tau); choose another");
+        const bool identifier = !name.empty() && name.size() <= 64 &&
+            !std::isdigit(static_cast<unsigned char>(name[0])) && std::all_of(name.begin(), name.end(), [](char c) {
+              return std::isalnum(static_cast<unsigned char>(c)) || c == '_';
+            });
+        if (!identifier)
+          r.fail("plant.constants." + name,
+                 "a constant's name is letters, digits and '_' (not first a digit), "
+                 "at most 64 characters");
         e.constants[name] = r.number(v, "plant.constants." + name);
       }
     }
@@ -371,23 +383,6 @@ Problem parse_problem(std::string_view text, const std::filesystem::path& name) 
         p.warnings.push_back(
             fmt::format("{}: obstacle '{}' lies outside the state grid and removes nothing", file, o.name));
     }
-  }
-  // A target that holds no cell of the grid cannot be reached: say so now, not after the
-  // abstraction and the expansion have run (issue 19, finding 10).
-  for (const std::string& t : p.pipeline.targets) {
-    const NamedSet* set = p.find_set(t);
-    bool holds_a_cell = false;
-    for (const Box& b : set->boxes) {
-      bool all_axes = true;
-      for (std::size_t i = 0; i < dims; ++i)
-        all_axes = all_axes && p.states.cell_range(i, b.intervals[i].first, b.intervals[i].second, set->mode);
-      holds_a_cell = holds_a_cell || all_axes;
-    }
-    if (!holds_a_cell)
-      r.fail("spec",
-             fmt::format("target '{}' holds no cell of the state grid (its boxes lie outside it{}): "
-                         "nothing to reach",
-                         t, set->mode == BoxMode::inner ? " or hold no whole cell" : ""));
   }
   return p;
 }

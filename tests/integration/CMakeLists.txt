@@ -8,10 +8,12 @@ target_compile_definitions(sense_cli_tests PRIVATE
   SENSE_FIXTURE_PLUGIN_DIR="${SENSE_FIXTURE_PLUGIN_DIR}")
 add_dependencies(sense_cli_tests sense-engine sense-plant-robot sense-plant-di sense-plant-jet sense-plant-dcdc
   fixture-wrong_abi fixture-no_factory fixture-foreign fixture-throwing_factory fixture-null_factory sense-rule-prolonged sense-rule-time_varying
-  sense-spec-safety sense-spec-reach sense-spec-persistence sense-spec-recurrence sense-spec-generalized_recurrence)
+  sense-spec-safety sense-spec-reach sense-spec-persistence sense-spec-recurrence sense-spec-generalized_recurrence
+  sense-rule-information sense-backend-c)
+# Label `cli`: these also run under the sanitizers (the asan preset), the other integration tests not.
 gtest_discover_tests(sense_cli_tests
   DISCOVERY_MODE PRE_TEST
-  PROPERTIES LABELS integration TIMEOUT 120)
+  PROPERTIES LABELS cli TIMEOUT 300)
 
 # Tests that run the two-robots synthesis (about a minute each).
 add_executable(sense_cli_long_tests simulation_long_test.cpp)

@@ -12,6 +12,19 @@
 #include <iterator>
 #include <string>
 
+// AddressSanitizer reserves terabytes of address space for its shadow: a run under `ulimit -v`
+// cannot even start, so the tests of memory limits skip under it (the release run has them).
+#if defined(__SANITIZE_ADDRESS__)
+#define SENSE_UNDER_ASAN 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define SENSE_UNDER_ASAN 1
+#endif
+#endif
+#ifndef SENSE_UNDER_ASAN
+#define SENSE_UNDER_ASAN 0
+#endif
+
 namespace {
 
 namespace fs = std::filesystem;

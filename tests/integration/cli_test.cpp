@@ -470,6 +470,7 @@ TEST_F(Cli, TheDisturbedDcDcConverterStaysSafe) {
 // delays (4,4) under a 120 MB address-space limit) crashed with SIGSEGV, the error hook resetting
 // caches that the failed resize had left invalid. Now: one line, exit 1, no output file.
 TEST_F(Cli, RunningOutOfMemoryInSynthesisIsOneLineAndExitOne) {
+  if (SENSE_UNDER_ASAN) GTEST_SKIP() << "ulimit -v and AddressSanitizer's shadow memory do not mix";
   ASSERT_EQ(run("-q abstract '" SENSE_EXAMPLES_DIR "/robot.toml' -o plant.sense").code, 0);
   ASSERT_EQ(run("-q expand plant.sense --rule prolonged --sc 4 --ca 4 --initial-input 1,1 -o ncs.sense").code, 0);
   const std::string cmd = "cd '" + dir.string() +
@@ -488,6 +489,7 @@ TEST_F(Cli, RunningOutOfMemoryInSynthesisIsOneLineAndExitOne) {
 // `ulimit -v` the abstraction started and died later. It honours the address-space limit (and
 // a cgroup's memory.max): refused up front with the estimate.
 TEST_F(Cli, TheMemoryEstimateHonoursTheAddressSpaceLimit) {
+  if (SENSE_UNDER_ASAN) GTEST_SKIP() << "ulimit -v and AddressSanitizer's shadow memory do not mix";
   const std::string cmd = "cd '" + dir.string() +
       "' && ulimit -v 150000 && '" SENSE_ENGINE_EXE "' abstract '" SENSE_EXAMPLES_DIR
       "/vehi.toml' -o v.sense >stdout.txt 2>stderr.txt";
@@ -733,7 +735,7 @@ TEST_F(Cli, MistakesInProblemsAndOptionsAreReportedBeforeAnyWork) {
 TEST_F(Cli, FirstTimeUsersTrippedOverNone) {
   ASSERT_EQ(run("-q run '" SENSE_EXAMPLES_DIR "/robot.toml' -o r").code, 0);
   ASSERT_EQ(run("-q simulate r/controller.sense --runs 2 --initial 10,10 -o sim").code, 0);
-  for (const fs::path svg : {dir / "r" / "coverage.svg", dir / "sim" / "run.svg"}) {
+  for (const fs::path& svg : {dir / "r" / "coverage.svg", dir / "sim" / "run.svg"}) {
     const std::string text = read(svg);
     EXPECT_NE(text.find("blue: T1  orange: T2"), std::string::npos) << svg;
     EXPECT_EQ(text.find("#ff7f0e: T2"), std::string::npos) << svg;

@@ -33,11 +33,8 @@ target_compile_definitions(sense_unit_tests PRIVATE
 add_dependencies(sense_unit_tests sense-plant-di sense-plant-robot sense-plant-tworobots sense-plant-jet
   sense-plant-dcdc sense-plant-vehicle sense-plant-inver fixture-wrong_abi fixture-no_factory fixture-foreign fixture-throwing_factory fixture-null_factory
   sense-rule-prolonged sense-rule-time_varying sense-rule-information)
-set(sanitizer_environment "")
-if(SENSE_SANITIZE)
-  set(sanitizer_environment ENVIRONMENT
-    "LSAN_OPTIONS=suppressions=${PROJECT_SOURCE_DIR}/tests/lsan.supp;UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1")
-endif()
+# The sanitizers' options (LSAN_OPTIONS, UBSAN_OPTIONS) come from the asan test preset: a list
+# given through gtest_discover_tests' PROPERTIES would be split.
 gtest_discover_tests(sense_unit_tests
   DISCOVERY_MODE PRE_TEST
-  PROPERTIES LABELS unit TIMEOUT 120 ${sanitizer_environment})
+  PROPERTIES LABELS unit TIMEOUT 120)

@@ -4,6 +4,7 @@
 #include <sense/error.hpp>
 #include <sense/explicit_system.hpp>
 
+#include "detail/archive_seal.hpp"
 #include "test_util.hpp"
 
 #include <boost/crc.hpp>
@@ -305,6 +306,27 @@ TEST_F(ArchiveFiles, OnlyARegularFileIsReplaced) {
   write(dir / "target");
   EXPECT_EQ(read(dir / "target"), "new");
   EXPECT_EQ(entries(), 4u);  // fifo, folder, target, link: no temporary left
+}
+
+// Found by fuzz_archive_sealed (issue 19, fuzzing): a payload's node count near 2^64 / 12 made the
+// size check wrap around to a few bytes, then a vector of 2^63 entries threw std::length_error:
+// exit 3 "internal error". Now the file is corrupted (exit 1).
+TEST(Archive, AHugeNodeCountIsCorruptionNotAnInternalError) {
+  const Fixture f = make_fixture();
+  std::string bytes = encode_archive(f.archive);
+  std::uint64_t metadata = 0;
+  for (int i = 0; i < 8; ++i) metadata |= std::uint64_t(static_cast<unsigned char>(bytes[24 + i])) << (8 * i);
+  const std::size_t node_count_at = 32 + static_cast<std::size_t>(metadata) + 4;  // after the payload count
+  const std::uint64_t huge = 0x1555555555555556ULL;  // times 12 bytes a node: 8 after wrapping
+  for (int i = 0; i < 8; ++i) bytes[node_count_at + i] = static_cast<char>(huge >> (8 * i));
+  detail::seal_archive_bytes(bytes);
+  try {
+    decode_archive(bytes, "sealed.sense", Context::get());
+    FAIL() << "accepted";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.category(), ErrorCategory::input) << e.what();
+    EXPECT_NE(std::string(e.what()).find("'sealed.sense'"), std::string::npos) << e.what();
+  }
 }
 
 // Regression (issue 19, finding 10): temporaries that a killed writer left (`.NAME.tmp-XXXXXX`)

@@ -267,6 +267,16 @@ TEST(PlantBoxes, TheSectionRoundTripsAndRefusesDamage) {
             std::string::npos);
 }
 
+// Found reading the code while fuzzing (issue 19): a block size near 2^64 made the block count
+// wrap to 0, so a header with no blocks was accepted and walking it read past an empty vector.
+TEST(PlantBoxes, ABlockSizeThatWrapsTheBlockCountIsRefused) {
+  std::string bytes = "BOX1";
+  for (const std::uint64_t v : {2ULL, 16ULL, 16ULL, 9ULL, 256ULL, 0ULL, ~0ULL, 0ULL})
+    for (int i = 0; i < 8; ++i) bytes += static_cast<char>(v >> (8 * i));
+  const Grid xg = test::box_grid({16, 16}), ug = test::box_grid({9});
+  EXPECT_THROW(materialize(encoded_boxes(bytes, xg, ug, "p.sense")), Error);
+}
+
 TEST(PlantBoxes, LargePlantsDecodeInBlocksOnThreads) {
   std::mt19937_64 rng(75);
   const BoxPlant p = random_box_plant(rng, {100, 90}, 3);  // 9,000 states: 3 blocks, 2 ranges

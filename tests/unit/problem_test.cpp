@@ -79,6 +79,20 @@ TEST(Problem, BadKeysAndValuesAreNamed) {
             std::string::npos);
 }
 
+// Found by fuzz_problem (issue 19): a constant muparser refuses (`0 = 0.1`, `"a b"`, a very long
+// name) threw muparser's own exception, which is no std::exception, and aborted the CLI.
+TEST(Problem, ConstantsWithNamesNoParserTakesAreRefused) {
+  const std::string plant = "tau = 0.3\n[plant]\ndynamics = [\"x1\", \"u0\"]\nconstants = { ";
+  const std::string grids =
+      " }\n[states]\nlb = [0, 0]\nub = [1, 1]\neta = [0.5, 0.5]\n[inputs]\nlb = [0]\nub = [1]\neta = [1]\n";
+  for (const std::string& name : std::vector<std::string>{"0", "\"a b\"", std::string(200, 'c'), "x0", "tau"}) {
+    const std::string m = message_of([&] { parse_problem(plant + name + " = 0.1" + grids, "c.toml"); });
+    EXPECT_NE(m.find("c.toml: plant.constants."), std::string::npos) << name << ": " << m;
+  }
+  const Problem ok = parse_problem(plant + "gain_2 = 0.1" + grids, "c.toml");
+  EXPECT_EQ(ok.plant.expressions.constants.at("gain_2"), 0.1);
+}
+
 TEST(Problem, ObstaclesOutsideTheDomainWarn) {
   const Problem p = parse_problem(std::string(minimal) + "[[obstacles]]\nbox = [[10, 11], [0, 1]]\n", "p.toml");
   ASSERT_EQ(p.warnings.size(), 1u);

@@ -29,9 +29,10 @@ SENSE_API NcsModel expand_model(const PluginRegistry& registry, const PlantModel
                                 const DelayBounds& delays, const std::optional<std::vector<std::uint64_t>>& u0,
                                 const std::map<std::string, OptionValue>& rule_options);
 
-// The plugins a problem's pipeline names and their options, checked before any stage runs:
-// a typo in the rule or spec is one line at once, not after minutes of abstraction.
-SENSE_API void check_pipeline_plugins(const Problem& problem, const PluginRegistry& registry);
+// What a problem's pipeline names, checked before any stage runs: its plugins and their
+// options, and targets that hold a cell of the grid. A typo in the rule or spec is one line at
+// once, not after minutes of abstraction.
+SENSE_API void check_pipeline(const Problem& problem, const PluginRegistry& registry);
 
 struct AbstractStage {
   const Problem& problem;

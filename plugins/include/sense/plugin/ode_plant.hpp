@@ -146,7 +146,9 @@ class OdePlant : public Plant {
     }
 
    private:
-    const Derived& plant_;
+    // A copy, not a reference: an evaluator outlives the plant object it came from (it keeps
+    // the plugin's library, not the plant; clang's UBSan saw the dangling reference).
+    const Derived plant_;
     PlantSettings s_;
   };
 
