@@ -13,6 +13,6 @@ if [[ ${SENSE_SKIP_ASAN:-0} != 1 ]]; then
   # clang with ASan, UBSan and libFuzzer's coverage: the unit tests, the CLI tests (sense-engine
   # itself sanitized) and a short fuzz run of every reader (docs/fuzzing.md).
   ./scripts/build.sh asan
-  echo "sense: unit and CLI tests under AddressSanitizer and UndefinedBehaviorSanitizer, 20 s of fuzzing per reader"
+  echo "sense: unit and CLI tests under AddressSanitizer and UndefinedBehaviorSanitizer, 10 s of fuzzing per reader"
   ctest --preset asan
 fi
