@@ -267,7 +267,9 @@ Problem parse_problem(std::string_view text, const std::filesystem::path& name) 
   p.sampling.tau = r.number(*root.get("tau"), "tau");
   if (!(p.sampling.tau > 0)) r.fail("tau", "must be positive");
   if (root.contains("nint")) {
-    const auto n = root["nint"].value<std::int64_t>();
+    // value_exact: value<int64_t> converts a float too, and one beyond the range of int64 is
+    // undefined behaviour inside toml++ (`nint = 2.7e27`, found by fuzz_problem).
+    const auto n = root["nint"].value_exact<std::int64_t>();
     if (!n || *n < 1 || *n > 1000000) r.fail("nint", "expected a positive integer (RK4 sub-steps)");
     p.sampling.nint = static_cast<int>(*n);
   }

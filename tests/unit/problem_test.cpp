@@ -93,6 +93,17 @@ TEST(Problem, ConstantsWithNamesNoParserTakesAreRefused) {
   EXPECT_EQ(ok.plant.expressions.constants.at("gain_2"), 0.1);
 }
 
+// Found by fuzz_problem (issue 19): `nint = 2.7e27` went through toml++'s float-to-integer
+// conversion, undefined behaviour beyond the range of int64. A float is no RK4 step count.
+TEST(Problem, AFloatStepCountIsRefused) {
+  std::string text = minimal;
+  text.replace(text.find("tau = 0.3"), 9, "tau = 0.3\nnint = 2.7e27");
+  EXPECT_NE(message_of([&] { parse_problem(text, "n.toml"); }).find("n.toml: nint: expected a positive integer"),
+            std::string::npos);
+  text.replace(text.find("2.7e27"), 6, "5.0");
+  EXPECT_NE(message_of([&] { parse_problem(text, "n.toml"); }).find("nint"), std::string::npos);
+}
+
 TEST(Problem, ObstaclesOutsideTheDomainWarn) {
   const Problem p = parse_problem(std::string(minimal) + "[[obstacles]]\nbox = [[10, 11], [0, 1]]\n", "p.toml");
   ASSERT_EQ(p.warnings.size(), 1u);
