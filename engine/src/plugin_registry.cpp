@@ -76,17 +76,22 @@ struct PluginRegistry::Impl {
     return files;
   }
 
-  void restrict_kinds(const std::vector<fs::path>& dirs, const std::vector<std::string>& selected) {
-    for (const fs::path& d : dirs) {
-      for (const fs::path& file : files_in(d)) {
-        const auto [kind_text, name] = *split_name(file.filename().string());
-        if (std::find(selected.begin(), selected.end(), name) != selected.end()) restricted_kinds.insert(kind_text);
-      }
+  // Candidate files in search order, each directory listed once.
+  void scan(const std::vector<fs::path>& dirs, const std::vector<std::string>& selected) {
+    std::vector<fs::path> files;
+    for (const fs::path& d : dirs)
+      for (fs::path& f : files_in(d)) files.push_back(std::move(f));
+    std::set<std::string> named;
+    for (const fs::path& file : files) {
+      const auto [kind_text, name] = *split_name(file.filename().string());
+      if (std::find(selected.begin(), selected.end(), name) == selected.end()) continue;
+      restricted_kinds.insert(kind_text);
+      named.insert(name);
     }
-  }
-
-  void scan(const fs::path& dir, const std::vector<std::string>& selected) {
-    for (const fs::path& file : files_in(dir)) consider(file, selected);
+    for (const std::string& name : selected)
+      if (!named.contains(name))
+        log::warning(fmt::format("--plugins names '{}', which no plugin in the search path is", name));
+    for (const fs::path& file : files) consider(file, selected);
   }
 
   void consider(const fs::path& file, const std::vector<std::string>& selected) {
@@ -190,15 +195,7 @@ PluginRegistry::PluginRegistry(const PluginSearch& search) : impl_(std::make_uni
     if (std::find(impl_->directories.begin(), impl_->directories.end(), d) != impl_->directories.end()) continue;
     impl_->directories.push_back(d);
   }
-  impl_->restrict_kinds(impl_->directories, search.selected);
-  for (const std::string& name : search.selected) {
-    bool found = false;
-    for (const fs::path& d : impl_->directories)
-      for (const fs::path& file : Impl::files_in(d))
-        found = found || split_name(file.filename().string())->second == name;
-    if (!found) log::warning(fmt::format("--plugins names '{}', which no plugin in the search path is", name));
-  }
-  for (const fs::path& d : impl_->directories) impl_->scan(d, search.selected);
+  impl_->scan(impl_->directories, search.selected);
 }
 
 PluginRegistry::~PluginRegistry() = default;
