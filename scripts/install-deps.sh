@@ -14,6 +14,7 @@ packages=(
   yosys                             # optional for tests; bench/codegen counts cells with it
   clang-format                      # the sanity tier checks the code against .clang-format
   clang libclang-rt-14-dev          # the fuzz preset: libFuzzer and the sanitizers' runtimes (docs/fuzzing.md)
+  pybind11-dev python3-dev python3-numpy python3-matplotlib python3-pytest  # the Python module (docs/python.md)
 )
 
 missing=()

@@ -14,3 +14,11 @@ if(SENSE_BUILD_CLI_TESTS)
             -DWORK_DIR=${CMAKE_BINARY_DIR}/tests/out-of-tree -P ${PROJECT_SOURCE_DIR}/tests/plugin/run.cmake)
   set_tests_properties(plugin.out_of_tree_build PROPERTIES LABELS plugin TIMEOUT 300)
 endif()
+
+# The Python module's tests (pytest, Debian's python3-pytest), when the module is built.
+if(SENSE_BUILD_CLI_TESTS AND TARGET sense_python)
+  add_test(NAME python.pytest
+    COMMAND ${SENSE_PYTHON_EXECUTABLE} -m pytest -q -p no:cacheprovider ${PROJECT_SOURCE_DIR}/tests/python)
+  set_tests_properties(python.pytest PROPERTIES LABELS integration TIMEOUT 900
+    ENVIRONMENT "PYTHONPATH=${SENSE_PYTHON_DIR};PYTHONDONTWRITEBYTECODE=1;SENSE_TEST_ENGINE=$<TARGET_FILE:sense-engine>;MPLBACKEND=Agg")
+endif()

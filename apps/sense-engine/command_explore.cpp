@@ -14,6 +14,7 @@
 
 #include <cmath>
 
+#include <fstream>
 #include <iostream>
 
 namespace sense::cli {
@@ -78,7 +79,8 @@ class ExploreCommand final : public Command {
                    po::positional_options_description& positional) override {
     // clang-format off
     visible.add_options()
-        ("state", po::value<std::string>()->required()->value_name("S"), "the state (see above)")
+        ("state", po::value<std::string>()->value_name("S"), "the state (see above)")
+        ("states", po::value<std::string>()->value_name("FILE"), "controllers: one state per line of FILE ('#' starts a comment); with --json a JSON array, one entry per state")
         ("mode", po::value<std::size_t>()->default_value(0)->value_name("K"), "the controller's mode before the state")
         ("inputs", po::value<std::string>()->value_name("A/A/..."), "actions, one per step (NCS models)")
         ("limit", po::value<std::size_t>()->default_value(20)->value_name("K"), "print at most K states per step");
@@ -88,6 +90,8 @@ class ExploreCommand final : public Command {
   }
 
   int run(const po::variables_map& vm, const Globals& globals) override {
+    if (vm.count("state") == vm.count("states"))
+      throw Error("give the state: --state S, or --states FILE for a batch", ErrorCategory::usage);
     const std::string file = vm["file"].as<std::string>();
     const Archive a = read_archive(file, Context::get());
     if (a.metadata.kind == ArtifactKind::controller) return controller(a, vm, globals);
@@ -102,23 +106,58 @@ class ExploreCommand final : public Command {
     if (vm.count("inputs"))
       throw Error("--inputs is for NCS models; a controller lists its actions", ErrorCategory::usage);
     const NcsStateCodec codec(c.layout, c.ncs);
-    const Element s = codec.parse(vm["state"].as<std::string>());
     const std::size_t mode = vm["mode"].as<std::size_t>();
-    const std::size_t acting = c.effective_mode(s, mode);
-    const bool in_domain = Set(c.layout, c.state, c.domain).contains(s);
-    const std::vector<Element> actions = c.actions(s, acting);
+    const Set domain(c.layout, c.state, c.domain);
     const Grid& ug = c.layout->slot(c.input).grid;
-    if (globals.json) {
+    auto answer = [&](const Element& s) {
+      const std::size_t acting = c.effective_mode(s, mode);
       json list = json::array();
-      for (const Element& e : actions) list.push_back(ug.values_of(e));
-      std::cout << json{{"state", codec.to_json(s)},
-                        {"mode", mode},
-                        {"acting_mode", acting},
-                        {"in_domain", in_domain},
-                        {"target", c.modes[acting].target},
-                        {"actions", list}}
-                       .dump(2)
-                << '\n';
+      for (const Element& e : c.actions(s, acting)) list.push_back(ug.values_of(e));
+      return json{{"state", codec.to_json(s)},
+                  {"mode", mode},
+                  {"acting_mode", acting},
+                  {"in_domain", domain.contains(s)},
+                  {"target", c.modes[acting].target},
+                  {"actions", list}};
+    };
+    if (vm.count("states")) {
+      // A batch: every line parsed first, so a typo on line 9,000 costs no output.
+      const std::string path = vm["states"].as<std::string>();
+      std::ifstream in(path);
+      if (!in) throw Error(fmt::format("--states {}: cannot read the file", path));
+      std::vector<Element> states;
+      std::string line;
+      for (std::size_t number = 1; std::getline(in, line); ++number) {
+        std::string text = line.substr(0, line.find('#'));
+        text.erase(0, text.find_first_not_of(" \t\r"));
+        text.erase(text.find_last_not_of(" \t\r") + 1);
+        if (text.empty()) continue;
+        try {
+          states.push_back(codec.parse(text));
+        } catch (const Error& e) {
+          throw Error(fmt::format("--states {}, line {}: {}", path, number, e.what()), e.category());
+        }
+      }
+      json all = json::array();
+      for (const Element& s : states) all.push_back(answer(s));
+      if (globals.json) {
+        std::cout << all.dump(2) << '\n';
+        return exit_ok;
+      }
+      for (std::size_t i = 0; i < states.size(); ++i) {
+        std::string actions;
+        for (const json& v : all[i]["actions"]) actions += " " + values_text(v.get<std::vector<double>>());
+        std::cout << fmt::format("{}  ->{}\n", codec.format(states[i]),
+                                 all[i]["in_domain"].get<bool>() ? actions : " not in the domain");
+      }
+      return exit_ok;
+    }
+    const Element s = codec.parse(vm["state"].as<std::string>());
+    const json j = answer(s);
+    const std::size_t acting = j["acting_mode"].get<std::size_t>();
+    const bool in_domain = j["in_domain"].get<bool>();
+    if (globals.json) {
+      std::cout << j.dump(2) << '\n';
       return exit_ok;
     }
     std::cout << fmt::format("state  {}\n", codec.format(s));
@@ -130,8 +169,9 @@ class ExploreCommand final : public Command {
       std::cout << "not in the controller's domain: no admissible action\n";
       return exit_ok;
     }
-    std::cout << fmt::format("{} admissible action{}:\n", actions.size(), actions.size() == 1 ? "" : "s");
-    for (const Element& e : actions) std::cout << "  " << values_text(ug.values_of(e)) << '\n';
+    const std::size_t count = j["actions"].size();
+    std::cout << fmt::format("{} admissible action{}:\n", count, count == 1 ? "" : "s");
+    for (const json& v : j["actions"]) std::cout << "  " << values_text(v.get<std::vector<double>>()) << '\n';
     return exit_ok;
   }
 

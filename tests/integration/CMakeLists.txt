@@ -81,3 +81,7 @@ add_dependencies(sense_docs_tests sense-engine sense-plant-robot sense-plant-dcd
 gtest_discover_tests(sense_docs_tests
   DISCOVERY_MODE PRE_TEST
   PROPERTIES LABELS integration TIMEOUT 600)
+# docs/python.md imports the module from the installed tree.
+if(TARGET sense_python)
+  add_dependencies(sense_docs_tests sense_python sense-rule-information)
+endif()

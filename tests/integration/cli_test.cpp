@@ -727,6 +727,29 @@ TEST_F(Cli, MistakesInProblemsAndOptionsAreReportedBeforeAnyWork) {
   EXPECT_NE(model.err.find("'missing.sense' does not exist"), std::string::npos) << model.err;
 }
 
+// explore --states: a batch answers as --state does, line by line; a bad line is named before any answer.
+TEST_F(Cli, ExploreAnswersABatchOfStates) {
+  ASSERT_EQ(run("-q run '" SENSE_EXAMPLES_DIR "/robot.toml' -o r").code, 0);
+  std::ofstream(dir / "states.txt") << "# x1/x2/u1/u2\n10,10/q/1,1/1,1\n\n 11,10/10,10/1,0/1,1  # a comment\n";
+  const Result batch = run("--json explore r/controller.sense --states states.txt --mode 1");
+  ASSERT_EQ(batch.code, 0) << batch.err;
+  const nlohmann::json all = nlohmann::json::parse(batch.out);
+  ASSERT_EQ(all.size(), 2U);
+  for (const auto& [i, state] :
+       std::vector<std::pair<int, std::string>>{{0, "10,10/q/1,1/1,1"}, {1, "11,10/10,10/1,0/1,1"}}) {
+    const Result one = run("--json explore r/controller.sense --mode 1 --state " + state);
+    ASSERT_EQ(one.code, 0) << one.err;
+    EXPECT_EQ(all[static_cast<std::size_t>(i)], nlohmann::json::parse(one.out)) << state;
+  }
+  std::ofstream(dir / "bad.txt") << "10,10/q/1,1/1,1\n10.5,10/q/1,1/1,1\n";
+  const Result bad = run("explore r/controller.sense --states bad.txt");
+  EXPECT_EQ(bad.code, 1) << bad.err;
+  EXPECT_NE(bad.err.find("--states bad.txt, line 2:"), std::string::npos) << bad.err;
+  EXPECT_TRUE(bad.out.empty()) << bad.out;
+  EXPECT_EQ(run("explore r/controller.sense").code, 2);
+  EXPECT_EQ(run("explore r/controller.sense --state 10,10/q/1,1/1,1 --states bad.txt").code, 2);
+}
+
 // Regression (issue 19, finding 13): the pictures' legends named the second target's colour
 // "#ff7f0e" and the vertical axis label was clipped ("axis 1)"); `verify --help` claimed the
 // monolithic relation; `dump` printed 0.6000000000000001; `--dropouts` could not be set per

@@ -2,7 +2,9 @@
 // runs or compiles as written, one test per file. Blocks run in the order of
 // the file, in a scratch folder that has the repository's examples/, with the
 // built sense-engine first on the PATH (the installed one, in $HOME/sense, for
-// files that build plugins against it). A comment right before a block says
+// files that build plugins against it or import the Python module), then Debian's
+// tools (python3 is Debian's, not a pyenv shim that comes first in the caller's
+// PATH). A comment right before a block says
 // what it is when that is not "run" or "check":
 //   <!-- doc-test: file PATH -->     the block is that file (a plugin's source,
 //                                    its CMakeLists.txt, a problem file) for the
@@ -123,7 +125,7 @@ TEST_P(Docs, EveryBlockRunsOrCompiles) {
   }
   // Hermetic: no SENSE_* from the caller, reproducible files.
   const std::string environment = "env -u SENSE_PLUGIN_PATH -u SENSE_MEMORY_LIMIT SOURCE_DATE_EPOCH=0 HOME='" +
-      home.string() + "' PATH='" + bin.string() + ":" + std::getenv("PATH") + "'";
+      home.string() + "' PATH='" + bin.string() + ":/usr/bin:" + std::getenv("PATH") + "'";
   const std::string includes = include.empty() ? " -I\"" SENSE_SOURCE_DIR "/engine/include\" -I\"" SENSE_SOURCE_DIR
                                                  "/plugins/include\" -I\"" SENSE_BUILD_DIR "/engine/generated\""
                                                : " -I\"" + include.string() + "\"";
