@@ -58,6 +58,7 @@ add_subdirectory(specs)
 add_subdirectory(backends)
 add_subdirectory(apps)
 add_subdirectory(python)
+add_subdirectory(octave)
 
 # The SDK as a CMake package: find_package(sense) gives sense::engine and
 # sense_add_plugin() to build plugins out of tree (docs/writing-a-plugin.md).

@@ -19,6 +19,7 @@ add_library(sense_engine SHARED
   src/context.cpp
   src/error.cpp
   src/controller.cpp
+  src/controller_queries.cpp
   src/delay_bounds.cpp
   src/explicit_system.cpp
   src/expression_plant.cpp
@@ -40,6 +41,7 @@ add_library(sense_engine SHARED
   src/simulation.cpp
   src/options.cpp
   src/pipeline.cpp
+  src/simulate_stage.cpp
   src/plant_boxes.cpp
   src/plant_graph.cpp
   src/plant_model.cpp

@@ -13,7 +13,7 @@ find_package(fmt REQUIRED)
 
 set(SENSE_PYTHON_DIR "${CMAKE_BINARY_DIR}/python" CACHE INTERNAL "the importable package in the build tree")
 set(SENSE_PYTHON_EXECUTABLE "${Python_EXECUTABLE}" CACHE INTERNAL "the interpreter the module is built for")
-pybind11_add_module(sense_python MODULE src/module.cpp src/controller_view.cpp)
+pybind11_add_module(sense_python MODULE src/module.cpp)
 set_target_properties(sense_python PROPERTIES
   OUTPUT_NAME _sense
   LIBRARY_OUTPUT_DIRECTORY "${SENSE_PYTHON_DIR}/sense"

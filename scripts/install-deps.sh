@@ -15,6 +15,7 @@ packages=(
   clang-format                      # the sanity tier checks the code against .clang-format
   clang libclang-rt-14-dev          # the fuzz preset: libFuzzer and the sanitizers' runtimes (docs/fuzzing.md)
   pybind11-dev python3-dev python3-numpy python3-matplotlib python3-pytest  # the Python module (docs/python.md)
+  octave-dev                        # the Octave interface: mkoctfile and octave-cli (docs/octave.md)
 )
 
 missing=()

@@ -22,3 +22,13 @@ if(SENSE_BUILD_CLI_TESTS AND TARGET sense_python)
   set_tests_properties(python.pytest PROPERTIES LABELS integration TIMEOUT 900
     ENVIRONMENT "PYTHONPATH=${SENSE_PYTHON_DIR};PYTHONDONTWRITEBYTECODE=1;SENSE_TEST_ENGINE=$<TARGET_FILE:sense-engine>;MPLBACKEND=Agg")
 endif()
+
+# The Octave interface's tests (octave-cli), when the MEX functions are built.
+if(SENSE_BUILD_CLI_TESTS AND TARGET sense_octave)
+  add_test(NAME octave.mex
+    COMMAND ${SENSE_OCTAVE_CLI} --no-history --norc --quiet --no-gui --eval
+            "addpath('${SENSE_OCTAVE_DIR}'); sense_work = '${CMAKE_BINARY_DIR}/tests/octave-work'; sense_source = '${PROJECT_SOURCE_DIR}'; sense_engine = '$<TARGET_FILE:sense-engine>'; run('${PROJECT_SOURCE_DIR}/tests/octave/run_tests.m')")
+  set_tests_properties(octave.mex PROPERTIES LABELS integration TIMEOUT 900
+    ENVIRONMENT "PATH=$<TARGET_FILE_DIR:sense-engine>:/usr/bin:/bin"
+    ENVIRONMENT_MODIFICATION "SENSE_PLUGIN_PATH=unset:;SENSE_MEMORY_LIMIT=unset:")
+endif()

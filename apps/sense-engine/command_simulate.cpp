@@ -16,6 +16,7 @@
 #include <sense/network.hpp>
 #include <sense/plugin/plant.hpp>
 #include <sense/problem.hpp>
+#include <sense/simulate_stage.hpp>
 #include <sense/simulation.hpp>
 
 #include <fmt/format.h>
@@ -43,23 +44,6 @@ std::string values_text(const std::vector<double>& v) {
   return fmt::format("({})", fmt::join(parts, ", "));
 }
 
-// The NCS state as the command line writes it: "10,10/q/1,1/1,1".
-std::string state_text(const NcsStateCodec& codec, const Element& s) {
-  const json j = codec.to_json(s);
-  std::vector<std::string> slots;
-  for (const std::string& name : codec.written_slots()) {
-    const json& v = j.at(name);
-    if (v.is_string()) {
-      slots.push_back(v.get<std::string>());
-    } else {
-      std::vector<std::string> parts;
-      for (const json& x : v) parts.push_back(format_value(x.get<double>()));
-      slots.push_back(fmt::format("{}", fmt::join(parts, ",")));
-    }
-  }
-  return fmt::format("{}", fmt::join(slots, "/"));
-}
-
 void write_trace(const fs::path& file, const SimulationRun& run, const NcsStateCodec& codec, const Grid& ugrid,
                  std::size_t dims) {
   write_file_atomically(file, [&](std::ostream& o) {
@@ -76,7 +60,7 @@ void write_trace(const fs::path& file, const SimulationRun& run, const NcsStateC
       for (double v : s.state) o << ',' << format_value(v);
       o << ',' << (s.measurement_step ? std::to_string(*s.measurement_step) : "");
       for (std::size_t i = 0; i < dims; ++i) o << ',' << (s.measurement.empty() ? "" : format_value(s.measurement[i]));
-      o << ",\"" << (s.ncs_state.empty() ? "" : state_text(codec, s.ncs_state)) << "\"," << s.mode;
+      o << ",\"" << (s.ncs_state.empty() ? "" : codec.text(s.ncs_state)) << "\"," << s.mode;
       const std::vector<double> a = s.action ? ugrid.values_of(*s.action) : std::vector<double>{};
       for (std::size_t i = 0; i < ugrid.dimension(); ++i) o << ',' << (a.empty() ? "" : format_value(a[i]));
       for (std::size_t i = 0; i < ugrid.dimension(); ++i)
@@ -170,109 +154,6 @@ std::string run_svg(const Controller& c, std::size_t ax, std::size_t ay, const s
   return out;
 }
 
-// The NCS model the controller's belief follows: --model, or the one the controller names.
-NcsFile model_for(const po::variables_map& vm, const ControllerFile& cf, const std::string& cfile) {
-  const auto named = ncs_file_for(vm, "model", cf.controller.provenance, cfile);
-  if (!named) throw Error("give the NCS model (--model): the controller does not name the file", ErrorCategory::usage);
-  const std::string& mfile = *named;
-  NcsFile nf = read_ncs(mfile);
-  if (!nf.model.execution) {
-    throw Error(
-        fmt::format("{}: rule '{}' declares no execution semantics (what the remote controller observes and "
-                    "which network its model covers), so its controllers cannot be simulated",
-                    mfile, nf.model.rule));
-  }
-  return nf;
-}
-
-// The problem file of the plant's ODE: --problem, the one --plant's file names, or the controller's.
-std::string problem_file_for(const po::variables_map& vm, const Controller& c, const std::string& cfile) {
-  if (vm.count("problem")) return vm["problem"].as<std::string>();
-  if (vm.count("plant")) {
-    const std::string pfile = vm["plant"].as<std::string>();
-    const Archive pa = read_archive(pfile, Context::get());
-    if (pa.metadata.kind != ArtifactKind::plant) {
-      throw Error(
-          fmt::format("{}: expected a plant model, found a file of kind {}", pfile, to_string(pa.metadata.kind)));
-    }
-    if (!pa.metadata.extra.contains("problem_file"))
-      throw Error(fmt::format("give the problem file (--problem): {} does not name it", pfile), ErrorCategory::usage);
-    return pa.metadata.extra["problem_file"].get<std::string>();
-  }
-  if (c.provenance.contains("problem_file")) return c.provenance["problem_file"].get<std::string>();
-  throw Error(fmt::format("give the problem file (--problem): {} does not name it", cfile), ErrorCategory::usage);
-}
-
-// The problem, checked against the controller's grids and sampling period.
-Problem checked_problem(const std::string& file, const Controller& c, const NcsFile& nf) {
-  Problem problem = load_problem(file);
-  const Grid& xgrid = c.layout->slot(c.ncs.plant_state).grid;
-  const Grid& ugrid = c.layout->slot(c.input).grid;
-  if (!(problem.states == xgrid) || !(problem.inputs == ugrid)) {
-    throw Error(fmt::format("{} does not match the controller's plant: its {} grid differs", file,
-                            problem.states == xgrid ? "input" : "state"));
-  }
-  const std::optional<double> tau = c.tau ? c.tau : nf.archive.metadata.tau;
-  if (tau && std::abs(*tau - problem.sampling.tau) > 1e-12 * std::max(1.0, *tau)) {
-    throw Error(fmt::format("{} does not match the controller's plant: tau {} (the model's: {})", file,
-                            format_value(problem.sampling.tau), format_value(*tau)));
-  }
-  if (c.provenance.contains("nint")) problem.sampling.nint = c.provenance["nint"].get<int>();
-  return problem;
-}
-
-std::vector<double> initial_state_of(const po::variables_map& vm, const Controller& c, const Problem& problem) {
-  if (vm.count("initial")) return parse_numbers(vm["initial"].as<std::string>(), "--initial");
-  if (c.provenance.contains("initial_state")) return c.provenance["initial_state"].get<std::vector<double>>();
-  if (problem.pipeline.initial_state) return *problem.pipeline.initial_state;
-  throw Error("give the initial state (--initial X0)", ErrorCategory::usage);
-}
-
-std::vector<double> initial_input_of(const Controller& c, const Problem& problem) {
-  if (c.provenance.contains("initial_input")) return c.provenance["initial_input"].get<std::vector<double>>();
-  if (problem.pipeline.initial_input) return *problem.pipeline.initial_input;
-  const Grid& ugrid = c.layout->slot(c.input).grid;
-  return ugrid.values_of(std::vector<std::uint64_t>(ugrid.dimension(), 0));
-}
-
-// The network: the model's delay and loss bounds, --loss-bound going beyond.
-NetworkBounds bounds_for(const po::variables_map& vm, const Controller& c, const ClosedLoop& loop) {
-  NetworkBounds bounds = network_bounds(c.ncs.delays, loop.semantics());
-  if (!vm.count("loss-bound")) return bounds;
-  const std::string lb = vm["loss-bound"].as<std::string>();
-  if (lb == "none") {
-    bounds.sensor_losses = bounds.actuator_losses = -1;
-    return bounds;
-  }
-  const std::vector<double> v = parse_numbers(lb, "--loss-bound");
-  if (v.size() != 2 || v[0] < 0 || v[1] < 0 || v[0] != std::floor(v[0]) || v[1] != std::floor(v[1])) {
-    throw Error("--loss-bound: expected S,A (the most consecutive lost sensor and actuator packets) or none",
-                ErrorCategory::usage);
-  }
-  bounds.sensor_losses = static_cast<int>(v[0]);
-  bounds.actuator_losses = static_cast<int>(v[1]);
-  return bounds;
-}
-
-struct DelayChoice {
-  std::string kind;
-  DelayProfile profile = DelayProfile::uniform;
-  std::vector<PacketDelays> trace;
-};
-DelayChoice delays_for(const po::variables_map& vm, const NetworkBounds& bounds) {
-  DelayChoice d{vm["delays"].as<std::string>(), DelayProfile::uniform, {}};
-  if (d.kind == "max") {
-    d.profile = DelayProfile::max;
-  } else if (d.kind == "trace") {
-    d.profile = DelayProfile::trace;
-    if (!vm.count("trace")) throw Error("--delays trace needs --trace FILE", ErrorCategory::usage);
-    d.trace = read_delay_trace(vm["trace"].as<std::string>(), bounds);
-  } else if (d.kind != "uniform") {
-    throw Error(fmt::format("--delays '{}': expected max, uniform or trace", d.kind), ErrorCategory::usage);
-  }
-  return d;
-}
-
 // The state axes the picture shows.
 std::pair<std::size_t, std::size_t> picture_axes(const po::variables_map& vm, const Grid& xgrid) {
   std::size_t ax = 0, ay = 1;
@@ -295,101 +176,32 @@ std::pair<std::size_t, std::size_t> picture_axes(const po::variables_map& vm, co
   return {ax, ay};
 }
 
-// Runs long enough for the goal to show: reach once, every target twice for visit_each, else 100 steps.
-SimulationOptions run_options(const po::variables_map& vm, const Controller& c, std::vector<double> x0) {
-  SimulationOptions o;
-  o.initial = std::move(x0);
-  o.policy = determinization_policy_from(vm["policy"].as<std::string>());
-  using Goal = Acceptance::Goal;
-  const Goal goal = c.acceptance.goal;
-  const bool live = goal == Goal::reach || goal == Goal::visit_each;
-  if (vm.count("until-visits"))
-    o.until_visits = vm["until-visits"].as<std::size_t>();
-  else if (!vm.count("steps") && live)
-    o.until_visits = goal == Goal::reach ? 1 : 2;
-  o.max_steps = vm.count("steps") ? vm["steps"].as<std::size_t>() : !live && !o.until_visits ? 100 : 10000;
-  if (goal == Goal::reach && !o.until_visits) o.until_visits = 1;
-  return o;
-}
-
-// The disturbance the runs draw: --disturbance (default: uniform when the problem bounds one) within
-// --disturbance-bound (default: the problem's [disturbance] w).
-void set_disturbance(const po::variables_map& vm, const Problem& problem, SimulationOptions& o) {
-  std::vector<double> bound = problem.sampling.disturbance;
-  if (vm.count("disturbance-bound")) {
-    bound = parse_numbers(vm["disturbance-bound"].as<std::string>(), "--disturbance-bound");
-    if (bound.size() != problem.states.dimension())
-      throw Error(fmt::format("--disturbance-bound: expected {} values (one per state axis), got {}",
-                              problem.states.dimension(), bound.size()),
-                  ErrorCategory::usage);
-    for (double w : bound) {
-      if (!std::isfinite(w) || w < 0) throw Error("--disturbance-bound: expected bounds >= 0", ErrorCategory::usage);
-    }
-  }
-  const bool bounded = std::any_of(bound.begin(), bound.end(), [](double w) { return w > 0; });
-  const std::string mode = vm.count("disturbance") ? vm["disturbance"].as<std::string>() : bounded ? "uniform" : "none";
-  if (mode == "none") return;
-  if (mode != "uniform" && mode != "extreme")
-    throw Error(fmt::format("--disturbance {}: expected none, uniform or extreme", mode), ErrorCategory::usage);
-  if (!bounded) {
-    throw Error(fmt::format("--disturbance {}: the problem bounds no disturbance ([disturbance] w = [...]); give "
-                            "--disturbance-bound",
-                            mode),
-                ErrorCategory::usage);
-  }
-  o.disturbance = mode == "uniform" ? DisturbanceMode::uniform : DisturbanceMode::extreme;
-  o.disturbance_bound = bound;
-}
-
-// What the runs add up to.
-struct Totals {
-  std::size_t steps = 0, violations = 0, min_steps = SIZE_MAX, max_steps = 0, mismatches = 0, lost_sensor = 0,
-              lost_actuator = 0;
-  std::vector<std::size_t> min_visits, max_visits;
-  std::optional<double> min_distance;
-};
-Totals totals_of(const std::vector<SimulationRun>& results, std::size_t targets) {
-  Totals t;
-  t.min_visits.assign(targets, SIZE_MAX);
-  t.max_visits.assign(targets, 0);
-  for (const SimulationRun& r : results) {
-    t.steps += r.length;
-    t.min_steps = std::min(t.min_steps, r.length);
-    t.max_steps = std::max(t.max_steps, r.length);
-    t.violations += r.violation ? 1 : 0;
-    t.mismatches += r.mismatches;
-    t.lost_sensor += r.lost_sensor;
-    t.lost_actuator += r.lost_actuator;
-    for (std::size_t i = 0; i < targets; ++i) {
-      t.min_visits[i] = std::min(t.min_visits[i], r.visits[i]);
-      t.max_visits[i] = std::max(t.max_visits[i], r.visits[i]);
-    }
-    if (r.min_obstacle_distance)
-      t.min_distance = std::min(t.min_distance.value_or(*r.min_obstacle_distance), *r.min_obstacle_distance);
-  }
-  return t;
-}
-
-void print_table(const Totals& t, std::size_t runs, const std::vector<std::string>& names, double seconds) {
+void print_table(const json& j, const std::vector<std::string>& names) {
+  const std::size_t runs = j["runs"].get<std::size_t>();
+  const std::size_t steps = j["steps"].get<std::size_t>();
   std::vector<std::vector<std::string>> rows = {
       {"runs", std::to_string(runs)},
       {"steps",
-       runs == 1 ? std::to_string(t.steps) : fmt::format("{} ({} to {} per run)", t.steps, t.min_steps, t.max_steps)},
-      {"violations", std::to_string(t.violations)}};
-  for (std::size_t i = 0; i < names.size(); ++i) {
-    rows.push_back({"visits " + names[i],
-                    runs == 1 ? std::to_string(t.min_visits[i])
-                              : fmt::format("{} to {} per run", t.min_visits[i], t.max_visits[i])});
+       runs == 1 ? std::to_string(steps)
+                 : fmt::format("{} ({} to {} per run)", steps, j["steps_per_run"]["min"].get<std::size_t>(),
+                               j["steps_per_run"]["max"].get<std::size_t>())},
+      {"violations", std::to_string(j["violations"].get<std::size_t>())}};
+  for (const std::string& name : names) {
+    const std::size_t lo = j["visits"][name].get<std::size_t>(), hi = j["visits_max"][name].get<std::size_t>();
+    rows.push_back({"visits " + name, runs == 1 ? std::to_string(lo) : fmt::format("{} to {} per run", lo, hi)});
   }
-  if (t.min_distance)
-    rows.push_back({"obstacle distance", fmt::format("{:.3f} (minimum, to obstacle cells)", *t.min_distance)});
-  if (t.lost_sensor + t.lost_actuator)
-    rows.push_back({"lost packets", fmt::format("{} sensor, {} actuator", t.lost_sensor, t.lost_actuator)});
-  if (t.mismatches) {
-    rows.push_back(
-        {"mismatches", fmt::format("{} steps where what the controller received contradicts the model", t.mismatches)});
+  if (!j["min_obstacle_distance"].is_null()) {
+    rows.push_back({"obstacle distance",
+                    fmt::format("{:.3f} (minimum, to obstacle cells)", j["min_obstacle_distance"].get<double>())});
   }
-  rows.push_back({"seconds", fmt::format("{:.3f}", seconds)});
+  const std::size_t lost_sensor = j["lost_packets"]["sensor"].get<std::size_t>(),
+                    lost_actuator = j["lost_packets"]["actuator"].get<std::size_t>();
+  if (lost_sensor + lost_actuator)
+    rows.push_back({"lost packets", fmt::format("{} sensor, {} actuator", lost_sensor, lost_actuator)});
+  if (const std::size_t m = j["reconstruction_mismatches"].get<std::size_t>()) {
+    rows.push_back({"mismatches", fmt::format("{} steps where what the controller received contradicts the model", m)});
+  }
+  rows.push_back({"seconds", fmt::format("{:.3f}", j["seconds"].get<double>())});
   std::cout << "simulate\n" << table(rows);
 }
 
@@ -447,144 +259,86 @@ class SimulateCommand final : public Command {
   }
 
   int run(const po::variables_map& vm, const Globals& globals) override {
-    const auto start = std::chrono::steady_clock::now();
-    const std::string cfile = vm["controller"].as<std::string>();
-    const ControllerFile cf = read_controller(cfile);
-    const NcsFile nf = model_for(vm, cf, cfile);
-    const Controller c = rebase(cf.controller, nf.model.layout);
-    const std::string problem_file = problem_file_for(vm, c, cfile);
-    const Problem problem = checked_problem(problem_file, c, nf);
-    const Grid& xgrid = c.layout->slot(c.ncs.plant_state).grid;
-    const Grid& ugrid = c.layout->slot(c.input).grid;
-
-    // The simulated plant: the problem's ODE (--substeps: its own RK4 steps).
-    const PluginRegistry registry(globals.plugin_search);
-    Problem truth_problem = problem;
-    // The disturbance is drawn by the runs and passed to the plant; its bound is the abstraction's business.
-    truth_problem.sampling.disturbance.clear();
-    if (vm.count("substeps")) {
-      truth_problem.sampling.nint = vm["substeps"].as<int>();
-      if (truth_problem.sampling.nint < 1) throw Error("--substeps must be at least 1", ErrorCategory::usage);
-    }
-    const auto truth_plant = make_plant(truth_problem, registry);
-    auto truth = truth_plant->evaluator();
-
-    const std::vector<double> x0 = initial_state_of(vm, c, problem);
-    ClosedLoop loop(c, nf.model, *truth, initial_input_of(c, problem));
-    const Element init = loop.initial_state(x0);
-    const NcsStateCodec codec(c.layout, c.ncs);
-    if (!loop.in_domain(init)) {
-      if (!vm["force"].as<bool>()) {
-        throw Error(
-            fmt::format("the initial state {} is outside the controller's domain (its NCS state {}); --force "
-                        "simulates anyway until the first violation",
-                        values_text(x0), state_text(codec, init)));
-      }
-      log::warning(
-          fmt::format("the initial state {} is outside the controller's domain: simulating until the first violation",
-                      values_text(x0)));
-    }
-
-    const NetworkBounds bounds = bounds_for(vm, c, loop);
-    const DelayChoice delays = delays_for(vm, bounds);
+    SimulateStage stage;
+    stage.controller_file = vm["controller"].as<std::string>();
+    const std::string& cfile = stage.controller_file;
+    if (vm.count("model")) stage.model_file = vm["model"].as<std::string>();
+    if (vm.count("problem")) stage.problem_file = vm["problem"].as<std::string>();
+    if (vm.count("plant")) stage.plant_file = vm["plant"].as<std::string>();
+    if (vm.count("initial")) stage.initial = parse_numbers(vm["initial"].as<std::string>(), "--initial");
+    if (vm.count("steps")) stage.steps = vm["steps"].as<std::size_t>();
+    if (vm.count("until-visits")) stage.until_visits = vm["until-visits"].as<std::size_t>();
+    stage.runs = vm["runs"].as<std::size_t>();
+    stage.seed = vm["seed"].as<std::uint64_t>();
+    stage.delays = vm["delays"].as<std::string>();
+    if (vm.count("trace")) stage.trace_file = vm["trace"].as<std::string>();
     const std::string dropouts_text = vm["dropouts"].as<std::string>();
     const std::vector<double> dropouts = parse_numbers(dropouts_text, "--dropouts");
     if (dropouts.empty() || dropouts.size() > 2)
       throw Error(fmt::format("--dropouts '{}': one probability, or two (sensor,actuator)", dropouts_text),
                   ErrorCategory::usage);
-    for (const double p : dropouts)
-      if (!(p >= 0 && p <= 1))
-        throw Error(fmt::format("--dropouts {}: expected a probability in [0, 1]", format_value(p)),
-                    ErrorCategory::usage);
-    const double sensor_dropout = dropouts.front(), actuator_dropout = dropouts.back();
-    if ((sensor_dropout > 0 || actuator_dropout > 0) && bounds.sensor_losses == 0 && bounds.actuator_losses == 0) {
-      log::warning(fmt::format(
-          "rule '{}' covers no lost packets: --dropouts loses none unless --loss-bound allows it (beyond the model)",
-          c.ncs.rule));
-    }
-    const auto axes = picture_axes(vm, xgrid);
-    const std::size_t ax = axes.first, ay = axes.second;  // not a structured binding: lambdas capture them (clang 14)
-    SimulationOptions o = run_options(vm, c, x0);
-    set_disturbance(vm, problem, o);
-    const std::size_t runs = vm["runs"].as<std::size_t>();
-    if (runs == 0) throw Error("--runs must be at least 1", ErrorCategory::usage);
-    const std::uint64_t seed = vm["seed"].as<std::uint64_t>();
-    const fs::path dir = vm["output"].as<std::string>();
-    make_output_folder(dir);
-
-    // The runs. Only the first ones keep their steps (the picture draws up to 20); the first
-    // violating run keeps its trace too.
-    std::vector<SimulationRun> results;
-    std::optional<std::size_t> first_violation;
-    const bool progress = globals.progress && runs > 1 && ::isatty(2);  // a counter on a terminal only
-    for (std::size_t r = 0; r < runs; ++r) {
-      Network net(bounds, delays.profile, delays.trace, sensor_dropout, actuator_dropout, seed + r);
-      o.keep_steps = true;
-      SimulationRun one = loop.run(o, net, (seed + r) * 0x9E3779B97F4A7C15ull + 1);
-      if (one.violation && !first_violation) first_violation = r;
-      if (r >= 20 && !(first_violation && *first_violation == r)) {
-        one.steps.clear();  // the summary needs the counts only
-        one.steps.shrink_to_fit();
+    stage.sensor_dropout = dropouts.front();
+    stage.actuator_dropout = dropouts.back();
+    if (vm.count("loss-bound")) {
+      const std::string lb = vm["loss-bound"].as<std::string>();
+      if (lb == "none") {
+        stage.loss_bound = std::make_pair(-1, -1);
+      } else {
+        const std::vector<double> v = parse_numbers(lb, "--loss-bound");
+        if (v.size() != 2 || v[0] < 0 || v[1] < 0 || v[0] != std::floor(v[0]) || v[1] != std::floor(v[1])) {
+          throw Error("--loss-bound: expected S,A (the most consecutive lost sensor and actuator packets) or none",
+                      ErrorCategory::usage);
+        }
+        stage.loss_bound = std::make_pair(static_cast<int>(v[0]), static_cast<int>(v[1]));
       }
-      results.push_back(std::move(one));
-      if (progress && (r + 1) % 50 == 0) std::cerr << fmt::format("\r  run {}/{}", r + 1, runs) << std::flush;
     }
+    stage.policy = vm["policy"].as<std::string>();
+    if (vm.count("substeps")) stage.substeps = vm["substeps"].as<int>();
+    if (vm.count("disturbance")) stage.disturbance = vm["disturbance"].as<std::string>();
+    if (vm.count("disturbance-bound"))
+      stage.disturbance_bound = parse_numbers(vm["disturbance-bound"].as<std::string>(), "--disturbance-bound");
+    stage.force = vm["force"].as<bool>();
+    const fs::path dir = vm["output"].as<std::string>();
+    // Checked before the runs: the picture's axes and the output folder.
+    std::size_t ax = 0, ay = 1;
+    stage.before_runs = [&](const Controller& c) {
+      const auto axes = picture_axes(vm, c.layout->slot(c.ncs.plant_state).grid);
+      ax = axes.first;
+      ay = axes.second;
+      make_output_folder(dir);
+    };
+    const bool progress = globals.progress && stage.runs > 1 && ::isatty(2);  // a counter on a terminal only
+    if (progress) {
+      stage.after_run = [&](std::size_t done) {
+        if (done % 50 == 0) std::cerr << fmt::format("\r  run {}/{}", done, stage.runs) << std::flush;
+      };
+    }
+    const PluginRegistry registry(globals.plugin_search);
+    SimulationBatch b = run_simulate(stage, registry);
     if (progress) std::cerr << "\r" << std::string(30, ' ') << "\r";
-
-    // Summary.
-    const auto names = loop.target_names();
-    const Totals t = totals_of(results, names.size());
-    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    json visits = json::object(), visits_max = json::object();
-    for (std::size_t i = 0; i < names.size(); ++i) {
-      visits[names[i]] = t.min_visits[i];
-      visits_max[names[i]] = t.max_visits[i];
-    }
-    json summary = {{"controller", cfile},
-                    {"runs", runs},
-                    {"steps", t.steps},
-                    {"steps_per_run", {{"min", t.min_steps}, {"max", t.max_steps}}},
-                    {"violations", t.violations},
-                    {"visits", visits},
-                    {"visits_max", visits_max},
-                    {"min_obstacle_distance", t.min_distance ? json(*t.min_distance) : json()},
-                    {"reconstruction_mismatches", t.mismatches},
-                    {"lost_packets", {{"sensor", t.lost_sensor}, {"actuator", t.lost_actuator}}},
-                    {"initial", x0},
-                    {"delays", delays.kind},
-                    {"dropouts", {{"sensor", sensor_dropout}, {"actuator", actuator_dropout}}},
-                    {"disturbance",
-                     {{"mode",
-                       o.disturbance == DisturbanceMode::none          ? "none"
-                           : o.disturbance == DisturbanceMode::uniform ? "uniform"
-                                                                       : "extreme"},
-                      {"bound", o.disturbance_bound}}},
-                    {"loss_bound", {{"sensor", bounds.sensor_losses}, {"actuator", bounds.actuator_losses}}},
-                    {"policy", vm["policy"].as<std::string>()},
-                    {"seed", seed},
-                    {"trace", (dir / "trace.csv").string()},
-                    {"picture", (dir / "run.svg").string()},
-                    {"seconds", seconds}};
+    const Controller& c = b.controller;
+    const Grid& xgrid = c.layout->slot(c.ncs.plant_state).grid;
+    const Grid& ugrid = c.layout->slot(c.input).grid;
+    const NcsStateCodec codec(c.layout, c.ncs);
+    json& summary = b.summary;
+    summary["trace"] = (dir / "trace.csv").string();
+    summary["picture"] = (dir / "run.svg").string();
     std::string violation_line;
-    if (first_violation) {
-      const SimulationRun& v = results[*first_violation];
-      summary["first_violation"] = {
-          {"run", *first_violation}, {"step", v.violation->step}, {"what", v.violation->what}};
+    if (b.first_violation) {
+      const SimulationRun& v = b.runs[*b.first_violation];
       violation_line =
-          fmt::format("VIOLATION in run {} at step {}: {}\n", *first_violation, v.violation->step, v.violation->what);
-    } else {
-      summary["first_violation"] = nullptr;
+          fmt::format("VIOLATION in run {} at step {}: {}\n", *b.first_violation, v.violation->step, v.violation->what);
     }
 
-    write_trace(dir / "trace.csv", results[0], codec, ugrid, xgrid.dimension());
-    if (first_violation && *first_violation != 0) {
-      write_trace(dir / fmt::format("violation-run-{}.csv", *first_violation), results[*first_violation], codec, ugrid,
-                  xgrid.dimension());
-      summary["violation_trace"] = (dir / fmt::format("violation-run-{}.csv", *first_violation)).string();
+    write_trace(dir / "trace.csv", b.runs[0], codec, ugrid, xgrid.dimension());
+    if (b.first_violation && *b.first_violation != 0) {
+      const fs::path file = dir / fmt::format("violation-run-{}.csv", *b.first_violation);
+      write_trace(file, b.runs[*b.first_violation], codec, ugrid, xgrid.dimension());
+      summary["violation_trace"] = file.string();
     }
-    const std::string title = fmt::format("{}: {} run{} from {}", fs::path(cfile).filename().string(), runs,
-                                          runs == 1 ? "" : "s", values_text(x0));
-    write_file_atomically(dir / "run.svg", [&](std::ostream& out) { out << run_svg(c, ax, ay, results, title); });
+    const std::string title = fmt::format("{}: {} run{} from {}", fs::path(cfile).filename().string(), stage.runs,
+                                          stage.runs == 1 ? "" : "s", values_text(b.initial));
+    write_file_atomically(dir / "run.svg", [&](std::ostream& out) { out << run_svg(c, ax, ay, b.runs, title); });
     write_file_atomically(dir / "summary.json", [&](std::ostream& out) { out << summary.dump(2) << '\n'; });
 
     if (globals.json) {
@@ -592,16 +346,16 @@ class SimulateCommand final : public Command {
     } else if (globals.quiet) {
       std::cout << violation_line;
     } else {
-      print_table(t, runs, names, seconds);
-      if (o.disturbance != DisturbanceMode::none) {
+      print_table(summary, b.target_names);
+      if (b.options.disturbance != DisturbanceMode::none) {
         std::cout << fmt::format("disturbance: {} within ±{} per period\n",
-                                 o.disturbance == DisturbanceMode::uniform ? "uniform" : "extreme (corners)",
-                                 values_text(o.disturbance_bound));
+                                 b.options.disturbance == DisturbanceMode::uniform ? "uniform" : "extreme (corners)",
+                                 values_text(b.options.disturbance_bound));
       }
       std::cout << violation_line;
       std::cout << fmt::format("trace: {}\npicture: {}\n", (dir / "trace.csv").string(), (dir / "run.svg").string());
     }
-    return first_violation ? exit_bad_input : exit_ok;
+    return b.first_violation ? exit_bad_input : exit_ok;
   }
 };
 

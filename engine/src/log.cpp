@@ -1,12 +1,15 @@
 #include <sense/log.hpp>
 
 #include <atomic>
+#include <mutex>
 #include <cstdio>
 #include <string>
 
 namespace sense::log {
 namespace {
 std::atomic<Level> current_level{Level::normal};
+std::mutex observer_mutex;
+ProgressObserver observer;
 
 void emit(const char* prefix, std::string_view message) {
   std::string line(prefix);
@@ -26,6 +29,20 @@ void detail(std::string_view message) {
 }
 void warning(std::string_view message) {
   if (current_level >= Level::normal) emit("warning: ", message);
+}
+
+void set_progress_observer(ProgressObserver o) {
+  const std::lock_guard<std::mutex> lock(observer_mutex);
+  observer = std::move(o);
+}
+
+void progress(std::string_view stage, std::uint64_t done, std::uint64_t total) {
+  ProgressObserver o;
+  {
+    const std::lock_guard<std::mutex> lock(observer_mutex);
+    o = observer;
+  }
+  if (o) o(stage, done, total);
 }
 
 }  // namespace sense::log

@@ -80,6 +80,23 @@ std::string NcsStateCodec::format(const Element& x) const {
   return out;
 }
 
+std::string NcsStateCodec::text(const Element& x) const {
+  std::string out;
+  for (const Entry& e : entries_) {
+    if (e.is_flag) continue;
+    const Slot& slot = layout_->slot(e.slot);
+    std::string values;
+    if (e.flag && x.at(*e.flag) == 1) {
+      values = "q";
+    } else {
+      for (std::size_t a = 0; a < slot.grid.dimension(); ++a)
+        values += (a ? "," : "") + format_value(slot.grid.axis(a).value(x.at(e.offset + a)));
+    }
+    out += (out.empty() ? "" : "/") + values;
+  }
+  return out;
+}
+
 nlohmann::json NcsStateCodec::to_json(const Element& x) const {
   nlohmann::json out = nlohmann::json::object();
   for (const Entry& e : entries_) {

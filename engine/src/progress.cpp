@@ -1,5 +1,7 @@
 #include "progress.hpp"
 
+#include <sense/log.hpp>
+
 #include <fmt/format.h>
 #include <unistd.h>
 
@@ -17,8 +19,12 @@ Progress::Progress(std::string label, std::uint64_t total, bool enabled)
 Progress::~Progress() { finish(); }
 
 void Progress::update(std::uint64_t done) {
-  if (!enabled_) return;
   const auto now = std::chrono::steady_clock::now();
+  if (now - observed_ >= std::chrono::milliseconds(100)) {
+    observed_ = now;
+    log::progress(label_, done, total_);
+  }
+  if (!enabled_) return;
   if (now - start_ < std::chrono::seconds(1) || now - last_ < std::chrono::milliseconds(100)) return;
   last_ = now;
   shown_ = true;
@@ -32,6 +38,10 @@ void Progress::update(std::uint64_t done) {
 }
 
 void Progress::finish() {
+  if (!finished_) {
+    finished_ = true;
+    log::progress(label_, total_, total_);
+  }
   if (shown_) {
     std::fprintf(stderr, "\r%s\r", std::string(label_.size() + 50, ' ').c_str());
     std::fflush(stderr);

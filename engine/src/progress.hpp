@@ -1,7 +1,7 @@
 #pragma once
 // A progress bar on stderr, shown only on a terminal and only once the work
-// has run for a second (short runs stay quiet). Not thread-safe: update it
-// from one thread.
+// has run for a second (short runs stay quiet), and the progress observer of
+// log.hpp told every 100 ms. Not thread-safe: update it from one thread.
 #include <chrono>
 #include <cstdint>
 #include <string>
@@ -19,8 +19,8 @@ class Progress {
   std::string label_;
   std::uint64_t total_;
   bool enabled_;
-  bool shown_ = false;
-  std::chrono::steady_clock::time_point start_, last_;
+  bool shown_ = false, finished_ = false;
+  std::chrono::steady_clock::time_point start_, last_, observed_{};
 };
 
 }  // namespace sense::detail

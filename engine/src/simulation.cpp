@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <map>
 #include <random>
 
 namespace sense {
@@ -338,6 +339,187 @@ class Belief {
 
 }  // namespace
 
+namespace detail {
+
+// The remote controller (DESIGN.md 7): what it received (measurement packets, with their time
+// stamps and acknowledgements) and what it sent, the NCS states consistent with that (its
+// belief) and its mode. Episode feeds it the packets the simulated network delivers,
+// RemoteSession those a deployment received.
+class RemoteCore {
+ public:
+  RemoteCore(ClosedLoop::Impl& s, std::vector<double> x0, DeterminizationPolicy policy, std::uint64_t seed)
+      : s_(s),
+        x0_(std::move(x0)),
+        policy_(policy),
+        rng_(seed),
+        freshest_(s.semantics.measurement == ExecutionSemantics::MeasurementUse::freshest) {
+    if (x0_.size() != s_.xgrid.dimension() || !s_.xgrid.indices_of(x0_))
+      throw Error(fmt::format("the initial state {} is not a state of the plant's grid", values_text(x0_)));
+  }
+
+  std::size_t now() const noexcept { return issued_.size(); }
+  const Element& issued(std::size_t t) const { return issued_.at(t); }
+  bool contradicted() const noexcept { return contradicted_; }
+
+  // A measurement packet taken at step `taken_at`; `applied_before`: the input applied over the
+  // period before it (an acknowledgement), if the packet carries one.
+  void receive(std::size_t taken_at, std::vector<double> state, std::optional<Element> applied_before) {
+    received_[taken_at] = std::move(state);
+    if (applied_before) acks_[taken_at] = *applied_before;
+  }
+
+  // The belief at this step (the model's initial states, then its images under the actions sent,
+  // met with what is observed), the mode, and the actions admissible in every consistent state.
+  // Nothing consistent: the plant or the network left the model.
+  std::vector<Element> decide(SimulationStep& step) {
+    const std::size_t k = now();
+    outside_ = false;
+    contradicted_ = false;
+    const std::vector<Fact> facts = observe(k, step);
+    const Belief predicted = k == 0
+        ? Belief(s_.model.initial(*s_.xgrid.indices_of(x0_), s_.u0).elements(max_explicit_belief))
+        : belief_.image(s_, issued_.back());
+    belief_ = predicted.restrict(s_, facts);
+    if (belief_.empty() && !outside_) {
+      contradicted_ = true;
+      belief_ = Belief(s_.valid_all & s_.facts_bdd(facts));
+    }
+    step.ncs_state = belief_.representative(s_);
+    step.consistent_states = belief_.size(s_);
+    std::vector<Element> choices;
+    if (!outside_ && !belief_.empty() && belief_.all_in(s_, s_.domain)) {
+      if (belief_.all_in(s_, s_.advance[mode_])) mode_ = (mode_ + 1) % s_.pairs.size();
+      choices = belief_.robust_actions(s_, mode_);
+    }
+    step.mode = mode_;
+    return choices;
+  }
+
+  // The action the policy picks among the admissible ones.
+  std::size_t pick(const std::vector<Element>& choices) {
+    switch (policy_) {
+      case DeterminizationPolicy::first: return 0;
+      case DeterminizationPolicy::last: return choices.size() - 1;
+      case DeterminizationPolicy::random:
+        return std::uniform_int_distribution<std::size_t>(0, choices.size() - 1)(rng_);
+      case DeterminizationPolicy::min:
+      case DeterminizationPolicy::max: break;
+    }
+    std::size_t best_at = 0;
+    double best = 0;
+    for (std::size_t i = 0; i < choices.size(); ++i) {
+      double sq = 0;
+      for (double v : s_.ugrid.values_of(choices[i])) sq += v * v;
+      const bool better = policy_ == DeterminizationPolicy::min ? sq < best : sq > best;
+      if (i == 0 || better) best = sq, best_at = i;
+    }
+    return best_at;
+  }
+
+  void sent(const Element& action) { issued_.push_back(action); }
+
+  std::string why_no_action() const {
+    const std::string why = outside_ ? "the measured state lies outside the state grid"
+        : belief_.empty()            ? "no NCS state of the model is consistent with what the controller has seen"
+        : !belief_.all_in(s_, s_.domain)
+        ? "an NCS state consistent with what the controller has seen is outside the controller's domain"
+        : "no action is admissible in every NCS state consistent with what the controller has seen";
+    if (!contradicted_) return why;
+    return "what the controller observed contradicts the model (the plant or the network left the model's bounds), "
+           "and " +
+        why;
+  }
+
+ private:
+  bool arrived(std::ptrdiff_t t) const { return t >= 0 && received_.count(static_cast<std::size_t>(t)); }
+  const Element& issued_or_u0(std::ptrdiff_t t) const { return t < 0 ? s_.u0 : issued_[static_cast<std::size_t>(t)]; }
+
+  // What the controller observes at step k, as facts on its state; outside_: a measurement
+  // off the grid (or older than the model can hold).
+  std::vector<Fact> observe(std::size_t k, SimulationStep& step) {
+    std::vector<Fact> facts;
+    auto measured = [&](std::size_t t, const ClosedLoop::Impl::Watched& w) {
+      step.measurement_step = t;
+      step.measurement = received_.at(t);
+      const std::uint64_t c = s_.cell_of(step.measurement);
+      if (c == off_grid) {
+        outside_ = true;
+        return;
+      }
+      Element idx(s_.xgrid.dimension());
+      s_.xgrid.unflat(c, idx);
+      facts.push_back(s_.fact(w.o.slot, idx));
+      if (w.flag) facts.push_back(s_.fact(*w.flag, {0}));
+    };
+    std::optional<std::size_t> newest;  // the freshest measurement at the controller
+    for (auto it = received_.rbegin(); it != received_.rend() && !newest; ++it) {
+      if (it->first <= k) newest = it->first;
+    }
+    const auto now = static_cast<std::ptrdiff_t>(k);
+    for (const ClosedLoop::Impl::Watched& w : s_.watched) {
+      switch (w.o.kind) {
+        case Observation::Kind::measurement:
+          if (freshest_) {
+            if (newest)
+              measured(*newest, w);
+            else if (w.flag)
+              facts.push_back(s_.fact(*w.flag, {1}));
+          } else if (now - w.o.age < 0) {
+            if (w.flag) facts.push_back(s_.fact(*w.flag, {1}));
+          } else if (arrived(now - w.o.age)) {
+            measured(static_cast<std::size_t>(now - w.o.age), w);
+          }
+          break;
+        case Observation::Kind::measurement_age: {
+          // The newest measurement it uses: the freshest, or with a fixed age the newest at
+          // least that old (fresher ones wait in the buffer).
+          std::optional<std::size_t> used = newest;
+          if (!freshest_) {
+            used.reset();
+            for (std::ptrdiff_t t = now - w.o.age; t >= 0 && !used; --t) {
+              if (arrived(t)) used = static_cast<std::size_t>(t);
+            }
+          }
+          if (used) {
+            const std::ptrdiff_t code = static_cast<std::ptrdiff_t>(k - *used) - w.o.age;
+            if (code < 0)
+              outside_ = true;
+            else
+              facts.push_back(s_.fact(w.o.slot, {static_cast<std::uint64_t>(code)}));
+          }
+          break;
+        }
+        case Observation::Kind::sent_action: facts.push_back(s_.fact(w.o.slot, issued_or_u0(now - w.o.age))); break;
+        case Observation::Kind::applied_action: {
+          // Acknowledged by the measurement taken after it was applied.
+          const std::ptrdiff_t carrier = now - w.o.age + 1;
+          if (now - w.o.age < 0)
+            facts.push_back(s_.fact(w.o.slot, s_.u0));
+          else if (const auto a = acks_.find(static_cast<std::size_t>(carrier)); a != acks_.end() && arrived(carrier))
+            facts.push_back(s_.fact(w.o.slot, a->second));
+          break;
+        }
+      }
+    }
+    return facts;
+  }
+
+  ClosedLoop::Impl& s_;
+  std::vector<double> x0_;
+  DeterminizationPolicy policy_;
+  std::mt19937_64 rng_;
+  std::map<std::size_t, std::vector<double>> received_;  // by time stamp
+  std::map<std::size_t, Element> acks_;  // by the time stamp of the packet that carried it
+  std::vector<Element> issued_;
+  std::size_t mode_ = 0;
+  Belief belief_;
+  bool freshest_ = false, outside_ = false, contradicted_ = false;
+};
+
+}  // namespace detail
+
+namespace {}  // namespace
+
 ClosedLoop::ClosedLoop(const Controller& controller, const NcsModel& model, PlantEvaluator& plant,
                        std::vector<double> initial_input)
     : controller_(controller), impl_(std::make_unique<Impl>(controller, model, plant, std::move(initial_input))) {
@@ -381,12 +563,11 @@ class Episode {
         controller_(controller),
         o_(o),
         network_(network),
-        rng_(seed),
+        core_(s, o.initial, o.policy, seed),
         disturbance_rng_(seed ^ 0xD1B54A32D192ED03ull),
         x_(o.initial),
         step_input_(s.u0_values),
-        applied_index_(s.u0),
-        freshest_(s.semantics.measurement == ExecutionSemantics::MeasurementUse::freshest) {
+        applied_index_(s.u0) {
     run_.visits.assign(s.targets.size(), 0);
     was_in_.assign(s.targets.size(), false);
   }
@@ -403,18 +584,20 @@ class Episode {
           std::all_of(run_.visits.begin(), run_.visits.end(), [&](std::size_t v) { return v >= o_.until_visits; });
       run_.length = k;
       send_packets(k, step);
-      const std::vector<Element> choices = decide(k, step);
+      deliver(k);
+      const std::vector<Element> choices = core_.decide(step);
+      if (core_.contradicted()) ++run_.mismatches;
       if (run_.violation || visited_enough || k == o_.max_steps) {
         if (o_.keep_steps) run_.steps.push_back(std::move(step));
         break;
       }
       if (choices.empty()) {
-        violate(k, why_no_action());
+        violate(k, core_.why_no_action());
         if (o_.keep_steps) run_.steps.push_back(std::move(step));
         break;
       }
-      issued_.push_back(choices[pick(choices)]);
-      step.action = issued_.back();
+      core_.sent(choices[core_.pick(choices)]);
+      step.action = core_.issued(k);
       actuate(k, step);
       if (o_.keep_steps) run_.steps.push_back(std::move(step));
       // The plant over one period under the held input.
@@ -483,143 +666,23 @@ class Episode {
     actuator_delay_.push_back(sent.actuator);
     step.sensor_delay = sent.sensor;
     step.actuator_delay = sent.actuator;
+    if (sent.sensor) in_flight_.push_back(k);
     if (!sent.sensor) ++run_.lost_sensor;
     if (!sent.actuator) ++run_.lost_actuator;
   }
 
-  // The measurement of step t, at the controller by step k.
-  bool arrived(std::ptrdiff_t t, std::size_t k) const {
-    if (t < 0) return false;
-    const auto ts = static_cast<std::size_t>(t);
-    return sensor_delay_[ts] && static_cast<double>(ts) + *sensor_delay_[ts] <= static_cast<double>(k) + 1e-9;
-  }
-  const Element& issued_or_u0(std::ptrdiff_t t) const { return t < 0 ? s_.u0 : issued_[static_cast<std::size_t>(t)]; }
-
-  // What the controller observes at step k, as facts on its state; outside_: a measurement
-  // off the grid (or older than the model can hold).
-  std::vector<Fact> observe(std::size_t k, SimulationStep& step) {
-    std::vector<Fact> facts;
-    auto measured = [&](std::size_t t, const ClosedLoop::Impl::Watched& w) {
-      step.measurement_step = t;
-      step.measurement = states_[t];
-      const std::uint64_t c = s_.cell_of(states_[t]);
-      if (c == off_grid) {
-        outside_ = true;
-        return;
-      }
-      Element idx(s_.xgrid.dimension());
-      s_.xgrid.unflat(c, idx);
-      facts.push_back(s_.fact(w.o.slot, idx));
-      if (w.flag) facts.push_back(s_.fact(*w.flag, {0}));
-    };
-    std::optional<std::size_t> newest;  // the freshest measurement at the controller
-    for (std::ptrdiff_t t = static_cast<std::ptrdiff_t>(k); t >= 0 && !newest; --t) {
-      if (arrived(t, k)) newest = static_cast<std::size_t>(t);
-    }
-    const auto now = static_cast<std::ptrdiff_t>(k);
-    for (const ClosedLoop::Impl::Watched& w : s_.watched) {
-      switch (w.o.kind) {
-        case Observation::Kind::measurement:
-          if (freshest_) {
-            if (newest)
-              measured(*newest, w);
-            else if (w.flag)
-              facts.push_back(s_.fact(*w.flag, {1}));
-          } else if (now - w.o.age < 0) {
-            if (w.flag) facts.push_back(s_.fact(*w.flag, {1}));
-          } else if (arrived(now - w.o.age, k)) {
-            measured(static_cast<std::size_t>(now - w.o.age), w);
-          }
-          break;
-        case Observation::Kind::measurement_age: {
-          // The newest measurement it uses: the freshest, or with a fixed age the newest at
-          // least that old (fresher ones wait in the buffer).
-          std::optional<std::size_t> used = newest;
-          if (!freshest_) {
-            used.reset();
-            for (std::ptrdiff_t t = now - w.o.age; t >= 0 && !used; --t) {
-              if (arrived(t, k)) used = static_cast<std::size_t>(t);
-            }
-          }
-          if (used) {
-            const std::ptrdiff_t code = static_cast<std::ptrdiff_t>(k - *used) - w.o.age;
-            if (code < 0)
-              outside_ = true;
-            else
-              facts.push_back(s_.fact(w.o.slot, {static_cast<std::uint64_t>(code)}));
-          }
-          break;
-        }
-        case Observation::Kind::sent_action: facts.push_back(s_.fact(w.o.slot, issued_or_u0(now - w.o.age))); break;
-        case Observation::Kind::applied_action:
-          // Acknowledged by the measurement taken after it was applied.
-          if (now - w.o.age < 0)
-            facts.push_back(s_.fact(w.o.slot, s_.u0));
-          else if (arrived(now - w.o.age + 1, k))
-            facts.push_back(s_.fact(w.o.slot, applied_at_[static_cast<std::size_t>(now - w.o.age)]));
-          break;
+  // The measurement packets the network delivers by step k, with the acknowledgement each
+  // carries (the input applied over the period before it was taken).
+  void deliver(std::size_t k) {
+    for (auto it = in_flight_.begin(); it != in_flight_.end();) {
+      const std::size_t t = *it;
+      if (static_cast<double>(t) + *sensor_delay_[t] <= static_cast<double>(k) + 1e-9) {
+        core_.receive(t, states_[t], t > 0 ? std::optional<Element>(applied_at_[t - 1]) : std::nullopt);
+        it = in_flight_.erase(it);
+      } else {
+        ++it;
       }
     }
-    return facts;
-  }
-
-  // The belief (the model's initial states, then its images under the actions sent, met with
-  // what is observed), the mode, and the actions admissible in every consistent state.
-  // Nothing consistent: the plant or the network left the model.
-  std::vector<Element> decide(std::size_t k, SimulationStep& step) {
-    outside_ = false;
-    contradicted_ = false;
-    const std::vector<Fact> facts = observe(k, step);
-    const Belief predicted = k == 0
-        ? Belief(s_.model.initial(*s_.xgrid.indices_of(o_.initial), s_.u0).elements(max_explicit_belief))
-        : belief_.image(s_, issued_.back());
-    belief_ = predicted.restrict(s_, facts);
-    if (belief_.empty() && !outside_) {
-      ++run_.mismatches;
-      contradicted_ = true;
-      belief_ = Belief(s_.valid_all & s_.facts_bdd(facts));
-    }
-    step.ncs_state = belief_.representative(s_);
-    step.consistent_states = belief_.size(s_);
-    std::vector<Element> choices;
-    if (!outside_ && !belief_.empty() && belief_.all_in(s_, s_.domain)) {
-      if (belief_.all_in(s_, s_.advance[mode_])) mode_ = (mode_ + 1) % s_.pairs.size();
-      choices = belief_.robust_actions(s_, mode_);
-    }
-    step.mode = mode_;
-    return choices;
-  }
-
-  std::string why_no_action() {
-    const std::string why = outside_ ? "the measured state lies outside the state grid"
-        : belief_.empty()            ? "no NCS state of the model is consistent with what the controller has seen"
-        : !belief_.all_in(s_, s_.domain)
-        ? "an NCS state consistent with what the controller has seen is outside the controller's domain"
-        : "no action is admissible in every NCS state consistent with what the controller has seen";
-    if (!contradicted_) return why;
-    return "what the controller observed contradicts the model (the plant or the network left the model's bounds), "
-           "and " +
-        why;
-  }
-
-  std::size_t pick(const std::vector<Element>& choices) {
-    switch (o_.policy) {
-      case DeterminizationPolicy::first: return 0;
-      case DeterminizationPolicy::last: return choices.size() - 1;
-      case DeterminizationPolicy::random:
-        return std::uniform_int_distribution<std::size_t>(0, choices.size() - 1)(rng_);
-      case DeterminizationPolicy::min:
-      case DeterminizationPolicy::max: break;
-    }
-    std::size_t best_at = 0;
-    double best = 0;
-    for (std::size_t i = 0; i < choices.size(); ++i) {
-      double sq = 0;
-      for (double v : s_.ugrid.values_of(choices[i])) sq += v * v;
-      const bool better = o_.policy == DeterminizationPolicy::min ? sq < best : sq > best;
-      if (i == 0 || better) best = sq, best_at = i;
-    }
-    return best_at;
   }
 
   // The actuator: the newest arrived action among those sent ca_min..ca_max steps ago; with
@@ -634,7 +697,7 @@ class Episode {
       }
       const std::size_t t = k - i;
       if (actuator_delay_[t] && *actuator_delay_[t] <= static_cast<double>(i) + 1e-9) {
-        applied_index_ = issued_[t];
+        applied_index_ = core_.issued(t);
         break;
       }
     }
@@ -666,27 +729,73 @@ class Episode {
   const Controller& controller_;
   const SimulationOptions& o_;
   Network& network_;
-  std::mt19937_64 rng_;
+  detail::RemoteCore core_;  // the remote controller
   std::mt19937_64 disturbance_rng_;  // its own stream: a disturbance leaves the action choices' draws alone
   SimulationRun run_;
   std::vector<bool> was_in_;
   std::vector<double> x_;
-  // Per step: the true state, the sensor packet's delay (none: lost), the issued action and its
+  // Per step: the true state, the sensor packet's delay (none: lost), the actuator packet's
   // delay, and the input the actuator applied from that step on.
   std::vector<std::vector<double>> states_;
   std::vector<std::optional<double>> sensor_delay_, actuator_delay_;
-  std::vector<Element> issued_, applied_at_;
+  std::vector<Element> applied_at_;
+  std::vector<std::size_t> in_flight_;  // steps whose measurement packet is on its way
   std::vector<double> step_input_;
   Element applied_index_;
-  std::size_t mode_ = 0;
-  Belief belief_;
-  bool freshest_ = false, outside_ = false, contradicted_ = false;
 };
 
 }  // namespace
 
 SimulationRun ClosedLoop::run(const SimulationOptions& o, Network& network, std::uint64_t seed) {
   return Episode(*impl_, controller_, o, network, seed).play();
+}
+
+RemoteSession::RemoteSession(const ClosedLoop& loop, const std::vector<double>& x0, DeterminizationPolicy policy,
+                             std::uint64_t seed)
+    : loop_(&loop), core_(std::make_unique<detail::RemoteCore>(*loop.impl_, x0, policy, seed)) {}
+RemoteSession::~RemoteSession() = default;
+RemoteSession::RemoteSession(RemoteSession&&) noexcept = default;
+RemoteSession& RemoteSession::operator=(RemoteSession&&) noexcept = default;
+
+RemoteDecision RemoteSession::step(const std::vector<ReceivedMeasurement>& arrived) {
+  if (stuck_) {
+    throw Error(fmt::format("the remote controller had no admissible action at step {}: it cannot go on", steps_ - 1),
+                ErrorCategory::usage);
+  }
+  const ClosedLoop::Impl& s = *loop_->impl_;
+  for (const ReceivedMeasurement& m : arrived) {
+    if (m.taken_at > steps_) {
+      throw Error(fmt::format("a measurement taken at step {} cannot have arrived by step {}", m.taken_at, steps_),
+                  ErrorCategory::usage);
+    }
+    if (m.state.size() != s.xgrid.dimension()) {
+      throw Error(fmt::format("a measurement has {} values, the plant state {}", m.state.size(), s.xgrid.dimension()),
+                  ErrorCategory::usage);
+    }
+    std::optional<Element> ack;
+    if (m.applied_before) {
+      ack = s.ugrid.indices_of(*m.applied_before);
+      if (!ack)
+        throw Error(fmt::format("the acknowledged input {} is not on the input grid", values_text(*m.applied_before)));
+    }
+    core_->receive(m.taken_at, m.state, ack);
+  }
+  SimulationStep step;
+  RemoteDecision d;
+  d.admissible = core_->decide(step);
+  d.mode = step.mode;
+  d.consistent_states = step.consistent_states;
+  d.ncs_state = step.ncs_state;
+  d.contradicted = core_->contradicted();
+  ++steps_;
+  if (d.admissible.empty()) {
+    d.why = core_->why_no_action();
+    stuck_ = true;
+    return d;
+  }
+  d.action = d.admissible[core_->pick(d.admissible)];
+  core_->sent(*d.action);
+  return d;
 }
 
 }  // namespace sense

@@ -26,14 +26,24 @@ class Run {
     s_.pre_seconds += game_.pre_seconds() - pre_;
   }
   Clock::time_point started() const { return start_; }
-  void track(const bdd& f) { s_.peak_nodes = std::max(s_.peak_nodes, static_cast<std::size_t>(bdd_nodecount(f))); }
+  // Once per iteration of every fixed point: the peak size, and the progress observer.
+  void track(const bdd& f) {
+    s_.peak_nodes = std::max(s_.peak_nodes, static_cast<std::size_t>(bdd_nodecount(f)));
+    const auto now = Clock::now();
+    ++tracked_;
+    if (now - observed_ >= std::chrono::milliseconds(100)) {
+      observed_ = now;
+      log::progress("synthesis", tracked_, 0);
+    }
+  }
 
  private:
   const Game& game_;
   SynthesisStatistics& s_;
   std::size_t calls_;
   double pre_;
-  Clock::time_point start_;
+  Clock::time_point start_, observed_{};
+  std::uint64_t tracked_ = 0;
   bool done_ = false;
 };
 

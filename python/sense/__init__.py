@@ -12,12 +12,17 @@ from __future__ import annotations
 import numpy as _np
 
 from . import _sense
-from ._sense import Error, InputError, InternalError, ResourceError, UsageError, set_verbosity
+from ._sense import Error, InputError, InternalError, ResourceError, UsageError, set_progress, set_verbosity
 
 __all__ = [
-    "Error", "InputError", "UsageError", "ResourceError", "InternalError",
-    "Summary", "Controller", "abstract", "expand", "synthesize", "verify", "run", "load", "set_verbosity",
+    "Error", "InputError", "UsageError", "ResourceError", "InternalError", "Summary",
+    "abstract", "expand", "synthesize", "verify", "run", "simulate",
+    "Controller", "Model", "RemoteController", "load", "set_verbosity", "set_progress",
 ]
+
+import atexit as _atexit
+
+_atexit.register(set_progress, None)  # no callback into a finalising interpreter
 
 
 class Summary(dict):
@@ -74,6 +79,32 @@ def verify(controller, ncs=None) -> Summary:
     return Summary(_sense.verify(str(controller), None if ncs is None else str(ncs)))
 
 
+def simulate(controller, *, runs=1, seed=1, initial=None, steps=None, until_visits=None, delays="uniform",
+             trace=None, dropouts=0.0, loss_bound=None, policy="random", substeps=None, disturbance=None,
+             disturbance_bound=None, model=None, problem=None, plant=None, force=False, keep=20, progress=None,
+             plugin_path=None) -> Summary:
+    """The closed loop over a delaying network, as `sense-engine simulate` runs it (docs/simulation.md).
+
+    The remote controller knows only what it received and sent; the plant is the problem's ODE.
+    dropouts: a probability, or (sensor, actuator); loss_bound: (sensor, actuator), "none", or
+    None for what the model covers; disturbance: "none", "uniform" or "extreme".
+    progress(done, runs) is called after each run.
+    Returns the summary of `simulate --json` and `runs`: the first `keep` runs (and the first
+    violating one) with their steps as numpy arrays (time, state, measurement, action, applied,
+    mode, sensor_delay, actuator_delay: NaN where a step has none), the others with counts only.
+    """
+    d = [float(dropouts)] if _np.ndim(dropouts) == 0 else [float(p) for p in dropouts]
+    opt = lambda v: None if v is None else str(v)  # noqa: E731
+    out = Summary(_sense.simulate(str(controller), runs=runs, seed=seed, initial=initial, steps=steps,
+                                  until_visits=until_visits, delays=delays, trace=opt(trace), dropouts=d,
+                                  loss_bound=loss_bound, policy=policy, substeps=substeps, disturbance=disturbance,
+                                  disturbance_bound=disturbance_bound, model=opt(model), problem=opt(problem),
+                                  plant=opt(plant), force=force, keep=keep, progress=progress,
+                                  plugin_path=_paths(plugin_path)))
+    out["runs"] = [Summary(r) for r in out["runs"]]
+    return out
+
+
 class Controller:
     """A controller file: its slots, grids and admissible actions.
 
@@ -93,6 +124,8 @@ class Controller:
     modes = property(lambda self: self._c.modes)
     targets = property(lambda self: self._c.targets)
     slots = property(lambda self: self._c.slots)
+    grids = property(lambda self: self._c.grids, doc="per written slot (and the input): its axes")
+    sets = property(lambda self: self._c.sets, doc="the named plant sets it carries (obstacles, targets)")
     columns = property(lambda self: self._c.columns)
     domain_size = property(lambda self: self._c.domain_size)
     provenance = property(lambda self: self._c.provenance)
@@ -160,6 +193,61 @@ def run(problem, folder, *, threads=0, plugin_path=None) -> Summary:
     return out
 
 
-def load(path) -> Controller:
-    """Open a controller file."""
-    return Controller(path)
+class RemoteController:
+    """The remote controller of a controller file, step by step, as a deployment runs it.
+
+    It knows x0 (`initial`, default: the controller's) and u0, and only what it receives and
+    sends. Call step() once per sampling instant with the measurement packets that arrived
+    since the last call, each (taken_at, state) or, with acknowledgements, (taken_at, state,
+    applied_before); it returns the action to send (None when nothing is admissible, with
+    `why`: the controller has then lost and refuses further steps).
+    """
+
+    def __init__(self, controller, *, initial=None, policy="first", seed=0, model=None, problem=None,
+                 plugin_path=None):
+        opt = lambda v: None if v is None else str(v)  # noqa: E731
+        self._r = _sense.RemoteController(str(controller), initial=initial, policy=policy, seed=seed,
+                                          model=opt(model), problem=opt(problem), plugin_path=_paths(plugin_path))
+
+    steps = property(lambda self: self._r.steps, doc="sampling instants so far")
+    initial = property(lambda self: self._r.initial)
+
+    def step(self, packets=()):
+        d = Summary(self._r.step([tuple(p) for p in packets]))
+        if d.action is not None:
+            d["action"] = _np.asarray(d.action)
+        d["admissible"] = _np.asarray(d.admissible, dtype=float).reshape(len(d.admissible), self._r.input_dimension)
+        return d
+
+
+class Model:
+    """An NCS model file: its rule, delays, slots, grids, sets and size, and its successors."""
+
+    def __init__(self, path):
+        self._m = _sense.Model(str(path))
+
+    path = property(lambda self: self._m.path)
+    rule = property(lambda self: self._m.rule)
+    delays = property(lambda self: self._m.delays, doc="((sc_min, sc_max), (ca_min, ca_max))")
+    slots = property(lambda self: self._m.slots)
+    grids = property(lambda self: self._m.grids, doc="per slot (and the input): its axes (first, last, eta, points)")
+    sets = property(lambda self: self._m.sets)
+    states = property(lambda self: self._m.states, doc="the number of valid NCS states")
+
+    def __repr__(self):
+        return f"<sense.Model {self.path!r}: {self.rule} {self.delays}, slots {'/'.join(self.slots)}>"
+
+    def successors(self, state, action):
+        """The NCS states after `action` from `state`, both written as the CLI writes them
+        ("10,10/q/1,1/1,1"), as `explore --inputs` lists them."""
+        return self._m.successors(state, [float(v) for v in action])
+
+
+def load(path):
+    """Open a controller (Controller) or an NCS model (Model) file."""
+    kind = _sense.kind_of(str(path))
+    if kind == "controller":
+        return Controller(path)
+    if kind == "ncs":
+        return Model(path)
+    raise InputError(f"{path}: sense.load opens controllers and NCS models, not a file of kind {kind}")

@@ -60,7 +60,8 @@ def trajectory(states, path=None, *, controller=None, ax=0, ay=1, title=None):
 
     With a controller, its coverage is drawn below the runs.
     """
-    runs = [np.asarray(states)] if np.ndim(states) == 2 else [np.asarray(s) for s in states]
+    single = isinstance(states, np.ndarray) and states.ndim == 2
+    runs = [states] if single else [np.asarray(s) for s in states]
     if controller is not None:
         fig = coverage(controller, ax=ax, ay=ay, title=title)
         axes = fig.axes[0]

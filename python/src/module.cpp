@@ -2,10 +2,10 @@
 // sense/pipeline.hpp, verify, and controllers as objects with batched queries.
 // Every engine call runs with the GIL released, one at a time (BuDDy has one
 // node table per process); sense::Error becomes the sense.Error of its category.
-#include "controller_view.hpp"
-
+#include <sense/archive.hpp>
 #include <sense/artifact_files.hpp>
 #include <sense/context.hpp>
+#include <sense/controller_queries.hpp>
 #include <sense/count.hpp>
 #include <sense/delay_bounds.hpp>
 #include <sense/error.hpp>
@@ -14,6 +14,7 @@
 #include <sense/pipeline.hpp>
 #include <sense/plugin_registry.hpp>
 #include <sense/problem.hpp>
+#include <sense/simulate_stage.hpp>
 #include <sense/verification.hpp>
 
 #include <fmt/format.h>
@@ -21,12 +22,19 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <algorithm>
+#include <atomic>
+#include <limits>
 #include <mutex>
 
 namespace py = pybind11;
 
 namespace sense::python {
 namespace {
+
+using sense::ControllerQueries;
+using sense::CoverageGrid;
+using sense::WrittenSlot;
 
 std::mutex engine_mutex;  // BuDDy is not thread-safe
 
@@ -107,8 +115,72 @@ py::dict verify_file(const std::string& controller_file, const std::optional<std
   });
 }
 
+// A run as numpy arrays, one row per step (NaN where a step has no value: no measurement yet, no
+// action at the last step, a lost packet).
+py::dict run_arrays(const SimulationRun& run, const Controller& c, const std::vector<std::string>& targets) {
+  const std::size_t n = run.steps.size();
+  const std::size_t dims = c.layout->slot(c.ncs.plant_state).grid.dimension();
+  const Grid& ugrid = c.layout->slot(c.input).grid;
+  const std::size_t m = ugrid.dimension();
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  py::array_t<double> time(n), state({n, dims}), measurement({n, dims}), measured_at(n), action({n, m}),
+      applied({n, m}), sensor_delay(n), actuator_delay(n);
+  py::array_t<std::int64_t> mode(n), consistent(n);
+  auto t = time.mutable_unchecked<1>();
+  auto x = state.mutable_unchecked<2>();
+  auto y = measurement.mutable_unchecked<2>();
+  auto at = measured_at.mutable_unchecked<1>();
+  auto a = action.mutable_unchecked<2>();
+  auto u = applied.mutable_unchecked<2>();
+  auto sd = sensor_delay.mutable_unchecked<1>();
+  auto ad = actuator_delay.mutable_unchecked<1>();
+  auto k = mode.mutable_unchecked<1>();
+  auto cs = consistent.mutable_unchecked<1>();
+  for (std::size_t i = 0; i < n; ++i) {
+    const SimulationStep& s = run.steps[i];
+    t(i) = s.time;
+    for (std::size_t d = 0; d < dims; ++d) {
+      x(i, d) = s.state.at(d);
+      y(i, d) = s.measurement.empty() ? nan : s.measurement[d];
+    }
+    at(i) = s.measurement_step ? static_cast<double>(*s.measurement_step) : nan;
+    const std::vector<double> av = s.action ? ugrid.values_of(*s.action) : std::vector<double>{};
+    for (std::size_t d = 0; d < m; ++d) {
+      a(i, d) = av.empty() ? nan : av[d];
+      u(i, d) = s.applied.empty() ? nan : s.applied[d];
+    }
+    sd(i) = s.sensor_delay.value_or(nan);
+    ad(i) = s.actuator_delay.value_or(nan);
+    k(i) = static_cast<std::int64_t>(s.mode);
+    cs(i) = static_cast<std::int64_t>(s.consistent_states);
+  }
+  py::dict visits;
+  for (std::size_t i = 0; i < targets.size() && i < run.visits.size(); ++i) visits[py::str(targets[i])] = run.visits[i];
+  py::dict out;
+  out["length"] = run.length;
+  out["time"] = time;
+  out["state"] = state;
+  out["measurement"] = measurement;
+  out["measured_at"] = measured_at;
+  out["mode"] = mode;
+  out["action"] = action;
+  out["applied"] = applied;
+  out["sensor_delay"] = sensor_delay;
+  out["actuator_delay"] = actuator_delay;
+  out["consistent_states"] = consistent;
+  out["visits"] = visits;
+  out["violation"] = run.violation
+      ? py::object(py::dict(py::arg("step") = run.violation->step, py::arg("what") = run.violation->what))
+      : py::object(py::none());
+  out["min_obstacle_distance"] = run.min_obstacle_distance;
+  out["mismatches"] = run.mismatches;
+  out["lost_sensor"] = run.lost_sensor;
+  out["lost_actuator"] = run.lost_actuator;
+  return out;
+}
+
 // A (rows, columns) float64 view of states given as one row or a batch.
-py::array_t<double, py::array::c_style | py::array::forcecast> state_rows(const ControllerView& v, py::handle states,
+py::array_t<double, py::array::c_style | py::array::forcecast> state_rows(const ControllerQueries& v, py::handle states,
                                                                           bool& single) {
   auto a = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(states);
   if (!a) throw Error("states: expected numbers (a sequence or a numpy array)", ErrorCategory::usage);
@@ -122,6 +194,46 @@ py::array_t<double, py::array::c_style | py::array::forcecast> state_rows(const 
                 ErrorCategory::usage);
   }
   return a;
+}
+
+// A remote controller stepped from Python: its closed loop's files, and its session.
+struct RemoteBinding {
+  std::unique_ptr<PreparedLoop> prepared;
+  std::unique_ptr<RemoteSession> session;
+};
+
+// The grids of a layout's slots: per slot, its axes as (first, last, eta, points).
+py::dict grids_of(const Layout& layout, const std::vector<std::size_t>& slots) {
+  py::dict out;
+  for (std::size_t slot : slots) {
+    py::list axes;
+    for (const Axis& a : layout.slot(slot).grid.axes())
+      axes.append(py::dict(py::arg("first") = a.first, py::arg("last") = a.last(), py::arg("eta") = a.eta,
+                           py::arg("points") = a.points));
+    out[py::str(layout.slot(slot).name)] = axes;
+  }
+  return out;
+}
+
+// An NCS model file: its slots, grids, sets and size, and its successors state by state (explore).
+struct ModelView {
+  std::string path;
+  NcsFile file;
+  std::unique_ptr<NcsStateCodec> codec;
+};
+
+// A packet as Python gives it: (taken_at, state) or (taken_at, state, applied_before).
+ReceivedMeasurement packet_of(const py::handle& h) {
+  const auto t = h.cast<py::tuple>();
+  if (t.size() != 2 && t.size() != 3)
+    throw Error("a packet is (taken_at, state) or (taken_at, state, applied_before)", ErrorCategory::usage);
+  ReceivedMeasurement m;
+  const auto at = t[0].cast<std::int64_t>();
+  if (at < 0) throw Error("a packet's time stamp is a step (0, 1, ...)", ErrorCategory::usage);
+  m.taken_at = static_cast<std::size_t>(at);
+  m.state = t[1].cast<std::vector<double>>();
+  if (t.size() == 3 && !t[2].is_none()) m.applied_before = t[2].cast<std::vector<double>>();
+  return m;
 }
 
 }  // namespace
@@ -164,6 +276,42 @@ PYBIND11_MODULE(_sense, m) {
           throw Error("verbosity: quiet, normal or verbose", ErrorCategory::usage);
       },
       py::arg("level"));
+
+  // The engine's progress (log.hpp) as a Python callback(stage, done, total); None: none.
+  m.def(
+      "set_progress",
+      [](const py::object& callback) {
+        if (callback.is_none()) {
+          log::set_progress_observer(nullptr);
+          return;
+        }
+        // The engine may call it from its worker threads. Dropped with the GIL, or without a
+        // decrement once the interpreter is gone (the engine's static outlives it).
+        auto held = std::shared_ptr<py::object>(new py::object(callback), [](py::object* o) {
+          if (Py_IsInitialized()) {
+            py::gil_scoped_acquire gil;
+            delete o;
+          } else {
+            o->release();
+            delete o;
+          }
+        });
+        // An exception of the callback cannot cross the engine (it may run on a worker thread, or
+        // in a destructor): it is reported as unraisable, as Python does for callbacks from C,
+        // and the callback is not called again; the work goes on.
+        auto failed = std::make_shared<std::atomic<bool>>(false);
+        log::set_progress_observer([held, failed](std::string_view stage, std::uint64_t done, std::uint64_t total) {
+          if (*failed) return;
+          py::gil_scoped_acquire gil;
+          try {
+            (*held)(std::string(stage), done, total);
+          } catch (py::error_already_set& e) {
+            *failed = true;
+            e.discard_as_unraisable("sense progress callback");
+          }
+        });
+      },
+      py::arg("callback"));
 
   m.def(
       "abstract",
@@ -263,44 +411,251 @@ PYBIND11_MODULE(_sense, m) {
       },
       py::arg("problem"));
 
-  m.def("verify", &verify_file, py::arg("controller"), py::arg("ncs") = std::nullopt);
+  m.def(
+      "simulate",
+      [](const std::string& controller, std::size_t runs, std::uint64_t seed,
+         const std::optional<std::vector<double>>& initial, std::optional<std::size_t> steps,
+         std::optional<std::size_t> until_visits, const std::string& delays, const std::optional<std::string>& trace,
+         const std::vector<double>& dropouts, const py::object& loss_bound, const std::string& policy,
+         std::optional<int> substeps, const std::optional<std::string>& disturbance,
+         const std::optional<std::vector<double>>& disturbance_bound, const std::optional<std::string>& model,
+         const std::optional<std::string>& problem, const std::optional<std::string>& plant, bool force,
+         std::size_t keep, const py::object& progress, const std::vector<std::string>& plugin_path) {
+        SimulateStage stage;
+        stage.controller_file = controller;
+        stage.model_file = model;
+        stage.problem_file = problem;
+        stage.plant_file = plant;
+        stage.initial = initial;
+        stage.steps = steps;
+        stage.until_visits = until_visits;
+        stage.runs = runs;
+        stage.seed = seed;
+        stage.delays = delays;
+        stage.trace_file = trace;
+        if (dropouts.empty() || dropouts.size() > 2)
+          throw Error("dropouts: one probability, or two (sensor, actuator)", ErrorCategory::usage);
+        stage.sensor_dropout = dropouts.front();
+        stage.actuator_dropout = dropouts.back();
+        if (py::isinstance<py::str>(loss_bound)) {
+          if (loss_bound.cast<std::string>() != "none")
+            throw Error("loss_bound: (sensor, actuator) or \"none\"", ErrorCategory::usage);
+          stage.loss_bound = std::make_pair(-1, -1);
+        } else if (!loss_bound.is_none()) {
+          const auto v = loss_bound.cast<std::vector<int>>();
+          if (v.size() != 2 || v[0] < 0 || v[1] < 0)
+            throw Error("loss_bound: (sensor, actuator), each at least 0, or \"none\"", ErrorCategory::usage);
+          stage.loss_bound = std::make_pair(v[0], v[1]);
+        }
+        stage.policy = policy;
+        stage.substeps = substeps;
+        stage.disturbance = disturbance;
+        stage.disturbance_bound = disturbance_bound;
+        stage.force = force;
+        stage.kept_runs = keep;
+        if (!progress.is_none()) {
+          stage.after_run = [&progress, runs](std::size_t done) {
+            py::gil_scoped_acquire hold;
+            progress(done, runs);
+          };
+        }
+        auto batch = engine_call([&] {
+          const PluginRegistry registry(search_of(plugin_path));
+          return run_simulate(stage, registry);
+        });
+        py::dict out = to_python(batch.summary);
+        py::list list;
+        for (const SimulationRun& r : batch.runs) list.append(run_arrays(r, batch.controller, batch.target_names));
+        out["runs"] = list;
+        return out;
+      },
+      py::arg("controller"), py::kw_only(), py::arg("runs") = 1, py::arg("seed") = 1, py::arg("initial") = std::nullopt,
+      py::arg("steps") = std::nullopt, py::arg("until_visits") = std::nullopt, py::arg("delays") = "uniform",
+      py::arg("trace") = std::nullopt, py::arg("dropouts") = std::vector<double>{0.0},
+      py::arg("loss_bound") = py::none(), py::arg("policy") = "random", py::arg("substeps") = std::nullopt,
+      py::arg("disturbance") = std::nullopt, py::arg("disturbance_bound") = std::nullopt,
+      py::arg("model") = std::nullopt, py::arg("problem") = std::nullopt, py::arg("plant") = std::nullopt,
+      py::arg("force") = false, py::arg("keep") = 20, py::arg("progress") = py::none(),
+      py::arg("plugin_path") = std::vector<std::string>{});
 
-  py::class_<ControllerView>(m, "Controller")
+  m.def(
+      "kind_of",
+      [](const std::string& path) {
+        return std::string(to_string(engine_call([&] { return read_archive(path, Context::get()).metadata.kind; })));
+      },
+      py::arg("path"));
+
+  py::class_<ModelView>(m, "Model")
       .def(py::init([](const std::string& path) {
-             return engine_call([&] { return std::make_unique<ControllerView>(path); });
+             auto v = std::make_unique<ModelView>();
+             v->path = path;
+             engine_call([&] {
+               v->file = read_ncs(path);
+               v->codec = std::make_unique<NcsStateCodec>(v->file.model.layout, v->file.model);
+               return 0;
+             });
+             return v;
            }),
            py::arg("path"))
-      .def_property_readonly("path", &ControllerView::path)
-      .def_property_readonly("spec", [](const ControllerView& v) { return v.controller().spec; })
-      .def_property_readonly("rule", [](const ControllerView& v) { return v.controller().ncs.rule; })
+      .def_property_readonly("path", [](const ModelView& v) { return v.path; })
+      .def_property_readonly("rule", [](const ModelView& v) { return v.file.model.rule; })
       .def_property_readonly("delays",
-                             [](const ControllerView& v) {
+                             [](const ModelView& v) {
+                               const DelayBounds& d = v.file.model.delays;
+                               return py::make_tuple(py::make_tuple(d.sc_min, d.sc_max),
+                                                     py::make_tuple(d.ca_min, d.ca_max));
+                             })
+      .def_property_readonly("slots", [](const ModelView& v) { return v.codec->written_slots(); })
+      .def_property_readonly("grids",
+                             [](const ModelView& v) {
+                               std::vector<std::size_t> slots = v.file.model.state;
+                               slots.push_back(v.file.model.input);
+                               return grids_of(*v.file.model.layout, slots);
+                             })
+      .def_property_readonly("sets",
+                             [](const ModelView& v) {
+                               std::vector<std::string> out;
+                               for (const Payload& p : v.file.archive.payloads)
+                                 if (p.name.rfind("set:", 0) == 0) out.push_back(p.name.substr(4));
+                               return out;
+                             })
+      .def_property_readonly("states",
+                             [](const ModelView& v) {
+                               const Count n = engine_call([&] {
+                                 const NcsModel& m = v.file.model;
+                                 return Set(m.layout, m.state_space(), m.valid()).count();
+                               });
+                               return py::int_(py::str(n.str()));
+                             })
+      .def(
+          "successors",
+          [](const ModelView& v, const std::string& state, const std::vector<double>& action) {
+            return engine_call([&] {
+              const NcsModel& m = v.file.model;
+              const Element s0 = v.codec->parse(state);
+              const Grid& ug = m.layout->slot(m.input).grid;
+              const auto a = ug.indices_of(action);
+              if (!a) throw Error("action: not a point of the input grid", ErrorCategory::usage);
+              const Space space = m.state_space();
+              bdd f = Set::point(m.layout, space, s0).function() & m.layout->point({m.input, Copy::current}, *a);
+              for (const bdd& part : m.valid_parts) f &= part;
+              if (f == bddfalse) throw Error(fmt::format("state {} is not a state of the model", state));
+              f &= m.step & m.shift_constraint();
+              std::vector<std::pair<SlotRef, SlotRef>> back;
+              Space pair = space;
+              for (const SlotRef& r : space) back.push_back({{r.slot, Copy::next}, r});
+              pair.push_back({m.input, Copy::current});
+              const bdd next = m.layout->renaming(back).apply(bdd_exist(f, m.layout->cube(pair)));
+              std::vector<std::string> out;
+              for (const Element& e : Set(m.layout, space, next).elements()) out.push_back(v.codec->text(e));
+              return out;
+            });
+          },
+          py::arg("state"), py::arg("action"));
+
+  py::class_<RemoteBinding>(m, "RemoteController")
+      .def(py::init([](const std::string& controller, const std::optional<std::vector<double>>& initial,
+                       const std::string& policy, std::uint64_t seed, const std::optional<std::string>& model,
+                       const std::optional<std::string>& problem, const std::vector<std::string>& plugin_path) {
+             SimulateStage stage;
+             stage.controller_file = controller;
+             stage.initial = initial;
+             stage.model_file = model;
+             stage.problem_file = problem;
+             auto r = std::make_unique<RemoteBinding>();
+             engine_call([&] {
+               const DeterminizationPolicy p = determinization_policy_from(policy);
+               const PluginRegistry registry(search_of(plugin_path));
+               r->prepared = prepare_closed_loop(stage, registry);
+               r->session = std::make_unique<RemoteSession>(*r->prepared->loop, r->prepared->initial, p, seed);
+               return 0;
+             });
+             return r;
+           }),
+           py::arg("controller"), py::kw_only(), py::arg("initial") = std::nullopt, py::arg("policy") = "first",
+           py::arg("seed") = 0, py::arg("model") = std::nullopt, py::arg("problem") = std::nullopt,
+           py::arg("plugin_path") = std::vector<std::string>{})
+      .def_property_readonly("steps", [](const RemoteBinding& r) { return r.session->steps(); })
+      .def_property_readonly("initial", [](const RemoteBinding& r) { return r.prepared->initial; })
+      .def_property_readonly("input_dimension",
+                             [](const RemoteBinding& r) {
+                               const Controller& c = r.prepared->controller;
+                               return c.layout->slot(c.input).grid.dimension();
+                             })
+      .def(
+          "step",
+          [](RemoteBinding& r, const py::iterable& packets) {
+            std::vector<ReceivedMeasurement> arrived;
+            for (const py::handle& h : packets) arrived.push_back(packet_of(h));
+            const RemoteDecision d = engine_call([&] { return r.session->step(arrived); });
+            const Grid& ugrid = r.prepared->controller.layout->slot(r.prepared->controller.input).grid;
+            py::dict out;
+            out["action"] = d.action ? py::object(py::cast(ugrid.values_of(*d.action))) : py::object(py::none());
+            std::vector<std::vector<double>> admissible;
+            for (const Element& a : d.admissible) admissible.push_back(ugrid.values_of(a));
+            out["admissible"] = admissible;
+            out["mode"] = d.mode;
+            out["consistent_states"] = d.consistent_states;
+            out["contradicted"] = d.contradicted;
+            out["why"] = d.why;
+            return out;
+          },
+          py::arg("packets"));
+
+  m.def("verify", &verify_file, py::arg("controller"), py::arg("ncs") = std::nullopt);
+
+  py::class_<ControllerQueries>(m, "Controller")
+      .def(py::init([](const std::string& path) {
+             return engine_call([&] { return std::make_unique<ControllerQueries>(path); });
+           }),
+           py::arg("path"))
+      .def_property_readonly("path", &ControllerQueries::path)
+      .def_property_readonly("spec", [](const ControllerQueries& v) { return v.controller().spec; })
+      .def_property_readonly("rule", [](const ControllerQueries& v) { return v.controller().ncs.rule; })
+      .def_property_readonly("delays",
+                             [](const ControllerQueries& v) {
                                const DelayBounds& d = v.controller().ncs.delays;
                                return py::make_tuple(py::make_tuple(d.sc_min, d.sc_max),
                                                      py::make_tuple(d.ca_min, d.ca_max));
                              })
-      .def_property_readonly("modes", [](const ControllerView& v) { return v.controller().modes.size(); })
+      .def_property_readonly("modes", [](const ControllerQueries& v) { return v.controller().modes.size(); })
       .def_property_readonly("targets",
-                             [](const ControllerView& v) {
+                             [](const ControllerQueries& v) {
                                std::vector<std::string> out;
                                for (const auto& t : v.controller().acceptance.targets) out.push_back(t.first);
                                return out;
                              })
       .def_property_readonly("slots",
-                             [](const ControllerView& v) {
+                             [](const ControllerQueries& v) {
                                std::vector<std::string> out;
                                for (const WrittenSlot& w : v.written()) out.push_back(w.name);
                                return out;
                              })
-      .def_property_readonly("columns", &ControllerView::column_names)
+      .def_property_readonly("columns", &ControllerQueries::column_names)
+      .def_property_readonly("grids",
+                             [](const ControllerQueries& v) {
+                               std::vector<std::size_t> slots;
+                               for (const WrittenSlot& w : v.written()) slots.push_back(w.slot);
+                               slots.push_back(v.controller().input);
+                               return grids_of(*v.controller().layout, slots);
+                             })
+      .def_property_readonly("sets",
+                             [](const ControllerQueries& v) {
+                               std::vector<std::string> out;
+                               for (const auto& [name, set] : v.controller().sets) out.push_back(name);
+                               for (const auto& [name, set] : v.controller().acceptance.targets)
+                                 if (std::find(out.begin(), out.end(), name) == out.end()) out.push_back(name);
+                               return out;
+                             })
       .def_property_readonly("domain_size",
-                             [](const ControllerView& v) {
+                             [](const ControllerQueries& v) {
                                const Count n = engine_call([&] { return v.controller().domain_size(); });
                                return py::int_(py::str(n.str()));
                              })
-      .def_property_readonly("provenance", [](const ControllerView& v) { return to_python(v.controller().provenance); })
+      .def_property_readonly("provenance",
+                             [](const ControllerQueries& v) { return to_python(v.controller().provenance); })
       .def_property_readonly("inputs",
-                             [](const ControllerView& v) {
+                             [](const ControllerQueries& v) {
                                const std::size_t n = v.action_count();
                                const std::size_t dim = v.action_values(0).size();
                                py::array_t<double> out({n, dim});
@@ -313,7 +668,7 @@ PYBIND11_MODULE(_sense, m) {
                              })
       .def(
           "query",
-          [](const ControllerView& v, py::handle states, std::size_t mode) {
+          [](const ControllerQueries& v, py::handle states, std::size_t mode) {
             bool single = false;
             const auto rows = state_rows(v, states, single);
             const auto n = static_cast<std::size_t>(rows.shape(0));
@@ -331,7 +686,7 @@ PYBIND11_MODULE(_sense, m) {
           py::arg("states"), py::arg("mode") = 0)
       .def(
           "coverage",
-          [](const ControllerView& v, std::size_t ax, std::size_t ay, std::optional<std::size_t> mode) {
+          [](const ControllerQueries& v, std::size_t ax, std::size_t ay, std::optional<std::size_t> mode) {
             const CoverageGrid g = engine_call([&] { return v.coverage(ax, ay, mode); });
             auto grid = [&](const std::vector<std::uint8_t>& cells) {
               py::array_t<bool> a({g.height, g.width});

@@ -85,3 +85,7 @@ gtest_discover_tests(sense_docs_tests
 if(TARGET sense_python)
   add_dependencies(sense_docs_tests sense_python sense-rule-information)
 endif()
+# docs/octave.md runs the installed MEX functions.
+if(TARGET sense_octave)
+  add_dependencies(sense_docs_tests sense_octave)
+endif()

@@ -1,5 +1,6 @@
 """The Python module against the CLI: the same pipeline figures, the same actions, the same errors."""
 
+import csv
 import json
 import subprocess
 import sys
@@ -144,3 +145,128 @@ def test_example_script_runs(tmp_path):
     assert r.returncode == 0, r.stderr
     assert "initial cells winning: 2612 of 4096" in r.stdout
     assert (tmp_path / "robot.png").read_bytes()[:4] == b"\x89PNG"
+
+
+def test_simulate_gives_the_cli_runs(robot, tmp_path):
+    folder, _ = robot
+    done = []
+    got = sense.simulate(folder / "controller.sense", runs=25, seed=4, keep=3, progress=lambda d, n: done.append((d, n)))
+    expected = json.loads(cli("--json", "simulate", folder / "controller.sense", "--runs", 25, "--seed", 4,
+                              "-o", tmp_path / "sim").stdout)
+    for key in ("steps", "violations", "visits", "visits_max", "steps_per_run", "initial", "policy"):
+        assert got[key] == expected[key], key
+    assert got.violations == 0 and min(got.visits.values()) >= 2
+    assert done[-1] == (25, 25) and len(done) == 25
+    assert len(got.runs) == 25 and got.runs[3].state.shape[0] == 0  # runs after `keep` have counts only
+    first = got.runs[0]
+    assert first.state.shape == (first.length + 1, 2) and first.action.shape == (first.length + 1, 2)
+    assert np.isnan(first.action[-1]).all() and not np.isnan(first.action[:-1]).any()
+    with open(tmp_path / "sim" / "trace.csv", newline="") as f:
+        rows = list(csv.DictReader(f))
+    assert np.allclose([[float(r["x0"]), float(r["x1"])] for r in rows], first.state)
+    with pytest.raises(sense.UsageError, match="dropouts"):
+        sense.simulate(folder / "controller.sense", dropouts=(0.1, 2))
+
+
+def test_remote_controller_replays_a_simulated_run(robot):
+    """Fed the packets the simulated network delivered, the remote controller sends what simulate's did."""
+    folder, _ = robot
+    path = folder / "controller.sense"
+    for seed in (1, 2, 3):
+        run = sense.simulate(path, runs=1, seed=seed, policy="first").runs[0]
+        rc = sense.RemoteController(path, policy="first")
+        assert rc.initial == [10.0, 10.0]
+        pending = []
+        for k in range(run.length):
+            if not np.isnan(run.sensor_delay[k]):
+                pending.append(k)
+            arrived = [t for t in pending if t + run.sensor_delay[t] <= k + 1e-9]
+            pending = [t for t in pending if t not in arrived]
+            d = rc.step([(t, run.state[t]) for t in arrived])
+            assert d.action is not None, d.why
+            assert np.array_equal(d.action, run.action[k]), (seed, k)
+            assert d.mode == run.mode[k] and d.consistent_states == run.consistent_states[k]
+        assert rc.steps == run.length
+
+
+def test_remote_controller_refuses_bad_packets(robot):
+    folder, _ = robot
+    rc = sense.RemoteController(folder / "controller.sense")
+    with pytest.raises(sense.UsageError, match="cannot have arrived"):
+        rc.step([(3, [10, 10])])
+    with pytest.raises(sense.UsageError, match="3 values, the plant state 2"):
+        rc.step([(0, [10, 10, 1])])
+    d = rc.step([(0, [10, 10])])
+    assert d.action is not None
+    # A measurement the model cannot explain: counted, and the belief starts again from it.
+    surprised = sense.RemoteController(folder / "controller.sense")
+    surprised.step([])
+    d = surprised.step([(0, [60, 2])])
+    assert d.contradicted and d.consistent_states > 1
+    # A measurement off the grid: no action; then the controller refuses to go on.
+    lost = sense.RemoteController(folder / "controller.sense")
+    lost.step([])
+    d = lost.step([(0, [500, 2])])
+    assert d.action is None and "outside the state grid" in d.why
+    with pytest.raises(sense.UsageError, match="cannot go on"):
+        lost.step([])
+
+
+def test_models_as_objects_match_explore(robot):
+    folder, summary = robot
+    model = sense.load(folder / "ncs.sense")
+    assert isinstance(model, sense.Model) and model.rule == "prolonged" and model.delays == ((2, 2), (2, 2))
+    assert model.slots == ["x1", "x2", "u1", "u2"]
+    assert model.states == summary["expand"]["states"]
+    assert model.grids["x1"][0] == {"first": 0.0, "last": 63.0, "eta": 1.0, "points": 64}
+    assert {"T1", "T2"} <= set(model.sets)
+    for state, action in (("10,10/q/1,1/1,1", (1, 0)), ("11,10/10,10/1,0/1,1", (-1, 1))):
+        expected = json.loads(cli("--json", "explore", folder / "ncs.sense", "--state", state, "--inputs",
+                                  ",".join(map(str, action)), "--limit", 100).stdout)["steps"][1]["states"]
+        got = model.successors(state, action)
+        as_text = ["/".join("q" if s[n] == "q" else ",".join(f"{x:g}" for x in s[n]) for n in model.slots)
+                   for s in expected]
+        assert sorted(got) == sorted(as_text)
+    controller = sense.load(folder / "controller.sense")
+    assert {"T1", "T2"} <= set(controller.sets)
+    assert list(controller.grids)[:4] == ["x1", "x2", "u1", "u2"] and len(controller.grids) == 5
+    with pytest.raises(sense.InputError, match="not a state of the model"):
+        model.successors("5,21/q/1,1/1,1", (0, 0))  # inside an obstacle
+    with pytest.raises(sense.InputError, match="kind plant"):
+        sense.load(folder / "plant.sense")
+
+
+def test_progress_callback_sees_abstraction_and_synthesis(tmp_path, examples):
+    events = []
+    sense.set_progress(lambda stage, done, total: events.append((stage, done, total)))
+    try:
+        sense.run(examples / "robot.toml", tmp_path / "r")
+    finally:
+        sense.set_progress(None)
+    stages = {e[0] for e in events}
+    assert "synthesis" in stages and any(s.startswith("abstraction") for s in stages), stages
+    boxes = [e for e in events if e[0].startswith("abstraction")]
+    assert boxes[-1][1] == boxes[-1][2] == 64 * 64  # finished: every grid point's successor box
+    seen = len(events)
+    sense.run(examples / "robot.toml", tmp_path / "again")
+    assert len(events) == seen  # nothing reported once the callback is gone
+
+
+def test_a_failing_progress_callback_is_reported_and_the_work_goes_on(tmp_path, examples):
+    calls = []
+
+    def failing(stage, done, total):
+        calls.append(stage)
+        raise RuntimeError("a bug in the callback")
+
+    reported = []
+    hook = sys.unraisablehook
+    sys.unraisablehook = lambda u: reported.append(u)
+    sense.set_progress(failing)
+    try:
+        summary = sense.abstract(examples / "robot.toml", tmp_path / "p.sense")
+    finally:
+        sense.set_progress(None)
+        sys.unraisablehook = hook
+    assert len(calls) == 1 and summary.states == 3440 and (tmp_path / "p.sense").exists()
+    assert len(reported) == 1 and isinstance(reported[0].exc_value, RuntimeError)

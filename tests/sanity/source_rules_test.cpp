@@ -45,6 +45,7 @@ TEST(SourceRules, RawNodeIndicesOnlyWhereTheirSafetyIsArgued) {
       "engine/src/context.cpp",  // reserve_nodes: bdd_noderesize between operations
       "engine/src/detail/bdd_walk.cpp",  // walks of held roots, KeyBuilder's pins, adopt
       "engine/src/detail/buddy_internals.hpp",  // the declarations
+      "engine/src/detail/flat_diagram.hpp",  // one walk of a held BDD into an array
       "engine/src/detail/node_fold.hpp",  // the memo that holds its roots
   };
   const std::set<std::string> found = sources_matching(raw);

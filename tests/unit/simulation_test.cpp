@@ -192,6 +192,60 @@ TEST(Simulation, TimeVaryingDelaysAreSimulatedWithASetValuedReconstruction) {
   EXPECT_THROW(ClosedLoop(c, silent, *truth, {0, 0}), Error);
 }
 
+// RemoteSession is the remote controller simulate runs: fed the packets a simulated network
+// delivered (time-varying delays, a set-valued belief, random choices with the run's seed), it
+// sends the same actions, in the same modes, with the same number of consistent states.
+TEST(Simulation, TheRemoteSessionReplaysSimulatedRuns) {
+  const ConfiguredPlant concrete;
+  std::vector<bool> removed(7 * 6);
+  removed[3 * 7 + 3] = true;
+  const double lb[] = {0, 0}, ub[] = {6, 5}, eta[] = {1, 1}, ulb[] = {-1, -1}, uub[] = {1, 1};
+  const Grid xs = Grid::from_bounds(lb, ub, eta), us = Grid::from_bounds(ulb, uub, eta);
+  const PlantAbstraction a = abstract_plant(*concrete.plant, xs, us, removed, {}, Context::get());
+  const PlantModel pm = sense::plant_model_of(a, 1.0);
+  const DelayBounds d{1, 2, 1, 2};
+  const NcsModel model = test::expand(pm, "time_varying", d, std::vector<std::uint64_t>{1, 1});
+  const Game game(model);
+  const Controller c = controller_of(model, solve_safety(game, game.valid()), model.lift(a.state_set.complement()));
+  ClosedLoop loop(c, model, *concrete.truth, {0, 0});
+  std::size_t several = 0;
+  for (std::uint64_t seed = 0; seed < 6; ++seed) {
+    Network net(network_bounds(d, *model.execution), DelayProfile::uniform, {}, 0.0, seed);
+    SimulationOptions o;
+    o.initial = {1, 1};
+    o.max_steps = 40;
+    o.policy = DeterminizationPolicy::random;
+    const SimulationRun run = loop.run(o, net, seed);
+    ASSERT_FALSE(run.violation);
+    RemoteSession session(loop, o.initial, DeterminizationPolicy::random, seed);
+    std::vector<std::size_t> in_flight;
+    for (std::size_t k = 0; k < run.length; ++k) {
+      const SimulationStep& s = run.steps[k];
+      if (s.sensor_delay) in_flight.push_back(k);
+      std::vector<ReceivedMeasurement> arrived;
+      for (auto it = in_flight.begin(); it != in_flight.end();) {
+        if (static_cast<double>(*it) + *run.steps[*it].sensor_delay <= static_cast<double>(k) + 1e-9) {
+          arrived.push_back({*it, run.steps[*it].state, std::nullopt});
+          it = in_flight.erase(it);
+        } else {
+          ++it;
+        }
+      }
+      const RemoteDecision r = session.step(arrived);
+      ASSERT_TRUE(r.action) << r.why;
+      EXPECT_EQ(*r.action, *s.action) << "seed " << seed << ", step " << k;
+      EXPECT_EQ(r.mode, s.mode);
+      EXPECT_EQ(r.consistent_states, s.consistent_states);
+      several += r.consistent_states > 1;
+    }
+    EXPECT_EQ(session.steps(), run.length);
+  }
+  EXPECT_GT(several, 0u);  // the belief was a set at times: the replay checks more than one state
+  // A packet from the future is refused.
+  RemoteSession session(loop, {1, 1});
+  EXPECT_THROW(session.step({{2, {1, 1}, std::nullopt}}), Error);
+}
+
 TEST(Simulation, ABrokenControllerIsCaught) {
   const ConfiguredPlant concrete;
   Translation& plant = *concrete.plant;

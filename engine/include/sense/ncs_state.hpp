@@ -27,6 +27,7 @@ class SENSE_API NcsStateCodec {
   std::vector<std::string> written_slots() const;
 
   std::string format(const Element& state) const;  // "x1 = (10, 10)  x2 = q  u1 = (1, 1)  u2 = (1, 1)"
+  std::string text(const Element& state) const;  // as parse reads it: "10,10/q/1,1/1,1"
   nlohmann::json to_json(const Element& state) const;  // {"x1": [10, 10], "x2": "q", ...}
   // Values must be grid points (within 1e-9 of a cell centre, relative to
   // eta): otherwise the error names the nearest one. Throws sense::Error.

@@ -86,6 +86,10 @@ struct SimulationOptions {
   bool keep_steps = true;  // record every step (else only the summary)
 };
 
+namespace detail {
+class RemoteCore;
+}
+
 // What the closed loop is made of: the controller (on the model's layout, see
 // rebase), its NCS model (the controller's belief follows its images) and the
 // concrete plant.
@@ -115,9 +119,52 @@ class SENSE_API ClosedLoop {
   struct Impl;  // the engine's (simulation.cpp)
 
  private:
+  friend class RemoteSession;
   const Controller& controller_;
   std::vector<std::string> target_names_;
   std::unique_ptr<Impl> impl_;
+};
+
+// A measurement packet as the remote controller receives it.
+struct ReceivedMeasurement {
+  std::size_t taken_at = 0;  // its time stamp: the sampling instant the state was measured at
+  std::vector<double> state;  // the plant state, user units
+  // With acknowledgements (ExecutionSemantics::acknowledgements): the input the actuator applied
+  // over the period before the measurement.
+  std::optional<std::vector<double>> applied_before;
+};
+
+struct RemoteDecision {
+  std::optional<Element> action;  // input-grid indices; none: nothing is admissible (why)
+  std::vector<Element> admissible;  // in every NCS state consistent with what it has seen
+  std::size_t mode = 0;  // the acting mode
+  std::size_t consistent_states = 0;
+  Element ncs_state;  // one of them
+  bool contradicted = false;  // what it received contradicted the model: the belief started afresh
+  std::string why;  // when there is no action
+};
+
+// The remote controller step by step, as a deployment runs it (the step function codegen
+// emits; simulate runs the same logic): it knows x0 and u0, what it received and what it sent.
+// step() is called once per sampling instant with the packets that arrived since the last one;
+// the action it returns is the one sent. After a step without an action the controller has
+// lost: a further step is refused (sense::Error).
+class SENSE_API RemoteSession {
+ public:
+  RemoteSession(const ClosedLoop& loop, const std::vector<double>& x0,
+                DeterminizationPolicy policy = DeterminizationPolicy::first, std::uint64_t seed = 0);
+  ~RemoteSession();
+  RemoteSession(RemoteSession&&) noexcept;
+  RemoteSession& operator=(RemoteSession&&) noexcept;
+
+  RemoteDecision step(const std::vector<ReceivedMeasurement>& arrived);
+  std::size_t steps() const noexcept { return steps_; }  // sampling instants so far
+
+ private:
+  const ClosedLoop* loop_ = nullptr;
+  std::unique_ptr<detail::RemoteCore> core_;
+  std::size_t steps_ = 0;
+  bool stuck_ = false;
 };
 
 }  // namespace sense

@@ -1,6 +1,6 @@
 #pragma once
-// A BDD copied into a plain array, evaluated without BuDDy. Batched queries from
-// Python run on several threads; BuDDy is not thread-safe (even reading a node
+// A BDD copied into a plain array, evaluated without BuDDy. Batched controller
+// queries (controller_queries.hpp) run on several threads; BuDDy is not thread-safe (even reading a node
 // through a `bdd` handle changes its reference count), so the queries read this
 // copy instead. Index 0 is false, 1 is true.
 #include <sense/bdd.hpp>
@@ -9,7 +9,7 @@
 #include <unordered_map>
 #include <vector>
 
-namespace sense::python {
+namespace sense::detail {
 
 class FlatDiagram {
  public:
@@ -64,4 +64,4 @@ class FlatDiagram {
   std::uint32_t root_ = 0;
 };
 
-}  // namespace sense::python
+}  // namespace sense::detail

@@ -1,5 +1,6 @@
-#include "controller_view.hpp"
+#include "detail/flat_diagram.hpp"
 
+#include <sense/controller_queries.hpp>
 #include <sense/artifact_files.hpp>
 #include <sense/error.hpp>
 #include <sense/ncs_model.hpp>
@@ -10,7 +11,10 @@
 #include <cmath>
 #include <thread>
 
-namespace sense::python {
+namespace sense {
+
+using detail::FlatDiagram;
+
 namespace {
 
 // Batched queries enumerate the action codes below a state: 2^20 codes at most.
@@ -22,14 +26,16 @@ void set_code(const Domain& d, std::uint64_t code, std::uint8_t* value_of) {
 
 }  // namespace
 
-ControllerView::ControllerView(const std::string& path) : path_(path), c_(read_controller(path).controller) {
+ControllerQueries::~ControllerQueries() = default;
+
+ControllerQueries::ControllerQueries(const std::string& path) : path_(path), c_(read_controller(path).controller) {
   for (const SlotRef& r : c_.state) {
     if (c_.ncs.declaration(r.slot).role == SlotRole::packet_flag) continue;
     const Slot& slot = c_.layout->slot(r.slot);
     written_.push_back({r.slot, slot.name, columns_, c_.ncs.flag_of(r.slot)});
     columns_ += slot.grid.dimension();
   }
-  domain_ = FlatDiagram(c_.domain);
+  domain_ = std::make_unique<FlatDiagram>(c_.domain);
   for (const ControllerMode& m : c_.modes) {
     pairs_.emplace_back(m.pairs);
     advance_.emplace_back(m.advance);
@@ -63,7 +69,7 @@ ControllerView::ControllerView(const std::string& path) : path_(path), c_(read_c
   }
 }
 
-std::vector<std::string> ControllerView::column_names() const {
+std::vector<std::string> ControllerQueries::column_names() const {
   std::vector<std::string> out;
   for (const WrittenSlot& w : written_) {
     const std::size_t n = c_.layout->slot(w.slot).grid.dimension();
@@ -72,14 +78,14 @@ std::vector<std::string> ControllerView::column_names() const {
   return out;
 }
 
-std::vector<double> ControllerView::action_values(std::size_t flat) const {
+std::vector<double> ControllerQueries::action_values(std::size_t flat) const {
   const Grid& grid = c_.layout->slot(c_.input).grid;
   std::vector<std::uint64_t> idx(grid.dimension());
   grid.unflat(flat, idx);
   return grid.values_of(idx);
 }
 
-bool ControllerView::encode(const double* row, std::uint8_t* value_of) const {
+bool ControllerQueries::encode(const double* row, std::uint8_t* value_of) const {
   for (const WrittenSlot& w : written_) {
     const Slot& slot = c_.layout->slot(w.slot);
     const std::size_t n = slot.grid.dimension();
@@ -102,8 +108,8 @@ bool ControllerView::encode(const double* row, std::uint8_t* value_of) const {
 }
 
 // Every action code below `node`, the input bits in `fixed` set as in `bits`.
-void ControllerView::collect(std::uint32_t node, const FlatDiagram& d, const std::uint8_t* value_of,
-                             std::uint32_t fixed, std::uint32_t bits, std::uint8_t* out) const {
+void ControllerQueries::collect(std::uint32_t node, const FlatDiagram& d, const std::uint8_t* value_of,
+                                std::uint32_t fixed, std::uint32_t bits, std::uint8_t* out) const {
   while (!FlatDiagram::terminal(node)) {
     const FlatDiagram::Node& n = d.node(node);
     const int p = input_position_[static_cast<std::size_t>(n.var)];
@@ -126,8 +132,8 @@ void ControllerView::collect(std::uint32_t node, const FlatDiagram& d, const std
   }
 }
 
-void ControllerView::query(const double* states, std::size_t rows, std::size_t mode, std::uint8_t* in_domain,
-                           std::uint8_t* admissible) const {
+void ControllerQueries::query(const double* states, std::size_t rows, std::size_t mode, std::uint8_t* in_domain,
+                              std::uint8_t* admissible) const {
   if (mode >= c_.modes.size())
     throw Error(fmt::format("mode {} does not exist (the controller has {})", mode, c_.modes.size()),
                 ErrorCategory::usage);
@@ -139,7 +145,7 @@ void ControllerView::query(const double* states, std::size_t rows, std::size_t m
     for (std::size_t r = begin; r < end; ++r) {
       std::uint8_t* row_out = admissible ? admissible + r * action_flat_count_ : nullptr;
       if (row_out) std::fill(row_out, row_out + action_flat_count_, 0);
-      const bool ok = encode(states + r * columns_, value_of.data()) && domain_.evaluate(value_of.data());
+      const bool ok = encode(states + r * columns_, value_of.data()) && domain_->evaluate(value_of.data());
       in_domain[r] = ok;
       if (!ok || !row_out) continue;
       const std::size_t k = advance_[mode].evaluate(value_of.data()) ? (mode + 1) % c_.modes.size() : mode;
@@ -159,7 +165,7 @@ void ControllerView::query(const double* states, std::size_t rows, std::size_t m
   for (std::thread& t : pool) t.join();
 }
 
-CoverageGrid ControllerView::coverage(std::size_t ax, std::size_t ay, std::optional<std::size_t> mode) const {
+CoverageGrid ControllerQueries::coverage(std::size_t ax, std::size_t ay, std::optional<std::size_t> mode) const {
   const std::size_t x1 = c_.ncs.plant_state;
   const Slot& slot = c_.layout->slot(x1);
   const Grid& g = slot.grid;
@@ -223,4 +229,4 @@ CoverageGrid ControllerView::coverage(std::size_t ax, std::size_t ay, std::optio
   return out;
 }
 
-}  // namespace sense::python
+}  // namespace sense
