@@ -9,6 +9,7 @@
 #include <sense/error.hpp>
 #include <sense/ncs_model.hpp>
 #include <sense/ncs_state.hpp>
+#include <sense/text_values.hpp>
 
 #include <fmt/format.h>
 
@@ -21,12 +22,6 @@ namespace sense::cli {
 namespace {
 
 using nlohmann::json;
-
-std::string values_text(const std::vector<double>& v) {
-  std::string out;
-  for (double x : v) out += (out.empty() ? "" : ", ") + format_value(x);
-  return "(" + out + ")";
-}
 
 // "1,0/0,1" or "1,0,0,1" (split by the input dimension) into input-grid indices.
 std::vector<Element> parse_actions(const std::string& text, const Grid& grid) {

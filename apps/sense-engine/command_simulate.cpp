@@ -18,6 +18,7 @@
 #include <sense/problem.hpp>
 #include <sense/simulate_stage.hpp>
 #include <sense/simulation.hpp>
+#include <sense/text_values.hpp>
 
 #include <fmt/format.h>
 #include <fmt/ranges.h>
@@ -37,12 +38,6 @@ namespace {
 
 namespace fs = std::filesystem;
 using nlohmann::json;
-
-std::string values_text(const std::vector<double>& v) {
-  std::vector<std::string> parts;
-  for (double x : v) parts.push_back(format_value(x));
-  return fmt::format("({})", fmt::join(parts, ", "));
-}
 
 void write_trace(const fs::path& file, const SimulationRun& run, const NcsStateCodec& codec, const Grid& ugrid,
                  std::size_t dims) {

@@ -6,6 +6,7 @@
 #include <sense/network.hpp>
 #include <sense/problem.hpp>
 #include <sense/simulate_stage.hpp>
+#include <sense/text_values.hpp>
 
 #include <fmt/format.h>
 #include <fmt/ranges.h>
@@ -18,12 +19,6 @@ namespace sense {
 namespace {
 
 using nlohmann::json;
-
-std::string values_text(const std::vector<double>& v) {
-  std::vector<std::string> parts;
-  for (double x : v) parts.push_back(format_value(x));
-  return fmt::format("({})", fmt::join(parts, ", "));
-}
 
 // The NCS model the controller's belief follows: the stage's, or the one the controller names.
 NcsFile model_for(const SimulateStage& stage, const ControllerFile& cf) {

@@ -1,6 +1,7 @@
 #include <sense/error.hpp>
 #include <sense/graph_source.hpp>
 #include <sense/simulation.hpp>
+#include <sense/text_values.hpp>
 
 #include <fmt/format.h>
 #include <fmt/ranges.h>
@@ -21,12 +22,6 @@ constexpr std::size_t max_obstacle_cells_for_distance = 5'000;
 constexpr std::size_t max_explicit_belief = 4096;
 
 constexpr std::uint64_t off_grid = std::numeric_limits<std::uint64_t>::max();
-
-std::string values_text(const std::vector<double>& v) {
-  std::vector<std::string> parts;
-  for (double x : v) parts.push_back(format_value(x));
-  return fmt::format("({})", fmt::join(parts, ", "));
-}
 
 // f under a full assignment of its variables (value_of[var] in {0, 1}),
 // walked without creating nodes: a run takes thousands of steps, and new nodes

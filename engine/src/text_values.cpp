@@ -1,4 +1,5 @@
 #include <sense/error.hpp>
+#include <sense/grid.hpp>
 #include <sense/text_values.hpp>
 
 #include <fmt/format.h>
@@ -7,6 +8,12 @@
 #include <cmath>
 
 namespace sense {
+
+std::string values_text(const std::vector<double>& values) {
+  std::string out;
+  for (double v : values) out += (out.empty() ? "" : ", ") + format_value(v);
+  return "(" + out + ")";
+}
 
 std::vector<double> parse_numbers(std::string_view text, std::string_view option) {
   std::vector<double> out;

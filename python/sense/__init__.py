@@ -136,7 +136,7 @@ class Controller:
 
     def contains(self, states, mode=0):
         """Whether each state (a row, or a (K, n) array) lies in the controller's domain."""
-        inside, _ = self._c.query(states, mode)
+        inside, _ = self._c.query(states, mode, actions=False)
         return bool(inside[0]) if _np.ndim(states) == 1 else inside
 
     def admissible(self, states, mode=0):

@@ -668,22 +668,24 @@ PYBIND11_MODULE(_sense, m) {
                              })
       .def(
           "query",
-          [](const ControllerQueries& v, py::handle states, std::size_t mode) {
+          [](const ControllerQueries& v, py::handle states, std::size_t mode, bool actions) {
             bool single = false;
             const auto rows = state_rows(v, states, single);
             const auto n = static_cast<std::size_t>(rows.shape(0));
             py::array_t<bool> in_domain(n);
-            py::array_t<bool> admissible({n, v.action_count()});
+            // Without actions only the domain is evaluated (contains).
+            py::array_t<bool> admissible(actions ? std::vector<std::size_t>{n, v.action_count()}
+                                                 : std::vector<std::size_t>{0, v.action_count()});
             const double* data = rows.data();
             auto* dom = reinterpret_cast<std::uint8_t*>(in_domain.mutable_data());
-            auto* adm = reinterpret_cast<std::uint8_t*>(admissible.mutable_data());
+            auto* adm = actions ? reinterpret_cast<std::uint8_t*>(admissible.mutable_data()) : nullptr;
             {
               py::gil_scoped_release release;
               v.query(data, n, mode, dom, adm);  // reads flat copies only: no engine lock
             }
             return py::make_tuple(in_domain, admissible);
           },
-          py::arg("states"), py::arg("mode") = 0)
+          py::arg("states"), py::arg("mode") = 0, py::arg("actions") = true)
       .def(
           "coverage",
           [](const ControllerQueries& v, std::size_t ax, std::size_t ay, std::optional<std::size_t> mode) {

@@ -153,25 +153,37 @@ TEST(Simulation, UniformDelaysStayInTheBoundsAndKeepASafeController) {
   }
 }
 
+// The 7 x 6 translation arena with its centre cell removed behind time-varying delays (1:2 on
+// both channels), its maximal safe controller and their closed loop.
+struct TimeVaryingLoop {
+  const DelayBounds delays{1, 2, 1, 2};
+  ConfiguredPlant concrete;
+  NcsModel model;
+  Controller controller;
+  std::unique_ptr<ClosedLoop> loop;
+  TimeVaryingLoop() {
+    std::vector<bool> removed(7 * 6);
+    removed[3 * 7 + 3] = true;
+    const double lb[] = {0, 0}, ub[] = {6, 5}, eta[] = {1, 1}, ulb[] = {-1, -1}, uub[] = {1, 1};
+    const Grid xs = Grid::from_bounds(lb, ub, eta), us = Grid::from_bounds(ulb, uub, eta);
+    const PlantAbstraction a = abstract_plant(*concrete.plant, xs, us, removed, {}, Context::get());
+    model = test::expand(sense::plant_model_of(a, 1.0), "time_varying", delays, std::vector<std::uint64_t>{1, 1});
+    const Game game(model);
+    controller = controller_of(model, solve_safety(game, game.valid()), model.lift(a.state_set.complement()));
+    loop = std::make_unique<ClosedLoop>(controller, model, *concrete.truth, std::vector<double>{0, 0});
+  }
+};
+
 // time_varying with ranges: the controller cannot see the delays of packets in
 // flight; it acts on every state consistent with what it has seen.
 TEST(Simulation, TimeVaryingDelaysAreSimulatedWithASetValuedReconstruction) {
-  const ConfiguredPlant concrete;
-  Translation& plant = *concrete.plant;
-  PlantEvaluator* truth = concrete.truth.get();
-  std::vector<bool> removed(7 * 6);
-  removed[3 * 7 + 3] = true;
-  const double lb[] = {0, 0}, ub[] = {6, 5}, eta[] = {1, 1}, ulb[] = {-1, -1}, uub[] = {1, 1};
-  const Grid xs = Grid::from_bounds(lb, ub, eta), us = Grid::from_bounds(ulb, uub, eta);
-  const PlantAbstraction a = abstract_plant(plant, xs, us, removed, {}, Context::get());
-  const PlantModel pm = sense::plant_model_of(a, 1.0);
-  const DelayBounds d{1, 2, 1, 2};
-  const NcsModel model = test::expand(pm, "time_varying", d, std::vector<std::uint64_t>{1, 1});
+  const TimeVaryingLoop setup;
+  const NcsModel& model = setup.model;
+  const Controller& c = setup.controller;
+  PlantEvaluator* truth = setup.concrete.truth.get();
+  const DelayBounds d = setup.delays;
   ASSERT_FALSE(model.slots_with(SlotRole::delay_code).empty());
-  const Game game(model);
-  const SynthesisResult r = solve_safety(game, game.valid());
-  const Controller c = controller_of(model, r, model.lift(a.state_set.complement()));
-  ClosedLoop loop(c, model, *truth, {0, 0});
+  ClosedLoop& loop = *setup.loop;
   ASSERT_TRUE(loop.in_domain(loop.initial_state({1, 1})));
   std::size_t steps = 0;
   for (std::uint64_t seed = 0; seed < 10; ++seed) {
@@ -196,18 +208,10 @@ TEST(Simulation, TimeVaryingDelaysAreSimulatedWithASetValuedReconstruction) {
 // delivered (time-varying delays, a set-valued belief, random choices with the run's seed), it
 // sends the same actions, in the same modes, with the same number of consistent states.
 TEST(Simulation, TheRemoteSessionReplaysSimulatedRuns) {
-  const ConfiguredPlant concrete;
-  std::vector<bool> removed(7 * 6);
-  removed[3 * 7 + 3] = true;
-  const double lb[] = {0, 0}, ub[] = {6, 5}, eta[] = {1, 1}, ulb[] = {-1, -1}, uub[] = {1, 1};
-  const Grid xs = Grid::from_bounds(lb, ub, eta), us = Grid::from_bounds(ulb, uub, eta);
-  const PlantAbstraction a = abstract_plant(*concrete.plant, xs, us, removed, {}, Context::get());
-  const PlantModel pm = sense::plant_model_of(a, 1.0);
-  const DelayBounds d{1, 2, 1, 2};
-  const NcsModel model = test::expand(pm, "time_varying", d, std::vector<std::uint64_t>{1, 1});
-  const Game game(model);
-  const Controller c = controller_of(model, solve_safety(game, game.valid()), model.lift(a.state_set.complement()));
-  ClosedLoop loop(c, model, *concrete.truth, {0, 0});
+  const TimeVaryingLoop setup;
+  const NcsModel& model = setup.model;
+  const DelayBounds d = setup.delays;
+  ClosedLoop& loop = *setup.loop;
   std::size_t several = 0;
   for (std::uint64_t seed = 0; seed < 6; ++seed) {
     Network net(network_bounds(d, *model.execution), DelayProfile::uniform, {}, 0.0, seed);
