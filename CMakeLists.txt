@@ -59,6 +59,7 @@ add_subdirectory(backends)
 add_subdirectory(apps)
 add_subdirectory(python)
 add_subdirectory(octave)
+add_subdirectory(ns3)
 
 # The SDK as a CMake package: find_package(sense) gives sense::engine and
 # sense_add_plugin() to build plugins out of tree (docs/writing-a-plugin.md).

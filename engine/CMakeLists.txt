@@ -38,6 +38,7 @@ add_library(sense_engine SHARED
   src/ncs_state.cpp
   src/ncs_structure.cpp
   src/network.cpp
+  src/actuator.cpp
   src/simulation.cpp
   src/options.cpp
   src/pipeline.cpp

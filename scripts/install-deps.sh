@@ -16,6 +16,7 @@ packages=(
   clang libclang-rt-14-dev          # the fuzz preset: libFuzzer and the sanitizers' runtimes (docs/fuzzing.md)
   pybind11-dev python3-dev python3-numpy python3-matplotlib python3-pytest  # the Python module (docs/python.md)
   octave-dev                        # the Octave interface: mkoctfile and octave-cli (docs/octave.md)
+  libns3-dev                        # sense-ns3: closed loops over simulated networks (docs/simulation.md)
 )
 
 missing=()

@@ -17,7 +17,6 @@ add_executable(sense-engine
   command_simulate.cpp
   command_codegen.cpp
   stages.cpp
-  text.cpp
 )
-target_link_libraries(sense-engine PRIVATE sense::engine Boost::program_options fmt::fmt)
+target_link_libraries(sense-engine PRIVATE sense_reports sense::engine Boost::program_options fmt::fmt)
 install(TARGETS sense-engine RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -258,15 +258,6 @@ void print_summary(const Globals& globals, const nlohmann::json& summary, const 
   }
 }
 
-void make_output_folder(const std::filesystem::path& dir) {
-  std::error_code ec;
-  std::filesystem::create_directories(dir, ec);
-  if (ec || !std::filesystem::is_directory(dir)) {
-    throw Error(fmt::format("cannot create the output folder '{}' ({})", dir.string(),
-                            ec ? ec.message() : "a file of that name is in the way"));
-  }
-}
-
 std::string plugin_options_help(PluginKind kind, const char* heading) {
   try {
     const PluginRegistry registry;

@@ -1,6 +1,8 @@
 #pragma once
 // The subcommand framework of sense-engine: each command describes its options
 // and runs; main() splits argv, dispatches and maps errors to exit codes.
+#include "output_folder.hpp"
+
 #include <sense/plugin_registry.hpp>
 
 #include <boost/program_options.hpp>
@@ -51,10 +53,6 @@ void print_summary(const Globals& globals, const nlohmann::json& summary, const 
 // controller's provenance records (relative to the controller file), else none.
 std::optional<std::string> ncs_file_for(const po::variables_map& vm, const char* option,
                                         const nlohmann::json& provenance, const std::string& controller_file);
-
-// Creates the output folder of a command (with its parents) or says in one line why it
-// cannot: a file already at the path, no permission.
-void make_output_folder(const std::filesystem::path& dir);
 
 // The loaded plugins of a kind with their option schemas, for --help.
 std::string plugin_options_help(PluginKind kind, const char* heading);

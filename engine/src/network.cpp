@@ -42,6 +42,7 @@ std::vector<PacketDelays> read_delay_trace(const std::filesystem::path& file, co
   std::vector<PacketDelays> out;
   std::string line;
   std::size_t number_of_line = 0;
+  bool first = true;  // the first line that is not a comment may be a header
   const double sc = bounds.sensor_max, ca = bounds.actuator_max;
   while (std::getline(in, line)) {
     ++number_of_line;
@@ -49,8 +50,10 @@ std::vector<PacketDelays> read_delay_trace(const std::filesystem::path& file, co
     const auto comma = line.find(',');
     const auto s = comma == std::string::npos ? std::nullopt : number(line.substr(0, comma));
     const auto a = comma == std::string::npos ? std::nullopt : number(line.substr(comma + 1));
+    const bool header_allowed = first;
+    first = false;
     if (!s || !a) {
-      if (out.empty() && number_of_line == 1) continue;  // a header
+      if (header_allowed) continue;
       throw Error(
           fmt::format("{}:{}: expected 'sensor,actuator' delays in sampling periods", file.string(), number_of_line));
     }

@@ -133,34 +133,50 @@ void set_disturbance(const SimulateStage& stage, const Problem& problem, Simulat
 }
 
 json summary_of(const SimulateStage& stage, const SimulationBatch& b, const NetworkBounds& bounds) {
-  const std::size_t targets = b.target_names.size();
+  const SimulationOptions& o = b.options;
+  json summary = runs_summary(b.runs, b.target_names, o);
+  summary.update(json{{"controller", stage.controller_file},
+                      {"delays", stage.delays},
+                      {"dropouts", {{"sensor", stage.sensor_dropout}, {"actuator", stage.actuator_dropout}}},
+                      {"loss_bound", {{"sensor", bounds.sensor_losses}, {"actuator", bounds.actuator_losses}}},
+                      {"policy", stage.policy},
+                      {"seed", stage.seed}});
+  return summary;
+}
+
+}  // namespace
+
+json runs_summary(const std::vector<SimulationRun>& runs, const std::vector<std::string>& target_names,
+                  const SimulationOptions& o) {
+  const std::size_t targets = target_names.size();
   std::size_t steps = 0, violations = 0, min_steps = SIZE_MAX, max_steps = 0, mismatches = 0, lost_sensor = 0,
               lost_actuator = 0;
   std::vector<std::size_t> min_visits(targets, SIZE_MAX), max_visits(targets, 0);
   std::optional<double> min_distance;
-  for (const SimulationRun& r : b.runs) {
+  std::optional<std::size_t> first_violation;
+  for (std::size_t i = 0; i < runs.size(); ++i) {
+    const SimulationRun& r = runs[i];
     steps += r.length;
     min_steps = std::min(min_steps, r.length);
     max_steps = std::max(max_steps, r.length);
     violations += r.violation ? 1 : 0;
+    if (r.violation && !first_violation) first_violation = i;
     mismatches += r.mismatches;
     lost_sensor += r.lost_sensor;
     lost_actuator += r.lost_actuator;
-    for (std::size_t i = 0; i < targets; ++i) {
-      min_visits[i] = std::min(min_visits[i], r.visits[i]);
-      max_visits[i] = std::max(max_visits[i], r.visits[i]);
+    for (std::size_t t = 0; t < targets; ++t) {
+      min_visits[t] = std::min(min_visits[t], r.visits[t]);
+      max_visits[t] = std::max(max_visits[t], r.visits[t]);
     }
     if (r.min_obstacle_distance)
       min_distance = std::min(min_distance.value_or(*r.min_obstacle_distance), *r.min_obstacle_distance);
   }
   json visits = json::object(), visits_max = json::object();
-  for (std::size_t i = 0; i < targets; ++i) {
-    visits[b.target_names[i]] = min_visits[i];
-    visits_max[b.target_names[i]] = max_visits[i];
+  for (std::size_t t = 0; t < targets; ++t) {
+    visits[target_names[t]] = min_visits[t];
+    visits_max[target_names[t]] = max_visits[t];
   }
-  const SimulationOptions& o = b.options;
-  json summary = {{"controller", stage.controller_file},
-                  {"runs", b.runs.size()},
+  json summary = {{"runs", runs.size()},
                   {"steps", steps},
                   {"steps_per_run", {{"min", min_steps}, {"max", max_steps}}},
                   {"violations", violations},
@@ -169,29 +185,21 @@ json summary_of(const SimulateStage& stage, const SimulationBatch& b, const Netw
                   {"min_obstacle_distance", min_distance ? json(*min_distance) : json()},
                   {"reconstruction_mismatches", mismatches},
                   {"lost_packets", {{"sensor", lost_sensor}, {"actuator", lost_actuator}}},
-                  {"initial", b.initial},
-                  {"delays", stage.delays},
-                  {"dropouts", {{"sensor", stage.sensor_dropout}, {"actuator", stage.actuator_dropout}}},
+                  {"initial", o.initial},
                   {"disturbance",
                    {{"mode",
                      o.disturbance == DisturbanceMode::none          ? "none"
                          : o.disturbance == DisturbanceMode::uniform ? "uniform"
                                                                      : "extreme"},
-                    {"bound", o.disturbance_bound}}},
-                  {"loss_bound", {{"sensor", bounds.sensor_losses}, {"actuator", bounds.actuator_losses}}},
-                  {"policy", stage.policy},
-                  {"seed", stage.seed}};
-  if (b.first_violation) {
-    const SimulationRun& v = b.runs[*b.first_violation];
-    summary["first_violation"] = {
-        {"run", *b.first_violation}, {"step", v.violation->step}, {"what", v.violation->what}};
+                    {"bound", o.disturbance_bound}}}};
+  if (first_violation) {
+    const SimulationRun& v = runs[*first_violation];
+    summary["first_violation"] = {{"run", *first_violation}, {"step", v.violation->step}, {"what", v.violation->what}};
   } else {
     summary["first_violation"] = nullptr;
   }
   return summary;
 }
-
-}  // namespace
 
 PreparedLoop::PreparedLoop() = default;
 PreparedLoop::~PreparedLoop() = default;
@@ -234,12 +242,17 @@ std::unique_ptr<PreparedLoop> prepare_closed_loop(const SimulateStage& stage, co
   return p;
 }
 
+SimulationOptions simulation_options(const SimulateStage& stage, const PreparedLoop& loop) {
+  SimulationOptions o = run_options(stage, loop.controller, loop.initial);
+  set_disturbance(stage, loop.problem, o);
+  return o;
+}
+
 SimulationBatch run_simulate(const SimulateStage& stage, const PluginRegistry& registry) {
   const auto start = std::chrono::steady_clock::now();
   const std::unique_ptr<PreparedLoop> prepared = prepare_closed_loop(stage, registry);
   SimulationBatch b{prepared->controller, prepared->initial, {}, {}, {}, {}, {}};
   const Controller& c = prepared->controller;
-  const Problem& problem = prepared->problem;
   ClosedLoop& loop = *prepared->loop;
 
   NetworkBounds bounds = network_bounds(c.ncs.delays, loop.semantics());
@@ -268,8 +281,7 @@ SimulationBatch run_simulate(const SimulateStage& stage, const PluginRegistry& r
         "rule '{}' covers no lost packets: --dropouts loses none unless --loss-bound allows it (beyond the model)",
         c.ncs.rule));
   }
-  b.options = run_options(stage, c, b.initial);
-  set_disturbance(stage, problem, b.options);
+  b.options = simulation_options(stage, *prepared);
   if (stage.runs == 0) throw Error("--runs must be at least 1", ErrorCategory::usage);
   if (stage.before_runs) stage.before_runs(c);
 

@@ -1,3 +1,4 @@
+#include <sense/actuator.hpp>
 #include <sense/error.hpp>
 #include <sense/graph_source.hpp>
 #include <sense/simulation.hpp>
@@ -552,20 +553,18 @@ namespace {
 // controller sees, believes and sends, step by step.
 class Episode {
  public:
-  Episode(ClosedLoop::Impl& s, const Controller& controller, const SimulationOptions& o, Network& network,
-          std::uint64_t seed)
+  Episode(const ClosedLoop& loop, ClosedLoop::Impl& s, const Controller& controller, const SimulationOptions& o,
+          Network& network, std::uint64_t seed)
       : s_(s),
         controller_(controller),
         o_(o),
         network_(network),
         core_(s, o.initial, o.policy, seed),
         disturbance_rng_(seed ^ 0xD1B54A32D192ED03ull),
+        monitor_(loop),
+        actuator_(s.model.delays, s.u0),
         x_(o.initial),
-        step_input_(s.u0_values),
-        applied_index_(s.u0) {
-    run_.visits.assign(s.targets.size(), 0);
-    was_in_.assign(s.targets.size(), false);
-  }
+        step_input_(s.u0_values) {}
 
   SimulationRun play() {
     for (std::size_t k = 0;; ++k) {
@@ -574,20 +573,19 @@ class Episode {
       step.time = static_cast<double>(k) * controller_.tau.value_or(1.0);
       step.state = x_;
       states_.push_back(x_);
-      check_specification(k);
-      const bool visited_enough = o_.until_visits > 0 &&
-          std::all_of(run_.visits.begin(), run_.visits.end(), [&](std::size_t v) { return v >= o_.until_visits; });
+      monitor_.observe(k, x_);
+      const bool visited_enough = o_.until_visits > 0 && monitor_.visited(o_.until_visits);
       run_.length = k;
       send_packets(k, step);
       deliver(k);
       const std::vector<Element> choices = core_.decide(step);
       if (core_.contradicted()) ++run_.mismatches;
-      if (run_.violation || visited_enough || k == o_.max_steps) {
+      if (monitor_.violation() || visited_enough || k == o_.max_steps) {
         if (o_.keep_steps) run_.steps.push_back(std::move(step));
         break;
       }
       if (choices.empty()) {
-        violate(k, core_.why_no_action());
+        monitor_.violate(k, core_.why_no_action());
         if (o_.keep_steps) run_.steps.push_back(std::move(step));
         break;
       }
@@ -605,7 +603,10 @@ class Episode {
       }
       x_ = next;
     }
-    check_liveness();
+    monitor_.finish(states_.size() - 1, o_.until_visits);
+    run_.visits = monitor_.visits();
+    run_.min_obstacle_distance = monitor_.min_obstacle_distance();
+    run_.violation = monitor_.violation();
     return std::move(run_);
   }
 
@@ -620,39 +621,6 @@ class Episode {
           : (disturbance_rng_() & 1 ? b : -b);
     }
     return w;
-  }
-
-  void violate(std::size_t step, std::string what) {
-    if (!run_.violation) run_.violation = SimulationViolation{step, std::move(what)};
-  }
-
-  // The specification's safety part and the target visits, on the true state.
-  void check_specification(std::size_t k) {
-    const std::vector<double>& x = x_;
-    const std::uint64_t cell = s_.cell_of(x);
-    if (cell == off_grid) {
-      violate(k, fmt::format("the plant left the state space at {}", values_text(x)));
-    } else {
-      std::vector<std::uint64_t> idx(s_.xgrid.dimension());
-      s_.xgrid.unflat(cell, idx);
-      if (s_.obstacles && s_.contains(*s_.obstacles, idx))
-        violate(k, fmt::format("the plant entered an obstacle at {}", values_text(x)));
-      for (const auto& [name, set] : s_.avoid) {
-        if (s_.contains(set, idx))
-          violate(k, fmt::format("the plant entered the avoid set {} at {}", name, values_text(x)));
-      }
-      if (s_.safe && !s_.contains(*s_.safe, idx))
-        violate(k, fmt::format("the plant left the safe set at {}", values_text(x)));
-      for (std::size_t t = 0; t < s_.targets.size(); ++t) {
-        const bool in = s_.contains(s_.targets[t].second, idx);
-        if (in && !was_in_[t]) ++run_.visits[t];
-        was_in_[t] = in;
-      }
-    }
-    if (!s_.obstacle_centres.empty()) {
-      const double d = s_.distance_to_obstacles(x);
-      run_.min_obstacle_distance = std::min(run_.min_obstacle_distance.value_or(d), d);
-    }
   }
 
   void send_packets(std::size_t k, SimulationStep& step) {
@@ -680,44 +648,25 @@ class Episode {
     }
   }
 
-  // The actuator: the newest arrived action among those sent ca_min..ca_max steps ago; with
-  // none, it holds its input.
+  // The actuator: the action packets that have arrived by step k (this step's included), then
+  // the newest applicable one, or the held input.
   void actuate(std::size_t k, SimulationStep& step) {
-    const auto ca_min = static_cast<std::size_t>(s_.model.delays.ca_min);
-    const auto ca_max = static_cast<std::size_t>(s_.model.delays.ca_max);
-    for (std::size_t i = ca_min; i <= ca_max; ++i) {
-      if (i > k) {
-        applied_index_ = s_.u0;  // channel initialisation: u0 until the first action is due
-        break;
-      }
-      const std::size_t t = k - i;
-      if (actuator_delay_[t] && *actuator_delay_[t] <= static_cast<double>(i) + 1e-9) {
-        applied_index_ = core_.issued(t);
-        break;
+    if (actuator_delay_[k]) actions_in_flight_.push_back(k);
+    for (auto it = actions_in_flight_.begin(); it != actions_in_flight_.end();) {
+      const std::size_t t = *it;
+      if (static_cast<double>(t) + *actuator_delay_[t] <= static_cast<double>(k) + 1e-9) {
+        actuator_.arrived(t, core_.issued(t));
+        it = actions_in_flight_.erase(it);
+      } else if (!actuator_.still_applicable(t, k)) {
+        it = actions_in_flight_.erase(it);
+      } else {
+        ++it;
       }
     }
-    step_input_ = s_.ugrid.values_of(applied_index_);
-    applied_at_.push_back(applied_index_);
+    const Element& applied = actuator_.apply(k);
+    step_input_ = s_.ugrid.values_of(applied);
+    applied_at_.push_back(applied);
     step.applied = step_input_;
-  }
-
-  // Liveness, as far as a finite run can show it.
-  void check_liveness() {
-    if (run_.violation) return;
-    using Goal = Acceptance::Goal;
-    const std::size_t last = states_.size() - 1;
-    const Goal goal = controller_.acceptance.goal;
-    const std::size_t need = std::max<std::size_t>(1, o_.until_visits);
-    for (std::size_t t = 0; t < s_.targets.size(); ++t) {
-      if (goal == Goal::stay_eventually && !was_in_[t]) {
-        violate(last,
-                fmt::format("the run ends outside the target {} (eventually always inside)", s_.targets[t].first));
-      } else if ((goal == Goal::reach || goal == Goal::visit_each) && run_.visits[t] < need) {
-        violate(last,
-                fmt::format("the target {} was visited {} time{} in {} steps ({} required)", s_.targets[t].first,
-                            run_.visits[t], run_.visits[t] == 1 ? "" : "s", last, need));
-      }
-    }
   }
 
   ClosedLoop::Impl& s_;
@@ -727,7 +676,8 @@ class Episode {
   detail::RemoteCore core_;  // the remote controller
   std::mt19937_64 disturbance_rng_;  // its own stream: a disturbance leaves the action choices' draws alone
   SimulationRun run_;
-  std::vector<bool> was_in_;
+  RunMonitor monitor_;
+  Actuator actuator_;
   std::vector<double> x_;
   // Per step: the true state, the sensor packet's delay (none: lost), the actuator packet's
   // delay, and the input the actuator applied from that step on.
@@ -735,14 +685,73 @@ class Episode {
   std::vector<std::optional<double>> sensor_delay_, actuator_delay_;
   std::vector<Element> applied_at_;
   std::vector<std::size_t> in_flight_;  // steps whose measurement packet is on its way
+  std::vector<std::size_t> actions_in_flight_;  // steps whose action packet is on its way
   std::vector<double> step_input_;
-  Element applied_index_;
 };
 
 }  // namespace
 
 SimulationRun ClosedLoop::run(const SimulationOptions& o, Network& network, std::uint64_t seed) {
-  return Episode(*impl_, controller_, o, network, seed).play();
+  return Episode(*this, *impl_, controller_, o, network, seed).play();
+}
+
+RunMonitor::RunMonitor(const ClosedLoop& loop) : s_(loop.impl_.get()), controller_(&loop.controller_) {
+  visits_.assign(s_->targets.size(), 0);
+  was_in_.assign(s_->targets.size(), false);
+}
+
+void RunMonitor::violate(std::size_t step, std::string what) {
+  if (!violation_) violation_ = SimulationViolation{step, std::move(what)};
+}
+
+bool RunMonitor::visited(std::size_t visits) const {
+  return !visits_.empty() && std::all_of(visits_.begin(), visits_.end(), [&](std::size_t v) { return v >= visits; });
+}
+
+void RunMonitor::observe(std::size_t k, const std::vector<double>& x) {
+  ClosedLoop::Impl& s = *s_;
+  const std::uint64_t cell = s.cell_of(x);
+  if (cell == off_grid) {
+    violate(k, fmt::format("the plant left the state space at {}", values_text(x)));
+  } else {
+    std::vector<std::uint64_t> idx(s.xgrid.dimension());
+    s.xgrid.unflat(cell, idx);
+    if (s.obstacles && s.contains(*s.obstacles, idx))
+      violate(k, fmt::format("the plant entered an obstacle at {}", values_text(x)));
+    for (const auto& [name, set] : s.avoid) {
+      if (s.contains(set, idx))
+        violate(k, fmt::format("the plant entered the avoid set {} at {}", name, values_text(x)));
+    }
+    if (s.safe && !s.contains(*s.safe, idx))
+      violate(k, fmt::format("the plant left the safe set at {}", values_text(x)));
+    for (std::size_t t = 0; t < s.targets.size(); ++t) {
+      const bool in = s.contains(s.targets[t].second, idx);
+      if (in && !was_in_[t]) ++visits_[t];
+      was_in_[t] = in;
+    }
+  }
+  if (!s.obstacle_centres.empty()) {
+    const double d = s.distance_to_obstacles(x);
+    min_distance_ = std::min(min_distance_.value_or(d), d);
+  }
+}
+
+// Liveness, as far as a finite run can show it.
+void RunMonitor::finish(std::size_t last, std::size_t until_visits) {
+  if (violation_) return;
+  using Goal = Acceptance::Goal;
+  const ClosedLoop::Impl& s = *s_;
+  const Goal goal = controller_->acceptance.goal;
+  const std::size_t need = std::max<std::size_t>(1, until_visits);
+  for (std::size_t t = 0; t < s.targets.size(); ++t) {
+    if (goal == Goal::stay_eventually && !was_in_[t]) {
+      violate(last, fmt::format("the run ends outside the target {} (eventually always inside)", s.targets[t].first));
+    } else if ((goal == Goal::reach || goal == Goal::visit_each) && visits_[t] < need) {
+      violate(last,
+              fmt::format("the target {} was visited {} time{} in {} steps ({} required)", s.targets[t].first,
+                          visits_[t], visits_[t] == 1 ? "" : "s", last, need));
+    }
+  }
 }
 
 RemoteSession::RemoteSession(const ClosedLoop& loop, const std::vector<double>& x0, DeterminizationPolicy policy,
@@ -782,6 +791,8 @@ RemoteDecision RemoteSession::step(const std::vector<ReceivedMeasurement>& arriv
   d.consistent_states = step.consistent_states;
   d.ncs_state = step.ncs_state;
   d.contradicted = core_->contradicted();
+  d.measurement_step = step.measurement_step;
+  d.measurement = std::move(step.measurement);
   ++steps_;
   if (d.admissible.empty()) {
     d.why = core_->why_no_action();

@@ -85,7 +85,27 @@ gtest_discover_tests(sense_docs_tests
 if(TARGET sense_python)
   add_dependencies(sense_docs_tests sense_python sense-rule-information)
 endif()
+# docs/simulation.md runs sense-ns3.
+if(TARGET sense-ns3)
+  add_dependencies(sense_docs_tests sense-ns3 sense-rule-information)
+endif()
 # docs/octave.md runs the installed MEX functions.
 if(TARGET sense_octave)
   add_dependencies(sense_docs_tests sense_octave)
+endif()
+
+# sense-ns3 (when ns-3 is installed): closed loops over ns-3 channels.
+if(TARGET sense-ns3)
+  add_executable(sense_ns3_tests ns3_test.cpp)
+  target_link_libraries(sense_ns3_tests PRIVATE GTest::gtest_main nlohmann_json::nlohmann_json)
+  target_compile_definitions(sense_ns3_tests PRIVATE
+    SENSE_ENGINE_EXE="$<TARGET_FILE:sense-engine>"
+    SENSE_NS3_EXE="$<TARGET_FILE:sense-ns3>"
+    SENSE_GOLDEN_DIR="${PROJECT_SOURCE_DIR}/tests/golden"
+    SENSE_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples")
+  add_dependencies(sense_ns3_tests sense-engine sense-ns3 sense-plant-robot sense-rule-prolonged
+    sense-rule-information sense-spec-generalized_recurrence)
+  gtest_discover_tests(sense_ns3_tests
+    DISCOVERY_MODE PRE_TEST
+    PROPERTIES LABELS integration TIMEOUT 600)
 endif()

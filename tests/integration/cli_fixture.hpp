@@ -52,8 +52,11 @@ class Cli : public ::testing::Test {
   void TearDown() override { fs::remove_all(dir); }
 
   // Runs sense-engine with `args` (shell words) in the test directory.
-  Result run(const std::string& args) const {
-    const std::string cmd = "cd '" + dir.string() + "' && SOURCE_DATE_EPOCH=0 '" SENSE_ENGINE_EXE "' " + args +
+  Result run(const std::string& args) const { return run_program(SENSE_ENGINE_EXE, args); }
+
+  // Runs `program` with `args` (shell words) in the test directory.
+  Result run_program(const std::string& program, const std::string& args) const {
+    const std::string cmd = "cd '" + dir.string() + "' && SOURCE_DATE_EPOCH=0 '" + program + "' " + args +
         " >stdout.txt 2>stderr.txt";
     const int status = std::system(cmd.c_str());
     Result r;

@@ -26,7 +26,7 @@ std::string read(const fs::path& p) {
 std::set<std::string> sources_matching(const std::regex& pattern) {
   std::set<std::string> out;
   const fs::path root = SENSE_SOURCE_DIR;
-  for (const char* top : {"engine", "apps", "plugins", "rules", "specs", "backends", "plants"}) {
+  for (const char* top : {"engine", "apps", "ns3", "plugins", "rules", "specs", "backends", "plants"}) {
     for (const auto& e : fs::recursive_directory_iterator(root / top)) {
       const std::string ext = e.path().extension().string();
       if (!e.is_regular_file() || (ext != ".cpp" && ext != ".hpp" && ext != ".h")) continue;
@@ -74,7 +74,9 @@ TEST(SourceRules, NoStageComparesRuleOrSpecificationNames) {
   const std::regex compared("(==|!=)\\s*\"(" + names + ")\"|\"(" + names + ")\"\\s*(==|!=)|\\.(rule|spec)\\s*(==|!=)");
   std::set<std::string> found;
   for (const std::string& f : sources_matching(compared)) {
-    if (f.rfind("engine/", 0) == 0 || f.rfind("apps/", 0) == 0 || f.rfind("plugins/", 0) == 0) found.insert(f);
+    if (f.rfind("engine/", 0) == 0 || f.rfind("apps/", 0) == 0 || f.rfind("ns3/", 0) == 0 ||
+        f.rfind("plugins/", 0) == 0)
+      found.insert(f);
   }
   for (const std::string& f : found) ADD_FAILURE() << f << " compares a rule or specification name";
 }
@@ -116,6 +118,7 @@ TEST(SourceRules, DependenciesPointTowardsTheEngine) {
   }
   check("plugins", {"detail/", "rules/", "specs/", "backends/", "plants/", "apps/"});
   check("apps", {"detail/", "engine/src/", "rules/", "specs/", "backends/", "plants/"});
+  check("ns3", {"detail/", "engine/src/", "rules/", "specs/", "backends/", "plants/", "sense-engine/"});
 }
 
 }  // namespace

@@ -21,6 +21,7 @@ add_executable(sense_unit_tests
   disturbance_test.cpp
   random_plants.hpp
   simulation_test.cpp
+  actuator_test.cpp
 )
 # Engine internals (detail/) are tested directly too.
 target_include_directories(sense_unit_tests PRIVATE ${PROJECT_SOURCE_DIR}/engine/src)

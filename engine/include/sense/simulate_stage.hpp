@@ -73,6 +73,17 @@ struct SENSE_API PreparedLoop {
 // The stage's files read and checked and the closed loop built (the runs' options are not).
 SENSE_API std::unique_ptr<PreparedLoop> prepare_closed_loop(const SimulateStage& stage, const PluginRegistry& registry);
 
+// The runs' options of a stage (x0, lengths, policy, disturbance) for its prepared loop: what
+// run_simulate runs with, and what any other driver of the closed loop (sense-ns3) should use.
+SENSE_API SimulationOptions simulation_options(const SimulateStage& stage, const PreparedLoop& loop);
+
+// What the runs did, as every summary of closed-loop runs reports it: runs, steps (with the
+// shortest and longest run), violations, visits per target (fewest and most), the smallest
+// obstacle distance, reconstruction mismatches, lost packets, the first violation, and the
+// options' initial state and disturbance.
+SENSE_API nlohmann::json runs_summary(const std::vector<SimulationRun>& runs,
+                                      const std::vector<std::string>& target_names, const SimulationOptions& options);
+
 struct SimulationBatch {
   Controller controller;  // on the model's layout
   std::vector<double> initial;

@@ -120,9 +120,40 @@ class SENSE_API ClosedLoop {
 
  private:
   friend class RemoteSession;
+  friend class RunMonitor;
   const Controller& controller_;
   std::vector<std::string> target_names_;
   std::unique_ptr<Impl> impl_;
+};
+
+// The specification checked along a run on the true plant states, as simulate
+// checks it: obstacles and avoid sets never entered, the safe set kept, the
+// plant on the grid, entries into each target counted; at the end the
+// liveness a finite run can show (reach: a visit; recurrence: `until_visits`
+// visits of every target; persistence: inside at the end). Anything that runs
+// the closed loop (simulate, the ns-3 co-simulation) reports through it.
+class SENSE_API RunMonitor {
+ public:
+  explicit RunMonitor(const ClosedLoop& loop);
+
+  void observe(std::size_t step, const std::vector<double>& state);  // the state at a sampling instant
+  void violate(std::size_t step, std::string what);  // the first one counts
+  // Every target has at least `visits` entries (false when there are no targets).
+  bool visited(std::size_t visits) const;
+  // The liveness check at the end of a run whose last state is step `last`.
+  void finish(std::size_t last, std::size_t until_visits);
+
+  const std::vector<std::size_t>& visits() const noexcept { return visits_; }
+  const std::optional<double>& min_obstacle_distance() const noexcept { return min_distance_; }
+  const std::optional<SimulationViolation>& violation() const noexcept { return violation_; }
+
+ private:
+  ClosedLoop::Impl* s_;
+  const Controller* controller_;
+  std::vector<std::size_t> visits_;
+  std::vector<bool> was_in_;
+  std::optional<double> min_distance_;
+  std::optional<SimulationViolation> violation_;
 };
 
 // A measurement packet as the remote controller receives it.
@@ -142,6 +173,8 @@ struct RemoteDecision {
   Element ncs_state;  // one of them
   bool contradicted = false;  // what it received contradicted the model: the belief started afresh
   std::string why;  // when there is no action
+  std::optional<std::size_t> measurement_step;  // when the newest measurement it used was taken
+  std::vector<double> measurement;  // its values (empty: none yet)
 };
 
 // The remote controller step by step, as a deployment runs it (the step function codegen
