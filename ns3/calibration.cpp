@@ -3,6 +3,7 @@
 #include "channel_config.hpp"
 
 #include <sense/error.hpp>
+#include <sense/progress.hpp>
 
 #include <fmt/format.h>
 
@@ -42,7 +43,9 @@ CalibrationResult calibrate(const Calibration& cal) {
 
   CalibrationResult result;
   const double tau = cal.tau, phase = cal.phase;
+  ProgressStage progress("calibration", cal.runs);
   for (std::size_t r = 0; r < cal.runs; ++r) {
+    progress.update(r, fmt::format("run {} of {}", r + 1, cal.runs));
     std::vector<PacketRecord> sensor, actuator;
     auto stamped = [](std::size_t k, std::size_t bytes) {
       std::vector<std::uint8_t> p(bytes, 0);

@@ -3,6 +3,7 @@
 #include <sense/actuator.hpp>
 #include <sense/error.hpp>
 #include <sense/network.hpp>
+#include <sense/progress.hpp>
 
 #include <fmt/format.h>
 
@@ -320,6 +321,7 @@ CoSimulationResult co_simulate(const CoSimulation& cosim, const PluginRegistry& 
   json per_run = json::array();
   double simulated = 0;
   std::uint64_t cross = 0;
+  ProgressStage progress("ns-3 runs", stage.runs);
   for (std::size_t r = 0; r < stage.runs; ++r) {
     // The seeds of the controller's choices and of the disturbance as simulate derives them: given
     // the same delays, a run here and simulate's run r are the same run.
@@ -348,6 +350,7 @@ CoSimulationResult co_simulate(const CoSimulation& cosim, const PluginRegistry& 
       one.steps.shrink_to_fit();
     }
     result.runs.push_back(std::move(one));
+    progress.update(r + 1, fmt::format("run {} of {}", r + 1, stage.runs));
     if (stage.after_run) stage.after_run(r + 1);
   }
   result.sensor = report_of(result.sensor_packets, sensor_bounds);

@@ -12,6 +12,7 @@
 #include <sense/error.hpp>
 #include <sense/ncs_state.hpp>
 #include <sense/problem.hpp>
+#include <sense/progress.hpp>
 #include <sense/text_values.hpp>
 #include <sense/version.hpp>
 
@@ -24,8 +25,6 @@
 #include <iostream>
 #include <string>
 #include <vector>
-
-#include <unistd.h>
 
 namespace {
 
@@ -179,19 +178,13 @@ int run_command(int argc, char** argv) {
     std::tie(ax, ay) = sense::cli::picture_axes(project, c.layout->slot(c.ncs.plant_state).grid);
     sense::cli::make_output_folder(dir);
   };
-  const bool progress = !common.quiet && !common.json && stage.runs > 1 && ::isatty(2);
-  if (progress) {
-    stage.after_run = [&](std::size_t done) {
-      std::cerr << fmt::format("\r  run {}/{}", done, stage.runs) << std::flush;
-    };
-  }
+  sense::set_terminal_progress(!common.quiet && !common.json);
   sense::PluginSearch search;
   if (vm.count("plugin-path")) {
     for (const std::string& p : vm["plugin-path"].as<std::vector<std::string>>()) search.paths.emplace_back(p);
   }
   const sense::PluginRegistry registry(search);
   sense::ns3cosim::CoSimulationResult r = sense::ns3cosim::co_simulate(cosim, registry);
-  if (progress) std::cerr << "\r" << std::string(30, ' ') << "\r";
 
   const sense::Controller& c = r.controller;
   const sense::Grid& xgrid = c.layout->slot(c.ncs.plant_state).grid;
@@ -311,6 +304,7 @@ int calibrate_command(int argc, char** argv) {
   }
   const fs::path dir = vm["output"].as<std::string>();
   sense::cli::make_output_folder(dir);
+  sense::set_terminal_progress(!common.quiet && !common.json);
   const sense::ns3cosim::CalibrationResult r = sense::ns3cosim::calibrate(cal);
   json summary = r.summary;
   summary["histogram"] = (dir / "histogram.csv").string();

@@ -5,6 +5,7 @@
 #include <sense/context.hpp>
 #include <sense/error.hpp>
 #include <sense/log.hpp>
+#include <sense/progress.hpp>
 #include <sense/version.hpp>
 
 #include <fmt/format.h>
@@ -229,6 +230,8 @@ int run(int argc, char** argv) {
     globals.json = global.json;
     globals.quiet = global.quiet;
     globals.progress = !global.quiet && !global.json;
+    // Progress lines for long stages, on a terminal only (sense/progress.hpp).
+    set_terminal_progress(globals.progress);
     for (const std::string& entry : global.plugin_paths) {
       for (const std::string& dir : split(entry, ':')) globals.plugin_search.paths.emplace_back(dir);
     }

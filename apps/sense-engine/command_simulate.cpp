@@ -31,8 +31,6 @@
 #include <optional>
 #include <ostream>
 
-#include <unistd.h>
-
 namespace sense::cli {
 namespace {
 
@@ -172,15 +170,8 @@ class SimulateCommand final : public Command {
       ay = axes.second;
       make_output_folder(dir);
     };
-    const bool progress = globals.progress && stage.runs > 1 && ::isatty(2);  // a counter on a terminal only
-    if (progress) {
-      stage.after_run = [&](std::size_t done) {
-        if (done % 50 == 0) std::cerr << fmt::format("\r  run {}/{}", done, stage.runs) << std::flush;
-      };
-    }
     const PluginRegistry registry(globals.plugin_search);
     SimulationBatch b = run_simulate(stage, registry);
-    if (progress) std::cerr << "\r" << std::string(30, ' ') << "\r";
     const Controller& c = b.controller;
     const Grid& xgrid = c.layout->slot(c.ncs.plant_state).grid;
     const Grid& ugrid = c.layout->slot(c.input).grid;

@@ -4,10 +4,10 @@
 #include <sense/layout.hpp>
 #include <sense/memory.hpp>
 #include <sense/plant_boxes.hpp>
+#include <sense/progress.hpp>
 
 #include "detail/bdd_walk.hpp"
 #include "detail/space_codec.hpp"
-#include "progress.hpp"
 
 #include <fmt/format.h>
 
@@ -418,7 +418,7 @@ std::vector<Chunk> successor_chunks(const Plant& plant, const Grid& xg, const In
   std::vector<Chunk> chunks(threads);
   std::atomic<std::uint64_t> done{0};
   FirstError first_error;
-  detail::Progress progress("abstraction: successor boxes", n_states, show_progress);
+  ProgressStage progress("abstraction: successor boxes", n_states, show_progress);
   std::mutex mutex;
   std::condition_variable all_done;
   unsigned finished = 0;

@@ -1,4 +1,5 @@
 #include <sense/graph_export.hpp>
+#include <sense/progress.hpp>
 
 #include <fmt/format.h>
 
@@ -72,8 +73,11 @@ ExportGraph build_export_graph(const GraphSource& source, const GraphRequest& re
   const std::size_t seeds = boost::num_vertices(g);
 
   std::uint64_t edges = 0;
+  ProgressStage progress("export");
   // Vertices are numbered in discovery order, so walking them by number is a breadth-first search.
   for (std::size_t v = 0; v < boost::num_vertices(g); ++v) {
+    if (progress.due())
+      progress.update(v, fmt::format("{} of {} states explored, {} transitions", v, boost::num_vertices(g), edges));
     if (request.depth && depth[v] >= *request.depth) continue;
     const Element state = g[v].element;  // a copy: adding vertices may move the bundle
     // The seeds are states (the start was checked, whole models enumerate states), and so

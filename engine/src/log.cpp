@@ -1,5 +1,7 @@
 #include <sense/log.hpp>
 
+#include "detail/progress_line.hpp"
+
 #include <atomic>
 #include <mutex>
 #include <cstdio>
@@ -15,6 +17,7 @@ void emit(const char* prefix, std::string_view message) {
   std::string line(prefix);
   line.append(message);
   line.push_back('\n');
+  detail::erase_progress_line();
   std::fwrite(line.data(), 1, line.size(), stderr);
 }
 }  // namespace

@@ -9,6 +9,7 @@
 #include <sense/plant_model.hpp>
 #include <sense/plugin/rule.hpp>
 #include <sense/plugin/spec.hpp>
+#include <sense/progress.hpp>
 #include <sense/text_values.hpp>
 
 #include <fmt/format.h>
@@ -80,6 +81,8 @@ NcsModel expand_model(const PluginRegistry& registry, const PlantModel& plant, c
                       const std::map<std::string, OptionValue>& rule_options) {
   const auto rule = registry.create_as<Rule>(PluginKind::rule, rule_name);
   const Options options = Options::validate(rule->options(), rule_options, fmt::format("rule '{}'", rule_name));
+  ProgressStage progress("expand");
+  progress.update(0, fmt::format("rule {}: building the model", rule_name));
   NcsModel model = rule->expand({plant, delays, u0}, options, Context::get());
   // The host records what the model was made by and for; the rule's structure must fit its layout.
   std::string version;
@@ -134,6 +137,7 @@ json run_abstract(const AbstractStage& stage, const PluginRegistry& registry) {
 
 json run_expand(const ExpandStage& stage, const PluginRegistry& registry) {
   const auto start = Clock::now();
+  std::optional<ProgressStage> reading(std::in_place, "expand: reading the plant model");
   const Archive plant_archive = read_archive(stage.plant_file, Context::get());
   PlantModel plant = [&] {
     try {
@@ -151,8 +155,10 @@ json run_expand(const ExpandStage& stage, const PluginRegistry& registry) {
     throw Error("an initial state needs an initial input (--initial-input)", ErrorCategory::usage);
 
   const DelayBounds& delays = stage.delays;
+  reading.reset();
   const NcsModel model = expand_model(registry, plant, stage.rule, delays, u0, stage.rule_options);
   const double seconds = since(start);
+  ProgressStage counting("expand: counting states and transitions");
 
   std::vector<std::pair<std::string, Set>> lifted;
   for (const auto& [name, set] : plant.sets) lifted.emplace_back("set:" + name, model.lift(set));

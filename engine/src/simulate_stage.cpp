@@ -5,6 +5,7 @@
 #include <sense/ncs_state.hpp>
 #include <sense/network.hpp>
 #include <sense/problem.hpp>
+#include <sense/progress.hpp>
 #include <sense/simulate_stage.hpp>
 #include <sense/text_values.hpp>
 
@@ -286,6 +287,7 @@ SimulationBatch run_simulate(const SimulateStage& stage, const PluginRegistry& r
   if (stage.before_runs) stage.before_runs(c);
 
   // Only the first runs keep their steps; the first violating run keeps them too.
+  ProgressStage progress("simulate", stage.runs);
   for (std::size_t r = 0; r < stage.runs; ++r) {
     Network net(bounds, profile, trace, stage.sensor_dropout, stage.actuator_dropout, stage.seed + r);
     b.options.keep_steps = true;
@@ -296,6 +298,7 @@ SimulationBatch run_simulate(const SimulateStage& stage, const PluginRegistry& r
       one.steps.shrink_to_fit();
     }
     b.runs.push_back(std::move(one));
+    progress.update(r + 1, fmt::format("run {} of {}", r + 1, stage.runs));
     if (stage.after_run) stage.after_run(r + 1);
   }
   b.target_names = loop.target_names();

@@ -1,51 +1,69 @@
 #include <sense/error.hpp>
 #include <sense/log.hpp>
+#include <sense/progress.hpp>
 #include <sense/synthesis.hpp>
 
 #include <fmt/format.h>
 
 #include <algorithm>
 #include <chrono>
+#include <optional>
 
 namespace sense {
 namespace {
 
 using Clock = std::chrono::steady_clock;
 
-// Times a solver and fills in the pre counters on the way out.
+// Times a solver and fills in the pre counters on the way out. The outermost solver of a
+// synthesis owns its progress line (a reach inside a recurrence reports to the recurrence's).
 class Run {
  public:
-  Run(const Game& game, SynthesisStatistics& s)
-      : game_(game), s_(s), calls_(game.pre_calls()), pre_(game.pre_seconds()), start_(Clock::now()) {}
+  Run(const Game& game, SynthesisStatistics& s, const char* what)
+      : game_(game), s_(s), calls_(game.pre_calls()), pre_(game.pre_seconds()), start_(Clock::now()) {
+    if (!outermost_) {
+      outermost_ = this;
+      stage_.emplace(fmt::format("synthesis ({})", what));
+    }
+  }
   ~Run() { finish(); }
+  Run(const Run&) = delete;
+  Run& operator=(const Run&) = delete;
   void finish() {
     if (done_) return;
     done_ = true;
     s_.seconds += std::chrono::duration<double>(Clock::now() - start_).count();
     s_.pre_calls += game_.pre_calls() - calls_;
     s_.pre_seconds += game_.pre_seconds() - pre_;
+    if (outermost_ == this) {
+      stage_.reset();
+      outermost_ = nullptr;
+    }
   }
   Clock::time_point started() const { return start_; }
-  // Once per iteration of every fixed point: the peak size, and the progress observer.
+  // Once per iteration of every fixed point: the peak size, and the progress line.
   void track(const bdd& f) {
-    s_.peak_nodes = std::max(s_.peak_nodes, static_cast<std::size_t>(bdd_nodecount(f)));
-    const auto now = Clock::now();
-    ++tracked_;
-    if (now - observed_ >= std::chrono::milliseconds(100)) {
-      observed_ = now;
-      log::progress("synthesis", tracked_, 0);
-    }
+    const auto nodes = static_cast<std::size_t>(bdd_nodecount(f));
+    s_.peak_nodes = std::max(s_.peak_nodes, nodes);
+    Run& top = outermost_ ? *outermost_ : *this;
+    ++top.tracked_;
+    if (top.stage_ && top.stage_->due())
+      top.stage_->update(top.tracked_,
+                         fmt::format("{} iteration{}, {} nodes in the current set", top.tracked_,
+                                     top.tracked_ == 1 ? "" : "s", nodes));
   }
 
  private:
+  static thread_local Run* outermost_;
   const Game& game_;
   SynthesisStatistics& s_;
   std::size_t calls_;
   double pre_;
-  Clock::time_point start_, observed_{};
+  Clock::time_point start_;
   std::uint64_t tracked_ = 0;
+  std::optional<ProgressStage> stage_;
   bool done_ = false;
 };
+thread_local Run* Run::outermost_ = nullptr;
 
 // The union of disjoint layers, as a balanced tree of disjunctions: each
 // operand takes part in log(n) disjunctions instead of n.
@@ -81,7 +99,7 @@ nlohmann::json SynthesisStatistics::to_json() const {
 
 LayeredReach layered_reach(const Game& game, const bdd& base, const bdd& base_pairs, const bdd& within,
                            SynthesisStatistics& statistics, std::size_t max_layers) {
-  Run run(game, statistics);
+  Run run(game, statistics, "reach");
   LayeredReach out{base, base_pairs, 0};
   while (out.layers < max_layers) {
     const bdd fresh = within & !out.states;
@@ -104,7 +122,7 @@ LayeredReach layered_reach(const Game& game, const bdd& base, const bdd& base_pa
 SynthesisResult solve_safety(const Game& game, const bdd& allowed_given) {
   const bdd allowed = game.on_arena(allowed_given, "the allowed set");
   SynthesisResult r;
-  Run run(game, r.statistics);
+  Run run(game, r.statistics, "safety");
   bdd z = allowed & game.valid();
   for (;;) {
     ++r.statistics.iterations;
@@ -126,7 +144,7 @@ SynthesisResult solve_reach(const Game& game, const bdd& target_given, const bdd
   const bdd target = game.on_arena(target_given, "the target");
   const bdd allowed = game.on_arena(allowed_given, "the allowed set");
   SynthesisResult r;
-  Run run(game, r.statistics);
+  Run run(game, r.statistics, "reach");
   const bdd inside = allowed & game.valid();
   const bdd base = target & inside;
   // At the target the task is done: keep every action that stays in the model.
@@ -145,7 +163,7 @@ SynthesisResult solve_persistence(const Game& game, const bdd& target_given, con
   const bdd target = game.on_arena(target_given, "the target");
   const bdd allowed = game.on_arena(allowed_given, "the allowed set");
   SynthesisResult r;
-  Run run(game, r.statistics);
+  Run run(game, r.statistics, "persistence");
   const bdd inside = allowed & game.valid();
   const bdd t = target & inside;
   bdd x = bddfalse, pairs = bddfalse;
@@ -180,7 +198,7 @@ SynthesisResult solve_recurrence(const Game& game, const std::vector<bdd>& targe
   for (const bdd& t : targets_given) targets.push_back(game.on_arena(t, "a target"));
   const bdd allowed = game.on_arena(allowed_given, "the allowed set");
   SynthesisResult r;
-  Run run(game, r.statistics);
+  Run run(game, r.statistics, "recurrence");
   const std::size_t k_count = targets.size();
   bdd x = allowed & game.valid();
   // rings[k]: the attractor of mode k layer by layer (cumulative), of the last outer iteration.

@@ -1,5 +1,6 @@
 #include <sense/error.hpp>
 #include <sense/log.hpp>
+#include <sense/progress.hpp>
 #include <sense/verification.hpp>
 
 #include <fmt/format.h>
@@ -269,6 +270,7 @@ class Verifier {
       : c_(c),
         spec_(c.acceptance),
         start_(std::chrono::steady_clock::now()),
+        stage_("verify"),
         loop_(checked(c), m),
         k_count_(loop_.modes()) {
     log::detail(fmt::format("verify: the closed loop is set up ({:.2f} s)", elapsed()));
@@ -334,6 +336,7 @@ class Verifier {
     }
     for (;;) {
       const std::size_t ring = rings_.size() - 1;
+      stage_.update(ring, fmt::format("ring {} of the reachable states", ring));
       const Product active = with(fresh, expandable_);
       const Product no_action = at_view(loop_, active, undefined);
       if (any(no_action)) return fail_at(no_action, "the controller has no action at a reachable state");
@@ -382,6 +385,7 @@ class Verifier {
 
   // Liveness on the reachable product.
   VerificationReport check_liveness() {
+    stage_.update(rings_.size(), "liveness on the reachable states");
     if (is_reach()) {
       const Product z = greatest_avoiding(target_union_);
       if (any(z)) return lasso(z, "a run of the closed loop never reaches the target");
@@ -432,6 +436,7 @@ class Verifier {
         if (next == z) break;
         z = next;
       }
+      stage_.update(rings_.size(), fmt::format("liveness: mode {} of {}", k + 1, k_count_));
       log::detail(fmt::format("verify: mode {}: {} after {} steps ({:.2f} s)", k,
                               z == bddfalse ? "every run advances" : "a run may stay", steps, elapsed()));
       if (z != bddfalse) return false;
@@ -472,6 +477,7 @@ class Verifier {
   const Controller& c_;
   const Acceptance& spec_;
   std::chrono::steady_clock::time_point start_;
+  mutable ProgressStage stage_;
   const ClosedLoop loop_;
   std::size_t k_count_;
   VerificationReport report_;

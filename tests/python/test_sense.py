@@ -244,7 +244,8 @@ def test_progress_callback_sees_abstraction_and_synthesis(tmp_path, examples):
     finally:
         sense.set_progress(None)
     stages = {e[0] for e in events}
-    assert "synthesis" in stages and any(s.startswith("abstraction") for s in stages), stages
+    assert any(s.startswith("synthesis (") for s in stages), stages
+    assert any(s.startswith("abstraction") for s in stages) and "expand" in stages and "verify" in stages, stages
     boxes = [e for e in events if e[0].startswith("abstraction")]
     assert boxes[-1][1] == boxes[-1][2] == 64 * 64  # finished: every grid point's successor box
     seen = len(events)
