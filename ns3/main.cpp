@@ -77,7 +77,7 @@ po::variables_map parse(int argc, char** argv, const po::options_description& vi
   po::variables_map vm;
   po::store(po::command_line_parser(argc, argv).options(all).positional(positional).run(), vm);
   if (vm.count("help")) {
-    std::cout << help << "\n" << visible << '\n';
+    std::cout << help << "\n\n" << visible << '\n';
     std::exit(exit_ok);
   }
   po::notify(vm);
@@ -148,7 +148,9 @@ int run_command(int argc, char** argv) {
             "the newest action that has arrived at a sampling instant. The channel carries cross traffic as\n"
             "configured. Checked along every run as `sense-engine simulate` checks it; measured: each packet's\n"
             "delay as the model counts it and whether it stayed within the model's bounds.\n"
-            "Writes DIR/trace.csv (the first run), DIR/run.svg, DIR/packets.csv and DIR/summary.json.");
+            "Writes DIR/trace.csv (the first run), DIR/run.svg, DIR/packets.csv, DIR/summary.json and, when\n"
+            "run 0 lost no packet, DIR/delays.csv (its delays, for `sense-engine simulate --delays trace`).\n"
+            "Exit code 1 when a run violates the specification.");
   const Common common{vm["json"].as<bool>(), vm["quiet"].as<bool>()};
 
   sense::ns3cosim::CoSimulation cosim;
@@ -358,7 +360,7 @@ int main(int argc, char** argv) {
               << " (run, calibrate; sense-ns3 --help)\n";
     return exit_usage;
   } catch (const po::error& e) {
-    std::cerr << "sense-ns3 " << command << ": " << e.what() << " (sense-ns3 " << command << " --help)\n";
+    std::cerr << "sense-ns3 " << command << ": " << e.what() << "\nTry 'sense-ns3 " << command << " --help'\n";
     return exit_usage;
   } catch (const sense::Error& e) {
     std::cerr << "sense-ns3 " << command << ": " << e.what() << '\n';
