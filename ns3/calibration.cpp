@@ -90,7 +90,8 @@ CalibrationResult calibrate(const Calibration& cal) {
     return std::any_of(v.begin(), v.end(), [](const PacketRecord& p) { return p.arrived.has_value(); });
   };
   if (!arrived(result.sensor_packets) || !arrived(result.actuator_packets))
-    throw Error("no packet arrived over this channel: no model covers it (is it overloaded?)");
+    throw Error(
+        "no packet arrived over this channel (stations out of range, or a channel overloaded from the start): no model covers it");
 
   // The delay bounds covering the quantile; what lies beyond counts as lost.
   const auto [s_lo, s_hi] = covered(result.sensor_packets, cal.quantile);

@@ -9,6 +9,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <regex>
 #include <sstream>
 
@@ -17,10 +18,15 @@ namespace {
 
 using ns3net::ChannelConfig;
 
-// ns-3 aborts the process on a value it cannot parse: everything is checked here first.
-bool is_data_rate(const std::string& s) {
-  static const std::regex rate(R"(^[0-9]+(\.[0-9]+)?(bps|b/s|kbps|Kbps|kb/s|Mbps|Mb/s|Gbps|Gb/s)$)");
-  return std::regex_match(s, rate);
+// ns-3 aborts the process on a value it cannot parse (and divides by a rate of 0, or loops on
+// one): everything is checked here first. The rate in bit/s, or none when it does not parse.
+std::optional<double> bits_per_second(const std::string& s) {
+  static const std::regex rate(R"(^([0-9]+(\.[0-9]+)?)(bps|b/s|kbps|Kbps|kb/s|Mbps|Mb/s|Gbps|Gb/s)$)");
+  std::smatch m;
+  if (!std::regex_match(s, m, rate)) return std::nullopt;
+  const std::string unit = m[3];
+  const double scale = unit[0] == 'G' ? 1e9 : unit[0] == 'M' ? 1e6 : unit[0] == 'k' || unit[0] == 'K' ? 1e3 : 1;
+  return std::stod(m[1]) * scale;
 }
 
 // The fixed data modes ns-3 knows for each standard (the rate manager's DataMode).
@@ -73,7 +79,9 @@ class Reader {
   }
   std::string rate(const toml::node& n, const std::string& key) const {
     const std::string r = text(n, key);
-    if (!is_data_rate(r)) fail(n, fmt::format("{} '{}': expected a data rate such as 10Mbps or 250kbps", key, r));
+    const std::optional<double> bps = bits_per_second(r);
+    if (!bps) fail(n, fmt::format("{} '{}': expected a data rate such as 10Mbps or 250kbps", key, r));
+    if (*bps < 1000 || *bps > 1e11) fail(n, fmt::format("{} '{}': expected a data rate from 1kbps to 100Gbps", key, r));
     return r;
   }
 

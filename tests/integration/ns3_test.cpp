@@ -218,6 +218,11 @@ TEST_F(Ns3, BadChannelsAndOptionsGetOneLine) {
   const std::vector<std::pair<std::string, std::string>> files = {
       {"type = \"csma\"\ndata_rate = \"fast\"\n", "bad.toml:2: data_rate 'fast': expected a data rate"},
       {"type = \"csma\"\nspeed = 3\n", "bad.toml:2: unknown key 'speed' for a csma channel"},
+      // ns-3 divides by a zero rate, or loops on one: refused before it starts.
+      {"type = \"csma\"\ndata_rate = \"0.5bps\"\n", "bad.toml:2: data_rate '0.5bps': expected a data rate from 1kbps"},
+      {"type = \"csma\"\n[cross_traffic]\nstations = 1\nrate = \"0bps\"\n",
+       "bad.toml:4: cross_traffic.rate '0bps': expected a data rate from 1kbps"},
+      {"type = \"csma\"\n[bottleneck]\ndata_rate = \"0Mbps\"\n", "bad.toml:3: bottleneck.data_rate '0Mbps'"},
       {"type = \"wifi\"\nstandard = \"802.11g\"\nmode = \"DsssRate5_5Mbps\"\n",
        "mode 'DsssRate5_5Mbps' is not a data mode of 802.11g"},
       {"type = \"csma\"\n[cross_traffic]\nstations = -1\n", "bad.toml:3: cross_traffic.stations: expected an integer"},
