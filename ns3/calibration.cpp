@@ -14,8 +14,6 @@
 namespace sense::ns3cosim {
 namespace {
 
-int ceil_periods(double x) { return static_cast<int>(std::ceil(x - 1e-9)); }
-
 // The smallest and the q-quantile of the delivered packets' delays (periods).
 std::pair<int, int> covered(const std::vector<PacketRecord>& packets, double q) {
   std::vector<double> periods;
@@ -70,12 +68,12 @@ CalibrationResult calibrate(const Calibration& cal) {
     loop.measurement_arrived = [&](const std::vector<std::uint8_t>& p, double time) {
       PacketRecord& rec = sensor.at(step_of(p));
       rec.arrived = time;
-      rec.periods = std::max(0, ceil_periods(time / tau - phase)) - static_cast<int>(rec.step);
+      rec.periods = measurement_periods(time, tau, phase, rec.step);
     };
     loop.action_arrived = [&](const std::vector<std::uint8_t>& p, double time) {
       PacketRecord& rec = actuator.at(step_of(p));
       rec.arrived = time;
-      rec.periods = ceil_periods(time / tau) - static_cast<int>(rec.step);
+      rec.periods = action_periods(time, tau, rec.step);
     };
     try {
       // Ten periods of grace: what arrives later than that is lost to any model worth its name.

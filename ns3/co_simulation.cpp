@@ -75,10 +75,6 @@ class PayloadReader {
   std::size_t step_ = 0;
 };
 
-// The first integer not below x (times are whole nanoseconds in ns-3: a tolerance absorbs
-// the rounding of k·tau).
-int ceil_periods(double x) { return static_cast<int>(std::ceil(x - 1e-9)); }
-
 // One run of the closed loop over the network.
 class LoopRun {
  public:
@@ -137,7 +133,7 @@ class LoopRun {
       if (o_.disturbance == DisturbanceMode::none) {
         p_.evaluator->post(x_.data(), u_.data(), next.data());
       } else {
-        const std::vector<double> w = draw_disturbance();
+        const std::vector<double> w = draw_disturbance(o_, x_.size(), rng_);
         p_.evaluator->post_disturbed(x_.data(), u_.data(), w.data(), next.data());
       }
       x_ = next;
@@ -215,7 +211,7 @@ class LoopRun {
     }
     PacketRecord& rec = sensor_.at(m.taken_at);
     rec.arrived = time;
-    rec.periods = std::max(0, ceil_periods(time / tau_ - phase_)) - static_cast<int>(m.taken_at);
+    rec.periods = measurement_periods(time, tau_, phase_, m.taken_at);
     inbox_.push_back(std::move(m));
   }
 
@@ -225,18 +221,8 @@ class LoopRun {
     for (std::size_t i = 0; i < ugrid_.dimension(); ++i) action.push_back(r.get<std::uint64_t>());
     PacketRecord& rec = actuator_packets_.at(r.step());
     rec.arrived = time;
-    rec.periods = ceil_periods(time / tau_) - static_cast<int>(r.step());
+    rec.periods = action_periods(time, tau_, r.step());
     if (rec.periods <= static_cast<int>(bounds_.actuator_max)) actuator_.arrived(r.step(), std::move(action));
-  }
-
-  std::vector<double> draw_disturbance() {
-    std::vector<double> w(x_.size(), 0.0);
-    for (std::size_t i = 0; i < w.size() && i < o_.disturbance_bound.size(); ++i) {
-      const double b = o_.disturbance_bound[i];
-      w[i] = o_.disturbance == DisturbanceMode::uniform ? std::uniform_real_distribution<double>(-b, b)(rng_)
-                                                        : (rng_() & 1 ? b : -b);
-    }
-    return w;
   }
 
   const PreparedLoop& p_;

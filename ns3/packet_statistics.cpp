@@ -6,6 +6,20 @@
 
 namespace sense::ns3cosim {
 
+namespace {
+// The first integer not below x (times are whole nanoseconds in ns-3: a tolerance absorbs the
+// rounding of k·tau).
+int ceil_periods(double x) { return static_cast<int>(std::ceil(x - 1e-9)); }
+}  // namespace
+
+int measurement_periods(double time, double tau, double phase, std::size_t step) {
+  return std::max(0, ceil_periods(time / tau - phase)) - static_cast<int>(step);
+}
+
+int action_periods(double time, double tau, std::size_t step) {
+  return ceil_periods(time / tau) - static_cast<int>(step);
+}
+
 double quantile(const std::vector<double>& sorted, double q) {
   if (sorted.empty()) return 0;
   const auto rank = static_cast<std::size_t>(std::ceil(q * static_cast<double>(sorted.size())));

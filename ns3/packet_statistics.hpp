@@ -22,6 +22,12 @@ struct PacketRecord {
   std::optional<int> periods;
 };
 
+// A packet's delay as the model counts it, in periods (co_simulation.hpp): a measurement taken at
+// `step` that arrives at `time` (seconds) first serves the controller step k with
+// k·tau + phase·tau >= time; an action sent at `step` first acts at the instant j with j·tau >= time.
+int measurement_periods(double time, double tau, double phase, std::size_t step);
+int action_periods(double time, double tau, std::size_t step);
+
 // The bounds of one channel, in periods: a packet is on time when periods <= max; at most
 // `losses` consecutive packets may be lost or late (-1: no limit).
 struct ChannelBounds {

@@ -598,7 +598,7 @@ class Episode {
       if (o_.disturbance == DisturbanceMode::none) {
         s_.plant.post(x_.data(), step_input_.data(), next.data());
       } else {
-        const std::vector<double> w = draw_disturbance();
+        const std::vector<double> w = draw_disturbance(o_, x_.size(), disturbance_rng_);
         s_.plant.post_disturbed(x_.data(), step_input_.data(), w.data(), next.data());
       }
       x_ = next;
@@ -611,18 +611,6 @@ class Episode {
   }
 
  private:
-  // w for one period: uniform in [-bound, bound] per axis, or one of the box's corners.
-  std::vector<double> draw_disturbance() {
-    std::vector<double> w(x_.size(), 0.0);
-    for (std::size_t i = 0; i < w.size() && i < o_.disturbance_bound.size(); ++i) {
-      const double b = o_.disturbance_bound[i];
-      w[i] = o_.disturbance == DisturbanceMode::uniform
-          ? std::uniform_real_distribution<double>(-b, b)(disturbance_rng_)
-          : (disturbance_rng_() & 1 ? b : -b);
-    }
-    return w;
-  }
-
   void send_packets(std::size_t k, SimulationStep& step) {
     const Network::Sent sent = network_.send(k);
     sensor_delay_.push_back(sent.sensor);
@@ -693,6 +681,17 @@ class Episode {
 
 SimulationRun ClosedLoop::run(const SimulationOptions& o, Network& network, std::uint64_t seed) {
   return Episode(*this, *impl_, controller_, o, network, seed).play();
+}
+
+std::vector<double> draw_disturbance(const SimulationOptions& o, std::size_t dimension, std::mt19937_64& rng) {
+  std::vector<double> w(dimension, 0.0);
+  if (o.disturbance == DisturbanceMode::none) return w;
+  for (std::size_t i = 0; i < w.size() && i < o.disturbance_bound.size(); ++i) {
+    const double b = o.disturbance_bound[i];
+    w[i] = o.disturbance == DisturbanceMode::uniform ? std::uniform_real_distribution<double>(-b, b)(rng)
+                                                     : (rng() & 1 ? b : -b);
+  }
+  return w;
 }
 
 RunMonitor::RunMonitor(const ClosedLoop& loop) : s_(loop.impl_.get()), controller_(&loop.controller_) {

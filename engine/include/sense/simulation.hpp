@@ -38,6 +38,7 @@
 #include <map>
 #include <memory>
 #include <optional>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -85,6 +86,11 @@ struct SimulationOptions {
   DeterminizationPolicy policy = DeterminizationPolicy::first;
   bool keep_steps = true;  // record every step (else only the summary)
 };
+
+// The disturbance w of one period for a plant with `dimension` state axes: uniform in
+// [-bound, bound] per axis, or one of the box's corners (zeros when the options draw none).
+SENSE_API std::vector<double> draw_disturbance(const SimulationOptions& options, std::size_t dimension,
+                                               std::mt19937_64& rng);
 
 namespace detail {
 class RemoteCore;
