@@ -46,6 +46,7 @@ add_library(sense_engine SHARED
   src/plant_boxes.cpp
   src/plant_graph.cpp
   src/plant_model.cpp
+  src/plant_shards.cpp
   src/plugin_interfaces.cpp
   src/plugin_registry.cpp
   src/problem.cpp

@@ -6,6 +6,7 @@ add_executable(sense-engine
   command_dump.cpp
   command_set.cpp
   command_abstract.cpp
+  command_merge.cpp
   command_plugins.cpp
   command_expand.cpp
   command_synthesize.cpp

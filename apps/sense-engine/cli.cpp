@@ -286,6 +286,7 @@ std::vector<std::unique_ptr<Command>> make_commands() {
   std::vector<std::unique_ptr<Command>> out;
   out.push_back(make_run_command());
   out.push_back(make_abstract_command());
+  out.push_back(make_merge_command());
   out.push_back(make_expand_command());
   out.push_back(make_synthesize_command());
   out.push_back(make_determinize_command());

@@ -61,6 +61,7 @@ std::vector<std::unique_ptr<Command>> make_commands();
 std::unique_ptr<Command> make_dump_command();
 std::unique_ptr<Command> make_set_command();
 std::unique_ptr<Command> make_abstract_command();
+std::unique_ptr<Command> make_merge_command();
 std::unique_ptr<Command> make_expand_command();
 std::unique_ptr<Command> make_plugins_command();
 std::unique_ptr<Command> make_synthesize_command();

@@ -30,18 +30,31 @@ std::map<std::string, OptionValue> key_values(const std::vector<std::string>& gi
 
 std::string abstract_table(const json& j) {
   const std::uint64_t removed = j.value("removed", std::uint64_t{0});
-  return table(
-      {{"states",
-        std::to_string(j.at("states").get<std::uint64_t>()) + (removed ? fmt::format(" ({} removed)", removed) : "")},
-       {"inputs", std::to_string(j.at("inputs").get<std::uint64_t>())},
-       {"pairs", std::to_string(j.at("pairs").get<std::uint64_t>())},
-       {"transitions", format_count(j.at("transitions"))},
-       {"deterministic", j.at("deterministic").get<bool>() ? "yes" : "no"},
-       {"BDD nodes", std::to_string(j.at("bdd_nodes").get<std::uint64_t>())},
-       {"threads", std::to_string(j.at("threads").get<unsigned>())},
-       {"seconds",
-        fmt::format("{:.3f} ({:.3f} boxes, {:.3f} BDD)", j.at("seconds").get<double>(),
-                    j.at("seconds_explicit").get<double>(), j.at("seconds_bdd").get<double>())}});
+  std::vector<std::vector<std::string>> rows = {
+      {"states",
+       std::to_string(j.at("states").get<std::uint64_t>()) + (removed ? fmt::format(" ({} removed)", removed) : "")}};
+  if (j.contains("shard")) {
+    const json& s = j.at("shard");
+    rows.push_back(
+        {"shard",
+         fmt::format("{}/{}: grid states {}..{}", s.at("index").get<unsigned>(), s.at("count").get<unsigned>(),
+                     s.at("first_state").get<std::uint64_t>(), s.at("last_state").get<std::uint64_t>() - 1)});
+  }
+  if (j.contains("shards")) rows.push_back({"merged shards", std::to_string(j.at("shards").get<unsigned>())});
+  const std::vector<std::vector<std::string>> rest = {
+      {"inputs", std::to_string(j.at("inputs").get<std::uint64_t>())},
+      {"pairs", std::to_string(j.at("pairs").get<std::uint64_t>())},
+      {"transitions", format_count(j.at("transitions"))},
+      {"deterministic", j.at("deterministic").get<bool>() ? "yes" : "no"},
+      {"BDD nodes", std::to_string(j.at("bdd_nodes").get<std::uint64_t>())},
+      {"threads", std::to_string(j.at("threads").get<unsigned>())},
+      {"seconds",
+       fmt::format("{:.3f} ({:.3f} boxes, {:.3f} BDD)", j.at("seconds").get<double>(),
+                   j.at("seconds_explicit").get<double>(), j.at("seconds_bdd").get<double>())}};
+  rows.insert(rows.end(), rest.begin(), rest.end());
+  if (j.contains("seconds_merge"))
+    rows.push_back({"merge seconds", fmt::format("{:.3f}", j.at("seconds_merge").get<double>())});
+  return table(rows);
 }
 
 std::string expand_table(const json& j) {

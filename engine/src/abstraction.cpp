@@ -302,7 +302,9 @@ std::shared_ptr<const Layout> plant_layout(const Grid& states, const Grid& input
 namespace {
 
 // The sizes abstract_plant can hold, checked before any work; the pairs' memory up front.
-void check_abstraction_sizes(const Plant& plant, const Grid& xg, const Grid& ug, const std::vector<bool>& removed) {
+// `abstracted`: the states whose pairs this run computes (all, or a shard's).
+void check_abstraction_sizes(const Plant& plant, const Grid& xg, const Grid& ug, const std::vector<bool>& removed,
+                             std::uint64_t abstracted) {
   const std::size_t d = xg.dimension(), m = ug.dimension();
   if (plant.state_dimension() != d) {
     throw Error(fmt::format("the plant has {} state dimensions, the state grid {}", plant.state_dimension(), d));
@@ -319,8 +321,8 @@ void check_abstraction_sizes(const Plant& plant, const Grid& xg, const Grid& ug,
   if (n_inputs > UINT32_MAX) throw Error("more than 2^32 inputs are not supported", ErrorCategory::resource);
   // Memory before starting: at most every pair gets a box.
   const double pair_bytes = 8 + 4 + 8.0 * static_cast<double>(d);
-  require_memory(static_cast<double>(n_states) * static_cast<double>(n_inputs) * pair_bytes,
-                 fmt::format("the successor boxes of {} states and {} inputs", n_states, n_inputs));
+  require_memory(static_cast<double>(abstracted) * static_cast<double>(n_inputs) * pair_bytes,
+                 fmt::format("the successor boxes of {} states and {} inputs", abstracted, n_inputs));
   if (removed.size() != n_states) throw Error("internal: obstacle mask of the wrong size", ErrorCategory::internal);
 }
 
@@ -410,11 +412,12 @@ void boxes_of_range(const Plant& plant, const Grid& xg, const InputTable& inputs
   }
 }
 
-// Explicit part: successor boxes, threads over contiguous state ranges, with a progress bar.
+// Explicit part: successor boxes of the states in `range`, threads over contiguous
+// parts of it, with a progress bar.
 std::vector<Chunk> successor_chunks(const Plant& plant, const Grid& xg, const InputTable& inputs,
                                     const std::vector<bool>& removed, const RemovedCounter* obstacles, unsigned threads,
-                                    bool show_progress) {
-  const std::uint64_t n_states = xg.points();
+                                    StateRange range, bool show_progress) {
+  const std::uint64_t n_states = range.last - range.first;
   std::vector<Chunk> chunks(threads);
   std::atomic<std::uint64_t> done{0};
   FirstError first_error;
@@ -426,8 +429,8 @@ std::vector<Chunk> successor_chunks(const Plant& plant, const Grid& xg, const In
   for (unsigned t = 0; t < threads; ++t) {
     pool.emplace_back([&, t] {
       try {
-        boxes_of_range(plant, xg, inputs, removed, obstacles, n_states * t / threads, n_states * (t + 1) / threads,
-                       chunks[t], done, first_error);
+        boxes_of_range(plant, xg, inputs, removed, obstacles, range.first + n_states * t / threads,
+                       range.first + n_states * (t + 1) / threads, chunks[t], done, first_error);
       } catch (...) {
         first_error.set(std::current_exception());
       }
@@ -467,19 +470,55 @@ Set kept_states(const std::shared_ptr<const Layout>& layout, const Grid& xg, con
 
 }  // namespace
 
+StateRange shard_range(const std::vector<bool>& removed, unsigned index, unsigned count) {
+  if (count == 0 || index >= count) {
+    throw Error(fmt::format("internal: shard {} of {}", index, count), ErrorCategory::internal);
+  }
+  const std::uint64_t kept = static_cast<std::uint64_t>(std::count(removed.begin(), removed.end(), false));
+  // The first state of shard i is the first whose kept predecessors number at least
+  // ceil(kept * i / count); removed states at a border go to the shard before it.
+  auto start_of = [&](unsigned i) -> std::uint64_t {
+    if (i == 0) return 0;
+    if (i == count) return removed.size();
+    const std::uint64_t before = (kept * i + count - 1) / count;
+    std::uint64_t seen = 0;
+    for (std::uint64_t s = 0; s < removed.size(); ++s) {
+      if (seen == before && !removed[s]) return s;
+      if (!removed[s]) ++seen;
+    }
+    return removed.size();
+  };
+  return {start_of(index), start_of(index + 1)};
+}
+
 PlantAbstraction abstract_plant(const Plant& plant, const Grid& xg, const Grid& ug, const std::vector<bool>& removed,
                                 const AbstractionOptions& options, Context& context) {
   const auto start = Clock::now();
-  check_abstraction_sizes(plant, xg, ug, removed);
+  if (options.shard && (options.shard->count == 0 || options.shard->index >= options.shard->count)) {
+    throw Error(fmt::format("shard {}/{} does not exist: the index runs from 0 to the count minus one",
+                            options.shard->index, options.shard->count),
+                ErrorCategory::usage);
+  }
   const std::uint64_t n_states = xg.points(), n_inputs = ug.points();
+  // Sizes and memory before anything is allocated (a shard's part: about 1/count of the states).
+  check_abstraction_sizes(plant, xg, ug, removed,
+                          options.shard ? (n_states + options.shard->count - 1) / options.shard->count : n_states);
   const std::uint64_t kept = static_cast<std::uint64_t>(std::count(removed.begin(), removed.end(), false));
+  if (options.shard && options.shard->count > kept) {
+    throw Error(fmt::format("{} shards of {} states: give at most one shard per state", options.shard->count, kept),
+                ErrorCategory::usage);
+  }
+  const StateRange range = options.shard ? shard_range(removed, options.shard->index, options.shard->count)
+                                         : StateRange{0, n_states};
   unsigned threads = options.threads ? options.threads : std::max(1u, std::thread::hardware_concurrency());
-  threads = static_cast<unsigned>(std::min<std::uint64_t>(threads, std::max<std::uint64_t>(1, n_states / 64)));
+  threads = static_cast<unsigned>(
+      std::min<std::uint64_t>(threads, std::max<std::uint64_t>(1, (range.last - range.first) / 64)));
 
   const InputTable inputs = input_table(plant, xg, ug);
   std::unique_ptr<RemovedCounter> obstacles;
   if (kept < n_states) obstacles = std::make_unique<RemovedCounter>(xg, removed);
-  std::vector<Chunk> chunks = successor_chunks(plant, xg, inputs, removed, obstacles.get(), threads, options.progress);
+  std::vector<Chunk> chunks =
+      successor_chunks(plant, xg, inputs, removed, obstacles.get(), threads, range, options.progress);
   const double seconds_explicit = since(start);
 
   // Bulk part: the relation BDD, directly in the plant layout's order.
@@ -517,7 +556,8 @@ PlantAbstraction abstract_plant(const Plant& plant, const Grid& xg, const Grid& 
   stats.seconds_explicit = seconds_explicit;
   stats.seconds_bdd = since(bdd_start);
   stats.seconds = since(start);
-  return PlantAbstraction{layout, std::move(transitions), std::move(state_set), stats, std::move(boxes)};
+  return PlantAbstraction{layout, std::move(transitions), std::move(state_set), stats, std::move(boxes), options.shard,
+                          range};
 }
 
 }  // namespace sense

@@ -188,6 +188,7 @@ std::string_view to_string(ArtifactKind kind) {
     case ArtifactKind::ncs: return "ncs";
     case ArtifactKind::controller: return "controller";
     case ArtifactKind::set: return "set";
+    case ArtifactKind::plant_shard: return "plant-shard";
   }
   return "set";
 }
@@ -197,6 +198,7 @@ ArtifactKind artifact_kind_from(std::string_view name) {
   if (name == "ncs") return ArtifactKind::ncs;
   if (name == "controller") return ArtifactKind::controller;
   if (name == "set") return ArtifactKind::set;
+  if (name == "plant-shard") return ArtifactKind::plant_shard;
   throw Error(fmt::format("unknown artifact kind '{}'", name));
 }
 
@@ -432,12 +434,18 @@ std::shared_ptr<const Layout> layout_from_json(const json& lj, Context& context)
 
 // The metadata into `archive` (its metadata and layout); what the binary part holds.
 Contents decode_metadata(std::string_view text, std::uint32_t version, std::string_view source, Context& context,
-                         Archive& archive) {
+                         const std::shared_ptr<const Layout>& onto, Archive& archive) {
   Contents contents;
+  struct AnotherLayout {};  // not a corruption: refused as itself below
   try {
     const json j = json::parse(text);
     archive.metadata = metadata_from_json(j);
-    archive.layout = layout_from_json(j.at("layout"), context);
+    if (onto) {
+      if (j.at("layout") != layout_to_json(*onto)) throw AnotherLayout{};
+      archive.layout = onto;
+    } else {
+      archive.layout = layout_from_json(j.at("layout"), context);
+    }
     for (const json& p : j.at("payloads")) {
       Space space;
       for (const json& ref : p.at("space")) {
@@ -459,6 +467,9 @@ Contents decode_metadata(std::string_view text, std::uint32_t version, std::stri
   } catch (const Error& e) {
     if (e.category() == ErrorCategory::resource) throw;
     throw Error(fmt::format("'{}' is corrupted: invalid metadata ({})", source, e.what()));
+  } catch (const AnotherLayout&) {
+    throw Error(
+        fmt::format("'{}' has another layout (grids, slots or variable order) than the file read before it", source));
   }
   return contents;
 }
@@ -561,7 +572,8 @@ void read_sections(Reader& r, std::size_t body_size, std::uint32_t version, cons
 
 }  // namespace
 
-Archive decode_archive(std::string_view data, std::string_view source, Context& context) {
+Archive decode_archive(std::string_view data, std::string_view source, Context& context,
+                       const std::shared_ptr<const Layout>& onto) {
   const std::uint32_t version = check_envelope(data, source);
   const std::string_view body = data.substr(0, data.size() - trailer_size);
   Reader r(body, header_size, source);
@@ -570,7 +582,7 @@ Archive decode_archive(std::string_view data, std::string_view source, Context& 
   Archive archive;
   archive.format_version = version;
   archive.source = std::string(source);
-  const Contents contents = decode_metadata(metadata_text, version, source, context, archive);
+  const Contents contents = decode_metadata(metadata_text, version, source, context, onto, archive);
 
   const Layout& layout = *archive.layout;
   const std::uint32_t payload_count = r.u32("the payload count");
@@ -603,7 +615,7 @@ void write_archive(const std::filesystem::path& path, const Archive& archive) {
       path, [&](std::ostream& out) { out.write(bytes.data(), static_cast<std::streamsize>(bytes.size())); });
 }
 
-Archive read_archive(const std::filesystem::path& path, Context& context) {
+Archive read_archive(const std::filesystem::path& path, Context& context, const std::shared_ptr<const Layout>& onto) {
   std::error_code ec;
   if (!std::filesystem::exists(path, ec)) throw Error(fmt::format("'{}' does not exist", path.string()));
   if (std::filesystem::is_directory(path, ec))
@@ -632,7 +644,7 @@ Archive read_archive(const std::filesystem::path& path, Context& context) {
     }
   }
   if (in.bad()) throw Error(fmt::format("cannot read '{}': {}", path.string(), std::strerror(errno)));
-  return decode_archive(data, path.string(), context);
+  return decode_archive(data, path.string(), context, onto);
 }
 
 }  // namespace sense

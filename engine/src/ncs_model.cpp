@@ -224,6 +224,11 @@ NcsModel ncs_model_from(const Archive& a) {
 }
 
 PlantModel plant_model_from(const Archive& a) {
+  if (a.metadata.kind == ArtifactKind::plant_shard) {
+    throw Error(
+        "expected a plant model (kind plant), got one shard of an abstraction (kind plant-shard): combine the "
+        "shards into a plant model with `sense-engine merge`");
+  }
   if (a.metadata.kind != ArtifactKind::plant) {
     throw Error(fmt::format("expected a plant model (kind plant), got a file of kind {}", to_string(a.metadata.kind)));
   }

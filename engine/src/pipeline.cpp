@@ -132,6 +132,12 @@ json run_abstract(const AbstractStage& stage, const PluginRegistry& registry) {
   json j = abstraction_summary(a.stats);
   j["file"] = stage.output;
   j["problem"] = problem.name;
+  if (a.shard) {
+    j["shard"] = {{"index", a.shard->index},
+                  {"count", a.shard->count},
+                  {"first_state", a.range.first},
+                  {"last_state", a.range.last}};
+  }
   return j;
 }
 

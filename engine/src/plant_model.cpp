@@ -26,7 +26,7 @@ Archive plant_archive(const Problem& problem, const Plant& plant, const PlantAbs
   Archive archive;
   archive.layout = a.layout;
   Metadata& m = archive.metadata;
-  m.kind = ArtifactKind::plant;
+  m.kind = a.shard ? ArtifactKind::plant_shard : ArtifactKind::plant;
   m.tau = problem.sampling.tau;
   m.extra = {{"problem", problem.name},
              {"plant", problem.plant.plugin.empty() ? "expressions" : problem.plant.plugin},
@@ -34,6 +34,12 @@ Archive plant_archive(const Problem& problem, const Plant& plant, const PlantAbs
              {"nint", problem.sampling.nint},
              {"abstraction", abstraction_summary(a.stats)}};
   if (problem.sampling.disturbed()) m.extra["disturbance"] = problem.sampling.disturbance;
+  if (a.shard) {
+    m.extra["shard"] = {{"index", a.shard->index},
+                        {"count", a.shard->count},
+                        {"first_state", a.range.first},
+                        {"last_state", a.range.last}};
+  }
   // simulate reads the plant's ODE from here (the plant file holds its abstraction only).
   if (!problem.file.empty()) m.extra["problem_file"] = std::filesystem::absolute(problem.file).string();
   archive.payloads.push_back({"transitions", a.transitions.as_set()});

@@ -38,6 +38,7 @@ inline void interpret(const Archive& a) {
       break;
     }
     case ArtifactKind::set: break;
+    case ArtifactKind::plant_shard: break;
   }
 }
 

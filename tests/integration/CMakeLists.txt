@@ -1,6 +1,6 @@
 # End-to-end tests of the sense-engine CLI (exit codes, messages, golden outputs).
 add_executable(sense_cli_tests cli_test.cpp synthesis_cli_test.cpp simulation_cli_test.cpp export_cli_test.cpp
-  progress_cli_test.cpp)
+  progress_cli_test.cpp shard_cli_test.cpp)
 target_link_libraries(sense_cli_tests PRIVATE GTest::gtest_main nlohmann_json::nlohmann_json)
 target_compile_definitions(sense_cli_tests PRIVATE
   SENSE_ENGINE_EXE="$<TARGET_FILE:sense-engine>"
@@ -8,6 +8,7 @@ target_compile_definitions(sense_cli_tests PRIVATE
   SENSE_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples"
   SENSE_FIXTURE_PLUGIN_DIR="${SENSE_FIXTURE_PLUGIN_DIR}")
 add_dependencies(sense_cli_tests sense-engine sense-plant-robot sense-plant-di sense-plant-jet sense-plant-dcdc
+  sense-plant-vehicle
   fixture-wrong_abi fixture-no_factory fixture-foreign fixture-throwing_factory fixture-null_factory sense-rule-prolonged sense-rule-time_varying
   sense-spec-safety sense-spec-reach sense-spec-persistence sense-spec-recurrence sense-spec-generalized_recurrence
   sense-rule-information sense-backend-c)
@@ -75,7 +76,8 @@ target_compile_definitions(sense_docs_tests PRIVATE
   SENSE_ENGINE_EXE="$<TARGET_FILE:sense-engine>"
   SENSE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   SENSE_BUILD_DIR="${CMAKE_BINARY_DIR}")
-add_dependencies(sense_docs_tests sense-engine sense-plant-robot sense-plant-dcdc sense-plant-di sense-rule-prolonged
+add_dependencies(sense_docs_tests sense-engine sense-plant-robot sense-plant-dcdc sense-plant-di sense-plant-vehicle
+  sense-rule-prolonged
   sense-rule-time_varying sense-spec-safety sense-spec-reach sense-spec-persistence sense-spec-recurrence
   sense-spec-generalized_recurrence sense-backend-c sense-backend-cpp sense-backend-vhdl sense-backend-verilog
   sense-backend-c-lut)

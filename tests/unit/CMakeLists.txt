@@ -11,6 +11,7 @@ add_executable(sense_unit_tests
   node_fold_test.cpp
   ncs_test.cpp
   plant_boxes_test.cpp
+  plant_shards_test.cpp
   plugin_registry_test.cpp
   problem_test.cpp
   set_test.cpp

@@ -14,6 +14,7 @@
 
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <vector>
 
 namespace sense {
@@ -28,10 +29,27 @@ enum class BulkConstruction {
   bounds,  // one sorted key per pair (x, u, lo, hi), then exists lo, hi. lo <= x' <= hi
 };
 
+// One part of an abstraction split over processes (`abstract --shard i/K`, job
+// arrays): the states of a contiguous range of flat indices, the ranges balanced
+// by kept (not removed) states, which is where the work is.
+struct AbstractionShard {
+  unsigned index = 0;  // 0 .. count-1
+  unsigned count = 1;
+};
+// Flat state indices [first, last).
+struct StateRange {
+  std::uint64_t first = 0, last = 0;
+  bool operator==(const StateRange&) const = default;
+};
+// The range of shard `index` of `count`: the kept states are split as evenly as
+// they can be; the ranges tile [0, removed.size()) in index order.
+SENSE_API StateRange shard_range(const std::vector<bool>& removed, unsigned index, unsigned count);
+
 struct AbstractionOptions {
   unsigned threads = 0;  // 0: all hardware threads
   bool progress = false;  // a progress bar on stderr for runs over a second
   BulkConstruction construction = BulkConstruction::automatic;
+  std::optional<AbstractionShard> shard;  // only this part's states (their pairs, boxes and transitions)
 };
 
 struct AbstractionStats {
@@ -50,10 +68,12 @@ struct AbstractionStats {
 
 struct PlantAbstraction {
   std::shared_ptr<const Layout> layout;  // slots x (with x'), u
-  Relation transitions;  // F(x, u, x')
+  Relation transitions;  // F(x, u, x'); of a shard: the pairs of its states only
   Set state_set;  // over x
   AbstractionStats stats;
   std::shared_ptr<const PlantBoxes> boxes;  // the successor box of every pair (explicit side)
+  std::optional<AbstractionShard> shard;  // set when this is one part (plant_shards.hpp merges them)
+  StateRange range;  // the states abstracted: all of them, or the shard's
 };
 
 // `removed` has one entry per state grid point (flat index, axis 0 fastest):

@@ -27,7 +27,9 @@ class Context;
 // Version 2 added raw sections; files without sections are still written as version 1.
 inline constexpr std::uint32_t archive_format_version = 2;
 
-enum class ArtifactKind { plant, ncs, controller, set };
+// plant_shard: one part of a plant abstraction split over processes ("plant-shard";
+// `sense-engine merge` combines the parts into a plant file, plant_shards.hpp).
+enum class ArtifactKind { plant, ncs, controller, set, plant_shard };
 SENSE_API std::string_view to_string(ArtifactKind kind);
 SENSE_API ArtifactKind artifact_kind_from(std::string_view name);  // throws on unknown
 
@@ -71,10 +73,14 @@ struct SENSE_API Archive {
 SENSE_API std::string encode_archive(const Archive& archive);
 // `source` names the bytes in error messages (usually the file name). The
 // layout is rebuilt in `context` and every payload mapped onto it.
-SENSE_API Archive decode_archive(std::string_view bytes, std::string_view source, Context& context);
+// `onto`: map the payloads onto this layout instead of a new one; the file's layout
+// must describe it exactly (else sense::Error: another layout).
+SENSE_API Archive decode_archive(std::string_view bytes, std::string_view source, Context& context,
+                                 const std::shared_ptr<const Layout>& onto = nullptr);
 
 SENSE_API void write_archive(const std::filesystem::path& path, const Archive& archive);
-SENSE_API Archive read_archive(const std::filesystem::path& path, Context& context);
+SENSE_API Archive read_archive(const std::filesystem::path& path, Context& context,
+                               const std::shared_ptr<const Layout>& onto = nullptr);
 
 // The layout and grid parts of the metadata, as written in the file.
 SENSE_API nlohmann::json layout_to_json(const Layout& layout);

@@ -2,7 +2,9 @@
 // The plant model file: a plant abstraction with its provenance, as a .sense
 // archive of kind "plant". Payloads: "transitions" F(x, u, x'), "states" (the
 // state set), "obstacles" (removed cells) and one "set:<name>" per named set
-// of the problem file.
+// of the problem file. The abstraction of a shard gives a file of kind
+// "plant-shard" (metadata "shard": index, count, its state range), whose
+// transitions and boxes are its states' only; plant_shards.hpp merges them.
 #include <sense/abstraction.hpp>
 #include <sense/archive.hpp>
 #include <sense/export.hpp>

@@ -1,0 +1,222 @@
+#include <sense/context.hpp>
+#include <sense/count.hpp>
+#include <sense/error.hpp>
+#include <sense/grid.hpp>
+#include <sense/plant_boxes.hpp>
+#include <sense/plant_shards.hpp>
+
+#include <fmt/format.h>
+#include <fmt/ranges.h>
+
+#include <algorithm>
+#include <chrono>
+#include <map>
+#include <optional>
+
+namespace sense {
+namespace {
+
+using nlohmann::json;
+
+struct ShardInfo {
+  unsigned index = 0, count = 0;
+  std::uint64_t first = 0, last = 0;
+};
+
+ShardInfo shard_of(const Archive& a, const std::string& file) {
+  if (a.metadata.kind != ArtifactKind::plant_shard) {
+    throw Error(fmt::format("{}: not a shard of a plant abstraction (kind {}; shards come from `abstract --shard`)",
+                            file, to_string(a.metadata.kind)));
+  }
+  try {
+    const json& s = a.metadata.extra.at("shard");
+    ShardInfo info{s.at("index").get<unsigned>(), s.at("count").get<unsigned>(),
+                   s.at("first_state").get<std::uint64_t>(), s.at("last_state").get<std::uint64_t>()};
+    if (info.count == 0 || info.index >= info.count || info.first >= info.last) throw Error("out of range");
+    return info;
+  } catch (const std::exception&) {
+    throw Error(fmt::format("'{}' is corrupted: its shard description (index, count, state range) is invalid", file));
+  }
+}
+
+// The metadata every shard of one abstraction has in common.
+json common_part(const Metadata& m) {
+  json extra = m.extra;
+  extra.erase("shard");
+  extra.erase("abstraction");
+  return {{"tau", m.tau ? json(*m.tau) : json(nullptr)}, {"extra", extra}};
+}
+
+std::string shard_name(unsigned index, unsigned count) { return fmt::format("{}/{}", index, count); }
+
+// The shards' boxes in state order, as one materialized table (the form a single run encodes).
+class BoxesMerger {
+ public:
+  void add(const PlantBoxes& part, const ShardInfo& shard, const std::string& file) {
+    if (merged_.extent.empty()) {
+      merged_.extent = part.extent;
+      merged_.inputs = part.inputs;
+      merged_.offsets.assign(part.states() + 1, 0);
+    }
+    const std::size_t d = part.dimension();
+    auto outside = [&](std::uint64_t, const std::uint32_t*, const std::uint32_t*, std::size_t n) {
+      if (n != 0) throw Error(fmt::format("'{}' is corrupted: it has boxes outside its shard's states", file));
+      return true;
+    };
+    part.for_each_state(outside, 0, shard.first);
+    part.for_each_state(outside, shard.last, part.states());
+    by_shard_.push_back({shard.first, {}});
+    auto& pairs = by_shard_.back().second;
+    part.for_each_state(
+        [&](std::uint64_t s, const std::uint32_t* in, const std::uint32_t* bounds, std::size_t n) {
+          merged_.offsets[s + 1] = n;
+          pairs.input.insert(pairs.input.end(), in, in + n);
+          pairs.bounds.insert(pairs.bounds.end(), bounds, bounds + n * 2 * d);
+          return true;
+        },
+        shard.first, shard.last);
+  }
+  PlantBoxes finish() {
+    std::sort(by_shard_.begin(), by_shard_.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+    for (auto& [first, pairs] : by_shard_) {
+      merged_.input.insert(merged_.input.end(), pairs.input.begin(), pairs.input.end());
+      merged_.bounds.insert(merged_.bounds.end(), pairs.bounds.begin(), pairs.bounds.end());
+      pairs = {};
+    }
+    for (std::size_t s = 1; s < merged_.offsets.size(); ++s) merged_.offsets[s] += merged_.offsets[s - 1];
+    return std::move(merged_);
+  }
+
+ private:
+  struct Pairs {
+    std::vector<std::uint32_t> input, bounds;
+  };
+  PlantBoxes merged_;
+  std::vector<std::pair<std::uint64_t, Pairs>> by_shard_;
+};
+
+}  // namespace
+
+Archive merge_plant_shards(const std::vector<std::string>& files, Context& context) {
+  const auto start = std::chrono::steady_clock::now();
+  if (files.empty()) throw Error("no shards to merge", ErrorCategory::usage);
+  Archive merged;
+  json common;
+  std::map<unsigned, std::string> given;  // index -> file
+  std::vector<ShardInfo> shards;
+  bdd transitions = bddfalse;
+  BoxesMerger boxes;
+  json summary;  // the sums over the shards' abstraction summaries
+  std::uint64_t pairs = 0;
+  bool deterministic = true;
+  double seconds_explicit = 0, seconds_bdd = 0, seconds = 0;
+  unsigned threads = 0;
+  for (const std::string& file : files) {
+    Archive a = read_archive(file, context, merged.layout);
+    const ShardInfo shard = shard_of(a, file);
+    if (!merged.layout) {
+      merged.layout = a.layout;
+      common = common_part(a.metadata);
+      merged.metadata = a.metadata;
+      merged.payloads = a.payloads;
+    } else {
+      if (shard.count != shards.front().count) {
+        throw Error(fmt::format("{} is shard {} but {} is shard {}: the shards of one abstraction share their count",
+                                file, shard_name(shard.index, shard.count), given.begin()->second,
+                                shard_name(shards.front().index, shards.front().count)));
+      }
+      const std::string first_file = given.begin()->second;
+      if (common_part(a.metadata) != common) {
+        throw Error(fmt::format("{} is a shard of another abstraction than {} (problem, plant or sampling differ)",
+                                file, first_file));
+      }
+      bool same_payloads = a.payloads.size() == merged.payloads.size();
+      for (std::size_t i = 0; same_payloads && i < a.payloads.size(); ++i) {
+        same_payloads = a.payloads[i].name == merged.payloads[i].name &&
+            (a.payloads[i].name == "transitions" || a.payloads[i].set == merged.payloads[i].set);
+      }
+      if (!same_payloads) {
+        throw Error(fmt::format("{} is a shard of another abstraction than {} (its state set or named sets differ)",
+                                file, first_file));
+      }
+    }
+    if (const auto seen = given.find(shard.index); seen != given.end()) {
+      throw Error(
+          fmt::format("shard {} is given twice: {} and {}", shard_name(shard.index, shard.count), seen->second, file));
+    }
+    given.emplace(shard.index, file);
+    shards.push_back(shard);
+
+    transitions |= a.at("transitions").set.function();
+    const Section* section = a.section("boxes");
+    if (!section) throw Error(fmt::format("'{}' is corrupted: it has no boxes section", file));
+    const Layout& l = *a.layout;
+    const Grid& xg = l.slot(l.slot_index("x")).grid;
+    const Grid& ug = l.slot(l.slot_index("u")).grid;
+    boxes.add(encoded_boxes(section->bytes, xg, ug, file), shard, file);
+    try {
+      const json& s = a.metadata.extra.at("abstraction");
+      if (summary.is_null()) summary = s;
+      pairs += s.at("pairs").get<std::uint64_t>();
+      deterministic = deterministic && s.at("deterministic").get<bool>();
+      seconds_explicit += s.at("seconds_explicit").get<double>();
+      seconds_bdd += s.at("seconds_bdd").get<double>();
+      seconds += s.at("seconds").get<double>();
+      threads = std::max(threads, s.at("threads").get<unsigned>());
+    } catch (const nlohmann::json::exception&) {
+      throw Error(fmt::format("'{}' is corrupted: its abstraction summary is incomplete", file));
+    }
+  }
+
+  const unsigned count = shards.front().count;
+  std::vector<std::string> missing;
+  for (unsigned i = 0; i < count; ++i) {
+    if (!given.count(i)) missing.push_back(shard_name(i, count));
+  }
+  if (!missing.empty()) {
+    std::vector<std::string> have;
+    for (const auto& [i, file] : given) have.push_back(shard_name(i, count));
+    throw Error(fmt::format("{} {} {} missing (given: {})", missing.size() == 1 ? "shard" : "shards",
+                            fmt::join(missing, ", "), missing.size() == 1 ? "is" : "are", fmt::join(have, ", ")));
+  }
+  std::sort(shards.begin(), shards.end(), [](const ShardInfo& a, const ShardInfo& b) { return a.index < b.index; });
+  const Layout& l = *merged.layout;
+  const std::uint64_t n_states = l.slot(l.slot_index("x")).grid.points();
+  for (std::size_t i = 0; i < shards.size(); ++i) {
+    const std::uint64_t expected_first = i == 0 ? 0 : shards[i - 1].last;
+    if (shards[i].first != expected_first || (i + 1 == shards.size() && shards[i].last != n_states)) {
+      throw Error(fmt::format("the shards' state ranges do not cover the grid once: {} holds states {}..{}",
+                              given.at(shards[i].index), shards[i].first, shards[i].last - 1));
+    }
+  }
+
+  PlantBoxes all = boxes.finish();
+  const Count total = all.transitions();
+  for (Payload& p : merged.payloads) {
+    if (p.name == "transitions") p.set = Set(merged.layout, p.set.space(), transitions);
+  }
+  if (Set(merged.layout, merged.payloads.front().set.space(), transitions).count() != total) {
+    throw Error("the shards' relations and boxes disagree (a shard was abstracted by another build?)");
+  }
+  merged.sections = {{"boxes", encode_boxes(all)}};
+
+  Metadata& m = merged.metadata;
+  m.kind = ArtifactKind::plant;
+  m.tool_version.clear();
+  m.created.clear();
+  m.extra.erase("shard");
+  summary["pairs"] = pairs;
+  summary["transitions"] = count_to_json<json>(total);
+  summary["deterministic"] = deterministic;
+  summary["bdd_nodes"] = static_cast<std::size_t>(bdd_nodecount(transitions));
+  summary["threads"] = threads;
+  summary["seconds_explicit"] = seconds_explicit;
+  summary["seconds_bdd"] = seconds_bdd;
+  summary["seconds"] = seconds;
+  summary["shards"] = count;
+  summary["seconds_merge"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  m.extra["abstraction"] = summary;
+  return merged;
+}
+
+}  // namespace sense
