@@ -60,6 +60,7 @@ add_subdirectory(apps)
 add_subdirectory(python)
 add_subdirectory(octave)
 add_subdirectory(ns3)
+add_subdirectory(mpi)
 
 # The SDK as a CMake package: find_package(sense) gives sense::engine and
 # sense_add_plugin() to build plugins out of tree (docs/writing-a-plugin.md).

@@ -13,6 +13,8 @@ class Vehicle final : public sense::OdePlant<3, 2, Vehicle> {
   // The closed form is the flow of dr = L r with L = [[0, 0, c], [0, 0, c], [0, 0, 0]]; with a
   // disturbance bound w̄ that flow adds w̄ tau, and c w̄2 tau^2 / 2 to the first two axes.
   static constexpr bool bounds_disturbance = true;
+  // The position enters no derivative: the RK4 stages depend on the heading and the input only.
+  static constexpr unsigned passive_axes = 0b011;
   State f(const State& x, const Input& u) const {
     const double alpha = std::atan(std::tan(u[1]) / 2.0);
     return State(u[0] * std::cos(alpha + x[2]) / std::cos(alpha), u[0] * std::sin(alpha + x[2]) / std::cos(alpha),

@@ -17,6 +17,7 @@ packages=(
   pybind11-dev python3-dev python3-numpy python3-matplotlib python3-pytest  # the Python module (docs/python.md)
   octave-dev                        # the Octave interface: mkoctfile and octave-cli (docs/octave.md)
   libns3-dev                        # sense-ns3: closed loops over simulated networks (docs/simulation.md)
+  libopenmpi-dev openmpi-bin        # sense-engine-mpi: the abstraction over MPI ranks (docs/cluster.md)
 )
 
 missing=()

@@ -16,6 +16,7 @@
 #include <chrono>
 #include <cmath>
 #include <condition_variable>
+#include <future>
 #include <mutex>
 #include <thread>
 
@@ -303,8 +304,9 @@ namespace {
 
 // The sizes abstract_plant can hold, checked before any work; the pairs' memory up front.
 // `abstracted`: the states whose pairs this run computes (all, or a shard's).
+// `slab`: the states computed at once (slab_states).
 void check_abstraction_sizes(const Plant& plant, const Grid& xg, const Grid& ug, const std::vector<bool>& removed,
-                             std::uint64_t abstracted) {
+                             std::uint64_t abstracted, std::uint64_t slab) {
   const std::size_t d = xg.dimension(), m = ug.dimension();
   if (plant.state_dimension() != d) {
     throw Error(fmt::format("the plant has {} state dimensions, the state grid {}", plant.state_dimension(), d));
@@ -319,9 +321,12 @@ void check_abstraction_sizes(const Plant& plant, const Grid& xg, const Grid& ug,
   }
   const std::uint64_t n_states = xg.points(), n_inputs = ug.points();
   if (n_inputs > UINT32_MAX) throw Error("more than 2^32 inputs are not supported", ErrorCategory::resource);
-  // Memory before starting: at most every pair gets a box.
+  // Memory before starting: at most every pair of a slab gets a box; with several slabs the
+  // boxes of all pairs are kept encoded (a few bytes a pair: 4 counted, the section and its copy in the file).
   const double pair_bytes = 8 + 4 + 8.0 * static_cast<double>(d);
-  require_memory(static_cast<double>(abstracted) * static_cast<double>(n_inputs) * pair_bytes,
+  const double at_once = static_cast<double>(std::min(abstracted, slab)) * static_cast<double>(n_inputs) * pair_bytes;
+  const double encoded = abstracted > slab ? static_cast<double>(abstracted) * static_cast<double>(n_inputs) * 4 : 0;
+  require_memory(at_once + encoded,
                  fmt::format("the successor boxes of {} states and {} inputs", abstracted, n_inputs));
   if (removed.size() != n_states) throw Error("internal: obstacle mask of the wrong size", ErrorCategory::internal);
 }
@@ -369,6 +374,12 @@ void boxes_of_range(const Plant& plant, const Grid& xg, const InputTable& inputs
   std::vector<std::uint64_t> idx(d);
   std::vector<double> x(d), next(d);
   std::uint32_t lo[16], hi[16];
+  // Room for every pair up front (the memory checks count it): growing by doubling copied the
+  // aircraft's tables several times. Untouched capacity costs no memory.
+  const std::uint64_t at_most = (end - begin) * n_inputs;
+  c.states.reserve(at_most);
+  c.inputs.reserve(at_most);
+  c.boxes.reserve(at_most * 2 * d);
   for (std::uint64_t s = begin; s < end; ++s) {
     if ((s & 1023) == 0) {
       if (first_error.failed) return;
@@ -416,12 +427,11 @@ void boxes_of_range(const Plant& plant, const Grid& xg, const InputTable& inputs
 // parts of it, with a progress bar.
 std::vector<Chunk> successor_chunks(const Plant& plant, const Grid& xg, const InputTable& inputs,
                                     const std::vector<bool>& removed, const RemovedCounter* obstacles, unsigned threads,
-                                    StateRange range, bool show_progress) {
+                                    StateRange range, ProgressStage& progress, std::uint64_t done_before) {
   const std::uint64_t n_states = range.last - range.first;
   std::vector<Chunk> chunks(threads);
   std::atomic<std::uint64_t> done{0};
   FirstError first_error;
-  ProgressStage progress("abstraction: successor boxes", n_states, show_progress);
   std::mutex mutex;
   std::condition_variable all_done;
   unsigned finished = 0;
@@ -441,7 +451,7 @@ std::vector<Chunk> successor_chunks(const Plant& plant, const Grid& xg, const In
   {
     std::unique_lock lock(mutex);
     while (!all_done.wait_for(lock, std::chrono::milliseconds(100), [&] { return finished == threads; })) {
-      progress.update(done.load());
+      progress.update(done_before + done.load());
     }
   }
   for (std::thread& th : pool) th.join();
@@ -466,6 +476,28 @@ Set kept_states(const std::shared_ptr<const Layout>& layout, const Grid& xg, con
   }
   std::sort(removed_keys.begin(), removed_keys.end());
   return all - Set(layout, {{0, Copy::current}}, detail::build_from_sorted_keys(removed_keys, xcodec.sorted_vars()));
+}
+
+// States per slab: whole blocks of the boxes section (plant_boxes.hpp), as many as fit in
+// `budget` bytes at the worst case of a box per pair (its table entry and a construction key).
+std::uint64_t slab_states(std::uint64_t states, std::uint64_t inputs, std::size_t d, std::uint64_t budget) {
+  if (budget == 0) budget = std::uint64_t{1} << 30;
+  const std::uint64_t block = box_block_states(states);
+  const double per_state = static_cast<double>(inputs) * (8 + 4 + 8.0 * static_cast<double>(d) + 24);
+  const auto blocks = static_cast<std::uint64_t>(static_cast<double>(budget) / per_state / static_cast<double>(block));
+  return std::max<std::uint64_t>(1, blocks) * block;
+}
+
+// A slab's boxes into the section's encoder (chunks cover increasing state ranges in thread order).
+void encode_chunks(const std::vector<Chunk>& chunks, std::size_t d, BoxesEncoder& encoder) {
+  for (const Chunk& c : chunks) {
+    for (std::size_t p = 0; p < c.states.size();) {
+      std::size_t q = p;
+      while (q < c.states.size() && c.states[q] == c.states[p]) ++q;
+      encoder.add(c.states[p], &c.inputs[p], &c.boxes[p * 2 * d], q - p);
+      p = q;
+    }
+  }
 }
 
 }  // namespace
@@ -501,8 +533,10 @@ PlantAbstraction abstract_plant(const Plant& plant, const Grid& xg, const Grid& 
   }
   const std::uint64_t n_states = xg.points(), n_inputs = ug.points();
   // Sizes and memory before anything is allocated (a shard's part: about 1/count of the states).
+  const std::uint64_t slab = slab_states(n_states, n_inputs, xg.dimension(), options.slab_bytes);
   check_abstraction_sizes(plant, xg, ug, removed,
-                          options.shard ? (n_states + options.shard->count - 1) / options.shard->count : n_states);
+                          options.shard ? (n_states + options.shard->count - 1) / options.shard->count : n_states,
+                          slab);
   const std::uint64_t kept = static_cast<std::uint64_t>(std::count(removed.begin(), removed.end(), false));
   if (options.shard && options.shard->count > kept) {
     throw Error(fmt::format("{} shards of {} states: give at most one shard per state", options.shard->count, kept),
@@ -517,30 +551,68 @@ PlantAbstraction abstract_plant(const Plant& plant, const Grid& xg, const Grid& 
   const InputTable inputs = input_table(plant, xg, ug);
   std::unique_ptr<RemovedCounter> obstacles;
   if (kept < n_states) obstacles = std::make_unique<RemovedCounter>(xg, removed);
-  std::vector<Chunk> chunks =
-      successor_chunks(plant, xg, inputs, removed, obstacles.get(), threads, range, options.progress);
-  const double seconds_explicit = since(start);
-
-  // Bulk part: the relation BDD, directly in the plant layout's order.
-  const auto bdd_start = Clock::now();
   auto layout = plant_layout(xg, ug, context);
+  ProgressStage progress("abstraction: successor boxes", range.last - range.first, options.progress);
+
+  // Slabs of whole blocks of the boxes section, so that each encodes on its own and the
+  // pairs of one slab only are in memory. One slab (every case study) keeps the boxes
+  // materialized, as the later stages like them best.
+  const bool slabbed = range.last - range.first > slab;
+  std::optional<BoxesEncoder> encoder;
+  std::shared_ptr<PlantBoxes> boxes;
+  if (slabbed) {
+    std::vector<std::uint64_t> extent;
+    for (const Axis& a : xg.axes()) extent.push_back(a.points);
+    encoder.emplace(std::move(extent), n_inputs);
+  }
+  bdd relation = bddfalse;
   std::uint64_t total = 0, pairs = 0;
   bool deterministic = true;
-  for (const Chunk& c : chunks) {
-    total += c.transitions;
-    pairs += c.states.size();
-    deterministic = deterministic && c.deterministic;
+  double seconds_explicit = 0, seconds_bdd = 0;
+  // Bulk part of one slab: its relation BDD, directly in the plant layout's order, joined to
+  // the others; its boxes encoded (zlib) on another thread meanwhile, as BuDDy is single-threaded.
+  auto bulk = [&](std::vector<Chunk> chunks) {
+    const auto bdd_start = Clock::now();
+    std::uint64_t slab_total = 0, slab_pairs = 0;
+    for (const Chunk& c : chunks) {
+      slab_total += c.transitions;
+      slab_pairs += c.states.size();
+      deterministic = deterministic && c.deterministic;
+    }
+    BulkConstruction method = options.construction;
+    if (method == BulkConstruction::automatic) {
+      // Enumerating the cells of the boxes costs a key per transition; the
+      // bounds construction costs a key per pair and one relational product.
+      method = slab_total > 2 * slab_pairs ? BulkConstruction::bounds : BulkConstruction::transitions;
+    }
+    std::future<void> encoding;
+    if (slabbed) encoding = std::async(std::launch::async, [&] { encode_chunks(chunks, xg.dimension(), *encoder); });
+    const BoxSource source{chunks, xg, ug, threads, slab_total, slab_pairs};
+    const bdd part = method == BulkConstruction::bounds ? build_by_bounds(source, *layout, context)
+                                                        : build_by_transitions(source, *layout);
+    relation = slabbed ? relation | part : part;
+    total += slab_total;
+    pairs += slab_pairs;
+    if (slabbed) {
+      encoding.get();
+    } else {
+      boxes = std::make_shared<PlantBoxes>(successor_boxes(chunks, xg, ug));
+    }
+    seconds_bdd += since(bdd_start);
+  };
+  // One slab after the other: running slab k's bulk part beside the workers of slab k+1 was
+  // slower on two cores (the aircraft: 94 s against 68 s; BuDDy and the workers compete for
+  // the caches).
+  for (std::uint64_t first = range.first; first < range.last;) {
+    const std::uint64_t last = slabbed ? std::min(range.last, (first / slab + 1) * slab) : range.last;
+    const auto slab_start = Clock::now();
+    std::vector<Chunk> chunks = successor_chunks(plant, xg, inputs, removed, obstacles.get(), threads, {first, last},
+                                                 progress, first - range.first);
+    seconds_explicit += since(slab_start);
+    bulk(std::move(chunks));
+    first = last;
   }
-  BulkConstruction method = options.construction;
-  if (method == BulkConstruction::automatic) {
-    // Enumerating the cells of the boxes costs a key per transition; the
-    // bounds construction costs a key per pair and one relational product.
-    method = total > 2 * pairs ? BulkConstruction::bounds : BulkConstruction::transitions;
-  }
-  const BoxSource source{chunks, xg, ug, threads, total, pairs};
-  const bdd relation = method == BulkConstruction::bounds ? build_by_bounds(source, *layout, context)
-                                                          : build_by_transitions(source, *layout);
-  auto boxes = std::make_shared<PlantBoxes>(successor_boxes(chunks, xg, ug));
+  if (slabbed) boxes = std::make_shared<PlantBoxes>(encoded_boxes(encoder->finish(), xg, ug, "the abstraction"));
   Set state_set = kept_states(layout, xg, removed);
 
   Relation transitions(layout, {0}, {1}, {0}, relation);
@@ -554,7 +626,7 @@ PlantAbstraction abstract_plant(const Plant& plant, const Grid& xg, const Grid& 
   stats.bdd_nodes = transitions.nodes();
   stats.threads = threads;
   stats.seconds_explicit = seconds_explicit;
-  stats.seconds_bdd = since(bdd_start);
+  stats.seconds_bdd = seconds_bdd;
   stats.seconds = since(start);
   return PlantAbstraction{layout, std::move(transitions), std::move(state_set), stats, std::move(boxes), options.shard,
                           range};

@@ -6,6 +6,8 @@
 #include <fmt/format.h>
 #include <muParser.h>
 
+#include "detail/parser_errors.hpp"
+
 #include <cmath>
 
 namespace sense {
@@ -191,7 +193,7 @@ void check_expression(const std::string& expr, const std::string& key, std::size
     p.Eval(n);
     if (n != 1) throw Error(fmt::format("{}: '{}' is {} expressions, expected one", key, expr, n));
   } catch (const mu::Parser::exception_type& e) {
-    throw Error(fmt::format("{}: {} at position {} of '{}'", key, e.GetMsg(), e.GetPos() + 1, expr));
+    throw Error(fmt::format("{}: {}", key, detail::parser_error_text(e, expr)));
   }
 }
 

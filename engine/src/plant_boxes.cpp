@@ -197,59 +197,90 @@ Count PlantBoxes::transitions() const {
 // bound relative to the previous pair's (the state's own cell for the first:
 // successor boxes lie near their state and move little from input to input),
 // and each width. Deflate then squeezes the repetition out.
-std::string encode_boxes(const PlantBoxes& b) {
-  const std::size_t d = b.dimension();
-  const std::uint64_t per_block = states_per_block(b.states());
-  const std::uint64_t block_count = (b.states() + per_block - 1) / per_block;
-  std::string table, data;
-  std::vector<std::int64_t> ref(d);
-  for (std::uint64_t block = 0; block < block_count; ++block) {
-    std::string raw;
-    std::uint64_t pairs = 0;
-    b.for_each_state(
-        [&](std::uint64_t s, const std::uint32_t* input, const std::uint32_t* bounds, std::size_t n) {
-          put_varint(raw, n);
-          pairs += n;
-          std::uint64_t rest = s;
-          for (std::size_t i = 0; i < d; ++i) {
-            ref[i] = static_cast<std::int64_t>(rest % b.extent[i]);
-            rest /= b.extent[i];
-          }
-          std::uint64_t next_input = 0;
-          for (std::size_t k = 0; k < n; ++k) {
-            put_varint(raw, input[k] - next_input);
-            next_input = static_cast<std::uint64_t>(input[k]) + 1;
-            const std::uint32_t* lo = bounds + k * 2 * d;
-            for (std::size_t i = 0; i < d; ++i) {
-              put_varint(raw, zigzag(static_cast<std::int64_t>(lo[i]) - ref[i]));
-              ref[i] = lo[i];
-            }
-            for (std::size_t i = 0; i < d; ++i) put_varint(raw, lo[d + i] - lo[i]);
-          }
-          return true;
-        },
-        block * per_block, (block + 1) * per_block);
-    uLongf packed = compressBound(static_cast<uLong>(raw.size()));
-    const std::size_t at = data.size();
-    data.resize(at + packed);
-    if (compress2(reinterpret_cast<Bytef*>(data.data() + at), &packed, reinterpret_cast<const Bytef*>(raw.data()),
-                  static_cast<uLong>(raw.size()), 6) != Z_OK) {
-      throw Error("internal: compressing the successor boxes failed", ErrorCategory::internal);
-    }
-    data.resize(at + packed);
-    put_u64(table, raw.size());
-    put_u64(table, packed);
-    put_u64(table, pairs);
+std::uint64_t box_block_states(std::uint64_t states) noexcept { return states_per_block(states); }
+
+BoxesEncoder::BoxesEncoder(std::vector<std::uint64_t> extent, std::uint64_t inputs)
+    : extent_(std::move(extent)), inputs_(inputs), ref_(extent_.size()) {
+  states_ = 1;
+  for (std::uint64_t e : extent_) states_ *= e;
+  per_block_ = states_per_block(states_);
+  block_count_ = (states_ + per_block_ - 1) / per_block_;
+}
+
+void BoxesEncoder::record(std::uint64_t s, const std::uint32_t* input, const std::uint32_t* bounds, std::size_t n) {
+  while (s >= (block_ + 1) * per_block_) flush();
+  const std::size_t d = extent_.size();
+  put_varint(raw_, n);
+  block_pairs_ += n;
+  std::uint64_t rest = s;
+  for (std::size_t i = 0; i < d; ++i) {
+    ref_[i] = static_cast<std::int64_t>(rest % extent_[i]);
+    rest /= extent_[i];
   }
+  std::uint64_t next_input = 0;
+  for (std::size_t k = 0; k < n; ++k) {
+    put_varint(raw_, input[k] - next_input);
+    next_input = static_cast<std::uint64_t>(input[k]) + 1;
+    const std::uint32_t* lo = bounds + k * 2 * d;
+    for (std::size_t i = 0; i < d; ++i) {
+      put_varint(raw_, zigzag(static_cast<std::int64_t>(lo[i]) - ref_[i]));
+      ref_[i] = lo[i];
+    }
+    for (std::size_t i = 0; i < d; ++i) put_varint(raw_, lo[d + i] - lo[i]);
+  }
+}
+
+void BoxesEncoder::add(std::uint64_t s, const std::uint32_t* input, const std::uint32_t* bounds, std::size_t n) {
+  if (s < next_ || s >= states_) throw Error("internal: boxes encoded out of state order", ErrorCategory::internal);
+  for (; next_ < s; ++next_) record(next_, nullptr, nullptr, 0);
+  record(s, input, bounds, n);
+  ++next_;
+}
+
+void BoxesEncoder::flush() {
+  uLongf packed = compressBound(static_cast<uLong>(raw_.size()));
+  const std::size_t at = data_.size();
+  data_.resize(at + packed);
+  if (compress2(reinterpret_cast<Bytef*>(data_.data() + at), &packed, reinterpret_cast<const Bytef*>(raw_.data()),
+                static_cast<uLong>(raw_.size()), 6) != Z_OK) {
+    throw Error("internal: compressing the successor boxes failed", ErrorCategory::internal);
+  }
+  data_.resize(at + packed);
+  put_u64(table_, raw_.size());
+  put_u64(table_, packed);
+  put_u64(table_, block_pairs_);
+  pairs_ += block_pairs_;
+  block_pairs_ = 0;
+  raw_.clear();
+  ++block_;
+}
+
+std::string BoxesEncoder::finish() {
+  for (; next_ < states_; ++next_) record(next_, nullptr, nullptr, 0);
+  while (block_ < block_count_) flush();
   std::string out(box_magic, sizeof box_magic);
-  put_u64(out, d);
-  for (std::uint64_t e : b.extent) put_u64(out, e);
-  put_u64(out, b.inputs);
-  put_u64(out, b.states());
-  put_u64(out, b.pairs());
-  put_u64(out, per_block);
-  put_u64(out, block_count);
-  return out + table + data;
+  put_u64(out, extent_.size());
+  for (std::uint64_t e : extent_) put_u64(out, e);
+  put_u64(out, inputs_);
+  put_u64(out, states_);
+  put_u64(out, pairs_);
+  put_u64(out, per_block_);
+  put_u64(out, block_count_);
+  out += table_;
+  out += data_;
+  table_.clear();
+  data_ = {};
+  return out;
+}
+
+std::string encode_boxes(const PlantBoxes& b) {
+  if (b.is_encoded()) return b.encoded;
+  BoxesEncoder encoder(b.extent, b.inputs);
+  b.for_each_state([&](std::uint64_t s, const std::uint32_t* input, const std::uint32_t* bounds, std::size_t n) {
+    encoder.add(s, input, bounds, n);
+    return true;
+  });
+  return encoder.finish();
 }
 
 PlantBoxes encoded_boxes(std::string bytes, const Grid& xg, const Grid& ug, std::string source) {

@@ -49,57 +49,65 @@ json common_part(const Metadata& m) {
 
 std::string shard_name(unsigned index, unsigned count) { return fmt::format("{}/{}", index, count); }
 
-// The shards' boxes in state order, as one materialized table (the form a single run encodes).
+// The shards' boxes (kept encoded, as read) re-encoded in state order, one block
+// at a time: the pairs are never all in memory.
 class BoxesMerger {
  public:
-  void add(const PlantBoxes& part, const ShardInfo& shard, const std::string& file) {
-    if (merged_.extent.empty()) {
-      merged_.extent = part.extent;
-      merged_.inputs = part.inputs;
-      merged_.offsets.assign(part.states() + 1, 0);
-    }
-    const std::size_t d = part.dimension();
-    auto outside = [&](std::uint64_t, const std::uint32_t*, const std::uint32_t*, std::size_t n) {
-      if (n != 0) throw Error(fmt::format("'{}' is corrupted: it has boxes outside its shard's states", file));
-      return true;
-    };
-    part.for_each_state(outside, 0, shard.first);
-    part.for_each_state(outside, shard.last, part.states());
-    by_shard_.push_back({shard.first, {}});
-    auto& pairs = by_shard_.back().second;
-    part.for_each_state(
-        [&](std::uint64_t s, const std::uint32_t* in, const std::uint32_t* bounds, std::size_t n) {
-          merged_.offsets[s + 1] = n;
-          pairs.input.insert(pairs.input.end(), in, in + n);
-          pairs.bounds.insert(pairs.bounds.end(), bounds, bounds + n * 2 * d);
-          return true;
-        },
-        shard.first, shard.last);
+  void add(PlantBoxes part, const ShardInfo& shard, std::string file) {
+    parts_.push_back({shard, std::move(part), std::move(file)});
   }
-  PlantBoxes finish() {
-    std::sort(by_shard_.begin(), by_shard_.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
-    for (auto& [first, pairs] : by_shard_) {
-      merged_.input.insert(merged_.input.end(), pairs.input.begin(), pairs.input.end());
-      merged_.bounds.insert(merged_.bounds.end(), pairs.bounds.begin(), pairs.bounds.end());
-      pairs = {};
+  // The section's bytes; `transitions` gets the boxes' cell count.
+  std::string finish(Count& transitions) {
+    std::sort(parts_.begin(), parts_.end(), [](const Part& a, const Part& b) { return a.shard.first < b.shard.first; });
+    std::optional<BoxesEncoder> encoder;
+    transitions = 0;
+    std::uint64_t part = 0;  // 64-bit partial sums: Count's additions cost more than the walk
+    auto count = [&](std::uint64_t cells) {
+      if (part + cells < part) {
+        transitions += Count(part);
+        part = 0;
+      }
+      part += cells;
+    };
+    for (Part& p : parts_) {
+      if (!encoder) encoder.emplace(p.boxes.extent, p.boxes.inputs);
+      const std::size_t d = p.boxes.dimension();
+      p.boxes.for_each_state([&](std::uint64_t s, const std::uint32_t* in, const std::uint32_t* bounds, std::size_t n) {
+        if (s < p.shard.first || s >= p.shard.last) {
+          if (n != 0) throw Error(fmt::format("'{}' is corrupted: it has boxes outside its shard's states", p.file));
+          return true;
+        }
+        encoder->add(s, in, bounds, n);
+        for (std::size_t k = 0; k < n; ++k) count(box_cells(bounds + k * 2 * d, d));
+        return true;
+      });
+      p.boxes = {};
     }
-    for (std::size_t s = 1; s < merged_.offsets.size(); ++s) merged_.offsets[s] += merged_.offsets[s - 1];
-    return std::move(merged_);
+    transitions += Count(part);
+    return encoder->finish();
   }
 
  private:
-  struct Pairs {
-    std::vector<std::uint32_t> input, bounds;
+  struct Part {
+    ShardInfo shard;
+    PlantBoxes boxes;
+    std::string file;
   };
-  PlantBoxes merged_;
-  std::vector<std::pair<std::uint64_t, Pairs>> by_shard_;
+  std::vector<Part> parts_;
 };
 
 }  // namespace
 
 Archive merge_plant_shards(const std::vector<std::string>& files, Context& context) {
+  return merge_plant_shards(ShardSource{
+      files.size(),
+      [&](std::size_t i, const std::shared_ptr<const Layout>& onto) { return read_archive(files[i], context, onto); },
+      [&](std::size_t i) { return files[i]; }});
+}
+
+Archive merge_plant_shards(const ShardSource& source) {
   const auto start = std::chrono::steady_clock::now();
-  if (files.empty()) throw Error("no shards to merge", ErrorCategory::usage);
+  if (source.count == 0) throw Error("no shards to merge", ErrorCategory::usage);
   Archive merged;
   json common;
   std::map<unsigned, std::string> given;  // index -> file
@@ -111,8 +119,9 @@ Archive merge_plant_shards(const std::vector<std::string>& files, Context& conte
   bool deterministic = true;
   double seconds_explicit = 0, seconds_bdd = 0, seconds = 0;
   unsigned threads = 0;
-  for (const std::string& file : files) {
-    Archive a = read_archive(file, context, merged.layout);
+  for (std::size_t i = 0; i < source.count; ++i) {
+    const std::string file = source.name(i);
+    Archive a = source.read(i, merged.layout);
     const ShardInfo shard = shard_of(a, file);
     if (!merged.layout) {
       merged.layout = a.layout;
@@ -190,15 +199,15 @@ Archive merge_plant_shards(const std::vector<std::string>& files, Context& conte
     }
   }
 
-  PlantBoxes all = boxes.finish();
-  const Count total = all.transitions();
+  Count total = 0;
+  std::string section = boxes.finish(total);
   for (Payload& p : merged.payloads) {
     if (p.name == "transitions") p.set = Set(merged.layout, p.set.space(), transitions);
   }
   if (Set(merged.layout, merged.payloads.front().set.space(), transitions).count() != total) {
     throw Error("the shards' relations and boxes disagree (a shard was abstracted by another build?)");
   }
-  merged.sections = {{"boxes", encode_boxes(all)}};
+  merged.sections = {{"boxes", std::move(section)}};
 
   Metadata& m = merged.metadata;
   m.kind = ArtifactKind::plant;

@@ -5,7 +5,12 @@
 #include <sense/problem.hpp>
 #include <sense/ncs_model.hpp>
 
+#include "detail/bdd_walk.hpp"
+#include "detail/parser_errors.hpp"
+#include "detail/space_codec.hpp"
+
 #include <fmt/format.h>
+#include <muParser.h>
 
 #include <cctype>
 
@@ -15,10 +20,43 @@
 #include <toml++/toml.h>
 
 #include <fstream>
+#include <tuple>
 #include <sstream>
 
 namespace sense {
 namespace {
+
+// A set's `where`: one expression over the cell centre x0.., the spacing eta0.. and the
+// measurement error z0.. of each axis, true where non-zero.
+class CellCondition {
+ public:
+  CellCondition(const std::string& expr, std::size_t dims) : values_(3 * dims, 0.5) {
+    for (std::size_t i = 0; i < dims; ++i) {
+      parser_.DefineVar("x" + std::to_string(i), &values_[i]);
+      parser_.DefineVar("eta" + std::to_string(i), &values_[dims + i]);
+      parser_.DefineVar("z" + std::to_string(i), &values_[2 * dims + i]);
+    }
+    parser_.SetExpr(expr);
+  }
+  double* x() { return values_.data(); }
+  double* eta() { return values_.data() + values_.size() / 3; }
+  double* z() { return values_.data() + 2 * values_.size() / 3; }
+  bool holds() const { return parser_.Eval() != 0; }
+
+ private:
+  std::vector<double> values_;
+  mu::Parser parser_;
+};
+
+// Parses (and evaluates once) a condition; an error names the position.
+void check_condition(const std::string& expr, std::size_t dims) {
+  try {
+    CellCondition c(expr, dims);
+    (void)c.holds();
+  } catch (const mu::Parser::exception_type& e) {
+    throw Error(detail::parser_error_text(e, expr));
+  }
+}
 
 // Reads typed values out of a TOML table, with messages that name the file and key.
 class Reader {
@@ -97,8 +135,16 @@ class Reader {
     s.name = std::move(name);
     for (const auto& [k, v] : t) {
       const std::string field(k.str());
-      if (field != "box" && field != "boxes" && field != "mode" && field != "name") {
-        fail(key + "." + field, "unknown key (expected box, boxes, mode)");
+      if (field != "box" && field != "boxes" && field != "mode" && field != "name" && field != "where") {
+        fail(key + "." + field, "unknown key (expected box, boxes, mode, where)");
+      }
+    }
+    if (t.contains("where")) {
+      s.where = text(t.get("where"), key + ".where");
+      try {
+        check_condition(s.where, dims);
+      } catch (const Error& e) {
+        fail(key + ".where", e.what());
       }
     }
     if (t.contains("box")) s.boxes.push_back(box(t.get("box"), key + ".box", dims));
@@ -108,7 +154,7 @@ class Reader {
     } else if (t.contains("boxes")) {
       fail(key + ".boxes", "expected an array of boxes");
     }
-    if (s.boxes.empty()) fail(key, "a set needs 'box' or 'boxes'");
+    if (s.boxes.empty() && s.where.empty()) fail(key, "a set needs 'box', 'boxes' or 'where'");
     if (t.contains("mode")) {
       const std::string mode = text(t.get("mode"), key + ".mode");
       if (mode == "outer")
@@ -443,8 +489,71 @@ std::vector<bool> removed_cells(const Problem& problem) {
   return removed;
 }
 
+namespace {
+
+// The cells of the boxes (of the grid without boxes) whose centre meets the set's condition,
+// each candidate evaluated once.
+Set cells_where(const NamedSet& set, const std::shared_ptr<const Layout>& layout, SlotRef ref) {
+  const Grid& g = layout->slot(ref.slot).grid;
+  const std::size_t d = g.dimension();
+  std::vector<std::pair<std::vector<std::uint64_t>, std::vector<std::uint64_t>>> ranges;
+  if (set.boxes.empty()) {
+    std::vector<std::uint64_t> hi(d);
+    for (std::size_t i = 0; i < d; ++i) hi[i] = g.axis(i).points - 1;
+    ranges.emplace_back(std::vector<std::uint64_t>(d, 0), hi);
+  }
+  for (const Box& b : set.boxes) {
+    std::vector<std::uint64_t> lo(d), hi(d);
+    bool empty = false;
+    for (std::size_t i = 0; i < d && !empty; ++i) {
+      const auto range = g.cell_range(i, b.intervals[i].first, b.intervals[i].second, set.mode);
+      empty = !range;
+      if (range) std::tie(lo[i], hi[i]) = *range;
+    }
+    if (!empty) ranges.emplace_back(lo, hi);
+  }
+  double candidates = 0;
+  for (const auto& [lo, hi] : ranges) {
+    double n = 1;
+    for (std::size_t i = 0; i < d; ++i) n *= static_cast<double>(hi[i] - lo[i] + 1);
+    candidates += n;
+  }
+  require_memory(candidates * sizeof(detail::Key), fmt::format("the cells of set '{}'", set.name));
+  CellCondition condition(set.where, d);
+  for (std::size_t i = 0; i < d; ++i) {
+    condition.eta()[i] = g.axis(i).eta;
+    condition.z()[i] = g.axis(i).z;
+  }
+  const detail::SpaceCodec codec(*layout, {ref});
+  std::vector<detail::Key> keys;
+  for (const auto& [lo, hi] : ranges) {
+    std::vector<std::uint64_t> cell = lo;
+    while (true) {  // every cell of the range, odometer style
+      detail::Key k = 0;
+      for (std::size_t i = 0; i < d; ++i) {
+        condition.x()[i] = g.axis(i).value(cell[i]);
+        k |= codec.key_part(i, cell[i]);
+      }
+      if (condition.holds()) keys.push_back(k);
+      std::size_t i = 0;
+      while (i < d && cell[i] == hi[i]) {
+        cell[i] = lo[i];
+        ++i;
+      }
+      if (i == d) break;
+      ++cell[i];
+    }
+  }
+  std::sort(keys.begin(), keys.end());
+  keys.erase(std::unique(keys.begin(), keys.end()), keys.end());
+  return Set(layout, {ref}, detail::build_from_sorted_keys(keys, codec.sorted_vars()));
+}
+
+}  // namespace
+
 Set cells_of(const NamedSet& set, std::shared_ptr<const Layout> layout, SlotRef ref) {
   const Grid& g = layout->slot(ref.slot).grid;
+  if (!set.where.empty()) return cells_where(set, layout, ref);
   Set out = Set::empty(layout, {ref});
   for (const Box& b : set.boxes) {
     std::vector<std::uint64_t> lo(g.dimension()), hi(g.dimension());

@@ -112,3 +112,23 @@ if(TARGET sense-ns3)
     DISCOVERY_MODE PRE_TEST
     PROPERTIES LABELS integration TIMEOUT 600)
 endif()
+
+# sense-engine-mpi: the abstraction over MPI ranks equals the single process's (when MPI is found).
+if(TARGET sense-engine-mpi AND SENSE_MPIEXEC)
+  add_executable(sense_mpi_tests mpi_test.cpp)
+  target_link_libraries(sense_mpi_tests PRIVATE GTest::gtest_main nlohmann_json::nlohmann_json)
+  target_compile_definitions(sense_mpi_tests PRIVATE
+    SENSE_ENGINE_EXE="$<TARGET_FILE:sense-engine>"
+    SENSE_MPI_EXE="$<TARGET_FILE:sense-engine-mpi>"
+    SENSE_MPIEXEC="${SENSE_MPIEXEC}"
+    SENSE_GOLDEN_DIR="${PROJECT_SOURCE_DIR}/tests/golden"
+    SENSE_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples")
+  add_dependencies(sense_mpi_tests sense-engine sense-engine-mpi sense-plant-dcdc sense-plant-vehicle sense-plant-di)
+  gtest_discover_tests(sense_mpi_tests
+    DISCOVERY_MODE PRE_TEST
+    PROPERTIES LABELS integration TIMEOUT 600)
+endif()
+# docs/cluster.md runs sense-engine-mpi.
+if(TARGET sense-engine-mpi)
+  add_dependencies(sense_docs_tests sense-engine-mpi)
+endif()

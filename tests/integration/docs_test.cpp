@@ -123,8 +123,11 @@ TEST_P(Docs, EveryBlockRunsOrCompiles) {
     bin = home / "sense" / "bin";
     include = home / "sense" / "include";
   }
-  // Hermetic: no SENSE_* from the caller, reproducible files.
-  const std::string environment = "env -u SENSE_PLUGIN_PATH -u SENSE_MEMORY_LIMIT SOURCE_DATE_EPOCH=0 HOME='" +
+  // Hermetic: no SENSE_* from the caller, reproducible files. OpenMPI's permission to run as
+  // root (CI does) is the environment's, not the guide's (docs/cluster.md).
+  const std::string environment =
+      "env -u SENSE_PLUGIN_PATH -u SENSE_MEMORY_LIMIT SOURCE_DATE_EPOCH=0 OMPI_ALLOW_RUN_AS_ROOT=1 "
+      "OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 HOME='" +
       home.string() + "' PATH='" + bin.string() + ":/usr/bin:" + std::getenv("PATH") + "'";
   const std::string includes = include.empty() ? " -I\"" SENSE_SOURCE_DIR "/engine/include\" -I\"" SENSE_SOURCE_DIR
                                                  "/plugins/include\" -I\"" SENSE_BUILD_DIR "/engine/generated\""

@@ -1,6 +1,6 @@
 # Every C++ file of the repository follows .clang-format (clang-format --dry-run -Werror).
 #   cmake -DCLANG_FORMAT=... -DSOURCE_DIR=... -P check_format.cmake
-foreach(top engine plugins apps ns3 rules specs backends plants bench tests)
+foreach(top engine plugins apps ns3 mpi rules specs backends plants bench tests)
   file(GLOB_RECURSE found "${SOURCE_DIR}/${top}/*.cpp" "${SOURCE_DIR}/${top}/*.hpp" "${SOURCE_DIR}/${top}/*.h")
   list(APPEND files ${found})
 endforeach()

@@ -12,6 +12,7 @@ add_executable(sense_unit_tests
   ncs_test.cpp
   plant_boxes_test.cpp
   plant_shards_test.cpp
+  passive_axes_test.cpp
   plugin_registry_test.cpp
   problem_test.cpp
   set_test.cpp

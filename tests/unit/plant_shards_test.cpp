@@ -42,11 +42,13 @@ class Shards : public ::testing::Test {
   }
   void TearDown() override { fs::remove_all(dir); }
 
-  Archive abstract(const Problem& p, std::optional<AbstractionShard> shard, unsigned threads = 2) {
+  Archive abstract(const Problem& p, std::optional<AbstractionShard> shard, unsigned threads = 2,
+                   std::uint64_t slab_bytes = 0) {
     const auto plant = make_plant(p, registry);
     AbstractionOptions o;
     o.threads = threads;
     o.shard = shard;
+    o.slab_bytes = slab_bytes;
     return plant_archive(p, *plant, abstract_plant(*plant, p.states, p.inputs, removed_cells(p), o, Context::get()));
   }
   // The shards of `p` written as files, in the order given.
@@ -113,6 +115,27 @@ TEST_F(Shards, MergedShardsAreTheSingleRunByteForByte) {
     EXPECT_TRUE(body_of(merged) == body_of(single)) << name << " in " << count << " shards";
     // A plant model like any other: expand reads it.
     EXPECT_EQ(plant_model_from(merged).transitions.count(), plant_model_from(single).transitions.count());
+  }
+}
+
+// Slabs (bounded memory on one machine) give the same file as one pass; so do shards in slabs.
+TEST_F(Shards, SlabsChangeNothing) {
+  // DC-DC: 640,800 states in 64 blocks; the vehicle: obstacles, 23 blocks (one pass only, it is slower).
+  for (const std::string name : {"dcdc.toml", "vehi.toml"}) {
+    const Problem p = problem(name);
+    const Archive single = abstract(p, std::nullopt);
+    const Archive slabs = abstract(p, std::nullopt, 2, 1);  // the smallest slab: one block of the boxes
+    EXPECT_TRUE(body_of(slabs) == body_of(single)) << name;
+    if (name == "vehi.toml") continue;
+    EXPECT_EQ(slabs.metadata.extra.at("abstraction").at("pairs"), single.metadata.extra.at("abstraction").at("pairs"));
+    EXPECT_EQ(slabs.metadata.extra.at("abstraction").at("transitions"),
+              single.metadata.extra.at("abstraction").at("transitions"));
+    std::vector<std::string> files;
+    for (unsigned i = 0; i < 2; ++i) {
+      files.push_back((dir / (p.name + "-slabbed-" + std::to_string(i) + ".sense")).string());
+      write_archive(files.back(), abstract(p, AbstractionShard{i, 2}, 2, 1));
+    }
+    EXPECT_TRUE(body_of(merge_plant_shards(files, Context::get())) == body_of(single)) << name;
   }
 }
 

@@ -8,6 +8,7 @@
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 
 namespace sense {
@@ -76,6 +77,38 @@ TEST(Problem, BadKeysAndValuesAreNamed) {
   EXPECT_NE(message_of([&] {
               parse_problem(base + "[sets.T]\nbox = [[1, 2], [3, 4]]\nmode = \"middle\"\n", "p.toml");
             }).find("sets.T.mode"),
+            std::string::npos);
+}
+
+// A set's `where`: the cells of its box (or grid) whose centre meets the condition, against
+// a loop over the grid written here; errors name the key and the position.
+TEST(Problem, SetConditionsKeepTheCellsWhoseCentreMeetsThem) {
+  const std::string base = minimal;
+  const Problem p = parse_problem(base +
+                                      "[sets.A]\nwhere = \"x1 <= x0 - eta0/2 && z1 == 0\"\n"
+                                      "[sets.B]\nbox = [[1, 3], [0.3, 3.3]]\nwhere = \"sin(x0*x1) > 0\"\n",
+                                  "w.toml");
+  const auto layout = test::plant_layout(p.states, p.inputs);
+  const Grid& g = p.states;
+  for (const char* name : {"A", "B"}) {
+    const Set cells = cells_of(*p.find_set(name), layout, {0, Copy::current});
+    std::uint64_t expected = 0;
+    for (std::uint64_t i = 0; i < g.axis(0).points; ++i) {
+      for (std::uint64_t j = 0; j < g.axis(1).points; ++j) {
+        const double x0 = g.axis(0).value(i), x1 = g.axis(1).value(j);
+        const bool in = std::string(name) == "A"
+            ? x1 <= x0 - g.axis(0).eta / 2
+            : (x0 + g.axis(0).radius() >= 1 - 1e-12 && x0 - g.axis(0).radius() <= 3 + 1e-12 && std::sin(x0 * x1) > 0);
+        expected += in;
+        EXPECT_EQ(cells.contains(std::vector<std::uint64_t>{i, j}), in) << name << " at " << x0 << ", " << x1;
+      }
+    }
+    EXPECT_EQ(cells.count(), Count(expected)) << name;
+    EXPECT_GT(expected, 0u) << name;
+  }
+  EXPECT_EQ(message_of([&] { parse_problem(base + "[sets.C]\nwhere = \"x0 + * 2\"\n", "w.toml"); }),
+            "w.toml: sets.C.where: Unexpected operator \"*\" at position 6 of 'x0 + * 2'");
+  EXPECT_NE(message_of([&] { parse_problem(base + "[sets.C]\nwhere = \"x7 > 0\"\n", "w.toml"); }).find("sets.C.where"),
             std::string::npos);
 }
 

@@ -50,6 +50,10 @@ struct AbstractionOptions {
   bool progress = false;  // a progress bar on stderr for runs over a second
   BulkConstruction construction = BulkConstruction::automatic;
   std::optional<AbstractionShard> shard;  // only this part's states (their pairs, boxes and transitions)
+  // The pairs are computed in slabs of states that fit in this many bytes (0: 1 GiB), each
+  // slab's relation joined and its boxes encoded before the next: large grids abstract in
+  // bounded memory. The result does not depend on it.
+  std::uint64_t slab_bytes = 0;
 };
 
 struct AbstractionStats {
@@ -71,7 +75,8 @@ struct PlantAbstraction {
   Relation transitions;  // F(x, u, x'); of a shard: the pairs of its states only
   Set state_set;  // over x
   AbstractionStats stats;
-  std::shared_ptr<const PlantBoxes> boxes;  // the successor box of every pair (explicit side)
+  std::shared_ptr<const PlantBoxes> boxes;  // the successor box of every pair (explicit side; encoded
+      // when computed in more than one slab)
   std::optional<AbstractionShard> shard;  // set when this is one part (plant_shards.hpp merges them)
   StateRange range;  // the states abstracted: all of them, or the shard's
 };

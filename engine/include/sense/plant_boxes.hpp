@@ -68,8 +68,32 @@ inline std::uint64_t box_cells(const std::uint32_t* bounds, std::size_t d) noexc
 }
 
 // The section's bytes (docs/file-format.md, "The boxes section"): a header and
-// a zlib-compressed stream of per-pair differences.
+// a zlib-compressed stream of per-pair differences (of an encoded form: its bytes).
 SENSE_API std::string encode_boxes(const PlantBoxes& boxes);
+
+// The same bytes made state by state, block by block, so that the pairs of a large
+// abstraction (computed in slabs, or read from shards) are never all in memory.
+// States per block of the section for a grid of `states` points (blocks encode and decode on their own).
+SENSE_API std::uint64_t box_block_states(std::uint64_t states) noexcept;
+
+class SENSE_API BoxesEncoder {
+ public:
+  BoxesEncoder(std::vector<std::uint64_t> extent, std::uint64_t inputs);
+  // The n pairs of state s (inputs increasing, bounds 2d each, lo then hi). States come in
+  // increasing order; a state not given has no pairs.
+  void add(std::uint64_t s, const std::uint32_t* inputs, const std::uint32_t* bounds, std::size_t n);
+  std::uint64_t pairs() const noexcept { return pairs_ + block_pairs_; }
+  std::string finish();  // the section's bytes; the encoder is spent
+
+ private:
+  void record(std::uint64_t s, const std::uint32_t* inputs, const std::uint32_t* bounds, std::size_t n);
+  void flush();  // compresses the current block
+  std::vector<std::uint64_t> extent_;
+  std::uint64_t inputs_ = 0, states_ = 0, per_block_ = 0, block_count_ = 0;
+  std::uint64_t next_ = 0, block_ = 0, block_pairs_ = 0, pairs_ = 0;
+  std::vector<std::int64_t> ref_;
+  std::string raw_, table_, data_;
+};
 // The encoded form; the header is checked against the grids (axis lengths,
 // inputs), the rest when walked. `source` names the file in error messages.
 SENSE_API PlantBoxes encoded_boxes(std::string bytes, const Grid& states, const Grid& inputs, std::string source);

@@ -8,11 +8,15 @@
 // the metadata's timings differ (and it records the shard count).
 //
 // The shards are read one at a time onto the first one's layout, so the merge
-// holds one shard's file, the union built so far and the boxes (the explicit
-// side, a few bytes a pair), never the explicit relation.
+// holds one shard's file, the union built so far and the shards' boxes as
+// stored (compressed, a few bytes a pair), which it re-encodes block by block:
+// never the explicit relation, nor all pairs decoded.
 #include <sense/archive.hpp>
 #include <sense/export.hpp>
 
+#include <cstddef>
+#include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -25,5 +29,15 @@ class Context;
 // counts, a shard given twice or missing, ranges that do not tile the state
 // grid, and boxes outside their shard's range.
 SENSE_API Archive merge_plant_shards(const std::vector<std::string>& files, Context& context);
+
+// The same over shards from anywhere (files, an MPI rank's message): `read(i, onto)` gives
+// the i-th of `count` shards, its payloads on `onto` (null for the first one read), and
+// `name(i)` what messages call it.
+struct ShardSource {
+  std::size_t count = 0;
+  std::function<Archive(std::size_t, const std::shared_ptr<const Layout>&)> read;
+  std::function<std::string(std::size_t)> name;
+};
+SENSE_API Archive merge_plant_shards(const ShardSource& source);
 
 }  // namespace sense

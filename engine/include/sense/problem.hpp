@@ -29,8 +29,11 @@ struct Box {
 
 struct NamedSet {
   std::string name;
-  std::vector<Box> boxes;  // the union of these
+  std::vector<Box> boxes;  // the union of these (none with `where`: the whole grid)
   BoxMode mode = BoxMode::outer;
+  // A condition on the cell centre (muparser over x0.., eta0.., z0..): of the cells the boxes
+  // give, those where it is non-zero (SCOTS's target lambdas, e.g. the aircraft's).
+  std::string where;
 };
 
 struct ExpressionPlantSpec {

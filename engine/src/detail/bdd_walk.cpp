@@ -127,54 +127,72 @@ namespace {
 
 // Bottom-up construction on raw node indices: the bdd class would add a
 // refcount round trip per temporary, which doubles the cost of the build.
-// The rule (docs/architecture.md, "Raw node indices"): a raw result is
-// unreferenced when returned, and the caller pins it before the next node is
-// made (only making a node can start a garbage collection). Pins are RAII, so
-// an exception (a node limit hit half-way) leaves no reference behind.
+// The rule (docs/architecture.md, "Raw node indices"): every node made is
+// referenced before the next one is made (only making a node can start a
+// garbage collection); the waiting low children are released by the
+// destructor, so an exception (a node limit hit half-way) leaves at most the
+// one node under construction referenced.
 class KeyBuilder {
  public:
   KeyBuilder(std::span<const int> vars) : vars_(vars), n_(static_cast<int>(vars.size())) {
-    // Variable nodes are permanently referenced, so their raw indices stay valid.
-    for (int v : vars) var_nodes_.push_back(bdd_ithvar(v).id());
+    for (int v : vars) levels_.push_back(static_cast<unsigned>(bdd_var2level(v)));
   }
 
-  BDD build(const Key* begin, const Key* end, int i) {
+  // One pass over the sorted keys, as a trie is built from a sorted list: when a key leaves
+  // the previous key's path at depth d, the previous key's subtree below d is complete and is
+  // made bottom-up; at d it becomes the low child that waits for the high one (pending).
+  // No search, no recursion, no operator cache: nodes come from bdd_makenode directly (the
+  // aircraft's 135 M pairs: a third of its construction went to ITE calls and binary
+  // searches). Every node is referenced while it waits, so a collection that makenode
+  // triggers on a full table keeps it. The BDD is the reduced trie: equal to the keys' set.
+  BDD build(const Key* begin, const Key* end) {
     if (begin == end) return 0;
-    if (i == n_) return 1;
-    if (*begin == *(end - 1)) return cube_below(*begin, i);
-    const Key* mid = std::partition_point(begin, end, [&](Key k) { return bit(k, i) == 0; });
-    const Pin low(build(begin, mid, i + 1));
-    const Pin high(build(mid, end, i + 1));
-    if (low.node == high.node) return low.node;
-    return (bdd_ite)(var_nodes_[static_cast<std::size_t>(i)], high.node, low.node);
+    pending_.assign(static_cast<std::size_t>(n_), -1);
+    for (const Key* k = begin + 1; k != end; ++k) {
+      const Key prev = *(k - 1);
+      if (*k == prev) continue;
+      const Key diff = *k ^ prev;
+      const int high_bit = diff >> 64 ? 127 - __builtin_clzll(static_cast<std::uint64_t>(diff >> 64))
+                                      : 63 - __builtin_clzll(static_cast<std::uint64_t>(diff));
+      const int d = n_ - 1 - high_bit;  // the depth where the keys part: prev goes low, *k high
+      pending_[static_cast<std::size_t>(d)] = finish(prev, d + 1);
+    }
+    return finish(*(end - 1), 0);
+  }
+  ~KeyBuilder() {
+    for (BDD p : pending_) {
+      if (p >= 0) bdd_delref(p);
+    }
   }
 
  private:
-  // A reference on a raw node for the scope of a C++ block.
-  struct Pin {
-    explicit Pin(BDD n) : node(bdd_addref(n)) {}
-    Pin(const Pin&) = delete;
-    Pin& operator=(const Pin&) = delete;
-    ~Pin() { bdd_delref(node); }
-    BDD node;
-  };
-
   int bit(Key k, int i) const { return static_cast<int>((k >> (n_ - 1 - i)) & 1); }
 
-  // One key left: its remaining bits form a cube, built from the bottom.
-  BDD cube_below(Key k, int from) {
-    BDD out = 1;
-    for (int i = n_ - 1; i >= from; --i) {
-      const Pin below(out);
-      const BDD v = var_nodes_[static_cast<std::size_t>(i)];
-      out = bit(k, i) ? (bdd_ite)(v, below.node, 0) : (bdd_ite)(v, 0, below.node);
+  // The subtree of key k's path from depth n up to depth `top`, referenced: at each depth the
+  // key's branch holds what was made below, the other one the pending low child (if the key
+  // goes high) or nothing.
+  BDD finish(Key k, int top) {
+    BDD val = 1;
+    for (int i = n_ - 1; i >= top; --i) {
+      BDD& waiting = pending_[static_cast<std::size_t>(i)];
+      const bool high = bit(k, i);
+      const BDD low = high ? (waiting >= 0 ? waiting : 0) : val;
+      const BDD node = bdd_makenode(levels_[static_cast<std::size_t>(i)], low, high ? val : 0);
+      bdd_addref(node);  // before its children lose their references: a referenced node keeps them
+      bdd_delref(val);
+      if (high && waiting >= 0) {
+        bdd_delref(waiting);
+        waiting = -1;
+      }
+      val = node;
     }
-    return out;
+    return val;
   }
 
   std::span<const int> vars_;
   int n_;
-  std::vector<BDD> var_nodes_;
+  std::vector<unsigned> levels_;
+  std::vector<BDD> pending_;
 };
 
 }  // namespace
@@ -183,7 +201,7 @@ bdd build_from_sorted_keys(std::span<const Key> keys, std::span<const int> sorte
   if (sorted_vars.size() > 128)
     throw Error("bulk BDD construction supports at most 128 variables", ErrorCategory::internal);
   KeyBuilder builder(sorted_vars);
-  const BDD root = bdd_addref(builder.build(keys.data(), keys.data() + keys.size(), 0));
+  const BDD root = builder.build(keys.data(), keys.data() + keys.size());  // referenced
   bdd handle = adopt(root);
   bdd_delref(root);
   return handle;

@@ -10,7 +10,14 @@
 //   Growth::closed:  State radius(const State& r, const Input& u)   r' in closed form
 // Optional: void set_options(const Options&) and std::vector<OptionSpec> parameters();
 // bool growth_free() const, for a plant whose options switch its growth bound off
-// (then deterministic() asks it).
+// (then deterministic() asks it); `static constexpr unsigned passive_axes`, a bit mask of
+// the state axes f never reads (positions of a vehicle, the altitude of an aircraft).
+//
+// Passive axes: the RK4 stages then do not depend on those coordinates, so a passive
+// coordinate only accumulates the same increments from step to step. post() computes the
+// stages once per value of the other coordinates and the input (remembered in the order the
+// abstraction asks for them) and adds the increments to each passive coordinate in the
+// same order RK4 does: the same doubles, bit for bit, at a fraction of the cost.
 //
 // Disturbances (PlantSettings::disturbance, dx = f(x, u) + w, |w| <= w̄): Growth::matrix
 // integrates dr/dt = L(u) r + w̄; a Growth::closed plant that folds w̄ into radius()
@@ -26,7 +33,13 @@
 #include <Eigen/Core>
 #include <fmt/format.h>
 
+#include <array>
+#include <bit>
+#include <cstdint>
+#include <cstring>
 #include <memory>
+#include <unordered_map>
+#include <vector>
 
 namespace sense {
 
@@ -116,6 +129,8 @@ class OdePlant : public Plant {
       State out;
       if constexpr (requires { Derived::one_step_map; }) {
         out = plant_.step(x0, in);
+      } else if constexpr (passive_mask() != 0) {
+        out = passive_post(x0, in);
       } else {
         out = integrate([&](const State& s) { return State(plant_.f(s, in)); }, x0, s_.tau, s_.nint);
       }
@@ -146,10 +161,109 @@ class OdePlant : public Plant {
     }
 
    private:
+    static constexpr unsigned passive_mask() {
+      if constexpr (requires { Derived::passive_axes; }) {
+        return Derived::passive_axes & ((1u << N) - 1);
+      } else {
+        return 0;
+      }
+    }
+    static constexpr int passive_count = std::popcount(passive_mask());
+    static bool passive(int i) { return (passive_mask() >> i) & 1u; }
+    // What the RK4 stages depend on: the other coordinates and the input, as bit patterns.
+    using Key = std::array<std::uint64_t, N - passive_count + M>;
+    struct KeyHash {
+      std::size_t operator()(const Key& k) const noexcept {
+        std::uint64_t h = 0x9E3779B97F4A7C15ull;
+        for (std::uint64_t v : k) h = (h ^ v) * 0x100000001B3ull + (h >> 29);
+        return static_cast<std::size_t>(h);
+      }
+    };
+    struct Stages {
+      Key key;
+      State end;  // the other coordinates after the period
+      std::vector<double> increments;  // per step, per passive axis: (h/6)(k0 + 2k1 + 2k2 + k3)
+    };
+    static std::uint64_t bits(double v) {
+      std::uint64_t b;
+      std::memcpy(&b, &v, sizeof b);
+      return b;
+    }
+
+    State passive_post(const State& x0, const Input& in) {
+      Key key;
+      std::size_t at = 0;
+      for (int i = 0; i < N; ++i) {
+        if (!passive(i)) key[at++] = bits(x0[i]);
+      }
+      for (int j = 0; j < M; ++j) key[at++] = bits(in[j]);
+      // The abstraction asks for the same keys in the same order plane after plane: the entry
+      // after the last one used is the likely one; else the index finds it.
+      const Stages* stages = nullptr;
+      if (cursor_ < memo_.size() && memo_[cursor_].key == key) {
+        stages = &memo_[cursor_++];
+      } else if (const auto found = index_.find(key); found != index_.end()) {
+        stages = &memo_[found->second];
+        cursor_ = found->second + 1;
+      } else {
+        if (memo_.size() >= memo_limit) {  // a bound for long simulations over many states
+          memo_.clear();
+          index_.clear();
+        }
+        memo_.push_back(stages_of(key, x0, in));
+        index_.emplace(key, memo_.size() - 1);
+        cursor_ = memo_.size();
+        stages = &memo_.back();
+      }
+      State out = stages->end;
+      for (int i = 0, p = 0; i < N; ++i) {
+        if (!passive(i)) continue;
+        double v = x0[i];
+        for (int t = 0; t < s_.nint; ++t) v = v + stages->increments[static_cast<std::size_t>(t * passive_count + p)];
+        out[i] = v;
+        ++p;
+      }
+      return out;
+    }
+
+    // integrate() with the passive coordinates at 0 (f does not read them), keeping their increments.
+    Stages stages_of(const Key& key, State x, const Input& in) const {
+      Stages st{key, {}, std::vector<double>(static_cast<std::size_t>(s_.nint * passive_count))};
+      for (int i = 0; i < N; ++i) {
+        if (passive(i)) x[i] = 0;
+      }
+      const double h = s_.tau / static_cast<double>(s_.nint);
+      auto g = [&](const State& s) { return State(plant_.f(s, in)); };
+      for (int t = 0; t < s_.nint; ++t) {
+        const State k0 = g(x);
+        State tmp;
+        for (int i = 0; i < N; ++i) tmp[i] = x[i] + h / 2 * k0[i];
+        const State k1 = g(tmp);
+        for (int i = 0; i < N; ++i) tmp[i] = x[i] + h / 2 * k1[i];
+        const State k2 = g(tmp);
+        for (int i = 0; i < N; ++i) tmp[i] = x[i] + h * k2[i];
+        const State k3 = g(tmp);
+        for (int i = 0, p = 0; i < N; ++i) {
+          const double increment = (h / 6) * (k0[i] + 2 * k1[i] + 2 * k2[i] + k3[i]);
+          if (passive(i)) {
+            st.increments[static_cast<std::size_t>(t * passive_count + p++)] = increment;
+          } else {
+            x[i] = x[i] + increment;
+          }
+        }
+      }
+      st.end = x;
+      return st;
+    }
+
     // A copy, not a reference: an evaluator outlives the plant object it came from (it keeps
     // the plugin's library, not the plant; clang's UBSan saw the dangling reference).
     const Derived plant_;
     PlantSettings s_;
+    static constexpr std::size_t memo_limit = std::size_t{1} << 22;
+    std::vector<Stages> memo_;
+    std::unordered_map<Key, std::size_t, KeyHash> index_;
+    std::size_t cursor_ = 0;
   };
 
   PlantSettings settings_;
