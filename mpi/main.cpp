@@ -16,6 +16,7 @@
 #include <boost/program_options.hpp>
 #include <fmt/format.h>
 #include <mpi.h>
+#include <sched.h>
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
@@ -43,7 +44,8 @@ constexpr const char* overview =
     "rank r computes the successor boxes and the relation of shard r/K (a contiguous range of\n"
     "states holding 1/K of the kept ones), rank 0 gathers the shards one at a time and writes\n"
     "the plant file a single process writes (the same payloads and boxes, byte for byte).\n"
-    "The ranks' threads default to the node's cores divided by the ranks on the node.\n";
+    "A rank's threads default to the cores it is bound to (mpirun binds ranks to cores unless\n"
+    "given --bind-to none; unbound ranks share the node's cores).\n";
 
 // The status word before a rank's shard: its size, or this for a failure (then the message).
 constexpr std::uint64_t failed_status = std::numeric_limits<std::uint64_t>::max();
@@ -90,6 +92,18 @@ int ranks_on_node() {
   return n;
 }
 
+// The cores this rank may run on: those of its affinity mask (mpirun binds ranks to cores
+// unless told --bind-to none); unbound ranks share the node's cores.
+unsigned default_threads() {
+  const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
+  const unsigned shared = std::max(1u, cores / static_cast<unsigned>(ranks_on_node()));
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  if (sched_getaffinity(0, sizeof set, &set) != 0) return shared;
+  const auto allowed = static_cast<unsigned>(std::max(1, CPU_COUNT(&set)));
+  return allowed >= cores ? shared : allowed;
+}
+
 struct Arguments {
   std::string problem, output;
   unsigned threads = 0;
@@ -112,7 +126,7 @@ std::optional<Arguments> parse(int argc, char** argv, int rank) {
   visible.add_options()
       ("output,o", po::value<std::string>()->value_name("FILE"), "the plant model to write (rank 0)")
       ("threads,j", po::value<unsigned>()->default_value(0)->value_name("N"),
-       "worker threads per rank (0: the node's cores over its ranks)")
+       "worker threads per rank (0: the cores the rank is bound to)")
       ("plugin-path", po::value<std::vector<std::string>>()->composing()->value_name("DIR"), "also load plugins from DIR")
       ("json", "print the summary as JSON")
       ("quiet,q", "print nothing but errors")
@@ -154,9 +168,7 @@ std::string abstract_shard(const Arguments& a, int rank, int ranks) {
   const sense::PluginRegistry registry(a.plugins);
   const auto plant = sense::make_plant(problem, registry);
   sense::AbstractionOptions options;
-  options.threads = a.threads
-      ? a.threads
-      : std::max(1u, std::thread::hardware_concurrency() / static_cast<unsigned>(ranks_on_node()));
+  options.threads = a.threads ? a.threads : default_threads();
   options.shard = sense::AbstractionShard{static_cast<unsigned>(rank), static_cast<unsigned>(ranks)};
   const sense::PlantAbstraction abstraction = sense::abstract_plant(
       *plant, problem.states, problem.inputs, sense::removed_cells(problem), options, sense::Context::get());

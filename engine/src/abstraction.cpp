@@ -506,21 +506,32 @@ StateRange shard_range(const std::vector<bool>& removed, unsigned index, unsigne
   if (count == 0 || index >= count) {
     throw Error(fmt::format("internal: shard {} of {}", index, count), ErrorCategory::internal);
   }
+  const std::uint64_t n = removed.size();
   const std::uint64_t kept = static_cast<std::uint64_t>(std::count(removed.begin(), removed.end(), false));
-  // The first state of shard i is the first whose kept predecessors number at least
-  // ceil(kept * i / count); removed states at a border go to the shard before it.
-  auto start_of = [&](unsigned i) -> std::uint64_t {
-    if (i == 0) return 0;
-    if (i == count) return removed.size();
-    const std::uint64_t before = (kept * i + count - 1) / count;
-    std::uint64_t seen = 0;
-    for (std::uint64_t s = 0; s < removed.size(); ++s) {
-      if (seen == before && !removed[s]) return s;
-      if (!removed[s]) ++seen;
-    }
-    return removed.size();
-  };
-  return {start_of(index), start_of(index + 1)};
+  // Balanced: shard i starts at the first state whose kept predecessors number at least
+  // ceil(kept * i / count) (removed states at a border go to the shard before it).
+  std::vector<std::uint64_t> starts(count + 1, n);
+  starts[0] = 0;
+  std::uint64_t seen = 0;
+  unsigned next = 1;
+  for (std::uint64_t s = 0; s < n && next < count; ++s) {
+    if (removed[s]) continue;
+    while (next < count && seen == (kept * next + count - 1) / count) starts[next++] = s;
+    ++seen;
+  }
+  // Aligned: each start moved to the nearest block of the boxes section, when every part still
+  // keeps a state; merge then copies every block as its shard stored it (plant_shards.hpp).
+  const std::uint64_t block = box_block_states(n);
+  std::vector<std::uint64_t> aligned = starts;
+  for (unsigned i = 1; i < count; ++i) aligned[i] = std::min(n, (starts[i] + block / 2) / block * block);
+  bool keeps = true;
+  for (unsigned i = 0; i < count && keeps; ++i) {
+    keeps = aligned[i] < aligned[i + 1] &&
+        std::find(removed.begin() + static_cast<long>(aligned[i]), removed.begin() + static_cast<long>(aligned[i + 1]),
+                  false) != removed.begin() + static_cast<long>(aligned[i + 1]);
+  }
+  const std::vector<std::uint64_t>& chosen = keeps ? aligned : starts;
+  return {chosen[index], chosen[index + 1]};
 }
 
 PlantAbstraction abstract_plant(const Plant& plant, const Grid& xg, const Grid& ug, const std::vector<bool>& removed,

@@ -255,6 +255,27 @@ void BoxesEncoder::flush() {
   ++block_;
 }
 
+void BoxesEncoder::copy_block(const PlantBoxes& encoded, std::uint64_t block) {
+  if (!encoded.is_encoded() || encoded.extent != extent_ || encoded.inputs != inputs_ ||
+      encoded.block_states != per_block_ || block >= encoded.blocks.size()) {
+    throw Error("internal: a block copied from boxes of another shape", ErrorCategory::internal);
+  }
+  // Fill up to the block's first state, then the block must be the next one and empty so far.
+  for (; next_ < block * per_block_; ++next_) record(next_, nullptr, nullptr, 0);
+  while (block_ < block) flush();  // the block before, complete now
+  if (block_ != block || !raw_.empty() || block_pairs_ != 0) {
+    throw Error("internal: a block copied out of order", ErrorCategory::internal);
+  }
+  const PlantBoxes::Block& b = encoded.blocks[block];
+  data_.append(encoded.encoded, b.offset, b.packed);
+  put_u64(table_, b.raw);
+  put_u64(table_, b.packed);
+  put_u64(table_, b.pairs);
+  pairs_ += b.pairs;
+  ++block_;
+  next_ = std::min(states_, (block + 1) * per_block_);
+}
+
 std::string BoxesEncoder::finish() {
   for (; next_ < states_; ++next_) record(next_, nullptr, nullptr, 0);
   while (block_ < block_count_) flush();

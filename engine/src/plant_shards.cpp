@@ -56,34 +56,38 @@ class BoxesMerger {
   void add(PlantBoxes part, const ShardInfo& shard, std::string file) {
     parts_.push_back({shard, std::move(part), std::move(file)});
   }
-  // The section's bytes; `transitions` gets the boxes' cell count.
-  std::string finish(Count& transitions) {
+  // The section's bytes. A block inside one shard's range is copied as that shard stored it
+  // (the same bytes a single run writes: the blocks are compressed one by one); the few blocks
+  // that straddle two shards are decoded and encoded again.
+  std::string finish() {
     std::sort(parts_.begin(), parts_.end(), [](const Part& a, const Part& b) { return a.shard.first < b.shard.first; });
     std::optional<BoxesEncoder> encoder;
-    transitions = 0;
-    std::uint64_t part = 0;  // 64-bit partial sums: Count's additions cost more than the walk
-    auto count = [&](std::uint64_t cells) {
-      if (part + cells < part) {
-        transitions += Count(part);
-        part = 0;
-      }
-      part += cells;
-    };
     for (Part& p : parts_) {
       if (!encoder) encoder.emplace(p.boxes.extent, p.boxes.inputs);
-      const std::size_t d = p.boxes.dimension();
-      p.boxes.for_each_state([&](std::uint64_t s, const std::uint32_t* in, const std::uint32_t* bounds, std::size_t n) {
-        if (s < p.shard.first || s >= p.shard.last) {
-          if (n != 0) throw Error(fmt::format("'{}' is corrupted: it has boxes outside its shard's states", p.file));
-          return true;
+      const std::uint64_t per_block = p.boxes.block_states, states = p.boxes.states();
+      for (std::uint64_t b = 0; b < p.boxes.blocks.size(); ++b) {
+        const std::uint64_t begin = b * per_block, end = std::min(states, begin + per_block);
+        if (end <= p.shard.first || begin >= p.shard.last) {  // outside: must hold nothing
+          if (p.boxes.blocks[b].pairs != 0) {
+            throw Error(fmt::format("'{}' is corrupted: it has boxes outside its shard's states", p.file));
+          }
+        } else if (begin >= p.shard.first && end <= p.shard.last) {
+          encoder->copy_block(p.boxes, b);
+        } else {
+          p.boxes.for_each_state(
+              [&](std::uint64_t s, const std::uint32_t* in, const std::uint32_t* bounds, std::size_t n) {
+                if (s >= p.shard.first && s < p.shard.last) {
+                  encoder->add(s, in, bounds, n);
+                } else if (n != 0) {
+                  throw Error(fmt::format("'{}' is corrupted: it has boxes outside its shard's states", p.file));
+                }
+                return true;
+              },
+              begin, end);
         }
-        encoder->add(s, in, bounds, n);
-        for (std::size_t k = 0; k < n; ++k) count(box_cells(bounds + k * 2 * d, d));
-        return true;
-      });
+      }
       p.boxes = {};
     }
-    transitions += Count(part);
     return encoder->finish();
   }
 
@@ -116,6 +120,7 @@ Archive merge_plant_shards(const ShardSource& source) {
   BoxesMerger boxes;
   json summary;  // the sums over the shards' abstraction summaries
   std::uint64_t pairs = 0;
+  Count total = 0;  // the shards' transitions
   bool deterministic = true;
   double seconds_explicit = 0, seconds_bdd = 0, seconds = 0;
   unsigned threads = 0;
@@ -167,6 +172,8 @@ Archive merge_plant_shards(const ShardSource& source) {
       const json& s = a.metadata.extra.at("abstraction");
       if (summary.is_null()) summary = s;
       pairs += s.at("pairs").get<std::uint64_t>();
+      const json& t = s.at("transitions");
+      total += t.is_string() ? Count(t.get<std::string>()) : Count(t.get<std::uint64_t>());
       deterministic = deterministic && s.at("deterministic").get<bool>();
       seconds_explicit += s.at("seconds_explicit").get<double>();
       seconds_bdd += s.at("seconds_bdd").get<double>();
@@ -199,13 +206,14 @@ Archive merge_plant_shards(const ShardSource& source) {
     }
   }
 
-  Count total = 0;
-  std::string section = boxes.finish(total);
+  std::string section = boxes.finish();
   for (Payload& p : merged.payloads) {
     if (p.name == "transitions") p.set = Set(merged.layout, p.set.space(), transitions);
   }
+  // The boxes are checked against |F| where they are used (plant_graph); here the relations
+  // against the shards' own counts.
   if (Set(merged.layout, merged.payloads.front().set.space(), transitions).count() != total) {
-    throw Error("the shards' relations and boxes disagree (a shard was abstracted by another build?)");
+    throw Error("the shards' relations and their transition counts disagree (a shard was abstracted by another build?)");
   }
   merged.sections = {{"boxes", std::move(section)}};
 

@@ -39,6 +39,17 @@ std::string read(const fs::path& p) {
   return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
 }
 
+// A .sense file without its header and metadata (which carries timings and the creation
+// time): its payloads' node tables and its sections, as bytes.
+inline std::string payload_bytes(const fs::path& file) {
+  const std::string bytes = read(file);
+  if (bytes.size() < 40) return "(too short)";
+  std::uint64_t metadata = 0;
+  for (int i = 0; i < 8; ++i) metadata |= std::uint64_t(static_cast<unsigned char>(bytes[24 + i])) << (8 * i);
+  if (metadata > bytes.size() - 40) return "(no payloads)";
+  return bytes.substr(32 + metadata, bytes.size() - 32 - metadata - 8);
+}
+
 class Cli : public ::testing::Test {
  protected:
   void SetUp() override {

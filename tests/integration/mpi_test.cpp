@@ -4,8 +4,6 @@
 
 #include <nlohmann/json.hpp>
 
-#include <cstring>
-
 namespace {
 
 class Mpi : public Cli {
@@ -19,14 +17,6 @@ class Mpi : public Cli {
   }
 };
 
-std::string body_of(const fs::path& file) {
-  const std::string bytes = read(file);
-  if (bytes.size() < 40) return "(too short)";
-  std::uint64_t metadata = 0;
-  std::memcpy(&metadata, bytes.data() + 24, sizeof metadata);
-  return bytes.substr(32 + metadata, bytes.size() - 32 - metadata - 8);
-}
-
 TEST_F(Mpi, RanksGiveTheSingleProcessPlantFile) {
   for (const auto& [name, ranks] : std::vector<std::pair<std::string, int>>{{"dcdc", 2}, {"dcdc", 3}, {"vehi", 2}}) {
     const std::string problem = std::string(SENSE_EXAMPLES_DIR) + "/" + name + ".toml";
@@ -36,7 +26,7 @@ TEST_F(Mpi, RanksGiveTheSingleProcessPlantFile) {
     const auto j = nlohmann::json::parse(r.out);
     EXPECT_EQ(j.at("ranks"), ranks);
     EXPECT_EQ(j.at("shards"), ranks);
-    EXPECT_TRUE(body_of(dir / "single.sense") == body_of(dir / "ranks.sense")) << name << " on " << ranks;
+    EXPECT_TRUE(payload_bytes(dir / "single.sense") == payload_bytes(dir / "ranks.sense")) << name << " on " << ranks;
     const Result d = run("dump ranks.sense --json");
     EXPECT_EQ(nlohmann::json::parse(d.out).at("kind"), "plant");
   }

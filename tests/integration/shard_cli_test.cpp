@@ -6,18 +6,8 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
-#include <cstring>
 
 namespace {
-
-// A .sense file without its metadata (which carries timings and the creation time).
-std::string body_of(const fs::path& file) {
-  const std::string bytes = read(file);
-  if (bytes.size() < 40) return "(too short)";
-  std::uint64_t metadata = 0;
-  std::memcpy(&metadata, bytes.data() + 24, sizeof metadata);
-  return bytes.substr(32 + metadata, bytes.size() - 32 - metadata - 8);
-}
 
 // The fixture is the anonymous namespace's Cli of this file: one suite name per fixture class.
 class CliShards : public Cli {};
@@ -44,7 +34,7 @@ TEST_F(CliShards, ShardsMergeIntoTheSingleRunsPlantFile) {
     ASSERT_EQ(m.code, 0) << m.err;
     const auto j = nlohmann::json::parse(m.out);
     EXPECT_EQ(j.at("shards"), 3);
-    EXPECT_TRUE(body_of(dir / (name + ".sense")) == body_of(dir / (name + "-merged.sense"))) << name;
+    EXPECT_TRUE(payload_bytes(dir / (name + ".sense")) == payload_bytes(dir / (name + "-merged.sense"))) << name;
     const Result d = run("dump " + name + "-merged.sense --json");
     ASSERT_EQ(d.code, 0);
     EXPECT_EQ(nlohmann::json::parse(d.out).at("kind"), "plant");

@@ -5,6 +5,7 @@
 #include <sense/archive.hpp>
 #include <sense/context.hpp>
 #include <sense/error.hpp>
+#include <sense/plant_boxes.hpp>
 #include <sense/plant_model.hpp>
 #include <sense/plant_shards.hpp>
 #include <sense/plugin_registry.hpp>
@@ -66,29 +67,49 @@ class Shards : public ::testing::Test {
   PluginRegistry registry;
 };
 
+// The shards' ranges of a grid: they must tile it in order, each keeping a state; returns the
+// fewest and most kept states of a shard, and whether every border lies on a block.
+struct Tiling {
+  std::uint64_t least = ~std::uint64_t{0}, most = 0;
+  bool on_blocks = true;
+};
+Tiling tiling(const std::vector<bool>& removed, unsigned count) {
+  Tiling t;
+  std::uint64_t next = 0;
+  for (unsigned i = 0; i < count; ++i) {
+    const StateRange r = shard_range(removed, i, count);
+    EXPECT_EQ(r.first, next) << "shard " << i;
+    EXPECT_LT(r.first, r.last) << "shard " << i;
+    t.on_blocks = t.on_blocks && r.first % box_block_states(removed.size()) == 0;
+    next = r.last;
+    const auto k = static_cast<std::uint64_t>(
+        std::count(removed.begin() + static_cast<long>(r.first), removed.begin() + static_cast<long>(r.last), false));
+    t.least = std::min(t.least, k);
+    t.most = std::max(t.most, k);
+  }
+  EXPECT_EQ(next, removed.size());
+  return t;
+}
+
 TEST_F(Shards, RangesTileTheGridAndBalanceTheKeptStates) {
   std::mt19937_64 rng(7);
-  for (int trial = 0; trial < 200; ++trial) {
+  for (int trial = 0; trial < 200; ++trial) {  // one block: as even as integers allow
     const std::size_t n = 1 + rng() % 300;
     std::vector<bool> removed(n);
     for (std::size_t s = 0; s < n; ++s) removed[s] = rng() % 3 == 0;
     const std::size_t kept = static_cast<std::size_t>(std::count(removed.begin(), removed.end(), false));
     if (kept == 0) continue;
-    const unsigned count = 1 + static_cast<unsigned>(rng() % kept);
-    std::uint64_t next = 0, least = n, most = 0;
-    for (unsigned i = 0; i < count; ++i) {
-      const StateRange r = shard_range(removed, i, count);
-      ASSERT_EQ(r.first, next) << trial;
-      ASSERT_LT(r.first, r.last) << trial;
-      next = r.last;
-      const auto k = static_cast<std::uint64_t>(
-          std::count(removed.begin() + static_cast<long>(r.first), removed.begin() + static_cast<long>(r.last), false));
-      least = std::min(least, k);
-      most = std::max(most, k);
-    }
-    EXPECT_EQ(next, n) << trial;
-    EXPECT_LE(most - least, 1u) << trial;  // as even as integers allow
-    EXPECT_GE(least, 1u) << trial;
+    const Tiling t = tiling(removed, 1 + static_cast<unsigned>(rng() % kept));
+    EXPECT_LE(t.most - t.least, 1u) << trial;
+    EXPECT_GE(t.least, 1u) << trial;
+  }
+  for (int trial = 0; trial < 20; ++trial) {  // many blocks: borders on blocks, parts within two blocks
+    const std::size_t n = 40000 + rng() % 400000;
+    std::vector<bool> removed(n);
+    for (std::size_t s = 0; s < n; ++s) removed[s] = (s / 1000) % 7 == 3 || rng() % 5 == 0;
+    const Tiling t = tiling(removed, 1 + static_cast<unsigned>(rng() % 6));
+    EXPECT_TRUE(t.on_blocks) << trial;
+    EXPECT_LE(t.most - t.least, 2 * box_block_states(n) + 1) << trial;  // each border moves half a block at most
   }
 }
 

@@ -41,8 +41,10 @@ struct StateRange {
   std::uint64_t first = 0, last = 0;
   bool operator==(const StateRange&) const = default;
 };
-// The range of shard `index` of `count`: the kept states are split as evenly as
-// they can be; the ranges tile [0, removed.size()) in index order.
+// The range of shard `index` of `count`: the kept states split as evenly as they can be,
+// each border then moved to the nearest block of the boxes section (plant_boxes.hpp) when
+// every part still keeps a state, so that merging copies the blocks as stored; the ranges
+// tile [0, removed.size()) in index order.
 SENSE_API StateRange shard_range(const std::vector<bool>& removed, unsigned index, unsigned count);
 
 struct AbstractionOptions {

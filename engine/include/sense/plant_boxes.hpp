@@ -83,6 +83,10 @@ class SENSE_API BoxesEncoder {
   // increasing order; a state not given has no pairs.
   void add(std::uint64_t s, const std::uint32_t* inputs, const std::uint32_t* bounds, std::size_t n);
   std::uint64_t pairs() const noexcept { return pairs_ + block_pairs_; }
+  // Block `block` of an encoded form of the same grids, copied as it is compressed: the
+  // encoder must stand at that block's first state (every state before it given).
+  void copy_block(const PlantBoxes& encoded, std::uint64_t block);
+  std::uint64_t block_states() const noexcept { return per_block_; }
   std::string finish();  // the section's bytes; the encoder is spent
 
  private:

@@ -104,6 +104,12 @@ class OdePlant : public Plant {
   // SCOTS's RK4 over one period for any right-hand side g(State) -> State.
   template <class G>
   static State integrate(const G& g, State x, double tau, int nint) {
+    return integrate_steps(g, x, tau, nint, [](int, int, double& xi, double increment) { xi = xi + increment; });
+  }
+  // The same, with each step's increment of each coordinate given to
+  // advance(step, axis, coordinate, increment) (integrate() adds it).
+  template <class G, class Advance>
+  static State integrate_steps(const G& g, State x, double tau, int nint, const Advance& advance) {
     const double h = tau / static_cast<double>(nint);
     for (int t = 0; t < nint; ++t) {
       const State k0 = g(x);
@@ -114,7 +120,7 @@ class OdePlant : public Plant {
       const State k2 = g(tmp);
       for (int i = 0; i < N; ++i) tmp[i] = x[i] + h * k2[i];
       const State k3 = g(tmp);
-      for (int i = 0; i < N; ++i) x[i] = x[i] + (h / 6) * (k0[i] + 2 * k1[i] + 2 * k2[i] + k3[i]);
+      for (int i = 0; i < N; ++i) advance(t, i, x[i], (h / 6) * (k0[i] + 2 * k1[i] + 2 * k2[i] + k3[i]));
     }
     return x;
   }
@@ -232,27 +238,16 @@ class OdePlant : public Plant {
       for (int i = 0; i < N; ++i) {
         if (passive(i)) x[i] = 0;
       }
-      const double h = s_.tau / static_cast<double>(s_.nint);
-      auto g = [&](const State& s) { return State(plant_.f(s, in)); };
-      for (int t = 0; t < s_.nint; ++t) {
-        const State k0 = g(x);
-        State tmp;
-        for (int i = 0; i < N; ++i) tmp[i] = x[i] + h / 2 * k0[i];
-        const State k1 = g(tmp);
-        for (int i = 0; i < N; ++i) tmp[i] = x[i] + h / 2 * k1[i];
-        const State k2 = g(tmp);
-        for (int i = 0; i < N; ++i) tmp[i] = x[i] + h * k2[i];
-        const State k3 = g(tmp);
-        for (int i = 0, p = 0; i < N; ++i) {
-          const double increment = (h / 6) * (k0[i] + 2 * k1[i] + 2 * k2[i] + k3[i]);
-          if (passive(i)) {
-            st.increments[static_cast<std::size_t>(t * passive_count + p++)] = increment;
-          } else {
-            x[i] = x[i] + increment;
-          }
-        }
-      }
-      st.end = x;
+      st.end = integrate_steps([&](const State& s) { return State(plant_.f(s, in)); }, x, s_.tau, s_.nint,
+                               [&](int t, int i, double& xi, double increment) {
+                                 if (!passive(i)) {
+                                   xi = xi + increment;
+                                   return;
+                                 }
+                                 int p = 0;  // the passive axes before i
+                                 for (int k = 0; k < i; ++k) p += passive(k);
+                                 st.increments[static_cast<std::size_t>(t * passive_count + p)] = increment;
+                               });
       return st;
     }
 
