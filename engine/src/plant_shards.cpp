@@ -213,7 +213,8 @@ Archive merge_plant_shards(const ShardSource& source) {
   // The boxes are checked against |F| where they are used (plant_graph); here the relations
   // against the shards' own counts.
   if (Set(merged.layout, merged.payloads.front().set.space(), transitions).count() != total) {
-    throw Error("the shards' relations and their transition counts disagree (a shard was abstracted by another build?)");
+    throw Error(
+        "the shards' relations and their transition counts disagree (a shard was abstracted by another build?)");
   }
   merged.sections = {{"boxes", std::move(section)}};
 
