@@ -34,7 +34,7 @@ target_compile_definitions(sense_unit_tests PRIVATE
   SENSE_FIXTURE_PLUGIN_DIR="${SENSE_FIXTURE_PLUGIN_DIR}")
 # The tests load the built-in plugins and the broken fixtures.
 add_dependencies(sense_unit_tests sense-plant-di sense-plant-robot sense-plant-tworobots sense-plant-jet
-  sense-plant-dcdc sense-plant-vehicle sense-plant-inver fixture-wrong_abi fixture-no_factory fixture-foreign fixture-throwing_factory fixture-null_factory
+  sense-plant-dcdc sense-plant-vehicle sense-plant-inver sense-plant-aircraft fixture-wrong_abi fixture-no_factory fixture-foreign fixture-throwing_factory fixture-null_factory
   sense-rule-prolonged sense-rule-time_varying sense-rule-information)
 # The sanitizers' options (LSAN_OPTIONS, UBSAN_OPTIONS) come from the asan test preset: a list
 # given through gtest_discover_tests' PROPERTIES would be split.
