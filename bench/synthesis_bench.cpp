@@ -5,9 +5,10 @@
 // bench/results/synthesis.md and synthesis.csv.
 //
 //   sense_bench_synthesis [EXAMPLES_DIR] [RESULTS_DIR] [--cases a,b,...] [--limit SECONDS]
-//                         [--rule NAME] [--delays N,M] [--out STEM]
+//                         [--rule NAME] [--delays N,M] [--engine auto|bdd|explicit] [--out STEM]
 // --rule and --delays (default prolonged, 2,2; the examples keep their own delays) write
-// RESULTS_DIR/STEM.md and .csv (default stem: synthesis, or synthesis-RULE-N-M).
+// RESULTS_DIR/STEM.md and .csv (default stem: synthesis, or synthesis-RULE-N-M); --engine
+// (default auto, as synthesize) adds -ENGINE to the default stem when it is not auto.
 #include <sense/pipeline.hpp>
 #include <sense/huge_pages.hpp>
 #include <sense/abstraction.hpp>
@@ -52,7 +53,7 @@ sense::NamedSet central_box(const sense::Grid& g, double fraction, const std::st
     const double span = a.last() - a.first, margin = span * (1 - fraction) / 2;
     b.intervals.emplace_back(a.first + margin, a.last() - margin);
   }
-  return {name, {b}, sense::BoxMode::outer};
+  return {name, {b}, sense::BoxMode::outer, ""};
 }
 
 double peak_rss_mb() {
@@ -65,6 +66,7 @@ double peak_rss_mb() {
 struct Setting {
   std::string rule = "prolonged";
   int n = 2, m = 2;
+  sense::GameEngine engine = sense::GameEngine::automatic;
 };
 
 void run_case(const Case& c, const fs::path& file, const Setting& setting, int fd) {
@@ -83,7 +85,7 @@ void run_case(const Case& c, const fs::path& file, const Setting& setting, int f
   const sense::NcsModel model = sense::expand_model(registry, pm, setting.rule, d, u0, p.pipeline.rule_options);
   const double expand_seconds = since(t);
   t = Clock::now();
-  const sense::Game game(model);
+  const sense::Game game(model, true, setting.engine);
   auto lifted = [&](const sense::NamedSet& s) {
     return game.lift(model.lift(sense::cells_of(s, pm.layout, {0, sense::Copy::current})));
   };
@@ -103,11 +105,12 @@ void run_case(const Case& c, const fs::path& file, const Setting& setting, int f
   const double synthesis_seconds = since(t);
   std::vector<bdd> pairs;
   for (const auto& m : r.modes) pairs.push_back(m.pairs);
-  const std::string line = fmt::format(
-      "{},{},{},{},{},{},{},{},{},{:.3f},{:.3f},{},{},{:.0f}\n", c.name, spec, d.sc_max, d.ca_max, model.states().str(),
-      sense::Set(model.layout, model.state_space(), r.winning).count().str(), r.statistics.iterations,
-      r.statistics.inner_iterations, r.statistics.pre_calls, expand_seconds, synthesis_seconds, r.statistics.peak_nodes,
-      bdd_anodecount(pairs.data(), static_cast<int>(pairs.size())), peak_rss_mb());
+  const std::string line =
+      fmt::format("{},{},{},{},{},{},{},{},{},{},{:.3f},{:.3f},{},{},{:.0f}\n", c.name, spec,
+                  game.arena_built() ? "explicit" : "bdd", d.sc_max, d.ca_max, model.states().str(),
+                  sense::Set(model.layout, model.state_space(), r.winning).count().str(), r.statistics.iterations,
+                  r.statistics.inner_iterations, r.statistics.pre_calls, expand_seconds, synthesis_seconds,
+                  r.statistics.peak_nodes, bdd_anodecount(pairs.data(), static_cast<int>(pairs.size())), peak_rss_mb());
   (void)!write(fd, line.data(), line.size());
 }
 
@@ -126,6 +129,7 @@ int main(int argc, char** argv) {
     if (arg == "--limit" && i + 1 < argc) limit = std::stod(argv[++i]);
     if (arg == "--rule" && i + 1 < argc) setting.rule = argv[++i];
     if (arg == "--out" && i + 1 < argc) stem = argv[++i];
+    if (arg == "--engine" && i + 1 < argc) setting.engine = sense::parse_game_engine(argv[++i]);
     if (arg == "--delays" && i + 1 < argc) {
       const std::string v = argv[++i];
       const auto comma = v.find(',');
@@ -141,6 +145,7 @@ int main(int argc, char** argv) {
     stem = setting.rule == "prolonged" && setting.n == 2 && setting.m == 2
         ? "synthesis"
         : fmt::format("synthesis-{}-{}-{}", setting.rule, setting.n, setting.m);
+    if (setting.engine != sense::GameEngine::automatic) stem += fmt::format("-{}", sense::to_string(setting.engine));
   }
   std::vector<Case> cases = {{"robot", "problem"}, {"tworobots", "problem"}};
   for (const char* name : {"di", "robot16", "robot64", "jet", "dcdc", "vehi", "inver"}) {
@@ -148,7 +153,7 @@ int main(int argc, char** argv) {
     cases.push_back({name, "reach"});
   }
   std::string csv =
-      "case,spec,N,M,ncs_states,winning_states,iterations,inner_iterations,pre_calls,expand_s,synthesis_s,"
+      "case,spec,engine,N,M,ncs_states,winning_states,iterations,inner_iterations,pre_calls,expand_s,synthesis_s,"
       "peak_nodes,controller_nodes,peak_rss_mb\n";
   std::string md =
       "# Synthesis\n\n"
@@ -161,10 +166,12 @@ int main(int argc, char** argv) {
       "80% of every state axis; *reach* of the problem's set `target`, or the box over the middle 20%. Rule `" +
       setting.rule +
       "` (the examples' order: interleaved for the robots, inputs below the states otherwise), the reduced arena "
-      "(docs/specs.md). *synthesis s*: the fixed point and "
+      "(docs/specs.md). *engine*: where the fixed point ran (`--engine " +
+      std::string(sense::to_string(setting.engine)) +
+      "`: the explicit arena where the game fits it, docs/specs.md). *synthesis s*: the fixed point and "
       "the controller extraction; *expand s*: the NCS construction.\n\n"
-      "| case | spec | N,M | NCS states | winning | iterations (inner) | pre calls | expand s | synthesis s | peak nodes | controller nodes | peak RSS MiB |\n"
-      "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+      "| case | spec | engine | N,M | NCS states | winning | iterations (inner) | pre calls | expand s | synthesis s | peak nodes | controller nodes | peak RSS MiB |\n"
+      "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const Case& c : cases) {
     if (!only.empty() && std::find(only.begin(), only.end(), c.name) == only.end()) continue;
     std::cerr << "synthesis: " << c.name << " " << c.spec << "..." << std::endl;
@@ -176,12 +183,12 @@ int main(int argc, char** argv) {
     std::vector<std::string> f;
     std::stringstream ss(line.substr(0, line.find('\n')));
     for (std::string s; std::getline(ss, s, ',');) f.push_back(s);
-    if (f.size() < 14) {
-      md += fmt::format("| {} | {} | | {} | | | | | | | | |\n", c.name, c.spec, line.substr(0, line.find('\n')));
+    if (f.size() < 15) {
+      md += fmt::format("| {} | {} | | | {} | | | | | | | | |\n", c.name, c.spec, line.substr(0, line.find('\n')));
       continue;
     }
-    md += fmt::format("| {} | {} | {},{} | {} | {} | {} ({}) | {} | {} | {} | {} | {} | {} |\n", f[0], f[1], f[2], f[3],
-                      f[4], f[5], f[6], f[7], f[8], f[9], f[10], f[11], f[12], f[13]);
+    md += fmt::format("| {} | {} | {} | {},{} | {} | {} | {} ({}) | {} | {} | {} | {} | {} | {} |\n", f[0], f[1], f[2],
+                      f[3], f[4], f[5], f[6], f[7], f[8], f[9], f[10], f[11], f[12], f[13], f[14]);
   }
   fs::create_directories(results);
   std::ofstream(results / (stem + ".csv")) << csv;

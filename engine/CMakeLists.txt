@@ -58,6 +58,8 @@ add_library(sense_engine SHARED
   src/transfer.cpp
   src/verification.cpp
   src/detail/bdd_walk.cpp
+  src/detail/explicit_arena.cpp
+  src/detail/truth_table.cpp
   src/detail/box_terms.cpp
   src/detail/slot_pairs.cpp
   src/detail/space_codec.cpp

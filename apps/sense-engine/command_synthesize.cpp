@@ -4,6 +4,7 @@
 #include "text.hpp"
 
 #include <sense/error.hpp>
+#include <sense/game.hpp>
 
 #include <fmt/format.h>
 
@@ -36,6 +37,8 @@ class SynthesizeCommand final : public Command {
         ("spec-option", po::value<std::vector<std::string>>()->composing()->value_name("KEY=VALUE"), "an option of the specification (repeatable)")
         ("initial-state", po::value<std::string>()->value_name("X0"),
          "check this plant state (with the model's initial input) against the domain; default: the model's initial state")
+        ("engine", po::value<std::string>()->default_value("auto")->value_name("NAME"),
+         "where the fixed points run: auto (BDDs, moving to the explicit arena when it pays off), bdd, or explicit (from the start; an error when the game does not fit it); the controller is the same")
         ("output,o", po::value<std::string>()->required()->value_name("FILE"), "the controller to write");
     // clang-format on
     hidden.add_options()("ncs", po::value<std::string>()->required(), "the NCS model");
@@ -58,6 +61,7 @@ class SynthesizeCommand final : public Command {
     stage.spec_options = key_values(many("spec-option"), "--spec-option");
     if (vm.count("initial-state"))
       stage.initial_state = parse_numbers(vm["initial-state"].as<std::string>(), "--initial-state");
+    stage.engine = parse_game_engine(vm["engine"].as<std::string>());
     stage.output = vm["output"].as<std::string>();
     const PluginRegistry registry(globals.plugin_search);
     const nlohmann::json summary = run_synthesize(stage, registry);

@@ -2,6 +2,8 @@
 #include <sense/game.hpp>
 #include <sense/log.hpp>
 
+#include "detail/explicit_arena.hpp"
+
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -56,7 +58,60 @@ std::vector<std::size_t> history_slots(const NcsModel& m) {
 
 }  // namespace
 
-Game::Game(const NcsModel& model, bool reduce) : model_(model) {
+GameEngine parse_game_engine(const std::string& name) {
+  if (name == "auto") return GameEngine::automatic;
+  if (name == "bdd") return GameEngine::bdd;
+  if (name == "explicit") return GameEngine::explicit_arena;
+  throw Error(fmt::format("unknown engine '{}': auto, bdd or explicit", name), ErrorCategory::usage);
+}
+
+const char* to_string(GameEngine engine) {
+  switch (engine) {
+    case GameEngine::automatic: return "auto";
+    case GameEngine::bdd: return "bdd";
+    case GameEngine::explicit_arena: return "explicit";
+  }
+  return "?";
+}
+
+Game::~Game() = default;
+
+const detail::ExplicitArena* Game::explicit_arena() const {
+  if (engine_ == GameEngine::bdd) return nullptr;
+  if (!arena_tried_) {
+    arena_tried_ = true;
+    const auto start = std::chrono::steady_clock::now();
+    // Forced: as much as the machine is likely to give; automatic: what leaves BuDDy room.
+    const std::uint64_t budget = engine_ == GameEngine::explicit_arena ? std::uint64_t{16} << 30
+                                                                       : std::uint64_t{1} << 30;
+    std::string why_not;
+    arena_ = detail::ExplicitArena::make(*this, budget, why_not);
+    if (!arena_) {
+      if (engine_ == GameEngine::explicit_arena)
+        throw Error(fmt::format("the explicit engine cannot play this game: {}", why_not));
+      log::detail(fmt::format("synthesis on BDDs: {}", why_not));
+    } else {
+      log::detail(
+          fmt::format("synthesis on the explicit arena: {} states in {} words, {} transitions of G, "
+                      "{} state variables; built in {:.2f} s",
+                      arena_->states(), arena_->words(), arena_->transitions(), arena_->table_variables(),
+                      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count()));
+    }
+  }
+  return arena_.get();
+}
+
+const detail::ExplicitArena* Game::arena_pays_off(double seconds) const {
+  if (engine_ != GameEngine::automatic || (arena_tried_ && !arena_)) return nullptr;
+  // The arena's words without building it: its states over the values of the action's slot.
+  double words = 1;
+  for (const SlotRef& r : state_space_) words *= model_.layout->slot(r.slot).grid.points_approx();
+  words /= model_.layout->slot(model_.input).grid.points_approx();
+  if (seconds < arena_threshold_ * words) return nullptr;
+  return explicit_arena();
+}
+
+Game::Game(const NcsModel& model, bool reduce, GameEngine engine) : model_(model), engine_(engine) {
   if (model.raw_codes) {
     throw Error(
         "synthesis needs a model over grid points; a SENSE-compatible (raw-code) model only reproduces "

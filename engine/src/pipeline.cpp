@@ -230,7 +230,7 @@ json run_synthesize(const SynthesizeStage& stage, const PluginRegistry& registry
   }();
   const auto spec = registry.create_as<Specification>(PluginKind::spec, stage.spec);
   const Options options = Options::validate(spec->options(), stage.spec_options, fmt::format("spec '{}'", stage.spec));
-  const Game game(model);
+  const Game game(model, true, stage.engine);
 
   SynthesisRequest request{game, {}, {}, std::nullopt};
   for (const std::string& t : stage.targets) {
@@ -297,6 +297,7 @@ json run_synthesize(const SynthesizeStage& stage, const PluginRegistry& registry
                   {"targets", targets},
                   {"winning_states", count_to_json<json>(c.domain_size())},
                   {"modes", c.modes.size()},
+                  {"engine", game.arena_built() ? "explicit" : "bdd"},
                   {"iterations", s.statistics.iterations},
                   {"inner_iterations", s.statistics.inner_iterations},
                   {"pre_calls", s.statistics.pre_calls},

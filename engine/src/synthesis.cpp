@@ -3,6 +3,8 @@
 #include <sense/progress.hpp>
 #include <sense/synthesis.hpp>
 
+#include "detail/explicit_arena.hpp"
+
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -44,12 +46,18 @@ class Run {
   void track(const bdd& f) {
     const auto nodes = static_cast<std::size_t>(bdd_nodecount(f));
     s_.peak_nodes = std::max(s_.peak_nodes, nodes);
+    progress(fmt::format("{} nodes in the current set", nodes));
+  }
+  // The same for an iterate of the explicit engine (no BDD: its size in states).
+  void track_states(std::uint64_t states) { progress(fmt::format("{} states in the current set", states)); }
+
+ private:
+  void progress(const std::string& size) {
     Run& top = outermost_ ? *outermost_ : *this;
     ++top.tracked_;
     if (top.stage_ && top.stage_->due())
       top.stage_->update(top.tracked_,
-                         fmt::format("{} iteration{}, {} nodes in the current set", top.tracked_,
-                                     top.tracked_ == 1 ? "" : "s", nodes));
+                         fmt::format("{} iteration{}, {}", top.tracked_, top.tracked_ == 1 ? "" : "s", size));
   }
 
  private:
@@ -80,6 +88,18 @@ bdd disjoin(std::vector<bdd> parts) {
 
 ControllerMode static_mode(bdd pairs) { return {"", std::move(pairs), bddfalse}; }
 
+using Bits = detail::ExplicitArena::Bits;
+
+double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+
+// pre_states on the explicit arena, counted with the game's pre calls.
+Bits explicit_pre(const Game& game, const detail::ExplicitArena& arena, const Bits& z, const Bits* care) {
+  const auto start = Clock::now();
+  Bits out = arena.pre_states(z, care);
+  game.count_explicit_pre(std::chrono::duration<double>(Clock::now() - start).count());
+  return out;
+}
+
 // Results over the model's full state (the game may iterate on a reduced arena).
 SynthesisResult on_full_state(const Game& game, SynthesisResult& r, Run& run) {
   // Only the domain gets C: pairs and advance sets mean something on the domain
@@ -101,11 +121,14 @@ LayeredReach layered_reach(const Game& game, const bdd& base, const bdd& base_pa
                            SynthesisStatistics& statistics, std::size_t max_layers) {
   Run run(game, statistics, "reach");
   LayeredReach out{base, base_pairs, 0};
-  while (out.layers < max_layers) {
+  // On BDDs until a layer shows that the arena pays off (at once when it is asked for).
+  const detail::ExplicitArena* arena = game.engine() == GameEngine::explicit_arena ? game.explicit_arena() : nullptr;
+  while (!arena && out.layers < max_layers) {
     const bdd fresh = within & !out.states;
-    if (fresh == bddfalse) break;
+    if (fresh == bddfalse) return out;
+    const double spent = game.pre_seconds();
     const bdd step = game.pre_within(out.states, fresh);  // pairs of states not reached yet
-    if (step == bddfalse) break;
+    if (step == bddfalse) return out;
     out.pairs |= step;
     out.states |= game.states_of(step);
     ++out.layers;
@@ -115,6 +138,62 @@ LayeredReach layered_reach(const Game& game, const bdd& base, const bdd& base_pa
                               out.layers, bdd_nodecount(out.states), bdd_nodecount(out.pairs), game.pre_calls(),
                               game.pre_seconds()));
     }
+    arena = game.arena_pays_off(game.pre_seconds() - spent);
+  }
+  if (arena) {
+    // The layers on the arena. Their pairs at the end in one construction (pre of what was
+    // reached before each layer, on that layer) when the arena can make them and the sets
+    // fit; else each layer's from one BDD pre restricted to exactly that layer (the same
+    // pairs as pre_within(states, fresh): its states are the layer).
+    std::vector<Bits> before{arena->from_bdd(out.states)}, layers;
+    const Bits inside = arena->from_bdd(within);
+    const std::uint64_t keep_limit = std::uint64_t{2} << 30;  // bytes of kept layers
+    bool keep = arena->pairs_in_chunks();
+    while (out.layers < max_layers) {
+      const Bits& reached = before.back();
+      Bits fresh(inside.size());
+      for (std::size_t w = 0; w < fresh.size(); ++w) fresh[w] = inside[w] & ~reached[w];
+      if (detail::none_of(fresh)) break;
+      Bits layer = explicit_pre(game, *arena, reached, &fresh);
+      if (detail::none_of(layer)) break;
+      Bits next = reached;
+      for (std::size_t w = 0; w < next.size(); ++w) next[w] |= layer[w];
+      ++out.layers;
+      if (!keep) {
+        const bdd layer_states = arena->to_bdd(layer);
+        out.pairs |= game.pre_within(arena->to_bdd(reached), layer_states);
+        before.back() = std::move(next);
+      } else {
+        layers.push_back(std::move(layer));
+        before.push_back(std::move(next));
+        keep = 16 * layers.size() * arena->words() <= keep_limit;
+        if (!keep) {  // too many to keep: the layers so far now, the rest one by one
+          std::vector<const Bits*> z, l;
+          for (std::size_t k = 0; k < layers.size(); ++k) {
+            z.push_back(&before[k]);
+            l.push_back(&layers[k]);
+          }
+          out.pairs |= *arena->pairs(z, l);
+          before.erase(before.begin(), before.end() - 1);
+          layers.clear();
+        }
+      }
+      run.track_states(detail::count_of(before.back()));
+      log::detail(fmt::format("  layer {}: {} states reached, {} pre calls, {:.2f} s in pre", out.layers,
+                              detail::count_of(before.back()), game.pre_calls(), game.pre_seconds()));
+    }
+    log::detail(fmt::format("reach: {} layers on the explicit arena, {:.2f} s", out.layers, since(run.started())));
+    if (!layers.empty()) {
+      std::vector<const Bits*> z, l;
+      for (std::size_t k = 0; k < layers.size(); ++k) {
+        z.push_back(&before[k]);
+        l.push_back(&layers[k]);
+      }
+      out.pairs |= *arena->pairs(z, l);
+    }
+    out.states |= arena->to_bdd(before.back());
+    run.track(out.pairs);
+    log::detail(fmt::format("reach: pairs and states as BDDs, {:.2f} s", since(run.started())));
   }
   return out;
 }
@@ -124,16 +203,45 @@ SynthesisResult solve_safety(const Game& game, const bdd& allowed_given) {
   SynthesisResult r;
   Run run(game, r.statistics, "safety");
   bdd z = allowed & game.valid();
-  for (;;) {
+  std::optional<Bits> fixed_point;  // z on the explicit arena
+  // On BDDs until an iteration shows that the arena pays off (at once when it is asked for).
+  const detail::ExplicitArena* arena = game.engine() == GameEngine::explicit_arena ? game.explicit_arena() : nullptr;
+  bool done = false;
+  while (!arena) {
     ++r.statistics.iterations;
+    const double spent = game.pre_seconds();
     const bdd next = z & game.pre_states(z);  // states only; the pairs once at the end
     run.track(next);
     log::detail(fmt::format("safety: iteration {}, {} nodes", r.statistics.iterations, bdd_nodecount(next)));
-    if (next == z) break;
+    done = next == z;
     z = next;
+    if (done) break;
+    arena = game.arena_pays_off(game.pre_seconds() - spent);
   }
-  const bdd pairs = game.pre(z) & z;
+  if (!done) {
+    Bits zb = arena->from_bdd(z);
+    for (;;) {
+      ++r.statistics.iterations;
+      const Bits next = explicit_pre(game, *arena, zb, &zb);  // z ∧ pre(z)
+      run.track_states(detail::count_of(next));
+      log::detail(fmt::format("safety: iteration {}, {} states", r.statistics.iterations, detail::count_of(next)));
+      if (next == zb) break;
+      zb = next;
+    }
+    z = arena->to_bdd(zb);
+    fixed_point = std::move(zb);
+    run.track(z);
+    log::detail(fmt::format("safety: fixed point on the explicit arena, {:.2f} s", since(run.started())));
+  }
+  bdd pairs;
+  std::optional<bdd> made;
+  if (fixed_point) {
+    const Bits* one[] = {&*fixed_point};
+    made = game.explicit_arena()->pairs(one, one);
+  }
+  pairs = made ? *made : game.pre(z) & z;
   run.track(pairs);
+  log::detail(fmt::format("safety: pairs extracted, {:.2f} s", since(run.started())));
   r.winning = z;
   r.modes.push_back(static_mode(pairs));
   return on_full_state(game, r, run);

@@ -56,6 +56,29 @@ TEST_F(CliSynthesis, TheRobotExampleEndToEnd) {
   }
 }
 
+// --engine: the explicit arena and BDDs write the same controller (payloads byte for byte);
+// the summary says where the fixed point ran; an unknown engine is a usage error.
+TEST_F(CliSynthesis, EveryEngineWritesTheSameController) {
+  for (const char* spec : {"--spec safety --avoid T2", "--spec reach --target T1"}) {
+    SCOPED_TRACE(spec);
+    const json b = run_json(std::string("synthesize ncs.sense ") + spec + " --engine bdd -o b.sense");
+    const json e = run_json(std::string("synthesize ncs.sense ") + spec + " --engine explicit -o e.sense");
+    const json a = run_json(std::string("synthesize ncs.sense ") + spec + " -o a.sense");
+    EXPECT_EQ(b["engine"], "bdd");
+    EXPECT_EQ(e["engine"], "explicit");
+    EXPECT_EQ(a["engine"], "bdd");  // a game this small never pays for the arena
+    EXPECT_EQ(b["winning_states"], e["winning_states"]);
+    EXPECT_EQ(b["iterations"], e["iterations"]);
+    EXPECT_EQ(payload_bytes(dir / "b.sense"), payload_bytes(dir / "e.sense"));
+    EXPECT_EQ(payload_bytes(dir / "b.sense"), payload_bytes(dir / "a.sense"));
+    EXPECT_EQ(run("verify e.sense ncs.sense").code, 0);
+  }
+  const Result bad = run("synthesize ncs.sense --spec reach --target T1 --engine fast -o x.sense");
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_NE(bad.err.find("unknown engine 'fast': auto, bdd or explicit"), std::string::npos) << bad.err;
+  EXPECT_FALSE(fs::exists(dir / "x.sense"));
+}
+
 TEST_F(CliSynthesis, EverySpecificationVerifiesAndDeterminizes) {
   struct Case {
     std::string args;

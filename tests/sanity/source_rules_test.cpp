@@ -47,6 +47,7 @@ TEST(SourceRules, RawNodeIndicesOnlyWhereTheirSafetyIsArgued) {
       "engine/src/detail/buddy_internals.hpp",  // the declarations
       "engine/src/detail/flat_diagram.hpp",  // one walk of a held BDD into an array
       "engine/src/detail/node_fold.hpp",  // the memo that holds its roots
+      "engine/src/detail/truth_table.cpp",  // a walk of a held root; the bottom-up build's references
   };
   const std::set<std::string> found = sources_matching(raw);
   for (const std::string& f : found) {

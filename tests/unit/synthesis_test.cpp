@@ -14,6 +14,7 @@
 #include <sense/synthesis.hpp>
 #include <sense/verification.hpp>
 
+#include "detail/explicit_arena.hpp"
 #include "explicit_oracle.hpp"
 #include "ncs_util.hpp"
 #include "random_plants.hpp"
@@ -530,6 +531,84 @@ TEST(Synthesis, PreStatesEqualsTheProjectedPre) {
   }
   EXPECT_GE(deterministic, 20);
   EXPECT_GE(checked, 200);
+}
+
+// The explicit engine (detail/explicit_arena.hpp) against the BDD engine: its sets, its
+// predecessor and its pairs equal the BDD ones, and every fixed point that runs on it gives
+// the same winning set, controller and iteration count, on every rule's random games.
+TEST(Synthesis, TheExplicitEngineEqualsTheBddEngine) {
+  int arenas = 0, solved = 0;
+  for (const std::uint64_t seed : {601, 602, 603}) {
+    for_each_instance(seed, [&](const Instance& inst, std::mt19937_64& rng) {
+      const NcsModel& m = inst.model;
+      for (const bool reduce : {true, false}) {
+        const Game bdd_game(m, reduce, GameEngine::bdd);
+        ASSERT_EQ(bdd_game.explicit_arena(), nullptr);
+        {
+          // The shift-register rules fit (but a plant whose inputs change nothing: no slot copies the action).
+          const Game probe(m, reduce, GameEngine::automatic);
+          if (!probe.explicit_arena()) continue;
+        }
+        const Game explicit_game_(m, reduce, GameEngine::explicit_arena);
+        // Automatic, moving to the arena after the first iteration on BDDs.
+        Game mixed(m, reduce, GameEngine::automatic);
+        mixed.set_arena_threshold(0);
+        const detail::ExplicitArena* arena = explicit_game_.explicit_arena();
+        ++arenas;
+        EXPECT_EQ(arena->to_bdd(arena->valid()), explicit_game_.valid()) << inst.label;
+        const ExplicitGame g = explicit_game(m);
+        for (int round = 0; round < 3; ++round) {
+          const bdd z = bdd_game.lift(random_plant_set(rng, inst.plant, g, 60).set);
+          const bdd care = bdd_game.lift(random_plant_set(rng, inst.plant, g, 70).set);
+          const auto zb = arena->from_bdd(z), cb = arena->from_bdd(care);
+          EXPECT_EQ(arena->to_bdd(zb), z) << inst.label;
+          EXPECT_EQ(arena->to_bdd(arena->pre_states(zb, nullptr)), bdd_game.pre_states(z)) << inst.label;
+          EXPECT_EQ(arena->to_bdd(arena->pre_states(zb, &cb)), bdd_game.pre_states(z) & care) << inst.label;
+          const detail::ExplicitArena::Bits* zs[] = {&zb};
+          const detail::ExplicitArena::Bits* cs[] = {&cb};
+          if (const auto pairs = arena->pairs(zs, cs)) {
+            EXPECT_EQ(*pairs, bdd_game.pre_within(z, care)) << inst.label;
+          }
+        }
+        const bdd allowed = bdd_game.valid() & !bdd_game.lift(random_plant_set(rng, inst.plant, g, 20).set);
+        const bdd target = bdd_game.lift(random_plant_set(rng, inst.plant, g, 30).set);
+        auto same = [&](const SynthesisResult& a, const SynthesisResult& b, const char* what) {
+          EXPECT_EQ(a.winning, b.winning) << inst.label << " " << what;
+          ASSERT_EQ(a.modes.size(), b.modes.size());
+          for (std::size_t k = 0; k < a.modes.size(); ++k) EXPECT_EQ(a.modes[k].pairs, b.modes[k].pairs) << what;
+          EXPECT_EQ(a.statistics.iterations, b.statistics.iterations) << inst.label << " " << what;
+          ++solved;
+        };
+        const SynthesisResult safety = solve_safety(bdd_game, allowed), reach = solve_reach(bdd_game, target, allowed);
+        same(safety, solve_safety(explicit_game_, allowed), "safety");
+        same(safety, solve_safety(mixed, allowed), "safety, moving");
+        same(reach, solve_reach(explicit_game_, target, allowed), "reach");
+        same(reach, solve_reach(mixed, target, allowed), "reach, moving");
+        same(solve_reach(bdd_game, target, allowed, 1), solve_reach(explicit_game_, target, allowed, 1), "reach 1");
+        same(solve_reach(bdd_game, target, allowed, 2), solve_reach(mixed, target, allowed, 2), "reach 2, moving");
+      }
+    });
+  }
+  EXPECT_GE(arenas, 120);  // of 144 games
+  EXPECT_EQ(solved, 6 * arenas);
+}
+
+// A game the explicit engine cannot play is an error when it is asked for by name.
+TEST(Synthesis, TheExplicitEngineRefusesWhatItCannotPlay) {
+  bool refused = false;
+  for_each_instance(607, [&](const Instance& inst, std::mt19937_64&) {
+    if (refused) return;
+    const Game game(inst.model, true, GameEngine::explicit_arena);
+    try {
+      game.explicit_arena();
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find("the explicit engine cannot play this game"), std::string::npos);
+      refused = true;
+    }
+  });
+  EXPECT_TRUE(refused) << "every random game fits the explicit arena: the refusal is untested";
+  EXPECT_EQ(parse_game_engine("bdd"), GameEngine::bdd);
+  EXPECT_THROW(parse_game_engine("fast"), Error);
 }
 
 // The explicit oracles themselves, on a hand-made three-state game.

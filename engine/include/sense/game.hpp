@@ -20,13 +20,27 @@
 
 #include <cstddef>
 #include <memory>
+#include <string>
 
 namespace sense {
+
+namespace detail {
+class ExplicitArena;
+}
+
+// Where the fixed points run: on BDDs, or on the explicit arena (detail/explicit_arena.hpp)
+// where the game has its shape and fits; `automatic` takes the arena when it fits in 1 GiB.
+enum class GameEngine { automatic, bdd, explicit_arena };
+SENSE_API GameEngine parse_game_engine(const std::string& name);  // auto, bdd, explicit
+SENSE_API const char* to_string(GameEngine engine);
 
 class SENSE_API Game {
  public:
   // `reduce`: iterate on the slots that drive the future when the model allows it.
-  explicit Game(const NcsModel& model, bool reduce = true);
+  explicit Game(const NcsModel& model, bool reduce = true, GameEngine engine = GameEngine::automatic);
+  ~Game();
+  Game(const Game&) = delete;
+  Game& operator=(const Game&) = delete;
 
   const NcsModel& model() const noexcept { return model_; }
   const std::shared_ptr<const Layout>& layout() const noexcept { return model_.layout; }
@@ -51,6 +65,27 @@ class SENSE_API Game {
   // what the layered attractors need (the states not reached yet).
   bdd pre_within(const bdd& z, const bdd& care) const;
   bdd pre_states_within(const bdd& z, const bdd& care) const;
+  // G on the arena (the history slots quantified away in a reduced game).
+  const bdd& step() const noexcept { return step_; }
+  GameEngine engine() const noexcept { return engine_; }
+  // The explicit arena the fixed points run on, or null for BDDs: built on first use. With
+  // GameEngine::explicit_arena a game the arena cannot hold is sense::Error.
+  const detail::ExplicitArena* explicit_arena() const;
+  bool arena_built() const noexcept { return arena_ != nullptr; }  // without building it
+  // With GameEngine::automatic the fixed points start on BDDs and move to the arena once a
+  // predecessor on BDDs took `seconds` beyond ten explicit ones: an explicit predecessor costs
+  // about 30 ns per word of the arena (one word per value of the slots other than the one
+  // that receives the action); the factor pays for building the arena and making the results
+  // BDDs again. The arena, or null.
+  const detail::ExplicitArena* arena_pays_off(double seconds) const;
+  // The cost per arena word beyond which arena_pays_off moves (tests: 0 moves at once).
+  void set_arena_threshold(double seconds_per_word) noexcept { arena_threshold_ = seconds_per_word; }
+  // Explicit predecessor computations (counted with pre_calls and pre_seconds).
+  void count_explicit_pre(double seconds) const noexcept {
+    ++pre_calls_;
+    pre_seconds_ += seconds;
+  }
+
   // The states of a set of pairs (∃a).
   bdd states_of(const bdd& pairs) const;
   // A plant set (over x1, as NcsModel::lift gives it) as valid states.
@@ -71,6 +106,10 @@ class SENSE_API Game {
 
  private:
   const NcsModel& model_;
+  GameEngine engine_;
+  mutable std::unique_ptr<detail::ExplicitArena> arena_;
+  mutable bool arena_tried_ = false;
+  double arena_threshold_ = 3e-7;
   bool reduced_ = false;
   bool deterministic_ = false;
   bdd fresh_and_input_cube_;

@@ -8,6 +8,7 @@
 #include <sense/abstraction.hpp>
 #include <sense/controller.hpp>
 #include <sense/export.hpp>
+#include <sense/game.hpp>
 #include <sense/ncs_model.hpp>
 #include <sense/plugin/options.hpp>
 #include <sense/plugin_registry.hpp>
@@ -61,6 +62,7 @@ struct SynthesizeStage {
   std::optional<std::string> safe;
   std::map<std::string, OptionValue> spec_options;
   std::optional<std::vector<double>> initial_state;  // x0 (the model's u0): overrides the file's initial state
+  GameEngine engine = GameEngine::automatic;
   std::string output;
   std::string recorded_ncs_file;  // the model file as the provenance names it (empty: ncs_file)
 };

@@ -1,0 +1,539 @@
+#include "detail/explicit_arena.hpp"
+
+#include "detail/bdd_walk.hpp"
+#include "detail/truth_table.hpp"
+
+#include <sense/count.hpp>
+#include <sense/error.hpp>
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <bit>
+#include <map>
+#include <optional>
+#include <set>
+#include <thread>
+
+namespace sense::detail {
+namespace {
+
+bool contains(const std::vector<std::size_t>& v, std::size_t x) { return std::find(v.begin(), v.end(), x) != v.end(); }
+
+// Runs body(begin, end) over [0, n) in `threads` contiguous chunks.
+template <class Body>
+void in_parallel(std::size_t n, unsigned threads, Body&& body) {
+  if (threads <= 1 || n < 4096) {
+    body(std::size_t{0}, n);
+    return;
+  }
+  std::vector<std::thread> pool;
+  const std::size_t chunk = (n + threads - 1) / threads;
+  for (unsigned t = 0; t < threads; ++t) {
+    const std::size_t b = std::min(n, t * chunk), e = std::min(n, b + chunk);
+    if (b < e) pool.emplace_back([&body, b, e] { body(b, e); });
+  }
+  for (std::thread& t : pool) t.join();
+}
+
+}  // namespace
+
+std::uint64_t count_of(const ExplicitArena::Bits& a) {
+  std::uint64_t n = 0;
+  for (std::uint64_t w : a) n += static_cast<std::uint64_t>(std::popcount(w));
+  return n;
+}
+
+std::unique_ptr<ExplicitArena> ExplicitArena::make(const Game& game, std::uint64_t max_bytes, std::string& why_not) {
+  const NcsModel& m = game.model();
+  const Layout& layout = *m.layout;
+  std::vector<std::size_t> slots;  // the arena's state slots, in the game's order
+  for (const SlotRef& r : game.state_space()) slots.push_back(r.slot);
+
+  // Where each slot's next value comes from: the action, another slot, or G.
+  std::optional<std::size_t> receiver;
+  std::map<std::size_t, std::size_t> source;
+  for (const auto& [from, to] : m.shift) {
+    if (!contains(slots, to)) continue;
+    if (from == m.input) {
+      if (receiver) {
+        why_not = "two slots copy the action";
+        return nullptr;
+      }
+      receiver = to;
+    } else if (contains(slots, from)) {
+      source[to] = from;
+    } else {
+      why_not = fmt::format("slot {} copies a slot outside the arena", layout.slot(to).name);
+      return nullptr;
+    }
+  }
+  if (!receiver) {
+    why_not = "no slot copies the action";
+    return nullptr;
+  }
+  const Slot& receiver_slot = layout.slot(*receiver);
+  if (receiver_slot.grid.points_approx() > 64) {
+    why_not = fmt::format("the action has {} values (at most 64)", receiver_slot.grid.points_approx());
+    return nullptr;
+  }
+  for (std::size_t f : m.fresh) {
+    if (!contains(slots, f)) {
+      why_not = fmt::format("fresh slot {} is outside the arena", layout.slot(f).name);
+      return nullptr;
+    }
+  }
+  for (std::size_t s : slots) {
+    if (s != *receiver && !contains(m.fresh, s) && !source.count(s)) {
+      why_not = fmt::format("slot {} is neither fresh nor a copy", layout.slot(s).name);
+      return nullptr;
+    }
+  }
+  // G without the slots it reads for their valid codes only (the action among them): the
+  // arena holds grid points alone, where those constraints hold.
+  bdd step = game.step();
+  {
+    std::vector<std::size_t> current;
+    const bdd support = bdd_support(step);
+    for (bdd v = support; v != bddtrue && v != bddfalse; v = bdd_high(v)) {
+      const Variable& var = layout.variables().at(static_cast<std::size_t>(bdd_var(v) - layout.first_variable()));
+      if (var.copy == Copy::current && !contains(current, var.slot)) current.push_back(var.slot);
+    }
+    for (std::size_t s : current) {
+      const SlotRef ref{s, Copy::current};
+      const bdd without = bdd_exist(step, layout.cube({ref}));
+      if ((without & layout.valid(ref)) == step) step = without;
+    }
+  }
+  // G may tie the action to the state alone (u0 while no measurement has arrived): then it
+  // is G' ∧ A(s, a), and the arena keeps A as a mask of actions per value of the slots it reads.
+  bdd admit = bddtrue;
+  {
+    Space fresh_next;
+    for (std::size_t f : m.fresh) fresh_next.push_back({f, Copy::next});
+    const bdd input_cube = layout.cube({{m.input, Copy::current}});
+    if (bdd_exist(step, input_cube) != step) {
+      admit = bdd_exist(step, layout.cube(fresh_next));
+      const bdd without = bdd_exist(step, input_cube);
+      if ((without & admit) != step) {
+        why_not = "G ties the action to the successor";
+        return nullptr;
+      }
+      step = without;
+    }
+  }
+  std::vector<std::size_t> admit_read;
+  {
+    const bdd support = bdd_support(admit);
+    for (bdd v = support; v != bddtrue && v != bddfalse; v = bdd_high(v)) {
+      const Variable& var = layout.variables().at(static_cast<std::size_t>(bdd_var(v) - layout.first_variable()));
+      if (var.slot == m.input) continue;
+      if (!contains(slots, var.slot)) {
+        why_not = "G's admissible actions read a slot outside the arena";
+        return nullptr;
+      }
+      if (!contains(admit_read, var.slot)) admit_read.push_back(var.slot);
+    }
+  }
+  // The slots G reads.
+  std::vector<std::size_t> read;
+  {
+    const bdd support = bdd_support(step);
+    for (bdd v = support; v != bddtrue && v != bddfalse; v = bdd_high(v)) {
+      const Variable& var = layout.variables().at(static_cast<std::size_t>(bdd_var(v) - layout.first_variable()));
+      if (var.slot == m.input) {
+        why_not = "G reads the action";
+        return nullptr;
+      }
+      if (var.copy == Copy::next) {
+        if (!contains(m.fresh, var.slot)) {
+          why_not = "G constrains a slot that is not fresh";
+          return nullptr;
+        }
+      } else if (!contains(slots, var.slot)) {
+        why_not = "G reads a slot outside the arena";
+        return nullptr;
+      } else if (!contains(read, var.slot)) {
+        read.push_back(var.slot);
+      }
+    }
+  }
+
+  std::unique_ptr<ExplicitArena> a(new ExplicitArena);
+  const SpaceCodec codec(layout, game.state_space());
+  a->table_vars_ = codec.sorted_vars();
+  // Sizes first: the words, the truth table of the conversions, G's keys and successors.
+  double words = 1, keys = 1;
+  for (std::size_t s : slots) {
+    if (s != *receiver) words *= layout.slot(s).grid.points_approx();
+    if (contains(read, s)) keys *= layout.slot(s).grid.points_approx();
+  }
+  Space g_space;
+  for (std::size_t s : slots) {
+    if (contains(read, s)) g_space.push_back({s, Copy::current});
+  }
+  for (std::size_t f : m.fresh) g_space.push_back({f, Copy::next});
+  const SpaceCodec g_codec(layout, g_space);
+  const double transitions = count_minterms(step, g_codec.sorted_vars()).convert_to<double>();
+  const double table_bytes = std::ldexp(1.0, static_cast<int>(std::min<std::size_t>(a->table_vars_.size(), 60))) / 8;
+  const double bytes = 8 * (6 * words + keys + transitions) + table_bytes;
+  if (a->table_vars_.size() > 36 || bytes > static_cast<double>(max_bytes)) {
+    why_not = fmt::format(
+        "the explicit arena would need about {:.0f} MiB ({} state variables, {:.3g} words, "
+        "{:.3g} transitions of G); the limit is {} MiB",
+        bytes / 1048576, a->table_vars_.size(), words, transitions, max_bytes >> 20);
+    return nullptr;
+  }
+  a->words_ = static_cast<std::size_t>(words);
+  a->states_ = static_cast<std::uint64_t>(words) * receiver_slot.grid.points();
+
+  // The digits: strides in the word (the other slots), in G's key (the read ones), and what
+  // each slot's value adds to the word of a successor (the slots it is copied into).
+  std::map<std::size_t, std::uint64_t> stride, key_stride, admit_stride;
+  {
+    std::uint64_t w = 1, k = 1, ak = 1;
+    for (std::size_t s : slots) {
+      const std::uint64_t points = layout.slot(s).grid.points();
+      if (s != *receiver) {
+        stride[s] = w;
+        w *= points;
+      }
+      if (contains(read, s)) {
+        key_stride[s] = k;
+        k *= points;
+      }
+      if (contains(admit_read, s)) {
+        admit_stride[s] = ak;
+        ak *= points;
+      }
+    }
+    if (ak > (std::uint64_t{1} << 26)) {
+      why_not = "G's admissible actions read too many states";
+      return nullptr;
+    }
+    a->admit_.assign(ak, admit == bddtrue ? ~0ULL : 0);
+  }
+  const SpaceCodec pair_codec(layout, game.pair_space());
+  a->pair_vars_ = pair_codec.sorted_vars();
+  a->pairs_in_chunks_ = true;
+  const std::vector<int> pair_pos = positions_by_level(a->pair_vars_);
+  // A slot copy's pair-table bits and positions (the same slot order as the pair space).
+  auto pair_side = [&](Digit& d, std::size_t slot_index, std::size_t first_component) {
+    const Slot& slot = layout.slot(slot_index);
+    for (const Domain& dom : slot.domains) {
+      d.axis_sizes.push_back(dom.size);
+      std::vector<int> positions;
+      for (int v : dom.current) positions.push_back(pair_pos[static_cast<std::size_t>(bdd_var2level(v))]);
+      for (std::size_t j = 1; j < positions.size(); ++j) {
+        if (positions[j] > positions[j - 1]) a->pairs_in_chunks_ = false;  // bit j below bit j-1
+      }
+      d.pair_positions.push_back(std::move(positions));
+    }
+    d.pair_bits.resize(d.radix);
+    for (std::uint64_t v = 0; v < d.radix; ++v) {
+      std::uint64_t rest = v, bits = 0;
+      for (std::size_t axis = 0; axis < slot.domains.size(); ++axis) {
+        bits |= static_cast<std::uint64_t>(pair_codec.key_part(first_component + axis, rest % slot.domains[axis].size));
+        rest /= slot.domains[axis].size;
+      }
+      d.pair_bits[v] = bits;
+    }
+  };
+  std::size_t component = 0;
+  for (std::size_t s : slots) {
+    Digit d;
+    const Slot& slot = layout.slot(s);
+    d.radix = slot.grid.points();
+    d.key_coefficient = contains(read, s) ? key_stride[s] : 0;
+    d.admit_coefficient = contains(admit_read, s) ? admit_stride[s] : 0;
+    for (const auto& [to, from] : source) {
+      if (from == s) d.successor_coefficient += stride[to];
+    }
+    d.table_bits.resize(d.radix);
+    for (std::uint64_t v = 0; v < d.radix; ++v) {
+      std::uint64_t rest = v, bits = 0;
+      for (std::size_t axis = 0; axis < slot.domains.size(); ++axis) {
+        bits |= static_cast<std::uint64_t>(codec.key_part(component + axis, rest % slot.domains[axis].size));
+        rest /= slot.domains[axis].size;
+      }
+      d.table_bits[v] = bits;
+    }
+    d.stride = s == *receiver ? 0 : stride[s];
+    pair_side(d, s, component);
+    component += slot.domains.size();
+    if (s == *receiver)
+      a->receiver_ = std::move(d);
+    else
+      a->digits_.push_back(std::move(d));
+  }
+
+  a->action_.radix = layout.slot(m.input).grid.points();
+  pair_side(a->action_, m.input, component);
+  if (a->pair_vars_.size() > 60) a->pairs_in_chunks_ = false;
+
+  if (admit != bddtrue) {
+    Space a_space;
+    for (std::size_t s : slots) {
+      if (contains(admit_read, s)) a_space.push_back({s, Copy::current});
+    }
+    a_space.push_back({m.input, Copy::current});
+    const SpaceCodec a_codec(layout, a_space);
+    Element e;
+    for_each_minterm(admit, a_codec.sorted_vars(), [&](const std::vector<std::uint8_t>& bits) {
+      if (!a_codec.decode(bits, e)) return true;  // off the grid: no state of the arena
+      std::uint64_t key = 0, action = 0;
+      std::size_t at = 0;
+      for (const SlotRef& r : a_space) {
+        const Slot& slot = layout.slot(r.slot);
+        std::uint64_t value = 0, radix = 1;
+        for (std::size_t axis = 0; axis < slot.domains.size(); ++axis, ++at) {
+          value += e[at] * radix;
+          radix *= slot.domains[axis].size;
+        }
+        if (r.slot == m.input)
+          action = value;
+        else
+          key += value * admit_stride[r.slot];
+      }
+      a->admit_[key] |= std::uint64_t{1} << action;
+      return true;
+    });
+  }
+
+  // G explicitly: for each key, its successors' fresh values as a part of the successor's word.
+  {
+    std::vector<std::pair<std::uint64_t, std::uint64_t>> edges;
+    edges.reserve(static_cast<std::size_t>(transitions));
+    Element e;
+    bool off_grid = false;
+    for_each_minterm(step, g_codec.sorted_vars(), [&](const std::vector<std::uint8_t>& bits) {
+      if (!g_codec.decode(bits, e)) {
+        off_grid = true;  // decided below: an invalid current code is no state of the arena
+        return true;
+      }
+      std::uint64_t key = 0, part = 0;
+      std::size_t at = 0;
+      for (const SlotRef& r : g_space) {
+        const Slot& slot = layout.slot(r.slot);
+        std::uint64_t value = 0, radix = 1;
+        for (std::size_t axis = 0; axis < slot.domains.size(); ++axis, ++at) {
+          value += e[at] * radix;
+          radix *= slot.domains[axis].size;
+        }
+        if (r.copy == Copy::current)
+          key += value * key_stride[r.slot];
+        else
+          part += value * stride[r.slot];
+      }
+      edges.emplace_back(key, part);
+      return true;
+    });
+    if (off_grid) {
+      // Exactness: a successor off the grid (a fresh code that is no point) would make pre false
+      // where the BDD's ∀ sees it; only refuse when such a minterm has a state on the grid.
+      Space current;
+      for (const SlotRef& r : g_space) {
+        if (r.copy == Copy::current) current.push_back(r);
+      }
+      Space next;
+      for (const SlotRef& r : g_space) {
+        if (r.copy == Copy::next) next.push_back(r);
+      }
+      if ((step & layout.valid(current) & !layout.valid(next)) != bddfalse) {
+        why_not = "G has successors off the grid";
+        return nullptr;
+      }
+    }
+    const auto key_count = static_cast<std::size_t>(keys);
+    a->offsets_.assign(key_count + 1, 0);
+    for (const auto& [k, p] : edges) ++a->offsets_[k + 1];
+    for (std::size_t k = 0; k < key_count; ++k) a->offsets_[k + 1] += a->offsets_[k];
+    a->succ_.resize(edges.size());
+    std::vector<std::uint64_t> fill(a->offsets_.begin(), a->offsets_.end() - 1);
+    for (const auto& [k, p] : edges) a->succ_[fill[k]++] = p;
+  }
+  a->threads_ = std::max(1u, std::min(8u, std::thread::hardware_concurrency()));
+  a->valid_ = a->from_bdd(game.valid());
+  return a;
+}
+
+template <class Visit>
+void ExplicitArena::for_each_word(std::size_t begin, std::size_t end, Visit&& visit) const {
+  // Digits of `begin`, then an odometer.
+  std::vector<std::uint64_t> digit(digits_.size());
+  std::uint64_t rest = begin;
+  for (std::size_t i = 0; i < digits_.size(); ++i) {
+    digit[i] = rest % digits_[i].radix;
+    rest /= digits_[i].radix;
+  }
+  for (std::size_t w = begin; w < end; ++w) {
+    std::uint64_t key = 0, base = 0, table = 0, admit = 0;
+    for (std::size_t i = 0; i < digits_.size(); ++i) {
+      key += digit[i] * digits_[i].key_coefficient;
+      base += digit[i] * digits_[i].successor_coefficient;
+      admit += digit[i] * digits_[i].admit_coefficient;
+      table |= digits_[i].table_bits[digit[i]];
+    }
+    visit(w, key, base, table, admit);
+    for (std::size_t i = 0; i < digits_.size(); ++i) {
+      if (++digit[i] < digits_[i].radix) break;
+      digit[i] = 0;
+    }
+  }
+}
+
+ExplicitArena::Bits ExplicitArena::from_bdd(const bdd& states) const {
+  const TruthTable t = truth_table_of(states, table_vars_);
+  Bits out(words_, 0);
+  in_parallel(words_, threads_, [&](std::size_t b, std::size_t e) {
+    for_each_word(b, e, [&](std::size_t w, std::uint64_t, std::uint64_t, std::uint64_t table, std::uint64_t) {
+      std::uint64_t word = 0;
+      for (std::uint64_t r = 0; r < receiver_.radix; ++r)
+        word |= std::uint64_t{t.test(table | receiver_.table_bits[r])} << r;
+      out[w] = word;
+    });
+  });
+  return out;
+}
+
+bdd ExplicitArena::to_bdd(const Bits& states) const {
+  TruthTable t(table_vars_);
+  // Words of the table are shared by neighbouring states: one thread.
+  for_each_word(0, words_, [&](std::size_t w, std::uint64_t, std::uint64_t, std::uint64_t table, std::uint64_t) {
+    for (std::uint64_t word = states[w]; word; word &= word - 1) {
+      t.set(table | receiver_.table_bits[static_cast<std::size_t>(std::countr_zero(word))]);
+    }
+  });
+  return bdd_of(t);
+}
+
+ExplicitArena::Bits ExplicitArena::pre_states(const Bits& z, const Bits* care) const {
+  Bits out(words_, 0);
+  in_parallel(words_, threads_, [&](std::size_t b, std::size_t e) {
+    for_each_word(b, e,
+                  [&](std::size_t w, std::uint64_t key_w, std::uint64_t base_w, std::uint64_t, std::uint64_t admit_w) {
+                    std::uint64_t todo = valid_[w] & (care ? (*care)[w] : ~0ULL);
+                    std::uint64_t won = 0;
+                    for (; todo; todo &= todo - 1) {
+                      const auto r = static_cast<std::uint64_t>(std::countr_zero(todo));
+                      const std::uint64_t key = key_w + r * receiver_.key_coefficient;
+                      const std::uint64_t base = base_w + r * receiver_.successor_coefficient;
+                      const std::uint64_t* s = succ_.data() + offsets_[key];
+                      const std::uint64_t* end = succ_.data() + offsets_[key + 1];
+                      if (s == end) continue;  // no successor: not enabled
+                      std::uint64_t actions = admit_[admit_w + r * receiver_.admit_coefficient];
+                      for (; s != end && actions; ++s) actions &= z[base + *s];
+                      if (actions) won |= std::uint64_t{1} << r;
+                    }
+                    out[w] = won;
+                  });
+  });
+  return out;
+}
+
+std::vector<std::uint64_t> ExplicitArena::values_within(const Digit& d, const std::vector<std::uint64_t>& lo,
+                                                        const std::vector<std::uint64_t>& hi) {
+  std::vector<std::uint64_t> out{0};
+  std::uint64_t radix = 1;
+  for (std::size_t axis = 0; axis < d.axis_sizes.size(); ++axis) {
+    std::vector<std::uint64_t> next;
+    for (std::uint64_t code = lo[axis]; code <= hi[axis]; ++code) {
+      for (std::uint64_t v : out) next.push_back(v + code * radix);
+    }
+    out = std::move(next);
+    radix *= d.axis_sizes[axis];
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+std::optional<bdd> ExplicitArena::pairs(std::span<const Bits* const> z, std::span<const Bits* const> layers) const {
+  if (!pairs_in_chunks_) return std::nullopt;
+  const int n = static_cast<int>(pair_vars_.size());
+  const int c = std::min(n, 24);
+  const int top = n - c;
+  const std::uint64_t local = c == 64 ? ~0ULL : (std::uint64_t{1} << c) - 1;
+  // The code range of each axis of a slot in chunk p: its bits above position `top` are fixed.
+  auto ranges = [&](const Digit& d, std::uint64_t p, std::vector<std::uint64_t>& lo, std::vector<std::uint64_t>& hi) {
+    lo.assign(d.axis_sizes.size(), 0);
+    hi.assign(d.axis_sizes.size(), 0);
+    for (std::size_t axis = 0; axis < d.axis_sizes.size(); ++axis) {
+      std::uint64_t fixed = 0, free = 0;
+      const auto& pos = d.pair_positions[axis];
+      for (std::size_t j = 0; j < pos.size(); ++j) {
+        if (pos[j] < top)
+          fixed |= ((p >> (top - 1 - pos[j])) & 1) << j;
+        else
+          free |= std::uint64_t{1} << j;
+      }
+      if (fixed >= d.axis_sizes[axis]) return false;
+      lo[axis] = fixed;
+      hi[axis] = std::min(fixed | free, d.axis_sizes[axis] - 1);
+    }
+    return true;
+  };
+  Bits any_layer = valid_;  // the states that have pairs to give, at most
+  {
+    Bits in_layers(words_, 0);
+    for (const Bits* l : layers) {
+      for (std::size_t w = 0; w < words_; ++w) in_layers[w] |= (*l)[w];
+    }
+    for (std::size_t w = 0; w < words_; ++w) any_layer[w] &= in_layers[w];
+  }
+  std::vector<std::vector<std::uint64_t>> lists(digits_.size());
+  std::vector<std::uint64_t> lo, hi;
+  return bdd_of_chunks(pair_vars_, c, [&](std::uint64_t p, TableChunk& chunk) {
+    for (std::size_t i = 0; i < digits_.size(); ++i) {
+      if (!ranges(digits_[i], p, lo, hi)) return;
+      lists[i] = values_within(digits_[i], lo, hi);
+    }
+    if (!ranges(receiver_, p, lo, hi)) return;
+    std::uint64_t receivers = 0;
+    for (std::uint64_t r : values_within(receiver_, lo, hi)) receivers |= std::uint64_t{1} << r;
+    if (!ranges(action_, p, lo, hi)) return;
+    std::uint64_t actions_here = 0;
+    for (std::uint64_t v : values_within(action_, lo, hi)) actions_here |= std::uint64_t{1} << v;
+    // An odometer over the chunk's values of the other slots.
+    std::vector<std::size_t> at(digits_.size(), 0);
+    for (;;) {
+      std::uint64_t w = 0, key_w = 0, base_w = 0, bits_w = 0, admit_w = 0;
+      for (std::size_t i = 0; i < digits_.size(); ++i) {
+        const std::uint64_t v = lists[i][at[i]];
+        w += v * digits_[i].stride;
+        admit_w += v * digits_[i].admit_coefficient;
+        key_w += v * digits_[i].key_coefficient;
+        base_w += v * digits_[i].successor_coefficient;
+        bits_w |= digits_[i].pair_bits[v];
+      }
+      std::uint64_t todo = any_layer[w] & receivers;
+      for (; todo; todo &= todo - 1) {
+        const auto r = static_cast<std::uint64_t>(std::countr_zero(todo));
+        std::size_t k = 0;
+        while (k < layers.size() && !(((*layers[k])[w] >> r) & 1)) ++k;
+        if (k == layers.size()) continue;
+        const Bits& zk = *z[k];
+        const std::uint64_t key = key_w + r * receiver_.key_coefficient;
+        const std::uint64_t base = base_w + r * receiver_.successor_coefficient;
+        const std::uint64_t* s = succ_.data() + offsets_[key];
+        const std::uint64_t* end = succ_.data() + offsets_[key + 1];
+        if (s == end) continue;
+        std::uint64_t actions = actions_here & admit_[admit_w + r * receiver_.admit_coefficient];
+        for (; s != end && actions; ++s) actions &= zk[base + *s];
+        const std::uint64_t bits_s = bits_w | receiver_.pair_bits[r];
+        for (; actions; actions &= actions - 1) {
+          const std::uint64_t e = (bits_s | action_.pair_bits[static_cast<std::size_t>(std::countr_zero(actions))]) &
+              local;
+          chunk.set(e);
+        }
+      }
+      std::size_t i = 0;
+      for (; i < digits_.size(); ++i) {
+        if (++at[i] < lists[i].size()) break;
+        at[i] = 0;
+      }
+      if (i == digits_.size()) break;
+    }
+  });
+}
+
+}  // namespace sense::detail

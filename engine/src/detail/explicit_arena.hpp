@@ -1,0 +1,102 @@
+#pragma once
+// The explicit side of the hybrid engine: a game's arena as bits, for the
+// fixed points that are faster on an explicit graph than on BDDs.
+//
+// The games of the shipped rules are shift registers: each state slot is fresh
+// (its next value drawn from G, which reads a few slots: x1 and the applied
+// action) or a copy of another slot or of the action. Exactly one slot, the
+// receiver (u1), copies the action. A set of states is stored as one 64-bit
+// word per value of the other slots, bit r standing for receiver value r. Then
+// for a state s and a successor t the values of Z over every action a are one
+// word (t with the receiver free), and the controllable predecessor is
+//   pre(s) = valid(s) ∧ G(s) ≠ ∅ ∧ ⋀_{t ∈ G(s)} Z[word(t)] ≠ 0,
+// a few word loads per state (and the word itself is the set of winning actions).
+// The arena holds G explicitly: for each value of the slots G reads, the list
+// of its successors' fresh values.
+//
+// Supported when G reads no action, the receiver has at most 64 values, G gives
+// only grid points, and the sets fit the byte budget; `make` says why not otherwise.
+#include <sense/bdd.hpp>
+#include <sense/export.hpp>
+#include <sense/game.hpp>
+
+#include "detail/space_codec.hpp"
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <span>
+#include <string>
+#include <vector>
+
+namespace sense::detail {
+
+class SENSE_API ExplicitArena {
+ public:
+  using Bits = std::vector<std::uint64_t>;
+
+  // The arena of `game`, or nullptr with the reason in `why_not`.
+  static std::unique_ptr<ExplicitArena> make(const Game& game, std::uint64_t max_bytes, std::string& why_not);
+
+  std::size_t words() const noexcept { return words_; }
+  std::uint64_t states() const noexcept { return states_; }  // words × receiver values
+  std::size_t table_variables() const noexcept { return table_vars_.size(); }
+  std::uint64_t transitions() const noexcept { return succ_.size(); }
+
+  Bits none() const { return Bits(words_, 0); }
+  const Bits& valid() const noexcept { return valid_; }
+  // A set of the game's states (over its state space) as bits, and back.
+  Bits from_bdd(const bdd& states) const;
+  bdd to_bdd(const Bits& states) const;
+  // The states of `care` (all when null) with an action all of whose successors lie in z.
+  Bits pre_states(const Bits& z, const Bits* care) const;
+  // The pairs of pre(z_k) ∧ layer_k over the game's pair space, for disjoint layers: the
+  // controller of a fixed point as one BDD, made in chunks. Null when the pair space's
+  // variables do not allow it (then Game::pre_within gives the same pairs).
+  bool pairs_in_chunks() const noexcept { return pairs_in_chunks_; }
+  std::optional<bdd> pairs(std::span<const Bits* const> z, std::span<const Bits* const> layers) const;
+
+ private:
+  ExplicitArena() = default;
+  struct Digit {
+    std::uint64_t radix = 1;  // the slot's points
+    std::uint64_t key_coefficient = 0;  // in G's key (the slot is read by G)
+    std::uint64_t admit_coefficient = 0;  // in the key of the admissible actions
+    std::uint64_t successor_coefficient = 0;  // in the successor's word (the slot is copied)
+    std::vector<std::uint64_t> table_bits;  // the slot's value -> its bits in the truth-table index
+    std::uint64_t stride = 0;  // in the word (the receiver: 0)
+    std::vector<std::uint64_t> pair_bits;  // the slot's value -> its bits in the pair table's index
+    std::vector<std::vector<int>> pair_positions;  // per axis, bit j -> position among pair_vars_
+    std::vector<std::uint64_t> axis_sizes;
+  };
+  // The values of a slot whose axis codes lie in the ranges [lo, hi] of its axes.
+  static std::vector<std::uint64_t> values_within(const Digit& d, const std::vector<std::uint64_t>& lo,
+                                                  const std::vector<std::uint64_t>& hi);
+  template <class Visit>
+  void for_each_word(std::size_t begin, std::size_t end, Visit&& visit) const;
+
+  std::vector<Digit> digits_;  // the other slots, first fastest
+  Digit receiver_;
+  std::size_t words_ = 0;
+  std::uint64_t states_ = 0;
+  std::vector<int> table_vars_;  // the state space's variables, top to bottom
+  std::vector<int> pair_vars_;  // the pair space's
+  Digit action_;  // the action's pair bits and positions
+  bool pairs_in_chunks_ = false;  // every axis's bits lie most significant first in pair_vars_
+  std::vector<std::uint64_t> offsets_;  // G's key -> its successors [offsets[k], offsets[k+1])
+  std::vector<std::uint64_t> succ_;  // each successor's fresh slots in the successor's word
+  std::vector<std::uint64_t> admit_;  // the actions G admits, per value of the slots it reads for them
+  Bits valid_;
+  unsigned threads_ = 1;
+};
+
+// Set algebra on bits of one arena.
+inline bool none_of(const ExplicitArena::Bits& a) {
+  for (std::uint64_t w : a) {
+    if (w) return false;
+  }
+  return true;
+}
+SENSE_API std::uint64_t count_of(const ExplicitArena::Bits& a);
+
+}  // namespace sense::detail
