@@ -111,6 +111,26 @@ const detail::ExplicitArena* Game::arena_pays_off(double seconds) const {
   return explicit_arena();
 }
 
+const detail::ExplicitArena* Game::arena_pays_off_by_probe(const bdd& z, const bdd& care) const {
+  if (engine_ != GameEngine::automatic || (arena_tried_ && !arena_)) return nullptr;
+  double words = 1;
+  for (const SlotRef& r : state_space_) words *= model_.layout->slot(r.slot).grid.points_approx();
+  words /= model_.layout->slot(model_.input).grid.points_approx();
+  const std::uint64_t points = model_.layout->slot(model_.plant_state).grid.axis(0).points;
+  if (words < 65536 || points < 16) return nullptr;
+  // A slab across the middle, where the sets of the fixed points are (safe sets are boxes inside the grid).
+  const std::uint64_t lo = points / 2 - points / 32;
+  const bdd slab = model_.layout->interval({model_.plant_state, Copy::current}, 0, lo, lo + points / 16 - 1);
+  const std::size_t calls = pre_calls_;
+  const double seconds = pre_seconds_;
+  (void)pre_within(z, care & slab);
+  const double probe = pre_seconds_ - seconds;
+  pre_calls_ = calls;  // a probe, not a step of the fixed point
+  pre_seconds_ = seconds;
+  log::detail(fmt::format("synthesis: a sixteenth of the first predecessor on BDDs took {:.3f} s", probe));
+  return arena_pays_off(16 * probe);
+}
+
 Game::Game(const NcsModel& model, bool reduce, GameEngine engine) : model_(model), engine_(engine) {
   if (model.raw_codes) {
     throw Error(

@@ -126,6 +126,7 @@ LayeredReach layered_reach(const Game& game, const bdd& base, const bdd& base_pa
   while (!arena && out.layers < max_layers) {
     const bdd fresh = within & !out.states;
     if (fresh == bddfalse) return out;
+    if ((arena = game.arena_pays_off_by_probe(out.states, fresh))) break;
     const double spent = game.pre_seconds();
     const bdd step = game.pre_within(out.states, fresh);  // pairs of states not reached yet
     if (step == bddfalse) return out;
@@ -207,7 +208,7 @@ SynthesisResult solve_safety(const Game& game, const bdd& allowed_given) {
   // On BDDs until an iteration shows that the arena pays off (at once when it is asked for).
   const detail::ExplicitArena* arena = game.engine() == GameEngine::explicit_arena ? game.explicit_arena() : nullptr;
   bool done = false;
-  while (!arena) {
+  while (!arena && !(arena = game.arena_pays_off_by_probe(z, z))) {
     ++r.statistics.iterations;
     const double spent = game.pre_seconds();
     const bdd next = z & game.pre_states(z);  // states only; the pairs once at the end

@@ -78,6 +78,12 @@ class SENSE_API Game {
   // that receives the action); the factor pays for building the arena and making the results
   // BDDs again. The arena, or null.
   const detail::ExplicitArena* arena_pays_off(double seconds) const;
+  // Before each iteration of a fixed point on BDDs: the predecessor of z on the states of care
+  // in a sixteenth of x1's first axis (across its middle), timed (and not counted), sixteen
+  // times over as the estimate for arena_pays_off. Large games whose next BDD iteration alone
+  // would take long (Vehi safety's second: 20 s) so move before it. Null for small games
+  // (below 2^16 words).
+  const detail::ExplicitArena* arena_pays_off_by_probe(const bdd& z, const bdd& care) const;
   // The cost per arena word beyond which arena_pays_off moves (tests: 0 moves at once).
   void set_arena_threshold(double seconds_per_word) noexcept { arena_threshold_ = seconds_per_word; }
   // Explicit predecessor computations (counted with pre_calls and pre_seconds).
