@@ -359,7 +359,8 @@ PYBIND11_MODULE(_sense, m) {
       [](const std::string& ncs_file, const std::string& output, const std::string& spec,
          const std::vector<std::string>& targets, const std::vector<std::string>& avoid,
          const std::optional<std::string>& safe, const py::dict& options,
-         const std::optional<std::vector<double>>& initial_state, const std::vector<std::string>& plugin_path) {
+         const std::optional<std::vector<double>>& initial_state, const std::vector<std::string>& plugin_path,
+         const std::string& engine) {
         SynthesizeStage stage;
         stage.ncs_file = ncs_file;
         stage.spec = spec;
@@ -370,6 +371,7 @@ PYBIND11_MODULE(_sense, m) {
         stage.initial_state = initial_state;
         stage.output = output;
         auto j = engine_call([&] {
+          stage.engine = parse_game_engine(engine);
           const PluginRegistry registry(search_of(plugin_path));
           return run_synthesize(stage, registry);
         });
@@ -378,7 +380,7 @@ PYBIND11_MODULE(_sense, m) {
       py::arg("ncs"), py::arg("output"), py::kw_only(), py::arg("spec"),
       py::arg("targets") = std::vector<std::string>{}, py::arg("avoid") = std::vector<std::string>{},
       py::arg("safe") = std::nullopt, py::arg("options") = py::dict(), py::arg("initial_state") = std::nullopt,
-      py::arg("plugin_path") = std::vector<std::string>{});
+      py::arg("plugin_path") = std::vector<std::string>{}, py::arg("engine") = std::string("auto"));
 
   m.def(
       "problem_pipeline",

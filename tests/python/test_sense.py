@@ -129,6 +129,20 @@ def test_usage_errors(robot):
         sense.expand(folder / "plant.sense", folder / "x.sense", rule="no_such_rule", sc=2, ca=2)
 
 
+def test_engines_give_the_same_controller(robot, tmp_path):
+    folder, _ = robot
+    summaries = {}
+    for engine in ("bdd", "explicit", "auto"):
+        summaries[engine] = sense.synthesize(folder / "ncs.sense", tmp_path / f"{engine}.sense", spec="reach",
+                                             targets=["T1"], engine=engine)
+    assert summaries["explicit"].engine == "explicit" and summaries["bdd"].engine == "bdd"
+    assert len({s.winning_states for s in summaries.values()}) == 1
+    assert len({s.iterations for s in summaries.values()}) == 1
+    with pytest.raises(sense.UsageError, match="unknown engine 'fast'"):
+        sense.synthesize(folder / "ncs.sense", tmp_path / "x.sense", spec="reach", targets=["T1"], engine="fast")
+    assert not (tmp_path / "x.sense").exists()
+
+
 def test_plots_are_valid_png_and_svg(robot, tmp_path):
     folder, _ = robot
     controller = sense.load(folder / "controller.sense")
