@@ -102,22 +102,24 @@ const detail::ExplicitArena* Game::explicit_arena() const {
 }
 
 const detail::ExplicitArena* Game::arena_pays_off(double seconds) const {
-  if (engine_ != GameEngine::automatic || (arena_tried_ && !arena_)) return nullptr;
-  // The arena's words without building it: its states over the values of the action's slot.
-  double words = 1;
-  for (const SlotRef& r : state_space_) words *= model_.layout->slot(r.slot).grid.points_approx();
-  words /= model_.layout->slot(model_.input).grid.points_approx();
+  const double words = arena_words();
+  if (engine_ != GameEngine::automatic || (arena_tried_ && !arena_) || words < small_arena_words_) return nullptr;
   if (seconds < arena_threshold_ * words) return nullptr;
   return explicit_arena();
 }
 
-const detail::ExplicitArena* Game::arena_pays_off_by_probe(const bdd& z, const bdd& care) const {
-  if (engine_ != GameEngine::automatic || (arena_tried_ && !arena_)) return nullptr;
+double Game::arena_words() const {
+  // The arena's words without building it: its states over the values of the action's slot.
   double words = 1;
   for (const SlotRef& r : state_space_) words *= model_.layout->slot(r.slot).grid.points_approx();
-  words /= model_.layout->slot(model_.input).grid.points_approx();
+  return words / model_.layout->slot(model_.input).grid.points_approx();
+}
+
+const detail::ExplicitArena* Game::arena_pays_off_by_probe(const bdd& z, const bdd& care) const {
+  if (engine_ != GameEngine::automatic || (arena_tried_ && !arena_) || arena_words() < small_arena_words_)
+    return nullptr;
   const std::uint64_t points = model_.layout->slot(model_.plant_state).grid.axis(0).points;
-  if (words < 65536 || points < 16) return nullptr;
+  if (points < 16) return nullptr;
   // A slab across the middle, where the sets of the fixed points are (safe sets are boxes inside the grid).
   const std::uint64_t lo = points / 2 - points / 32;
   const bdd slab = model_.layout->interval({model_.plant_state, Copy::current}, 0, lo, lo + points / 16 - 1);

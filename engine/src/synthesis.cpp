@@ -238,7 +238,9 @@ SynthesisResult solve_safety(const Game& game, const bdd& allowed_given) {
   std::optional<bdd> made;
   if (fixed_point) {
     const Bits* one[] = {&*fixed_point};
+    const auto start = Clock::now();
     made = game.explicit_arena()->pairs(one, one);
+    if (made) game.count_explicit_pre(since(start));  // as the BDD engine's pre(z) ∧ z
   }
   pairs = made ? *made : game.pre(z) & z;
   run.track(pairs);

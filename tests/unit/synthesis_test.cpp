@@ -552,7 +552,7 @@ TEST(Synthesis, TheExplicitEngineEqualsTheBddEngine) {
         const Game explicit_game_(m, reduce, GameEngine::explicit_arena);
         // Automatic, moving to the arena after the first iteration on BDDs.
         Game mixed(m, reduce, GameEngine::automatic);
-        mixed.set_arena_threshold(0);
+        mixed.set_arena_threshold(0, 0);
         const detail::ExplicitArena* arena = explicit_game_.explicit_arena();
         ++arenas;
         EXPECT_EQ(arena->to_bdd(arena->valid()), explicit_game_.valid()) << inst.label;
@@ -568,6 +568,10 @@ TEST(Synthesis, TheExplicitEngineEqualsTheBddEngine) {
           const detail::ExplicitArena::Bits* cs[] = {&cb};
           if (const auto pairs = arena->pairs(zs, cs)) {
             EXPECT_EQ(*pairs, bdd_game.pre_within(z, care)) << inst.label;
+            // In chunks of 2^2..2^12 entries: prefixes that fix some bits of every slot.
+            for (int c : {2, 5, 12}) EXPECT_EQ(*arena->pairs(zs, cs, c), *pairs) << inst.label << " chunks " << c;
+          } else {
+            ADD_FAILURE() << inst.label << ": the pairs cannot be made in chunks";
           }
         }
         const bdd allowed = bdd_game.valid() & !bdd_game.lift(random_plant_set(rng, inst.plant, g, 20).set);
@@ -577,6 +581,7 @@ TEST(Synthesis, TheExplicitEngineEqualsTheBddEngine) {
           ASSERT_EQ(a.modes.size(), b.modes.size());
           for (std::size_t k = 0; k < a.modes.size(); ++k) EXPECT_EQ(a.modes[k].pairs, b.modes[k].pairs) << what;
           EXPECT_EQ(a.statistics.iterations, b.statistics.iterations) << inst.label << " " << what;
+          EXPECT_EQ(a.statistics.pre_calls, b.statistics.pre_calls) << inst.label << " " << what;
           ++solved;
         };
         const SynthesisResult safety = solve_safety(bdd_game, allowed), reach = solve_reach(bdd_game, target, allowed);

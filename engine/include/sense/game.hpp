@@ -81,11 +81,16 @@ class SENSE_API Game {
   // Before each iteration of a fixed point on BDDs: the predecessor of z on the states of care
   // in a sixteenth of x1's first axis (across its middle), timed (and not counted), sixteen
   // times over as the estimate for arena_pays_off. Large games whose next BDD iteration alone
-  // would take long (Vehi safety's second: 20 s) so move before it. Null for small games
-  // (below 2^16 words).
+  // would take long (Vehi safety's second: 20 s) so move before it. Null for small games.
   const detail::ExplicitArena* arena_pays_off_by_probe(const bdd& z, const bdd& care) const;
   // The cost per arena word beyond which arena_pays_off moves (tests: 0 moves at once).
-  void set_arena_threshold(double seconds_per_word) noexcept { arena_threshold_ = seconds_per_word; }
+  // Games below `min_words` (2^20: an explicit predecessor of ~30 ms) never move: their BDDs
+  // are fast enough, and the choice stays independent of timing (the same statistics whatever
+  // the machine's load or the BDD table's size).
+  void set_arena_threshold(double seconds_per_word, double min_words = 1 << 20) noexcept {
+    arena_threshold_ = seconds_per_word;
+    small_arena_words_ = min_words;
+  }
   // Explicit predecessor computations (counted with pre_calls and pre_seconds).
   void count_explicit_pre(double seconds) const noexcept {
     ++pre_calls_;
@@ -113,9 +118,11 @@ class SENSE_API Game {
  private:
   const NcsModel& model_;
   GameEngine engine_;
+  double arena_words() const;
   mutable std::unique_ptr<detail::ExplicitArena> arena_;
   mutable bool arena_tried_ = false;
   double arena_threshold_ = 3e-7;
+  double small_arena_words_ = 1 << 20;
   bool reduced_ = false;
   bool deterministic_ = false;
   bdd fresh_and_input_cube_;

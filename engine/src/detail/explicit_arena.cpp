@@ -36,6 +36,31 @@ void in_parallel(std::size_t n, unsigned threads, Body&& body) {
   for (std::thread& t : pool) t.join();
 }
 
+// For each value of a slot (its axes' indices, axis 0 fastest): its bits in the index of a
+// truth table over the codec's variables; the slot's axes are the codec's components from `first`.
+std::vector<std::uint64_t> index_bits(const SpaceCodec& codec, const Slot& slot, std::size_t first) {
+  std::vector<std::uint64_t> out(slot.grid.points());
+  for (std::uint64_t v = 0; v < out.size(); ++v) {
+    std::uint64_t rest = v, bits = 0;
+    for (std::size_t axis = 0; axis < slot.domains.size(); ++axis) {
+      bits |= static_cast<std::uint64_t>(codec.key_part(first + axis, rest % slot.domains[axis].size));
+      rest /= slot.domains[axis].size;
+    }
+    out[v] = bits;
+  }
+  return out;
+}
+
+// A slot's value (axis 0 fastest) from the axis indices of an Element starting at `at`, which moves on.
+std::uint64_t slot_value(const Slot& slot, const Element& e, std::size_t& at) {
+  std::uint64_t value = 0, radix = 1;
+  for (std::size_t axis = 0; axis < slot.domains.size(); ++axis, ++at) {
+    value += e[at] * radix;
+    radix *= slot.domains[axis].size;
+  }
+  return value;
+}
+
 }  // namespace
 
 std::uint64_t count_of(const ExplicitArena::Bits& a) {
@@ -229,15 +254,7 @@ std::unique_ptr<ExplicitArena> ExplicitArena::make(const Game& game, std::uint64
       }
       d.pair_positions.push_back(std::move(positions));
     }
-    d.pair_bits.resize(d.radix);
-    for (std::uint64_t v = 0; v < d.radix; ++v) {
-      std::uint64_t rest = v, bits = 0;
-      for (std::size_t axis = 0; axis < slot.domains.size(); ++axis) {
-        bits |= static_cast<std::uint64_t>(pair_codec.key_part(first_component + axis, rest % slot.domains[axis].size));
-        rest /= slot.domains[axis].size;
-      }
-      d.pair_bits[v] = bits;
-    }
+    d.pair_bits = index_bits(pair_codec, slot, first_component);
   };
   std::size_t component = 0;
   for (std::size_t s : slots) {
@@ -249,15 +266,7 @@ std::unique_ptr<ExplicitArena> ExplicitArena::make(const Game& game, std::uint64
     for (const auto& [to, from] : source) {
       if (from == s) d.successor_coefficient += stride[to];
     }
-    d.table_bits.resize(d.radix);
-    for (std::uint64_t v = 0; v < d.radix; ++v) {
-      std::uint64_t rest = v, bits = 0;
-      for (std::size_t axis = 0; axis < slot.domains.size(); ++axis) {
-        bits |= static_cast<std::uint64_t>(codec.key_part(component + axis, rest % slot.domains[axis].size));
-        rest /= slot.domains[axis].size;
-      }
-      d.table_bits[v] = bits;
-    }
+    d.table_bits = index_bits(codec, slot, component);
     d.stride = s == *receiver ? 0 : stride[s];
     pair_side(d, s, component);
     component += slot.domains.size();
@@ -284,12 +293,7 @@ std::unique_ptr<ExplicitArena> ExplicitArena::make(const Game& game, std::uint64
       std::uint64_t key = 0, action = 0;
       std::size_t at = 0;
       for (const SlotRef& r : a_space) {
-        const Slot& slot = layout.slot(r.slot);
-        std::uint64_t value = 0, radix = 1;
-        for (std::size_t axis = 0; axis < slot.domains.size(); ++axis, ++at) {
-          value += e[at] * radix;
-          radix *= slot.domains[axis].size;
-        }
+        const std::uint64_t value = slot_value(layout.slot(r.slot), e, at);
         if (r.slot == m.input)
           action = value;
         else
@@ -314,12 +318,7 @@ std::unique_ptr<ExplicitArena> ExplicitArena::make(const Game& game, std::uint64
       std::uint64_t key = 0, part = 0;
       std::size_t at = 0;
       for (const SlotRef& r : g_space) {
-        const Slot& slot = layout.slot(r.slot);
-        std::uint64_t value = 0, radix = 1;
-        for (std::size_t axis = 0; axis < slot.domains.size(); ++axis, ++at) {
-          value += e[at] * radix;
-          radix *= slot.domains[axis].size;
-        }
+        const std::uint64_t value = slot_value(layout.slot(r.slot), e, at);
         if (r.copy == Copy::current)
           key += value * key_stride[r.slot];
         else
@@ -447,10 +446,11 @@ std::vector<std::uint64_t> ExplicitArena::values_within(const Digit& d, const st
   return out;
 }
 
-std::optional<bdd> ExplicitArena::pairs(std::span<const Bits* const> z, std::span<const Bits* const> layers) const {
+std::optional<bdd> ExplicitArena::pairs(std::span<const Bits* const> z, std::span<const Bits* const> layers,
+                                        int chunk_variables) const {
   if (!pairs_in_chunks_) return std::nullopt;
   const int n = static_cast<int>(pair_vars_.size());
-  const int c = std::min(n, 24);
+  const int c = std::min(n, chunk_variables);
   const int top = n - c;
   const std::uint64_t local = c == 64 ? ~0ULL : (std::uint64_t{1} << c) - 1;
   // The code range of each axis of a slot in chunk p: its bits above position `top` are fixed.

@@ -54,7 +54,9 @@ class SENSE_API ExplicitArena {
   // controller of a fixed point as one BDD, made in chunks. Null when the pair space's
   // variables do not allow it (then Game::pre_within gives the same pairs).
   bool pairs_in_chunks() const noexcept { return pairs_in_chunks_; }
-  std::optional<bdd> pairs(std::span<const Bits* const> z, std::span<const Bits* const> layers) const;
+  // chunk_variables: the bottom variables of one chunk (tests make chunks small).
+  std::optional<bdd> pairs(std::span<const Bits* const> z, std::span<const Bits* const> layers,
+                           int chunk_variables = 24) const;
 
  private:
   ExplicitArena() = default;
