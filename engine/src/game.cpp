@@ -101,10 +101,12 @@ const detail::ExplicitArena* Game::explicit_arena() const {
   return arena_.get();
 }
 
+bool Game::may_move() const {
+  return engine_ == GameEngine::automatic && !(arena_tried_ && !arena_) && arena_words() >= small_arena_words_;
+}
+
 const detail::ExplicitArena* Game::arena_pays_off(double seconds) const {
-  const double words = arena_words();
-  if (engine_ != GameEngine::automatic || (arena_tried_ && !arena_) || words < small_arena_words_) return nullptr;
-  if (seconds < arena_threshold_ * words) return nullptr;
+  if (!may_move() || seconds < arena_threshold_ * arena_words()) return nullptr;
   return explicit_arena();
 }
 
@@ -116,8 +118,7 @@ double Game::arena_words() const {
 }
 
 const detail::ExplicitArena* Game::arena_pays_off_by_probe(const bdd& z, const bdd& care) const {
-  if (engine_ != GameEngine::automatic || (arena_tried_ && !arena_) || arena_words() < small_arena_words_)
-    return nullptr;
+  if (!may_move()) return nullptr;
   const std::uint64_t points = model_.layout->slot(model_.plant_state).grid.axis(0).points;
   if (points < 16) return nullptr;
   // A slab across the middle, where the sets of the fixed points are (safe sets are boxes inside the grid).
@@ -129,7 +130,7 @@ const detail::ExplicitArena* Game::arena_pays_off_by_probe(const bdd& z, const b
   const double probe = pre_seconds_ - seconds;
   pre_calls_ = calls;  // a probe, not a step of the fixed point
   pre_seconds_ = seconds;
-  log::detail(fmt::format("synthesis: a sixteenth of the first predecessor on BDDs took {:.3f} s", probe));
+  log::detail(fmt::format("synthesis: a sixteenth of the next predecessor on BDDs took {:.3f} s", probe));
   return arena_pays_off(16 * probe);
 }
 

@@ -96,7 +96,7 @@ double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::
 Bits explicit_pre(const Game& game, const detail::ExplicitArena& arena, const Bits& z, const Bits* care) {
   const auto start = Clock::now();
   Bits out = arena.pre_states(z, care);
-  game.count_explicit_pre(std::chrono::duration<double>(Clock::now() - start).count());
+  game.count_explicit_pre(since(start));
   return out;
 }
 
@@ -150,6 +150,17 @@ LayeredReach layered_reach(const Game& game, const bdd& base, const bdd& base_pa
     const Bits inside = arena->from_bdd(within);
     const std::uint64_t keep_limit = std::uint64_t{2} << 30;  // bytes of kept layers
     bool keep = arena->pairs_in_chunks();
+    // The pairs of the kept layers, added to out.pairs; then only the last reached set stays.
+    auto flush = [&] {
+      std::vector<const Bits*> z, l;
+      for (std::size_t k = 0; k < layers.size(); ++k) {
+        z.push_back(&before[k]);
+        l.push_back(&layers[k]);
+      }
+      out.pairs |= *arena->pairs(z, l);
+      before.erase(before.begin(), before.end() - 1);
+      layers.clear();
+    };
     while (out.layers < max_layers) {
       const Bits& reached = before.back();
       Bits fresh(inside.size());
@@ -168,30 +179,15 @@ LayeredReach layered_reach(const Game& game, const bdd& base, const bdd& base_pa
         layers.push_back(std::move(layer));
         before.push_back(std::move(next));
         keep = 16 * layers.size() * arena->words() <= keep_limit;
-        if (!keep) {  // too many to keep: the layers so far now, the rest one by one
-          std::vector<const Bits*> z, l;
-          for (std::size_t k = 0; k < layers.size(); ++k) {
-            z.push_back(&before[k]);
-            l.push_back(&layers[k]);
-          }
-          out.pairs |= *arena->pairs(z, l);
-          before.erase(before.begin(), before.end() - 1);
-          layers.clear();
-        }
+        if (!keep) flush();  // too many to keep: the layers so far now, the rest one by one
       }
-      run.track_states(detail::count_of(before.back()));
+      const std::uint64_t reached_states = detail::count_of(before.back());
+      run.track_states(reached_states);
       log::detail(fmt::format("  layer {}: {} states reached, {} pre calls, {:.2f} s in pre", out.layers,
-                              detail::count_of(before.back()), game.pre_calls(), game.pre_seconds()));
+                              reached_states, game.pre_calls(), game.pre_seconds()));
     }
     log::detail(fmt::format("reach: {} layers on the explicit arena, {:.2f} s", out.layers, since(run.started())));
-    if (!layers.empty()) {
-      std::vector<const Bits*> z, l;
-      for (std::size_t k = 0; k < layers.size(); ++k) {
-        z.push_back(&before[k]);
-        l.push_back(&layers[k]);
-      }
-      out.pairs |= *arena->pairs(z, l);
-    }
+    if (!layers.empty()) flush();
     out.states |= arena->to_bdd(before.back());
     run.track(out.pairs);
     log::detail(fmt::format("reach: pairs and states as BDDs, {:.2f} s", since(run.started())));
@@ -224,8 +220,9 @@ SynthesisResult solve_safety(const Game& game, const bdd& allowed_given) {
     for (;;) {
       ++r.statistics.iterations;
       const Bits next = explicit_pre(game, *arena, zb, &zb);  // z ∧ pre(z)
-      run.track_states(detail::count_of(next));
-      log::detail(fmt::format("safety: iteration {}, {} states", r.statistics.iterations, detail::count_of(next)));
+      const std::uint64_t states = detail::count_of(next);
+      run.track_states(states);
+      log::detail(fmt::format("safety: iteration {}, {} states", r.statistics.iterations, states));
       if (next == zb) break;
       zb = next;
     }

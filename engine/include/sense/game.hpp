@@ -119,6 +119,7 @@ class SENSE_API Game {
   const NcsModel& model_;
   GameEngine engine_;
   double arena_words() const;
+  bool may_move() const;  // automatic, the arena not refused, the game not small
   mutable std::unique_ptr<detail::ExplicitArena> arena_;
   mutable bool arena_tried_ = false;
   double arena_threshold_ = 3e-7;

@@ -406,6 +406,18 @@ bdd ExplicitArena::to_bdd(const Bits& states) const {
   return bdd_of(t);
 }
 
+std::uint64_t ExplicitArena::winning_actions(const Bits& z, std::uint64_t key_w, std::uint64_t base_w,
+                                             std::uint64_t admit_w, std::uint64_t r, std::uint64_t among) const {
+  const std::uint64_t key = key_w + r * receiver_.key_coefficient;
+  const std::uint64_t base = base_w + r * receiver_.successor_coefficient;
+  const std::uint64_t* s = succ_.data() + offsets_[key];
+  const std::uint64_t* end = succ_.data() + offsets_[key + 1];
+  if (s == end) return 0;  // no successor: not enabled
+  std::uint64_t actions = among & admit_[admit_w + r * receiver_.admit_coefficient];
+  for (; s != end && actions; ++s) actions &= z[base + *s];
+  return actions;
+}
+
 ExplicitArena::Bits ExplicitArena::pre_states(const Bits& z, const Bits* care) const {
   Bits out(words_, 0);
   in_parallel(words_, threads_, [&](std::size_t b, std::size_t e) {
@@ -415,14 +427,7 @@ ExplicitArena::Bits ExplicitArena::pre_states(const Bits& z, const Bits* care) c
                     std::uint64_t won = 0;
                     for (; todo; todo &= todo - 1) {
                       const auto r = static_cast<std::uint64_t>(std::countr_zero(todo));
-                      const std::uint64_t key = key_w + r * receiver_.key_coefficient;
-                      const std::uint64_t base = base_w + r * receiver_.successor_coefficient;
-                      const std::uint64_t* s = succ_.data() + offsets_[key];
-                      const std::uint64_t* end = succ_.data() + offsets_[key + 1];
-                      if (s == end) continue;  // no successor: not enabled
-                      std::uint64_t actions = admit_[admit_w + r * receiver_.admit_coefficient];
-                      for (; s != end && actions; ++s) actions &= z[base + *s];
-                      if (actions) won |= std::uint64_t{1} << r;
+                      if (winning_actions(z, key_w, base_w, admit_w, r, ~0ULL)) won |= std::uint64_t{1} << r;
                     }
                     out[w] = won;
                   });
@@ -511,14 +516,7 @@ std::optional<bdd> ExplicitArena::pairs(std::span<const Bits* const> z, std::spa
         std::size_t k = 0;
         while (k < layers.size() && !(((*layers[k])[w] >> r) & 1)) ++k;
         if (k == layers.size()) continue;
-        const Bits& zk = *z[k];
-        const std::uint64_t key = key_w + r * receiver_.key_coefficient;
-        const std::uint64_t base = base_w + r * receiver_.successor_coefficient;
-        const std::uint64_t* s = succ_.data() + offsets_[key];
-        const std::uint64_t* end = succ_.data() + offsets_[key + 1];
-        if (s == end) continue;
-        std::uint64_t actions = actions_here & admit_[admit_w + r * receiver_.admit_coefficient];
-        for (; s != end && actions; ++s) actions &= zk[base + *s];
+        std::uint64_t actions = winning_actions(*z[k], key_w, base_w, admit_w, r, actions_here);
         const std::uint64_t bits_s = bits_w | receiver_.pair_bits[r];
         for (; actions; actions &= actions - 1) {
           const std::uint64_t e = (bits_s | action_.pair_bits[static_cast<std::size_t>(std::countr_zero(actions))]) &

@@ -74,6 +74,10 @@ class SENSE_API ExplicitArena {
   // The values of a slot whose axis codes lie in the ranges [lo, hi] of its axes.
   static std::vector<std::uint64_t> values_within(const Digit& d, const std::vector<std::uint64_t>& lo,
                                                   const std::vector<std::uint64_t>& hi);
+  // The actions among `among` (bits) all of whose successors from state (w, r) lie in z, G admits,
+  // and that exist (0 when the state has no successor); *_w: the word's parts of the keys.
+  std::uint64_t winning_actions(const Bits& z, std::uint64_t key_w, std::uint64_t base_w, std::uint64_t admit_w,
+                                std::uint64_t r, std::uint64_t among) const;
   template <class Visit>
   void for_each_word(std::size_t begin, std::size_t end, Visit&& visit) const;
 
