@@ -8,6 +8,8 @@ configure_file(src/version.hpp.in "${CMAKE_CURRENT_BINARY_DIR}/generated/sense/v
 add_library(sense_engine SHARED
   src/abstraction.cpp
   src/acceptance.cpp
+  src/automaton_objective.cpp
+  src/automaton_product.cpp
   src/progress.cpp
   src/archive.cpp
   src/boolean_netlist.cpp
@@ -28,19 +30,24 @@ add_library(sense_engine SHARED
   src/graph_source.cpp
   src/graph_writers.cpp
   src/grid.cpp
+  src/hoa.cpp
   src/huge_pages.cpp
   src/layout.cpp
   src/log.cpp
+  src/ltl_formula.cpp
+  src/ltl_translation.cpp
   src/memory.cpp
   src/ncs_builder.cpp
   src/ncs_model.cpp
   src/observability.cpp
+  src/omega_automaton.cpp
   src/ncs_state.cpp
   src/ncs_structure.cpp
   src/network.cpp
   src/actuator.cpp
   src/simulation.cpp
   src/options.cpp
+  src/parity_game.cpp
   src/pipeline.cpp
   src/simulate_stage.cpp
   src/plant_boxes.cpp
@@ -63,6 +70,7 @@ add_library(sense_engine SHARED
   src/detail/box_terms.cpp
   src/detail/slot_pairs.cpp
   src/detail/space_codec.cpp
+  src/detail/text_file.cpp
 )
 add_library(sense::engine ALIAS sense_engine)
 set_target_properties(sense_engine PROPERTIES

@@ -57,9 +57,13 @@ std::string run_svg(const Controller& c, std::size_t ax, std::size_t ay, const s
     if (name == "obstacles" && planar) obstacles = proj.raster(set.function());
   }
   std::vector<std::pair<std::string, Raster>> targets;
-  for (const auto& [name, set] : c.acceptance.targets) targets.emplace_back(name, proj.raster(set.function()));
+  for (const auto& [name, set] : c.acceptance.pictured_targets())
+    targets.emplace_back(name, proj.raster(set.function()));
   std::vector<std::pair<std::string, Raster>> avoid;
-  for (const auto& [name, set] : c.acceptance.avoid) avoid.emplace_back(name, proj.raster(set.function()));
+  for (const auto& [name, set] : c.acceptance.avoid) {
+    // An automaton's rejecting sink ranges over its state: not a set of the picture.
+    if (set.space().size() == 1) avoid.emplace_back(name, proj.raster(set.function()));
+  }
 
   const double cell = std::max(2.0, std::min(12.0, 720.0 / static_cast<double>(std::max(obstacles.w, obstacles.h))));
   const double margin = 40, width = cell * static_cast<double>(obstacles.w),

@@ -4,6 +4,8 @@
 #include "stages.hpp"
 #include "text.hpp"
 
+#include <sense/automaton_product.hpp>
+#include <sense/context.hpp>
 #include <sense/artifact_files.hpp>
 #include <sense/atomic_file.hpp>
 #include <sense/codegen_model.hpp>
@@ -160,7 +162,10 @@ class CodegenCommand final : public Command {
       }
       nf = read_ncs(mfile);
       if (nf->model.execution) {
-        on_model = rebase(cf.controller, nf->model.layout);
+        // With an automaton specification the remote controller tracks the product's states.
+        ControlledModel cm = controlled_model(cf.controller, nf->model, Context::get());
+        nf->model = std::move(cm.model);
+        on_model = std::move(cm.controller);
       } else {
         log::warning(
             fmt::format("rule '{}' declares no execution semantics: no remote controller, only the state-to-action "

@@ -135,7 +135,8 @@ CoveragePicture coverage_picture(const Controller& c, std::size_t ax, std::size_
   for (auto& v : obstacle_raster.cells) v = !v;
   const Raster win = proj.raster(win_x1);
   std::vector<std::pair<std::string, Raster>> targets;
-  for (const auto& [name, set] : c.acceptance.targets) targets.emplace_back(name, proj.raster(set.function()));
+  for (const auto& [name, set] : c.acceptance.pictured_targets())
+    targets.emplace_back(name, proj.raster(set.function()));
   std::optional<std::pair<double, double>> start;
   if (c.provenance.contains("initial_state")) {
     const auto x0 = c.provenance["initial_state"].get<std::vector<double>>();

@@ -3,6 +3,7 @@
 #include "cli.hpp"
 #include "text.hpp"
 
+#include <sense/automaton_product.hpp>
 #include <sense/artifact_files.hpp>
 #include <sense/archive.hpp>
 #include <sense/context.hpp>
@@ -111,7 +112,10 @@ Loaded load(const Archive& a, const std::string& file, const po::variables_map& 
   }
   std::optional<GraphSource> source;
   if (controller) {
-    const Controller on_model = rebase(*controller, model->layout);
+    // With an automaton specification the graph is the product's (its memory a slot).
+    ControlledModel cm = controlled_model(*controller, *model, Context::get());
+    model = std::move(cm.model);
+    const Controller& on_model = cm.controller;
     source = GraphSource::closed_loop(*model, on_model, controller_sets(on_model),
                                       with_modes ? GraphSource::Modes::product : GraphSource::Modes::merged);
   } else {

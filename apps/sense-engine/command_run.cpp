@@ -4,6 +4,7 @@
 #include "text.hpp"
 
 #include <sense/artifact_files.hpp>
+#include <sense/automaton_product.hpp>
 #include <sense/atomic_file.hpp>
 #include <sense/context.hpp>
 #include <sense/error.hpp>
@@ -101,6 +102,8 @@ class RunCommand final : public Command {
         s.ncs_file = e.output;
         s.recorded_ncs_file = shown("ncs.sense");
         s.spec = p.spec;
+        s.formula = p.formula;
+        s.hoa_file = p.hoa_file.string();
         s.targets = p.targets;
         s.avoid = p.avoid;
         s.safe = p.safe;
@@ -120,7 +123,8 @@ class RunCommand final : public Command {
         if (!vm.count("no-verify")) {
           progress("verify");
           const NcsFile nf = read_ncs(e.output);
-          const VerificationReport r = verify_controller(rebase(cf.controller, nf.model.layout), nf.model);
+          const ControlledModel cm = controlled_model(cf.controller, nf.model, Context::get());
+          const VerificationReport r = verify_controller(cm.controller, cm.model);
           summary["verify"] = {{"passed", r.passed},         {"property", r.property},
                                {"failure", r.failure},       {"reachable", count_to_json<json>(r.reachable)},
                                {"iterations", r.iterations}, {"seconds", r.seconds}};

@@ -3,6 +3,8 @@
 #include "text.hpp"
 
 #include <sense/artifact_files.hpp>
+#include <sense/automaton_product.hpp>
+#include <sense/context.hpp>
 #include <sense/error.hpp>
 #include <sense/log.hpp>
 #include <sense/ncs_state.hpp>
@@ -64,10 +66,12 @@ class VerifyCommand final : public Command {
     }
     const std::string& nfile = *named;
     const NcsFile nf = read_ncs(nfile);
-    const Controller c = rebase(cf.controller, nf.model.layout);
-    const VerificationReport r = verify_controller(c, nf.model);
+    // The model the controller plays on: with an automaton specification, its product.
+    const ControlledModel cm = controlled_model(cf.controller, nf.model, Context::get());
+    const Controller& c = cm.controller;
+    const VerificationReport r = verify_controller(c, cm.model);
     if (const auto warning = unobservable_state_warning(nf.model)) log::warning(*warning);
-    const NcsStateCodec codec(nf.model.layout, nf.model);
+    const NcsStateCodec codec(cm.model.layout, cm.model);
     const std::size_t limit = vm["limit"].as<std::size_t>();
     if (globals.json) {
       json path = json::array();

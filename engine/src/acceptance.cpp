@@ -9,11 +9,12 @@ namespace sense {
 namespace {
 
 // Names as files write them; the one place that maps them.
-constexpr std::array<std::pair<Acceptance::Goal, std::string_view>, 4> goal_names{{
+constexpr std::array<std::pair<Acceptance::Goal, std::string_view>, 5> goal_names{{
     {Acceptance::Goal::stay, "stay"},
     {Acceptance::Goal::reach, "reach"},
     {Acceptance::Goal::visit_each, "visit_each"},
     {Acceptance::Goal::stay_eventually, "stay_eventually"},
+    {Acceptance::Goal::parity, "parity"},
 }};
 // The specification kinds controller files wrote before acceptance conditions.
 constexpr std::array<std::pair<Acceptance::Goal, std::string_view>, 4> earlier_names{{
@@ -33,15 +34,21 @@ std::string_view to_string(Acceptance::Goal goal) {
 }
 
 Acceptance::Goal acceptance_goal_from(std::string_view name) {
-  for (const auto& table : {goal_names, earlier_names}) {
-    for (const auto& [g, n] : table) {
-      if (n == name) return g;
-    }
+  for (const auto& [g, n] : goal_names) {
+    if (n == name) return g;
   }
-  throw Error(fmt::format("unknown acceptance goal '{}' (stay, reach, visit_each, stay_eventually)", name));
+  for (const auto& [g, n] : earlier_names) {
+    if (n == name) return g;
+  }
+  throw Error(fmt::format("unknown acceptance goal '{}' (stay, reach, visit_each, stay_eventually, parity)", name));
 }
 
 std::string Acceptance::property() const {
+  if (automaton) {
+    const std::string what = automaton->formula.empty() ? std::string("the specification automaton")
+                                                        : fmt::format("'{}'", automaton->formula);
+    return fmt::format("every run satisfies {} ({})", what, automaton->reading);
+  }
   switch (goal) {
     case Goal::stay: return "every run stays allowed";
     case Goal::reach: return "every run reaches the target, allowed until then";
@@ -49,6 +56,7 @@ std::string Acceptance::property() const {
       return fmt::format("every run stays allowed and visits each of its {} target(s) infinitely often",
                          targets.size());
     case Goal::stay_eventually: return "every run stays allowed and eventually in the target forever";
+    case Goal::parity: return "every run stays allowed and the greatest priority it visits infinitely often is even";
   }
   return "unknown";
 }

@@ -70,6 +70,14 @@ Archive controller_archive(const Controller& c) {
                                       {"targets", names(sp.targets)},
                                       {"avoid", names(sp.avoid)},
                                       {"safe", sp.safe ? nlohmann::json(sp.safe->first) : nlohmann::json()}}}};
+  if (sp.automaton) {
+    a.metadata.extra["controller"]["acceptance"]["automaton"] = {{"formula", sp.automaton->formula},
+                                                                 {"hoa", sp.automaton->hoa},
+                                                                 {"reading", sp.automaton->reading},
+                                                                 {"propositions", names(sp.automaton->propositions)}};
+    for (std::size_t i = 0; i < sp.automaton->propositions.size(); ++i)
+      a.payloads.push_back({fmt::format("proposition:{}", i), sp.automaton->propositions[i].second});
+  }
   a.payloads.push_back({"domain", Set(c.layout, c.state, c.domain)});
   for (std::size_t k = 0; k < c.modes.size(); ++k) {
     a.payloads.push_back({mode_payload(k), Set(c.layout, c.pair_space(), c.modes[k].pairs)});
@@ -126,6 +134,18 @@ Controller controller_from(const Archive& a) {
       c.acceptance.avoid.emplace_back(sp["avoid"][i].get<std::string>(), a.at(fmt::format("avoid:{}", i)).set);
     }
     if (!sp.at("safe").is_null()) c.acceptance.safe.emplace(sp["safe"].get<std::string>(), a.at("safe").set);
+    if (sp.contains("automaton")) {
+      const nlohmann::json& au = sp["automaton"];
+      Acceptance::Automaton automaton{au.at("formula").get<std::string>(),
+                                      au.at("hoa").get<std::string>(),
+                                      au.at("reading").get<std::string>(),
+                                      {}};
+      for (std::size_t i = 0; i < au.at("propositions").size(); ++i) {
+        automaton.propositions.emplace_back(au["propositions"][i].get<std::string>(),
+                                            a.at(fmt::format("proposition:{}", i)).set);
+      }
+      c.acceptance.automaton = std::move(automaton);
+    }
   } catch (const nlohmann::json::exception& e) {
     throw Error(fmt::format("the controller description of the file is malformed ({})", e.what()));
   }
@@ -158,6 +178,9 @@ Controller rebase(const Controller& c, std::shared_ptr<const Layout> to) {
   for (auto& [name, set] : out.acceptance.targets) set = move_set(set);
   for (auto& [name, set] : out.acceptance.avoid) set = move_set(set);
   if (out.acceptance.safe) out.acceptance.safe->second = move_set(out.acceptance.safe->second);
+  if (out.acceptance.automaton) {
+    for (auto& [name, set] : out.acceptance.automaton->propositions) set = move_set(set);
+  }
   for (auto& [name, set] : out.sets) set = move_set(set);
   return out;
 }

@@ -199,7 +199,7 @@ CoverageGrid ControllerQueries::coverage(std::size_t ax, std::size_t ay, std::op
   for (const auto& [name, set] : c_.sets) {
     if (name == "obstacles") obstacles.emplace(set.function());
   }
-  for (const auto& [name, set] : c_.acceptance.targets) {
+  for (const auto& [name, set] : c_.acceptance.pictured_targets()) {
     targets.emplace_back(set.function());
     out.targets.push_back({name, {}});
   }

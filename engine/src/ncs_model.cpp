@@ -125,7 +125,22 @@ Relation NcsModel::relation() const {
 }
 
 Set NcsModel::lift(const Set& plant_set) const {
-  if (plant_set.space().size() != 1) throw Error("internal: only state sets are lifted", ErrorCategory::internal);
+  if (plant_set.space().size() != 1) {
+    // A set over several slots (of a product with a specification automaton):
+    // each slot to this model's slot of the same name.
+    std::vector<std::pair<SlotRef, SlotRef>> map;
+    Space space;
+    for (const SlotRef& r : plant_set.space()) {
+      const auto slot = layout->find_slot(plant_set.layout()->slot(r.slot).name);
+      if (!slot) {
+        throw Error(
+            fmt::format("a set over slot '{}' does not belong to this model", plant_set.layout()->slot(r.slot).name));
+      }
+      map.push_back({r, {*slot, r.copy}});
+      space.push_back({*slot, r.copy});
+    }
+    return Set(layout, space, transfer(plant_set.function(), *plant_set.layout(), *layout, map));
+  }
   const bdd on_x1 = transfer(plant_set.function(), *plant_set.layout(), *layout,
                              {{plant_set.space()[0], {plant_state, Copy::current}}});
   return Set(layout, {{plant_state, Copy::current}}, on_x1);

@@ -1,9 +1,13 @@
 #include <sense/archive.hpp>
+#include <sense/automaton_objective.hpp>
+#include <sense/automaton_product.hpp>
 #include <sense/context.hpp>
 #include <sense/controller.hpp>
 #include <sense/error.hpp>
 #include <sense/game.hpp>
+#include <sense/hoa.hpp>
 #include <sense/log.hpp>
+#include <sense/ltl.hpp>
 #include <sense/observability.hpp>
 #include <sense/pipeline.hpp>
 #include <sense/plant_model.hpp>
@@ -11,6 +15,7 @@
 #include <sense/plugin/spec.hpp>
 #include <sense/progress.hpp>
 #include <sense/text_values.hpp>
+#include <sense/transfer.hpp>
 
 #include <fmt/format.h>
 #include <fmt/ranges.h>
@@ -118,7 +123,7 @@ void check_pipeline(const Problem& problem, const PluginRegistry& registry) {
   if (!p.delays) return;
   const auto rule = registry.create_as<Rule>(PluginKind::rule, p.rule);
   Options::validate(rule->options(), p.rule_options, fmt::format("rule '{}'", p.rule));
-  if (p.spec.empty()) return;
+  if (p.spec.empty() || host_specification(p.spec) != HostSpecification::none) return;
   const auto spec = registry.create_as<Specification>(PluginKind::spec, p.spec);
   Options::validate(spec->options(), p.spec_options, fmt::format("spec '{}'", p.spec));
 }
@@ -218,6 +223,79 @@ json run_expand(const ExpandStage& stage, const PluginRegistry& registry) {
   return summary;
 }
 
+namespace {
+
+// An automaton specification (spec ltl or automaton): the automaton, the plant
+// sets its propositions name, its product with the model, and how its
+// condition is played there.
+struct SpecificationAutomaton {
+  std::string formula;
+  OmegaAutomaton automaton;
+  AutomatonProduct product;
+  AutomatonObjective objective;
+
+  SpecificationResult solve(const SynthesisRequest& request) const {
+    SpecificationResult out{solve_automaton_objective(request.game, objective, allowed_states(request)),
+                            objective_acceptance(objective, product)};
+    Acceptance& a = out.acceptance;
+    a.avoid.insert(a.avoid.begin(), request.avoid.begin(), request.avoid.end());
+    a.safe = request.safe;
+    a.automaton = Acceptance::Automaton{formula, automaton.to_hoa(), objective.reading, propositions};
+    return out;
+  }
+  // A set of model states (the file's initial states) as product states in the initial automaton state.
+  Set initial(const Set& states) const {
+    std::vector<std::pair<SlotRef, SlotRef>> map;
+    Space space{{product.memory, Copy::current}};
+    for (const SlotRef& r : states.space()) {
+      map.push_back({r, {r.slot + 1, r.copy}});
+      space.push_back({r.slot + 1, r.copy});
+    }
+    const bdd moved = transfer(states.function(), *states.layout(), *product.model.layout, map);
+    return Set(product.model.layout, space, moved & product.in_state.at(automaton.initial()));
+  }
+  json summary() const {
+    json j = {{"states", automaton.states()},
+              {"propositions", automaton.propositions()},
+              {"acceptance", automaton.acceptance().to_hoa()},
+              {"reading", objective.reading}};
+    if (!formula.empty()) j["formula"] = formula;
+    return j;
+  }
+
+  std::vector<std::pair<std::string, Set>> propositions;  // on the product's plant_state slot
+};
+
+std::optional<SpecificationAutomaton> specification_automaton(const SynthesizeStage& stage, const Archive& file,
+                                                              const NcsModel& model) {
+  const HostSpecification kind = host_specification(stage.spec);
+  if (kind == HostSpecification::none) return std::nullopt;
+  if (!stage.targets.empty())
+    throw Error(fmt::format("spec {} takes no --target: the {} names its sets", stage.spec,
+                            kind == HostSpecification::ltl ? "formula" : "automaton"),
+                ErrorCategory::usage);
+  if (!stage.spec_options.empty()) throw Error(fmt::format("spec {} has no options", stage.spec), ErrorCategory::usage);
+  std::optional<OmegaAutomaton> automaton;
+  if (kind == HostSpecification::ltl) {
+    if (stage.formula.empty()) throw Error("spec ltl needs a formula (--formula)", ErrorCategory::usage);
+    automaton.emplace(translate_ltl(parse_ltl(stage.formula)));
+  } else {
+    if (stage.hoa_file.empty()) throw Error("spec automaton needs an HOA file (--hoa)", ErrorCategory::usage);
+    automaton.emplace(load_hoa(stage.hoa_file));
+  }
+  std::vector<std::pair<std::string, Set>> sets;
+  for (const std::string& name : automaton->propositions())
+    sets.push_back(resolve_set(name, file, model, "proposition"));
+  AutomatonProduct product = automaton_product(model, *automaton, sets, Context::get());
+  AutomatonObjective objective = automaton_objective(*automaton, product);
+  std::vector<std::pair<std::string, Set>> propositions;
+  for (auto& [name, set] : sets) propositions.emplace_back(name, product.model.lift(set));
+  return SpecificationAutomaton{stage.formula, std::move(*automaton), std::move(product), std::move(objective),
+                                std::move(propositions)};
+}
+
+}  // namespace
+
 json run_synthesize(const SynthesizeStage& stage, const PluginRegistry& registry) {
   const auto start = Clock::now();
   const Archive file = read_archive(stage.ncs_file, Context::get());
@@ -228,9 +306,15 @@ json run_synthesize(const SynthesizeStage& stage, const PluginRegistry& registry
       throw Error(fmt::format("{}: {}", stage.ncs_file, e.what()));
     }
   }();
-  const auto spec = registry.create_as<Specification>(PluginKind::spec, stage.spec);
-  const Options options = Options::validate(spec->options(), stage.spec_options, fmt::format("spec '{}'", stage.spec));
-  const Game game(model, true, stage.engine);
+  // An automaton specification is played on the product of the model with its automaton.
+  const std::optional<SpecificationAutomaton> automaton = specification_automaton(stage, file, model);
+  const NcsModel& played = automaton ? automaton->product.model : model;
+  const Game game(played, true, stage.engine);
+  // Sets on the played model's layout (the product's has one more slot).
+  const auto on_played = [&](std::pair<std::string, Set> named) {
+    if (automaton) named.second = played.lift(named.second);
+    return named;
+  };
 
   SynthesisRequest request{game, {}, {}, std::nullopt};
   for (const std::string& t : stage.targets) {
@@ -244,17 +328,22 @@ json run_synthesize(const SynthesizeStage& stage, const PluginRegistry& registry
   for (const std::string& a : stage.avoid) {
     auto set = resolve_set(a, file, model, "avoid set");
     if (game.lift(set.second) == bddfalse) log::warning(fmt::format("avoid set '{}' holds no state of the model", a));
-    request.avoid.push_back(std::move(set));
+    request.avoid.push_back(on_played(std::move(set)));
   }
   if (stage.safe) {
-    request.safe = resolve_set(*stage.safe, file, model, "safe set");
+    request.safe = on_played(resolve_set(*stage.safe, file, model, "safe set"));
     if (game.lift(request.safe->second) == bddfalse)
       throw Error(fmt::format("safe set '{}' holds no state of the model", *stage.safe));
   }
-  const SpecificationResult result = spec->synthesize(request, options, Context::get());
+  const SpecificationResult result = automaton ? automaton->solve(request) : [&] {
+    const auto spec = registry.create_as<Specification>(PluginKind::spec, stage.spec);
+    const Options options =
+        Options::validate(spec->options(), stage.spec_options, fmt::format("spec '{}'", stage.spec));
+    return spec->synthesize(request, options, Context::get());
+  }();
   const SynthesisResult& s = result.synthesis;
 
-  Controller c = controller_of(model, s, stage.spec, result.acceptance);
+  Controller c = controller_of(played, s, stage.spec, result.acceptance);
   c.tau = file.metadata.tau;
   c.provenance = file.metadata.extra;
   c.provenance.erase("ncs");
@@ -263,13 +352,13 @@ json run_synthesize(const SynthesizeStage& stage, const PluginRegistry& registry
   {
     Space others;
     for (const SlotRef& r : c.state) {
-      if (r.slot != model.plant_state) others.push_back(r);
+      if (r.slot != played.plant_state) others.push_back(r);
     }
-    const Set on_x1(model.layout, {{model.plant_state, Copy::current}},
-                    bdd_exist(game.valid(), model.layout->cube(others)));
+    const Set on_x1(played.layout, {{played.plant_state, Copy::current}},
+                    bdd_exist(game.valid(), played.layout->cube(others)));
     c.sets.emplace_back("obstacles", on_x1.complement());
     for (const Payload& p : file.payloads) {
-      if (p.name.rfind("set:", 0) == 0) c.sets.emplace_back(p.name.substr(4), p.set);
+      if (p.name.rfind("set:", 0) == 0) c.sets.push_back(on_played({p.name.substr(4), p.set}));
     }
   }
 
@@ -283,10 +372,10 @@ json run_synthesize(const SynthesizeStage& stage, const PluginRegistry& registry
     }
     const Grid& xgrid = model.layout->slot(model.plant_state).grid;
     const Grid& ugrid = model.layout->slot(model.input).grid;
-    initial = model.initial(grid_indices(xgrid, *stage.initial_state, "the initial state"),
-                            grid_indices(ugrid, values_of(file.metadata.extra["initial_input"]), "the initial input"));
+    initial = played.initial(grid_indices(xgrid, *stage.initial_state, "the initial state"),
+                             grid_indices(ugrid, values_of(file.metadata.extra["initial_input"]), "the initial input"));
   } else if (const Payload* p = file.find("initial")) {
-    initial = p->set;
+    initial = automaton ? automaton->initial(p->set) : p->set;
   }
 
   std::vector<bdd> all;
@@ -313,6 +402,7 @@ json run_synthesize(const SynthesizeStage& stage, const PluginRegistry& registry
     summary["initial_winning"] = static_cast<bool>((initial->function() & !c.domain) == bddfalse);
     if (!summary["initial_winning"].get<bool>()) log::warning("the initial state is not in the winning domain");
   }
+  if (automaton) summary["automaton"] = automaton->summary();
   if (const auto warning = unobservable_state_warning(model)) {
     log::warning(*warning);
     json hidden = json::array();

@@ -1,5 +1,7 @@
 #include <sense/error.hpp>
+#include <sense/hoa.hpp>
 #include <sense/log.hpp>
+#include <sense/ltl.hpp>
 #include <sense/memory.hpp>
 #include <sense/plugin_registry.hpp>
 #include <sense/problem.hpp>
@@ -8,6 +10,7 @@
 #include "detail/bdd_walk.hpp"
 #include "detail/parser_errors.hpp"
 #include "detail/space_codec.hpp"
+#include "detail/text_file.hpp"
 
 #include <fmt/format.h>
 #include <muParser.h>
@@ -19,7 +22,6 @@
 #include <cmath>
 #include <toml++/toml.h>
 
-#include <fstream>
 #include <tuple>
 #include <sstream>
 
@@ -248,11 +250,45 @@ void parse_pipeline(const toml::table& root, const Reader& r, Problem& p) {
     if (!t) r.fail("spec", "expected a table { name = \"...\", targets = [...] }");
     for (const auto& [k, v] : *t) {
       const std::string key(k.str());
-      if (key != "name" && key != "targets" && key != "avoid" && key != "safe" && key != "options") {
-        r.fail("spec." + key, "unknown key (name, targets, avoid, safe, options)");
+      if (key != "name" && key != "targets" && key != "avoid" && key != "safe" && key != "options" && key != "ltl" &&
+          key != "hoa") {
+        r.fail("spec." + key, "unknown key (name, targets, avoid, safe, options, ltl, hoa)");
       }
     }
-    s.spec = r.text(t->get("name"), "spec.name");
+    if (t->contains("ltl") || t->contains("hoa")) {
+      // An automaton specification: its propositions are the sets it names.
+      if (t->contains("ltl") && t->contains("hoa")) r.fail("spec", "give ltl or hoa, not both");
+      if (t->contains("targets")) r.fail("spec.targets", "an ltl or hoa specification names its sets itself");
+      if (t->contains("options")) r.fail("spec.options", "an ltl or hoa specification has no options");
+      const bool ltl = t->contains("ltl");
+      s.spec = ltl ? ltl_specification : automaton_specification;
+      if (t->contains("name") && r.text(t->get("name"), "spec.name") != s.spec)
+        r.fail("spec.name", fmt::format("must be '{}' (or left out) with spec.{}", s.spec, ltl ? "ltl" : "hoa"));
+      std::vector<std::string> propositions;
+      if (ltl) {
+        s.formula = r.text(t->get("ltl"), "spec.ltl");
+        try {
+          propositions = propositions_of(parse_ltl(s.formula));
+        } catch (const Error& e) {
+          r.fail("spec.ltl", e.what());
+        }
+      } else {
+        s.hoa_file = r.text(t->get("hoa"), "spec.hoa");
+        if (s.hoa_file.is_relative()) s.hoa_file = p.file.parent_path() / s.hoa_file;
+        try {
+          propositions = load_hoa(s.hoa_file).propositions();
+        } catch (const Error& e) {
+          r.fail("spec.hoa", e.what());
+        }
+      }
+      for (const std::string& n : propositions) {
+        if (!p.find_set(n))
+          r.fail(ltl ? "spec.ltl" : "spec.hoa",
+                 fmt::format("names the proposition '{}', which [sets] does not define", n));
+      }
+    } else {
+      s.spec = r.text(t->get("name"), "spec.name");
+    }
     if (t->contains("targets")) s.targets = r.texts(t->get("targets"), "spec.targets");
     if (t->contains("avoid")) s.avoid = r.texts(t->get("avoid"), "spec.avoid");
     if (t->contains("safe")) s.safe = r.text(t->get("safe"), "spec.safe");
@@ -276,6 +312,12 @@ const NamedSet* Problem::find_set(std::string_view name) const {
     if (s.name == name) return &s;
   }
   return nullptr;
+}
+
+HostSpecification host_specification(std::string_view spec) noexcept {
+  if (spec == ltl_specification) return HostSpecification::ltl;
+  if (spec == automaton_specification) return HostSpecification::automaton;
+  return HostSpecification::none;
 }
 
 Problem parse_problem(std::string_view text, const std::filesystem::path& name) {
@@ -436,20 +478,7 @@ Problem parse_problem(std::string_view text, const std::filesystem::path& name) 
 }
 
 Problem load_problem(const std::filesystem::path& file) {
-  std::error_code ec;
-  if (!std::filesystem::exists(file, ec)) throw Error(fmt::format("'{}' does not exist", file.string()));
-  if (std::filesystem::is_directory(file, ec))
-    throw Error(fmt::format("'{}' is a directory, not a problem file", file.string()));
-  std::ifstream in(file, std::ios::binary);
-  if (!in) throw Error(fmt::format("cannot open '{}'", file.string()));
-  // Bounded, so that a device or an endless pipe (/dev/zero) is refused instead of read for ever.
-  constexpr std::size_t limit = 16u << 20;
-  std::string text(limit + 1, '\0');
-  in.read(text.data(), static_cast<std::streamsize>(text.size()));
-  text.resize(static_cast<std::size_t>(in.gcount()));
-  if (in.bad()) throw Error(fmt::format("cannot read '{}'", file.string()));
-  if (text.size() > limit) throw Error(fmt::format("'{}' is larger than 16 MiB: not a problem file", file.string()));
-  return parse_problem(text, file);
+  return parse_problem(detail::read_bounded_text(file, 16u << 20, "a problem file"), file);
 }
 
 std::vector<bool> removed_cells(const Problem& problem) {

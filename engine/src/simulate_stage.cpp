@@ -1,3 +1,4 @@
+#include <sense/automaton_product.hpp>
 #include <sense/archive.hpp>
 #include <sense/context.hpp>
 #include <sense/error.hpp>
@@ -209,7 +210,10 @@ std::unique_ptr<PreparedLoop> prepare_closed_loop(const SimulateStage& stage, co
   auto p = std::make_unique<PreparedLoop>();
   const ControllerFile cf = read_controller(stage.controller_file);
   p->model = model_for(stage, cf);
-  p->controller = rebase(cf.controller, p->model.model.layout);
+  // With an automaton specification the loop runs on the product of the model with it.
+  ControlledModel cm = controlled_model(cf.controller, p->model.model, Context::get());
+  p->model.model = std::move(cm.model);
+  p->controller = std::move(cm.controller);
   const Controller& c = p->controller;
   p->problem = checked_problem(problem_file_for(stage, c), c, p->model);
 

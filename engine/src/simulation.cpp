@@ -1,6 +1,8 @@
 #include <sense/actuator.hpp>
 #include <sense/error.hpp>
 #include <sense/graph_source.hpp>
+#include <sense/hoa.hpp>
+#include <sense/omega_automaton.hpp>
 #include <sense/simulation.hpp>
 #include <sense/text_values.hpp>
 
@@ -80,6 +82,10 @@ struct ClosedLoop::Impl {
 
   std::vector<std::pair<std::string, Set>> targets, avoid;
   std::optional<Set> safe, obstacles;
+  // An automaton specification: the monitor runs the automaton itself on the
+  // true plant cells (its sets range over the automaton state and x1).
+  std::optional<OmegaAutomaton> automaton;
+  std::vector<Set> propositions;
   std::vector<std::vector<double>> obstacle_centres;
   std::vector<double> half_width;
 
@@ -125,6 +131,10 @@ struct ClosedLoop::Impl {
     for (const auto& t : c.acceptance.targets) targets.push_back(t);
     for (const auto& t : c.acceptance.avoid) avoid.push_back(t);
     if (c.acceptance.safe) safe = c.acceptance.safe->second;
+    if (const auto& a = c.acceptance.automaton) {
+      automaton.emplace(read_hoa(a->hoa, "the controller's specification automaton"));
+      for (const auto& [name, set] : a->propositions) propositions.push_back(set);
+    }
     for (const auto& [name, set] : c.sets) {
       if (name == "obstacles") obstacles = set;
     }
@@ -695,8 +705,10 @@ std::vector<double> draw_disturbance(const SimulationOptions& o, std::size_t dim
 }
 
 RunMonitor::RunMonitor(const ClosedLoop& loop) : s_(loop.impl_.get()), controller_(&loop.controller_) {
+  if (s_->automaton) memory_ = s_->automaton->initial();
   visits_.assign(s_->targets.size(), 0);
   was_in_.assign(s_->targets.size(), false);
+  last_in_.assign(s_->targets.size(), SIZE_MAX);
 }
 
 void RunMonitor::violate(std::size_t step, std::string what) {
@@ -715,18 +727,29 @@ void RunMonitor::observe(std::size_t k, const std::vector<double>& x) {
   } else {
     std::vector<std::uint64_t> idx(s.xgrid.dimension());
     s.xgrid.unflat(cell, idx);
+    // With an automaton specification, sets over (aut, x1) read the automaton's state too.
+    Element with_memory{memory_};
+    with_memory.insert(with_memory.end(), idx.begin(), idx.end());
+    const auto holds = [&](const Set& set) { return s.contains(set, set.space().size() == 1 ? idx : with_memory); };
     if (s.obstacles && s.contains(*s.obstacles, idx))
       violate(k, fmt::format("the plant entered an obstacle at {}", values_text(x)));
     for (const auto& [name, set] : s.avoid) {
-      if (s.contains(set, idx))
-        violate(k, fmt::format("the plant entered the avoid set {} at {}", name, values_text(x)));
+      if (holds(set)) violate(k, fmt::format("the plant entered the avoid set {} at {}", name, values_text(x)));
     }
     if (s.safe && !s.contains(*s.safe, idx))
       violate(k, fmt::format("the plant left the safe set at {}", values_text(x)));
     for (std::size_t t = 0; t < s.targets.size(); ++t) {
-      const bool in = s.contains(s.targets[t].second, idx);
+      const bool in = holds(s.targets[t].second);
       if (in && !was_in_[t]) ++visits_[t];
+      if (in) last_in_[t] = k;
       was_in_[t] = in;
+    }
+    if (s.automaton) {
+      Letter letter = 0;
+      for (std::size_t p = 0; p < s.propositions.size(); ++p) {
+        if (s.contains(s.propositions[p], idx)) letter |= Letter{1} << p;
+      }
+      memory_ = s.automaton->next(memory_, letter);
     }
   }
   if (!s.obstacle_centres.empty()) {
@@ -742,6 +765,16 @@ void RunMonitor::finish(std::size_t last, std::size_t until_visits) {
   const ClosedLoop::Impl& s = *s_;
   const Goal goal = controller_->acceptance.goal;
   const std::size_t need = std::max<std::size_t>(1, until_visits);
+  if (goal == Goal::parity) {
+    // The finite-run proxy: the greatest priority of the run's second half is even.
+    std::optional<std::size_t> greatest;
+    for (std::size_t t = 0; t < s.targets.size(); ++t) {
+      if (last_in_[t] != SIZE_MAX && 2 * last_in_[t] >= last) greatest = t;
+    }
+    if (greatest && *greatest % 2 == 1)
+      violate(last, fmt::format("the greatest priority of the run's second half is {} (odd)", *greatest));
+    return;
+  }
   for (std::size_t t = 0; t < s.targets.size(); ++t) {
     if (goal == Goal::stay_eventually && !was_in_[t]) {
       violate(last, fmt::format("the run ends outside the target {} (eventually always inside)", s.targets[t].first));

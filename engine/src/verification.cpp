@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <chrono>
 #include <map>
+#include <optional>
 #include <set>
 
 namespace sense {
@@ -400,6 +401,29 @@ class Verifier {
         z = next;
       }
       if (any(z)) return lasso(z, "a run of the closed loop leaves the target infinitely often");
+    } else if (spec_.goal == Goal::parity) {
+      // For each odd priority p, a cycle among priorities up to p through p (Emerson-Lei).
+      bdd higher = bddfalse;
+      for (std::size_t p = targets_.size(); p-- > 0;) {
+        if (p % 2 == 1) {
+          const Product region = with(reached_, bdd_not(higher));
+          Product z = with(region, targets_[p]);
+          for (;;) {
+            const std::vector<Product> ef = layers_to(loop_, z, region);
+            const Product next = z & loop_.pre_exists(ef.back());
+            if (next == z) break;
+            z = next;
+          }
+          if (any(z)) {
+            return lasso(z,
+                         fmt::format("a run of the closed loop visits priority {} (odd) infinitely often and "
+                                     "no greater one",
+                                     p),
+                         region);
+          }
+        }
+        higher |= targets_[p];
+      }
     } else if (spec_.goal == Goal::visit_each) {
       if (modes_cycle()) return finish("", {}, std::nullopt);
       for (std::size_t t = 0; t < targets_.size(); ++t) {
@@ -456,10 +480,11 @@ class Verifier {
   }
 
   // A counterexample lasso: a prefix to z, then around inside z until a state repeats.
-  VerificationReport lasso(const Product& z, std::string failure) {
+  // The cycle stays inside `within` (default: the reachable states).
+  VerificationReport lasso(const Product& z, std::string failure, const std::optional<Product>& within = std::nullopt) {
     const auto [k, v] = pick(loop_, z);
     std::vector<ClosedLoopStep> path = prefix_to(loop_, rings_, expandable_, v, k);
-    const std::vector<Product> layers = layers_to(loop_, z, reached_);
+    const std::vector<Product> layers = layers_to(loop_, z, within ? *within : reached_);
     std::vector<std::size_t> waypoints{path.size() - 1};
     for (;;) {
       walk_to(loop_, layers, path);

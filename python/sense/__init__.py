@@ -60,15 +60,18 @@ def expand(plant, output, *, rule, sc, ca, options=None, initial_input=None, ini
 
 
 def synthesize(ncs, output, *, spec, targets=(), avoid=(), safe=None, options=None, initial_state=None,
-               plugin_path=None, engine="auto") -> Summary:
+               plugin_path=None, engine="auto", formula=None, hoa=None) -> Summary:
     """Synthesize a controller for an NCS model (`sense-engine synthesize`).
 
     targets, avoid, safe: set names of the model's file or boxes "lo:hi,lo:hi".
     engine: "auto", "bdd" or "explicit", as `--engine` (the controller is the same).
+    formula (spec="ltl"), hoa (spec="automaton"): the LTL formula or the HOA file, as
+    `--formula` and `--hoa` (docs/specs.md, "LTL and automata").
     """
     return Summary(_sense.synthesize(str(ncs), str(output), spec=spec, targets=list(targets), avoid=list(avoid),
                                      safe=safe, options=dict(options or {}), initial_state=initial_state,
-                                     plugin_path=_paths(plugin_path), engine=engine))
+                                     plugin_path=_paths(plugin_path), engine=engine, formula=formula or "",
+                                     hoa="" if hoa is None else str(hoa)))
 
 
 def verify(controller, ncs=None) -> Summary:

@@ -4,6 +4,7 @@
 // node table per process); sense::Error becomes the sense.Error of its category.
 #include <sense/archive.hpp>
 #include <sense/artifact_files.hpp>
+#include <sense/automaton_product.hpp>
 #include <sense/context.hpp>
 #include <sense/controller_queries.hpp>
 #include <sense/count.hpp>
@@ -90,9 +91,10 @@ py::dict verify_file(const std::string& controller_file, const std::optional<std
       throw Error("give the NCS model: the controller does not name the file it was synthesized from",
                   ErrorCategory::usage);
     const NcsFile nf = read_ncs(*named);
-    const Controller c = rebase(cf.controller, nf.model.layout);
-    const VerificationReport r = verify_controller(c, nf.model);
-    const NcsStateCodec codec(nf.model.layout, nf.model);
+    const ControlledModel cm = controlled_model(cf.controller, nf.model, Context::get());
+    const Controller& c = cm.controller;
+    const VerificationReport r = verify_controller(c, cm.model);
+    const NcsStateCodec codec(cm.model.layout, cm.model);
     nlohmann::json path = nlohmann::json::array();
     for (const ClosedLoopStep& s : r.path) {
       nlohmann::json step = {{"state", codec.to_json(s.state)}, {"mode", s.mode}};
@@ -360,10 +362,12 @@ PYBIND11_MODULE(_sense, m) {
          const std::vector<std::string>& targets, const std::vector<std::string>& avoid,
          const std::optional<std::string>& safe, const py::dict& options,
          const std::optional<std::vector<double>>& initial_state, const std::vector<std::string>& plugin_path,
-         const std::string& engine) {
+         const std::string& engine, const std::string& formula, const std::string& hoa) {
         SynthesizeStage stage;
         stage.ncs_file = ncs_file;
         stage.spec = spec;
+        stage.formula = formula;
+        stage.hoa_file = hoa;
         stage.targets = targets;
         stage.avoid = avoid;
         stage.safe = safe;
@@ -380,7 +384,8 @@ PYBIND11_MODULE(_sense, m) {
       py::arg("ncs"), py::arg("output"), py::kw_only(), py::arg("spec"),
       py::arg("targets") = std::vector<std::string>{}, py::arg("avoid") = std::vector<std::string>{},
       py::arg("safe") = std::nullopt, py::arg("options") = py::dict(), py::arg("initial_state") = std::nullopt,
-      py::arg("plugin_path") = std::vector<std::string>{}, py::arg("engine") = std::string("auto"));
+      py::arg("plugin_path") = std::vector<std::string>{}, py::arg("engine") = std::string("auto"),
+      py::arg("formula") = std::string(), py::arg("hoa") = std::string());
 
   m.def(
       "problem_pipeline",
@@ -645,7 +650,7 @@ PYBIND11_MODULE(_sense, m) {
                              [](const ControllerQueries& v) {
                                std::vector<std::string> out;
                                for (const auto& [name, set] : v.controller().sets) out.push_back(name);
-                               for (const auto& [name, set] : v.controller().acceptance.targets)
+                               for (const auto& [name, set] : v.controller().acceptance.pictured_targets())
                                  if (std::find(out.begin(), out.end(), name) == out.end()) out.push_back(name);
                                return out;
                              })

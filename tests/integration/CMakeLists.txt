@@ -1,6 +1,6 @@
 # End-to-end tests of the sense-engine CLI (exit codes, messages, golden outputs).
 add_executable(sense_cli_tests cli_test.cpp synthesis_cli_test.cpp simulation_cli_test.cpp export_cli_test.cpp
-  progress_cli_test.cpp shard_cli_test.cpp)
+  progress_cli_test.cpp shard_cli_test.cpp automaton_cli_test.cpp)
 target_link_libraries(sense_cli_tests PRIVATE GTest::gtest_main nlohmann_json::nlohmann_json)
 target_compile_definitions(sense_cli_tests PRIVATE
   SENSE_ENGINE_EXE="$<TARGET_FILE:sense-engine>"

@@ -202,6 +202,27 @@ TEST_F(Codegen, CRemoteControllerDrivesTheRobotLoop) {
   EXPECT_NE(wrong.out.find("answered -1"), std::string::npos) << wrong.out;
 }
 
+// An LTL controller (GF T1 & GF T2 through its automaton: the product's memory a hidden slot
+// the remote controller tracks like any other) drives the same C closed loop.
+TEST_F(Codegen, CRemoteLtlControllerDrivesTheRobotLoop) {
+  if (!have("cc")) {
+    GTEST_SKIP() << "no C compiler (cc) on this machine";
+  }
+  const std::string ncs = "'" + (robot_controller().parent_path() / "ncs.sense").string() + "'";
+  const Result s = run("synthesize " + ncs + " --spec ltl --formula 'G F T1 & G F T2' -o ltl.sense");
+  ASSERT_EQ(s.code, 0) << s.err;
+  const Result r = run("codegen ltl.sense --model " + ncs + " --backend c --name ctrl -o out --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("\"remote_controller\": true"), std::string::npos) << r.out;
+  const Result build = shell(dir,
+                             std::string("cc -std=c99 -O2 -Wall -Wextra -Werror -pedantic -Iout") + robot_loop_flags +
+                                 " -o loop '" SENSE_CODEGEN_DIR "/remote_loop.c' out/ctrl_remote.c -lm");
+  ASSERT_EQ(build.code, 0) << build.out;
+  const Result loop = shell(dir, "./loop 20 600 2 1");
+  EXPECT_EQ(loop.code, 0) << loop.out;
+  EXPECT_NE(loop.out.find("0 without an action, 0 with too few visits"), std::string::npos) << loop.out;
+}
+
 // Rule `information`: the same robot, its controller a function of what the remote controller
 // received and sent. Its coverage is prolonged's (deterministic plant); simulated 200 times and
 // driving the C closed loop, it never lacks an action; its remote controller's belief is one

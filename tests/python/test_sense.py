@@ -143,6 +143,24 @@ def test_engines_give_the_same_controller(robot, tmp_path):
     assert not (tmp_path / "x.sense").exists()
 
 
+def test_ltl_and_automaton_specifications(robot, tmp_path):
+    folder, _ = robot
+    gr = sense.synthesize(folder / "ncs.sense", tmp_path / "gr.sense", spec="generalized_recurrence",
+                          targets=["T1", "T2"])
+    ltl = sense.synthesize(folder / "ncs.sense", tmp_path / "ltl.sense", spec="ltl", formula="G F T1 & G F T2")
+    assert ltl.winning_states == gr.winning_states
+    assert ltl.automaton["acceptance"] == "Inf(0) & Inf(1)"
+    assert sense.verify(tmp_path / "ltl.sense", folder / "ncs.sense").passed
+    hoa = tmp_path / "f.hoa"
+    hoa.write_text('HOA: v1\nStates: 2\nStart: 0\nAP: 1 "T1"\nAcceptance: 1 Inf(0)\n--BODY--\n'
+                   'State: 0\n[!0] 0\n[0] 1\nState: 1\n[t] 1 {0}\n--END--\n')
+    reach = sense.synthesize(folder / "ncs.sense", tmp_path / "hoa.sense", spec="automaton", hoa=hoa)
+    assert reach.automaton["reading"].endswith("reach them")
+    with pytest.raises(sense.UsageError, match="column 4: the formula ends"):
+        sense.synthesize(folder / "ncs.sense", tmp_path / "x.sense", spec="ltl", formula="F (")
+    assert not (tmp_path / "x.sense").exists()
+
+
 def test_plots_are_valid_png_and_svg(robot, tmp_path):
     folder, _ = robot
     controller = sense.load(folder / "controller.sense")

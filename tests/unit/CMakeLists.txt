@@ -7,7 +7,9 @@ add_executable(sense_unit_tests
   graph_export_test.cpp
   game_test.cpp
   grid_test.cpp
+  hoa_test.cpp
   layout_test.cpp
+  ltl_test.cpp
   node_fold_test.cpp
   ncs_test.cpp
   plant_boxes_test.cpp

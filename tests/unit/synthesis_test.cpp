@@ -3,11 +3,14 @@
 // ids, no BDDs), on many small random NCS models; the extracted controllers
 // against an explicit closed loop; verify on the engine's controllers, on
 // deliberately broken ones and on determinised ones.
+#include <sense/automaton_objective.hpp>
+#include <sense/automaton_product.hpp>
 #include <sense/context.hpp>
 #include <sense/controller.hpp>
 #include <sense/error.hpp>
 #include <sense/explicit_system.hpp>
 #include <sense/game.hpp>
+#include <sense/ltl.hpp>
 #include <sense/ncs_model.hpp>
 #include <sense/plugin/rule.hpp>
 #include <sense/plugin_registry.hpp>
@@ -638,6 +641,346 @@ TEST(Synthesis, ExplicitOraclesOnAFixedGame) {
   EXPECT_TRUE(cycle_through(cycle, all, Bits{0, 0, 1}));
   EXPECT_FALSE(cycle_through(cycle, Bits{1, 0, 0}, Bits{1, 0, 0}));
   EXPECT_FALSE(cycle_through(cycle, Bits{1, 1, 1}, Bits{0, 0, 0}));
+}
+
+// ---- automaton specifications: the product game against an explicit product ----
+
+// The explicit product of the game with the automaton, built here from the
+// game's arena and the labels (independently of automaton_product): node
+// s * |Q| + q; from (s, q) under a the automaton reads L(s).
+struct ExplicitProduct {
+  Arena arena;
+  std::vector<Bits> marked;  // per mark: the nodes whose next automaton transition carries it
+};
+
+ExplicitProduct explicit_product(const ExplicitGame& g, const OmegaAutomaton& a, const std::vector<Bits>& labels) {
+  const std::size_t n = g.n(), nq = a.states();
+  ExplicitProduct p;
+  p.arena.succ.assign(n * nq, {});
+  p.marked.assign(a.mark_count(), Bits(n * nq, 0));
+  for (std::size_t s = 0; s < n; ++s) {
+    Letter letter = 0;
+    for (std::size_t i = 0; i < labels.size(); ++i) letter |= labels[i][s] ? Letter{1} << i : 0;
+    for (std::size_t q = 0; q < nq; ++q) {
+      const std::size_t node = s * nq + q, next = a.next(q, letter);
+      for (unsigned m = 0; m < a.mark_count(); ++m) p.marked[m][node] = (a.marks(q, letter) >> m & 1U) != 0;
+      p.arena.succ[node].resize(g.arena.succ[s].size());
+      for (std::size_t act = 0; act < g.arena.succ[s].size(); ++act) {
+        for (std::size_t t : g.arena.succ[s][act])
+          p.arena.succ[node][act].push_back(t == g.invalid() ? p.arena.invalid() : t * nq + next);
+      }
+    }
+  }
+  return p;
+}
+
+// The winning nodes of the raw condition: Inf-only conjunctions as (generalized)
+// Büchi, Fin-only conjunctions as FG outside the marks, t as safety. A single
+// Inf(m) that only states looping on every letter with m carry is a co-safe
+// goal, met once such a state is reached (as `reach`: whether or not the run
+// can go on from there).
+Bits explicit_acceptance(const ExplicitProduct& p, const OmegaAutomaton& a) {
+  using Kind = AcceptanceCondition::Kind;
+  const AcceptanceCondition& c = a.acceptance();
+  const Bits all(p.arena.n(), 1);
+  if (c.kind == Kind::inf) {
+    std::vector<bool> done(a.states(), true), carries(a.states(), false);
+    for (std::size_t q = 0; q < a.states(); ++q) {
+      for (Letter l = 0; l < a.letters(); ++l) {
+        const bool marked = (a.marks(q, l) >> c.mark & 1U) != 0;
+        carries[q] = carries[q] || marked;
+        done[q] = done[q] && marked && a.next(q, l) == q;
+      }
+    }
+    bool co_safe = true;
+    for (std::size_t q = 0; q < a.states(); ++q) co_safe = co_safe && (!carries[q] || done[q]);
+    if (co_safe) {
+      Bits base(p.arena.n(), 0);
+      for (std::size_t node = 0; node < p.arena.n(); ++node) base[node] = done[node % a.states()];
+      return explicit_attractor(p.arena, base, all);
+    }
+  }
+  std::vector<const AcceptanceCondition*> terms;
+  if (c.kind == Kind::all_of) {
+    for (const auto& o : c.operands) terms.push_back(&o);
+  } else if (c.kind != Kind::always) {
+    terms.push_back(&c);
+  }
+  if (terms.empty()) return explicit_safety(p.arena, all);
+  if (std::all_of(terms.begin(), terms.end(), [](auto* t) { return t->kind == Kind::inf; })) {
+    std::vector<Bits> targets;
+    for (auto* t : terms) targets.push_back(p.marked[t->mark]);
+    return targets.size() == 1 ? explicit_buchi(p.arena, targets[0], all) : explicit_recurrence(p.arena, targets, all);
+  }
+  Bits outside = all;
+  for (auto* t : terms) {
+    EXPECT_EQ(t->kind, Kind::fin) << "the oracle plays Inf-only or Fin-only conditions";
+    outside = minus(outside, p.marked[t->mark]);
+  }
+  return explicit_persistence(p.arena, outside, all);
+}
+
+// An automaton over the propositions a and b played on m as the pipeline plays
+// it; the engine's winning set on the explicit product's nodes, and verify's
+// verdict on its controller (none when nothing wins).
+struct PlayedAutomaton {
+  ExplicitProduct product;  // the test's own
+  Bits win;
+  std::optional<VerificationReport> report;
+  std::string reading;
+};
+
+PlayedAutomaton play(const NcsModel& m, const ExplicitGame& g, const OmegaAutomaton& automaton, const PlantSet& a,
+                     const PlantSet& b) {
+  std::vector<std::pair<std::string, Set>> sets;
+  std::vector<Bits> labels;
+  for (const std::string& p : automaton.propositions()) {
+    sets.emplace_back(p, p == "a" ? a.set : b.set);
+    labels.push_back(p == "a" ? a.ncs : b.ncs);
+  }
+  const AutomatonProduct product = automaton_product(m, automaton, sets, Context::get());
+  const AutomatonObjective objective = automaton_objective(automaton, product);
+  const Game game(product.model);
+  const SynthesisResult r = solve_automaton_objective(game, objective, game.valid());
+  PlayedAutomaton out{explicit_product(g, automaton, labels), {}, std::nullopt, objective.reading};
+  out.win.assign(out.product.arena.n(), 0);
+  for (std::size_t s = 0; s < g.n(); ++s) {
+    for (std::size_t q = 0; q < automaton.states(); ++q) {
+      Element e{q};
+      e.insert(e.end(), g.states[s].begin(), g.states[s].end());
+      out.win[s * automaton.states() + q] = (r.winning & state_point(product.model, e)) != bddfalse;
+    }
+  }
+  if (r.winning != bddfalse) {
+    const Controller c = controller_of(product.model, r, "automaton", objective_acceptance(objective, product));
+    out.report = verify_controller(c, product.model);
+  }
+  return out;
+}
+
+// Zielonka's algorithm on an explicit game graph (max-even; owner 0 the
+// controller), independent of the engine's symbolic one: the nodes player 0 wins.
+struct ExplicitParityGame {
+  std::vector<std::vector<std::size_t>> succ;
+  std::vector<int> owner;
+  std::vector<unsigned> priority;
+};
+
+Bits explicit_zielonka_attractor(const ExplicitParityGame& g, const Bits& in, const Bits& target, int player) {
+  Bits z = target & in;
+  for (bool grown = true; grown;) {
+    grown = false;
+    for (std::size_t v = 0; v < g.succ.size(); ++v) {
+      if (!in[v] || z[v]) continue;
+      bool some = false, all = true;
+      for (std::size_t w : g.succ[v]) {
+        if (!in[w]) continue;
+        some = some || z[w];
+        all = all && z[w];
+      }
+      if (g.owner[v] == player ? some : all) z[v] = 1, grown = true;
+    }
+  }
+  return z;
+}
+
+Bits explicit_zielonka(const ExplicitParityGame& g, const Bits& in) {  // player 0's winning nodes in the subgame
+  if (count(in) == 0) return Bits(in.size(), 0);
+  unsigned d = 0;
+  for (std::size_t v = 0; v < in.size(); ++v)
+    if (in[v]) d = std::max(d, g.priority[v]);
+  const int i = static_cast<int>(d % 2);
+  Bits top(in.size(), 0);
+  for (std::size_t v = 0; v < in.size(); ++v) top[v] = in[v] && g.priority[v] == d;
+  const Bits a = explicit_zielonka_attractor(g, in, top, i);
+  const Bits w0 = explicit_zielonka(g, minus(in, a));
+  const Bits w_opponent = i == 0 ? minus(minus(in, a), w0) : w0;  // the other player's part of the subgame
+  if (count(w_opponent) == 0) return i == 0 ? in : Bits(in.size(), 0);
+  const Bits b = explicit_zielonka_attractor(g, in, w_opponent, 1 - i);
+  const Bits rest = explicit_zielonka(g, minus(in, b));
+  if (i == 0) return rest;
+  Bits won = rest;
+  for (std::size_t v = 0; v < won.size(); ++v) won[v] = won[v] || b[v];
+  return won;
+}
+
+// The product arena as a parity game: states (player 0) choose a pair with a successor
+// (player 1), which chooses the successor; leaving the states loses (node `lost`). The
+// nodes of `done` (in an accepting sink: docs/specs.md plays them as reach) are won there.
+Bits explicit_parity(const Arena& arena, const std::vector<unsigned>& priority, const Bits& done) {
+  const std::size_t n = arena.n(), lost = n;
+  ExplicitParityGame g;
+  g.succ.assign(n + 1, {});
+  g.owner.assign(n + 1, 0);
+  g.priority.assign(n + 1, 0);
+  g.succ[lost] = {lost};
+  g.priority[lost] = 1;
+  for (std::size_t s = 0; s < n; ++s) {
+    g.priority[s] = done[s] ? 0 : priority[s];
+    if (done[s]) {
+      g.succ[s] = {s};
+      continue;
+    }
+    for (const auto& targets : arena.succ[s]) {
+      if (targets.empty()) continue;
+      const std::size_t pair = g.succ.size();
+      g.succ.emplace_back();
+      g.owner.push_back(1);
+      g.priority.push_back(0);
+      for (std::size_t t : targets) g.succ[pair].push_back(t == arena.invalid() ? lost : t);
+      g.succ[s].push_back(pair);
+    }
+    if (g.succ[s].empty()) g.succ[s].push_back(lost);
+  }
+  const Bits won = explicit_zielonka(g, Bits(g.succ.size(), 1));
+  return Bits(won.begin(), won.begin() + static_cast<std::ptrdiff_t>(n));
+}
+
+// Max-even parity over marks 0..colors-1, one mark a transition: Inf(k) | ... for even k, Fin(k) & ... for odd.
+AcceptanceCondition max_even_parity(unsigned colors) {
+  AcceptanceCondition c = AcceptanceCondition::f();
+  for (unsigned k = 0; k < colors; ++k) {
+    c = k % 2 == 0 ? AcceptanceCondition::disjunction({AcceptanceCondition::Inf(k), c})
+                   : AcceptanceCondition::conjunction({AcceptanceCondition::Fin(k), c});
+  }
+  return c;
+}
+
+TEST(AutomatonSpecification, ParityPrioritiesSayTheCondition) {
+  std::mt19937_64 rng(17);
+  const auto random_condition = [&](auto&& self, int depth) -> AcceptanceCondition {
+    const unsigned m = static_cast<unsigned>(rng() % 3);
+    switch (depth <= 0 ? rng() % 2 : rng() % 4) {
+      case 0: return AcceptanceCondition::Inf(m);
+      case 1: return AcceptanceCondition::Fin(m);
+      case 2: return AcceptanceCondition::conjunction({self(self, depth - 1), self(self, depth - 1)});
+      default: return AcceptanceCondition::disjunction({self(self, depth - 1), self(self, depth - 1)});
+    }
+  };
+  std::size_t parity = 0, refused = 0;
+  for (int round = 0; round < 2000; ++round) {
+    const AcceptanceCondition c = random_condition(random_condition, 3);
+    std::vector<MarkSet> combos;
+    for (MarkSet m = 0; m < 8; ++m) {
+      if (rng() % 2 == 0) combos.push_back(m);
+    }
+    const auto p = parity_priorities(c, combos);
+    if (!p) {
+      ++refused;
+      continue;
+    }
+    ++parity;
+    for (std::uint32_t subset = 1; subset < (1U << combos.size()); ++subset) {
+      MarkSet seen = 0;
+      unsigned greatest = 0;
+      for (std::size_t i = 0; i < combos.size(); ++i) {
+        if ((subset >> i & 1U) == 0) continue;
+        seen |= combos[i];
+        greatest = std::max(greatest, (*p)[i]);
+      }
+      ASSERT_EQ(c.holds(seen), greatest % 2 == 0) << c.to_hoa() << ", subset " << subset;
+    }
+  }
+  EXPECT_GT(parity, 500U);
+  EXPECT_GT(refused, 100U);
+  // Inf & Fin is a parity condition; generalized Büchi over both marks is not.
+  const std::vector<MarkSet> all{0, 1, 2, 3};
+  EXPECT_TRUE(parity_priorities(
+      AcceptanceCondition::conjunction({AcceptanceCondition::Inf(0), AcceptanceCondition::Fin(1)}), all));
+  EXPECT_FALSE(parity_priorities(
+      AcceptanceCondition::conjunction({AcceptanceCondition::Inf(0), AcceptanceCondition::Inf(1)}), all));
+}
+
+// Random parity automata (3 to 7 priorities; and GF a & FG b through the translator) on random games: the
+// symbolic Zielonka's winning set equals the explicit Zielonka's on the explicit product,
+// and its controller passes verify.
+TEST(AutomatonSpecification, ParityGamesAgreeWithExplicitZielonka) {
+  std::size_t cases = 0, nontrivial = 0, verified = 0;
+  for (const std::uint64_t seed : {811, 812, 813, 814}) {
+    for_each_instance(seed, [&](const Instance& inst, std::mt19937_64& rng) {
+      const NcsModel& m = inst.model;
+      const ExplicitGame g = explicit_game(m);
+      const PlantSet a = random_plant_set(rng, inst.plant, g, 45), b = random_plant_set(rng, inst.plant, g, 45);
+      for (int variant = 0; variant < 6; ++variant) {
+        std::optional<OmegaAutomaton> automaton;
+        if (variant == 0) {
+          automaton.emplace(translate_ltl(parse_ltl("G F a & F G b")));
+          ASSERT_EQ(automaton->acceptance().to_hoa(), "Inf(0) & Fin(1)");
+        } else {
+          const unsigned colors = 2 + static_cast<unsigned>(variant);
+          automaton.emplace(std::vector<std::string>{"a", "b"}, 1 + rng() % 3);
+          automaton->set_acceptance(max_even_parity(colors), colors);
+          for (std::size_t q = 0; q < automaton->states(); ++q)
+            for (Letter l = 0; l < 4; ++l)
+              automaton->set_transition(q, l, rng() % automaton->states(), MarkSet{1} << (rng() % colors));
+        }
+        const PlayedAutomaton played = play(m, g, *automaton, a, b);
+        const ExplicitProduct& ep = played.product;
+        std::vector<unsigned> priority(ep.arena.n(), 0);
+        for (std::size_t node = 0; node < ep.arena.n(); ++node) {
+          if (variant == 0) {  // GF a & FG b: b's violations 3, a's visits 2, the rest 1
+            priority[node] = ep.marked[1][node] ? 3 : ep.marked[0][node] ? 2 : 1;
+          } else {
+            for (unsigned k = 0; k < automaton->mark_count(); ++k)
+              if (ep.marked[k][node]) priority[node] = k;
+          }
+        }
+        // Accepting sinks: every letter loops with the same marks, which the condition accepts.
+        Bits done(ep.arena.n(), 0);
+        for (std::size_t q = 0; q < automaton->states(); ++q) {
+          bool sink = true;
+          for (Letter l = 0; l < 4; ++l)
+            sink = sink && automaton->next(q, l) == q && automaton->marks(q, l) == automaton->marks(q, 0);
+          if (sink && automaton->acceptance().holds(automaton->marks(q, 0)))
+            for (std::size_t s = 0; s < g.n(); ++s) done[s * automaton->states() + q] = 1;
+        }
+        const Bits expected = explicit_parity(ep.arena, priority, done);
+        ASSERT_EQ(played.win, expected) << inst.label << ", variant " << variant << " (" << played.reading
+                                        << "): engine " << count(played.win) << ", explicit " << count(expected) << "\n"
+                                        << automaton->to_hoa();
+        ++cases;
+        nontrivial += count(played.win) > 0 && count(played.win) < ep.arena.n();
+        if (played.report) {
+          EXPECT_TRUE(played.report->passed) << inst.label << ", variant " << variant << ": " << played.report->failure;
+          verified += played.report->passed;
+        }
+      }
+    });
+  }
+  EXPECT_EQ(cases, 4 * 24 * 6U);
+  EXPECT_GE(nontrivial, cases / 4) << "the random instances are too often trivial";
+  EXPECT_GE(verified, nontrivial);
+}
+
+TEST(AutomatonSpecification, ProductGamesAgreeWithTheExplicitProduct) {
+  const std::vector<std::string> formulas = {"F a",           "G a",          "G F a",        "F G a",
+                                             "G F a & G F b", "F (a & F b)",  "G !b & G F a", "G (a -> F b) & G F a",
+                                             "F a & G !b",    "F G a & G !b", "a U b",        "(a W b) & X X !a",
+                                             "F G (a | b)",   "G (a | X b)"};
+  std::size_t cases = 0, nontrivial = 0, verified = 0;
+  for (const std::uint64_t seed : {801, 802, 803}) {
+    for_each_instance(seed, [&](const Instance& inst, std::mt19937_64& rng) {
+      const NcsModel& m = inst.model;
+      const ExplicitGame g = explicit_game(m);
+      const PlantSet a = random_plant_set(rng, inst.plant, g, 40), b = random_plant_set(rng, inst.plant, g, 40);
+      for (const std::string& text : formulas) {
+        const OmegaAutomaton automaton = translate_ltl(parse_ltl(text));
+        const PlayedAutomaton played = play(m, g, automaton, a, b);
+        const Bits expected = explicit_acceptance(played.product, automaton);
+        ASSERT_EQ(played.win, expected) << inst.label << ", " << text << " (" << played.reading << "): engine "
+                                        << count(played.win) << " nodes, explicit " << count(expected);
+        ++cases;
+        nontrivial += count(played.win) > 0 && count(played.win) < g.n() * automaton.states();
+        if (played.report) {
+          EXPECT_TRUE(played.report->passed) << inst.label << ", " << text << ": " << played.report->failure;
+          verified += played.report->passed;
+        }
+      }
+    });
+  }
+  EXPECT_EQ(cases, 3 * 24 * formulas.size());
+  EXPECT_GE(nontrivial, cases / 4) << "the random instances are too often trivial";
+  EXPECT_GE(verified, nontrivial);
 }
 
 }  // namespace

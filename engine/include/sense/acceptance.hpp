@@ -12,7 +12,16 @@
 //   visit_each       it visits every target infinitely often (generalized Büchi,
 //                    ∧ GF target_i; one target: GF T);
 //   stay_eventually  from some point on it stays in the union of the targets
-//                    (co-Büchi, FG target).
+//                    (co-Büchi, FG target);
+//   parity           target i is the set of priority i (they partition the
+//                    allowed states): the greatest priority it visits
+//                    infinitely often is even (max-even parity).
+//
+// An automaton specification (LTL formula or HOA file) carries its automaton:
+// the controller is then one over the product of the model with it (memory
+// slot `aut`, automaton_product.hpp), its targets and avoid sets are sets of
+// product states, and verify and simulate rebuild that product from the
+// automaton and the plant sets its propositions name.
 #include <sense/export.hpp>
 #include <sense/set.hpp>
 
@@ -27,12 +36,26 @@
 namespace sense {
 
 struct SENSE_API Acceptance {
-  enum class Goal { stay, reach, visit_each, stay_eventually };
+  enum class Goal { stay, reach, visit_each, stay_eventually, parity };
 
   Goal goal = Goal::stay;
   std::vector<std::pair<std::string, Set>> targets;
   std::vector<std::pair<std::string, Set>> avoid;
   std::optional<std::pair<std::string, Set>> safe;
+
+  struct Automaton {
+    std::string formula;  // the LTL formula it was translated from; empty for an HOA file
+    std::string hoa;  // the automaton, HOA v1 (as sense writes it)
+    std::string reading;  // how its condition is played (automaton_objective.hpp)
+    std::vector<std::pair<std::string, Set>> propositions;  // plant sets, in the automaton's AP order
+  };
+  std::optional<Automaton> automaton;
+
+  // The plant sets pictures show as targets: the targets, or for an automaton
+  // specification (whose targets range over its state) the sets its propositions name.
+  const std::vector<std::pair<std::string, Set>>& pictured_targets() const {
+    return automaton ? automaton->propositions : targets;
+  }
 
   // What it asks of every run, in words ("every run stays allowed and ...").
   std::string property() const;

@@ -68,7 +68,9 @@ class SENSE_API NcsModel : public NcsStructure {
   Space pair_space() const;  // state, action
 
   // A plant set S as a set of plant states on the plant_state slot (space
-  // {x1}); the NCS states it stands for are {s ∈ C : x1 ∈ S}.
+  // {x1}); the NCS states it stands for are {s ∈ C : x1 ∈ S}. A set over
+  // several slots (a product specification's, over aut and x1) is moved slot
+  // by slot to the slots of the same names.
   Set lift(const Set& plant_set) const;
   // The initial states: every slot at its declared initial value (x0, u0 or a
   // code; for the prolonged family (x0, q, ..., q, u0, ..., u0, maximal delays)),

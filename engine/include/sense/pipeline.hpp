@@ -57,7 +57,9 @@ SENSE_API nlohmann::json run_expand(const ExpandStage& stage, const PluginRegist
 
 struct SynthesizeStage {
   std::string ncs_file;
-  std::string spec;
+  std::string spec;  // a specification plugin, or "ltl" (formula) or "automaton" (hoa_file): docs/specs.md
+  std::string formula;  // spec ltl: the LTL formula over the model's set names
+  std::string hoa_file;  // spec automaton: a deterministic automaton, HOA v1
   std::vector<std::string> targets, avoid;  // set names of the model, or boxes "lo:hi,lo:hi"
   std::optional<std::string> safe;
   std::map<std::string, OptionValue> spec_options;

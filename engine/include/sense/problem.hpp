@@ -16,6 +16,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <utility>
 #include <vector>
 
@@ -51,6 +52,14 @@ struct PlantSpec {
   ExpressionPlantSpec expressions;
 };
 
+// The specifications the host plays itself, on the product of the model with
+// an automaton (docs/specs.md, "LTL and automata"): `--spec ltl` (a formula)
+// and `--spec automaton` (an HOA file). Every other name is a plugin's.
+enum class HostSpecification { none, ltl, automaton };
+inline constexpr std::string_view ltl_specification = "ltl";
+inline constexpr std::string_view automaton_specification = "automaton";
+SENSE_API HostSpecification host_specification(std::string_view spec) noexcept;
+
 // The later stages of `run`: the network, the rule, the initial state, the specification.
 struct PipelineSpec {
   std::optional<DelayBounds> delays;
@@ -58,7 +67,9 @@ struct PipelineSpec {
   std::map<std::string, OptionValue> rule_options;
   std::optional<std::vector<double>> initial_state;  // x0, user units
   std::optional<std::vector<double>> initial_input;  // u0, user units
-  std::string spec;  // empty: no synthesis
+  std::string spec;  // empty: no synthesis; "ltl" / "automaton" for [spec] ltl / hoa
+  std::string formula;  // spec ltl: the formula
+  std::filesystem::path hoa_file;  // spec automaton: the HOA file (relative paths from the problem file's folder)
   std::vector<std::string> targets, avoid;  // set names
   std::optional<std::string> safe;
   std::map<std::string, OptionValue> spec_options;

@@ -136,7 +136,8 @@ class SENSE_API ClosedLoop {
 // checks it: obstacles and avoid sets never entered, the safe set kept, the
 // plant on the grid, entries into each target counted; at the end the
 // liveness a finite run can show (reach: a visit; recurrence: `until_visits`
-// visits of every target; persistence: inside at the end). Anything that runs
+// visits of every target; persistence: inside at the end; parity: the greatest
+// priority of the run's second half even). Anything that runs
 // the closed loop (simulate, the ns-3 co-simulation) reports through it.
 class SENSE_API RunMonitor {
  public:
@@ -157,6 +158,8 @@ class SENSE_API RunMonitor {
   ClosedLoop::Impl* s_;
   const Controller* controller_;
   std::vector<std::size_t> visits_;
+  std::vector<std::size_t> last_in_;  // per target: the last step inside it (SIZE_MAX: never)
+  std::size_t memory_ = 0;  // the specification automaton's state on the true run (if any)
   std::vector<bool> was_in_;
   std::optional<double> min_distance_;
   std::optional<SimulationViolation> violation_;
