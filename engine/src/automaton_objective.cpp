@@ -155,7 +155,7 @@ AutomatonObjective automaton_objective(const OmegaAutomaton& a, const AutomatonP
     bdd marked = bddfalse;
     for (unsigned m : *marks) marked |= product.marks.at(m);
     out.goal = Acceptance::Goal::stay_eventually;
-    out.targets.emplace_back(fmt::format("outside {}", condition), !marked);
+    out.targets.emplace_back(fmt::format("{}-free", condition), !marked);
     out.reading = condition + ": co-Büchi, FG outside the marked states";
     return out;
   }

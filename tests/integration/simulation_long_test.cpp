@@ -50,4 +50,23 @@ TEST_F(Cli, TheDcDcConverterStaysSafeBehindALossySensorChannel) {
   EXPECT_GT(nlohmann::json::parse(beyond.out)["violations"].get<int>(), 0);
 }
 
+// The DC-DC reach-and-stay example (F G T under rule information): run (verify included), 1000
+// simulated runs inside the state space; its HOA file gives the same winning set.
+TEST_F(Cli, TheDcDcConverterReachesAndStaysInItsBand) {
+  const Result pipeline = run("run '" SENSE_EXAMPLES_DIR "/dcdc-stay.toml' -o stay --json");
+  ASSERT_EQ(pipeline.code, 0) << pipeline.err;
+  const nlohmann::json stages = nlohmann::json::parse(pipeline.out);
+  EXPECT_EQ(stages["synthesize"]["spec"], "ltl");
+  EXPECT_TRUE(stages["synthesize"]["initial_winning"].get<bool>());
+  EXPECT_EQ(stages["synthesize"]["automaton"]["reading"], "Fin(0): co-Büchi, FG outside the marked states");
+  EXPECT_TRUE(stages["verify"]["passed"].get<bool>()) << stages["verify"].dump();
+  const Result sim = run("simulate stay/controller.sense -o s --runs 1000 --steps 1000 --json");
+  ASSERT_EQ(sim.code, 0) << sim.out << sim.err;
+  EXPECT_EQ(nlohmann::json::parse(sim.out)["violations"], 0) << sim.out;
+  const Result hoa = run("synthesize stay/ncs.sense --spec automaton --hoa '" SENSE_EXAMPLES_DIR
+                         "/dcdc-stay.hoa' -o hoa.sense --json");
+  ASSERT_EQ(hoa.code, 0) << hoa.err;
+  EXPECT_EQ(nlohmann::json::parse(hoa.out)["winning_states"], stages["synthesize"]["winning_states"]);
+}
+
 }  // namespace
