@@ -4,9 +4,11 @@
 #include "text.hpp"
 
 #include <sense/archive.hpp>
+#include <sense/automaton_product.hpp>
 #include <sense/context.hpp>
 #include <sense/controller.hpp>
 #include <sense/error.hpp>
+#include <sense/hoa.hpp>
 #include <sense/ncs_model.hpp>
 #include <sense/ncs_state.hpp>
 #include <sense/text_values.hpp>
@@ -17,6 +19,7 @@
 
 #include <fstream>
 #include <iostream>
+#include <optional>
 
 namespace sense::cli {
 namespace {
@@ -104,16 +107,32 @@ class ExploreCommand final : public Command {
     const std::size_t mode = vm["mode"].as<std::size_t>();
     const Set domain(c.layout, c.state, c.domain);
     const Grid& ug = c.layout->slot(c.input).grid;
+    // An automaton specification's memory, by the automaton state's name (its HOA label).
+    std::optional<OmegaAutomaton> automaton;
+    std::size_t memory_at = 0;  // the memory slot's index in a state Element
+    if (c.acceptance.automaton) {
+      automaton.emplace(read_hoa(c.acceptance.automaton->hoa, "the controller's specification automaton"));
+      const std::size_t memory = c.layout->slot_index(automaton_slot_name);
+      for (const SlotRef& r : c.state) {
+        if (r.slot == memory) break;
+        memory_at += c.layout->slot(r.slot).grid.dimension();
+      }
+    }
     auto answer = [&](const Element& s) {
       const std::size_t acting = c.effective_mode(s, mode);
       json list = json::array();
       for (const Element& e : c.actions(s, acting)) list.push_back(ug.values_of(e));
-      return json{{"state", codec.to_json(s)},
-                  {"mode", mode},
-                  {"acting_mode", acting},
-                  {"in_domain", domain.contains(s)},
-                  {"target", c.modes[acting].target},
-                  {"actions", list}};
+      json j = {{"state", codec.to_json(s)},
+                {"mode", mode},
+                {"acting_mode", acting},
+                {"in_domain", domain.contains(s)},
+                {"target", c.modes[acting].target},
+                {"actions", list}};
+      if (automaton) {
+        const std::size_t q = s.at(memory_at);
+        j["memory"] = {{"state", q}, {"name", q < automaton->states() ? automaton->state_name(q) : ""}};
+      }
+      return j;
     };
     if (vm.count("states")) {
       // A batch: every line parsed first, so a typo on line 9,000 costs no output.
@@ -156,6 +175,11 @@ class ExploreCommand final : public Command {
       return exit_ok;
     }
     std::cout << fmt::format("state  {}\n", codec.format(s));
+    if (automaton) {
+      const std::string& name = j["memory"]["name"].get_ref<const std::string&>();
+      std::cout << fmt::format("memory automaton state {}{}\n", j["memory"]["state"].get<std::size_t>(),
+                               name.empty() ? "" : " (" + name + ")");
+    }
     if (c.modes.size() > 1 || !c.modes[0].target.empty()) {
       std::cout << fmt::format("mode   {}{} (towards {})\n", acting,
                                acting != mode ? fmt::format(", advanced from {}", mode) : "", c.modes[acting].target);

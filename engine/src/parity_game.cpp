@@ -49,7 +49,7 @@ class Zielonka {
   bdd environment_attractor(const Subgame& g, const bdd& target) const {
     bdd z = target & g.states;
     for (;;) {
-      const bdd escapes = g.pairs & game_.pre(!z | !g.states);
+      const bdd escapes = g.pairs & game_.pre((!z) | (!g.states));
       const bdd next = z | (g.states & !game_.states_of(escapes));
       if (next == z) return z;
       z = next;
@@ -63,7 +63,7 @@ class Zielonka {
   // g without an environment's attractor: the pairs keep all their successors in the rest.
   Subgame without_environment_attractor(const Subgame& g, const bdd& removed) const {
     const bdd rest = g.states & !removed;
-    return {rest, g.pairs & rest & game_.pre(!removed | !g.states)};
+    return {rest, g.pairs & rest & game_.pre((!removed) | (!g.states))};
   }
 
   Solution solve(const Subgame& g) {

@@ -18,10 +18,7 @@ class CliAutomaton : public Cli {
  protected:
   void SetUp() override {
     Cli::SetUp();
-    ASSERT_EQ(run("abstract '" SENSE_EXAMPLES_DIR "/robot16.toml' -o plant.sense").code, 0);
-    const Result r =
-        run("expand plant.sense --rule prolonged --delays 2,2 --initial-input 0,1 --initial-state 0,0 -o ncs.sense");
-    ASSERT_EQ(r.code, 0) << r.err;
+    expand_robot16("0,1", "0,0");
   }
   json synthesize(const std::string& args, const std::string& output) const {
     const Result r = run("synthesize ncs.sense " + args + " -o " + output + " --json");
@@ -73,6 +70,27 @@ TEST_F(CliAutomaton, FormulasWinWhereTheBuiltInSpecificationsWin) {
   ASSERT_EQ(explore.code, 0) << explore.err;
   EXPECT_NE(explore.out.find("F (T1 & F (T2 & F T1))"), std::string::npos);
   EXPECT_NE(explore.out.find("HOA: v1"), std::string::npos);
+}
+
+// On the examples' models: GF T = recurrence, FG T = persistence, G S = safety (their winning
+// sets: the one-state automata add nothing, G's sink never wins), F T wins where reach wins.
+TEST_F(CliAutomaton, TheBuiltInShapesOnTheExamples) {
+  for (const auto& [problem, target] : {std::pair<std::string, std::string>{"robot", "T1"}, {"di", "target"}}) {
+    ASSERT_EQ(run("abstract '" SENSE_EXAMPLES_DIR "/" + problem + ".toml' -o " + problem + "-plant.sense").code, 0);
+    const Result e = run("expand " + problem + "-plant.sense --rule prolonged --delays 2,2 -o " + problem + ".sense");
+    ASSERT_EQ(e.code, 0) << e.err;
+    const auto winning = [&](const std::string& args) {
+      const Result r = run("synthesize " + problem + ".sense " + args + " -o w.sense --json");
+      EXPECT_EQ(r.code, 0) << problem << " " << args << "\n" << r.err;
+      return r.code == 0 ? json::parse(r.out)["winning_states"] : json();
+    };
+    EXPECT_EQ(winning("--spec ltl --formula 'G F " + target + "'"), winning("--spec recurrence --target " + target))
+        << problem;
+    EXPECT_EQ(winning("--spec ltl --formula 'F G " + target + "'"), winning("--spec persistence --target " + target))
+        << problem;
+    EXPECT_EQ(winning("--spec ltl --formula 'G !" + target + "'"), winning("--spec safety --avoid " + target))
+        << problem;
+  }
 }
 
 // An HOA file of the same property gives the same controller's winning set.
@@ -144,6 +162,10 @@ TEST_F(CliAutomaton, TheRobotSequenceExample) {
                        "/robot-sequence.toml' --runs 1000 --quiet --json -o sim");
   ASSERT_EQ(s.code, 0) << s.err;
   EXPECT_EQ(json::parse(s.out)["violations"], 0) << s.out;
+  // explore names the memory by the automaton state's label.
+  const Result e = run("explore seq/controller.sense --state '0/10,10/q/1,1/1,1'");
+  ASSERT_EQ(e.code, 0) << e.err;
+  EXPECT_NE(e.out.find("memory automaton state 0 (F (T1 & F (T2 & F T1)))"), std::string::npos) << e.out;
   const Result c = run("codegen seq/controller.sense --backend c -o gen");
   ASSERT_EQ(c.code, 0) << c.err;
   EXPECT_TRUE(fs::exists(dir / "gen" / "controller_remote.c"));

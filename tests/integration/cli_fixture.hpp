@@ -87,6 +87,15 @@ class Cli : public ::testing::Test {
     EXPECT_EQ(actual, read(golden)) << "output differs from " << golden;
   }
 
+  // robot16 behind (2,2) delays under prolonged, with this initial input and state:
+  // plant.sense and ncs.sense in the test's folder (the fixtures' common model).
+  void expand_robot16(const std::string& initial_input, const std::string& initial_state) const {
+    ASSERT_EQ(run("abstract '" SENSE_EXAMPLES_DIR "/robot16.toml' -o plant.sense").code, 0);
+    const Result r = run("expand plant.sense --rule prolonged --delays 2,2 --initial-input " + initial_input +
+                         " --initial-state " + initial_state + " -o ncs.sense");
+    ASSERT_EQ(r.code, 0) << r.err;
+  }
+
   static constexpr const char* robot_targets =
       "set --lb 0,0 --ub 63,63 --eta 1,1 --box 5:15,45:55 --box 45:55,5:15 --name targets -o targets.sense";
 

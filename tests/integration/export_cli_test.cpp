@@ -22,10 +22,7 @@ class CliExport : public Cli {
  protected:
   void SetUp() override {
     Cli::SetUp();
-    ASSERT_EQ(run("abstract '" SENSE_EXAMPLES_DIR "/robot16.toml' -o plant.sense").code, 0);
-    const Result r =
-        run("expand plant.sense --rule prolonged --delays 2,2 --initial-input 1,1 --initial-state 10,10 -o ncs.sense");
-    ASSERT_EQ(r.code, 0) << r.err;
+    expand_robot16("1,1", "10,10");
   }
   json run_json(const std::string& args) const {
     const Result r = run(args + " --json");

@@ -49,7 +49,8 @@ struct SENSE_API Acceptance {
     std::string reading;  // how its condition is played (automaton_objective.hpp)
     std::vector<std::pair<std::string, Set>> propositions;  // plant sets, in the automaton's AP order
   };
-  std::optional<Automaton> automaton;
+  // A default member initializer: plugins aggregate-initialise the members before it.
+  std::optional<Automaton> automaton = std::nullopt;
 
   // The plant sets pictures show as targets: the targets, or for an automaton
   // specification (whose targets range over its state) the sets its propositions name.
