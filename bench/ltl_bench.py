@@ -41,7 +41,11 @@ def sh(args, cwd):
 
 
 def main():
-    work = Path(tempfile.mkdtemp())
+    with tempfile.TemporaryDirectory() as scratch:
+        run_cases(Path(scratch))
+
+
+def run_cases(work):
     models = {}
     # robot: the example's model, (2,2) delays; dcdc-stay: SCOTS's DC-DC with a box to reach and stay in.
     sh(["run", str(examples / "robot.toml"), "-o", "robot", "--quiet", "--no-verify"], work)
