@@ -75,7 +75,9 @@ TEST_F(CliAutomaton, FormulasWinWhereTheBuiltInSpecificationsWin) {
 // On the examples' models: GF T = recurrence, FG T = persistence, G S = safety (their winning
 // sets: the one-state automata add nothing, G's sink never wins), F T wins where reach wins.
 TEST_F(CliAutomaton, TheBuiltInShapesOnTheExamples) {
-  for (const auto& [problem, target] : {std::pair<std::string, std::string>{"robot", "T1"}, {"di", "target"}}) {
+  for (const auto& example : {std::pair<std::string, std::string>{"robot", "T1"}, {"di", "target"}}) {
+    // Named copies, not structured bindings: clang 14 cannot capture those in the lambda below.
+    const std::string problem = example.first, target = example.second;
     ASSERT_EQ(run("abstract '" SENSE_EXAMPLES_DIR "/" + problem + ".toml' -o " + problem + "-plant.sense").code, 0);
     const Result e = run("expand " + problem + "-plant.sense --rule prolonged --delays 2,2 -o " + problem + ".sense");
     ASSERT_EQ(e.code, 0) << e.err;
