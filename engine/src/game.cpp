@@ -101,13 +101,22 @@ const detail::ExplicitArena* Game::explicit_arena() const {
   return arena_.get();
 }
 
-bool Game::may_move() const {
-  return engine_ == GameEngine::automatic && !(arena_tried_ && !arena_) && arena_words() >= small_arena_words_;
-}
+bool Game::may_move() const { return engine_ == GameEngine::automatic && !(arena_tried_ && !arena_); }
 
 const detail::ExplicitArena* Game::arena_pays_off(double seconds) const {
-  if (!may_move() || seconds < arena_threshold_ * arena_words()) return nullptr;
-  return explicit_arena();
+  if (!may_move()) return nullptr;
+  const double words = arena_words();
+  if (seconds < arena_threshold_ * words) return nullptr;
+  // Small games only once their BDD predecessors have taken a while in all.
+  if (words < small_arena_words_ && pre_seconds_ < small_game_seconds_) return nullptr;
+  const detail::ExplicitArena* arena = explicit_arena();
+  moved_ = arena != nullptr;
+  return arena;
+}
+
+const detail::ExplicitArena* Game::arena_in_use() const {
+  if (engine_ == GameEngine::explicit_arena) return explicit_arena();
+  return moved_ ? arena_.get() : nullptr;
 }
 
 double Game::arena_words() const {

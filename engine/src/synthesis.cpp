@@ -109,6 +109,43 @@ SynthesisResult on_full_state(const Game& game, SynthesisResult& r, Run& run) {
   return r;
 }
 
+// The outer iterations of a recurrence on the arena, from x (an iterate of the BDD loop, or
+// the allowed states): the same fixed point, sets as bits. The winning states X and pre(X) ∧ X.
+struct ArenaRecurrence {
+  Bits x, stay;
+};
+ArenaRecurrence arena_recurrence(const Game& game, const detail::ExplicitArena& arena, const std::vector<bdd>& targets,
+                                 const bdd& x_given, SynthesisStatistics& statistics, Run& run) {
+  Bits x = arena.from_bdd(x_given);
+  std::vector<Bits> targets_bits;
+  for (const bdd& t : targets) targets_bits.push_back(arena.from_bdd(t));
+  for (;;) {
+    ++statistics.iterations;
+    Bits stay = explicit_pre(game, arena, x, &x);
+    Bits next = x;
+    for (const Bits& target : targets_bits) {
+      Bits reached(x.size()), fresh(x.size());
+      for (std::size_t w = 0; w < x.size(); ++w) reached[w] = target[w] & stay[w];
+      std::size_t rings = 1;
+      for (;;) {
+        for (std::size_t w = 0; w < x.size(); ++w) fresh[w] = x[w] & ~reached[w];
+        if (detail::none_of(fresh)) break;
+        const Bits added = explicit_pre(game, arena, reached, &fresh);
+        if (detail::none_of(added)) break;
+        for (std::size_t w = 0; w < x.size(); ++w) reached[w] |= added[w];
+        ++rings;
+        run.track_states(detail::count_of(reached));
+      }
+      statistics.inner_iterations += rings;
+      for (std::size_t w = 0; w < x.size(); ++w) next[w] &= reached[w];
+      if (detail::none_of(next)) break;
+    }
+    log::detail(fmt::format("recurrence: outer iteration {} on the explicit arena, {} states, {:.2f} s",
+                            statistics.iterations, detail::count_of(next), since(run.started())));
+    if (next == x) return {std::move(x), std::move(stay)};
+    x = std::move(next);
+  }
+}
 }  // namespace
 
 nlohmann::json SynthesisStatistics::to_json() const {
@@ -122,7 +159,7 @@ LayeredReach layered_reach(const Game& game, const bdd& base, const bdd& base_pa
   Run run(game, statistics, "reach");
   LayeredReach out{base, base_pairs, 0};
   // On BDDs until a layer shows that the arena pays off (at once when it is asked for).
-  const detail::ExplicitArena* arena = game.engine() == GameEngine::explicit_arena ? game.explicit_arena() : nullptr;
+  const detail::ExplicitArena* arena = game.arena_in_use();
   while (!arena && out.layers < max_layers) {
     const bdd fresh = within & !out.states;
     if (fresh == bddfalse) return out;
@@ -202,7 +239,7 @@ SynthesisResult solve_safety(const Game& game, const bdd& allowed_given) {
   bdd z = allowed & game.valid();
   std::optional<Bits> fixed_point;  // z on the explicit arena
   // On BDDs until an iteration shows that the arena pays off (at once when it is asked for).
-  const detail::ExplicitArena* arena = game.engine() == GameEngine::explicit_arena ? game.explicit_arena() : nullptr;
+  const detail::ExplicitArena* arena = game.arena_in_use();
   bool done = false;
   while (!arena && !(arena = game.arena_pays_off_by_probe(z, z))) {
     ++r.statistics.iterations;
@@ -275,8 +312,13 @@ SynthesisResult solve_persistence(const Game& game, const bdd& target_given, con
   const bdd inside = allowed & game.valid();
   const bdd t = target & inside;
   bdd x = bddfalse, pairs = bddfalse;
-  for (;;) {
+  // On BDDs until an outer iteration shows that the arena pays off (at once when it is asked for).
+  const detail::ExplicitArena* arena = game.arena_in_use();
+  bool done = false;
+  while (!arena && !(arena = game.arena_pays_off_by_probe(inside, inside))) {
     ++r.statistics.iterations;
+    const double spent = game.pre_seconds();
+    const std::size_t calls = game.pre_calls();
     const bdd down = game.pre_states(x);  // states with an action into the lower layers
     bdd y = inside;
     for (;;) {
@@ -288,11 +330,79 @@ SynthesisResult solve_persistence(const Game& game, const bdd& target_given, con
     }
     const bdd fresh = y & !x;
     log::detail(fmt::format("persistence: outer iteration {}, {} nodes", r.statistics.iterations, bdd_nodecount(y)));
-    if (fresh == bddfalse) break;
+    if (fresh == bddfalse) {
+      done = true;
+      break;
+    }
     // States of this layer keep its pairs: target states that stay in it, others that go down a layer.
     pairs |= ((game.pre(y) & t) | game.pre(x)) & fresh;
     run.track(pairs);
     x = y;
+    arena = game.arena_pays_off((game.pre_seconds() - spent) / static_cast<double>(game.pre_calls() - calls));
+  }
+  if (!done) {
+    // The same outer iterations on the arena. A layer's pairs: pre(y) on its target states
+    // (pre(x) ⊆ pre(y)), pre(x) on the others; made together for as many layers as 2 GiB
+    // hold, else layer by layer on BDDs.
+    const Bits in = arena->from_bdd(inside), tb = arena->from_bdd(t);
+    std::vector<Bits> zs{arena->from_bdd(x)}, layers;
+    std::vector<std::size_t> z_of;  // layers[i]'s predecessor set, an index into zs
+    const std::uint64_t keep_limit = std::uint64_t{2} << 30;
+    const bool in_chunks = arena->pairs_in_chunks();
+    auto flush = [&] {
+      if (layers.empty()) return;
+      std::vector<const Bits*> z, l;
+      for (std::size_t i = 0; i < layers.size(); ++i) {
+        z.push_back(&zs[z_of[i]]);
+        l.push_back(&layers[i]);
+      }
+      pairs |= *arena->pairs(z, l);
+      zs.erase(zs.begin(), zs.end() - 1);
+      layers.clear();
+      z_of.clear();
+    };
+    for (;;) {
+      ++r.statistics.iterations;
+      const Bits& xb = zs.back();
+      const Bits down = explicit_pre(game, *arena, xb, &in);
+      Bits y = in;
+      for (;;) {
+        ++r.statistics.inner_iterations;
+        Bits next = explicit_pre(game, *arena, y, &tb);
+        for (std::size_t w = 0; w < next.size(); ++w) next[w] |= down[w];
+        run.track_states(detail::count_of(next));
+        if (next == y) break;
+        y = std::move(next);
+      }
+      Bits fresh_target(y.size()), fresh_other(y.size());
+      for (std::size_t w = 0; w < y.size(); ++w) {
+        const std::uint64_t fresh = y[w] & ~xb[w];
+        fresh_target[w] = fresh & tb[w];
+        fresh_other[w] = fresh & ~tb[w];
+      }
+      const std::uint64_t fresh_states = detail::count_of(fresh_target) + detail::count_of(fresh_other);
+      log::detail(fmt::format("persistence: outer iteration {} on the explicit arena, {} states",
+                              r.statistics.iterations, detail::count_of(y)));
+      if (fresh_states == 0) break;
+      if (in_chunks) {
+        layers.push_back(std::move(fresh_target));
+        z_of.push_back(zs.size());  // y, pushed below
+        layers.push_back(std::move(fresh_other));
+        z_of.push_back(zs.size() - 1);  // x
+        zs.push_back(std::move(y));
+        if (8 * (zs.size() + layers.size()) * arena->words() > keep_limit) flush();
+      } else {
+        const bdd yb = arena->to_bdd(y);
+        pairs |= game.pre_within(yb, arena->to_bdd(fresh_target)) |
+            game.pre_within(arena->to_bdd(xb), arena->to_bdd(fresh_other));
+        zs.back() = std::move(y);
+      }
+    }
+    flush();
+    x = arena->to_bdd(zs.back());
+    run.track(pairs);
+    log::detail(
+        fmt::format("persistence: fixed point and pairs on the explicit arena, {:.2f} s", since(run.started())));
   }
   r.winning = x;
   r.modes.push_back(static_mode(pairs));
@@ -311,8 +421,13 @@ SynthesisResult solve_recurrence(const Game& game, const std::vector<bdd>& targe
   bdd x = allowed & game.valid();
   // rings[k]: the attractor of mode k layer by layer (cumulative), of the last outer iteration.
   std::vector<std::vector<bdd>> rings(k_count);
-  for (;;) {
+  // On BDDs until an outer iteration shows that the arena pays off (at once when it is asked for).
+  const detail::ExplicitArena* arena = game.arena_in_use();
+  bool done = false;
+  while (!arena && !(arena = game.arena_pays_off_by_probe(x, x))) {
     ++r.statistics.iterations;
+    const double spent = game.pre_seconds();
+    const std::size_t calls = game.pre_calls();
     const bdd stay = game.pre_states_within(x, x);
     bdd next = x;
     for (std::size_t k = 0; k < k_count; ++k) {
@@ -332,13 +447,22 @@ SynthesisResult solve_recurrence(const Game& game, const std::vector<bdd>& targe
       if (next == bddfalse) break;
     }
     log::detail(fmt::format("recurrence: outer iteration {}, {} nodes, {:.2f} s, {:.2f} s in pre",
-                            r.statistics.iterations, bdd_nodecount(next),
-                            std::chrono::duration<double>(Clock::now() - run.started()).count(), game.pre_seconds()));
-    if (next == x) break;
+                            r.statistics.iterations, bdd_nodecount(next), since(run.started()), game.pre_seconds()));
+    done = next == x;
     x = next;
+    if (done) break;
+    // The mean predecessor of this iteration against the arena's.
+    arena = game.arena_pays_off((game.pre_seconds() - spent) / static_cast<double>(game.pre_calls() - calls));
+  }
+  std::optional<ArenaRecurrence> on_arena;
+  if (!done) {
+    on_arena = arena_recurrence(game, *arena, targets, x, r.statistics, run);
+    x = arena->to_bdd(on_arena->x);
   }
   r.winning = x;
-  if (x != bddfalse) {
+  if (x == bddfalse) {
+    for (std::size_t k = 0; k < k_count; ++k) r.modes.push_back({names.at(k), bddfalse, bddfalse});
+  } else if (done) {
     // Mode k: at Tk the pairs that stay in X; elsewhere the pairs of the ring that first reached the state.
     for (std::size_t k = 0; k < k_count; ++k) {
       std::vector<bdd> layers{game.pre_within(x, rings[k][0])};
@@ -349,11 +473,29 @@ SynthesisResult solve_recurrence(const Game& game, const std::vector<bdd>& targe
       run.track(pairs);
       r.modes.push_back({names.at(k), pairs, targets[k] & x});
       log::detail(fmt::format("recurrence: mode {} extracted, {} nodes, {:.2f} s, {:.2f} s in pre", k,
-                              bdd_nodecount(pairs), std::chrono::duration<double>(Clock::now() - run.started()).count(),
-                              game.pre_seconds()));
+                              bdd_nodecount(pairs), since(run.started()), game.pre_seconds()));
     }
   } else {
-    for (std::size_t k = 0; k < k_count; ++k) r.modes.push_back({names.at(k), bddfalse, bddfalse});
+    // The same pairs from the arena: each mode's attractor once more, as a layered reach from
+    // Tk ∧ pre(X) inside X (the rings of the last outer iteration were not kept: a vehicle's
+    // would take gigabytes), with its pairs.
+    for (std::size_t k = 0; k < k_count; ++k) {
+      Bits base = arena->from_bdd(targets[k]);
+      for (std::size_t w = 0; w < base.size(); ++w) base[w] &= on_arena->stay[w];
+      const Bits* z[] = {&on_arena->x};
+      const Bits* layer[] = {&base};
+      const bdd base_states = arena->to_bdd(base);
+      const auto start = Clock::now();
+      const std::optional<bdd> made = arena->pairs(z, layer);
+      if (made) game.count_explicit_pre(since(start));  // as pre_within(x, base) on BDDs
+      const bdd base_pairs = made ? *made : game.pre_within(x, base_states);
+      SynthesisStatistics layers;
+      const LayeredReach attractor = layered_reach(game, base_states, base_pairs, x, layers);
+      run.track(attractor.pairs);
+      r.modes.push_back({names.at(k), attractor.pairs, targets[k] & x});
+      log::detail(fmt::format("recurrence: mode {} extracted on the explicit arena, {} layers, {} nodes, {:.2f} s", k,
+                              attractor.layers, bdd_nodecount(attractor.pairs), since(run.started())));
+    }
   }
   return on_full_state(game, r, run);
 }

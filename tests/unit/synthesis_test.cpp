@@ -26,6 +26,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <memory>
 #include <functional>
 #include <map>
 #include <optional>
@@ -540,7 +541,7 @@ TEST(Synthesis, PreStatesEqualsTheProjectedPre) {
 // predecessor and its pairs equal the BDD ones, and every fixed point that runs on it gives
 // the same winning set, controller and iteration count, on every rule's random games.
 TEST(Synthesis, TheExplicitEngineEqualsTheBddEngine) {
-  int arenas = 0, solved = 0;
+  int arenas = 0, solved = 0, nontrivial_recurrences = 0, nontrivial_persistences = 0;
   for (const std::uint64_t seed : {601, 602, 603}) {
     for_each_instance(seed, [&](const Instance& inst, std::mt19937_64& rng) {
       const NcsModel& m = inst.model;
@@ -553,9 +554,15 @@ TEST(Synthesis, TheExplicitEngineEqualsTheBddEngine) {
           if (!probe.explicit_arena()) continue;
         }
         const Game explicit_game_(m, reduce, GameEngine::explicit_arena);
-        // Automatic, moving to the arena after the first iteration on BDDs.
-        Game mixed(m, reduce, GameEngine::automatic);
-        mixed.set_arena_threshold(0, 0);
+        // Automatic, moving to the arena after the first iteration on BDDs (a fresh game for
+        // each solver: once moved, a game's later fixed points start on the arena).
+        auto moving = [&] {
+          auto g = std::make_unique<Game>(m, reduce, GameEngine::automatic);
+          g->set_arena_threshold(0, 0);
+          return g;
+        };
+        const auto mixed_game = moving();
+        const Game& mixed = *mixed_game;
         const detail::ExplicitArena* arena = explicit_game_.explicit_arena();
         ++arenas;
         EXPECT_EQ(arena->to_bdd(arena->valid()), explicit_game_.valid()) << inst.label;
@@ -579,12 +586,20 @@ TEST(Synthesis, TheExplicitEngineEqualsTheBddEngine) {
         }
         const bdd allowed = bdd_game.valid() & !bdd_game.lift(random_plant_set(rng, inst.plant, g, 20).set);
         const bdd target = bdd_game.lift(random_plant_set(rng, inst.plant, g, 30).set);
-        auto same = [&](const SynthesisResult& a, const SynthesisResult& b, const char* what) {
+        // Recurrence on the arena makes each mode's pairs from a second pass over its attractor
+        // (its rings are not kept), persistence its pairs in one construction: only their pre
+        // calls differ.
+        auto same = [&](const SynthesisResult& a, const SynthesisResult& b, const char* what, bool same_calls = true) {
           EXPECT_EQ(a.winning, b.winning) << inst.label << " " << what;
           ASSERT_EQ(a.modes.size(), b.modes.size());
-          for (std::size_t k = 0; k < a.modes.size(); ++k) EXPECT_EQ(a.modes[k].pairs, b.modes[k].pairs) << what;
+          for (std::size_t k = 0; k < a.modes.size(); ++k) {
+            EXPECT_EQ(a.modes[k].pairs, b.modes[k].pairs) << what;
+            EXPECT_EQ(a.modes[k].advance, b.modes[k].advance) << what;
+            EXPECT_EQ(a.modes[k].target, b.modes[k].target) << what;
+          }
           EXPECT_EQ(a.statistics.iterations, b.statistics.iterations) << inst.label << " " << what;
-          EXPECT_EQ(a.statistics.pre_calls, b.statistics.pre_calls) << inst.label << " " << what;
+          EXPECT_EQ(a.statistics.inner_iterations, b.statistics.inner_iterations) << inst.label << " " << what;
+          if (same_calls) EXPECT_EQ(a.statistics.pre_calls, b.statistics.pre_calls) << inst.label << " " << what;
           ++solved;
         };
         const SynthesisResult safety = solve_safety(bdd_game, allowed), reach = solve_reach(bdd_game, target, allowed);
@@ -593,12 +608,58 @@ TEST(Synthesis, TheExplicitEngineEqualsTheBddEngine) {
         same(reach, solve_reach(explicit_game_, target, allowed), "reach");
         same(reach, solve_reach(mixed, target, allowed), "reach, moving");
         same(solve_reach(bdd_game, target, allowed, 1), solve_reach(explicit_game_, target, allowed, 1), "reach 1");
-        same(solve_reach(bdd_game, target, allowed, 2), solve_reach(mixed, target, allowed, 2), "reach 2, moving");
+        same(solve_reach(bdd_game, target, allowed, 2), solve_reach(*moving(), target, allowed, 2), "reach 2, moving");
+        const SynthesisResult persistence = solve_persistence(bdd_game, target, allowed);
+        same(persistence, solve_persistence(explicit_game_, target, allowed), "persistence", false);
+        same(persistence, solve_persistence(*moving(), target, allowed), "persistence, moving", false);
+        nontrivial_persistences += persistence.winning != bddfalse && persistence.statistics.iterations >= 3;
+        // Recurrence over one and two targets (and a target that loses everything).
+        const bdd second = bdd_game.lift(random_plant_set(rng, inst.plant, g, 40).set);
+        for (const std::vector<bdd>& ts :
+             {std::vector<bdd>{target}, std::vector<bdd>{target, second}, std::vector<bdd>{bddfalse}}) {
+          const std::vector<std::string> names{"a", "b"};
+          const std::vector<std::string> used(names.begin(), names.begin() + static_cast<std::ptrdiff_t>(ts.size()));
+          const SynthesisResult rec = solve_recurrence(bdd_game, ts, used, allowed);
+          same(rec, solve_recurrence(explicit_game_, ts, used, allowed), "recurrence", false);
+          same(rec, solve_recurrence(*moving(), ts, used, allowed), "recurrence, moving", false);
+          nontrivial_recurrences += rec.winning != bddfalse && rec.statistics.iterations >= 2;
+        }
       }
     });
   }
   EXPECT_GE(arenas, 120);  // of 144 games
-  EXPECT_EQ(solved, 6 * arenas);
+  EXPECT_EQ(solved, 14 * arenas);
+  EXPECT_GE(nontrivial_persistences, 10) << "the persistences too seldom have two layers";
+  EXPECT_GE(nontrivial_recurrences, 40) << "the recurrences are too often decided in one iteration";
+}
+
+// Small games (below 2^20 words) move to the arena only when a BDD predecessor takes a
+// second: never in these, so their statistics do not depend on the machine's load; with that
+// time set to zero they move, and a moved game starts its next fixed point on the arena.
+TEST(Synthesis, SmallGamesMoveOnlyWhenTheirBddsAreSlow) {
+  int moved = 0;
+  for_each_instance(608, [&](const Instance& inst, std::mt19937_64& rng) {
+    const NcsModel& m = inst.model;
+    {
+      const Game shape(m, true, GameEngine::automatic);
+      if (!shape.explicit_arena()) return;
+    }
+    const Game slow_ok(m);
+    const ExplicitGame g = explicit_game(m);
+    const bdd allowed = slow_ok.valid() & !slow_ok.lift(random_plant_set(rng, inst.plant, g, 20).set);
+    const SynthesisResult kept = solve_safety(slow_ok, allowed);
+    EXPECT_FALSE(slow_ok.arena_built()) << inst.label;
+    EXPECT_EQ(slow_ok.arena_in_use(), nullptr) << inst.label;
+    Game eager(m);
+    eager.set_arena_threshold(0, 1 << 20, 0);
+    const SynthesisResult safety = solve_safety(eager, allowed);
+    EXPECT_EQ(safety.winning, kept.winning) << inst.label;
+    if (safety.statistics.iterations > 1) {
+      EXPECT_NE(eager.arena_in_use(), nullptr) << inst.label;
+      moved += eager.arena_in_use() != nullptr;
+    }
+  });
+  EXPECT_GE(moved, 10);
 }
 
 // A game the explicit engine cannot play is an error when it is asked for by name.

@@ -77,19 +77,27 @@ class SENSE_API Game {
   // about 30 ns per word of the arena (one word per value of the slots other than the one
   // that receives the action); the factor pays for building the arena and making the results
   // BDDs again. The arena, or null.
+  // Once it has moved, the game's later fixed points start on the arena (arena_in_use).
   const detail::ExplicitArena* arena_pays_off(double seconds) const;
+  // The arena the next fixed point starts on: the explicit engine's, or the one an earlier
+  // fixed point of this game moved to under `automatic`; null otherwise.
+  const detail::ExplicitArena* arena_in_use() const;
   // Before each iteration of a fixed point on BDDs: the predecessor of z on the states of care
   // in a sixteenth of x1's first axis (across its middle), timed (and not counted), sixteen
   // times over as the estimate for arena_pays_off. Large games whose next BDD iteration alone
   // would take long (Vehi safety's second: 20 s) so move before it. Null for small games.
   const detail::ExplicitArena* arena_pays_off_by_probe(const bdd& z, const bdd& care) const;
   // The cost per arena word beyond which arena_pays_off moves (tests: 0 moves at once).
-  // Games below `min_words` (2^20: an explicit predecessor of ~30 ms) never move: their BDDs
-  // are fast enough, and the choice stays independent of timing (the same statistics whatever
-  // the machine's load or the BDD table's size).
-  void set_arena_threshold(double seconds_per_word, double min_words = 1 << 20) noexcept {
+  // Games below `min_words` (2^20: an explicit predecessor of ~30 ms) move only once their
+  // BDD predecessors have taken `small_game_seconds` in all (1 s; SCOTS's vehicle at (1,1):
+  // 1.6 s an iteration on BDDs against 0.01 s on its arena): far above what the small games
+  // of the tests take under any load or BDD table size, so their choice, and with it the
+  // statistics in their files, stays independent of timing.
+  void set_arena_threshold(double seconds_per_word, double min_words = 1 << 20,
+                           double small_game_seconds = 1) noexcept {
     arena_threshold_ = seconds_per_word;
     small_arena_words_ = min_words;
+    small_game_seconds_ = small_game_seconds;
   }
   // Explicit predecessor computations (counted with pre_calls and pre_seconds).
   void count_explicit_pre(double seconds) const noexcept {
@@ -119,11 +127,13 @@ class SENSE_API Game {
   const NcsModel& model_;
   GameEngine engine_;
   double arena_words() const;
-  bool may_move() const;  // automatic, the arena not refused, the game not small
+  bool may_move() const;  // automatic, the arena not refused
   mutable std::unique_ptr<detail::ExplicitArena> arena_;
   mutable bool arena_tried_ = false;
+  mutable bool moved_ = false;  // a fixed point moved to the arena
   double arena_threshold_ = 3e-7;
   double small_arena_words_ = 1 << 20;
+  double small_game_seconds_ = 1;
   bool reduced_ = false;
   bool deterministic_ = false;
   bdd fresh_and_input_cube_;

@@ -1,6 +1,7 @@
 #include "detail/explicit_arena.hpp"
 
 #include "detail/bdd_walk.hpp"
+#include "detail/flat_diagram.hpp"
 #include "detail/truth_table.hpp"
 
 #include <sense/count.hpp>
@@ -60,6 +61,106 @@ std::uint64_t slot_value(const Slot& slot, const Element& e, std::size_t& at) {
   }
   return value;
 }
+
+// The minterms of a BDD over a space whose slots' values weigh linearly in two sums (G's key
+// from the current copies, the successor's part from the next ones): each variable adds its
+// weights when it is 1, so a walk carries the sums instead of decoding every minterm (the
+// product with an automaton gives G 10^8 transitions: 13 s decoded, a second this way).
+// Minterms with a code off an axis's grid are reported apart (off_grid).
+class LinearMinterms {
+ public:
+  // weights: per space slot copy, what one unit of its value adds to the key and to the part.
+  LinearMinterms(const Layout& layout, const Space& space,
+                 const std::vector<std::pair<std::uint64_t, std::uint64_t>>& weights) {
+    std::vector<int> vars;
+    struct Bit {
+      int var;
+      std::uint64_t key, part;
+      std::size_t axis;
+      std::uint64_t code;
+    };
+    std::vector<Bit> bits;
+    for (std::size_t i = 0; i < space.size(); ++i) {
+      const Slot& slot = layout.slot(space[i].slot);
+      std::uint64_t radix = 1;
+      for (const Domain& d : slot.domains) {
+        const std::vector<int>& v = d.vars(space[i].copy);
+        for (std::size_t j = 0; j < v.size(); ++j) {
+          const std::uint64_t unit = radix << j;
+          bits.push_back(
+              {v[j], unit * weights[i].first, unit * weights[i].second, sizes_.size(), std::uint64_t{1} << j});
+        }
+        if (d.size < (std::uint64_t{1} << v.size())) ranged_.push_back(sizes_.size());
+        sizes_.push_back(d.size);
+        radix *= d.size;
+      }
+    }
+    std::sort(bits.begin(), bits.end(),
+              [](const Bit& a, const Bit& b) { return bdd_var2level(a.var) < bdd_var2level(b.var); });
+    for (const Bit& b : bits) {
+      level_.push_back(bdd_var2level(b.var));
+      key_.push_back(b.key);
+      part_.push_back(b.part);
+      axis_.push_back(b.axis);
+      code_.push_back(b.code);
+    }
+    codes_.assign(sizes_.size(), 0);
+  }
+
+  // visit(key, part) for each minterm on the grid; true when some minterm is off it.
+  template <class Visit>
+  bool for_each(const bdd& f, Visit&& visit) {
+    // A plain copy of f, each node with the position of its variable (BuDDy's accessors
+    // are calls into the library: half the walk's time).
+    const FlatDiagram flat(f);
+    position_.assign(flat.size(), 0);
+    for (std::uint32_t i = 2; i < position_.size(); ++i) {
+      const int level = bdd_var2level(flat.node(i).var);
+      position_[i] = static_cast<std::size_t>(std::find(level_.begin(), level_.end(), level) - level_.begin());
+    }
+    off_grid_ = false;
+    walk(flat, flat.root(), 0, 0, 0, visit);
+    return off_grid_;
+  }
+
+ private:
+  template <class Visit>
+  void walk(const FlatDiagram& flat, std::uint32_t node, std::size_t p, std::uint64_t key, std::uint64_t part,
+            Visit& visit) {
+    if (node == 0) return;
+    const std::size_t n = level_.size();
+    // The next variable the node tests (n at the leaf); the ones above it are free.
+    const std::size_t q = node == 1 ? n : position_[node];
+    if (p < q) {
+      walk(flat, node, p + 1, key, part, visit);  // free variable p = 0
+      codes_[axis_[p]] += code_[p];
+      walk(flat, node, p + 1, key + key_[p], part + part_[p], visit);
+      codes_[axis_[p]] -= code_[p];
+      return;
+    }
+    if (q == n) {
+      for (std::size_t a : ranged_) {
+        if (codes_[a] >= sizes_[a]) {
+          off_grid_ = true;
+          return;
+        }
+      }
+      visit(key, part);
+      return;
+    }
+    const FlatDiagram::Node& d = flat.node(node);
+    walk(flat, d.low, q + 1, key, part, visit);
+    codes_[axis_[q]] += code_[q];
+    walk(flat, d.high, q + 1, key + key_[q], part + part_[q], visit);
+    codes_[axis_[q]] -= code_[q];
+  }
+
+  std::vector<std::size_t> position_;  // per flat node
+  std::vector<int> level_;
+  std::vector<std::uint64_t> key_, part_, code_, sizes_, codes_;
+  std::vector<std::size_t> axis_, ranged_;
+  bool off_grid_ = false;
+};
 
 }  // namespace
 
@@ -305,28 +406,16 @@ std::unique_ptr<ExplicitArena> ExplicitArena::make(const Game& game, std::uint64
   }
 
   // G explicitly: for each key, its successors' fresh values as a part of the successor's word.
+  // Two walks (count per key, then fill) instead of a list of edges to sort: G can have 10^8.
   {
-    std::vector<std::pair<std::uint64_t, std::uint64_t>> edges;
-    edges.reserve(static_cast<std::size_t>(transitions));
-    Element e;
-    bool off_grid = false;
-    for_each_minterm(step, g_codec.sorted_vars(), [&](const std::vector<std::uint8_t>& bits) {
-      if (!g_codec.decode(bits, e)) {
-        off_grid = true;  // decided below: an invalid current code is no state of the arena
-        return true;
-      }
-      std::uint64_t key = 0, part = 0;
-      std::size_t at = 0;
-      for (const SlotRef& r : g_space) {
-        const std::uint64_t value = slot_value(layout.slot(r.slot), e, at);
-        if (r.copy == Copy::current)
-          key += value * key_stride[r.slot];
-        else
-          part += value * stride[r.slot];
-      }
-      edges.emplace_back(key, part);
-      return true;
-    });
+    std::vector<std::pair<std::uint64_t, std::uint64_t>> weights;
+    for (const SlotRef& r : g_space) {
+      weights.emplace_back(r.copy == Copy::current ? key_stride[r.slot] : 0, r.copy == Copy::next ? stride[r.slot] : 0);
+    }
+    LinearMinterms minterms(layout, g_space, weights);
+    const auto key_count = static_cast<std::size_t>(keys);
+    a->offsets_.assign(key_count + 1, 0);
+    const bool off_grid = minterms.for_each(step, [&](std::uint64_t key, std::uint64_t) { ++a->offsets_[key + 1]; });
     if (off_grid) {
       // Exactness: a successor off the grid (a fresh code that is no point) would make pre false
       // where the BDD's ∀ sees it; only refuse when such a minterm has a state on the grid.
@@ -343,13 +432,10 @@ std::unique_ptr<ExplicitArena> ExplicitArena::make(const Game& game, std::uint64
         return nullptr;
       }
     }
-    const auto key_count = static_cast<std::size_t>(keys);
-    a->offsets_.assign(key_count + 1, 0);
-    for (const auto& [k, p] : edges) ++a->offsets_[k + 1];
     for (std::size_t k = 0; k < key_count; ++k) a->offsets_[k + 1] += a->offsets_[k];
-    a->succ_.resize(edges.size());
+    a->succ_.resize(a->offsets_.back());
     std::vector<std::uint64_t> fill(a->offsets_.begin(), a->offsets_.end() - 1);
-    for (const auto& [k, p] : edges) a->succ_[fill[k]++] = p;
+    minterms.for_each(step, [&](std::uint64_t key, std::uint64_t part) { a->succ_[fill[key]++] = part; });
   }
   a->threads_ = std::max(1u, std::min(8u, std::thread::hardware_concurrency()));
   a->valid_ = a->from_bdd(game.valid());

@@ -26,6 +26,7 @@ class FlatDiagram {
   }
 
   std::uint32_t root() const noexcept { return root_; }
+  std::size_t size() const noexcept { return nodes_.size(); }  // with the two terminals
   const Node& node(std::uint32_t i) const noexcept { return nodes_[i]; }
   static bool terminal(std::uint32_t i) noexcept { return i < 2; }
 
