@@ -61,7 +61,7 @@ std::pair<std::string, Set> resolve_set(const std::string& arg, const Archive& f
     throw Error(fmt::format("{} '{}' has {} intervals, the plant state has {} dimensions", role, arg, parts.size(),
                             grid.dimension()));
   }
-  NamedSet named{arg, {}, BoxMode::outer};
+  NamedSet named{arg, {}, BoxMode::outer, {}};
   Box box;
   for (const std::string& part : parts) {
     const std::size_t colon = part.find(':');

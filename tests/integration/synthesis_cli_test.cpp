@@ -56,7 +56,10 @@ TEST_F(CliSynthesis, TheRobotExampleEndToEnd) {
 // --engine: the explicit arena and BDDs write the same controller (payloads byte for byte);
 // the summary says where the fixed point ran; an unknown engine is a usage error.
 TEST_F(CliSynthesis, EveryEngineWritesTheSameController) {
-  for (const char* spec : {"--spec safety --avoid T2", "--spec reach --target T1"}) {
+  for (const char* spec :
+       {"--spec safety --avoid T2", "--spec reach --target T1", "--spec persistence --target T1",
+        "--spec recurrence --target T1 --avoid T2", "--spec generalized_recurrence --target T1 --target T2",
+        "--spec ltl --formula 'G F T1 & G F T2'"}) {
     SCOPED_TRACE(spec);
     const json b = run_json(std::string("synthesize ncs.sense ") + spec + " --engine bdd -o b.sense");
     const json e = run_json(std::string("synthesize ncs.sense ") + spec + " --engine explicit -o e.sense");
