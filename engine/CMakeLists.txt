@@ -41,6 +41,7 @@ add_library(sense_engine SHARED
   src/ncs_model.cpp
   src/observability.cpp
   src/omega_automaton.cpp
+  src/zielonka_tree.cpp
   src/ncs_state.cpp
   src/ncs_structure.cpp
   src/network.cpp

@@ -56,6 +56,47 @@ std::optional<std::vector<unsigned>> conjoined(const AcceptanceCondition& c, Acc
   return marks;
 }
 
+// The condition as the product plays it: the sinks, the marks carried outside rejecting sinks
+// (live) and outside any sink, and the condition without the marks only rejecting sinks carry.
+struct Reading {
+  std::vector<Sink> sinks;
+  MarkSet live = 0, outside_accepting = 0;
+  AcceptanceCondition condition;
+};
+
+Reading read(const OmegaAutomaton& a) {
+  Reading r{sinks_of(a), 0, 0, {}};
+  for (std::size_t q = 0; q < a.states(); ++q) {
+    for (Letter l = 0; l < a.letters(); ++l) {
+      if (r.sinks[q] != Sink::rejecting) r.live |= a.marks(q, l);
+      if (r.sinks[q] == Sink::none) r.outside_accepting |= a.marks(q, l);
+    }
+  }
+  const MarkSet all = a.mark_count() >= 64 ? ~MarkSet{0} : (MarkSet{1} << a.mark_count()) - 1;
+  r.condition = without(a.acceptance(), all & ~r.live);
+  return r;
+}
+
+// The mark combinations transitions carry outside the rejecting sinks.
+std::vector<MarkSet> live_combinations(const OmegaAutomaton& a, const Reading& r) {
+  std::vector<MarkSet> combos;
+  for (std::size_t q = 0; q < a.states(); ++q) {
+    if (r.sinks[q] == Sink::rejecting) continue;
+    for (Letter l = 0; l < a.letters(); ++l) {
+      const MarkSet m = a.marks(q, l) & r.live;
+      if (std::find(combos.begin(), combos.end(), m) == combos.end()) combos.push_back(m);
+    }
+  }
+  return combos;
+}
+
+// Safety, no run, reach, (generalized) Büchi, co-Büchi: the fixed points other than parity.
+bool plays_as_fixed_point(const Reading& r) {
+  using Kind = AcceptanceCondition::Kind;
+  const AcceptanceCondition& c = r.condition;
+  return c.kind == Kind::always || c.kind == Kind::never || conjoined(c, Kind::inf) || conjoined(c, Kind::fin);
+}
+
 }  // namespace
 
 // Read off its Zielonka tree over them when that tree is a chain (a parity
@@ -106,23 +147,22 @@ std::optional<std::vector<unsigned>> parity_priorities(const AcceptanceCondition
   return out;
 }
 
+bool plays_directly(const OmegaAutomaton& a) {
+  const Reading r = read(a);
+  return plays_as_fixed_point(r) || parity_priorities(r.condition, live_combinations(a, r)).has_value();
+}
+
 AutomatonObjective automaton_objective(const OmegaAutomaton& a, const AutomatonProduct& product) {
-  const std::vector<Sink> sinks = sinks_of(a);
-  MarkSet live = 0, outside_accepting = 0;  // marks carried outside rejecting sinks / outside any sink
-  for (std::size_t q = 0; q < a.states(); ++q) {
-    for (Letter l = 0; l < a.letters(); ++l) {
-      if (sinks[q] != Sink::rejecting) live |= a.marks(q, l);
-      if (sinks[q] == Sink::none) outside_accepting |= a.marks(q, l);
-    }
-  }
+  const Reading reading = read(a);
+  const std::vector<Sink>& sinks = reading.sinks;
+  const MarkSet live = reading.live, outside_accepting = reading.outside_accepting;
   AutomatonObjective out;
   bdd accepting = bddfalse;
   for (std::size_t q = 0; q < a.states(); ++q) {
     if (sinks[q] == Sink::rejecting) out.rejecting |= product.in_state[q];
     if (sinks[q] == Sink::accepting) accepting |= product.in_state[q];
   }
-  const MarkSet all = a.mark_count() >= 64 ? ~MarkSet{0} : (MarkSet{1} << a.mark_count()) - 1;
-  const AcceptanceCondition c = without(a.acceptance(), all & ~live);
+  const AcceptanceCondition& c = reading.condition;
   const std::string condition = c.to_hoa();
   using Kind = AcceptanceCondition::Kind;
   if (c.kind == Kind::always) {
@@ -161,22 +201,13 @@ AutomatonObjective automaton_objective(const OmegaAutomaton& a, const AutomatonP
   }
   // Otherwise a parity game, when the condition is a parity condition on the
   // mark combinations that occur (outside the rejecting sinks).
-  std::vector<MarkSet> combos;
-  for (std::size_t q = 0; q < a.states(); ++q) {
-    if (sinks[q] == Sink::rejecting) continue;
-    for (Letter l = 0; l < a.letters(); ++l) {
-      const MarkSet m = a.marks(q, l) & live;
-      if (std::find(combos.begin(), combos.end(), m) == combos.end()) combos.push_back(m);
-    }
-  }
+  const std::vector<MarkSet> combos = live_combinations(a, reading);
   const auto priorities = parity_priorities(c, combos);
   if (!priorities) {
-    throw Error(
-        fmt::format("the acceptance condition '{}' is not supported yet: sense plays safety, reach, Büchi, "
-                    "generalized Büchi (Inf & Inf ...), co-Büchi (Fin & Fin ...) and conditions that are "
-                    "parity conditions on the automaton's marks (parity, Inf & Fin, one Rabin or Streett "
-                    "pair); give a deterministic parity automaton (e.g. Spot's ltl2tgba -D -P)",
-                    condition));
+    throw Error(fmt::format("internal: the acceptance condition '{}' is no parity condition on the automaton's "
+                            "marks (plays_directly: turn it into a parity automaton first)",
+                            condition),
+                ErrorCategory::internal);
   }
   const unsigned top = *std::max_element(priorities->begin(), priorities->end());
   std::vector<bdd> by_priority(top + 1, bddfalse);

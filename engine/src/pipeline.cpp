@@ -1,5 +1,6 @@
 #include <sense/archive.hpp>
 #include <sense/automaton_objective.hpp>
+#include <sense/zielonka_tree.hpp>
 #include <sense/automaton_product.hpp>
 #include <sense/context.hpp>
 #include <sense/controller.hpp>
@@ -282,6 +283,15 @@ std::optional<SpecificationAutomaton> specification_automaton(const SynthesizeSt
   } else {
     if (stage.hoa_file.empty()) throw Error("spec automaton needs an HOA file (--hoa)", ErrorCategory::usage);
     automaton.emplace(load_hoa(stage.hoa_file));
+  }
+  // Generalized Rabin or Streett: its product with the condition's Zielonka tree, a parity
+  // automaton (the controller stores that one: its memory is what the remote controller runs).
+  if (!plays_directly(*automaton)) {
+    const std::string condition = automaton->acceptance().to_hoa();
+    const std::size_t states = automaton->states();
+    automaton.emplace(parity_automaton(*automaton));
+    log::info(fmt::format("the condition '{}' becomes a parity condition: {} automaton states for {}", condition,
+                          automaton->states(), states));
   }
   std::vector<std::pair<std::string, Set>> sets;
   for (const std::string& name : automaton->propositions())

@@ -139,9 +139,6 @@ TEST_F(CliAutomaton, BadFormulasAndAutomataAreOneLine) {
   fails("--spec ltl --formula 'F (T1'", 2, "column 6: missing ')'");
   fails("--spec ltl --formula 'F Z'", 1, "proposition 'Z': the model has no set of that name");
   fails("--spec ltl --formula 'G F (T1 U T2)'", 2, "give a deterministic automaton as an HOA file");
-  // A generalized Rabin condition needs more memory than the automaton has (a box as a proposition).
-  fails("--spec ltl --formula 'G F T1 & G F T2 & F G \"0:15,0:10\"'", 1,
-        "'Inf(0) & Inf(1) & Fin(2)' is not supported yet");
   fails("--spec ltl --formula 'F T1' --target T2", 2, "spec ltl takes no --target");
   fails("--spec reach --target T1 --formula 'F T1'", 2, "--formula belongs to --spec ltl");
   fails("--spec automaton --hoa missing.hoa", 1, "missing.hoa");
@@ -149,6 +146,27 @@ TEST_F(CliAutomaton, BadFormulasAndAutomataAreOneLine) {
         "HOA: v1\nStates: 1\nStart: 0\nAP: 1 \"T1\"\nAcceptance: 1 Inf(0)\n--BODY--\nState: 0\n[0] 0 {0}\n"
         "[0] 1\n--END--\n");
   fails("--spec automaton --hoa bad.hoa", 1, "bad.hoa:9:");
+}
+
+// A generalized Rabin condition (its Zielonka tree branches: more memory than the automaton's
+// states) is played on its product with the tree, a parity automaton; with a box that holds
+// every cell as the FG part it wins where G F T1 & G F T2 does, and the controller verifies.
+TEST_F(CliAutomaton, AGeneralizedRabinConditionBecomesAParityGame) {
+  const Result rabin =
+      run("synthesize ncs.sense --spec ltl --formula 'G F T1 & G F T2 & F G \"0:15,0:15\"' -o rabin.sense --json");
+  ASSERT_EQ(rabin.code, 0) << rabin.err;
+  EXPECT_NE(rabin.err.find("becomes a parity condition"), std::string::npos) << rabin.err;
+  const json r = json::parse(rabin.out);
+  EXPECT_NE(r["automaton"]["reading"].get<std::string>().find("a parity game"), std::string::npos) << r.dump();
+  EXPECT_GT(r["automaton"]["states"].get<int>(), 1);
+  const Result buchi = run("synthesize ncs.sense --spec ltl --formula 'G F T1 & G F T2' -o buchi.sense --json");
+  ASSERT_EQ(buchi.code, 0) << buchi.err;
+  EXPECT_EQ(r["initial_winning"], json::parse(buchi.out)["initial_winning"]);
+  EXPECT_EQ(run("verify rabin.sense ncs.sense").code, 0);
+  const Result sim = run("simulate rabin.sense --problem '" SENSE_EXAMPLES_DIR
+                         "/robot16.toml' --runs 100 --steps 400 --quiet --json -o sim");
+  ASSERT_EQ(sim.code, 0) << sim.err;
+  EXPECT_EQ(json::parse(sim.out)["violations"], 0) << sim.out;
 }
 
 // The example's problem file: run (verify included), 1000 simulated runs, the C remote controller.

@@ -16,6 +16,7 @@
 #include <sense/plugin_registry.hpp>
 #include <sense/synthesis.hpp>
 #include <sense/verification.hpp>
+#include <sense/zielonka_tree.hpp>
 
 #include "detail/explicit_arena.hpp"
 #include "explicit_oracle.hpp"
@@ -898,6 +899,77 @@ Bits explicit_parity(const Arena& arena, const std::vector<unsigned>& priority, 
   return Bits(won.begin(), won.begin() + static_cast<std::ptrdiff_t>(n));
 }
 
+// McNaughton-Zielonka on an explicit game whose nodes carry mark sets, for any condition on the
+// union of the marks seen infinitely often (the engine plays such conditions through the parity
+// automaton of zielonka_tree.hpp; this solver knows nothing of it): player 0's nodes in `in`.
+Bits explicit_muller(const ExplicitParityGame& g, const std::vector<MarkSet>& marks,
+                     const std::function<bool(MarkSet)>& accepts, const Bits& in) {
+  const Bits none(in.size(), 0);
+  if (count(in) == 0) return none;
+  MarkSet seen = 0;
+  for (std::size_t v = 0; v < in.size(); ++v)
+    if (in[v]) seen |= marks[v];
+  const bool top = accepts(seen);
+  const int sigma = top ? 0 : 1;
+  std::vector<MarkSet> other, children;  // proper subsets judged otherwise; the largest of them
+  for (MarkSet d = (seen - 1) & seen;; d = (d - 1) & seen) {
+    if (accepts(d) != top) other.push_back(d);
+    if (d == 0) break;
+  }
+  for (MarkSet d : other) {
+    if (std::none_of(other.begin(), other.end(), [&](MarkSet e) { return e != d && (d & e) == d; }))
+      children.push_back(d);
+  }
+  Bits rest = in, opponent = none;
+  for (bool changed = true; changed;) {
+    changed = false;
+    for (MarkSet d : children) {
+      Bits outside(in.size(), 0);
+      for (std::size_t v = 0; v < in.size(); ++v) outside[v] = rest[v] && (marks[v] & ~d) != 0;
+      const Bits sub = minus(rest, explicit_zielonka_attractor(g, rest, outside, sigma));
+      const Bits w0 = explicit_muller(g, marks, accepts, sub);
+      const Bits w_opponent = sigma == 0 ? minus(sub, w0) : w0;
+      if (count(w_opponent) == 0) continue;
+      const Bits b = explicit_zielonka_attractor(g, rest, w_opponent, 1 - sigma);
+      for (std::size_t v = 0; v < in.size(); ++v) opponent[v] = opponent[v] || b[v];
+      rest = minus(rest, b);
+      changed = true;
+      break;
+    }
+  }
+  return sigma == 0 ? rest : opponent;
+}
+
+// The product arena as such a game (as explicit_parity builds it): leaving the states loses.
+Bits explicit_emerson_lei(const ExplicitProduct& p, const AcceptanceCondition& condition) {
+  const Arena& arena = p.arena;
+  const std::size_t n = arena.n(), lost = n;
+  const MarkSet lost_mark = MarkSet{1} << 63;
+  ExplicitParityGame g;
+  std::vector<MarkSet> marks(n + 1, 0);
+  g.succ.assign(n + 1, {});
+  g.owner.assign(n + 1, 0);
+  g.succ[lost] = {lost};
+  marks[lost] = lost_mark;
+  for (std::size_t s = 0; s < n; ++s) {
+    for (std::size_t k = 0; k < p.marked.size(); ++k) marks[s] |= p.marked[k][s] ? MarkSet{1} << k : 0;
+    for (const auto& targets : arena.succ[s]) {
+      if (targets.empty()) continue;
+      const std::size_t pair = g.succ.size();
+      g.succ.emplace_back();
+      g.owner.push_back(1);
+      marks.push_back(0);
+      for (std::size_t t : targets) g.succ[pair].push_back(t == arena.invalid() ? lost : t);
+      g.succ[s].push_back(pair);
+    }
+    if (g.succ[s].empty()) g.succ[s].push_back(lost);
+  }
+  g.priority.assign(g.succ.size(), 0);
+  const auto accepts = [&](MarkSet m) { return (m & lost_mark) == 0 && condition.holds(m); };
+  const Bits won = explicit_muller(g, marks, accepts, Bits(g.succ.size(), 1));
+  return Bits(won.begin(), won.begin() + static_cast<std::ptrdiff_t>(n));
+}
+
 // Max-even parity over marks 0..colors-1, one mark a transition: Inf(k) | ... for even k, Fin(k) & ... for odd.
 AcceptanceCondition max_even_parity(unsigned colors) {
   AcceptanceCondition c = AcceptanceCondition::f();
@@ -951,6 +1023,65 @@ TEST(AutomatonSpecification, ParityPrioritiesSayTheCondition) {
       AcceptanceCondition::conjunction({AcceptanceCondition::Inf(0), AcceptanceCondition::Fin(1)}), all));
   EXPECT_FALSE(parity_priorities(
       AcceptanceCondition::conjunction({AcceptanceCondition::Inf(0), AcceptanceCondition::Inf(1)}), all));
+}
+
+// The Zielonka tree's product (zielonka_tree.hpp) of random automata with random conditions over
+// up to four marks accepts the same lasso words, and its condition is played directly.
+TEST(AutomatonSpecification, TheParityAutomatonOfAConditionAcceptsTheSameWords) {
+  std::mt19937_64 rng(23);
+  const auto random_condition = [&](auto&& self, int depth) -> AcceptanceCondition {
+    const unsigned m = static_cast<unsigned>(rng() % 4);
+    switch (depth <= 0 ? rng() % 2 : rng() % 4) {
+      case 0: return AcceptanceCondition::Inf(m);
+      case 1: return AcceptanceCondition::Fin(m);
+      case 2: return AcceptanceCondition::conjunction({self(self, depth - 1), self(self, depth - 1)});
+      default: return AcceptanceCondition::disjunction({self(self, depth - 1), self(self, depth - 1)});
+    }
+  };
+  std::size_t words = 0, accepted = 0, degeneralized = 0;
+  for (int round = 0; round < 300; ++round) {
+    OmegaAutomaton a({"p", "q"}, 1 + rng() % 4);
+    // Generalized Rabin and Streett shapes besides random ones.
+    const AcceptanceCondition c = round % 3 == 0
+        ? AcceptanceCondition::disjunction(
+              {AcceptanceCondition::conjunction(
+                   {AcceptanceCondition::Fin(0), AcceptanceCondition::Inf(1), AcceptanceCondition::Inf(2)}),
+               AcceptanceCondition::conjunction({AcceptanceCondition::Fin(3), AcceptanceCondition::Inf(1)})})
+        : round % 3 == 1
+        ? AcceptanceCondition::conjunction(
+              {AcceptanceCondition::disjunction({AcceptanceCondition::Fin(0), AcceptanceCondition::Inf(1)}),
+               AcceptanceCondition::disjunction({AcceptanceCondition::Fin(2), AcceptanceCondition::Inf(3)})})
+        : random_condition(random_condition, 3);
+    a.set_acceptance(c, 4);
+    for (std::size_t q = 0; q < a.states(); ++q) {
+      for (Letter l = 0; l < 4; ++l) {
+        const std::size_t target = rng() % a.states();
+        const MarkSet marks = rng() % 16;
+        a.set_transition(q, l, target, marks);
+      }
+    }
+    const OmegaAutomaton p = parity_automaton(a);
+    ASSERT_TRUE(plays_directly(p)) << p.to_hoa();
+    degeneralized += !plays_directly(a);
+    for (int w = 0; w < 40; ++w) {
+      std::vector<Letter> prefix(rng() % 4), cycle(1 + rng() % 6);
+      for (Letter& l : prefix) l = static_cast<Letter>(rng() % 4);
+      for (Letter& l : cycle) l = static_cast<Letter>(rng() % 4);
+      const bool expected = a.accepts(prefix, cycle);
+      ASSERT_EQ(p.accepts(prefix, cycle), expected) << c.to_hoa() << "\n" << a.to_hoa() << "\n" << p.to_hoa();
+      ++words;
+      accepted += expected;
+    }
+  }
+  EXPECT_GT(degeneralized, 100U);
+  EXPECT_GT(accepted, words / 10);
+  EXPECT_LT(accepted, words - words / 10);
+  EXPECT_THROW(parity_automaton([] {
+                 OmegaAutomaton big({"p"}, 1);
+                 big.set_acceptance(AcceptanceCondition::Inf(12), 13);
+                 return big;
+               }()),
+               Error);
 }
 
 // Random parity automata (3 to 7 priorities; and GF a & FG b through the translator) on random games: the
@@ -1016,6 +1147,60 @@ TEST(AutomatonSpecification, ParityGamesAgreeWithExplicitZielonka) {
   }
   EXPECT_EQ(cases, 4 * 24 * 6U);
   EXPECT_GE(nontrivial, cases / 4) << "the random instances are too often trivial";
+  EXPECT_GE(verified, nontrivial);
+}
+
+// Generalized Rabin and Streett automata on random games, played through their parity automata:
+// the initial automaton state's winning states equal an explicit McNaughton-Zielonka solver's
+// on the product with the original automaton, and the controllers verify.
+TEST(AutomatonSpecification, GeneralizedConditionsAgreeWithAnExplicitMullerSolver) {
+  using C = AcceptanceCondition;
+  const std::vector<C> conditions = {
+      C::conjunction({C::Fin(0), C::Inf(1), C::Inf(2)}),  // generalized Rabin, one pair
+      C::disjunction({C::conjunction({C::Fin(0), C::Inf(1), C::Inf(2)}), C::conjunction({C::Fin(2), C::Inf(0)})}),
+      C::conjunction({C::disjunction({C::Fin(0), C::Inf(1)}), C::disjunction({C::Fin(1), C::Inf(2)})}),  // Streett
+      C::conjunction({C::Inf(0), C::Inf(1), C::disjunction({C::Fin(2), C::Inf(0)})})};
+  std::size_t cases = 0, nontrivial = 0, verified = 0, degeneralized = 0;
+  for (const std::uint64_t seed : {821, 822}) {
+    for_each_instance(seed, [&](const Instance& inst, std::mt19937_64& rng) {
+      const NcsModel& m = inst.model;
+      const ExplicitGame g = explicit_game(m);
+      const PlantSet a = random_plant_set(rng, inst.plant, g, 50), b = random_plant_set(rng, inst.plant, g, 50);
+      for (const C& condition : conditions) {
+        OmegaAutomaton automaton({"a", "b"}, 1 + rng() % 2);
+        automaton.set_acceptance(condition, 3);
+        for (std::size_t q = 0; q < automaton.states(); ++q) {
+          for (Letter l = 0; l < 4; ++l) {
+            const std::size_t target = rng() % automaton.states();
+            const MarkSet marks = rng() % 8;
+            automaton.set_transition(q, l, target, marks);
+          }
+        }
+        const OmegaAutomaton parity = parity_automaton(automaton);
+        degeneralized += !plays_directly(automaton);
+        const PlayedAutomaton played = play(m, g, parity, a, b);
+        std::vector<Bits> labels{a.ncs, b.ncs};
+        const Bits all = explicit_emerson_lei(explicit_product(g, automaton, labels), condition);
+        Bits expected(g.n(), 0), win(g.n(), 0);
+        for (std::size_t s = 0; s < g.n(); ++s) {
+          expected[s] = all[s * automaton.states() + automaton.initial()];
+          win[s] = played.win[s * parity.states() + parity.initial()];
+        }
+        ASSERT_EQ(win, expected) << inst.label << ", " << condition.to_hoa() << ": engine " << count(win)
+                                 << ", explicit " << count(expected) << "\n"
+                                 << automaton.to_hoa();
+        ++cases;
+        nontrivial += count(win) > 0 && count(win) < g.n();
+        if (played.report) {
+          EXPECT_TRUE(played.report->passed) << inst.label << ": " << played.report->failure;
+          verified += played.report->passed;
+        }
+      }
+    });
+  }
+  EXPECT_EQ(cases, 2 * 24 * conditions.size());
+  EXPECT_GE(degeneralized, cases / 3);
+  EXPECT_GE(nontrivial, cases / 5) << "the random instances are too often trivial";
   EXPECT_GE(verified, nontrivial);
 }
 

@@ -15,8 +15,9 @@
 //                      tree over the mark combinations that occur is a chain
 //                      (parity conditions, Inf & Fin, one Rabin or Streett
 //                      pair): a priority per combination;
-// and anything else (generalized Rabin or Streett conditions) is refused with
-// the condition named.
+// and anything else (generalized Rabin or Streett conditions) is first turned
+// into a parity automaton (zielonka_tree.hpp) by the caller: plays_directly says
+// whether that is needed.
 #include <sense/acceptance.hpp>
 #include <sense/automaton_product.hpp>
 #include <sense/bdd.hpp>
@@ -38,6 +39,8 @@ struct AutomatonObjective {
   std::string reading;  // how the condition was read, for summaries ("Inf(0) & Inf(1): GF of each mark")
 };
 
+// True when automaton_objective plays the automaton as it is (sense::Error, internal, otherwise).
+SENSE_API bool plays_directly(const OmegaAutomaton& automaton);
 SENSE_API AutomatonObjective automaton_objective(const OmegaAutomaton& automaton, const AutomatonProduct& product);
 
 // Max-even priorities of the mark combinations `combos` (the mark sets that
