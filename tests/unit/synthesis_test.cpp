@@ -980,20 +980,28 @@ AcceptanceCondition max_even_parity(unsigned colors) {
   return c;
 }
 
+// A random positive condition over marks 0..marks-1, `depth` levels of ∧/∨ at most.
+AcceptanceCondition random_condition(std::mt19937_64& rng, unsigned marks, int depth) {
+  const unsigned m = static_cast<unsigned>(rng() % marks);
+  switch (depth <= 0 ? rng() % 2 : rng() % 4) {
+    case 0: return AcceptanceCondition::Inf(m);
+    case 1: return AcceptanceCondition::Fin(m);
+    case 2: {
+      AcceptanceCondition left = random_condition(rng, marks, depth - 1);  // one draw a statement
+      return AcceptanceCondition::conjunction({std::move(left), random_condition(rng, marks, depth - 1)});
+    }
+    default: {
+      AcceptanceCondition left = random_condition(rng, marks, depth - 1);
+      return AcceptanceCondition::disjunction({std::move(left), random_condition(rng, marks, depth - 1)});
+    }
+  }
+}
+
 TEST(AutomatonSpecification, ParityPrioritiesSayTheCondition) {
   std::mt19937_64 rng(17);
-  const auto random_condition = [&](auto&& self, int depth) -> AcceptanceCondition {
-    const unsigned m = static_cast<unsigned>(rng() % 3);
-    switch (depth <= 0 ? rng() % 2 : rng() % 4) {
-      case 0: return AcceptanceCondition::Inf(m);
-      case 1: return AcceptanceCondition::Fin(m);
-      case 2: return AcceptanceCondition::conjunction({self(self, depth - 1), self(self, depth - 1)});
-      default: return AcceptanceCondition::disjunction({self(self, depth - 1), self(self, depth - 1)});
-    }
-  };
   std::size_t parity = 0, refused = 0;
   for (int round = 0; round < 2000; ++round) {
-    const AcceptanceCondition c = random_condition(random_condition, 3);
+    const AcceptanceCondition c = random_condition(rng, 3, 3);
     std::vector<MarkSet> combos;
     for (MarkSet m = 0; m < 8; ++m) {
       if (rng() % 2 == 0) combos.push_back(m);
@@ -1029,15 +1037,6 @@ TEST(AutomatonSpecification, ParityPrioritiesSayTheCondition) {
 // up to four marks accepts the same lasso words, and its condition is played directly.
 TEST(AutomatonSpecification, TheParityAutomatonOfAConditionAcceptsTheSameWords) {
   std::mt19937_64 rng(23);
-  const auto random_condition = [&](auto&& self, int depth) -> AcceptanceCondition {
-    const unsigned m = static_cast<unsigned>(rng() % 4);
-    switch (depth <= 0 ? rng() % 2 : rng() % 4) {
-      case 0: return AcceptanceCondition::Inf(m);
-      case 1: return AcceptanceCondition::Fin(m);
-      case 2: return AcceptanceCondition::conjunction({self(self, depth - 1), self(self, depth - 1)});
-      default: return AcceptanceCondition::disjunction({self(self, depth - 1), self(self, depth - 1)});
-    }
-  };
   std::size_t words = 0, accepted = 0, degeneralized = 0;
   for (int round = 0; round < 300; ++round) {
     OmegaAutomaton a({"p", "q"}, 1 + rng() % 4);
@@ -1051,7 +1050,7 @@ TEST(AutomatonSpecification, TheParityAutomatonOfAConditionAcceptsTheSameWords) 
         ? AcceptanceCondition::conjunction(
               {AcceptanceCondition::disjunction({AcceptanceCondition::Fin(0), AcceptanceCondition::Inf(1)}),
                AcceptanceCondition::disjunction({AcceptanceCondition::Fin(2), AcceptanceCondition::Inf(3)})})
-        : random_condition(random_condition, 3);
+        : random_condition(rng, 4, 3);
     a.set_acceptance(c, 4);
     for (std::size_t q = 0; q < a.states(); ++q) {
       for (Letter l = 0; l < 4; ++l) {
