@@ -997,6 +997,18 @@ AcceptanceCondition random_condition(std::mt19937_64& rng, unsigned marks, int d
   }
 }
 
+// Every transition of an automaton over two propositions: a random target and random marks
+// among the first `marks` (one draw a statement: the order of evaluation is the compiler's).
+void random_transitions(OmegaAutomaton& a, std::mt19937_64& rng, unsigned marks) {
+  for (std::size_t q = 0; q < a.states(); ++q) {
+    for (Letter l = 0; l < 4; ++l) {
+      const std::size_t target = rng() % a.states();
+      const MarkSet m = rng() % (MarkSet{1} << marks);
+      a.set_transition(q, l, target, m);
+    }
+  }
+}
+
 TEST(AutomatonSpecification, ParityPrioritiesSayTheCondition) {
   std::mt19937_64 rng(17);
   std::size_t parity = 0, refused = 0;
@@ -1052,13 +1064,7 @@ TEST(AutomatonSpecification, TheParityAutomatonOfAConditionAcceptsTheSameWords) 
                AcceptanceCondition::disjunction({AcceptanceCondition::Fin(2), AcceptanceCondition::Inf(3)})})
         : random_condition(rng, 4, 3);
     a.set_acceptance(c, 4);
-    for (std::size_t q = 0; q < a.states(); ++q) {
-      for (Letter l = 0; l < 4; ++l) {
-        const std::size_t target = rng() % a.states();
-        const MarkSet marks = rng() % 16;
-        a.set_transition(q, l, target, marks);
-      }
-    }
+    random_transitions(a, rng, 4);
     const OmegaAutomaton p = parity_automaton(a);
     ASSERT_TRUE(plays_directly(p)) << p.to_hoa();
     degeneralized += !plays_directly(a);
@@ -1168,13 +1174,7 @@ TEST(AutomatonSpecification, GeneralizedConditionsAgreeWithAnExplicitMullerSolve
       for (const C& condition : conditions) {
         OmegaAutomaton automaton({"a", "b"}, 1 + rng() % 2);
         automaton.set_acceptance(condition, 3);
-        for (std::size_t q = 0; q < automaton.states(); ++q) {
-          for (Letter l = 0; l < 4; ++l) {
-            const std::size_t target = rng() % automaton.states();
-            const MarkSet marks = rng() % 8;
-            automaton.set_transition(q, l, target, marks);
-          }
-        }
+        random_transitions(automaton, rng, 3);
         const OmegaAutomaton parity = parity_automaton(automaton);
         degeneralized += !plays_directly(automaton);
         const PlayedAutomaton played = play(m, g, parity, a, b);
