@@ -116,11 +116,12 @@ struct BoxSource {
 };
 
 // Fills keys[offset[t]..offset[t+1]) on thread t with `emit(chunk, out)` and
-// sorts the whole array (each thread its part, then merges).
+// sorts the whole array (each thread its part, then merges). `keys` is the caller's buffer,
+// reused from slab to slab.
 template <class Emit>
-std::vector<detail::Key> parallel_keys(const BoxSource& src, const std::vector<std::uint64_t>& offset,
-                                       const Emit& emit) {
-  std::vector<detail::Key> keys(offset.back());
+void parallel_keys(const BoxSource& src, const std::vector<std::uint64_t>& offset, std::vector<detail::Key>& keys,
+                   const Emit& emit) {
+  keys.resize(offset.back());
   std::vector<std::thread> pool;
   for (unsigned t = 0; t < src.threads; ++t) {
     pool.emplace_back([&, t] {
@@ -133,7 +134,6 @@ std::vector<detail::Key> parallel_keys(const BoxSource& src, const std::vector<s
     std::inplace_merge(keys.begin(), keys.begin() + static_cast<long>(offset[t]),
                        keys.begin() + static_cast<long>(offset[t + 1]));
   }
-  return keys;
 }
 
 // Key parts of each value of each axis of a slot copy, and of each flat input.
@@ -166,7 +166,7 @@ void require_key_width(const detail::SpaceCodec& codec) {
 }
 
 // One key per transition (x, u, x'), every cell of every box enumerated.
-bdd build_by_transitions(const BoxSource& src, const Layout& layout) {
+bdd build_by_transitions(const BoxSource& src, const Layout& layout, std::vector<detail::Key>& keys) {
   const std::size_t d = src.xg.dimension(), m = src.ug.dimension();
   const detail::SpaceCodec codec(layout, {{0, Copy::current}, {1, Copy::current}, {0, Copy::next}});
   require_key_width(codec);
@@ -177,7 +177,7 @@ bdd build_by_transitions(const BoxSource& src, const Layout& layout) {
   const auto u_part = input_parts(codec, d, src.ug);
   std::vector<std::uint64_t> offset(src.threads + 1, 0);
   for (unsigned t = 0; t < src.threads; ++t) offset[t + 1] = offset[t] + src.chunks[t].transitions;
-  const auto keys = parallel_keys(src, offset, [&](const Chunk& c, detail::Key* out) {
+  parallel_keys(src, offset, keys, [&](const Chunk& c, detail::Key* out) {
     std::vector<std::uint64_t> idx(d);
     std::vector<std::uint32_t> cell(d);
     for (std::size_t p = 0; p < c.states.size(); ++p) {
@@ -208,7 +208,7 @@ bdd build_by_transitions(const BoxSource& src, const Layout& layout) {
 // with the box bounds l and h as extra slots interleaved with x and x' bit by
 // bit (x', x, l, h), so that the comparator is linear in the bits. Thousands
 // of cells per box cost no more than one.
-bdd build_by_bounds(const BoxSource& src, const Layout& plant, Context& context) {
+bdd build_by_bounds(const BoxSource& src, const Layout& plant, Context& context, std::vector<detail::Key>& keys) {
   const std::size_t d = src.xg.dimension(), m = src.ug.dimension();
   LayoutBuilder b;
   b.grid("X", src.xg).grid("U", src.ug);
@@ -227,7 +227,7 @@ bdd build_by_bounds(const BoxSource& src, const Layout& plant, Context& context)
   const auto h_part = axis_parts(codec, 2 * d + m, src.xg);
   std::vector<std::uint64_t> offset(src.threads + 1, 0);
   for (unsigned t = 0; t < src.threads; ++t) offset[t + 1] = offset[t] + src.chunks[t].states.size();
-  const auto keys = parallel_keys(src, offset, [&](const Chunk& c, detail::Key* out) {
+  parallel_keys(src, offset, keys, [&](const Chunk& c, detail::Key* out) {
     std::vector<std::uint64_t> idx(d);
     for (std::size_t p = 0; p < c.states.size(); ++p) {
       src.xg.unflat(c.states[p], idx);
@@ -363,14 +363,20 @@ InputTable input_table(const Plant& plant, const Grid& xg, const Grid& ug) {
   return t;
 }
 
-// The successor boxes of the states [begin, end) into one chunk; `done` counts the states
-// for the progress bar, and the work stops early once another thread failed.
-void boxes_of_range(const Plant& plant, const Grid& xg, const InputTable& inputs, const std::vector<bool>& removed,
+// The successor boxes of the states [begin, end) into one chunk (emptied first, its capacity
+// kept); `done` counts the states for the progress bar, and the work stops early once another
+// thread failed. `eval`: the thread's evaluator, kept across slabs (a plant with passive axes
+// remembers the stages of every plane in it: the aircraft's 478 k of them cost 3 s a slab).
+void boxes_of_range(PlantEvaluator& eval, const Grid& xg, const InputTable& inputs, const std::vector<bool>& removed,
                     const RemovedCounter* obstacles, std::uint64_t begin, std::uint64_t end, Chunk& c,
                     std::atomic<std::uint64_t>& done, const FirstError& first_error) {
   const std::size_t d = inputs.d, m = inputs.m;
   const std::uint64_t n_inputs = inputs.count;
-  auto eval = plant.evaluator();
+  c.states.clear();
+  c.inputs.clear();
+  c.boxes.clear();
+  c.transitions = 0;
+  c.deterministic = true;
   std::vector<std::uint64_t> idx(d);
   std::vector<double> x(d), next(d);
   std::uint32_t lo[16], hi[16];
@@ -390,7 +396,7 @@ void boxes_of_range(const Plant& plant, const Grid& xg, const InputTable& inputs
     for (std::size_t i = 0; i < d; ++i) x[i] = xg.axis(i).value(idx[i]);
     for (std::uint64_t a = 0; a < n_inputs; ++a) {
       const double* u = &inputs.values[a * m];
-      eval->post(x.data(), u, next.data());
+      eval.post(x.data(), u, next.data());
       const double* r = &inputs.radius[a * d];
       bool inside = true;
       std::uint64_t cells = 1;
@@ -424,12 +430,14 @@ void boxes_of_range(const Plant& plant, const Grid& xg, const InputTable& inputs
 }
 
 // Explicit part: successor boxes of the states in `range`, threads over contiguous
-// parts of it, with a progress bar.
-std::vector<Chunk> successor_chunks(const Plant& plant, const Grid& xg, const InputTable& inputs,
-                                    const std::vector<bool>& removed, const RemovedCounter* obstacles, unsigned threads,
-                                    StateRange range, ProgressStage& progress, std::uint64_t done_before) {
+// parts of it (thread t with evaluators[t]), with a progress bar. `chunks`: one per thread,
+// refilled (the previous slab's buffers, so that their pages are not faulted in again).
+void successor_chunks(std::vector<PlantEvaluatorPtr>& evaluators, const Grid& xg, const InputTable& inputs,
+                      const std::vector<bool>& removed, const RemovedCounter* obstacles, StateRange range,
+                      ProgressStage& progress, std::uint64_t done_before, std::vector<Chunk>& chunks) {
+  const auto threads = static_cast<unsigned>(evaluators.size());
   const std::uint64_t n_states = range.last - range.first;
-  std::vector<Chunk> chunks(threads);
+  chunks.resize(threads);
   std::atomic<std::uint64_t> done{0};
   FirstError first_error;
   std::mutex mutex;
@@ -439,7 +447,7 @@ std::vector<Chunk> successor_chunks(const Plant& plant, const Grid& xg, const In
   for (unsigned t = 0; t < threads; ++t) {
     pool.emplace_back([&, t] {
       try {
-        boxes_of_range(plant, xg, inputs, removed, obstacles, range.first + n_states * t / threads,
+        boxes_of_range(*evaluators[t], xg, inputs, removed, obstacles, range.first + n_states * t / threads,
                        range.first + n_states * (t + 1) / threads, chunks[t], done, first_error);
       } catch (...) {
         first_error.set(std::current_exception());
@@ -456,7 +464,6 @@ std::vector<Chunk> successor_chunks(const Plant& plant, const Grid& xg, const In
   }
   for (std::thread& th : pool) th.join();
   if (first_error.error) std::rethrow_exception(first_error.error);
-  return chunks;
 }
 
 // Every grid point but the removed ones.
@@ -582,7 +589,8 @@ PlantAbstraction abstract_plant(const Plant& plant, const Grid& xg, const Grid& 
   double seconds_explicit = 0, seconds_bdd = 0;
   // Bulk part of one slab: its relation BDD, directly in the plant layout's order, joined to
   // the others; its boxes encoded (zlib) on another thread meanwhile, as BuDDy is single-threaded.
-  auto bulk = [&](std::vector<Chunk> chunks) {
+  std::vector<detail::Key> keys;  // the construction's keys, a buffer for every slab
+  auto bulk = [&](std::vector<Chunk>& chunks) {
     const auto bdd_start = Clock::now();
     std::uint64_t slab_total = 0, slab_pairs = 0;
     for (const Chunk& c : chunks) {
@@ -599,8 +607,8 @@ PlantAbstraction abstract_plant(const Plant& plant, const Grid& xg, const Grid& 
     std::future<void> encoding;
     if (slabbed) encoding = std::async(std::launch::async, [&] { encode_chunks(chunks, xg.dimension(), *encoder); });
     const BoxSource source{chunks, xg, ug, threads, slab_total, slab_pairs};
-    const bdd part = method == BulkConstruction::bounds ? build_by_bounds(source, *layout, context)
-                                                        : build_by_transitions(source, *layout);
+    const bdd part = method == BulkConstruction::bounds ? build_by_bounds(source, *layout, context, keys)
+                                                        : build_by_transitions(source, *layout, keys);
     relation = slabbed ? relation | part : part;
     total += slab_total;
     pairs += slab_pairs;
@@ -614,15 +622,20 @@ PlantAbstraction abstract_plant(const Plant& plant, const Grid& xg, const Grid& 
   // One slab after the other: running slab k's bulk part beside the workers of slab k+1 was
   // slower on two cores (the aircraft: 94 s against 68 s; BuDDy and the workers compete for
   // the caches).
+  std::vector<PlantEvaluatorPtr> evaluators;
+  for (unsigned t = 0; t < threads; ++t) evaluators.push_back(plant.evaluator());
+  std::vector<Chunk> chunks;
   for (std::uint64_t first = range.first; first < range.last;) {
     const std::uint64_t last = slabbed ? std::min(range.last, (first / slab + 1) * slab) : range.last;
     const auto slab_start = Clock::now();
-    std::vector<Chunk> chunks = successor_chunks(plant, xg, inputs, removed, obstacles.get(), threads, {first, last},
-                                                 progress, first - range.first);
+    successor_chunks(evaluators, xg, inputs, removed, obstacles.get(), {first, last}, progress, first - range.first,
+                     chunks);
     seconds_explicit += since(slab_start);
-    bulk(std::move(chunks));
+    bulk(chunks);
     first = last;
   }
+  chunks = {};
+  keys = {};
   if (slabbed) boxes = std::make_shared<PlantBoxes>(encoded_boxes(encoder->finish(), xg, ug, "the abstraction"));
   Set state_set = kept_states(layout, xg, removed);
 
