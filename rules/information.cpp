@@ -10,7 +10,9 @@
 //   wi  the action sent i steps ago (u0 before the first), w1 the newest; wD was
 //       applied to y's plant state.
 // Under action a: w' = (a, w1..w(D-1)); p' = min(p+1, N-1); y' = y while p < N-1,
-// else y' ∈ F(y, wD). Option ca_losses = L: at most L consecutive actions are lost
+// else y' ∈ F(y, wD). An actuator delay of 0 (--ca 0) applies an action in the period
+// it is sent: with N = 1 the state is y alone and y' ∈ F(y, a), the delay-free loop
+// SCOTS synthesizes for (w0 below stands for a). Option ca_losses = L: at most L consecutive actions are lost
 // (the actuator holds its input); the state keeps L more sent actions and y' ∈ F(y, wi)
 // for any i in D..D+L (a named cover, docs/rules.md). While p < N-1 the action is u0 (no measurement yet: as
 // `prolonged`'s channel initialisation). Specifications hold on y, the plant's
@@ -51,6 +53,7 @@
 
 #include <cstdint>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace {
@@ -66,6 +69,24 @@ struct LossySensor {
   std::size_t actuator_losses;  // L
 };
 
+// The actions by age: [0] the action being chosen (with an actuator delay of 0 it acts in the
+// period it is sent), [i] w_i, the one sent i steps ago.
+std::vector<std::size_t> actions_by_age(std::size_t a, const std::vector<std::size_t>& w) {
+  std::vector<std::size_t> out{a};
+  out.insert(out.end(), w.begin(), w.end());
+  return out;
+}
+
+// The shift of the sent actions: a into w1, w_i into w_(i+1); none when nothing is kept
+// (delays 1,0: the loop of SCOTS, where the controller keeps nothing it sent).
+std::vector<std::pair<std::size_t, std::size_t>> sent_shift(std::size_t a, const std::vector<std::size_t>& w) {
+  std::vector<std::pair<std::size_t, std::size_t>> out;
+  if (w.empty()) return out;
+  out.push_back({a, w[0]});
+  for (std::size_t i = 0; i + 1 < w.size(); ++i) out.push_back({w[i], w[i + 1]});
+  return out;
+}
+
 // With up to K lost measurements in a row (option sc_losses): y is the newest measurement
 // at least N-1 samples old, c samples older than that (c = 0..K, observed: its packet's
 // time stamp), x the plant state N-1 samples old. One step: the plant state N-2 samples old
@@ -76,7 +97,7 @@ struct LossySensor {
 // depend on what the controller knows only. A path of the c + 1 steps along which the plant
 // has no successor under an input that may be applied makes the action unavailable.
 bdd lossy_sensor_step(const ExpansionRequest& r, const Layout& l, const LossySensor& s,
-                      const std::vector<std::size_t>& w) {
+                      const std::vector<std::size_t>& by_age) {
   const auto ca_min = static_cast<std::size_t>(s.delays.ca_min);
   const std::size_t window = static_cast<std::size_t>(s.delays.ca_max) + s.actuator_losses - ca_min + 1;
   auto code = [&](Copy copy, std::size_t k) {
@@ -89,7 +110,7 @@ bdd lossy_sensor_step(const ExpansionRequest& r, const Layout& l, const LossySen
     // current copy and y's next copy (both free here), the last one is x'.
     const rules::PlantChain chain = rules::plant_chain(r, l, {s.y, Copy::current}, {s.x, Copy::next}, c + 1,
                                                        [&](std::size_t i) { return s.n - 1 + c - i + ca_min; }, window,
-                                                       w, {s.x, Copy::current}, {s.y, Copy::next});
+                                                       by_age, {s.x, Copy::current}, {s.y, Copy::next});
     const bdd arrived = slots_equal(l, {s.y, Copy::next}, {s.x, Copy::next}) & code(Copy::next, 0);
     bdd next = arrived;
     if (c < s.losses) next |= slots_equal(l, {s.y, Copy::next}, {s.y, Copy::current}) & code(Copy::next, c + 1);
@@ -145,8 +166,7 @@ NcsModel expand_freshest(const ExpansionRequest& r, std::size_t sensor_losses, s
   m.state.insert(m.state.end(), w.begin(), w.end());
   m.input = a;
   m.fresh = {y, x, e};
-  m.shift = {{a, w[0]}};
-  for (std::size_t i = 0; i + 1 < sent_count; ++i) m.shift.push_back({w[i], w[i + 1]});
+  m.shift = sent_shift(a, w);
   m.plant_state = x;
   m.closed = true;
   const InitialValue sent_before = r.initial_input ? InitialValue{InitialValue::Kind::initial_input, {}}
@@ -177,6 +197,7 @@ NcsModel expand_freshest(const ExpansionRequest& r, std::size_t sensor_losses, s
   auto age = [&](Copy copy, std::size_t k) {
     return l.point({e, copy}, std::vector<std::uint64_t>{static_cast<std::uint64_t>(k)});
   };
+  const std::vector<std::size_t> by_age = actions_by_age(a, w);
   bdd g = bddfalse;
   for (std::size_t now = 0; now <= oldest; ++now) {  // the current age e
     // Step i of the e+1 moves the state at y's time + i, under w(now - i + delay).
@@ -184,17 +205,17 @@ NcsModel expand_freshest(const ExpansionRequest& r, std::size_t sensor_losses, s
       return [now, offset, ca_min](std::size_t i) { return now - i - offset + ca_min; };
     };
     const rules::PlantChain all = rules::plant_chain(r, l, {y, Copy::current}, {x, Copy::next}, now + 1, sent_at(0),
-                                                     window, w, {x, Copy::current}, {y, Copy::next});
+                                                     window, by_age, {x, Copy::current}, {y, Copy::next});
     bdd next = bddfalse;
     if (now + 1 <= oldest)
       next |= slots_equal(l, {y, Copy::next}, {y, Copy::current}) & all.reached & age(Copy::next, now + 1);
     for (std::size_t fresh_age = youngest; fresh_age <= std::min(now, n - 1); ++fresh_age) {
       const std::size_t j = now + 1 - fresh_age;  // the steps from y to the arriving measurement
       const rules::PlantChain to_y = rules::plant_chain(r, l, {y, Copy::current}, {y, Copy::next}, j, sent_at(0),
-                                                        window, w, {x, Copy::current}, {x, Copy::next});
+                                                        window, by_age, {x, Copy::current}, {x, Copy::next});
       // From y' on, step i is step j + i of the whole run; the current copies of x and y are free.
       const rules::PlantChain to_x = rules::plant_chain(r, l, {y, Copy::next}, {x, Copy::next}, fresh_age, sent_at(j),
-                                                        window, w, {x, Copy::current}, {y, Copy::current});
+                                                        window, by_age, {x, Copy::current}, {y, Copy::current});
       next |= to_y.reached & to_x.reached & age(Copy::next, fresh_age);
     }
     g |= age(Copy::current, now) & !all.dead & next;
@@ -328,8 +349,8 @@ class Information final : public Rule {
     if (sensor_losses > 0) m.fresh.push_back(c_slot);
     if (tracked) m.fresh.push_back(h_slot);
     if (acks) m.fresh.push_back(v_slot);
-    m.shift = {{a, w[0]}};
-    for (std::size_t i = 0; i + 1 < sent_count; ++i) m.shift.push_back({w[i], w[i + 1]});
+    m.shift = sent_shift(a, w);
+    const std::vector<std::size_t> by_age = actions_by_age(a, w);
     m.plant_state = x_slot;  // the specification holds on the plant's trajectory, N-1 samples late
     m.closed = true;  // F keeps y in the state set; the phase stays within 0..N-1
 
@@ -405,13 +426,13 @@ class Information final : public Rule {
     for (std::size_t i = first_due; i <= depth; ++i) {
       branches.push_back(transfer(r.plant.transitions.function(), pl, l,
                                   {{{px, Copy::current}, {y, Copy::current}},
-                                   {{pu, Copy::current}, {w[i - 1], Copy::current}},
+                                   {{pu, Copy::current}, {by_age[i], Copy::current}},
                                    {{px, Copy::next}, {y, Copy::next}}}));
       moves.push_back(bdd_exist(branches.back(), y_next_cube));
     }
     bdd plant_step = bddfalse;
     if (sensor_losses > 0) {
-      plant_step = lossy_sensor_step(r, l, {y, x_slot, c_slot, sensor_losses, n, d, losses}, w);
+      plant_step = lossy_sensor_step(r, l, {y, x_slot, c_slot, sensor_losses, n, d, losses}, by_age);
     } else if (!tracked) {
       bdd every_branch_moves = bddtrue;
       for (std::size_t j = 0; j < window; ++j) {
@@ -432,7 +453,7 @@ class Information final : public Rule {
       std::vector<bdd> applied_is;  // per offset j: v' = w(first_due + j)
       if (acks) {
         for (std::size_t j = 0; j < window; ++j)
-          applied_is.push_back(slots_equal(l, {v_slot, Copy::next}, {w[first_due + j - 1], Copy::current}));
+          applied_is.push_back(slots_equal(l, {v_slot, Copy::next}, {by_age[first_due + j], Copy::current}));
       }
       for (std::size_t k = 0; k < window; ++k) {
         bdd all_move = bddtrue, explained = bddfalse, newer_not = bddtrue;

@@ -2,7 +2,8 @@
 // Several plant steps in one NCS step, for rules whose controller acts on a measurement
 // older than the step it predicts (rule `information` with lost or fresher measurements):
 // the relation "`to` is reached from `from` in `steps` steps of F, step i driven by any of
-// the sent actions w(first_sent(i)) .. w(first_sent(i) + window - 1)", with the states in
+// the actions by_age[first_sent(i)] .. by_age[first_sent(i) + window - 1]" (by_age[0] the
+// action being chosen, by_age[i] the one sent i steps ago), with the states in
 // between quantified, and the "dead" set: some path of those steps reaches a state where an
 // input that may be applied has no successor (the plant would leave the state space).
 // Intermediate states alternate between two free slot copies of the plant grid.
@@ -24,7 +25,7 @@ struct PlantChain {
 
 inline PlantChain plant_chain(const ExpansionRequest& r, const Layout& l, SlotRef from, SlotRef to, std::size_t steps,
                               const std::function<std::size_t(std::size_t)>& first_sent, std::size_t window,
-                              const std::vector<std::size_t>& w, SlotRef temp_a, SlotRef temp_b) {
+                              const std::vector<std::size_t>& by_age, SlotRef temp_a, SlotRef temp_b) {
   PlantChain out;
   if (steps == 0) {
     out.reached = slots_equal(l, from, to);
@@ -39,7 +40,7 @@ inline PlantChain plant_chain(const ExpansionRequest& r, const Layout& l, SlotRe
     const SlotRef target = left == 0 ? to : left % 2 ? temp_a : temp_b;
     bdd one = bddfalse, all_move = bddtrue;
     for (std::size_t k = 0; k < window; ++k) {
-      const SlotRef u{w.at(first_sent(i) + k - 1), Copy::current};
+      const SlotRef u{by_age.at(first_sent(i) + k), Copy::current};
       one |= transfer(f, pl, l, {{{px, Copy::current}, from}, {{pu, Copy::current}, u}, {{px, Copy::next}, target}});
       all_move &= transfer(f_moves, pl, l, {{{px, Copy::current}, from}, {{pu, Copy::current}, u}});
     }

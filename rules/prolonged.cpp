@@ -83,6 +83,7 @@ class Prolonged final : public Rule {
 
   NcsModel expand(const ExpansionRequest& r, const Options& o, Context& context) const override {
     const DelayBounds& d = r.delays;
+    require_actuator_delay(d, "prolonged");
     if (d.sc_min != d.sc_max || d.ca_min != d.ca_max) {
       throw Error("rule 'prolonged' needs constant delays (min = max in both channels); use rule 'time_varying'");
     }

@@ -23,6 +23,7 @@ class TimeVarying final : public Rule {
 
   NcsModel expand(const ExpansionRequest& r, const Options& o, Context& context) const override {
     const DelayBounds& d = r.delays;
+    require_actuator_delay(d, "time_varying");
     NcsLayoutSpec spec;
     spec.state_slots = static_cast<std::size_t>(d.sc_max);
     spec.input_slots = static_cast<std::size_t>(d.ca_max);

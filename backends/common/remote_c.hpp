@@ -218,8 +218,10 @@ inline std::string remote_c_source(const RemoteController& r, const std::string&
     dst.push_back(static_cast<int>(s.target));
   }
   c += fmt::format("#define R_SHIFTS {}\n", r.shift.size());
-  c += "static const int R_SHIFT_SOURCE[] = " + list(src, num) + ";\n";
-  c += "static const int R_SHIFT_TARGET[] = " + list(dst, num) + ";\n";
+  if (!r.shift.empty()) {  // none in the delay-free loop: the controller keeps nothing it sent
+    c += "static const int R_SHIFT_SOURCE[] = " + list(src, num) + ";\n";
+    c += "static const int R_SHIFT_TARGET[] = " + list(dst, num) + ";\n";
+  }
   std::vector<unsigned> fs, fb;
   for (const RemoteController::Fresh& f : r.fresh) {
     fs.push_back(static_cast<unsigned>(f.slot));
@@ -393,8 +395,11 @@ typedef struct {
 } r_image;
 static void r_emit(r_image* im, const uint32_t* in) {
   uint32_t s[@P@_REMOTE_WORDS];
-  unsigned i, f, a;
+  unsigned f, a;
   memcpy(s, im->from, sizeof s);
+#if R_SHIFTS > 0 /* none in the delay-free loop: the controller keeps nothing it sent */
+  {
+  unsigned i;
   for (i = 0; i < R_SHIFTS; ++i) {
     const unsigned t = (unsigned)R_SHIFT_TARGET[i];
     for (a = 0; a < R_SLOT_AXES[t]; ++a) {
@@ -409,6 +414,8 @@ static void r_emit(r_image* im, const uint32_t* in) {
       r_put(s, R_AXIS_BIT[ta], R_AXIS_BITS[ta], v);
     }
   }
+  }
+#endif
   for (f = 0; f < R_FRESHES; ++f) {
     const unsigned slot = R_FRESH_SLOT[f];
     unsigned bit = R_STATE_BITS + R_ACTION_BITS + R_FRESH_BIT[f];

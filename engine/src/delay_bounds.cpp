@@ -23,9 +23,12 @@ int whole(std::string_view t, std::string_view text, std::string_view what) {
 
 DelayBounds checked_delay_bounds(std::pair<int, int> sc, std::pair<int, int> ca, std::string_view what) {
   const DelayBounds d{sc.first, sc.second, ca.first, ca.second};
-  if (d.sc_min < 1 || d.ca_min < 1) {
-    throw Error(
-        fmt::format("{} {}: every bound must be at least 1 (one slot is the plant's own step)", what, to_string(d)));
+  // A measurement is at least its own step old (sensor bounds from 1, as in SENSE); an action
+  // may act in the period it is sent (actuator bounds from 0: SCOTS's delay-free loop at 1,0).
+  if (d.sc_min < 1 || d.ca_min < 0) {
+    throw Error(fmt::format(
+        "{} {}: a sensor bound must be at least 1 (the measurement's own step), an actuator bound at least 0", what,
+        to_string(d)));
   }
   if (d.sc_min > d.sc_max || d.ca_min > d.ca_max)
     throw Error(fmt::format("{} {}: a minimum exceeds its maximum", what, to_string(d)));

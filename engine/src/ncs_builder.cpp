@@ -69,6 +69,15 @@ std::vector<std::size_t> state_axis_order(const Options& options, const char* ru
   return out;
 }
 
+void require_actuator_delay(const DelayBounds& delays, const char* rule) {
+  if (delays.ca_min < 1) {
+    throw Error(
+        fmt::format("rule '{}' needs actuator delays of at least 1 (its model holds the applied action in a "
+                    "slot); rule 'information' models --ca 0, an action applied in the period it is sent",
+                    rule));
+  }
+}
+
 NcsModel ncs_skeleton(const PlantModel& plant, const NcsLayoutSpec& spec, Context& context) {
   const std::size_t n = spec.state_slots, m = spec.input_slots;
   if (n < 1 || m < 1) throw Error("an NCS model needs at least one state slot and one input slot");

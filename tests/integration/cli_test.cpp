@@ -365,7 +365,19 @@ TEST_F(CliExpand, HelpListsTheRulesAndTheirOptions) {
 TEST_F(CliExpand, BadInput) {
   Result r = run("expand di.sense --rule prolonged --delays 0,2 -o n.sense");
   EXPECT_EQ(r.code, 1);
-  EXPECT_NE(r.err.find("at least 1"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("a sensor bound must be at least 1"), std::string::npos) << r.err;
+  r = run("expand di.sense --rule information --delays 1,-1 -o n.sense");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("an actuator bound at least 0"), std::string::npos) << r.err;
+  // An actuator delay of 0 is the information rule's (the action acts in the period it is
+  // sent); the prolonged family holds the applied action in a slot and says so.
+  for (const char* rule : {"prolonged", "time_varying"}) {
+    r = run(std::string("expand di.sense --rule ") + rule + " --sc 1 --ca 0 -o n.sense");
+    EXPECT_EQ(r.code, 1) << rule;
+    EXPECT_NE(r.err.find("needs actuator delays of at least 1"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("rule 'information' models --ca 0"), std::string::npos) << r.err;
+  }
+  EXPECT_FALSE(fs::exists(dir / "n.sense"));
   r = run("expand di.sense --rule time_varying --delays 3:2,1 -o n.sense");
   EXPECT_EQ(r.code, 1);
   EXPECT_NE(r.err.find("minimum exceeds its maximum"), std::string::npos) << r.err;

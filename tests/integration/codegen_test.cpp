@@ -291,6 +291,44 @@ TEST_F(Codegen, CRemoteInformationControllerHoldsUnderLostActions) {
   EXPECT_NE(loop.out.find("0 without an action, 0 with too few visits"), std::string::npos) << loop.out;
 }
 
+// The delay-free loop (rule information at --sc 1 --ca 0, the setting SCOTS synthesizes for):
+// the action acts in the period it is sent, from the measurement of that instant, and the
+// controller keeps nothing it sent. robot16's GF T1 ∧ GF T2: simulated 1,000 times without a
+// violation; the generated C remote controller, in the C loop with no delay on either channel,
+// acts at every step and keeps visiting both targets.
+TEST_F(Codegen, CRemoteControllerOfTheDelayFreeLoop) {
+  if (!have("cc")) {
+    GTEST_SKIP() << "no C compiler (cc) on this machine";
+  }
+  ASSERT_EQ(run("abstract '" SENSE_EXAMPLES_DIR "/robot16.toml' -o plant.sense -q").code, 0);
+  const Result expand =
+      run("expand plant.sense --rule information --sc 1 --ca 0 --initial-input 1,1 -o z.sense --json");
+  ASSERT_EQ(expand.code, 0) << expand.err;
+  EXPECT_NE(expand.out.find("\"states\": 240"), std::string::npos) << expand.out;  // the plant's cells, nothing sent
+  const Result synth = run(
+      "synthesize z.sense --spec generalized_recurrence --target T1 --target T2 --initial-state 0,10 -o c.sense --json");
+  ASSERT_EQ(synth.code, 0) << synth.err;
+  EXPECT_NE(synth.out.find("\"initial_winning\": true"), std::string::npos) << synth.out;
+  EXPECT_EQ(run("verify c.sense -q").code, 0);
+  const Result sim = run("simulate c.sense -o sim --runs 1000 --initial 0,10 --json");
+  ASSERT_EQ(sim.code, 0) << sim.out << sim.err;
+  const nlohmann::json j = nlohmann::json::parse(sim.out);
+  EXPECT_EQ(j["violations"], 0);
+  EXPECT_EQ(j["reconstruction_mismatches"], 0);
+  const Result r = run("codegen c.sense --backend c --name ctrl -o out");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const Result build =
+      shell(dir,
+            "cc -std=c99 -O2 -Wall -Wextra -Werror -pedantic -Iout -DPLANT_VALUES=2 -DACTION_VALUES=2 "
+            "'-DPLANT_STEP(x,u)=((x)[0]+=(u)[0],(x)[1]+=(u)[1])' '-DX0={0,10}' '-DU0={1,1}' -DSENSOR_MAX_DELAY=0 "
+            "-DACTUATOR_DELAY=0 -DACTUATOR_LOSSES=0 -DLOSS_PERCENT=0 -DTARGETS=2 '-DTARGET_LO={{12,12},{12,2}}' "
+            "'-DTARGET_HI={{13,13},{13,3}}' -o loop '" SENSE_CODEGEN_DIR "/remote_loop.c' out/ctrl_remote.c -lm");
+  ASSERT_EQ(build.code, 0) << build.out;
+  const Result loop = shell(dir, "./loop 50 300 2 9");
+  EXPECT_EQ(loop.code, 0) << loop.out;
+  EXPECT_NE(loop.out.find("0 without an action, 0 with too few visits"), std::string::npos) << loop.out;
+}
+
 // Acknowledgements (rule option acks = true) under time-varying delays: robot16 under rule
 // information, measurements delayed 0..1 periods and actions 1..2 (the actuator applies the
 // newest that arrived), then actions 1..2 periods with up to one lost in a row. Each

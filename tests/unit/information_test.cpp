@@ -336,7 +336,8 @@ std::vector<bool> knowledge_winning_starts(const RandomPlant& p, int n, int c, i
         per_action[a].push_back(intern(next));
         continue;
       }
-      auto applied = [&](int b) { return k.sent[static_cast<std::size_t>(n - 1 + b - 1)]; };
+      // The action sent n-1+b steps before now; age 0 (n = 1 and b = 0) is the one being chosen.
+      auto applied = [&](int b) { return n - 1 + b == 0 ? a : k.sent[static_cast<std::size_t>(n - 1 + b - 1)]; };
       bool lost = false;
       std::vector<std::uint64_t> ys;
       for (int b = c; b <= d; ++b) {
@@ -427,8 +428,8 @@ TEST(Information, TrackedActuatorWindowsAreTheKnowledgeGame) {
   std::size_t cases = 0, won = 0, cover_lost = 0;
   for (std::uint64_t seed = 61; seed < 101; ++seed) {
     std::mt19937_64 rng(seed);
-    for (const auto& [n, c, d] :
-         std::vector<std::tuple<int, int, int>>{{1, 1, 2}, {2, 1, 2}, {1, 1, 3}, {2, 2, 3}, {1, 1, 4}}) {
+    for (const auto& [n, c, d] : std::vector<std::tuple<int, int, int>>{
+             {1, 1, 2}, {2, 1, 2}, {1, 1, 3}, {2, 2, 3}, {1, 1, 4}, {1, 0, 1}, {2, 0, 2}}) {
       const Density density = seed % 3 == 0 ? Density::deterministic : seed % 3 == 1 ? Density::sparse : Density::dense;
       const RandomPlant p = test::random_plant(rng, {6}, {2}, density);
       const std::uint64_t u0 = 1;
@@ -455,7 +456,7 @@ TEST(Information, TrackedActuatorWindowsAreTheKnowledgeGame) {
       }
     }
   }
-  EXPECT_EQ(cases, 40u * 5 * 2);
+  EXPECT_EQ(cases, 40u * 7 * 2);
   EXPECT_GE(won, cases / 3) << "the random instances are too often lost everywhere";
   // The cover rarely costs a start (4 of 1,000 such cases over seeds 61..160; seeds 77 and 93 here).
   EXPECT_GE(cover_lost, 2u) << "the cover never lost a start: the comparison shows nothing";
@@ -840,6 +841,44 @@ TEST(Information, AcknowledgementsChangeNothingWithoutAWindow) {
   const NcsModel plain = expand(p.model, "information", delays, std::vector<std::uint64_t>{1});
   EXPECT_EQ(acked.state.size(), plain.state.size());
   EXPECT_FALSE(acked.execution->acknowledgements);
+}
+
+// An actuator delay of 0: the action acts in the period it is sent. At (1,0) the state is the
+// measured cell alone, the delay-free loop SCOTS synthesizes for, and it wins exactly where the
+// plant's own game does (the knowledge game of one age, b = 0). At (N,0) the controller holds
+// what it holds at (N-1,1) one step later (the first period's action is u0 either way): the
+// same starts win, for every specification.
+TEST(Information, AnActuatorDelayOfZeroIsThePlantsGameAndMovesADelayAcross) {
+  std::size_t cases = 0, won = 0;
+  for (std::uint64_t seed = 201; seed < 231; ++seed) {
+    std::mt19937_64 rng(seed);
+    const Density density = seed % 3 == 0 ? Density::deterministic : seed % 3 == 1 ? Density::sparse : Density::dense;
+    const RandomPlant p = test::random_plant(rng, {6}, {3}, density);
+    const std::vector<std::uint64_t> u0{1};
+    const Set sets_avoid = random_set(rng, p, 15);
+    const Sets sets{random_set(rng, p, 40) - sets_avoid, random_set(rng, p, 40), sets_avoid};
+    const NcsModel plain = expand(p.model, "information", {1, 1, 0, 0}, u0);
+    EXPECT_EQ(plain.state.size(), 1u) << "seed " << seed;
+    EXPECT_TRUE(plain.shift.empty());
+    for (Spec spec : {Spec::safety, Spec::reach}) {
+      const std::vector<bool> oracle =
+          knowledge_winning_starts(p, 1, 0, 0, u0[0], spec, members(sets.first, p), members(sets.avoid, p));
+      EXPECT_EQ(winning_starts(plain, p, solve(plain, spec, sets), u0), oracle) << name(spec) << " seed " << seed;
+      won += count(oracle) > 0;
+    }
+    for (int n : {2, 3}) {
+      const NcsModel at_zero = expand(p.model, "information", {n, n, 0, 0}, u0);
+      const NcsModel at_one = expand(p.model, "information", constant(n - 1, 1), u0);
+      for (Spec spec : {Spec::safety, Spec::reach, Spec::persistence, Spec::recurrence}) {
+        EXPECT_EQ(winning_starts(at_zero, p, solve(at_zero, spec, sets), u0),
+                  winning_starts(at_one, p, solve(at_one, spec, sets), u0))
+            << name(spec) << " (" << n << ",0) against (" << n - 1 << ",1), seed " << seed;
+        ++cases;
+      }
+    }
+  }
+  EXPECT_EQ(cases, 30u * 2 * 4);
+  EXPECT_GE(won, 20u) << "the random instances are too often lost everywhere";
 }
 
 }  // namespace

@@ -32,6 +32,11 @@ SENSE_API bool interleaved_order(const Options& options, const char* rule);
 SENSE_API OptionSpec axis_order_option();
 SENSE_API std::vector<std::size_t> state_axis_order(const Options& options, const char* rule, std::size_t dimension);
 
+// Rules of the prolonged family hold the applied action in a slot, so an action acts one
+// period after it is sent at the earliest: refuses actuator bounds of 0 (rule `information`
+// models them: the action applied in the period it is sent), naming the rule.
+SENSE_API void require_actuator_delay(const DelayBounds& delays, const char* rule);
+
 // The layout, the slot bookkeeping (state, input, fresh, shift) and the slot
 // roles (x_i plant states, q_i their packet flags, u_i sent actions, delay
 // codes; ncs_structure.hpp) of an NCS model; C and G are left true, and no
