@@ -104,22 +104,17 @@ void check_pipeline(const Problem& problem, const PluginRegistry& registry) {
   const PipelineSpec& p = problem.pipeline;
   // A target that holds no cell of the grid cannot be reached: say so now, not after the
   // abstraction and the expansion have run (issue 19, finding 10).
-  const std::size_t dims = problem.states.dimension();
   for (const std::string& t : p.targets) {
     const NamedSet* set = problem.find_set(t);
     if (!set) continue;  // the problem reader refuses an unknown name
-    bool holds_a_cell = false;
-    for (const Box& b : set->boxes) {
-      bool all_axes = true;
-      for (std::size_t i = 0; i < dims; ++i)
-        all_axes = all_axes && problem.states.cell_range(i, b.intervals[i].first, b.intervals[i].second, set->mode);
-      holds_a_cell = holds_a_cell || all_axes;
+    if (!holds_a_cell(*set, problem.states)) {
+      std::string why = set->mode == BoxMode::inner ? "its boxes lie outside it or hold no whole cell"
+                                                    : "its boxes lie outside it";
+      if (!set->where.empty())
+        why = set->boxes.empty() ? "no cell meets its 'where'" : "no cell of its boxes meets its 'where'";
+      throw Error(fmt::format("{}: spec: target '{}' holds no cell of the state grid ({}): nothing to reach",
+                              problem.file.string(), t, why));
     }
-    if (!holds_a_cell)
-      throw Error(
-          fmt::format("{}: spec: target '{}' holds no cell of the state grid (its boxes lie outside it{}): "
-                      "nothing to reach",
-                      problem.file.string(), t, set->mode == BoxMode::inner ? " or hold no whole cell" : ""));
   }
   if (!p.delays) return;
   const auto rule = registry.create_as<Rule>(PluginKind::rule, p.rule);

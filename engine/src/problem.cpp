@@ -520,12 +520,12 @@ std::vector<bool> removed_cells(const Problem& problem) {
 
 namespace {
 
-// The cells of the boxes (of the grid without boxes) whose centre meets the set's condition,
-// each candidate evaluated once.
-Set cells_where(const NamedSet& set, const std::shared_ptr<const Layout>& layout, SlotRef ref) {
-  const Grid& g = layout->slot(ref.slot).grid;
+using CellRanges = std::vector<std::pair<std::vector<std::uint64_t>, std::vector<std::uint64_t>>>;
+
+// The index ranges of the set's boxes that hold a cell (the whole grid for a set of `where` alone).
+CellRanges candidate_ranges(const NamedSet& set, const Grid& g) {
   const std::size_t d = g.dimension();
-  std::vector<std::pair<std::vector<std::uint64_t>, std::vector<std::uint64_t>>> ranges;
+  CellRanges ranges;
   if (set.boxes.empty()) {
     std::vector<std::uint64_t> hi(d);
     for (std::size_t i = 0; i < d; ++i) hi[i] = g.axis(i).points - 1;
@@ -541,29 +541,24 @@ Set cells_where(const NamedSet& set, const std::shared_ptr<const Layout>& layout
     }
     if (!empty) ranges.emplace_back(lo, hi);
   }
-  double candidates = 0;
-  for (const auto& [lo, hi] : ranges) {
-    double n = 1;
-    for (std::size_t i = 0; i < d; ++i) n *= static_cast<double>(hi[i] - lo[i] + 1);
-    candidates += n;
-  }
-  require_memory(candidates * sizeof(detail::Key), fmt::format("the cells of set '{}'", set.name));
+  return ranges;
+}
+
+// Calls visit(cell, condition holds) for every cell of the ranges, odometer style, until it
+// returns false; the condition sees each cell's centre, the spacing and the measurement error.
+template <class Visit>
+void for_each_candidate(const NamedSet& set, const Grid& g, const CellRanges& ranges, Visit&& visit) {
+  const std::size_t d = g.dimension();
   CellCondition condition(set.where, d);
   for (std::size_t i = 0; i < d; ++i) {
     condition.eta()[i] = g.axis(i).eta;
     condition.z()[i] = g.axis(i).z;
   }
-  const detail::SpaceCodec codec(*layout, {ref});
-  std::vector<detail::Key> keys;
   for (const auto& [lo, hi] : ranges) {
     std::vector<std::uint64_t> cell = lo;
-    while (true) {  // every cell of the range, odometer style
-      detail::Key k = 0;
-      for (std::size_t i = 0; i < d; ++i) {
-        condition.x()[i] = g.axis(i).value(cell[i]);
-        k |= codec.key_part(i, cell[i]);
-      }
-      if (condition.holds()) keys.push_back(k);
+    while (true) {
+      for (std::size_t i = 0; i < d; ++i) condition.x()[i] = g.axis(i).value(cell[i]);
+      if (!visit(cell, condition.holds())) return;
       std::size_t i = 0;
       while (i < d && cell[i] == hi[i]) {
         cell[i] = lo[i];
@@ -573,12 +568,48 @@ Set cells_where(const NamedSet& set, const std::shared_ptr<const Layout>& layout
       ++cell[i];
     }
   }
+}
+
+// The cells of the boxes (of the grid without boxes) whose centre meets the set's condition,
+// each candidate evaluated once.
+Set cells_where(const NamedSet& set, const std::shared_ptr<const Layout>& layout, SlotRef ref) {
+  const Grid& g = layout->slot(ref.slot).grid;
+  const std::size_t d = g.dimension();
+  const CellRanges ranges = candidate_ranges(set, g);
+  double candidates = 0;
+  for (const auto& [lo, hi] : ranges) {
+    double n = 1;
+    for (std::size_t i = 0; i < d; ++i) n *= static_cast<double>(hi[i] - lo[i] + 1);
+    candidates += n;
+  }
+  require_memory(candidates * sizeof(detail::Key), fmt::format("the cells of set '{}'", set.name));
+  const detail::SpaceCodec codec(*layout, {ref});
+  std::vector<detail::Key> keys;
+  for_each_candidate(set, g, ranges, [&](const std::vector<std::uint64_t>& cell, bool holds) {
+    if (holds) {
+      detail::Key k = 0;
+      for (std::size_t i = 0; i < d; ++i) k |= codec.key_part(i, cell[i]);
+      keys.push_back(k);
+    }
+    return true;
+  });
   std::sort(keys.begin(), keys.end());
   keys.erase(std::unique(keys.begin(), keys.end()), keys.end());
   return Set(layout, {ref}, detail::build_from_sorted_keys(keys, codec.sorted_vars()));
 }
 
 }  // namespace
+
+bool holds_a_cell(const NamedSet& set, const Grid& grid) {
+  const CellRanges ranges = candidate_ranges(set, grid);
+  if (set.where.empty()) return !ranges.empty();
+  bool found = false;
+  for_each_candidate(set, grid, ranges, [&](const std::vector<std::uint64_t>&, bool holds) {
+    found = holds;
+    return !found;
+  });
+  return found;
+}
 
 Set cells_of(const NamedSet& set, std::shared_ptr<const Layout> layout, SlotRef ref) {
   const Grid& g = layout->slot(ref.slot).grid;

@@ -705,11 +705,13 @@ TEST_F(Cli, MistakesInProblemsAndOptionsAreReportedBeforeAnyWork) {
   variant("rule-typo.toml", "name = \"prolonged\"", "name = \"prolonge\"");
   variant("option-typo.toml", "order = \"interleaved\"", "ordre = \"interleaved\"");
   variant("far-target.toml", "box = [[45, 55], [5, 15]]", "box = [[100, 110], [100, 110]]");
+  variant("empty-where.toml", "box = [[45, 55], [5, 15]]", "box = [[45, 55], [5, 15]]\nwhere = \"x0 > 60\"");
   const std::pair<const char*, const char*> cases[] = {
       {"spec-typo.toml", "unknown spec plugin 'generalised_recurrence'"},
       {"rule-typo.toml", "unknown rule plugin 'prolonge'"},
       {"option-typo.toml", "ordre"},
-      {"far-target.toml", "target 'T2' holds no cell of the state grid"}};
+      {"far-target.toml", "target 'T2' holds no cell of the state grid"},
+      {"empty-where.toml", "target 'T2' holds no cell of the state grid (no cell of its boxes meets its 'where')"}};
   for (const auto& [file, message] : cases) {
     const Result r = run(std::string("run ") + file + " -o out");
     EXPECT_EQ(r.code, 1) << file << "\n" << r.err;

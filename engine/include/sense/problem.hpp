@@ -100,6 +100,9 @@ SENSE_API Problem parse_problem(std::string_view text, const std::filesystem::pa
 SENSE_API std::vector<bool> removed_cells(const Problem& problem);
 // The cells of a named set on `ref`'s grid.
 SENSE_API Set cells_of(const NamedSet& set, std::shared_ptr<const Layout> layout, SlotRef ref);
+// Whether the set holds a cell of the grid, its `where` included (no BDD: the candidates are
+// tested until one meets the condition).
+SENSE_API bool holds_a_cell(const NamedSet& set, const Grid& grid);
 
 // The configured plant: a plugin from the registry or an expression plant.
 SENSE_API std::shared_ptr<Plant> make_plant(const Problem& problem, const PluginRegistry& registry);
