@@ -16,7 +16,7 @@ from ._sense import Error, InputError, InternalError, ResourceError, UsageError,
 
 __all__ = [
     "Error", "InputError", "UsageError", "ResourceError", "InternalError", "Summary",
-    "abstract", "expand", "synthesize", "verify", "run", "simulate",
+    "abstract", "merge", "expand", "synthesize", "verify", "run", "simulate",
     "Controller", "Model", "RemoteController", "load", "set_verbosity", "set_progress",
 ]
 
@@ -42,9 +42,20 @@ def _paths(plugin_path):
         else [str(p) for p in plugin_path]
 
 
-def abstract(problem, output, *, threads=0, plugin_path=None) -> Summary:
-    """Abstract the plant of a problem file into a plant model file (`sense-engine abstract`)."""
-    return Summary(_sense.abstract(str(problem), str(output), threads=threads, plugin_path=_paths(plugin_path)))
+def abstract(problem, output, *, threads=0, shard=None, plugin_path=None) -> Summary:
+    """Abstract the plant of a problem file into a plant model file (`sense-engine abstract`).
+
+    shard: (I, K) abstracts the I-th of K parts of the state grid into a plant-shard file
+    (`abstract --shard I/K`); `merge` combines the K files.
+    """
+    return Summary(_sense.abstract(str(problem), str(output), threads=threads,
+                                   shard=None if shard is None else (int(shard[0]), int(shard[1])),
+                                   plugin_path=_paths(plugin_path)))
+
+
+def merge(shards, output) -> Summary:
+    """Combine the shard files of `abstract(..., shard=(I, K))` into the plant model (`sense-engine merge`)."""
+    return Summary(_sense.merge([str(s) for s in shards], str(output)))
 
 
 def expand(plant, output, *, rule, sc, ca, options=None, initial_input=None, initial_state=None,

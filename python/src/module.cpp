@@ -13,6 +13,7 @@
 #include <sense/log.hpp>
 #include <sense/ncs_state.hpp>
 #include <sense/pipeline.hpp>
+#include <sense/plant_shards.hpp>
 #include <sense/plugin_registry.hpp>
 #include <sense/problem.hpp>
 #include <sense/simulate_stage.hpp>
@@ -27,6 +28,7 @@
 #include <atomic>
 #include <limits>
 #include <mutex>
+#include <optional>
 
 namespace py = pybind11;
 
@@ -318,7 +320,7 @@ PYBIND11_MODULE(_sense, m) {
   m.def(
       "abstract",
       [](const std::string& problem_file, const std::string& output, unsigned threads,
-         const std::vector<std::string>& plugin_path) {
+         const std::optional<std::pair<unsigned, unsigned>>& shard, const std::vector<std::string>& plugin_path) {
         auto j = engine_call([&] {
           const Problem problem = load_problem(problem_file);
           for (const std::string& w : problem.warnings) log::warning(w);
@@ -326,12 +328,28 @@ PYBIND11_MODULE(_sense, m) {
           check_pipeline(problem, registry);
           AbstractStage stage{problem, output, {}};
           stage.options.threads = threads;
+          if (shard) stage.options.shard = AbstractionShard{shard->first, shard->second};  // checked by the engine
           return run_abstract(stage, registry);
         });
         return to_python(j);
       },
-      py::arg("problem"), py::arg("output"), py::kw_only(), py::arg("threads") = 0,
+      py::arg("problem"), py::arg("output"), py::kw_only(), py::arg("threads") = 0, py::arg("shard") = py::none(),
       py::arg("plugin_path") = std::vector<std::string>{});
+
+  m.def(
+      "merge",
+      [](const std::vector<std::string>& shards, const std::string& output) {
+        auto j = engine_call([&] {
+          const Archive merged = merge_plant_shards(shards, Context::get());
+          write_archive(output, merged);
+          nlohmann::json summary = merged.metadata.extra.at("abstraction");
+          summary["file"] = output;
+          summary["problem"] = merged.metadata.extra.value("problem", "");
+          return summary;
+        });
+        return to_python(j);
+      },
+      py::arg("shards"), py::arg("output"));
 
   m.def(
       "expand",

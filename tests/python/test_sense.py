@@ -303,3 +303,30 @@ def test_a_failing_progress_callback_is_reported_and_the_work_goes_on(tmp_path, 
         sys.unraisablehook = hook
     assert len(calls) == 1 and summary.states == 3440 and (tmp_path / "p.sense").exists()
     assert len(reported) == 1 and isinstance(reported[0].exc_value, RuntimeError)
+
+
+def test_shards_merged_give_the_single_run(tmp_path, examples):
+    """abstract(shard=(I, K)) and merge() are `abstract --shard I/K` and `merge`: the same file."""
+    import struct
+
+    def payload(path):  # the bytes after the metadata, without the trailing checksum
+        data = path.read_bytes()
+        return data[32 + struct.unpack_from("<Q", data, 24)[0]:-8]
+
+    problem = examples / "dcdc.toml"
+    cli("abstract", problem, "-o", tmp_path / "single.sense", "-q")
+    parts = [tmp_path / f"part-{i}.sense" for i in range(3)]
+    for i, part in enumerate(parts):
+        s = sense.abstract(problem, part, shard=(i, 3), threads=1)
+        assert s.states > 0
+    merged = sense.merge(reversed(parts), tmp_path / "merged.sense")
+    single = json.loads(cli("dump", tmp_path / "single.sense", "--json").stdout)["extra"]["abstraction"]
+    assert merged.transitions == single["transitions"] and merged.pairs == single["pairs"]
+    assert payload(tmp_path / "merged.sense") == payload(tmp_path / "single.sense")
+    with pytest.raises(sense.Error) as e:
+        sense.merge(parts[:2], tmp_path / "short.sense")
+    assert str(e.value) in cli_error("merge", *parts[:2], "-o", tmp_path / "short.sense")
+    assert not (tmp_path / "short.sense").exists()
+    with pytest.raises(sense.UsageError, match="shard 3/3 does not exist"):
+        sense.abstract(problem, tmp_path / "p.sense", shard=(3, 3))
+    assert not (tmp_path / "p.sense").exists()
