@@ -14,6 +14,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdlib>
 #include <filesystem>
@@ -25,6 +26,9 @@ namespace {
 
 using nlohmann::json;
 namespace fs = std::filesystem;
+
+// The largest coverage picture the summary prints (characters a line, lines).
+constexpr std::size_t max_picture_columns = 200, max_picture_lines = 120;
 
 class RunCommand final : public Command {
  public:
@@ -150,7 +154,19 @@ class RunCommand final : public Command {
               {"svg", shown("coverage.svg")},
               {"text", shown("coverage.txt")},
               {"result", fmt::format("{} of {} free cells winning", pic.winning_cells, pic.free_cells)}};
-          terminal_picture = pic.terminal + pic.legend + "\n";
+          // A picture wider or taller than a terminal (SCOTS's DC-DC grid: 801 x 800 cells) is
+          // left to the files: the summary says where it is instead of scrolling it past.
+          std::size_t lines = 0, widest = 0;
+          for (std::size_t at = 0; at < pic.terminal.size();) {
+            const std::size_t end = std::min(pic.terminal.find('\n', at), pic.terminal.size());
+            widest = std::max(widest, end - at);
+            ++lines;
+            at = end + 1;
+          }
+          terminal_picture = lines <= max_picture_lines && widest <= max_picture_columns
+              ? pic.terminal + pic.legend + "\n"
+              : fmt::format("The coverage picture ({} columns, {} lines) is in {} and {}.\n", widest, lines,
+                            shown("coverage.txt"), shown("coverage.svg"));
           summary["coverage"]["seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
           rows.push_back({"coverage", summary["coverage"]["result"].get<std::string>(), seconds(summary["coverage"]),
                           shown("coverage.svg")});

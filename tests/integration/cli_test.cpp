@@ -586,6 +586,26 @@ TEST_F(Cli, RunSaysWhenTheInitialStateIsNotWinning) {
   EXPECT_EQ(run("-q run '" SENSE_EXAMPLES_DIR "/di-disturbed.toml' -o winning").code, 0);
 }
 
+// SCOTS's DC-DC converter in its delay-free loop (rule information at (1,0)): 801 x 800 cells,
+// a picture no terminal shows. The summary names the picture's files instead of printing it;
+// the robot's 64 x 64 picture is still printed (README's quick start).
+TEST_F(Cli, RunPrintsOnlyAPictureThatFitsATerminal) {
+  std::string problem = read(fs::path(SENSE_EXAMPLES_DIR) / "scots-dcdc.toml");
+  const std::string after = "nint = 5\n";
+  problem.replace(problem.find(after), after.size(),
+                  after + "delays = [1, 0]\nrule = \"information\"\nspec = { name = \"safety\", safe = \"S\" }\n");
+  std::ofstream(dir / "zdc.toml") << problem;
+  const Result r = run("run zdc.toml -o zdc");
+  ASSERT_EQ(r.code, 0) << r.out << r.err;
+  EXPECT_LT(r.out.size(), 4000u) << "the picture was printed";
+  EXPECT_NE(r.out.find("The coverage picture (801 columns, 800 lines) is in"), std::string::npos) << r.out;
+  EXPECT_NE(read(dir / "zdc" / "coverage.txt").find("601548 of 640800 free cells winning"), std::string::npos);
+  const Result robot = run("run '" SENSE_EXAMPLES_DIR "/robot.toml' -o robot");
+  ASSERT_EQ(robot.code, 0) << robot.err;
+  EXPECT_EQ(robot.out.find("The coverage picture"), std::string::npos) << robot.out;
+  EXPECT_NE(robot.out.find("free cells winning"), std::string::npos) << robot.out;
+}
+
 namespace {
 
 std::map<std::string, std::string> folder_files(const fs::path& folder) {
