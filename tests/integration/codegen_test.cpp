@@ -129,6 +129,25 @@ class Codegen : public Cli {
     }
   }
   std::string robot() const { return "'" + robot_controller().string() + "'"; }
+
+  // robot16's remote controller (c.sense) generated in C and run in the C loop from (0,10),
+  // targets T1 and T2, behind the network that `network` defines (remote_loop.c's macros):
+  // 50 runs of 300 steps (seed `seed`) must each get an action at every step and visit both
+  // targets twice.
+  void expect_robot16_remote_loop(const std::string& network, const std::string& seed) {
+    const Result r = run("codegen c.sense --backend c --name ctrl -o out");
+    ASSERT_EQ(r.code, 0) << r.err;
+    const Result build =
+        shell(dir,
+              "cc -std=c99 -O2 -Wall -Wextra -Werror -pedantic -Iout -DPLANT_VALUES=2 -DACTION_VALUES=2 "
+              "'-DPLANT_STEP(x,u)=((x)[0]+=(u)[0],(x)[1]+=(u)[1])' '-DX0={0,10}' '-DU0={1,1}' -DTARGETS=2 "
+              "'-DTARGET_LO={{12,12},{12,2}}' '-DTARGET_HI={{13,13},{13,3}}' " +
+                  network + " -o loop '" SENSE_CODEGEN_DIR "/remote_loop.c' out/ctrl_remote.c -lm");
+    ASSERT_EQ(build.code, 0) << build.out;
+    const Result loop = shell(dir, "./loop 50 300 2 " + seed);
+    EXPECT_EQ(loop.code, 0) << loop.out;
+    EXPECT_NE(loop.out.find("0 without an action, 0 with too few visits"), std::string::npos) << loop.out;
+  }
 };
 
 TEST_F(Codegen, CRobotEveryDomainState) {
@@ -277,18 +296,7 @@ TEST_F(Codegen, CRemoteInformationControllerHoldsUnderLostActions) {
       run("simulate c.sense -o beyond --runs 200 --dropouts 0.5 --loss-bound 0,3 --initial 0,10 --json");
   EXPECT_EQ(beyond.code, 1) << beyond.out;
   EXPECT_GT(nlohmann::json::parse(beyond.out)["violations"].get<int>(), 0);
-  const Result r = run("codegen c.sense --backend c --name ctrl -o out");
-  ASSERT_EQ(r.code, 0) << r.err;
-  const Result build =
-      shell(dir,
-            "cc -std=c99 -O2 -Wall -Wextra -Werror -pedantic -Iout -DPLANT_VALUES=2 -DACTION_VALUES=2 "
-            "'-DPLANT_STEP(x,u)=((x)[0]+=(u)[0],(x)[1]+=(u)[1])' '-DX0={0,10}' '-DU0={1,1}' -DSENSOR_MAX_DELAY=1 "
-            "-DACTUATOR_DELAY=1 -DACTUATOR_LOSSES=1 -DLOSS_PERCENT=30 -DTARGETS=2 '-DTARGET_LO={{12,12},{12,2}}' "
-            "'-DTARGET_HI={{13,13},{13,3}}' -o loop '" SENSE_CODEGEN_DIR "/remote_loop.c' out/ctrl_remote.c -lm");
-  ASSERT_EQ(build.code, 0) << build.out;
-  const Result loop = shell(dir, "./loop 50 300 2 9");
-  EXPECT_EQ(loop.code, 0) << loop.out;
-  EXPECT_NE(loop.out.find("0 without an action, 0 with too few visits"), std::string::npos) << loop.out;
+  expect_robot16_remote_loop("-DSENSOR_MAX_DELAY=1 -DACTUATOR_DELAY=1 -DACTUATOR_LOSSES=1 -DLOSS_PERCENT=30", "9");
 }
 
 // The delay-free loop (rule information at --sc 1 --ca 0, the setting SCOTS synthesizes for):
@@ -315,18 +323,7 @@ TEST_F(Codegen, CRemoteControllerOfTheDelayFreeLoop) {
   const nlohmann::json j = nlohmann::json::parse(sim.out);
   EXPECT_EQ(j["violations"], 0);
   EXPECT_EQ(j["reconstruction_mismatches"], 0);
-  const Result r = run("codegen c.sense --backend c --name ctrl -o out");
-  ASSERT_EQ(r.code, 0) << r.err;
-  const Result build =
-      shell(dir,
-            "cc -std=c99 -O2 -Wall -Wextra -Werror -pedantic -Iout -DPLANT_VALUES=2 -DACTION_VALUES=2 "
-            "'-DPLANT_STEP(x,u)=((x)[0]+=(u)[0],(x)[1]+=(u)[1])' '-DX0={0,10}' '-DU0={1,1}' -DSENSOR_MAX_DELAY=0 "
-            "-DACTUATOR_DELAY=0 -DACTUATOR_LOSSES=0 -DLOSS_PERCENT=0 -DTARGETS=2 '-DTARGET_LO={{12,12},{12,2}}' "
-            "'-DTARGET_HI={{13,13},{13,3}}' -o loop '" SENSE_CODEGEN_DIR "/remote_loop.c' out/ctrl_remote.c -lm");
-  ASSERT_EQ(build.code, 0) << build.out;
-  const Result loop = shell(dir, "./loop 50 300 2 9");
-  EXPECT_EQ(loop.code, 0) << loop.out;
-  EXPECT_NE(loop.out.find("0 without an action, 0 with too few visits"), std::string::npos) << loop.out;
+  expect_robot16_remote_loop("-DSENSOR_MAX_DELAY=0 -DACTUATOR_DELAY=0 -DACTUATOR_LOSSES=0 -DLOSS_PERCENT=0", "9");
 }
 
 // Acknowledgements (rule option acks = true) under time-varying delays: robot16 under rule
@@ -473,18 +470,7 @@ TEST_F(Codegen, CRemoteInformationControllerUsesTheFreshestMeasurement) {
   const nlohmann::json j = nlohmann::json::parse(sim.out);
   EXPECT_EQ(j["violations"], 0);
   EXPECT_EQ(j["reconstruction_mismatches"], 0);
-  const Result r = run("codegen c.sense --backend c --name ctrl -o out");
-  ASSERT_EQ(r.code, 0) << r.err;
-  const Result build =
-      shell(dir,
-            "cc -std=c99 -O2 -Wall -Wextra -Werror -pedantic -Iout -DPLANT_VALUES=2 -DACTION_VALUES=2 "
-            "'-DPLANT_STEP(x,u)=((x)[0]+=(u)[0],(x)[1]+=(u)[1])' '-DX0={0,10}' '-DU0={1,1}' -DSENSOR_MAX_DELAY=2 "
-            "-DACTUATOR_DELAY=1 -DACTUATOR_LOSSES=0 -DLOSS_PERCENT=0 -DTARGETS=2 '-DTARGET_LO={{12,12},{12,2}}' "
-            "'-DTARGET_HI={{13,13},{13,3}}' -o loop '" SENSE_CODEGEN_DIR "/remote_loop.c' out/ctrl_remote.c -lm");
-  ASSERT_EQ(build.code, 0) << build.out;
-  const Result loop = shell(dir, "./loop 50 300 2 13");
-  EXPECT_EQ(loop.code, 0) << loop.out;
-  EXPECT_NE(loop.out.find("0 without an action, 0 with too few visits"), std::string::npos) << loop.out;
+  expect_robot16_remote_loop("-DSENSOR_MAX_DELAY=2 -DACTUATOR_DELAY=1 -DACTUATOR_LOSSES=0 -DLOSS_PERCENT=0", "13");
 }
 
 TEST_F(Codegen, CppRemoteControllerCompilesAsCpp) {
