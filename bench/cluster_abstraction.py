@@ -2,7 +2,8 @@
 """Abstractions beyond one process (docs/cluster.md): each case abstracted by one process, by
 sense-engine-mpi on np = 1 and 2 ranks, and as K shard files merged; wall time and peak memory of
 every process, the merged files checked byte for byte against the single run's payloads
--> bench/results/cluster.md, .csv.
+-> bench/results/cluster.md, .csv. For the cases of `synthesized` below, the later stages on one
+machine too (expand, synthesize, verify, as the problem file's delays, rule and spec say).
 
     python3 bench/cluster_abstraction.py [BUILD_BIN] [RESULTS] [CASE...]
     (default: build/release/bin, bench/results, aircraft vehi dcdc)
@@ -27,6 +28,9 @@ engine, mpi = str(bin_dir / "sense-engine"), str(bin_dir / "sense-engine-mpi")
 mpirun = shutil.which("mpirun")
 work = Path(tempfile.mkdtemp(prefix="sense-cluster-bench-"))
 env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
+# The aircraft's own later stages (examples/aircraft.toml): SCOTS's delay-free loop, its reach.
+synthesized = {"aircraft": (["--rule", "information", "--sc", "1", "--ca", "0"],
+                            ["--spec", "reach", "--target", "target"])}
 
 
 def timed(args):
@@ -50,7 +54,7 @@ def body(path):
     return data[32 + n:-8]
 
 
-rows = []
+rows, stages = [], []
 for case in cases:
     problem = str(root / "examples" / f"{case}.toml")
     wall, peaks = timed(tool(engine, "abstract", problem, "-o", "single.sense", "-q"))
@@ -80,6 +84,16 @@ for case in cases:
                  "yes" if body("merged.sense") == single else "NO"])
     rows.append([case, f"(states {meta['states']}, pairs {meta['pairs']}, transitions {meta['transitions']})",
                  "", "", "", "", ""])
+    if case in synthesized:
+        rule, spec = synthesized[case]
+        for stage, args in [("expand " + " ".join(rule), ["expand", "single.sense", *rule, "-o", "ncs.sense"]),
+                            ("synthesize " + " ".join(spec), ["synthesize", "ncs.sense", *spec, "-o", "c.sense"]),
+                            ("verify", ["verify", "c.sense"])]:
+            wall, peaks = timed(tool(engine, *args, "-q"))
+            stages.append([case, stage, f"{wall:.1f}", f"{max(peaks):.0f}"])
+        summary = json.loads(subprocess.run([engine, "dump", "c.sense", "--json"], cwd=work, check=True,
+                                            capture_output=True, text=True).stdout)
+        stages.append([case, f"(winning states {summary['extra']['synthesis']['winning_states']})", "", ""])
 
 header = ["case", "run", "processes", "wall s", "peak RSS MiB (max over processes)", "merge s",
           "payloads = single run's"]
@@ -95,5 +109,10 @@ with open(results / "cluster.md", "w") as f:
     f.write("| " + " | ".join(header) + " |\n|" + "---|" * len(header) + "\n")
     for r in rows:
         f.write("| " + " | ".join(str(c) for c in r) + " |\n")
+    if stages:
+        f.write("\nThe later stages on one machine (one process each, BDD fixed points on one core):\n\n"
+                "| case | stage | wall s | peak RSS MiB |\n|---|---|---|---|\n")
+        for r in stages:
+            f.write("| " + " | ".join(str(c) for c in r) + " |\n")
 shutil.rmtree(work)
 print((results / "cluster.md").read_text())
