@@ -26,6 +26,8 @@
 #include <string>
 #include <unistd.h>
 
+#include "bench_options.hpp"
+
 namespace fs = std::filesystem;
 
 namespace {
@@ -62,11 +64,27 @@ constexpr std::size_t max_yosys_nodes = 200'000;
 
 int main(int argc, char** argv) {
   sense::use_huge_pages(argv);  // as sense-engine runs
-  if (argc < 3) {
-    std::cerr << "usage: sense_bench_codegen RESULTS_DIR NAME=controller.sense ...\n";
-    return 2;
+  namespace po = sense::bench::po;
+  po::options_description hidden;
+  hidden.add_options()("results", po::value<std::string>()->required())(
+      "controllers", po::value<std::vector<std::string>>()->required());
+  po::positional_options_description positional;
+  positional.add("results", 1).add("controllers", -1);
+  const auto parsed = sense::bench::parse_bench_options(
+      argc, argv, "sense_bench_codegen RESULTS NAME=controller.sense ...",
+      "Every backend's time and generated size for each controller (determinisation and netlist, then\n"
+      "emission; Yosys cells of the Verilog module when yosys is installed), into RESULTS/codegen.md\n"
+      "and .csv.",
+      po::options_description("Options"), positional, hidden);
+  if (parsed.exit_code) return *parsed.exit_code;
+  const std::vector<std::string> controllers = parsed.values["controllers"].as<std::vector<std::string>>();
+  for (const std::string& arg : controllers) {
+    if (arg.find('=') == std::string::npos || arg.front() == '=') {
+      std::cerr << argv[0] << ": '" << arg << "': give NAME=controller.sense (see --help)\n";
+      return 2;
+    }
   }
-  const fs::path results = argv[1];
+  const fs::path results = parsed.values["results"].as<std::string>();
   fs::create_directories(results);
   const sense::PluginRegistry registry;
   sense::Context& context = sense::Context::get();
@@ -82,8 +100,7 @@ int main(int argc, char** argv) {
       "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   std::string csv =
       "controller,domain_states,modes,state_bits,netlist_nodes,backend,model_seconds,backend_seconds,lines,bytes,yosys_cells,yosys_seconds\n";
-  for (int i = 2; i < argc; ++i) {
-    const std::string arg = argv[i];
+  for (const std::string& arg : controllers) {
     const std::size_t eq = arg.find('=');
     const std::string name = arg.substr(0, eq), file = arg.substr(eq + 1);
     const sense::Controller c = sense::controller_from(sense::read_archive(file, context));

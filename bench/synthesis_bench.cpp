@@ -13,6 +13,8 @@
 #include <sense/huge_pages.hpp>
 #include <sense/abstraction.hpp>
 #include <sense/context.hpp>
+#include <sense/delay_bounds.hpp>
+#include <sense/error.hpp>
 #include <sense/game.hpp>
 #include <sense/ncs_model.hpp>
 #include <sense/plugin/rule.hpp>
@@ -32,6 +34,7 @@
 #include <string>
 #include <vector>
 
+#include "bench_options.hpp"
 #include "child.hpp"
 
 namespace {
@@ -118,28 +121,46 @@ void run_case(const Case& c, const fs::path& file, const Setting& setting, int f
 
 int main(int argc, char** argv) {
   sense::use_huge_pages(argv);  // as sense-engine runs
-  const fs::path examples = argc > 1 && argv[1][0] != '-' ? argv[1] : "examples";
-  const fs::path results = argc > 2 && argv[2][0] != '-' ? argv[2] : "bench/results";
-  double limit = 600;
+  namespace po = sense::bench::po;
+  po::options_description options("Options");
+  options.add_options()("cases", po::value<std::string>(), "only these cases, comma-separated (e.g. jet,vehi)")(
+      "limit", po::value<double>()->default_value(600), "seconds a case may take")(
+      "rule", po::value<std::string>()->default_value("prolonged"), "the construction rule")(
+      "delays", po::value<std::string>()->default_value("2,2"), "constant delays N,M")(
+      "engine", po::value<std::string>()->default_value("auto"), "auto, bdd or explicit")(
+      "out", po::value<std::string>(), "the results' file stem (default: synthesis[-RULE-N-M[-ENGINE]])");
+  po::options_description hidden;
+  hidden.add_options()("examples", po::value<std::string>()->default_value("examples"))(
+      "results", po::value<std::string>()->default_value("bench/results"));
+  po::positional_options_description positional;
+  positional.add("examples", 1).add("results", 1);
+  const auto parsed = sense::bench::parse_bench_options(
+      argc, argv, "sense_bench_synthesis [EXAMPLES] [RESULTS] [options]",
+      "Synthesis of the robot and two-robots examples (their specifications) and safety and reach of every\n"
+      "Table 1 case, each in its own process, into RESULTS/synthesis*.md and .csv (EXAMPLES: the problem\n"
+      "files, default examples; RESULTS: default bench/results).",
+      options, positional, hidden);
+  if (parsed.exit_code) return *parsed.exit_code;
+  const po::variables_map& vm = parsed.values;
+  const fs::path examples = vm["examples"].as<std::string>(), results = vm["results"].as<std::string>();
+  const double limit = vm["limit"].as<double>();
   std::vector<std::string> only;
   Setting setting;
-  std::string stem;
-  for (int i = 1; i < argc; ++i) {
-    const std::string arg = argv[i];
-    if (arg == "--limit" && i + 1 < argc) limit = std::stod(argv[++i]);
-    if (arg == "--rule" && i + 1 < argc) setting.rule = argv[++i];
-    if (arg == "--out" && i + 1 < argc) stem = argv[++i];
-    if (arg == "--engine" && i + 1 < argc) setting.engine = sense::parse_game_engine(argv[++i]);
-    if (arg == "--delays" && i + 1 < argc) {
-      const std::string v = argv[++i];
-      const auto comma = v.find(',');
-      setting.n = std::stoi(v.substr(0, comma));
-      setting.m = comma == std::string::npos ? setting.n : std::stoi(v.substr(comma + 1));
-    }
-    if (arg == "--cases" && i + 1 < argc) {
-      std::stringstream list(argv[++i]);
-      for (std::string s; std::getline(list, s, ',');) only.push_back(s);
-    }
+  setting.rule = vm["rule"].as<std::string>();
+  std::string stem = vm.count("out") ? vm["out"].as<std::string>() : "";
+  try {
+    setting.engine = sense::parse_game_engine(vm["engine"].as<std::string>());
+    const sense::DelayBounds d = sense::parse_delay_bounds(vm["delays"].as<std::string>(), "--delays");
+    if (!d.constant()) throw sense::Error("--delays: give constant delays N,M");
+    setting.n = d.sc_max;
+    setting.m = d.ca_max;
+  } catch (const sense::Error& e) {
+    std::cerr << argv[0] << ": " << e.what() << "\n";
+    return 2;
+  }
+  if (vm.count("cases")) {
+    std::stringstream list(vm["cases"].as<std::string>());
+    for (std::string s; std::getline(list, s, ',');) only.push_back(s);
   }
   if (stem.empty()) {
     stem = setting.rule == "prolonged" && setting.n == 2 && setting.m == 2

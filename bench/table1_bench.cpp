@@ -32,6 +32,7 @@
 #include <string>
 #include <vector>
 
+#include "bench_options.hpp"
 #include "child.hpp"
 
 namespace {
@@ -180,25 +181,34 @@ int main(int argc, char** argv) {
       return 1;
     }
   }
-  fs::path examples = "examples", results = "bench/results";
+  namespace po = sense::bench::po;
+  po::options_description options("Options");
+  options.add_options()("cases", po::value<std::string>(), "only these cases, comma-separated (e.g. jet,vehi)")(
+      "monolithic", "also the monolithic relation at (2,2)")("order", po::value<std::string>(),
+                                                             "the rules' variable order (e.g. interleaved)")(
+      "limit", po::value<double>()->default_value(60), "seconds a delay pair may take");
+  po::options_description hidden;
+  hidden.add_options()("examples", po::value<std::string>()->default_value("examples"))(
+      "results", po::value<std::string>()->default_value("bench/results"));
+  po::positional_options_description positional;
+  positional.add("examples", 1).add("results", 1);
+  const auto parsed = sense::bench::parse_bench_options(
+      argc, argv, "sense_bench_table1 [EXAMPLES] [RESULTS] [options]",
+      "The SENSE paper's Table 1: every case's plant abstracted once, then every delay pair expanded in\n"
+      "a fresh process, into RESULTS/table1.md and .csv (EXAMPLES: the problem files, default examples;\n"
+      "RESULTS: default bench/results).",
+      options, positional, hidden);
+  if (parsed.exit_code) return *parsed.exit_code;
+  const po::variables_map& vm = parsed.values;
+  const fs::path examples = vm["examples"].as<std::string>(), results = vm["results"].as<std::string>();
   std::vector<std::string> cases = {"di", "robot16", "robot64", "jet", "dcdc", "vehi", "inver"};
-  bool monolithic = false;
-  double pair_limit = 60;
-  int positional = 0;
-  for (int i = 1; i < argc; ++i) {
-    const std::string arg = argv[i];
-    if (arg.rfind("--", 0) != 0) {
-      (positional++ == 0 ? examples : results) = arg;
-      continue;
-    }
-    if (arg == "--monolithic") monolithic = true;
-    if (arg == "--order" && i + 1 < argc) variable_order = argv[++i];
-    if (arg == "--limit" && i + 1 < argc) pair_limit = std::stod(argv[++i]);
-    if (arg == "--cases" && i + 1 < argc) {
-      cases.clear();
-      std::stringstream list(argv[++i]);
-      for (std::string c; std::getline(list, c, ',');) cases.push_back(c);
-    }
+  const bool monolithic = vm.count("monolithic") > 0;
+  if (vm.count("order")) variable_order = vm["order"].as<std::string>();
+  const double pair_limit = vm["limit"].as<double>();
+  if (vm.count("cases")) {
+    cases.clear();
+    std::stringstream list(vm["cases"].as<std::string>());
+    for (std::string c; std::getline(list, c, ',');) cases.push_back(c);
   }
   fs::create_directories(results);
   std::ofstream csv(results / "table1.csv");
