@@ -69,4 +69,26 @@ TEST_F(Cli, TheDcDcConverterReachesAndStaysInItsBand) {
   EXPECT_EQ(nlohmann::json::parse(hoa.out)["winning_states"], stages["synthesize"]["winning_states"]);
 }
 
+// The vehicle's patrol (G F T1 & G F T2 & G !O, examples/vehicle-patrol.toml, rule information at
+// (1,0)): run (verify included), its HOA file gives the same winning set, and simulated runs from
+// T1 visit both corners twice without entering O (1,000 runs in docs/specs.md; 200 here).
+TEST_F(Cli, TheVehiclePatrolsBothCornersAroundTheObstacle) {
+  const Result pipeline = run("run '" SENSE_EXAMPLES_DIR "/vehicle-patrol.toml' -o patrol --json");
+  ASSERT_EQ(pipeline.code, 0) << pipeline.err;
+  const nlohmann::json stages = nlohmann::json::parse(pipeline.out);
+  EXPECT_TRUE(stages["synthesize"]["initial_winning"].get<bool>());
+  EXPECT_EQ(stages["synthesize"]["automaton"]["reading"],
+            "Inf(0) & Inf(1): generalized Büchi, GF of each mark's states");
+  EXPECT_TRUE(stages["verify"]["passed"].get<bool>()) << stages["verify"].dump();
+  const Result hoa = run("synthesize patrol/ncs.sense --spec automaton --hoa '" SENSE_EXAMPLES_DIR
+                         "/vehicle-patrol.hoa' -o hoa.sense --json");
+  ASSERT_EQ(hoa.code, 0) << hoa.err;
+  EXPECT_EQ(nlohmann::json::parse(hoa.out)["winning_states"], stages["synthesize"]["winning_states"]);
+  const Result sim = run("simulate patrol/controller.sense -o s --runs 200 --json");
+  ASSERT_EQ(sim.code, 0) << sim.out << sim.err;
+  const nlohmann::json j = nlohmann::json::parse(sim.out);
+  EXPECT_EQ(j["violations"], 0) << sim.out;
+  EXPECT_EQ(j["reconstruction_mismatches"], 0);
+}
+
 }  // namespace
