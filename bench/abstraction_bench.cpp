@@ -82,30 +82,15 @@ Row in_child(const std::string& name, const fs::path& file, unsigned threads) {
 
 int main(int argc, char** argv) {
   sense::use_huge_pages(argv);  // as sense-engine runs
-  namespace po = sense::bench::po;
-  po::options_description options("Options");
-  options.add_options()("cases", po::value<std::string>(), "only these cases, comma-separated (e.g. jet,vehi)");
-  po::options_description hidden;
-  hidden.add_options()("examples", po::value<std::string>()->default_value("examples"))(
-      "results", po::value<std::string>()->default_value("bench/results"));
-  po::positional_options_description positional;
-  positional.add("examples", 1).add("results", 1);
-  const auto parsed = sense::bench::parse_bench_options(
-      argc, argv, "sense_bench_abstraction [EXAMPLES] [RESULTS] [--cases a,b]",
+  const auto parsed = sense::bench::parse_case_bench_options(
+      argc, argv, "sense_bench_abstraction",
       "Every case study's plant abstraction with 1 and 2 threads, each in its own process, into\n"
-      "RESULTS/abstraction.md and .csv (EXAMPLES: the problem files, default examples; RESULTS: default\n"
-      "bench/results).",
-      options, positional, hidden);
-  if (parsed.exit_code) return *parsed.exit_code;
-  const fs::path examples = parsed.values["examples"].as<std::string>();
-  const fs::path results = parsed.values["results"].as<std::string>();
-  std::vector<std::string> cases = {"di",   "robot16",    "robot64", "tworobots",     "jet",
-                                    "dcdc", "scots-dcdc", "vehi",    "scots-vehicle", "inver"};
-  if (parsed.values.count("cases")) {
-    cases.clear();
-    std::stringstream list(parsed.values["cases"].as<std::string>());
-    for (std::string c; std::getline(list, c, ',');) cases.push_back(c);
-  }
+      "RESULTS/abstraction.md and .csv.",
+      sense::bench::po::options_description("Options"),
+      {"di", "robot16", "robot64", "tworobots", "jet", "dcdc", "scots-dcdc", "vehi", "scots-vehicle", "inver"});
+  if (parsed.parsed.exit_code) return *parsed.parsed.exit_code;
+  const fs::path examples = parsed.examples, results = parsed.results;
+  const std::vector<std::string>& cases = parsed.cases;
   std::vector<Row> rows;
   for (const std::string& c : cases) {
     for (unsigned threads : {1u, 2u}) {

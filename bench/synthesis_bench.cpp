@@ -123,28 +123,21 @@ int main(int argc, char** argv) {
   sense::use_huge_pages(argv);  // as sense-engine runs
   namespace po = sense::bench::po;
   po::options_description options("Options");
-  options.add_options()("cases", po::value<std::string>(), "only these cases, comma-separated (e.g. jet,vehi)")(
-      "limit", po::value<double>()->default_value(600), "seconds a case may take")(
+  options.add_options()("limit", po::value<double>()->default_value(600), "seconds a case may take")(
       "rule", po::value<std::string>()->default_value("prolonged"), "the construction rule")(
       "delays", po::value<std::string>()->default_value("2,2"), "constant delays N,M")(
       "engine", po::value<std::string>()->default_value("auto"), "auto, bdd or explicit")(
       "out", po::value<std::string>(), "the results' file stem (default: synthesis[-RULE-N-M[-ENGINE]])");
-  po::options_description hidden;
-  hidden.add_options()("examples", po::value<std::string>()->default_value("examples"))(
-      "results", po::value<std::string>()->default_value("bench/results"));
-  po::positional_options_description positional;
-  positional.add("examples", 1).add("results", 1);
-  const auto parsed = sense::bench::parse_bench_options(
-      argc, argv, "sense_bench_synthesis [EXAMPLES] [RESULTS] [options]",
+  const auto parsed = sense::bench::parse_case_bench_options(
+      argc, argv, "sense_bench_synthesis",
       "Synthesis of the robot and two-robots examples (their specifications) and safety and reach of every\n"
-      "Table 1 case, each in its own process, into RESULTS/synthesis*.md and .csv (EXAMPLES: the problem\n"
-      "files, default examples; RESULTS: default bench/results).",
-      options, positional, hidden);
-  if (parsed.exit_code) return *parsed.exit_code;
-  const po::variables_map& vm = parsed.values;
-  const fs::path examples = vm["examples"].as<std::string>(), results = vm["results"].as<std::string>();
+      "Table 1 case, each in its own process, into RESULTS/synthesis*.md and .csv.",
+      options, {});
+  if (parsed.parsed.exit_code) return *parsed.parsed.exit_code;
+  const po::variables_map& vm = parsed.parsed.values;
+  const fs::path examples = parsed.examples, results = parsed.results;
   const double limit = vm["limit"].as<double>();
-  std::vector<std::string> only;
+  const std::vector<std::string> only = parsed.cases;  // empty: every case
   Setting setting;
   setting.rule = vm["rule"].as<std::string>();
   std::string stem = vm.count("out") ? vm["out"].as<std::string>() : "";
@@ -157,10 +150,6 @@ int main(int argc, char** argv) {
   } catch (const sense::Error& e) {
     std::cerr << argv[0] << ": " << e.what() << "\n";
     return 2;
-  }
-  if (vm.count("cases")) {
-    std::stringstream list(vm["cases"].as<std::string>());
-    for (std::string s; std::getline(list, s, ',');) only.push_back(s);
   }
   if (stem.empty()) {
     stem = setting.rule == "prolonged" && setting.n == 2 && setting.m == 2

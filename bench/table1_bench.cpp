@@ -183,33 +183,21 @@ int main(int argc, char** argv) {
   }
   namespace po = sense::bench::po;
   po::options_description options("Options");
-  options.add_options()("cases", po::value<std::string>(), "only these cases, comma-separated (e.g. jet,vehi)")(
-      "monolithic", "also the monolithic relation at (2,2)")("order", po::value<std::string>(),
-                                                             "the rules' variable order (e.g. interleaved)")(
+  options.add_options()("monolithic", "also the monolithic relation at (2,2)")(
+      "order", po::value<std::string>(), "the rules' variable order (e.g. interleaved)")(
       "limit", po::value<double>()->default_value(60), "seconds a delay pair may take");
-  po::options_description hidden;
-  hidden.add_options()("examples", po::value<std::string>()->default_value("examples"))(
-      "results", po::value<std::string>()->default_value("bench/results"));
-  po::positional_options_description positional;
-  positional.add("examples", 1).add("results", 1);
-  const auto parsed = sense::bench::parse_bench_options(
-      argc, argv, "sense_bench_table1 [EXAMPLES] [RESULTS] [options]",
+  const auto parsed = sense::bench::parse_case_bench_options(
+      argc, argv, "sense_bench_table1",
       "The SENSE paper's Table 1: every case's plant abstracted once, then every delay pair expanded in\n"
-      "a fresh process, into RESULTS/table1.md and .csv (EXAMPLES: the problem files, default examples;\n"
-      "RESULTS: default bench/results).",
-      options, positional, hidden);
-  if (parsed.exit_code) return *parsed.exit_code;
-  const po::variables_map& vm = parsed.values;
-  const fs::path examples = vm["examples"].as<std::string>(), results = vm["results"].as<std::string>();
-  std::vector<std::string> cases = {"di", "robot16", "robot64", "jet", "dcdc", "vehi", "inver"};
+      "a fresh process, into RESULTS/table1.md and .csv.",
+      options, {"di", "robot16", "robot64", "jet", "dcdc", "vehi", "inver"});
+  if (parsed.parsed.exit_code) return *parsed.parsed.exit_code;
+  const po::variables_map& vm = parsed.parsed.values;
+  const fs::path examples = parsed.examples, results = parsed.results;
+  const std::vector<std::string>& cases = parsed.cases;
   const bool monolithic = vm.count("monolithic") > 0;
   if (vm.count("order")) variable_order = vm["order"].as<std::string>();
   const double pair_limit = vm["limit"].as<double>();
-  if (vm.count("cases")) {
-    cases.clear();
-    std::stringstream list(vm["cases"].as<std::string>());
-    for (std::string c; std::getline(list, c, ',');) cases.push_back(c);
-  }
   fs::create_directories(results);
   std::ofstream csv(results / "table1.csv");
   csv << "case,N,M,plant_transitions,abstraction_seconds,ncs_transitions,ncs_seconds,ncs_bdd_nodes,"
