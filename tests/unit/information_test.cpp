@@ -529,8 +529,9 @@ std::vector<bool> lossy_knowledge_winning_starts(const RandomPlant& p, int n, in
   std::vector<std::vector<std::vector<std::uint64_t>>> f(nx, std::vector<std::vector<std::uint64_t>>(nu));
   for (const Transition& t : p.transitions) f[t.state][t.input].push_back(t.target);
   const std::size_t depth = static_cast<std::size_t>(n - 1 + ca_max + losses);
-  // The states after `steps` steps from y (steps <= c + 1), and whether some path dies.
-  auto image = [&](const LossyKnowledge& k, int steps, bool& dead) {
+  // The states after `steps` steps from y (steps <= c + 1), and whether some path dies; `current`:
+  // the action being chosen, which acts at once with an actuator delay of 0 (age 0).
+  auto image = [&](const LossyKnowledge& k, int steps, bool& dead, std::uint64_t current) {
     std::vector<bool> now(nx, false);
     now[k.y] = true;
     dead = false;
@@ -539,7 +540,8 @@ std::vector<bool> lossy_knowledge_winning_starts(const RandomPlant& p, int n, in
       for (std::uint64_t x = 0; x < nx; ++x) {
         if (!now[x]) continue;
         for (int d = ca_min; d <= ca_max; ++d) {
-          const auto& succ = f[x][k.sent[static_cast<std::size_t>(n - 1 + k.c - i + d - 1)]];
+          const int age = n - 1 + k.c - i + d;
+          const auto& succ = f[x][age == 0 ? current : k.sent[static_cast<std::size_t>(age - 1)]];
           if (succ.empty()) dead = true;
           for (std::uint64_t t : succ) next[t] = true;
         }
@@ -564,7 +566,7 @@ std::vector<bool> lossy_knowledge_winning_starts(const RandomPlant& p, int n, in
   for (std::size_t i = 0; i < states.size(); ++i) {
     const LossyKnowledge k = states[i];
     bool dead = false;
-    const std::vector<bool> belief = k.phase < n - 1 ? image(k, 0, dead) : image(k, k.c, dead);
+    const std::vector<bool> belief = k.phase < n - 1 ? image(k, 0, dead, u0) : image(k, k.c, dead, u0);
     bool meets = false, inside = true;
     for (std::uint64_t x = 0; x < nx; ++x) {
       if (!belief[x]) continue;
@@ -584,7 +586,7 @@ std::vector<bool> lossy_knowledge_winning_starts(const RandomPlant& p, int n, in
         per_action[a].push_back(intern(next));
         continue;
       }
-      const std::vector<bool> ys = image(k, k.c + 1, dead);
+      const std::vector<bool> ys = image(k, k.c + 1, dead, a);
       if (dead || std::find(ys.begin(), ys.end(), true) == ys.end()) {
         per_action[a].push_back(SIZE_MAX);
         continue;
@@ -637,8 +639,14 @@ TEST(Information, LostMeasurementsAreTheKnowledgeGame) {
   std::size_t cases = 0, won = 0, losses_cost = 0;
   for (std::uint64_t seed = 301; seed < 331; ++seed) {
     std::mt19937_64 rng(seed);
-    for (const auto& [n, k, c, d] : std::vector<std::tuple<int, int, int, int>>{
-             {1, 1, 1, 1}, {2, 1, 1, 1}, {1, 2, 1, 1}, {2, 1, 1, 2}, {1, 2, 2, 2}}) {
+    for (const auto& [n, k, c, d] : std::vector<std::tuple<int, int, int, int>>{{1, 1, 1, 1},
+                                                                                {2, 1, 1, 1},
+                                                                                {1, 2, 1, 1},
+                                                                                {2, 1, 1, 2},
+                                                                                {1, 2, 2, 2},
+                                                                                {1, 1, 0, 1},
+                                                                                {1, 1, 0, 0},
+                                                                                {2, 1, 0, 0}}) {
       const Density density = seed % 3 == 0 ? Density::deterministic : seed % 3 == 1 ? Density::sparse : Density::dense;
       const RandomPlant p = test::random_plant(rng, {6}, {2}, density);
       const std::uint64_t u0 = 1;
@@ -668,7 +676,7 @@ TEST(Information, LostMeasurementsAreTheKnowledgeGame) {
       }
     }
   }
-  EXPECT_EQ(cases, 30u * 5 * 2);
+  EXPECT_EQ(cases, 30u * 8 * 2);
   EXPECT_GE(won, cases / 3) << "the random instances are too often lost everywhere";
   EXPECT_GE(losses_cost, 1u) << "losses never cost a start: the comparison shows nothing";
   RecordProperty("losses_cost_starts", static_cast<int>(losses_cost));
@@ -696,7 +704,7 @@ std::vector<bool> freshest_knowledge_winning_starts(const RandomPlant& p, int sc
     auto operator<=>(const State&) const = default;
   };
   // The states `steps` steps after y, with the inputs of state k's sent list; dead: a path dies.
-  auto image = [&](const State& k, int steps, bool& dead) {
+  auto image = [&](const State& k, int steps, bool& dead, std::uint64_t current) {
     std::vector<bool> now(nx, false);
     now[k.y] = true;
     dead = false;
@@ -705,7 +713,8 @@ std::vector<bool> freshest_knowledge_winning_starts(const RandomPlant& p, int sc
       for (std::uint64_t x = 0; x < nx; ++x) {
         if (!now[x]) continue;
         for (int d = ca_min; d <= ca_max; ++d) {
-          const auto& succ = f[x][k.sent[static_cast<std::size_t>(k.e - i + d - 1)]];
+          const int age = k.e - i + d;  // 0: the action being chosen, acting at once (actuator delay 0)
+          const auto& succ = f[x][age == 0 ? current : k.sent[static_cast<std::size_t>(age - 1)]];
           if (succ.empty()) dead = true;
           for (std::uint64_t t : succ) next[t] = true;
         }
@@ -730,7 +739,7 @@ std::vector<bool> freshest_knowledge_winning_starts(const RandomPlant& p, int sc
   for (std::size_t i = 0; i < states.size(); ++i) {
     const State k = states[i];
     bool dead = false;
-    const std::vector<bool> belief = image(k, k.e, dead);
+    const std::vector<bool> belief = image(k, k.e, dead, u0);
     bool meets = false, inside = true;
     for (std::uint64_t x = 0; x < nx; ++x) {
       if (!belief[x]) continue;
@@ -741,7 +750,7 @@ std::vector<bool> freshest_knowledge_winning_starts(const RandomPlant& p, int sc
     inside_target.push_back(inside);
     std::vector<std::vector<std::size_t>> per_action(nu);
     for (std::uint64_t a = 0; a < nu; ++a) {
-      image(k, k.e + 1, dead);
+      image(k, k.e + 1, dead, a);
       if (dead) {
         per_action[a].push_back(SIZE_MAX);
         continue;
@@ -751,7 +760,7 @@ std::vector<bool> freshest_knowledge_winning_starts(const RandomPlant& p, int sc
       next.sent.pop_back();
       for (int fresh = sc_min - 1; fresh <= std::min(k.e, n - 1); ++fresh) {
         bool unused = false;
-        const std::vector<bool> ys = image(k, k.e + 1 - fresh, unused);
+        const std::vector<bool> ys = image(k, k.e + 1 - fresh, unused, a);
         for (std::uint64_t y2 = 0; y2 < nx; ++y2) {
           if (!ys[y2]) continue;
           next.y = y2;
@@ -800,8 +809,14 @@ TEST(Information, TheFreshestMeasurementIsTheKnowledgeGame) {
   std::size_t cases = 0, won = 0;
   for (std::uint64_t seed = 401; seed < 431; ++seed) {
     std::mt19937_64 rng(seed);
-    for (const auto& [a, n, k, c, d] : std::vector<std::tuple<int, int, int, int, int>>{
-             {1, 1, 0, 1, 1}, {1, 2, 0, 1, 1}, {1, 3, 0, 1, 1}, {2, 3, 0, 1, 1}, {1, 2, 1, 1, 1}, {1, 2, 0, 1, 2}}) {
+    for (const auto& [a, n, k, c, d] : std::vector<std::tuple<int, int, int, int, int>>{{1, 1, 0, 1, 1},
+                                                                                        {1, 2, 0, 1, 1},
+                                                                                        {1, 3, 0, 1, 1},
+                                                                                        {2, 3, 0, 1, 1},
+                                                                                        {1, 2, 1, 1, 1},
+                                                                                        {1, 2, 0, 1, 2},
+                                                                                        {1, 2, 0, 0, 1},
+                                                                                        {1, 1, 1, 0, 0}}) {
       const Density density = seed % 3 == 0 ? Density::deterministic : seed % 3 == 1 ? Density::sparse : Density::dense;
       const RandomPlant p = test::random_plant(rng, {6}, {2}, density);
       const std::uint64_t u0 = 1;
@@ -826,7 +841,7 @@ TEST(Information, TheFreshestMeasurementIsTheKnowledgeGame) {
       }
     }
   }
-  EXPECT_EQ(cases, 30u * 6 * 2);
+  EXPECT_EQ(cases, 30u * 8 * 2);
   EXPECT_GE(won, cases / 3) << "the random instances are too often lost everywhere";
 }
 
