@@ -10,6 +10,8 @@
 #include <map>
 #include <optional>
 #include <set>
+#include <string>
+#include <string_view>
 
 namespace sense {
 namespace {
@@ -394,9 +396,10 @@ class Verifier {
       // Emerson-Lei for "outside the target infinitely often": νZ. B ∧ EX E[reached U Z].
       const Product b = with(reached_, !target_union_);
       Product z = b;
-      for (;;) {
+      for (std::size_t iteration = 1;; ++iteration) {
         const std::vector<Product> ef = layers_to(loop_, z, reached_);
         const Product next = z & loop_.pre_exists(ef.back());
+        liveness_iteration("runs that leave the target infinitely often", iteration, next);
         if (next == z) break;
         z = next;
       }
@@ -408,9 +411,10 @@ class Verifier {
         if (p % 2 == 1) {
           const Product region = with(reached_, bdd_not(higher));
           Product z = with(region, targets_[p]);
-          for (;;) {
+          for (std::size_t iteration = 1;; ++iteration) {
             const std::vector<Product> ef = layers_to(loop_, z, region);
             const Product next = z & loop_.pre_exists(ef.back());
+            liveness_iteration(fmt::format("cycles through priority {}", p), iteration, next);
             if (next == z) break;
             z = next;
           }
@@ -472,11 +476,23 @@ class Verifier {
   Product greatest_avoiding(const bdd& avoided) const {
     const Product region = with(reached_, bdd_not(avoided) & expandable_);
     Product z = region;
-    for (;;) {
+    for (std::size_t iteration = 1;; ++iteration) {
       const Product next = region & loop_.pre_exists(z);
+      liveness_iteration("runs that avoid the target", iteration, next);
       if (next == z) return z;
       z = next;
     }
+  }
+
+  // One iteration of a liveness fixed point: on the progress line, and one line with --verbose
+  // (on large closed loops these fixed points are most of the time verify takes).
+  void liveness_iteration(std::string_view what, std::size_t iteration, const Product& z) const {
+    if (!stage_.due() && log::level() < log::Level::verbose) return;
+    std::size_t nodes = 0;
+    for (const bdd& part : z) nodes += static_cast<std::size_t>(bdd_nodecount(part));
+    const std::string detail = fmt::format("liveness, {}: iteration {}, {} nodes", what, iteration, nodes);
+    stage_.update(rings_.size() + iteration, detail);
+    log::detail(fmt::format("verify: {} ({:.2f} s)", detail, elapsed()));
   }
 
   // A counterexample lasso: a prefix to z, then around inside z until a state repeats.

@@ -71,6 +71,17 @@ TEST_F(Progress, EveryLongStageShowsItsLineOnATerminal) {
   EXPECT_GE(lines, 2u) << v.out;
 }
 
+// verify's liveness fixed points (most of its time on large closed loops) report every iteration.
+TEST_F(Progress, VerifyReportsEveryIterationOfItsLivenessCheck) {
+  ASSERT_EQ(run("-q expand plant.sense --rule prolonged --sc 2 --ca 2 --initial-input 1,1 -o ncs.sense").code, 0);
+  ASSERT_EQ(run("-q synthesize ncs.sense --spec reach --target T1 -o reach.sense").code, 0);
+  const Result v = run("-v verify reach.sense");
+  ASSERT_EQ(v.code, 0) << v.err;
+  EXPECT_NE(v.err.find("verify: liveness, runs that avoid the target: iteration 1,"), std::string::npos) << v.err;
+  EXPECT_NE(v.err.find("verify: liveness, runs that avoid the target: iteration 2,"), std::string::npos) << v.err;
+  EXPECT_EQ(run("verify reach.sense").err.find("liveness"), std::string::npos);
+}
+
 TEST_F(Progress, QuietJsonAndPipesShowNone) {
   ASSERT_EQ(run("-q expand plant.sense --rule prolonged --sc 2 --ca 2 --initial-input 1,1 -o ncs.sense").code, 0);
   for (const std::string mode : {"-q", "--json"}) {
