@@ -54,21 +54,34 @@ struct Instance {
 // one successor per pair: the games of prolonged are deterministic then).
 void for_each_instance(std::uint64_t seed, const std::function<void(const Instance&, std::mt19937_64&)>& f) {
   std::mt19937_64 rng(seed);
-  const std::vector<std::pair<std::string, DelayBounds>> rules = {
-      {"prolonged", constant(1, 1)},   {"prolonged", constant(2, 1)},  {"prolonged", constant(1, 2)},
-      {"prolonged", constant(2, 2)},   {"prolonged", constant(3, 2)},  {"time_varying", {1, 2, 1, 2}},
-      {"information", constant(2, 1)}, {"information", constant(2, 2)}};
-  for (const auto& [rule, d] : rules) {
+  struct RuleCase {
+    std::string rule;
+    DelayBounds d;
+    std::map<std::string, OptionValue> options;
+  };
+  // information with a lost action and with an actuator window: G is a union of parts that
+  // the explicit arena stores apart (detail/explicit_arena.hpp).
+  const std::vector<RuleCase> rules = {{"prolonged", constant(1, 1), {}},
+                                       {"prolonged", constant(2, 1), {}},
+                                       {"prolonged", constant(1, 2), {}},
+                                       {"prolonged", constant(2, 2), {}},
+                                       {"prolonged", constant(3, 2), {}},
+                                       {"time_varying", {1, 2, 1, 2}, {}},
+                                       {"information", constant(2, 1), {}},
+                                       {"information", constant(2, 2), {}},
+                                       {"information", constant(2, 1), {{"ca_losses", std::int64_t{1}}}},
+                                       {"information", {1, 2, 1, 3}, {}}};
+  for (const auto& [rule, d, options] : rules) {
     for (int variant = 0; variant < 3; ++variant) {
       const Density density = seed % 2 == 0 ? Density::dense : variant == 1 ? Density::deterministic : Density::sparse;
       RandomPlant p = random_plant(rng, variant == 2 ? std::vector<std::uint64_t>{3, 2} : std::vector<std::uint64_t>{5},
                                    {variant == 1 ? std::uint64_t{3} : std::uint64_t{2}}, density);
       std::optional<std::vector<std::uint64_t>> u0;
       if (variant != 0) u0 = std::vector<std::uint64_t>{1};
-      NcsModel m = expand(p.model, rule, d, u0);
-      const std::string label = rule + " " + std::to_string(d.sc_min) + ":" + std::to_string(d.sc_max) + "," +
-          std::to_string(d.ca_min) + ":" + std::to_string(d.ca_max) + " variant " + std::to_string(variant) + " seed " +
-          std::to_string(seed) +
+      NcsModel m = expand(p.model, rule, d, u0, options);
+      const std::string label = rule + (options.empty() ? "" : " ca_losses=1") + " " + std::to_string(d.sc_min) + ":" +
+          std::to_string(d.sc_max) + "," + std::to_string(d.ca_min) + ":" + std::to_string(d.ca_max) + " variant " +
+          std::to_string(variant) + " seed " + std::to_string(seed) +
           (density == Density::dense               ? " (dense)"
                : density == Density::deterministic ? " (deterministic)"
                                                    : "");
@@ -344,7 +357,7 @@ TEST(Synthesis, SafetyAgreesWithTheExplicitGame) {
       tally.nontrivial += count(win) > 0 && win != allowed;
     });
   }
-  EXPECT_EQ(tally.cases, 144);
+  EXPECT_EQ(tally.cases, 180);
   EXPECT_GE(tally.nontrivial, 40) << "the random instances are too often trivial";
   EXPECT_EQ(tally.verified, tally.cases);
   EXPECT_EQ(tally.determinized, 5 * tally.nonempty);
@@ -398,7 +411,7 @@ TEST(Synthesis, ReachAgreesWithTheExplicitGame) {
       tally.nontrivial += count(win) > count(target.ncs & allowed) && win != allowed;
     });
   }
-  EXPECT_EQ(tally.cases, 144);
+  EXPECT_EQ(tally.cases, 180);
   EXPECT_GE(tally.nontrivial, 15) << "the random instances are too often trivial";
   EXPECT_GE(bounded, 30) << "the horizons never cut the reach";
   EXPECT_EQ(tally.verified, tally.cases);
@@ -436,7 +449,7 @@ TEST(Synthesis, PersistenceAgreesWithTheExplicitGame) {
       beyond_safe += count(win) > count(explicit_safety(g.arena, target.ncs & allowed));
     });
   }
-  EXPECT_EQ(tally.cases, 144);
+  EXPECT_EQ(tally.cases, 180);
   EXPECT_GE(tally.nontrivial, 20) << "the random instances are too often trivial";
   EXPECT_GE(beyond_safe, 5) << "the winning sets are only the safe parts of the target";
   EXPECT_EQ(tally.verified, tally.cases);
@@ -499,7 +512,7 @@ TEST(Synthesis, RecurrenceAgreesWithTheExplicitGame) {
       }
     });
   }
-  EXPECT_EQ(tally.cases, 432);
+  EXPECT_EQ(tally.cases, 540);
   EXPECT_GE(tally.nontrivial, 50) << "the random instances are too often trivial";
   EXPECT_GE(nontrivial_by_k[1], 20);
   EXPECT_GE(nontrivial_by_k[2], 12);
@@ -542,7 +555,7 @@ TEST(Synthesis, PreStatesEqualsTheProjectedPre) {
 // predecessor and its pairs equal the BDD ones, and every fixed point that runs on it gives
 // the same winning set, controller and iteration count, on every rule's random games.
 TEST(Synthesis, TheExplicitEngineEqualsTheBddEngine) {
-  int arenas = 0, solved = 0, nontrivial_recurrences = 0, nontrivial_persistences = 0;
+  int arenas = 0, split = 0, solved = 0, nontrivial_recurrences = 0, nontrivial_persistences = 0;
   for (const std::uint64_t seed : {601, 602, 603}) {
     for_each_instance(seed, [&](const Instance& inst, std::mt19937_64& rng) {
       const NcsModel& m = inst.model;
@@ -566,6 +579,7 @@ TEST(Synthesis, TheExplicitEngineEqualsTheBddEngine) {
         const Game& mixed = *mixed_game;
         const detail::ExplicitArena* arena = explicit_game_.explicit_arena();
         ++arenas;
+        split += arena->parts() > 1;
         EXPECT_EQ(arena->to_bdd(arena->valid()), explicit_game_.valid()) << inst.label;
         const ExplicitGame g = explicit_game(m);
         for (int round = 0; round < 3; ++round) {
@@ -628,7 +642,8 @@ TEST(Synthesis, TheExplicitEngineEqualsTheBddEngine) {
       }
     });
   }
-  EXPECT_GE(arenas, 120);  // of 144 games
+  EXPECT_GE(arenas, 150);  // of 180 games
+  EXPECT_GE(split, 20) << "G is too seldom stored as parts";
   EXPECT_EQ(solved, 14 * arenas);
   EXPECT_GE(nontrivial_persistences, 10) << "the persistences too seldom have two layers";
   EXPECT_GE(nontrivial_recurrences, 40) << "the recurrences are too often decided in one iteration";
@@ -1150,7 +1165,7 @@ TEST(AutomatonSpecification, ParityGamesAgreeWithExplicitZielonka) {
       }
     });
   }
-  EXPECT_EQ(cases, 4 * 24 * 6U);
+  EXPECT_EQ(cases, 4 * 30 * 6U);
   EXPECT_GE(nontrivial, cases / 4) << "the random instances are too often trivial";
   EXPECT_GE(verified, nontrivial);
 }
@@ -1197,7 +1212,7 @@ TEST(AutomatonSpecification, GeneralizedConditionsAgreeWithAnExplicitMullerSolve
       }
     });
   }
-  EXPECT_EQ(cases, 2 * 24 * conditions.size());
+  EXPECT_EQ(cases, 2 * 30 * conditions.size());
   EXPECT_GE(degeneralized, cases / 3);
   EXPECT_GE(nontrivial, cases / 5) << "the random instances are too often trivial";
   EXPECT_GE(verified, nontrivial);
@@ -1229,7 +1244,7 @@ TEST(AutomatonSpecification, ProductGamesAgreeWithTheExplicitProduct) {
       }
     });
   }
-  EXPECT_EQ(cases, 2 * 24 * formulas.size());
+  EXPECT_EQ(cases, 2 * 30 * formulas.size());
   EXPECT_GE(nontrivial, cases / 4) << "the random instances are too often trivial";
   EXPECT_GE(verified, nontrivial);
 }

@@ -162,6 +162,97 @@ class LinearMinterms {
   bool off_grid_ = false;
 };
 
+// The slots of which f reads the current copy.
+std::vector<std::size_t> current_slots_of(const bdd& f, const Layout& layout) {
+  std::vector<std::size_t> out;
+  const bdd support = bdd_support(f);
+  for (bdd v = support; v != bddtrue && v != bddfalse; v = bdd_high(v)) {
+    const Variable& var = layout.variables().at(static_cast<std::size_t>(bdd_var(v) - layout.first_variable()));
+    if (var.copy == Copy::current && !contains(out, var.slot)) out.push_back(var.slot);
+  }
+  return out;
+}
+
+// Whether parts P_c give G on the grid as the arena plays them: G(s) = ⋃ P_c(s) where every
+// P_c(s) is nonempty, and empty elsewhere.
+bool union_of(const std::vector<bdd>& parts, const bdd& step, const bdd& fresh_cube, const bdd& on_grid) {
+  bdd any = bddfalse, every = bddtrue;
+  for (const bdd& p : parts) {
+    any |= p;
+    every &= bdd_exist(p, fresh_cube);
+  }
+  return (every & any & on_grid) == (step & on_grid);
+}
+
+// G as such parts, each reading fewer slots, or {G}. For each slot v that G reads, the part
+// without v: where some v enables the state, the successors that every enabled v gives
+// (∃v. E ∧ ∀v. (E → G) on v's grid, E = ∃ fresh'. G). For the window of rule information,
+// y' ∈ F(y, w_i) for some i and every F(y, w_i) nonempty, the part without w_j is F(y, w_i)
+// where the other w are enabled; the parts are split again until none splits, and kept only
+// when they give G exactly.
+std::vector<bdd> split_step(const bdd& step, const Layout& layout, const bdd& fresh_cube, const bdd& on_grid,
+                            std::size_t depth = 0) {
+  const std::vector<std::size_t> read = current_slots_of(step, layout);
+  if (read.size() < 2 || depth > 8) return {step};
+  const bdd enabled = bdd_exist(step, fresh_cube);
+  std::vector<bdd> candidates;
+  for (std::size_t v : read) {
+    const SlotRef ref{v, Copy::current};
+    const bdd cube = layout.cube({ref});
+    const bdd part = bdd_exist(enabled, cube) & bdd_forall(step | !enabled | !layout.valid(ref), cube);
+    if (part != bddfalse && std::find(candidates.begin(), candidates.end(), part) == candidates.end())
+      candidates.push_back(part);
+  }
+  if (candidates.size() < 2 || !union_of(candidates, step, fresh_cube, on_grid)) return {step};
+  std::vector<bdd> out;
+  for (const bdd& c : candidates) {
+    for (const bdd& p : split_step(c, layout, fresh_cube, on_grid, depth + 1)) {
+      if (std::find(out.begin(), out.end(), p) == out.end()) out.push_back(p);
+    }
+  }
+  if (out.size() > ExplicitArena::max_parts || !union_of(out, step, fresh_cube, on_grid)) return {step};
+  return out;
+}
+
+// split_step on each value of the small slots in `modes` (rule information's warm-up phase:
+// y' = y before the first measurement, the window after it), the parts of every value put
+// side by side (a value with fewer parts repeats its last); kept when every part reads fewer
+// slots than G and together they give G exactly.
+std::vector<bdd> parts_of(const bdd& step, const Layout& layout, const bdd& fresh_cube, const bdd& on_grid,
+                          const std::vector<std::size_t>& modes) {
+  std::vector<bdd> values{bddtrue};  // every assignment of the mode slots, as point BDDs
+  Space mode_space;
+  for (std::size_t s : modes) {
+    std::vector<bdd> next;
+    for (std::uint64_t k = 0; k < layout.slot(s).grid.points(); ++k) {
+      const bdd point = layout.point({s, Copy::current}, std::vector<std::uint64_t>{k});
+      for (const bdd& v : values) next.push_back(v & point);
+    }
+    values = std::move(next);
+    mode_space.push_back({s, Copy::current});
+  }
+  if (values.size() > 64) return {step};
+  const bdd mode_cube = layout.cube(mode_space);
+  std::vector<std::pair<bdd, std::vector<bdd>>> per_value;
+  std::size_t k = 1;
+  for (const bdd& v : values) {
+    const bdd cofactor = bdd_exist(step & v, mode_cube);
+    per_value.emplace_back(v, split_step(cofactor, layout, fresh_cube, on_grid));
+    k = std::max(k, per_value.back().second.size());
+  }
+  if (k < 2 || k > ExplicitArena::max_parts) return {step};
+  std::vector<bdd> parts(k, bddfalse);
+  for (const auto& [v, split] : per_value) {
+    for (std::size_t c = 0; c < k; ++c) parts[c] |= v & split[std::min(c, split.size() - 1)];
+  }
+  const std::size_t read = current_slots_of(step, layout).size();
+  for (const bdd& p : parts) {
+    if (current_slots_of(p, layout).size() >= read) return {step};
+  }
+  if (!union_of(parts, step, fresh_cube, on_grid)) return {step};
+  return parts;
+}
+
 }  // namespace
 
 std::uint64_t count_of(const ExplicitArena::Bits& a) {
@@ -245,6 +336,11 @@ std::unique_ptr<ExplicitArena> ExplicitArena::make(const Game& game, std::uint64
         why_not = "G ties the action to the successor";
         return nullptr;
       }
+      // Only where some action is enabled does A matter: restricted to there it reads the few
+      // slots that tie the action (rule information's warm-up phase), not every slot that
+      // enables a state, whose minterms would be most of the arena's making.
+      const bdd simpler = bdd_simplify(admit, bdd_exist(without, layout.cube(fresh_next)));
+      if ((without & simpler) == step) admit = simpler;
       step = without;
     }
   }
@@ -288,19 +384,58 @@ std::unique_ptr<ExplicitArena> ExplicitArena::make(const Game& game, std::uint64
   std::unique_ptr<ExplicitArena> a(new ExplicitArena);
   const SpaceCodec codec(layout, game.state_space());
   a->table_vars_ = codec.sorted_vars();
+  // G's parts (G itself when it does not split), each with the slots it reads in the arena's order.
+  struct PartPlan {
+    bdd step;
+    std::vector<std::size_t> read;
+    Space space;  // the read slots' current copies, then the fresh next ones
+    double keys = 1;
+    std::map<std::size_t, std::uint64_t> key_stride;
+  };
+  std::vector<PartPlan> plans;
+  {
+    Space fresh_next, read_current;
+    for (std::size_t f : m.fresh) fresh_next.push_back({f, Copy::next});
+    for (std::size_t s : read) read_current.push_back({s, Copy::current});
+    // The mode slots: small one-axis slots G reads that hold no action (the warm-up phase).
+    std::set<std::size_t> actions{*receiver};
+    for (bool grown = true; grown;) {
+      grown = false;
+      for (const auto& [to, from] : source) {
+        if (actions.count(from) && actions.insert(to).second) grown = true;
+      }
+    }
+    std::vector<std::size_t> modes;
+    for (std::size_t s : read) {
+      const Slot& slot = layout.slot(s);
+      if (!actions.count(s) && slot.domains.size() == 1 && slot.grid.points() <= 16) modes.push_back(s);
+    }
+    for (const bdd& part : parts_of(step, layout, layout.cube(fresh_next), layout.valid(read_current), modes)) {
+      PartPlan plan;
+      plan.step = part;
+      const std::vector<std::size_t> part_read = current_slots_of(part, layout);
+      std::uint64_t k = 1;
+      for (std::size_t s : slots) {
+        if (!contains(part_read, s)) continue;
+        plan.read.push_back(s);
+        plan.space.push_back({s, Copy::current});
+        plan.keys *= layout.slot(s).grid.points_approx();
+        plan.key_stride[s] = k;
+        k *= layout.slot(s).grid.points();
+      }
+      for (const SlotRef& f : fresh_next) plan.space.push_back(f);
+      plans.push_back(std::move(plan));
+    }
+  }
   // Sizes first: the words, the truth table of the conversions, G's keys and successors.
-  double words = 1, keys = 1;
+  double words = 1, keys = 0, transitions = 0;
   for (std::size_t s : slots) {
     if (s != *receiver) words *= layout.slot(s).grid.points_approx();
-    if (contains(read, s)) keys *= layout.slot(s).grid.points_approx();
   }
-  Space g_space;
-  for (std::size_t s : slots) {
-    if (contains(read, s)) g_space.push_back({s, Copy::current});
+  for (const PartPlan& plan : plans) {
+    keys += plan.keys;
+    transitions += count_minterms(plan.step, SpaceCodec(layout, plan.space).sorted_vars()).convert_to<double>();
   }
-  for (std::size_t f : m.fresh) g_space.push_back({f, Copy::next});
-  const SpaceCodec g_codec(layout, g_space);
-  const double transitions = count_minterms(step, g_codec.sorted_vars()).convert_to<double>();
   const double table_bytes = std::ldexp(1.0, static_cast<int>(std::min<std::size_t>(a->table_vars_.size(), 60))) / 8;
   const double bytes = 8 * (6 * words + keys + transitions) + table_bytes;
   if (a->table_vars_.size() > 36 || bytes > static_cast<double>(max_bytes)) {
@@ -315,18 +450,14 @@ std::unique_ptr<ExplicitArena> ExplicitArena::make(const Game& game, std::uint64
 
   // The digits: strides in the word (the other slots), in G's key (the read ones), and what
   // each slot's value adds to the word of a successor (the slots it is copied into).
-  std::map<std::size_t, std::uint64_t> stride, key_stride, admit_stride;
+  std::map<std::size_t, std::uint64_t> stride, admit_stride;
   {
-    std::uint64_t w = 1, k = 1, ak = 1;
+    std::uint64_t w = 1, ak = 1;
     for (std::size_t s : slots) {
       const std::uint64_t points = layout.slot(s).grid.points();
       if (s != *receiver) {
         stride[s] = w;
         w *= points;
-      }
-      if (contains(read, s)) {
-        key_stride[s] = k;
-        k *= points;
       }
       if (contains(admit_read, s)) {
         admit_stride[s] = ak;
@@ -362,7 +493,10 @@ std::unique_ptr<ExplicitArena> ExplicitArena::make(const Game& game, std::uint64
     Digit d;
     const Slot& slot = layout.slot(s);
     d.radix = slot.grid.points();
-    d.key_coefficient = contains(read, s) ? key_stride[s] : 0;
+    for (std::size_t p = 0; p < plans.size(); ++p) {
+      if (const auto it = plans[p].key_stride.find(s); it != plans[p].key_stride.end())
+        d.key_coefficients[p] = it->second;
+    }
     d.admit_coefficient = contains(admit_read, s) ? admit_stride[s] : 0;
     for (const auto& [to, from] : source) {
       if (from == s) d.successor_coefficient += stride[to];
@@ -405,37 +539,36 @@ std::unique_ptr<ExplicitArena> ExplicitArena::make(const Game& game, std::uint64
     });
   }
 
-  // G explicitly: for each key, its successors' fresh values as a part of the successor's word.
-  // Two walks (count per key, then fill) instead of a list of edges to sort: G can have 10^8.
-  {
+  // G explicitly: for each key of each part, its successors' fresh values as a part of the
+  // successor's word. Two walks (count per key, then fill) instead of a list of edges to sort:
+  // G can have 10^8.
+  for (const PartPlan& plan : plans) {
     std::vector<std::pair<std::uint64_t, std::uint64_t>> weights;
-    for (const SlotRef& r : g_space) {
-      weights.emplace_back(r.copy == Copy::current ? key_stride[r.slot] : 0, r.copy == Copy::next ? stride[r.slot] : 0);
+    for (const SlotRef& r : plan.space) {
+      weights.emplace_back(r.copy == Copy::current ? plan.key_stride.at(r.slot) : 0,
+                           r.copy == Copy::next ? stride[r.slot] : 0);
     }
-    LinearMinterms minterms(layout, g_space, weights);
-    const auto key_count = static_cast<std::size_t>(keys);
-    a->offsets_.assign(key_count + 1, 0);
-    const bool off_grid = minterms.for_each(step, [&](std::uint64_t key, std::uint64_t) { ++a->offsets_[key + 1]; });
+    LinearMinterms minterms(layout, plan.space, weights);
+    Part part;
+    const auto key_count = static_cast<std::size_t>(plan.keys);
+    part.offsets.assign(key_count + 1, 0);
+    const bool off_grid =
+        minterms.for_each(plan.step, [&](std::uint64_t key, std::uint64_t) { ++part.offsets[key + 1]; });
     if (off_grid) {
       // Exactness: a successor off the grid (a fresh code that is no point) would make pre false
       // where the BDD's ∀ sees it; only refuse when such a minterm has a state on the grid.
-      Space current;
-      for (const SlotRef& r : g_space) {
-        if (r.copy == Copy::current) current.push_back(r);
-      }
-      Space next;
-      for (const SlotRef& r : g_space) {
-        if (r.copy == Copy::next) next.push_back(r);
-      }
-      if ((step & layout.valid(current) & !layout.valid(next)) != bddfalse) {
+      Space current, next;
+      for (const SlotRef& r : plan.space) (r.copy == Copy::current ? current : next).push_back(r);
+      if ((plan.step & layout.valid(current) & !layout.valid(next)) != bddfalse) {
         why_not = "G has successors off the grid";
         return nullptr;
       }
     }
-    for (std::size_t k = 0; k < key_count; ++k) a->offsets_[k + 1] += a->offsets_[k];
-    a->succ_.resize(a->offsets_.back());
-    std::vector<std::uint64_t> fill(a->offsets_.begin(), a->offsets_.end() - 1);
-    minterms.for_each(step, [&](std::uint64_t key, std::uint64_t part) { a->succ_[fill[key]++] = part; });
+    for (std::size_t k = 0; k < key_count; ++k) part.offsets[k + 1] += part.offsets[k];
+    part.succ.resize(part.offsets.back());
+    std::vector<std::uint64_t> fill(part.offsets.begin(), part.offsets.end() - 1);
+    minterms.for_each(plan.step, [&](std::uint64_t key, std::uint64_t next) { part.succ[fill[key]++] = next; });
+    a->parts_.push_back(std::move(part));
   }
   a->threads_ = std::max(1u, std::min(8u, std::thread::hardware_concurrency()));
   a->valid_ = a->from_bdd(game.valid());
@@ -452,9 +585,10 @@ void ExplicitArena::for_each_word(std::size_t begin, std::size_t end, Visit&& vi
     rest /= digits_[i].radix;
   }
   for (std::size_t w = begin; w < end; ++w) {
-    std::uint64_t key = 0, base = 0, table = 0, admit = 0;
+    Keys key{};
+    std::uint64_t base = 0, table = 0, admit = 0;
     for (std::size_t i = 0; i < digits_.size(); ++i) {
-      key += digit[i] * digits_[i].key_coefficient;
+      for (std::size_t p = 0; p < parts_.size(); ++p) key[p] += digit[i] * digits_[i].key_coefficients[p];
       base += digit[i] * digits_[i].successor_coefficient;
       admit += digit[i] * digits_[i].admit_coefficient;
       table |= digits_[i].table_bits[digit[i]];
@@ -471,7 +605,7 @@ ExplicitArena::Bits ExplicitArena::from_bdd(const bdd& states) const {
   const TruthTable t = truth_table_of(states, table_vars_);
   Bits out(words_, 0);
   in_parallel(words_, threads_, [&](std::size_t b, std::size_t e) {
-    for_each_word(b, e, [&](std::size_t w, std::uint64_t, std::uint64_t, std::uint64_t table, std::uint64_t) {
+    for_each_word(b, e, [&](std::size_t w, const Keys&, std::uint64_t, std::uint64_t table, std::uint64_t) {
       std::uint64_t word = 0;
       for (std::uint64_t r = 0; r < receiver_.radix; ++r)
         word |= std::uint64_t{t.test(table | receiver_.table_bits[r])} << r;
@@ -484,7 +618,7 @@ ExplicitArena::Bits ExplicitArena::from_bdd(const bdd& states) const {
 bdd ExplicitArena::to_bdd(const Bits& states) const {
   TruthTable t(table_vars_);
   // Words of the table are shared by neighbouring states: one thread.
-  for_each_word(0, words_, [&](std::size_t w, std::uint64_t, std::uint64_t, std::uint64_t table, std::uint64_t) {
+  for_each_word(0, words_, [&](std::size_t w, const Keys&, std::uint64_t, std::uint64_t table, std::uint64_t) {
     for (std::uint64_t word = states[w]; word; word &= word - 1) {
       t.set(table | receiver_.table_bits[static_cast<std::size_t>(std::countr_zero(word))]);
     }
@@ -492,23 +626,32 @@ bdd ExplicitArena::to_bdd(const Bits& states) const {
   return bdd_of(t);
 }
 
-std::uint64_t ExplicitArena::winning_actions(const Bits& z, std::uint64_t key_w, std::uint64_t base_w,
+std::uint64_t ExplicitArena::winning_actions(const Bits& z, const Keys& key_w, std::uint64_t base_w,
                                              std::uint64_t admit_w, std::uint64_t r, std::uint64_t among) const {
-  const std::uint64_t key = key_w + r * receiver_.key_coefficient;
   const std::uint64_t base = base_w + r * receiver_.successor_coefficient;
-  const std::uint64_t* s = succ_.data() + offsets_[key];
-  const std::uint64_t* end = succ_.data() + offsets_[key + 1];
-  if (s == end) return 0;  // no successor: not enabled
   std::uint64_t actions = among & admit_[admit_w + r * receiver_.admit_coefficient];
-  for (; s != end && actions; ++s) actions &= z[base + *s];
+  for (std::size_t p = 0; p < parts_.size(); ++p) {
+    const Part& part = parts_[p];
+    const std::uint64_t key = key_w[p] + r * receiver_.key_coefficients[p];
+    const std::uint64_t* s = part.succ.data() + part.offsets[key];
+    const std::uint64_t* end = part.succ.data() + part.offsets[key + 1];
+    if (s == end) return 0;  // no successor in this part: not enabled
+    for (; s != end && actions; ++s) actions &= z[base + *s];
+  }
   return actions;
+}
+
+std::uint64_t ExplicitArena::transitions() const noexcept {
+  std::uint64_t n = 0;
+  for (const Part& p : parts_) n += p.succ.size();
+  return n;
 }
 
 ExplicitArena::Bits ExplicitArena::pre_states(const Bits& z, const Bits* care) const {
   Bits out(words_, 0);
   in_parallel(words_, threads_, [&](std::size_t b, std::size_t e) {
     for_each_word(b, e,
-                  [&](std::size_t w, std::uint64_t key_w, std::uint64_t base_w, std::uint64_t, std::uint64_t admit_w) {
+                  [&](std::size_t w, const Keys& key_w, std::uint64_t base_w, std::uint64_t, std::uint64_t admit_w) {
                     std::uint64_t todo = valid_[w] & (care ? (*care)[w] : ~0ULL);
                     std::uint64_t won = 0;
                     for (; todo; todo &= todo - 1) {
@@ -587,12 +730,13 @@ std::optional<bdd> ExplicitArena::pairs(std::span<const Bits* const> z, std::spa
     // An odometer over the chunk's values of the other slots.
     std::vector<std::size_t> at(digits_.size(), 0);
     for (;;) {
-      std::uint64_t w = 0, key_w = 0, base_w = 0, bits_w = 0, admit_w = 0;
+      std::uint64_t w = 0, base_w = 0, bits_w = 0, admit_w = 0;
+      Keys key_w{};
       for (std::size_t i = 0; i < digits_.size(); ++i) {
         const std::uint64_t v = lists[i][at[i]];
         w += v * digits_[i].stride;
         admit_w += v * digits_[i].admit_coefficient;
-        key_w += v * digits_[i].key_coefficient;
+        for (std::size_t p = 0; p < parts_.size(); ++p) key_w[p] += v * digits_[i].key_coefficients[p];
         base_w += v * digits_[i].successor_coefficient;
         bits_w |= digits_[i].pair_bits[v];
       }

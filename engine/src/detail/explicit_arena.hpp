@@ -12,7 +12,11 @@
 //   pre(s) = valid(s) ∧ G(s) ≠ ∅ ∧ ⋀_{t ∈ G(s)} Z[word(t)] ≠ 0,
 // a few word loads per state (and the word itself is the set of winning actions).
 // The arena holds G explicitly: for each value of the slots G reads, the list
-// of its successors' fresh values.
+// of its successors' fresh values. Where G is a union of parts that each read
+// fewer slots (rule information's windows: the input applied is one of several
+// sent actions, y' ∈ F(y, w_i) for some i), it holds each part's lists apart,
+// |X|·|U| keys per part instead of |X|·|U|^W, and G(s) is the union of the
+// parts' successors where every part has one (empty elsewhere).
 //
 // Supported when G reads no action, the receiver has at most 64 values, G gives
 // only grid points, and the sets fit the byte budget; `make` says why not otherwise.
@@ -22,6 +26,7 @@
 
 #include "detail/space_codec.hpp"
 
+#include <array>
 #include <cstdint>
 #include <memory>
 #include <optional>
@@ -34,6 +39,7 @@ namespace sense::detail {
 class SENSE_API ExplicitArena {
  public:
   using Bits = std::vector<std::uint64_t>;
+  static constexpr std::size_t max_parts = 8;  // of G stored apart; more: G as one
 
   // The arena of `game`, or nullptr with the reason in `why_not`.
   static std::unique_ptr<ExplicitArena> make(const Game& game, std::uint64_t max_bytes, std::string& why_not);
@@ -41,7 +47,8 @@ class SENSE_API ExplicitArena {
   std::size_t words() const noexcept { return words_; }
   std::uint64_t states() const noexcept { return states_; }  // words × receiver values
   std::size_t table_variables() const noexcept { return table_vars_.size(); }
-  std::uint64_t transitions() const noexcept { return succ_.size(); }
+  std::uint64_t transitions() const noexcept;
+  std::size_t parts() const noexcept { return parts_.size(); }  // of G, stored apart
 
   Bits none() const { return Bits(words_, 0); }
   const Bits& valid() const noexcept { return valid_; }
@@ -60,9 +67,10 @@ class SENSE_API ExplicitArena {
 
  private:
   ExplicitArena() = default;
+  using Keys = std::array<std::uint64_t, max_parts>;  // a state's key in each part of G
   struct Digit {
     std::uint64_t radix = 1;  // the slot's points
-    std::uint64_t key_coefficient = 0;  // in G's key (the slot is read by G)
+    Keys key_coefficients{};  // in the key of each part of G (0: the part does not read the slot)
     std::uint64_t admit_coefficient = 0;  // in the key of the admissible actions
     std::uint64_t successor_coefficient = 0;  // in the successor's word (the slot is copied)
     std::vector<std::uint64_t> table_bits;  // the slot's value -> its bits in the truth-table index
@@ -76,7 +84,7 @@ class SENSE_API ExplicitArena {
                                                   const std::vector<std::uint64_t>& hi);
   // The actions among `among` (bits) all of whose successors from state (w, r) lie in z, G admits,
   // and that exist (0 when the state has no successor); *_w: the word's parts of the keys.
-  std::uint64_t winning_actions(const Bits& z, std::uint64_t key_w, std::uint64_t base_w, std::uint64_t admit_w,
+  std::uint64_t winning_actions(const Bits& z, const Keys& key_w, std::uint64_t base_w, std::uint64_t admit_w,
                                 std::uint64_t r, std::uint64_t among) const;
   template <class Visit>
   void for_each_word(std::size_t begin, std::size_t end, Visit&& visit) const;
@@ -89,8 +97,11 @@ class SENSE_API ExplicitArena {
   std::vector<int> pair_vars_;  // the pair space's
   Digit action_;  // the action's pair bits and positions
   bool pairs_in_chunks_ = false;  // every axis's bits lie most significant first in pair_vars_
-  std::vector<std::uint64_t> offsets_;  // G's key -> its successors [offsets[k], offsets[k+1])
-  std::vector<std::uint64_t> succ_;  // each successor's fresh slots in the successor's word
+  struct Part {
+    std::vector<std::uint64_t> offsets;  // the part's key -> its successors [offsets[k], offsets[k+1])
+    std::vector<std::uint64_t> succ;  // each successor's fresh slots in the successor's word
+  };
+  std::vector<Part> parts_;  // G = their union (one part: G as it is)
   std::vector<std::uint64_t> admit_;  // the actions G admits, per value of the slots it reads for them
   Bits valid_;
   unsigned threads_ = 1;
