@@ -216,8 +216,9 @@ std::vector<bdd> split_step(const bdd& step, const Layout& layout, const bdd& fr
 
 // split_step on each value of the small slots in `modes` (rule information's warm-up phase:
 // y' = y before the first measurement, the window after it), the parts of every value put
-// side by side (a value with fewer parts repeats its last); kept when every part reads fewer
-// slots than G and together they give G exactly.
+// side by side (a value with fewer parts repeats its last, which changes neither the union nor
+// where every part has a successor); kept when every part reads fewer slots than G. They give G
+// exactly: the values are disjoint and split_step checked each value's parts.
 std::vector<bdd> parts_of(const bdd& step, const Layout& layout, const bdd& fresh_cube, const bdd& on_grid,
                           const std::vector<std::size_t>& modes) {
   std::vector<bdd> values{bddtrue};  // every assignment of the mode slots, as point BDDs
@@ -249,7 +250,6 @@ std::vector<bdd> parts_of(const bdd& step, const Layout& layout, const bdd& fres
   for (const bdd& p : parts) {
     if (current_slots_of(p, layout).size() >= read) return {step};
   }
-  if (!union_of(parts, step, fresh_cube, on_grid)) return {step};
   return parts;
 }
 
@@ -309,18 +309,10 @@ std::unique_ptr<ExplicitArena> ExplicitArena::make(const Game& game, std::uint64
   // G without the slots it reads for their valid codes only (the action among them): the
   // arena holds grid points alone, where those constraints hold.
   bdd step = game.step();
-  {
-    std::vector<std::size_t> current;
-    const bdd support = bdd_support(step);
-    for (bdd v = support; v != bddtrue && v != bddfalse; v = bdd_high(v)) {
-      const Variable& var = layout.variables().at(static_cast<std::size_t>(bdd_var(v) - layout.first_variable()));
-      if (var.copy == Copy::current && !contains(current, var.slot)) current.push_back(var.slot);
-    }
-    for (std::size_t s : current) {
-      const SlotRef ref{s, Copy::current};
-      const bdd without = bdd_exist(step, layout.cube({ref}));
-      if ((without & layout.valid(ref)) == step) step = without;
-    }
+  for (std::size_t s : current_slots_of(step, layout)) {
+    const SlotRef ref{s, Copy::current};
+    const bdd without = bdd_exist(step, layout.cube({ref}));
+    if ((without & layout.valid(ref)) == step) step = without;
   }
   // G may tie the action to the state alone (u0 while no measurement has arrived): then it
   // is G' ∧ A(s, a), and the arena keeps A as a mask of actions per value of the slots it reads.
@@ -387,7 +379,6 @@ std::unique_ptr<ExplicitArena> ExplicitArena::make(const Game& game, std::uint64
   // G's parts (G itself when it does not split), each with the slots it reads in the arena's order.
   struct PartPlan {
     bdd step;
-    std::vector<std::size_t> read;
     Space space;  // the read slots' current copies, then the fresh next ones
     double keys = 1;
     std::map<std::size_t, std::uint64_t> key_stride;
@@ -417,7 +408,6 @@ std::unique_ptr<ExplicitArena> ExplicitArena::make(const Game& game, std::uint64
       std::uint64_t k = 1;
       for (std::size_t s : slots) {
         if (!contains(part_read, s)) continue;
-        plan.read.push_back(s);
         plan.space.push_back({s, Copy::current});
         plan.keys *= layout.slot(s).grid.points_approx();
         plan.key_stride[s] = k;
