@@ -100,6 +100,16 @@ Bits explicit_pre(const Game& game, const detail::ExplicitArena& arena, const Bi
   return out;
 }
 
+// Keeps in care only the states with a successor where `changed` has states (the frontier:
+// for a set that grew or shrank by `changed`, the only states whose pre can differ), when the
+// arena indexes predecessors and the frontier is small enough to pay off.
+void within_frontier(const detail::ExplicitArena& arena, const std::optional<Bits>& changed, Bits& care) {
+  if (!changed) return;
+  if (const std::optional<Bits> around = arena.predecessors_of(*changed)) {
+    for (std::size_t w = 0; w < care.size(); ++w) care[w] &= (*around)[w];
+  }
+}
+
 // Results over the model's full state (the game may iterate on a reduced arena).
 SynthesisResult on_full_state(const Game& game, SynthesisResult& r, Run& run) {
   // Only the domain gets C: pairs and advance sets mean something on the domain
@@ -127,12 +137,14 @@ ArenaRecurrence arena_recurrence(const Game& game, const detail::ExplicitArena& 
       Bits reached(x.size()), fresh(x.size());
       for (std::size_t w = 0; w < x.size(); ++w) reached[w] = target[w] & stay[w];
       std::size_t rings = 1;
+      std::optional<Bits> added;  // the last ring's new states
       for (;;) {
         for (std::size_t w = 0; w < x.size(); ++w) fresh[w] = x[w] & ~reached[w];
         if (detail::none_of(fresh)) break;
-        const Bits added = explicit_pre(game, arena, reached, &fresh);
-        if (detail::none_of(added)) break;
-        for (std::size_t w = 0; w < x.size(); ++w) reached[w] |= added[w];
+        within_frontier(arena, added, fresh);
+        added = explicit_pre(game, arena, reached, &fresh);
+        if (detail::none_of(*added)) break;
+        for (std::size_t w = 0; w < x.size(); ++w) reached[w] |= (*added)[w];
         ++rings;
         run.track_states(detail::count_of(reached));
       }
@@ -198,13 +210,16 @@ LayeredReach layered_reach(const Game& game, const bdd& base, const bdd& base_pa
       before.erase(before.begin(), before.end() - 1);
       layers.clear();
     };
+    std::optional<Bits> last;  // the last layer on the arena
     while (out.layers < max_layers) {
       const Bits& reached = before.back();
       Bits fresh(inside.size());
       for (std::size_t w = 0; w < fresh.size(); ++w) fresh[w] = inside[w] & ~reached[w];
       if (detail::none_of(fresh)) break;
+      within_frontier(*arena, last, fresh);
       Bits layer = explicit_pre(game, *arena, reached, &fresh);
       if (detail::none_of(layer)) break;
+      last = layer;
       Bits next = reached;
       for (std::size_t w = 0; w < next.size(); ++w) next[w] |= layer[w];
       ++out.layers;
@@ -254,14 +269,22 @@ SynthesisResult solve_safety(const Game& game, const bdd& allowed_given) {
   }
   if (!done) {
     Bits zb = arena->from_bdd(z);
+    std::optional<Bits> removed;  // by the last iteration on the arena
     for (;;) {
       ++r.statistics.iterations;
-      const Bits next = explicit_pre(game, *arena, zb, &zb);  // z ∧ pre(z)
+      // z ∧ pre(z): recomputed on the frontier of what the last iteration removed; the other
+      // states of z were in pre of the last z and their successors' words have not changed.
+      Bits care = zb;
+      within_frontier(*arena, removed, care);
+      Bits next = explicit_pre(game, *arena, zb, &care);
+      for (std::size_t w = 0; w < next.size(); ++w) next[w] |= zb[w] & ~care[w];
       const std::uint64_t states = detail::count_of(next);
       run.track_states(states);
       log::detail(fmt::format("safety: iteration {}, {} states", r.statistics.iterations, states));
       if (next == zb) break;
-      zb = next;
+      removed = Bits(zb.size());
+      for (std::size_t w = 0; w < zb.size(); ++w) (*removed)[w] = zb[w] & ~next[w];
+      zb = std::move(next);
     }
     z = arena->to_bdd(zb);
     fixed_point = std::move(zb);
@@ -366,12 +389,18 @@ SynthesisResult solve_persistence(const Game& game, const bdd& target_given, con
       const Bits& xb = zs.back();
       const Bits down = explicit_pre(game, *arena, xb, &in);
       Bits y = in;
+      std::optional<Bits> removed;  // by the last inner iteration
       for (;;) {
         ++r.statistics.inner_iterations;
-        Bits next = explicit_pre(game, *arena, y, &tb);
-        for (std::size_t w = 0; w < next.size(); ++w) next[w] |= down[w];
+        // (T ∧ pre(y)) ∨ down, pre recomputed on the frontier of what the last iteration removed.
+        Bits care = tb;
+        within_frontier(*arena, removed, care);
+        Bits next = explicit_pre(game, *arena, y, &care);
+        for (std::size_t w = 0; w < next.size(); ++w) next[w] |= down[w] | (y[w] & tb[w] & ~care[w]);
         run.track_states(detail::count_of(next));
         if (next == y) break;
+        removed = Bits(y.size());
+        for (std::size_t w = 0; w < y.size(); ++w) (*removed)[w] = y[w] & ~next[w];
         y = std::move(next);
       }
       Bits fresh_target(y.size()), fresh_other(y.size());

@@ -27,6 +27,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <bit>
 #include <memory>
 #include <functional>
 #include <map>
@@ -555,7 +556,8 @@ TEST(Synthesis, PreStatesEqualsTheProjectedPre) {
 // predecessor and its pairs equal the BDD ones, and every fixed point that runs on it gives
 // the same winning set, controller and iteration count, on every rule's random games.
 TEST(Synthesis, TheExplicitEngineEqualsTheBddEngine) {
-  int arenas = 0, split = 0, solved = 0, nontrivial_recurrences = 0, nontrivial_persistences = 0;
+  int arenas = 0, split = 0, solved = 0, nontrivial_recurrences = 0, nontrivial_persistences = 0, frontiers = 0;
+  std::uint64_t frontier_states = 0, arena_states = 0;
   for (const std::uint64_t seed : {601, 602, 603}) {
     for_each_instance(seed, [&](const Instance& inst, std::mt19937_64& rng) {
       const NcsModel& m = inst.model;
@@ -567,7 +569,8 @@ TEST(Synthesis, TheExplicitEngineEqualsTheBddEngine) {
           const Game probe(m, reduce, GameEngine::automatic);
           if (!probe.explicit_arena()) continue;
         }
-        const Game explicit_game_(m, reduce, GameEngine::explicit_arena);
+        Game explicit_game_(m, reduce, GameEngine::explicit_arena);
+        explicit_game_.set_frontier_share(1e9);  // the frontier wherever it exists (the others: where it pays off)
         // Automatic, moving to the arena after the first iteration on BDDs (a fresh game for
         // each solver: once moved, a game's later fixed points start on the arena).
         auto moving = [&] {
@@ -589,6 +592,23 @@ TEST(Synthesis, TheExplicitEngineEqualsTheBddEngine) {
           EXPECT_EQ(arena->to_bdd(zb), z) << inst.label;
           EXPECT_EQ(arena->to_bdd(arena->pre_states(zb, nullptr)), bdd_game.pre_states(z)) << inst.label;
           EXPECT_EQ(arena->to_bdd(arena->pre_states(zb, &cb)), bdd_game.pre_states(z) & care) << inst.label;
+          if (arena->indexes_predecessors()) {
+            // The frontier: where z changes on some words, pre changes only on their predecessors.
+            detail::ExplicitArena::Bits changed(zb.size()), other = zb;
+            for (std::size_t w = 0; w < zb.size(); ++w) {
+              if (rng() % 8 == 0) changed[w] = cb[w] | (rng() & 1 ? zb[w] : 0);
+              other[w] ^= changed[w];
+            }
+            const auto around = arena->predecessors_of(changed);
+            ASSERT_TRUE(around.has_value()) << inst.label;
+            const auto before = arena->pre_states(zb, nullptr), after = arena->pre_states(other, nullptr);
+            for (std::size_t w = 0; w < zb.size(); ++w) {
+              ASSERT_EQ((before[w] ^ after[w]) & ~(*around)[w], 0u) << inst.label << ": word " << w;
+              frontier_states += static_cast<std::uint64_t>(std::popcount((*around)[w] & arena->valid()[w]));
+              arena_states += static_cast<std::uint64_t>(std::popcount(arena->valid()[w]));
+            }
+            ++frontiers;
+          }
           const detail::ExplicitArena::Bits* zs[] = {&zb};
           const detail::ExplicitArena::Bits* cs[] = {&cb};
           if (const auto pairs = arena->pairs(zs, cs)) {
@@ -644,6 +664,9 @@ TEST(Synthesis, TheExplicitEngineEqualsTheBddEngine) {
   }
   EXPECT_GE(arenas, 150);  // of 180 games
   EXPECT_GE(split, 20) << "G is too seldom stored as parts";
+  EXPECT_GE(frontiers, 3 * 150) << "too few arenas index their predecessors";
+  // An eighth of the words changed: their predecessors are far from every state.
+  EXPECT_LT(frontier_states, arena_states / 2);
   EXPECT_EQ(solved, 14 * arenas);
   EXPECT_GE(nontrivial_persistences, 10) << "the persistences too seldom have two layers";
   EXPECT_GE(nontrivial_recurrences, 40) << "the recurrences are too often decided in one iteration";

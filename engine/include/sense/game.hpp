@@ -99,6 +99,13 @@ class SENSE_API Game {
     small_arena_words_ = min_words;
     small_game_seconds_ = small_game_seconds;
   }
+  // On the arena the fixed points recompute only the frontier (the predecessors of what the
+  // last iteration changed) while marking it costs at most this share of a whole predecessor,
+  // and read a care set word by word while it has at most half this share of the arena's
+  // words (tests: 1e9, the frontier wherever the arena indexes predecessors). Set before the
+  // arena is built.
+  void set_frontier_share(double share) noexcept { frontier_share_ = share; }
+  double frontier_share() const noexcept { return frontier_share_; }
   // Explicit predecessor computations (counted with pre_calls and pre_seconds).
   void count_explicit_pre(double seconds) const noexcept {
     ++pre_calls_;
@@ -132,6 +139,7 @@ class SENSE_API Game {
   mutable bool arena_tried_ = false;
   mutable bool moved_ = false;  // a fixed point moved to the arena
   double arena_threshold_ = 3e-7;
+  double frontier_share_ = 0.25;
   double small_arena_words_ = 1 << 20;
   double small_game_seconds_ = 1;
   bool reduced_ = false;

@@ -10,6 +10,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <atomic>
 #include <bit>
 #include <map>
 #include <optional>
@@ -501,6 +502,25 @@ std::unique_ptr<ExplicitArena> ExplicitArena::make(const Game& game, std::uint64
       a->digits_.push_back(std::move(d));
   }
 
+  {
+    // The receiver's variables at the bottom of the table's: its values within one table word.
+    std::set<int> receiver_vars;
+    for (const Domain& d : receiver_slot.domains) receiver_vars.insert(d.current.begin(), d.current.end());
+    const auto k = static_cast<int>(receiver_vars.size());
+    bool bottom = k >= 1 && k <= 6;
+    for (int i = 0; bottom && i < k; ++i)
+      bottom = receiver_vars.count(a->table_vars_[a->table_vars_.size() - 1 - static_cast<std::size_t>(i)]) != 0;
+    if (bottom) {
+      a->receiver_field_bits_ = k;
+      for (std::uint64_t r = 0; r < a->receiver_.radix; ++r) {
+        const std::uint64_t at = a->receiver_.table_bits[r];
+        for (std::uint64_t v = 0; v < 256; ++v) {
+          if ((v >> (at & 7)) & 1) a->gather_[at >> 3][v] |= std::uint64_t{1} << r;
+          if ((v >> (r & 7)) & 1) a->scatter_[r >> 3][v] |= std::uint64_t{1} << at;
+        }
+      }
+    }
+  }
   a->action_.radix = layout.slot(m.input).grid.points();
   pair_side(a->action_, m.input, component);
   if (a->pair_vars_.size() > 60) a->pairs_in_chunks_ = false;
@@ -562,6 +582,164 @@ std::unique_ptr<ExplicitArena> ExplicitArena::make(const Game& game, std::uint64
   }
   a->threads_ = std::max(1u, std::min(8u, std::thread::hardware_concurrency()));
   a->valid_ = a->from_bdd(game.valid());
+  a->frontier_share_ = game.frontier_share();
+
+  // G backwards, for the frontier of the fixed points (predecessors_of): each digit of a
+  // successor's word is fresh (from G) or a copy of a digit of the state or of its receiver.
+  {
+    std::map<std::size_t, int> digit_of;
+    for (std::size_t s : slots) {
+      if (s != *receiver) digit_of[s] = static_cast<int>(digit_of.size());
+    }
+    Reverse rev;
+    const std::size_t n = a->digits_.size();
+    rev.copy_of.assign(n, Reverse::fresh);
+    rev.fresh_weight.assign(n, 0);
+    rev.copied.assign(n, 0);
+    bool indexable = true;
+    for (const auto& [s, i] : digit_of) {
+      const auto d = static_cast<std::size_t>(i);
+      if (const auto it = source.find(s); it != source.end()) {
+        if (contains(m.fresh, s)) indexable = false;
+        if (it->second == *receiver) {
+          rev.copy_of[d] = Reverse::receiver;
+          rev.receiver_digit = rev.receiver_copied ? -1 : i;
+          rev.receiver_copied = true;
+        } else {
+          rev.copy_of[d] = digit_of.at(it->second);
+          rev.copied[static_cast<std::size_t>(rev.copy_of[d])] = 1;
+        }
+      } else {
+        rev.fresh_weight[d] = rev.fresh_values;
+        rev.fresh_values *= a->digits_[d].radix;
+      }
+    }
+    // Per part: how a key reads each slot, and the lookups (fresh values × read-and-copied values).
+    struct KeyDigit {
+      int digit;  // or receiver
+      std::uint64_t stride, radix;
+    };
+    std::vector<std::vector<KeyDigit>> key_digits(plans.size());
+    std::vector<std::uint64_t> lookups(plans.size());
+    double index_bytes = 0;
+    for (std::size_t p = 0; p < plans.size(); ++p) {
+      Reverse::PartIndex index;
+      index.overlap_weight.assign(n, 0);
+      std::vector<char> read(n, 0);
+      std::uint64_t overlap = 1;
+      for (std::size_t s : slots) {
+        const auto it = plans[p].key_stride.find(s);
+        if (it == plans[p].key_stride.end()) continue;
+        const int digit = s == *receiver ? Reverse::receiver : digit_of.at(s);
+        const std::uint64_t radix = layout.slot(s).grid.points();
+        key_digits[p].push_back({digit, it->second, radix});
+        const bool copied = digit == Reverse::receiver ? rev.receiver_copied
+                                                       : rev.copied[static_cast<std::size_t>(digit)];
+        if (digit >= 0) read[static_cast<std::size_t>(digit)] = 1;
+        if (!copied) continue;
+        (digit == Reverse::receiver ? index.receiver_overlap_weight
+                                    : index.overlap_weight[static_cast<std::size_t>(digit)]) = overlap;
+        overlap *= radix;
+      }
+      double free_values = 1;
+      for (std::size_t d = 0; d < n; ++d) {
+        if (read[d] || rev.copied[d]) continue;
+        index.free.push_back(d);
+        free_values *= static_cast<double>(a->digits_[d].radix);
+      }
+      lookups[p] = rev.fresh_values * overlap;
+      // Beyond a few thousand predecessor words per entry the frontier marks more than the
+      // whole pre reads.
+      if (free_values > 4096 || static_cast<double>(rev.fresh_values) * static_cast<double>(overlap) > 1e9)
+        indexable = false;
+      index_bytes += 8 * (static_cast<double>(lookups[p]) + 1 + static_cast<double>(a->parts_[p].succ.size()));
+      rev.parts.push_back(std::move(index));
+    }
+    if (indexable && bytes + index_bytes <= static_cast<double>(max_bytes)) {
+      // The fresh index of a successor entry; with one fresh digit (the usual case) a quotient,
+      // through the reciprocal (an integer division per transition is most of the making).
+      std::vector<std::size_t> fresh_digits;
+      for (std::size_t d = 0; d < n; ++d) {
+        if (rev.copy_of[d] == Reverse::fresh) fresh_digits.push_back(d);
+      }
+      const std::uint64_t one_stride = fresh_digits.size() == 1 ? a->digits_[fresh_digits[0]].stride : 0;
+      const double reciprocal = one_stride ? 1.0 / static_cast<double>(one_stride) : 0;
+      auto fresh_index = [&](std::uint64_t entry) {
+        if (one_stride) {
+          auto q = static_cast<std::uint64_t>(static_cast<double>(entry) * reciprocal);
+          while (q * one_stride > entry) --q;
+          while ((q + 1) * one_stride <= entry) ++q;
+          return q;
+        }
+        std::uint64_t f = 0;
+        for (std::size_t d : fresh_digits)
+          f += entry / a->digits_[d].stride % a->digits_[d].radix * rev.fresh_weight[d];
+        return f;
+      };
+      for (std::size_t p = 0; p < plans.size(); ++p) {
+        const Part& part = a->parts_[p];
+        Reverse::PartIndex& index = rev.parts[p];
+        const std::size_t keys = part.offsets.size() - 1;
+        // Per key: its lookup's part from the read-and-copied slots, and its entry.
+        std::vector<std::uint64_t> key_lookup(keys), key_entry(keys);
+        const KeyDigit* read_receiver = nullptr;
+        for (std::size_t k = 0; k < keys; ++k) {
+          std::uint64_t lookup = 0, word = 0, r = Reverse::any_receiver;
+          for (const KeyDigit& kd : key_digits[p]) {
+            const std::uint64_t v = k / kd.stride % kd.radix;
+            if (kd.digit == Reverse::receiver) {
+              if (rev.receiver_copied)
+                lookup += v * index.receiver_overlap_weight;
+              else
+                r = v;
+            } else {
+              const auto d = static_cast<std::size_t>(kd.digit);
+              if (rev.copied[d])
+                lookup += v * index.overlap_weight[d];
+              else
+                word += v * a->digits_[d].stride;
+            }
+          }
+          key_lookup[k] = lookup * rev.fresh_values;
+          key_entry[k] = word * 128 + r;
+        }
+        for (const KeyDigit& kd : key_digits[p]) {
+          if (kd.digit == Reverse::receiver && !rev.receiver_copied) read_receiver = &kd;
+        }
+        index.offsets.assign(lookups[p] + 1, 0);
+        for (std::size_t k = 0; k < keys; ++k) {
+          for (std::uint64_t i = part.offsets[k]; i < part.offsets[k + 1]; ++i)
+            ++index.offsets[key_lookup[k] + fresh_index(part.succ[i]) + 1];
+        }
+        for (std::uint64_t l = 0; l < lookups[p]; ++l) index.offsets[l + 1] += index.offsets[l];
+        index.entries.resize(part.succ.size());
+        std::vector<std::uint64_t> fill(index.offsets.begin(), index.offsets.end() - 1);
+        // The receiver innermost: the predecessors of one lookup that share a word (and differ
+        // in the receiver) lie side by side, and predecessors_of marks them at once.
+        const std::uint64_t inner = read_receiver ? read_receiver->stride : 1;
+        const std::uint64_t span = read_receiver ? read_receiver->radix : 1;
+        for (std::uint64_t hi = 0; hi < keys; hi += inner * span) {
+          for (std::uint64_t lo = 0; lo < inner && hi + lo < keys; ++lo) {
+            for (std::uint64_t r = 0; r < span; ++r) {
+              const std::uint64_t k = hi + lo + r * inner;
+              for (std::uint64_t i = part.offsets[k]; i < part.offsets[k + 1]; ++i)
+                index.entries[fill[key_lookup[k] + fresh_index(part.succ[i])]++] = key_entry[k];
+            }
+          }
+        }
+      }
+      const double valid_states = static_cast<double>(count_of(a->valid_));
+      for (std::size_t p = 0; p < plans.size(); ++p) {
+        const Reverse::PartIndex& index = rev.parts[p];
+        double free_values = 1;
+        for (std::size_t d : index.free) free_values *= static_cast<double>(a->digits_[d].radix);
+        const auto entries = static_cast<double>(index.entries.size());
+        rev.marks_per_word += entries / static_cast<double>(lookups[p]) * free_values;
+        rev.pre_reads += valid_states * entries / static_cast<double>(a->parts_[p].offsets.size() - 1);
+      }
+      a->reverse_ = std::move(rev);
+    }
+  }
   return a;
 }
 
@@ -597,8 +775,15 @@ ExplicitArena::Bits ExplicitArena::from_bdd(const bdd& states) const {
   in_parallel(words_, threads_, [&](std::size_t b, std::size_t e) {
     for_each_word(b, e, [&](std::size_t w, const Keys&, std::uint64_t, std::uint64_t table, std::uint64_t) {
       std::uint64_t word = 0;
-      for (std::uint64_t r = 0; r < receiver_.radix; ++r)
-        word |= std::uint64_t{t.test(table | receiver_.table_bits[r])} << r;
+      if (receiver_field_bits_) {
+        const std::uint64_t field = t.words[table >> 6] >> (table & 63);
+        for (int byte = 0; byte < (1 << receiver_field_bits_) / 8; ++byte)
+          word |= gather_[byte][(field >> (8 * byte)) & 255];
+        if (receiver_field_bits_ < 3) word |= gather_[0][field & ((1u << (1 << receiver_field_bits_)) - 1)];
+      } else {
+        for (std::uint64_t r = 0; r < receiver_.radix; ++r)
+          word |= std::uint64_t{t.test(table | receiver_.table_bits[r])} << r;
+      }
       out[w] = word;
     });
   });
@@ -609,6 +794,13 @@ bdd ExplicitArena::to_bdd(const Bits& states) const {
   TruthTable t(table_vars_);
   // Words of the table are shared by neighbouring states: one thread.
   for_each_word(0, words_, [&](std::size_t w, const Keys&, std::uint64_t, std::uint64_t table, std::uint64_t) {
+    if (!states[w]) return;
+    if (receiver_field_bits_) {
+      std::uint64_t field = 0;
+      for (int byte = 0; byte < 8; ++byte) field |= scatter_[byte][(states[w] >> (8 * byte)) & 255];
+      t.words[table >> 6] |= field << (table & 63);
+      return;
+    }
     for (std::uint64_t word = states[w]; word; word &= word - 1) {
       t.set(table | receiver_.table_bits[static_cast<std::size_t>(std::countr_zero(word))]);
     }
@@ -637,8 +829,150 @@ std::uint64_t ExplicitArena::transitions() const noexcept {
   return n;
 }
 
+void ExplicitArena::word_keys(std::size_t w, Keys& key, std::uint64_t& base, std::uint64_t& admit) const {
+  key = Keys{};
+  base = admit = 0;
+  std::uint64_t rest = w;
+  for (const Digit& d : digits_) {
+    const std::uint64_t v = rest % d.radix;
+    rest /= d.radix;
+    for (std::size_t p = 0; p < parts_.size(); ++p) key[p] += v * d.key_coefficients[p];
+    base += v * d.successor_coefficient;
+    admit += v * d.admit_coefficient;
+  }
+}
+
+std::optional<ExplicitArena::Bits> ExplicitArena::predecessors_of(const Bits& changed) const {
+  if (!reverse_) return std::nullopt;
+  const Reverse& rev = *reverse_;
+  // The changed words, those that differ only in the digit that copies the receiver taken
+  // together: their predecessors differ only in the receiver, one walk marks them all.
+  struct Group {
+    std::uint64_t word, receivers;  // receivers: 0 when the words are not grouped
+  };
+  std::vector<Group> groups;
+  if (rev.receiver_digit >= 0) {
+    const Digit& d = digits_[static_cast<std::size_t>(rev.receiver_digit)];
+    for (std::uint64_t hi = 0; hi < words_; hi += d.stride * d.radix) {
+      for (std::uint64_t lo = hi; lo < hi + d.stride; ++lo) {
+        std::uint64_t receivers = 0;
+        for (std::uint64_t v = 0; v < d.radix; ++v) receivers |= std::uint64_t{changed[lo + v * d.stride] != 0} << v;
+        if (receivers) groups.push_back({lo, receivers});
+      }
+    }
+  } else {
+    for (std::size_t w = 0; w < words_; ++w) {
+      if (changed[w]) groups.push_back({w, 0});
+    }
+  }
+  if (static_cast<double>(groups.size()) * rev.marks_per_word > frontier_share_ * rev.pre_reads) return std::nullopt;
+  const std::uint64_t all_receivers = receiver_.radix == 64 ? ~0ULL : (std::uint64_t{1} << receiver_.radix) - 1;
+  Bits out(words_, 0);
+  in_parallel(groups.size(), threads_, [&](std::size_t b, std::size_t e) {
+    const std::size_t n = digits_.size();
+    std::vector<std::uint64_t> need(n), at;
+    std::vector<char> fixed(n);
+    // Marks receivers `mask` of `word` with every value of the part's free digits.
+    auto mark = [&](const Reverse::PartIndex& index, std::uint64_t word, std::uint64_t mask) {
+      at.assign(index.free.size(), 0);
+      for (;;) {
+        std::atomic_ref<std::uint64_t>(out[word]).fetch_or(mask, std::memory_order_relaxed);
+        std::size_t f = 0;
+        for (; f < index.free.size(); ++f) {
+          const Digit& d = digits_[index.free[f]];
+          word += d.stride;
+          if (++at[f] < d.radix) break;
+          word -= d.stride * d.radix;
+          at[f] = 0;
+        }
+        if (f == index.free.size()) return;
+      }
+    };
+    for (std::size_t g = b; g < e; ++g) {
+      // The successor word's digits: the fresh ones index G backwards, the copies fix digits
+      // of the state (two copies of one digit must agree).
+      std::uint64_t rest = groups[g].word, fresh = 0, base = 0, receiver = 0;
+      bool consistent = true, receiver_fixed = false;
+      std::fill(fixed.begin(), fixed.end(), 0);
+      for (std::size_t d = 0; d < n; ++d) {
+        const std::uint64_t v = rest % digits_[d].radix;
+        rest /= digits_[d].radix;
+        const int from = rev.copy_of[d];
+        if (from == Reverse::fresh) {
+          fresh += v * rev.fresh_weight[d];
+        } else if (from == Reverse::receiver) {
+          if (receiver_fixed && receiver != v) consistent = false;
+          receiver_fixed = true;
+          receiver = v;
+        } else {
+          const auto j = static_cast<std::size_t>(from);
+          if (fixed[j] && need[j] != v) consistent = false;
+          if (!fixed[j]) base += v * digits_[j].stride;
+          fixed[j] = 1;
+          need[j] = v;
+        }
+      }
+      if (!consistent) continue;
+      const std::uint64_t receivers = groups[g].receivers ? groups[g].receivers : std::uint64_t{1} << receiver;
+      for (const Reverse::PartIndex& index : rev.parts) {
+        std::uint64_t overlap = 0;
+        for (std::size_t j = 0; j < n; ++j) overlap += need[j] * index.overlap_weight[j];
+        // A grouped receiver read by the part: each of its values is a lookup of its own.
+        for (std::uint64_t rs = index.receiver_overlap_weight ? receivers : 1; rs; rs &= rs - 1) {
+          const auto r = static_cast<std::uint64_t>(std::countr_zero(rs));
+          const std::uint64_t lookup =
+              (overlap + (index.receiver_overlap_weight ? r * index.receiver_overlap_weight : 0)) * rev.fresh_values +
+              fresh;
+          const std::uint64_t fixed_receivers = index.receiver_overlap_weight ? std::uint64_t{1} << r : receivers;
+          std::uint64_t last_word = ~0ULL, mask = 0;
+          for (std::uint64_t i = index.offsets[lookup]; i < index.offsets[lookup + 1]; ++i) {
+            const std::uint64_t entry = index.entries[i];
+            const std::uint64_t word = base + (entry >> 7);
+            const std::uint64_t code = entry & 127;
+            const std::uint64_t m = receiver_fixed ? fixed_receivers
+                : code == Reverse::any_receiver    ? all_receivers
+                                                   : std::uint64_t{1} << code;
+            if (word != last_word) {
+              if (mask) mark(index, last_word, mask);
+              last_word = word;
+              mask = 0;
+            }
+            mask |= m;
+          }
+          if (mask) mark(index, last_word, mask);
+        }
+      }
+    }
+  });
+  return out;
+}
+
 ExplicitArena::Bits ExplicitArena::pre_states(const Bits& z, const Bits* care) const {
   Bits out(words_, 0);
+  // A sparse care set (a frontier): only its words, each decoded.
+  if (care) {
+    std::vector<std::size_t> touched;
+    for (std::size_t w = 0; w < words_; ++w) {
+      if ((*care)[w] & valid_[w]) touched.push_back(w);
+    }
+    if (static_cast<double>(touched.size()) <= frontier_share_ / 2 * static_cast<double>(words_)) {
+      in_parallel(touched.size(), threads_, [&](std::size_t b, std::size_t e) {
+        Keys key_w;
+        std::uint64_t base_w, admit_w;
+        for (std::size_t t = b; t < e; ++t) {
+          const std::size_t w = touched[t];
+          word_keys(w, key_w, base_w, admit_w);
+          std::uint64_t won = 0;
+          for (std::uint64_t todo = valid_[w] & (*care)[w]; todo; todo &= todo - 1) {
+            const auto r = static_cast<std::uint64_t>(std::countr_zero(todo));
+            if (winning_actions(z, key_w, base_w, admit_w, r, ~0ULL)) won |= std::uint64_t{1} << r;
+          }
+          out[w] = won;
+        }
+      });
+      return out;
+    }
+  }
   in_parallel(words_, threads_, [&](std::size_t b, std::size_t e) {
     for_each_word(b, e,
                   [&](std::size_t w, const Keys& key_w, std::uint64_t base_w, std::uint64_t, std::uint64_t admit_w) {

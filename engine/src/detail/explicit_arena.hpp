@@ -64,6 +64,12 @@ class SENSE_API ExplicitArena {
   // chunk_variables: the bottom variables of one chunk (tests make chunks small).
   std::optional<bdd> pairs(std::span<const Bits* const> z, std::span<const Bits* const> layers,
                            int chunk_variables = 24) const;
+  // The states with a successor in a word where `changed` has a state: a superset of the
+  // states whose pre differs between two sets that differ on `changed` only, so that a fixed
+  // point recomputes only those (the frontier). Null when the arena keeps no index of
+  // predecessors, or `changed` touches so many words that the whole pre costs as little.
+  std::optional<Bits> predecessors_of(const Bits& changed) const;
+  bool indexes_predecessors() const noexcept { return reverse_.has_value(); }
 
  private:
   ExplicitArena() = default;
@@ -102,9 +108,43 @@ class SENSE_API ExplicitArena {
     std::vector<std::uint64_t> succ;  // each successor's fresh slots in the successor's word
   };
   std::vector<Part> parts_;  // G = their union (one part: G as it is)
+  // G backwards: for each value of the fresh slots (and of the slots a part reads that a
+  // successor also copies), the predecessors each part gives it, and how a successor's word
+  // fixes its predecessors' other slots.
+  struct Reverse {
+    static constexpr int fresh = -1, receiver = -2;
+    static constexpr std::uint64_t any_receiver = 64;  // in an entry: the part does not read it
+    std::vector<int> copy_of;  // per digit of a successor's word: fresh, receiver, or the digit it copies
+    std::vector<std::uint64_t> fresh_weight;  // per digit: its weight in the fresh index (fresh digits)
+    std::uint64_t fresh_values = 1;
+    std::vector<char> copied;  // per digit of a state: whether a successor's digit copies it
+    bool receiver_copied = false;
+    int receiver_digit = -1;  // the one digit that copies the receiver (-1: none, or several)
+    double marks_per_word = 0;  // predecessor words marked per changed word, on average
+    double pre_reads = 0;  // successors a whole pre reads
+    struct PartIndex {
+      std::vector<std::uint64_t> overlap_weight;  // per digit read and copied: its weight in the lookup
+      std::uint64_t receiver_overlap_weight = 0;  // the receiver's, when read and copied
+      std::vector<std::uint64_t> offsets;  // lookup -> [offsets[i], offsets[i+1]) in entries
+      // A predecessor: its word's part from the digits the part reads and no successor copies,
+      // times 128, plus its receiver when read and not copied (else any_receiver).
+      std::vector<std::uint64_t> entries;
+      std::vector<std::size_t> free;  // the digits this part neither reads nor sees copied
+    };
+    std::vector<PartIndex> parts;
+  };
+  std::optional<Reverse> reverse_;
+  // The keys, successor base and admit key of word w (its digits decoded: for sparse sets).
+  void word_keys(std::size_t w, Keys& key, std::uint64_t& base, std::uint64_t& admit) const;
   std::vector<std::uint64_t> admit_;  // the actions G admits, per value of the slots it reads for them
   Bits valid_;
   unsigned threads_ = 1;
+  double frontier_share_ = 0.25;  // Game::set_frontier_share
+  // When the receiver's variables are the bottom k ≤ 6 of the table's, a word of states is
+  // one 2^k-bit field of a table word: per byte of it, the receiver bits it holds (gather), and
+  // per byte of a word, its field bits (scatter). k = 0: not so.
+  int receiver_field_bits_ = 0;
+  std::array<std::array<std::uint64_t, 256>, 8> gather_{}, scatter_{};
 };
 
 // Set algebra on bits of one arena.
