@@ -191,14 +191,14 @@ LayeredReach layered_reach(const Game& game, const bdd& base, const bdd& base_pa
     arena = game.arena_pays_off(game.pre_seconds() - spent);
   }
   if (arena) {
-    // The layers on the arena. Their pairs at the end in one construction (pre of what was
-    // reached before each layer, on that layer) when the arena can make them and the sets
-    // fit; else each layer's from one BDD pre restricted to exactly that layer (the same
+    // The layers on the arena. Their pairs (pre of what was reached before each layer, on
+    // that layer) in constructions of as many layers as 2 GiB hold, when the arena can make
+    // them; else each layer's from one BDD pre restricted to exactly that layer (the same
     // pairs as pre_within(states, fresh): its states are the layer).
     std::vector<Bits> before{arena->from_bdd(out.states)}, layers;
     const Bits inside = arena->from_bdd(within);
     const std::uint64_t keep_limit = std::uint64_t{2} << 30;  // bytes of kept layers
-    bool keep = arena->pairs_in_chunks();
+    const bool keep = arena->pairs_in_chunks();
     // The pairs of the kept layers, added to out.pairs; then only the last reached set stays.
     auto flush = [&] {
       std::vector<const Bits*> z, l;
@@ -230,8 +230,9 @@ LayeredReach layered_reach(const Game& game, const bdd& base, const bdd& base_pa
       } else {
         layers.push_back(std::move(layer));
         before.push_back(std::move(next));
-        keep = 16 * layers.size() * arena->words() <= keep_limit;
-        if (!keep) flush();  // too many to keep: the layers so far now, the rest one by one
+        // As many as 2 GiB hold: their pairs in one construction, then the next layers kept
+        // again (one BDD pre per layer instead would cost seconds each on a vehicle).
+        if (16 * layers.size() * arena->words() > keep_limit) flush();
       }
       const std::uint64_t reached_states = detail::count_of(before.back());
       run.track_states(reached_states);
