@@ -105,12 +105,12 @@ class LinearMinterms {
       axis_.push_back(b.axis);
       code_.push_back(b.code);
     }
-    codes_.assign(sizes_.size(), 0);
   }
 
-  // visit(key, part) for each minterm on the grid; true when some minterm is off it.
+  // visit(key, part) for each minterm on the grid, on `threads` threads (visit must allow
+  // that); true when some minterm is off it.
   template <class Visit>
-  bool for_each(const bdd& f, Visit&& visit) {
+  bool for_each(const bdd& f, unsigned threads, Visit&& visit) {
     // A plain copy of f, each node with the position of its variable (BuDDy's accessors
     // are calls into the library: half the walk's time).
     const FlatDiagram flat(f);
@@ -119,30 +119,74 @@ class LinearMinterms {
       const int level = bdd_var2level(flat.node(i).var);
       position_[i] = static_cast<std::size_t>(std::find(level_.begin(), level_.end(), level) - level_.begin());
     }
-    off_grid_ = false;
-    walk(flat, flat.root(), 0, 0, 0, visit);
-    return off_grid_;
+    // The walks below the top variables' values, shared out among the threads (the walk is
+    // bound by the visits' random writes, which the threads overlap).
+    const std::size_t depth = threads > 1 ? std::min<std::size_t>(level_.size(), 6) : 0;
+    std::vector<Walk> walks;
+    std::vector<std::uint64_t> codes(sizes_.size(), 0);
+    split(flat, flat.root(), 0, 0, 0, codes, depth, walks);
+    std::atomic<std::size_t> next{0};
+    std::atomic<bool> off_grid{false};
+    auto work = [&] {
+      bool off = false;
+      for (std::size_t i; (i = next.fetch_add(1)) < walks.size();) {
+        Walk& w = walks[i];
+        walk(flat, w.node, w.p, w.key, w.part, w.codes, off, visit);
+      }
+      if (off) off_grid = true;
+    };
+    std::vector<std::thread> pool;
+    for (unsigned t = 1; t < threads && walks.size() > 1; ++t) pool.emplace_back(work);
+    work();
+    for (std::thread& t : pool) t.join();
+    return off_grid;
   }
 
  private:
+  struct Walk {
+    std::uint32_t node;
+    std::size_t p;
+    std::uint64_t key, part;
+    std::vector<std::uint64_t> codes;
+  };
+  // The walks from position `depth` on: as walk, down to there.
+  void split(const FlatDiagram& flat, std::uint32_t node, std::size_t p, std::uint64_t key, std::uint64_t part,
+             std::vector<std::uint64_t>& codes, std::size_t depth, std::vector<Walk>& walks) const {
+    if (node == 0) return;
+    if (p == depth) {
+      walks.push_back({node, p, key, part, codes});
+      return;
+    }
+    const std::size_t q = node == 1 ? level_.size() : position_[node];
+    std::uint32_t low = node, high = node;
+    if (p == q) {
+      low = flat.node(node).low;
+      high = flat.node(node).high;
+    }
+    split(flat, low, p + 1, key, part, codes, depth, walks);
+    codes[axis_[p]] += code_[p];
+    split(flat, high, p + 1, key + key_[p], part + part_[p], codes, depth, walks);
+    codes[axis_[p]] -= code_[p];
+  }
+
   template <class Visit>
   void walk(const FlatDiagram& flat, std::uint32_t node, std::size_t p, std::uint64_t key, std::uint64_t part,
-            Visit& visit) {
+            std::vector<std::uint64_t>& codes, bool& off_grid, Visit& visit) const {
     if (node == 0) return;
     const std::size_t n = level_.size();
     // The next variable the node tests (n at the leaf); the ones above it are free.
     const std::size_t q = node == 1 ? n : position_[node];
     if (p < q) {
-      walk(flat, node, p + 1, key, part, visit);  // free variable p = 0
-      codes_[axis_[p]] += code_[p];
-      walk(flat, node, p + 1, key + key_[p], part + part_[p], visit);
-      codes_[axis_[p]] -= code_[p];
+      walk(flat, node, p + 1, key, part, codes, off_grid, visit);  // free variable p = 0
+      codes[axis_[p]] += code_[p];
+      walk(flat, node, p + 1, key + key_[p], part + part_[p], codes, off_grid, visit);
+      codes[axis_[p]] -= code_[p];
       return;
     }
     if (q == n) {
       for (std::size_t a : ranged_) {
-        if (codes_[a] >= sizes_[a]) {
-          off_grid_ = true;
+        if (codes[a] >= sizes_[a]) {
+          off_grid = true;
           return;
         }
       }
@@ -150,17 +194,16 @@ class LinearMinterms {
       return;
     }
     const FlatDiagram::Node& d = flat.node(node);
-    walk(flat, d.low, q + 1, key, part, visit);
-    codes_[axis_[q]] += code_[q];
-    walk(flat, d.high, q + 1, key + key_[q], part + part_[q], visit);
-    codes_[axis_[q]] -= code_[q];
+    walk(flat, d.low, q + 1, key, part, codes, off_grid, visit);
+    codes[axis_[q]] += code_[q];
+    walk(flat, d.high, q + 1, key + key_[q], part + part_[q], codes, off_grid, visit);
+    codes[axis_[q]] -= code_[q];
   }
 
   std::vector<std::size_t> position_;  // per flat node
   std::vector<int> level_;
-  std::vector<std::uint64_t> key_, part_, code_, sizes_, codes_;
+  std::vector<std::uint64_t> key_, part_, code_, sizes_;
   std::vector<std::size_t> axis_, ranged_;
-  bool off_grid_ = false;
 };
 
 // The slots of which f reads the current copy.
@@ -549,6 +592,7 @@ std::unique_ptr<ExplicitArena> ExplicitArena::make(const Game& game, std::uint64
     });
   }
 
+  const unsigned threads = std::max(1u, std::min(8u, std::thread::hardware_concurrency()));
   // G explicitly: for each key of each part, its successors' fresh values as a part of the
   // successor's word. Two walks (count per key, then fill) instead of a list of edges to sort:
   // G can have 10^8.
@@ -562,8 +606,9 @@ std::unique_ptr<ExplicitArena> ExplicitArena::make(const Game& game, std::uint64
     Part part;
     const auto key_count = static_cast<std::size_t>(plan.keys);
     part.offsets.assign(key_count + 1, 0);
-    const bool off_grid =
-        minterms.for_each(plan.step, [&](std::uint64_t key, std::uint64_t) { ++part.offsets[key + 1]; });
+    const bool off_grid = minterms.for_each(plan.step, threads, [&](std::uint64_t key, std::uint64_t) {
+      std::atomic_ref<std::uint64_t>(part.offsets[key + 1]).fetch_add(1, std::memory_order_relaxed);
+    });
     if (off_grid) {
       // Exactness: a successor off the grid (a fresh code that is no point) would make pre false
       // where the BDD's ∀ sees it; only refuse when such a minterm has a state on the grid.
@@ -577,10 +622,13 @@ std::unique_ptr<ExplicitArena> ExplicitArena::make(const Game& game, std::uint64
     for (std::size_t k = 0; k < key_count; ++k) part.offsets[k + 1] += part.offsets[k];
     part.succ.resize(part.offsets.back());
     std::vector<std::uint64_t> fill(part.offsets.begin(), part.offsets.end() - 1);
-    minterms.for_each(plan.step, [&](std::uint64_t key, std::uint64_t next) { part.succ[fill[key]++] = next; });
+    // Each key's successors in the order the threads find them: the pre is a conjunction over them.
+    minterms.for_each(plan.step, threads, [&](std::uint64_t key, std::uint64_t next) {
+      part.succ[std::atomic_ref<std::uint64_t>(fill[key]).fetch_add(1, std::memory_order_relaxed)] = next;
+    });
     a->parts_.push_back(std::move(part));
   }
-  a->threads_ = std::max(1u, std::min(8u, std::thread::hardware_concurrency()));
+  a->threads_ = threads;
   a->valid_ = a->from_bdd(game.valid());
   a->frontier_share_ = game.frontier_share();
 
@@ -707,26 +755,37 @@ std::unique_ptr<ExplicitArena> ExplicitArena::make(const Game& game, std::uint64
           if (kd.digit == Reverse::receiver && !rev.receiver_copied) read_receiver = &kd;
         }
         index.offsets.assign(lookups[p] + 1, 0);
-        for (std::size_t k = 0; k < keys; ++k) {
-          for (std::uint64_t i = part.offsets[k]; i < part.offsets[k + 1]; ++i)
-            ++index.offsets[key_lookup[k] + fresh_index(part.succ[i]) + 1];
-        }
+        in_parallel(keys, threads, [&](std::size_t b, std::size_t e) {
+          for (std::size_t k = b; k < e; ++k) {
+            for (std::uint64_t i = part.offsets[k]; i < part.offsets[k + 1]; ++i) {
+              std::atomic_ref<std::uint64_t>(index.offsets[key_lookup[k] + fresh_index(part.succ[i]) + 1])
+                  .fetch_add(1, std::memory_order_relaxed);
+            }
+          }
+        });
         for (std::uint64_t l = 0; l < lookups[p]; ++l) index.offsets[l + 1] += index.offsets[l];
         index.entries.resize(part.succ.size());
         std::vector<std::uint64_t> fill(index.offsets.begin(), index.offsets.end() - 1);
         // The receiver innermost: the predecessors of one lookup that share a word (and differ
         // in the receiver) lie side by side, and predecessors_of marks them at once.
+        // (Two threads interleave their entries in a list only where they fill it at once.)
         const std::uint64_t inner = read_receiver ? read_receiver->stride : 1;
         const std::uint64_t span = read_receiver ? read_receiver->radix : 1;
-        for (std::uint64_t hi = 0; hi < keys; hi += inner * span) {
-          for (std::uint64_t lo = 0; lo < inner && hi + lo < keys; ++lo) {
-            for (std::uint64_t r = 0; r < span; ++r) {
-              const std::uint64_t k = hi + lo + r * inner;
-              for (std::uint64_t i = part.offsets[k]; i < part.offsets[k + 1]; ++i)
-                index.entries[fill[key_lookup[k] + fresh_index(part.succ[i])]++] = key_entry[k];
+        in_parallel(keys / (inner * span), threads, [&](std::size_t b, std::size_t e) {
+          for (std::uint64_t hi = b * inner * span; hi < e * inner * span; hi += inner * span) {
+            for (std::uint64_t lo = 0; lo < inner; ++lo) {
+              for (std::uint64_t r = 0; r < span; ++r) {
+                const std::uint64_t k = hi + lo + r * inner;
+                for (std::uint64_t i = part.offsets[k]; i < part.offsets[k + 1]; ++i) {
+                  const std::uint64_t at =
+                      std::atomic_ref<std::uint64_t>(fill[key_lookup[k] + fresh_index(part.succ[i])])
+                          .fetch_add(1, std::memory_order_relaxed);
+                  index.entries[at] = key_entry[k];
+                }
+              }
             }
           }
-        }
+        });
       }
       const double valid_states = static_cast<double>(count_of(a->valid_));
       for (std::size_t p = 0; p < plans.size(); ++p) {
