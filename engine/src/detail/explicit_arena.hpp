@@ -18,6 +18,9 @@
 // |X|·|U| keys per part instead of |X|·|U|^W, and G(s) is the union of the
 // parts' successors where every part has one (empty elsewhere).
 //
+// The arena also holds G backwards where it fits, so that a fixed point's next iteration
+// recomputes only the predecessors of what its last one changed (predecessors_of).
+//
 // Supported when G reads no action, the receiver has at most 64 values, G gives
 // only grid points, and the sets fit the byte budget; `make` says why not otherwise.
 #include <sense/bdd.hpp>
@@ -67,7 +70,7 @@ class SENSE_API ExplicitArena {
   // The states with a successor in a word where `changed` has a state: a superset of the
   // states whose pre differs between two sets that differ on `changed` only, so that a fixed
   // point recomputes only those (the frontier). Null when the arena keeps no index of
-  // predecessors, or `changed` touches so many words that the whole pre costs as little.
+  // predecessors, or marking them would cost more than Game::frontier_share of a whole pre.
   std::optional<Bits> predecessors_of(const Bits& changed) const;
   bool indexes_predecessors() const noexcept { return reverse_.has_value(); }
 
