@@ -61,7 +61,8 @@ void for_each_instance(std::uint64_t seed, const std::function<void(const Instan
     std::map<std::string, OptionValue> options;
   };
   // information with a lost action and with an actuator window: G is a union of parts that
-  // the explicit arena stores apart (detail/explicit_arena.hpp).
+  // the explicit arena stores apart (detail/explicit_arena.hpp); with an actuator delay from 0
+  // a part reads the action itself (y' ∈ F(y, a)), which the arena keys by it.
   const std::vector<RuleCase> rules = {{"prolonged", constant(1, 1), {}},
                                        {"prolonged", constant(2, 1), {}},
                                        {"prolonged", constant(1, 2), {}},
@@ -71,7 +72,9 @@ void for_each_instance(std::uint64_t seed, const std::function<void(const Instan
                                        {"information", constant(2, 1), {}},
                                        {"information", constant(2, 2), {}},
                                        {"information", constant(2, 1), {{"ca_losses", std::int64_t{1}}}},
-                                       {"information", {1, 2, 1, 3}, {}}};
+                                       {"information", {1, 2, 1, 3}, {}},
+                                       {"information", constant(1, 0), {{"ca_losses", std::int64_t{1}}}},
+                                       {"information", {1, 1, 0, 1}, {}}};
   for (const auto& [rule, d, options] : rules) {
     for (int variant = 0; variant < 3; ++variant) {
       const Density density = seed % 2 == 0 ? Density::dense : variant == 1 ? Density::deterministic : Density::sparse;
@@ -358,7 +361,7 @@ TEST(Synthesis, SafetyAgreesWithTheExplicitGame) {
       tally.nontrivial += count(win) > 0 && win != allowed;
     });
   }
-  EXPECT_EQ(tally.cases, 180);
+  EXPECT_EQ(tally.cases, 216);
   EXPECT_GE(tally.nontrivial, 40) << "the random instances are too often trivial";
   EXPECT_EQ(tally.verified, tally.cases);
   EXPECT_EQ(tally.determinized, 5 * tally.nonempty);
@@ -412,7 +415,7 @@ TEST(Synthesis, ReachAgreesWithTheExplicitGame) {
       tally.nontrivial += count(win) > count(target.ncs & allowed) && win != allowed;
     });
   }
-  EXPECT_EQ(tally.cases, 180);
+  EXPECT_EQ(tally.cases, 216);
   EXPECT_GE(tally.nontrivial, 15) << "the random instances are too often trivial";
   EXPECT_GE(bounded, 30) << "the horizons never cut the reach";
   EXPECT_EQ(tally.verified, tally.cases);
@@ -450,7 +453,7 @@ TEST(Synthesis, PersistenceAgreesWithTheExplicitGame) {
       beyond_safe += count(win) > count(explicit_safety(g.arena, target.ncs & allowed));
     });
   }
-  EXPECT_EQ(tally.cases, 180);
+  EXPECT_EQ(tally.cases, 216);
   EXPECT_GE(tally.nontrivial, 20) << "the random instances are too often trivial";
   EXPECT_GE(beyond_safe, 5) << "the winning sets are only the safe parts of the target";
   EXPECT_EQ(tally.verified, tally.cases);
@@ -488,7 +491,10 @@ TEST(Synthesis, RecurrenceAgreesWithTheExplicitGame) {
           // The reduced arena (history slots left out) gives the fixed point of the full one.
           const Game full(m, false);
           EXPECT_FALSE(full.reduced());
-          EXPECT_EQ(game.reduced(), m.plant_slots().size() > 1) << inst.label;
+          // (Under an actuator delay from 0, a plant whose input changes nothing leaves w1 unread.)
+          if (inst.label.rfind("information 1:1,0:", 0) != 0) {
+            EXPECT_EQ(game.reduced(), m.plant_slots().size() > 1) << inst.label;
+          }
           std::vector<bdd> full_targets;
           for (const PlantSet& t : sets) full_targets.push_back(full.lift(t.set));
           const SynthesisResult rf = solve_recurrence(full, full_targets, names, full.valid() & !full.lift(avoid.set));
@@ -513,7 +519,7 @@ TEST(Synthesis, RecurrenceAgreesWithTheExplicitGame) {
       }
     });
   }
-  EXPECT_EQ(tally.cases, 540);
+  EXPECT_EQ(tally.cases, 648);
   EXPECT_GE(tally.nontrivial, 50) << "the random instances are too often trivial";
   EXPECT_GE(nontrivial_by_k[1], 20);
   EXPECT_GE(nontrivial_by_k[2], 12);
@@ -556,7 +562,8 @@ TEST(Synthesis, PreStatesEqualsTheProjectedPre) {
 // predecessor and its pairs equal the BDD ones, and every fixed point that runs on it gives
 // the same winning set, controller and iteration count, on every rule's random games.
 TEST(Synthesis, TheExplicitEngineEqualsTheBddEngine) {
-  int arenas = 0, split = 0, solved = 0, nontrivial_recurrences = 0, nontrivial_persistences = 0, frontiers = 0;
+  int arenas = 0, split = 0, solved = 0, nontrivial_recurrences = 0, nontrivial_persistences = 0, frontiers = 0,
+      keyed_by_action = 0;
   std::uint64_t frontier_states = 0, arena_states = 0;
   for (const std::uint64_t seed : {601, 602, 603}) {
     for_each_instance(seed, [&](const Instance& inst, std::mt19937_64& rng) {
@@ -583,6 +590,7 @@ TEST(Synthesis, TheExplicitEngineEqualsTheBddEngine) {
         const detail::ExplicitArena* arena = explicit_game_.explicit_arena();
         ++arenas;
         split += arena->parts() > 1;
+        keyed_by_action += arena->keyed_by_action();
         EXPECT_EQ(arena->to_bdd(arena->valid()), explicit_game_.valid()) << inst.label;
         const ExplicitGame g = explicit_game(m);
         for (int round = 0; round < 3; ++round) {
@@ -634,7 +642,9 @@ TEST(Synthesis, TheExplicitEngineEqualsTheBddEngine) {
           }
           EXPECT_EQ(a.statistics.iterations, b.statistics.iterations) << inst.label << " " << what;
           EXPECT_EQ(a.statistics.inner_iterations, b.statistics.inner_iterations) << inst.label << " " << what;
-          if (same_calls) EXPECT_EQ(a.statistics.pre_calls, b.statistics.pre_calls) << inst.label << " " << what;
+          if (same_calls) {
+            EXPECT_EQ(a.statistics.pre_calls, b.statistics.pre_calls) << inst.label << " " << what;
+          }
           ++solved;
         };
         const SynthesisResult safety = solve_safety(bdd_game, allowed), reach = solve_reach(bdd_game, target, allowed);
@@ -662,8 +672,9 @@ TEST(Synthesis, TheExplicitEngineEqualsTheBddEngine) {
       }
     });
   }
-  EXPECT_GE(arenas, 150);  // of 180 games
+  EXPECT_GE(arenas, 180);  // of 216 games
   EXPECT_GE(split, 20) << "G is too seldom stored as parts";
+  EXPECT_GE(keyed_by_action, 20) << "too few arenas key a part of G by the action";
   EXPECT_GE(frontiers, 3 * 150) << "too few arenas index their predecessors";
   // An eighth of the words changed: their predecessors are far from every state.
   EXPECT_LT(frontier_states, arena_states / 2);
@@ -1188,7 +1199,7 @@ TEST(AutomatonSpecification, ParityGamesAgreeWithExplicitZielonka) {
       }
     });
   }
-  EXPECT_EQ(cases, 4 * 30 * 6U);
+  EXPECT_EQ(cases, 4 * 36 * 6U);
   EXPECT_GE(nontrivial, cases / 4) << "the random instances are too often trivial";
   EXPECT_GE(verified, nontrivial);
 }
@@ -1235,7 +1246,7 @@ TEST(AutomatonSpecification, GeneralizedConditionsAgreeWithAnExplicitMullerSolve
       }
     });
   }
-  EXPECT_EQ(cases, 2 * 30 * conditions.size());
+  EXPECT_EQ(cases, 2 * 36 * conditions.size());
   EXPECT_GE(degeneralized, cases / 3);
   EXPECT_GE(nontrivial, cases / 5) << "the random instances are too often trivial";
   EXPECT_GE(verified, nontrivial);
@@ -1267,7 +1278,7 @@ TEST(AutomatonSpecification, ProductGamesAgreeWithTheExplicitProduct) {
       }
     });
   }
-  EXPECT_EQ(cases, 2 * 30 * formulas.size());
+  EXPECT_EQ(cases, 2 * 36 * formulas.size());
   EXPECT_GE(nontrivial, cases / 4) << "the random instances are too often trivial";
   EXPECT_GE(verified, nontrivial);
 }

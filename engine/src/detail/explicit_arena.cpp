@@ -360,18 +360,22 @@ std::unique_ptr<ExplicitArena> ExplicitArena::make(const Game& game, std::uint64
   }
   // G may tie the action to the state alone (u0 while no measurement has arrived): then it
   // is G' ∧ A(s, a), and the arena keeps A as a mask of actions per value of the slots it reads.
+  // Where it ties the action to the successor (an actuator delay of 0: y' ∈ F(y, a)), the parts
+  // that read it are keyed by it too, and each action is checked against its own successors.
   bdd admit = bddtrue;
+  bool reads_action = false;
   {
     Space fresh_next;
     for (std::size_t f : m.fresh) fresh_next.push_back({f, Copy::next});
     const bdd input_cube = layout.cube({{m.input, Copy::current}});
-    if (bdd_exist(step, input_cube) != step) {
-      admit = bdd_exist(step, layout.cube(fresh_next));
-      const bdd without = bdd_exist(step, input_cube);
-      if ((without & admit) != step) {
-        why_not = "G ties the action to the successor";
-        return nullptr;
-      }
+    const bdd without = bdd_exist(step, input_cube);
+    const bdd enabled = bdd_exist(step, layout.cube(fresh_next));
+    if (without == step) {
+      // G reads no action.
+    } else if ((without & enabled) != step) {
+      reads_action = true;
+    } else {
+      admit = enabled;
       // Only where some action is enabled does A matter: restricted to there it reads the few
       // slots that tie the action (rule information's warm-up phase), not every slot that
       // enables a state, whose minterms would be most of the arena's making.
@@ -399,10 +403,7 @@ std::unique_ptr<ExplicitArena> ExplicitArena::make(const Game& game, std::uint64
     const bdd support = bdd_support(step);
     for (bdd v = support; v != bddtrue && v != bddfalse; v = bdd_high(v)) {
       const Variable& var = layout.variables().at(static_cast<std::size_t>(bdd_var(v) - layout.first_variable()));
-      if (var.slot == m.input) {
-        why_not = "G reads the action";
-        return nullptr;
-      }
+      if (var.slot == m.input) continue;  // reads_action: keyed by it
       if (var.copy == Copy::next) {
         if (!contains(m.fresh, var.slot)) {
           why_not = "G constrains a slot that is not fresh";
@@ -432,6 +433,7 @@ std::unique_ptr<ExplicitArena> ExplicitArena::make(const Game& game, std::uint64
     Space fresh_next, read_current;
     for (std::size_t f : m.fresh) fresh_next.push_back({f, Copy::next});
     for (std::size_t s : read) read_current.push_back({s, Copy::current});
+    if (reads_action) read_current.push_back({m.input, Copy::current});
     // The mode slots: small one-axis slots G reads that hold no action (the warm-up phase).
     std::set<std::size_t> actions{*receiver};
     for (bool grown = true; grown;) {
@@ -456,6 +458,11 @@ std::unique_ptr<ExplicitArena> ExplicitArena::make(const Game& game, std::uint64
         plan.keys *= layout.slot(s).grid.points_approx();
         plan.key_stride[s] = k;
         k *= layout.slot(s).grid.points();
+      }
+      if (contains(part_read, m.input)) {
+        plan.space.push_back({m.input, Copy::current});
+        plan.keys *= layout.slot(m.input).grid.points_approx();
+        plan.key_stride[m.input] = k;
       }
       for (const SlotRef& f : fresh_next) plan.space.push_back(f);
       plans.push_back(std::move(plan));
@@ -566,6 +573,12 @@ std::unique_ptr<ExplicitArena> ExplicitArena::make(const Game& game, std::uint64
   }
   a->action_.radix = layout.slot(m.input).grid.points();
   pair_side(a->action_, m.input, component);
+  for (std::size_t p = 0; p < plans.size(); ++p) {
+    if (const auto it = plans[p].key_stride.find(m.input); it != plans[p].key_stride.end()) {
+      a->action_.key_coefficients[p] = it->second;
+      a->keyed_by_action_ = true;
+    }
+  }
   if (a->pair_vars_.size() > 60) a->pairs_in_chunks_ = false;
 
   if (admit != bddtrue) {
@@ -644,7 +657,7 @@ std::unique_ptr<ExplicitArena> ExplicitArena::make(const Game& game, std::uint64
     rev.copy_of.assign(n, Reverse::fresh);
     rev.fresh_weight.assign(n, 0);
     rev.copied.assign(n, 0);
-    bool indexable = true;
+    bool indexable = !reads_action;  // a part keyed by the action: not indexed (yet)
     for (const auto& [s, i] : digit_of) {
       const auto d = static_cast<std::size_t>(i);
       if (const auto it = source.find(s); it != source.end()) {
@@ -874,6 +887,21 @@ std::uint64_t ExplicitArena::winning_actions(const Bits& z, const Keys& key_w, s
   for (std::size_t p = 0; p < parts_.size(); ++p) {
     const Part& part = parts_[p];
     const std::uint64_t key = key_w[p] + r * receiver_.key_coefficients[p];
+    if (const std::uint64_t per_action = action_.key_coefficients[p]) {
+      // The part reads the action: each action against its own successors, bit a of their words.
+      if (action_.radix < 64) actions &= (std::uint64_t{1} << action_.radix) - 1;
+      for (std::uint64_t left = actions; left; left &= left - 1) {
+        const auto act = static_cast<std::uint64_t>(std::countr_zero(left));
+        const std::uint64_t k = key + act * per_action;
+        const std::uint64_t* s = part.succ.data() + part.offsets[k];
+        const std::uint64_t* end = part.succ.data() + part.offsets[k + 1];
+        bool wins = s != end;  // no successor in this part: not enabled
+        for (; s != end && wins; ++s) wins = (z[base + *s] >> act) & 1;
+        if (!wins) actions &= ~(std::uint64_t{1} << act);
+      }
+      if (!actions) return 0;
+      continue;
+    }
     const std::uint64_t* s = part.succ.data() + part.offsets[key];
     const std::uint64_t* end = part.succ.data() + part.offsets[key + 1];
     if (s == end) return 0;  // no successor in this part: not enabled

@@ -21,7 +21,9 @@
 // The arena also holds G backwards where it fits, so that a fixed point's next iteration
 // recomputes only the predecessors of what its last one changed (predecessors_of).
 //
-// Supported when G reads no action, the receiver has at most 64 values, G gives
+// A part of G that reads the action (an actuator delay of 0) is keyed by it as well, and each
+// action is checked against its own successors (bit a of their words); such arenas keep no
+// backward index. Supported when a slot copies the action, the receiver has at most 64 values, G gives
 // only grid points, and the sets fit the byte budget; `make` says why not otherwise.
 #include <sense/bdd.hpp>
 #include <sense/export.hpp>
@@ -52,6 +54,7 @@ class SENSE_API ExplicitArena {
   std::size_t table_variables() const noexcept { return table_vars_.size(); }
   std::uint64_t transitions() const noexcept;
   std::size_t parts() const noexcept { return parts_.size(); }  // of G, stored apart
+  bool keyed_by_action() const noexcept { return keyed_by_action_; }  // a part of G reads the action
 
   Bits none() const { return Bits(words_, 0); }
   const Bits& valid() const noexcept { return valid_; }
@@ -143,6 +146,7 @@ class SENSE_API ExplicitArena {
   Bits valid_;
   unsigned threads_ = 1;
   double frontier_share_ = 0.25;  // Game::set_frontier_share
+  bool keyed_by_action_ = false;
   // When the receiver's variables are the bottom k ≤ 6 of the table's, a word of states is
   // one 2^k-bit field of a table word: per byte of it, the receiver bits it holds (gather), and
   // per byte of a word, its field bits (scatter). k = 0: not so.
