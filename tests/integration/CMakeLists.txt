@@ -25,7 +25,8 @@ target_compile_definitions(sense_cli_long_tests PRIVATE
   SENSE_GOLDEN_DIR="${PROJECT_SOURCE_DIR}/tests/golden"
   SENSE_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples")
 add_dependencies(sense_cli_long_tests sense-engine sense-plant-tworobots sense-rule-prolonged
-  sense-spec-generalized_recurrence sense-plant-dcdc sense-rule-information sense-spec-safety)
+  sense-spec-generalized_recurrence sense-plant-dcdc sense-rule-information sense-spec-safety
+  sense-plant-vehicle sense-spec-reach)
 # Label `long` (not integration): `ctest -LE long` is the quick tier (issue 19, finding 11).
 gtest_discover_tests(sense_cli_long_tests
   DISCOVERY_MODE PRE_TEST

@@ -1,6 +1,7 @@
 // The long end-to-end runs (a test executable of its own with a longer timeout): the
-// two-robots example with 1,000 seeded simulations (about two minutes), and the DC-DC
-// converter behind a lossy sensor channel (about a minute and a half, 1.6 GiB).
+// two-robots example with 1,000 seeded simulations (about two minutes), the DC-DC
+// converter behind a lossy sensor channel (about a minute and a half, 1.6 GiB), and the
+// vehicle behind a lossy actuator channel (about a minute and a half, most of it verify).
 #include "cli_fixture.hpp"
 
 #include <nlohmann/json.hpp>
@@ -48,6 +49,37 @@ TEST_F(Cli, TheDcDcConverterStaysSafeBehindALossySensorChannel) {
       run("simulate lossy/controller.sense -o b --runs 20 --steps 100 --dropouts 0.7 --loss-bound 3,0 --json");
   EXPECT_EQ(beyond.code, 1) << beyond.out;
   EXPECT_GT(nlohmann::json::parse(beyond.out)["violations"].get<int>(), 0);
+}
+
+// examples/vehicle-lossy.toml: SCOTS's vehicle with a disturbance, reach around an obstacle in
+// the delay-free loop with up to one action lost in a row (rule information, ca_losses = 1).
+// Its controller, which never knows whether its last action arrived, reaches T without entering
+// O with 30 % of the actions lost, the disturbance uniform or at the corners; the controller of
+// the same plant for a channel that loses nothing, behind the same channel, runs into O.
+TEST_F(Cli, TheVehicleReachesItsCornerBehindALossyActuatorChannel) {
+  const Result pipeline = run("run '" SENSE_EXAMPLES_DIR "/vehicle-lossy.toml' -o lossy --json");
+  ASSERT_EQ(pipeline.code, 0) << pipeline.err;
+  const nlohmann::json stages = nlohmann::json::parse(pipeline.out);
+  EXPECT_TRUE(stages["synthesize"]["initial_winning"].get<bool>());
+  EXPECT_EQ(stages["synthesize"]["winning_states"], 632848);
+  EXPECT_TRUE(stages["verify"]["passed"].get<bool>()) << stages["verify"].dump();
+  for (const std::string mode : {"uniform", "extreme"}) {
+    const Result sim =
+        run("simulate lossy/controller.sense -o s --runs 300 --dropouts 0.3 --disturbance " + mode + " --json");
+    ASSERT_EQ(sim.code, 0) << sim.out << sim.err;
+    const nlohmann::json j = nlohmann::json::parse(sim.out);
+    EXPECT_EQ(j["violations"], 0) << mode;
+    EXPECT_EQ(j["reconstruction_mismatches"], 0) << mode;
+    EXPECT_GT(j["lost_packets"]["actuator"].get<int>(), 1000) << mode;
+  }
+  ASSERT_EQ(run("expand lossy/plant.sense --rule information --sc 1 --ca 0 --initial-input 0,0 -o lossless.sense").code,
+            0);
+  ASSERT_EQ(run("synthesize lossless.sense --spec reach --target T --avoid O -o lossless-controller.sense").code, 0);
+  const Result unaware =
+      run("simulate lossless-controller.sense -o u --runs 1000 --dropouts 0.3 --loss-bound 0,1 --disturbance uniform "
+          "--json");
+  EXPECT_EQ(unaware.code, 1) << unaware.out;
+  EXPECT_GT(nlohmann::json::parse(unaware.out)["violations"].get<int>(), 0);
 }
 
 // The DC-DC reach-and-stay example (F G T under rule information): run (verify included), 1000
