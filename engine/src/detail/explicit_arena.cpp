@@ -369,7 +369,8 @@ std::unique_ptr<ExplicitArena> ExplicitArena::make(const Game& game, std::uint64
     for (std::size_t f : m.fresh) fresh_next.push_back({f, Copy::next});
     const bdd input_cube = layout.cube({{m.input, Copy::current}});
     const bdd without = bdd_exist(step, input_cube);
-    const bdd enabled = bdd_exist(step, layout.cube(fresh_next));
+    // Where G reads the action, enabled: the states and actions with a successor.
+    const bdd enabled = without == step ? bddtrue : bdd_exist(step, layout.cube(fresh_next));
     if (without == step) {
       // G reads no action.
     } else if ((without & enabled) != step) {
