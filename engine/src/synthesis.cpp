@@ -158,6 +158,63 @@ ArenaRecurrence arena_recurrence(const Game& game, const detail::ExplicitArena& 
     x = std::move(next);
   }
 }
+// The layers of an attractor on the arena: the states of `inside` with an action into `reached`,
+// then into that, at most `max_layers` layers (counted in `layers`), each layer's pairs (pre of
+// what was reached before it, on the layer) added to `pairs`. Returns what is reached. The
+// pairs are made in constructions of as many layers as 2 GiB hold when the arena can make
+// them; else each layer's from one BDD pre restricted to exactly that layer (the same pairs as
+// pre_within(states, fresh): its states are the layer).
+Bits arena_attractor(const Game& game, const detail::ExplicitArena& arena, Bits reached_given, const Bits& inside,
+                     std::size_t max_layers, bdd& pairs, std::size_t& layers_done, Run& run) {
+  std::vector<Bits> before, layers;
+  before.push_back(std::move(reached_given));
+  const std::uint64_t keep_limit = std::uint64_t{2} << 30;  // bytes of kept layers
+  const bool keep = arena.pairs_in_chunks();
+  // The pairs of the kept layers, added to pairs; then only the last reached set stays.
+  auto flush = [&] {
+    std::vector<const Bits*> z, l;
+    for (std::size_t k = 0; k < layers.size(); ++k) {
+      z.push_back(&before[k]);
+      l.push_back(&layers[k]);
+    }
+    pairs |= *arena.pairs(z, l);
+    before.erase(before.begin(), before.end() - 1);
+    layers.clear();
+  };
+  std::optional<Bits> last;  // the last layer
+  for (std::size_t done = 0; done < max_layers; ++done) {
+    const Bits& reached = before.back();
+    Bits fresh(inside.size());
+    for (std::size_t w = 0; w < fresh.size(); ++w) fresh[w] = inside[w] & ~reached[w];
+    if (detail::none_of(fresh)) break;
+    within_frontier(arena, last, fresh);
+    Bits layer = explicit_pre(game, arena, reached, &fresh);
+    if (detail::none_of(layer)) break;
+    last = layer;
+    Bits next = reached;
+    for (std::size_t w = 0; w < next.size(); ++w) next[w] |= layer[w];
+    ++layers_done;
+    if (!keep) {
+      const bdd layer_states = arena.to_bdd(layer);
+      pairs |= game.pre_within(arena.to_bdd(reached), layer_states);
+      before.back() = std::move(next);
+    } else {
+      layers.push_back(std::move(layer));
+      before.push_back(std::move(next));
+      // As many as 2 GiB hold: their pairs in one construction, then the next layers kept
+      // again (one BDD pre per layer instead would cost seconds each on a vehicle).
+      if (16 * layers.size() * arena.words() > keep_limit) flush();
+    }
+    const std::uint64_t reached_states = detail::count_of(before.back());
+    run.track_states(reached_states);
+    log::detail(fmt::format("  layer {}: {} states reached, {} pre calls, {:.2f} s in pre", layers_done, reached_states,
+                            game.pre_calls(), game.pre_seconds()));
+  }
+  log::detail(fmt::format("reach: {} layers on the explicit arena", layers_done));
+  if (!layers.empty()) flush();
+  return std::move(before.back());
+}
+
 }  // namespace
 
 nlohmann::json SynthesisStatistics::to_json() const {
@@ -191,57 +248,8 @@ LayeredReach layered_reach(const Game& game, const bdd& base, const bdd& base_pa
     arena = game.arena_pays_off(game.pre_seconds() - spent);
   }
   if (arena) {
-    // The layers on the arena. Their pairs (pre of what was reached before each layer, on
-    // that layer) in constructions of as many layers as 2 GiB hold, when the arena can make
-    // them; else each layer's from one BDD pre restricted to exactly that layer (the same
-    // pairs as pre_within(states, fresh): its states are the layer).
-    std::vector<Bits> before{arena->from_bdd(out.states)}, layers;
-    const Bits inside = arena->from_bdd(within);
-    const std::uint64_t keep_limit = std::uint64_t{2} << 30;  // bytes of kept layers
-    const bool keep = arena->pairs_in_chunks();
-    // The pairs of the kept layers, added to out.pairs; then only the last reached set stays.
-    auto flush = [&] {
-      std::vector<const Bits*> z, l;
-      for (std::size_t k = 0; k < layers.size(); ++k) {
-        z.push_back(&before[k]);
-        l.push_back(&layers[k]);
-      }
-      out.pairs |= *arena->pairs(z, l);
-      before.erase(before.begin(), before.end() - 1);
-      layers.clear();
-    };
-    std::optional<Bits> last;  // the last layer on the arena
-    while (out.layers < max_layers) {
-      const Bits& reached = before.back();
-      Bits fresh(inside.size());
-      for (std::size_t w = 0; w < fresh.size(); ++w) fresh[w] = inside[w] & ~reached[w];
-      if (detail::none_of(fresh)) break;
-      within_frontier(*arena, last, fresh);
-      Bits layer = explicit_pre(game, *arena, reached, &fresh);
-      if (detail::none_of(layer)) break;
-      last = layer;
-      Bits next = reached;
-      for (std::size_t w = 0; w < next.size(); ++w) next[w] |= layer[w];
-      ++out.layers;
-      if (!keep) {
-        const bdd layer_states = arena->to_bdd(layer);
-        out.pairs |= game.pre_within(arena->to_bdd(reached), layer_states);
-        before.back() = std::move(next);
-      } else {
-        layers.push_back(std::move(layer));
-        before.push_back(std::move(next));
-        // As many as 2 GiB hold: their pairs in one construction, then the next layers kept
-        // again (one BDD pre per layer instead would cost seconds each on a vehicle).
-        if (16 * layers.size() * arena->words() > keep_limit) flush();
-      }
-      const std::uint64_t reached_states = detail::count_of(before.back());
-      run.track_states(reached_states);
-      log::detail(fmt::format("  layer {}: {} states reached, {} pre calls, {:.2f} s in pre", out.layers,
-                              reached_states, game.pre_calls(), game.pre_seconds()));
-    }
-    log::detail(fmt::format("reach: {} layers on the explicit arena, {:.2f} s", out.layers, since(run.started())));
-    if (!layers.empty()) flush();
-    out.states |= arena->to_bdd(before.back());
+    out.states |= arena->to_bdd(arena_attractor(game, *arena, arena->from_bdd(out.states), arena->from_bdd(within),
+                                                max_layers - out.layers, out.pairs, out.layers, run));
     run.track(out.pairs);
     log::detail(fmt::format("reach: pairs and states as BDDs, {:.2f} s", since(run.started())));
   }
@@ -361,8 +369,18 @@ SynthesisResult solve_persistence(const Game& game, const bdd& target_given, con
     // States of this layer keep its pairs: target states that stay in it, others that go down a layer.
     pairs |= ((game.pre(y) & t) | game.pre(x)) & fresh;
     run.track(pairs);
-    x = y;
-    arena = game.arena_pays_off((game.pre_seconds() - spent) / static_cast<double>(game.pre_calls() - calls));
+    // Every state that can force its way into y wins too: its attractor, layer by layer with
+    // the pairs of reach, is the next x (one outer iteration per layer otherwise: 546 on the
+    // DC-DC band, each a whole inner fixed point).
+    SynthesisStatistics attraction;
+    const LayeredReach attractor = layered_reach(game, y, bddfalse, inside, attraction);
+    r.statistics.inner_iterations += attractor.layers;
+    r.statistics.peak_nodes = std::max(r.statistics.peak_nodes, attraction.peak_nodes);
+    pairs |= attractor.pairs;
+    x = attractor.states;
+    arena = game.arena_in_use();  // the attractor may have moved to it
+    if (!arena)
+      arena = game.arena_pays_off((game.pre_seconds() - spent) / static_cast<double>(game.pre_calls() - calls));
   }
   if (!done) {
     // The same outer iterations on the arena. A layer's pairs: pre(y) on its target states
@@ -373,6 +391,7 @@ SynthesisResult solve_persistence(const Game& game, const bdd& target_given, con
     std::vector<std::size_t> z_of;  // layers[i]'s predecessor set, an index into zs
     const std::uint64_t keep_limit = std::uint64_t{2} << 30;
     const bool in_chunks = arena->pairs_in_chunks();
+    std::size_t attractor_layers = 0;
     auto flush = [&] {
       if (layers.empty()) return;
       std::vector<const Bits*> z, l;
@@ -419,13 +438,21 @@ SynthesisResult solve_persistence(const Game& game, const bdd& target_given, con
         z_of.push_back(zs.size());  // y, pushed below
         layers.push_back(std::move(fresh_other));
         z_of.push_back(zs.size() - 1);  // x
-        zs.push_back(std::move(y));
-        if (8 * (zs.size() + layers.size()) * arena->words() > keep_limit) flush();
+        zs.push_back(y);
       } else {
         const bdd yb = arena->to_bdd(y);
         pairs |= game.pre_within(yb, arena->to_bdd(fresh_target)) |
             game.pre_within(arena->to_bdd(xb), arena->to_bdd(fresh_other));
-        zs.back() = std::move(y);
+      }
+      // The next x: y's attractor, as on BDDs.
+      Bits attracted = arena_attractor(game, *arena, std::move(y), in, SIZE_MAX, pairs, attractor_layers, run);
+      r.statistics.inner_iterations += attractor_layers;
+      attractor_layers = 0;
+      if (in_chunks) {
+        zs.push_back(std::move(attracted));
+        if (8 * (zs.size() + layers.size()) * arena->words() > keep_limit) flush();
+      } else {
+        zs.back() = std::move(attracted);
       }
     }
     flush();

@@ -185,6 +185,11 @@ Product operator|(const Product& a, const Product& b) {
   for (std::size_t k = 0; k < a.size(); ++k) out[k] = a[k] | b[k];
   return out;
 }
+Product operator-(const Product& a, const Product& b) {
+  Product out(a.size());
+  for (std::size_t k = 0; k < a.size(); ++k) out[k] = a[k] & bdd_not(b[k]);
+  return out;
+}
 Product with(const Product& a, const bdd& f) {
   Product out(a.size());
   for (std::size_t k = 0; k < a.size(); ++k) out[k] = a[k] & f;
@@ -393,17 +398,22 @@ class Verifier {
       const Product z = greatest_avoiding(target_union_);
       if (any(z)) return lasso(z, "a run of the closed loop never reaches the target");
     } else if (spec_.goal == Goal::stay_eventually) {
-      // Emerson-Lei for "outside the target infinitely often": νZ. B ∧ EX E[reached U Z].
-      const Product b = with(reached_, !target_union_);
-      Product z = b;
-      for (std::size_t iteration = 1;; ++iteration) {
-        const std::vector<Product> ef = layers_to(loop_, z, reached_);
-        const Product next = z & loop_.pre_exists(ef.back());
-        liveness_iteration("runs that leave the target infinitely often", iteration, next);
-        if (next == z) break;
-        z = next;
+      const Product holds = every_run_stays_eventually();
+      if (holds != reached_) {
+        // A cycle through a state outside the target has only states where it fails: Emerson-Lei
+        // among them, νZ. B ∧ EX E[region U Z], for the lasso.
+        const Product region = reached_ - holds;
+        Product z = with(region, !target_union_);
+        for (std::size_t iteration = 1;; ++iteration) {
+          const std::vector<Product> ef = layers_to(loop_, z, region);
+          const Product next = z & loop_.pre_exists(ef.back());
+          liveness_iteration("runs that leave the target infinitely often", iteration, next);
+          if (next == z) break;
+          z = next;
+        }
+        if (!any(z)) throw Error("internal: verify found no cycle where persistence fails", ErrorCategory::internal);
+        return lasso(z, "a run of the closed loop leaves the target infinitely often", region);
       }
-      if (any(z)) return lasso(z, "a run of the closed loop leaves the target infinitely often");
     } else if (spec_.goal == Goal::parity) {
       // For each odd priority p, a cycle among priorities up to p through p (Emerson-Lei).
       bdd higher = bddfalse;
@@ -470,6 +480,37 @@ class Verifier {
       if (z != bddfalse) return false;
     }
     return true;
+  }
+
+  // The reachable states all of whose runs eventually stay in the target: μX. νY. (T ∧ AX Y) ∨ AX X
+  // over the closed loop (AX: every successor in the set; every reachable state has one), each
+  // outer iteration closed under the universal attractor (the states whose runs must enter what
+  // already holds). The same least fixed point as without the attractor, in as many outer
+  // iterations as the closed loop alternates between staying in the target and leaving it rather
+  // than one per step of its transient: Emerson-Lei's νZ. B ∧ EX E[reached U Z] over the whole
+  // closed loop took 545 backward searches on dcdc-stay, 35 s.
+  Product every_run_stays_eventually() const {
+    auto all_into = [&](const Product& z) { return reached_ - loop_.pre_exists(reached_ - z); };
+    const Product t = with(reached_, target_union_);
+    Product x(k_count_, bddfalse);
+    std::size_t iteration = 0;
+    for (;;) {
+      const Product down = all_into(x);
+      Product y = reached_;
+      for (;;) {
+        const Product next = (t & all_into(y)) | down;
+        liveness_iteration("runs that stay in the target from some step on", ++iteration, next);
+        if (next == y) break;
+        y = next;
+      }
+      if (y == x) return x;
+      for (x = y;;) {
+        const Product next = x | all_into(x);
+        liveness_iteration("runs that must enter what stays in the target", ++iteration, next);
+        if (next == x) break;
+        x = next;
+      }
+    }
   }
 
   // The reachable states from which some run avoids `avoided` forever.

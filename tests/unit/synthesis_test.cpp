@@ -461,6 +461,55 @@ TEST(Synthesis, PersistenceAgreesWithTheExplicitGame) {
   EXPECT_GE(tally.broken, 40);
 }
 
+// Persistence whose winning set needs several rounds of "stay in T, else be attracted into what
+// already wins": a chain 0 (T, a self-loop) <- 1 <- 2 (T, to {2, 1}) <- 3 <- 4 (T, to {4, 3})
+// <- 5 under input 0 (input 1 leads back to 5), behind a (1,2) network. A round adds the next T state
+// (the environment may keep it in T or move it on) and its attractor the state before: four outer
+// iterations (the last finds nothing new), on BDDs, on the arena and moving between them, the
+// same winning set (the explicit oracle's: everything) and the same controller.
+TEST(Synthesis, PersistenceAlternatesStayingInTheTargetAndItsAttractor) {
+  const std::vector<std::vector<std::uint64_t>> succ{{0}, {0}, {2, 1}, {2}, {4, 3}, {4}};
+  std::vector<Transition> t;
+  for (std::uint64_t s = 0; s < succ.size(); ++s) {
+    for (std::uint64_t next : succ[s]) t.push_back({s, 0, next});
+    t.push_back({s, 1, 5});
+  }
+  const Grid xg = test::box_grid({6}), ug = test::centred_grid({2});
+  const auto layout = test::plant_layout(xg, ug);
+  Set states = Set::empty(layout, {{0, Copy::current}}), target_set = states;
+  for (std::uint64_t s = 0; s < succ.size(); ++s) {
+    const std::uint64_t point[] = {s};
+    states = states | Set::point(layout, {{0, Copy::current}}, point);
+    if (s % 2 == 0) target_set = target_set | Set::point(layout, {{0, Copy::current}}, point);
+  }
+  const PlantModel plant{
+      layout, ExplicitSystem::from_transitions(6, 2, t).to_relation(layout, 0, 1, 0), states, {}, 1.0, nullptr, nullptr,
+      nullptr};
+  const NcsModel m = expand(plant, "prolonged", constant(1, 2), std::vector<std::uint64_t>{0}, {});
+  const ExplicitGame g = explicit_game(m);
+  const Bits all(g.n(), 1);
+  Bits target(g.n(), 0);
+  for (std::size_t s = 0; s < g.n(); ++s) target[s] = g.states[s][g.x1_offset] % 2 == 0;
+  const Bits expected = explicit_persistence(g.arena, target, all);
+  ASSERT_EQ(expected, all);
+  const Game bdd_game(m, true, GameEngine::bdd), arena_game(m, true, GameEngine::explicit_arena);
+  Game moving(m, true, GameEngine::automatic);
+  moving.set_arena_threshold(0, 0);
+  ASSERT_NE(arena_game.explicit_arena(), nullptr);
+  const bdd lifted = bdd_game.lift(target_set);
+  const SynthesisResult on_bdds = solve_persistence(bdd_game, lifted, bdd_game.valid());
+  EXPECT_EQ(to_bits(g, m, on_bdds.winning), expected);
+  EXPECT_EQ(on_bdds.statistics.iterations, 4u);
+  for (const Game* other : {&arena_game, static_cast<const Game*>(&moving)}) {
+    const SynthesisResult r = solve_persistence(*other, lifted, other->valid());
+    EXPECT_EQ(r.winning, on_bdds.winning);
+    ASSERT_EQ(r.modes.size(), 1u);
+    EXPECT_EQ(r.modes[0].pairs, on_bdds.modes[0].pairs);
+    EXPECT_EQ(r.statistics.iterations, on_bdds.statistics.iterations);
+    EXPECT_EQ(r.statistics.inner_iterations, on_bdds.statistics.inner_iterations);
+  }
+}
+
 TEST(Synthesis, RecurrenceAgreesWithTheExplicitGame) {
   Tally tally;
   std::map<std::size_t, int> nontrivial_by_k;
@@ -657,7 +706,8 @@ TEST(Synthesis, TheExplicitEngineEqualsTheBddEngine) {
         const SynthesisResult persistence = solve_persistence(bdd_game, target, allowed);
         same(persistence, solve_persistence(explicit_game_, target, allowed), "persistence", false);
         same(persistence, solve_persistence(*moving(), target, allowed), "persistence, moving", false);
-        nontrivial_persistences += persistence.winning != bddfalse && persistence.statistics.iterations >= 3;
+        // Beyond the safe part of the target: the attractor and the outer iterations matter.
+        nontrivial_persistences += persistence.winning != solve_safety(bdd_game, target & allowed).winning;
         // Recurrence over one and two targets (and a target that loses everything).
         const bdd second = bdd_game.lift(random_plant_set(rng, inst.plant, g, 40).set);
         for (const std::vector<bdd>& ts :
@@ -679,7 +729,7 @@ TEST(Synthesis, TheExplicitEngineEqualsTheBddEngine) {
   // An eighth of the words changed: their predecessors are far from every state.
   EXPECT_LT(frontier_states, arena_states / 2);
   EXPECT_EQ(solved, 14 * arenas);
-  EXPECT_GE(nontrivial_persistences, 10) << "the persistences too seldom have two layers";
+  EXPECT_GE(nontrivial_persistences, 10) << "the persistences are too seldom more than the safe part of the target";
   EXPECT_GE(nontrivial_recurrences, 40) << "the recurrences are too often decided in one iteration";
 }
 
