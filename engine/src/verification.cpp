@@ -465,11 +465,12 @@ class Verifier {
     }
     if (covered.size() != target_of.size()) return false;
     for (std::size_t k = 0; k < k_count_; ++k) {
+      // A cycle among the states of mode k that do not advance (forward: see has_cycle_within).
       const bdd region = reached_[k] & bdd_not(loop_.advance(k));
       bdd z = region;
       std::size_t steps = 0;
       for (;;) {
-        const bdd next = region & loop_.predecessors(k, z);
+        const bdd next = region & loop_.post(z, k);
         ++steps;
         if (next == z) break;
         z = next;
@@ -513,9 +514,26 @@ class Verifier {
     }
   }
 
-  // The reachable states from which some run avoids `avoided` forever.
+  // Whether the closed loop has a cycle inside `region`: νZ. region ∧ post(Z), the states of
+  // region with a predecessor in what is left, is empty exactly when it has none (without a
+  // cycle, every iteration loses the states that no state left leads to). Images are over
+  // states; the existential predecessors of greatest_avoiding are over states and actions, the
+  // larger products where G reads the action (vehicle-lossy: 0.05 s against 0.85 s an iteration).
+  bool has_cycle_within(const Product& region, std::string_view what) const {
+    Product z = region;
+    for (std::size_t iteration = 1;; ++iteration) {
+      const Product next = region & loop_.post(z);
+      liveness_iteration(what, iteration, next);
+      if (next == z) return any(z);
+      z = next;
+    }
+  }
+
+  // The reachable states from which some run avoids `avoided` forever (none when the closed
+  // loop has no cycle that avoids it, the check that passes: asked forward first).
   Product greatest_avoiding(const bdd& avoided) const {
     const Product region = with(reached_, bdd_not(avoided) & expandable_);
+    if (!has_cycle_within(region, "cycles that avoid the target")) return Product(k_count_, bddfalse);
     Product z = region;
     for (std::size_t iteration = 1;; ++iteration) {
       const Product next = region & loop_.pre_exists(z);

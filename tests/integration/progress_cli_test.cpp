@@ -77,8 +77,8 @@ TEST_F(Progress, VerifyReportsEveryIterationOfItsLivenessCheck) {
   ASSERT_EQ(run("-q synthesize ncs.sense --spec reach --target T1 -o reach.sense").code, 0);
   const Result v = run("-v verify reach.sense");
   ASSERT_EQ(v.code, 0) << v.err;
-  EXPECT_NE(v.err.find("verify: liveness, runs that avoid the target: iteration 1,"), std::string::npos) << v.err;
-  EXPECT_NE(v.err.find("verify: liveness, runs that avoid the target: iteration 2,"), std::string::npos) << v.err;
+  EXPECT_NE(v.err.find("verify: liveness, cycles that avoid the target: iteration 1,"), std::string::npos) << v.err;
+  EXPECT_NE(v.err.find("verify: liveness, cycles that avoid the target: iteration 2,"), std::string::npos) << v.err;
   EXPECT_EQ(run("verify reach.sense").err.find("liveness"), std::string::npos);
 }
 

@@ -1,7 +1,7 @@
 // The long end-to-end runs (a test executable of its own with a longer timeout): the
-// two-robots example with 1,000 seeded simulations (about two minutes), the DC-DC
-// converter behind a lossy sensor channel (about a minute and a half, 1.6 GiB), and the
-// vehicle behind a lossy actuator channel (about a minute and a half, most of it verify).
+// two-robots example with 1,000 seeded simulations (about a minute and a half), the DC-DC
+// converter behind a lossy sensor channel (about a minute, 1.6 GiB), the vehicle behind a
+// lossy actuator channel (25 s), the DC-DC band (30 s) and the vehicle's patrol (20 s).
 #include "cli_fixture.hpp"
 
 #include <nlohmann/json.hpp>

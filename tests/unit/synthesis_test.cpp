@@ -158,6 +158,7 @@ struct Tally {
   int nontrivial = 0;  // winning neither empty nor all of the allowed states
   int verified = 0;  // engine controllers that verify
   int broken = 0;  // broken controllers that fail verify
+  int one_mode_broken = 0;  // recurrence controllers broken in one mode only
   int determinized = 0;  // determinised controllers that verify
   int nonempty = 0;  // winning sets that are not empty
 };
@@ -260,6 +261,15 @@ void check_controller(const Instance& inst, const Game& game, const ExplicitGame
       Controller broken = c;
       for (ControllerMode& mode : broken.modes) mode.pairs = (mode.pairs & !trap.winning) | trap.modes[0].pairs;
       expect_failure(broken, "a controller that stays out of target " + std::to_string(t), true);
+      // The same trap in the mode of target t alone, the others intact: that mode never reaches
+      // its target and so never advances, which the per-mode check must see in its own pairs.
+      for (std::size_t k = 0; kind == "recurrence" && c.modes.size() > 1 && k < c.modes.size(); ++k) {
+        if (c.modes[k].target != spec.targets[t].first) continue;
+        Controller one = c;
+        one.modes[k].pairs = (one.modes[k].pairs & !trap.winning) | trap.modes[0].pairs;
+        expect_failure(one, "mode " + std::to_string(k) + " that stays out of its target", true);
+        ++tally.one_mode_broken;
+      }
       break;
     }
   }
@@ -576,6 +586,7 @@ TEST(Synthesis, RecurrenceAgreesWithTheExplicitGame) {
   EXPECT_EQ(tally.verified, tally.cases);
   EXPECT_EQ(tally.determinized, 5 * tally.nonempty);
   EXPECT_GE(tally.broken, 100);
+  EXPECT_GE(tally.one_mode_broken, 10) << "too few recurrences broken in one mode of several";
 }
 
 // The deterministic shortcut of pre_states (one relational product, no pairs)
