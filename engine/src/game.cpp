@@ -130,6 +130,7 @@ const detail::ExplicitArena* Game::arena_pays_off_by_probe(const bdd& z, const b
   if (!may_move()) return nullptr;
   const std::uint64_t points = model_.layout->slot(model_.plant_state).grid.axis(0).points;
   if (points < 16) return nullptr;
+  if (probe_seconds_ > std::max(1.0, pre_seconds_)) return nullptr;
   // A slab across the middle, where the sets of the fixed points are (safe sets are boxes inside the grid).
   const std::uint64_t lo = points / 2 - points / 32;
   const bdd slab = model_.layout->interval({model_.plant_state, Copy::current}, 0, lo, lo + points / 16 - 1);
@@ -139,6 +140,7 @@ const detail::ExplicitArena* Game::arena_pays_off_by_probe(const bdd& z, const b
   const double probe = pre_seconds_ - seconds;
   pre_calls_ = calls;  // a probe, not a step of the fixed point
   pre_seconds_ = seconds;
+  probe_seconds_ += probe;
   log::detail(fmt::format("synthesis: a sixteenth of the next predecessor on BDDs took {:.3f} s", probe));
   return arena_pays_off(16 * probe);
 }

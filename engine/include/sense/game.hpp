@@ -85,7 +85,10 @@ class SENSE_API Game {
   // Before each iteration of a fixed point on BDDs: the predecessor of z on the states of care
   // in a sixteenth of x1's first axis (across its middle), timed (and not counted), sixteen
   // times over as the estimate for arena_pays_off. Large games whose next BDD iteration alone
-  // would take long (Vehi safety's second: 20 s) so move before it. Null for small games.
+  // would take long (Vehi safety's second: 20 s) so move before it. Null for small games, and
+  // once the probes have taken more than the BDD predecessors themselves and over a second
+  // (the probe makes pairs; a fixed point that needs only states can be far cheaper: dcdc-lossy's
+  // probes took 27 s of its 31 s safety fixed point, its 62 predecessors 4 s).
   const detail::ExplicitArena* arena_pays_off_by_probe(const bdd& z, const bdd& care) const;
   // The cost per arena word beyond which arena_pays_off moves (tests: 0 moves at once).
   // Games below `min_words` (2^20: an explicit predecessor of ~30 ms) move only once their
@@ -152,6 +155,7 @@ class SENSE_API Game {
   Renaming to_successor_;
   mutable std::size_t pre_calls_ = 0;
   mutable double pre_seconds_ = 0;
+  mutable double probe_seconds_ = 0;  // spent in arena_pays_off_by_probe
 };
 
 }  // namespace sense
