@@ -158,6 +158,7 @@ ArenaRecurrence arena_recurrence(const Game& game, const detail::ExplicitArena& 
     x = std::move(next);
   }
 }
+
 // The layers of an attractor on the arena: the states of `inside` with an action into `reached`,
 // then into that, at most `max_layers` layers (counted in `layers`), each layer's pairs (pre of
 // what was reached before it, on the layer) added to `pairs`. Returns what is reached. The
