@@ -28,7 +28,10 @@
 // Option applied = any (default) lets it be any of them each step, a named cover that
 // forgets that the newest-wins actuator never goes back to an older action; applied =
 // tracked keeps that in a slot h (the oldest age the applied action may have), which
-// makes the model exact for the delays (tested against the explicit knowledge game).
+// makes the model exact for the delays (tested against the explicit knowledge game). With a
+// constant actuator delay and losses, tracked makes h the set of hold lengths the actuator
+// may be in (exact_loss_step: the exact loss counter); with a window and losses it stays the
+// oldest age, a cover.
 // Option sc_losses = K: at most K measurements in a row are lost. y is then the newest
 // measurement at least N-1 old, c = 0..K samples older (observed: its time stamp), and the
 // specification holds on a hidden slot x, the state N-1 old, which no step reads: every
@@ -115,6 +118,46 @@ bdd lossy_sensor_step(const ExpansionRequest& r, const Layout& l, const LossySen
     bdd next = arrived;
     if (c < s.losses) next |= slots_equal(l, {s.y, Copy::next}, {s.y, Copy::current}) & code(Copy::next, c + 1);
     step |= code(Copy::current, c) & !chain.dead & chain.reached & next;
+  }
+  return step;
+}
+
+// Up to L lost actions in a row behind a constant actuator delay, with the hold tracked exactly
+// (applied = tracked, or acks): offset j (0..L) applies w(D+j), the action due j steps ago, held
+// since; after it j' = 0 (the next due action arrives) or j' = j+1 <= L (it is lost too). h is
+// the set of offsets 1..L the controller cannot rule out (bit j-1), 0 always possible. Every
+// possible offset must move the plant; y' is explained by the offsets j with y' ∈ F(y, w(D+j))
+// (with acks: those whose action is the acknowledged v', which moved the plant), and h' holds
+// j+1 for each explaining j < L: the knowledge game's subset construction, exactly.
+bdd exact_loss_step(const Layout& l, std::size_t h, std::size_t losses, const std::vector<bdd>& branches,
+                    const std::vector<bdd>& moves, const std::vector<bdd>& applied_is) {
+  const std::size_t codes = std::size_t{1} << losses;
+  auto code = [&](Copy c, std::size_t k) {
+    return l.point({h, c}, std::vector<std::uint64_t>{static_cast<std::uint64_t>(k)});
+  };
+  std::vector<bdd> explains;
+  for (std::size_t j = 0; j <= losses; ++j)
+    explains.push_back(applied_is.empty() ? branches[j] : applied_is[j] & branches[j]);
+  // next_has[i]: h' holds offset i+1; a union of codes, so it reads h' whatever its encoding.
+  std::vector<bdd> next_has(losses, bddfalse);
+  bdd next_valid = bddfalse;
+  for (std::size_t k = 0; k < codes; ++k) {
+    const bdd c = code(Copy::next, k);
+    next_valid |= c;
+    for (std::size_t i = 0; i < losses; ++i)
+      if ((k >> i) & 1) next_has[i] |= c;
+  }
+  bdd step = bddfalse;
+  for (std::size_t k = 0; k < codes; ++k) {
+    auto possible = [k](std::size_t j) { return j == 0 || ((k >> (j - 1)) & 1) != 0; };
+    bdd all_move = bddtrue, explained = bddfalse, next = next_valid;
+    for (std::size_t j = 0; j <= losses; ++j) {
+      if (!possible(j)) continue;
+      all_move &= moves[j];
+      explained |= explains[j];
+    }
+    for (std::size_t i = 0; i < losses; ++i) next &= bdd_biimp(next_has[i], possible(i) ? explains[i] : bddfalse);
+    step |= code(Copy::current, k) & all_move & explained & next;
   }
   return step;
 }
@@ -240,7 +283,8 @@ class Information final : public Rule {
              std::string("any"),
              "which sent action the actuator may apply, with time-varying actuator delays or losses: any (any in the "
              "window: a cover) or tracked (a slot h keeps the oldest age it may have, since the newest-wins actuator "
-             "never goes back to an older action: exact for the delays, about twice the synthesis time)",
+             "never goes back to an older action: exact for the delays, about twice the synthesis time; with a "
+             "constant actuator delay and losses h is the set of hold lengths: exact for the losses)",
              false,
              {"tracked", "any"}},
             {"sc_losses", OptionType::integer, std::int64_t{0},
@@ -282,6 +326,11 @@ class Information final : public Rule {
     // With acknowledgements the applied action is observed, so its age is tracked from it.
     const bool acks = window > 1 && o.boolean("acks");
     const bool tracked = window > 1 && (acks || o.text("applied") == "tracked");
+    // With a constant actuator delay the only freedom is the losses, and h is exact: the set of
+    // hold lengths 1..L the actuator may be in (one bit each; 0, a delivered action, is always
+    // possible). With a window and losses h keeps the oldest age (a cover).
+    const bool exact_losses = tracked && d.ca_min == d.ca_max && losses > 0;
+    const std::size_t h_codes = exact_losses ? std::size_t{1} << losses : window;
     const std::int64_t sc_losses = o.integer("sc_losses");
     if (sc_losses < 0 || sc_losses > 8)
       throw Error(fmt::format("rule 'information': option sc_losses must be between 0 and 8, not {}", sc_losses));
@@ -313,7 +362,7 @@ class Information final : public Rule {
     b.grid("X", pl.slot(px).grid).grid("U", pl.slot(pu).grid);
     if (n > 1) b.grid("P", Grid::discrete(n));
     if (sensor_losses > 0) b.grid("C", Grid::discrete(sensor_losses + 1));
-    if (tracked) b.grid("H", Grid::discrete(window));
+    if (tracked) b.grid("H", Grid::discrete(h_codes));
     b.slot("y", "X", {"x", true});
     if (sensor_losses > 0) b.slot("x", "X", {"x", true});
     if (n > 1) b.slot("p", "P", {"p", true});
@@ -380,7 +429,7 @@ class Information final : public Rule {
                          0,
                          std::nullopt,
                          Channel::none,
-                         {InitialValue::Kind::code, {static_cast<std::uint64_t>(window - 1)}}});
+                         {InitialValue::Kind::code, {static_cast<std::uint64_t>(h_codes - 1)}}});
     }
     // v: the input applied before y was measured (u0 before the first step), from the packet.
     if (acks)
@@ -430,6 +479,11 @@ class Information final : public Rule {
                                    {{px, Copy::next}, {y, Copy::next}}}));
       moves.push_back(bdd_exist(branches.back(), y_next_cube));
     }
+    std::vector<bdd> applied_is;  // with acks, per offset j: the acknowledged v' = w(first_due + j)
+    if (acks) {
+      for (std::size_t j = 0; j < window; ++j)
+        applied_is.push_back(slots_equal(l, {v_slot, Copy::next}, {by_age[first_due + j], Copy::current}));
+    }
     bdd plant_step = bddfalse;
     if (sensor_losses > 0) {
       plant_step = lossy_sensor_step(r, l, {y, x_slot, c_slot, sensor_losses, n, d, losses}, by_age);
@@ -440,21 +494,18 @@ class Information final : public Rule {
         if (window > 1) every_branch_moves &= moves[j];
       }
       plant_step &= every_branch_moves;
+    } else if (exact_losses) {
+      plant_step = exact_loss_step(l, h_slot, losses, branches, moves, applied_is);
     } else {
       // h = k: the applied action is one of offsets 0..k. The observed y' tells which
       // offsets explain it; the newest-wins rule lets the next one be at most one older
       // than the oldest of them: h' = min(m + 1, W - 1), m the largest offset <= k with
-      // y' ∈ F(y, w(first_due + m)). Exact for the delays; a cover with losses.
+      // y' ∈ F(y, w(first_due + m)). Exact for the delays; a cover with a window and losses.
       auto code = [&](Copy c, std::size_t k) {
         return l.point({h_slot, c}, std::vector<std::uint64_t>{static_cast<std::uint64_t>(k)});
       };
       // With acks the applied value v' is observed instead: the offsets that explain it are
       // those holding v', the plant moves under v', and m is the largest offset <= k holding it.
-      std::vector<bdd> applied_is;  // per offset j: v' = w(first_due + j)
-      if (acks) {
-        for (std::size_t j = 0; j < window; ++j)
-          applied_is.push_back(slots_equal(l, {v_slot, Copy::next}, {by_age[first_due + j], Copy::current}));
-      }
       for (std::size_t k = 0; k < window; ++k) {
         bdd all_move = bddtrue, explained = bddfalse, newer_not = bddtrue;
         for (std::size_t j = 0; j <= k; ++j) all_move &= moves[j];

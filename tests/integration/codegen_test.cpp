@@ -268,35 +268,43 @@ TEST_F(Codegen, CRemoteInformationControllerDrivesTheRobotLoop) {
 }
 
 // Lost actions: robot16 under rule information with delays (2,1) and up to one action lost in
-// a row (rule option ca_losses = 1: the actuator holds its input). Simulated 1,000 times with
-// 30 % of the actions lost within the bound: no violation; with up to three lost in a row (beyond
-// the model) the violations show. Its generated remote controller, behind the C loop's lossy
-// actuator channel, acts at every step and keeps visiting both targets.
+// a row (rule option ca_losses = 1: the actuator holds its input), with the named cover
+// (applied = any) and with the exact loss counter (applied = tracked: the slot h says whether the
+// actuator may be holding, hidden and deduced from what arrives). Each simulated 1,000 times with
+// 30 % of the actions lost within the bound: no violation, no observation the model cannot
+// explain; with up to three lost in a row (beyond the model) the violations show. Its generated
+// remote controller, behind the C loop's lossy actuator channel, acts at every step and keeps
+// visiting both targets.
 TEST_F(Codegen, CRemoteInformationControllerHoldsUnderLostActions) {
   if (!have("cc")) {
     GTEST_SKIP() << "no C compiler (cc) on this machine";
   }
   ASSERT_EQ(run("abstract '" SENSE_EXAMPLES_DIR "/robot16.toml' -o plant.sense -q").code, 0);
-  const Result expand =
-      run("expand plant.sense --rule information --rule-option ca_losses=1 --rule-option order=interleaved --sc 2 "
-          "--ca 1 --initial-input 1,1 -o lossy.sense -q");
-  ASSERT_EQ(expand.code, 0) << expand.err;
-  const Result synth = run(
-      "synthesize lossy.sense --spec generalized_recurrence --target T1 --target T2 --initial-state 0,10 -o c.sense "
-      "--json");
-  ASSERT_EQ(synth.code, 0) << synth.err;
-  EXPECT_NE(synth.out.find("\"initial_winning\": true"), std::string::npos) << synth.out;
-  const Result sim = run("simulate c.sense -o sim --runs 1000 --dropouts 0.3 --initial 0,10 --json");
-  ASSERT_EQ(sim.code, 0) << sim.out << sim.err;
-  const nlohmann::json j = nlohmann::json::parse(sim.out);
-  EXPECT_EQ(j["violations"], 0);
-  EXPECT_GT(j["lost_packets"]["actuator"].get<int>(), 5000);
-  EXPECT_EQ(j["reconstruction_mismatches"], 0);
-  const Result beyond =
-      run("simulate c.sense -o beyond --runs 200 --dropouts 0.5 --loss-bound 0,3 --initial 0,10 --json");
-  EXPECT_EQ(beyond.code, 1) << beyond.out;
-  EXPECT_GT(nlohmann::json::parse(beyond.out)["violations"].get<int>(), 0);
-  expect_robot16_remote_loop("-DSENSOR_MAX_DELAY=1 -DACTUATOR_DELAY=1 -DACTUATOR_LOSSES=1 -DLOSS_PERCENT=30", "9");
+  for (const std::string applied : {"any", "tracked"}) {
+    SCOPED_TRACE("applied = " + applied);
+    const Result expand =
+        run("expand plant.sense --rule information --rule-option ca_losses=1 --rule-option order=interleaved "
+            "--rule-option applied=" +
+            applied + " --sc 2 --ca 1 --initial-input 1,1 -o lossy.sense -q");
+    ASSERT_EQ(expand.code, 0) << expand.err;
+    const Result synth = run(
+        "synthesize lossy.sense --spec generalized_recurrence --target T1 --target T2 --initial-state 0,10 -o c.sense "
+        "--json");
+    ASSERT_EQ(synth.code, 0) << synth.err;
+    EXPECT_NE(synth.out.find("\"initial_winning\": true"), std::string::npos) << synth.out;
+    const Result sim = run("simulate c.sense -o sim --runs 1000 --dropouts 0.3 --initial 0,10 --json");
+    ASSERT_EQ(sim.code, 0) << sim.out << sim.err;
+    const nlohmann::json j = nlohmann::json::parse(sim.out);
+    EXPECT_EQ(j["violations"], 0);
+    EXPECT_GT(j["lost_packets"]["actuator"].get<int>(), 5000);
+    EXPECT_EQ(j["reconstruction_mismatches"], 0);
+    const Result beyond =
+        run("simulate c.sense -o beyond --runs 200 --dropouts 0.5 --loss-bound 0,3 --initial 0,10 --json");
+    EXPECT_EQ(beyond.code, 1) << beyond.out;
+    EXPECT_GT(nlohmann::json::parse(beyond.out)["violations"].get<int>(), 0);
+    fs::remove_all(dir / "out");
+    expect_robot16_remote_loop("-DSENSOR_MAX_DELAY=1 -DACTUATOR_DELAY=1 -DACTUATOR_LOSSES=1 -DLOSS_PERCENT=30", "9");
+  }
 }
 
 // The delay-free loop (rule information at --sc 1 --ca 0, the setting SCOTS synthesizes for):

@@ -288,7 +288,9 @@ TEST(Information, SensorDelayRangesAreTheConstantModelOfTheirBound) {
 // the set B of ages that explain what it observed: B' = {b' in c..d : b' <= b + 1 for some b in
 // B with y' ∈ F(y, w(b))}. States (y, phase, sent actions, B), reached from the initial ones.
 // With acknowledgements the controller also learns the applied value v (y' ∈ F(y, v)):
-// B' = {b' <= b + 1 : b in B with w(b) = v}.
+// B' = {b' <= b + 1 : b in B with w(b) = v}. With up to L lost actions in a row behind a
+// constant delay c = d (losses = L) the ages are c..c+L, and a held action ages by one or the
+// next due one arrives: B' = {c} ∪ {b + 1 <= c + L : b in B explaining y'}.
 struct KnowledgeState {
   std::uint64_t y = 0;
   int phase = 0;
@@ -299,7 +301,7 @@ struct KnowledgeState {
 
 std::vector<bool> knowledge_winning_starts(const RandomPlant& p, int n, int c, int d, std::uint64_t u0, Spec spec,
                                            const std::vector<bool>& target, const std::vector<bool>& avoid,
-                                           bool acks = false) {
+                                           bool acks = false, int losses = 0) {
   const std::uint64_t nx = p.xg.points(), nu = p.ug.points();
   std::vector<std::vector<std::vector<std::uint64_t>>> f(nx, std::vector<std::vector<std::uint64_t>>(nu));
   for (const Transition& t : p.transitions) f[t.state][t.input].push_back(t.target);
@@ -309,8 +311,21 @@ std::vector<bool> knowledge_winning_starts(const RandomPlant& p, int n, int c, i
       s.erase(std::unique(s.begin(), s.end()), s.end());
     }
   }
-  const std::size_t depth = static_cast<std::size_t>(n - 1 + d);
-  const unsigned all_ages = (1u << (d - c + 1)) - 1;
+  EXPECT_TRUE(losses == 0 || c == d) << "the oracle's losses are behind a constant delay";
+  const int oldest = d + losses;
+  const std::size_t depth = static_cast<std::size_t>(n - 1 + oldest);
+  const unsigned all_ages = (1u << (oldest - c + 1)) - 1;
+  // The ages the action applied next may have after one of age b was applied.
+  auto following = [&](int b) {
+    unsigned ages = 0;
+    if (losses > 0) {
+      ages = 1u;  // the next due action arrives
+      if (b + 1 <= oldest) ages |= 1u << (b + 1 - c);  // or it is lost too
+      return ages;
+    }
+    for (int b2 = c; b2 <= d && b2 <= b + 1; ++b2) ages |= 1u << (b2 - c);
+    return ages;
+  };
   std::map<KnowledgeState, std::size_t> id;
   std::vector<KnowledgeState> states;
   std::vector<std::vector<std::vector<std::size_t>>> succ;  // per state, per action; SIZE_MAX: lost
@@ -340,7 +355,7 @@ std::vector<bool> knowledge_winning_starts(const RandomPlant& p, int n, int c, i
       auto applied = [&](int b) { return n - 1 + b == 0 ? a : k.sent[static_cast<std::size_t>(n - 1 + b - 1)]; };
       bool lost = false;
       std::vector<std::uint64_t> ys;
-      for (int b = c; b <= d; ++b) {
+      for (int b = c; b <= oldest; ++b) {
         if (!(k.ages >> (b - c) & 1)) continue;
         const auto& image = f[k.y][applied(b)];
         if (image.empty()) lost = true;
@@ -355,9 +370,9 @@ std::vector<bool> knowledge_winning_starts(const RandomPlant& p, int n, int c, i
       if (acks) {
         for (std::uint64_t v = 0; v < nu; ++v) {
           unsigned ages = 0;
-          for (int b = c; b <= d; ++b) {
+          for (int b = c; b <= oldest; ++b) {
             if (!(k.ages >> (b - c) & 1) || applied(b) != v) continue;
-            for (int b2 = c; b2 <= d && b2 <= b + 1; ++b2) ages |= 1u << (b2 - c);
+            ages |= following(b);
           }
           if (!ages) continue;
           for (std::uint64_t y2 : f[k.y][v]) {
@@ -370,10 +385,10 @@ std::vector<bool> knowledge_winning_starts(const RandomPlant& p, int n, int c, i
       }
       for (std::uint64_t y2 : ys) {
         unsigned ages = 0;
-        for (int b = c; b <= d; ++b) {
+        for (int b = c; b <= oldest; ++b) {
           const auto& image = f[k.y][applied(b)];
           if (!(k.ages >> (b - c) & 1) || !std::binary_search(image.begin(), image.end(), y2)) continue;
-          for (int b2 = c; b2 <= d && b2 <= b + 1; ++b2) ages |= 1u << (b2 - c);
+          ages |= following(b);
         }
         next.y = y2;
         next.ages = ages;
@@ -505,6 +520,97 @@ TEST(Information, AcknowledgedActuatorWindowsAreTheKnowledgeGame) {
   EXPECT_EQ(cases, 30u * 4 * 2);
   EXPECT_GE(won, cases / 3) << "the random instances are too often lost everywhere";
   EXPECT_EQ(acks_differ, 0u);
+}
+
+// Up to L lost actions in a row behind a constant actuator delay M: with applied = tracked the
+// slot h is the set of hold lengths the controller cannot rule out, and the model wins exactly
+// where the explicit knowledge game does (with acks too, the game that also learns the applied
+// value); applied = any (the named cover information/ca_losses: any of the L+1 due actions each
+// step) wins a subset, and the test counts the starts it gives up.
+TEST(Information, LostActionsTrackedAreTheKnowledgeGame) {
+  std::size_t cases = 0, won = 0, cover_lost = 0, starts_given_up = 0, starts_won = 0;
+  for (std::uint64_t seed = 301; seed < 331; ++seed) {
+    std::mt19937_64 rng(seed);
+    for (const auto& [n, mm, losses] : std::vector<std::tuple<int, int, int>>{
+             {1, 1, 1}, {2, 1, 1}, {1, 1, 2}, {2, 1, 2}, {1, 0, 1}, {1, 0, 2}, {1, 2, 1}, {1, 1, 3}}) {
+      const Density density = seed % 3 == 0 ? Density::deterministic : seed % 3 == 1 ? Density::sparse : Density::dense;
+      const RandomPlant p = test::random_plant(rng, {6}, {2}, density);
+      const std::uint64_t u0 = 1;
+      const Set avoid = random_set(rng, p, 15);
+      const Sets sets{random_set(rng, p, 40) - avoid, random_set(rng, p, 40), avoid};
+      const DelayBounds delays{n, n, mm, mm};
+      const OptionValue l{std::int64_t{losses}};
+      const NcsModel tracked = expand(p.model, "information", delays, std::vector<std::uint64_t>{u0},
+                                      {{"ca_losses", l}, {"applied", OptionValue{std::string("tracked")}}});
+      const NcsModel acked = expand(p.model, "information", delays, std::vector<std::uint64_t>{u0},
+                                    {{"ca_losses", l}, {"acks", OptionValue{true}}});
+      const NcsModel any = expand(p.model, "information", delays, std::vector<std::uint64_t>{u0}, {{"ca_losses", l}});
+      ASSERT_EQ(tracked.state.size(), any.state.size() + 1);  // the slot h
+      ASSERT_EQ(tracked.layout->slot(tracked.layout->slot_index("h")).grid.points(), std::uint64_t{1} << losses);
+      ASSERT_TRUE(hidden_branching_slots(tracked).empty());
+      ASSERT_TRUE(hidden_branching_slots(acked).empty());
+      for (Spec spec : {Spec::safety, Spec::reach}) {
+        const std::string label = fmt::format("{} n {} ca {} L {} seed {}", name(spec), n, mm, losses, seed);
+        const std::vector<bool> target = members(sets.first, p), bad = members(sets.avoid, p);
+        const std::vector<bool> oracle = knowledge_winning_starts(p, n, mm, mm, u0, spec, target, bad, false, losses);
+        const std::vector<bool> wt =
+            winning_starts(tracked, p, solve(tracked, spec, sets), std::vector<std::uint64_t>{u0});
+        EXPECT_EQ(wt, oracle) << label << ": tracked " << count(wt) << ", knowledge game " << count(oracle);
+        const std::vector<bool> acked_oracle =
+            knowledge_winning_starts(p, n, mm, mm, u0, spec, target, bad, true, losses);
+        const std::vector<bool> wk = winning_starts(acked, p, solve(acked, spec, sets), std::vector<std::uint64_t>{u0});
+        EXPECT_EQ(wk, acked_oracle) << label << ": acks " << count(wk) << ", knowledge game " << count(acked_oracle);
+        const std::vector<bool> wa = winning_starts(any, p, solve(any, spec, sets), std::vector<std::uint64_t>{u0});
+        for (std::size_t x = 0; x < wa.size(); ++x) EXPECT_TRUE(!wa[x] || wt[x]) << label << " start " << x;
+        ++cases;
+        won += count(oracle) > 0;
+        cover_lost += count(wa) < count(wt);
+        starts_given_up += count(wt) - count(wa);
+        starts_won += count(wt);
+      }
+    }
+  }
+  EXPECT_EQ(cases, 30u * 8 * 2);
+  EXPECT_GE(won, cases / 3) << "the random instances are too often lost everywhere";
+  EXPECT_GE(cover_lost, 2u) << "the cover never lost a start: the comparison shows nothing";
+  std::cout << fmt::format("ca_losses cover: {} of {} cases lose starts, {} of {} winning starts given up\n",
+                           cover_lost, cases, starts_given_up, starts_won);
+  RecordProperty("cover_loses_starts", static_cast<int>(cover_lost));
+}
+
+// Where the exact loss counter wins and the cover cannot: the delay-free loop with up to one
+// lost action in a row. From A (u0 = 0 applied before) the controller sends 1: delivered, the
+// plant goes to C, where only input 1 moves it on; held, input 0 takes it to B, where only 2
+// does. At C it sends 1 again. At B it has seen a hold, so the next action is delivered: it
+// sends 2. The cover lets the environment hold again at B (apply the 1 sent at A, which B has
+// no successor for), and no first action escapes both branches.
+TEST(Information, TheExactLossCounterKnowsAHoldIsFollowedByADelivery) {
+  const Grid xg = test::box_grid({4}), ug = test::box_grid({3});
+  const std::vector<Transition> t = {{0, 0, 1}, {0, 1, 2}, {0, 2, 2}, {1, 2, 3},
+                                     {2, 1, 3}, {3, 0, 3}, {3, 1, 3}, {3, 2, 3}};
+  const auto layout = test::plant_layout(xg, ug);
+  const ExplicitSystem sys = ExplicitSystem::from_transitions(4, 3, t);
+  const RandomPlant p{PlantModel{layout,
+                                 sys.to_relation(layout, 0, 1, 0),
+                                 Set::all(layout, {{0, Copy::current}}),
+                                 {},
+                                 1.0,
+                                 nullptr,
+                                 nullptr,
+                                 nullptr},
+                      std::vector<bool>(4, true), xg, ug, t};
+  const std::vector<std::uint64_t> u0{0};
+  const Set none = Set::empty(layout, {{0, Copy::current}});
+  const Sets sets{none, none, none};
+  const std::vector<bool> empty(4, false);
+  for (const std::string applied : {"tracked", "any"}) {
+    const NcsModel m = expand(p.model, "information", constant(1, 0), u0,
+                              {{"ca_losses", OptionValue{std::int64_t{1}}}, {"applied", OptionValue{applied}}});
+    const std::vector<bool> w = winning_starts(m, p, solve(m, Spec::safety, sets), u0);
+    EXPECT_EQ(w, (std::vector<bool>{applied == "tracked", false, false, true})) << applied;
+  }
+  EXPECT_EQ(knowledge_winning_starts(p, 1, 0, 0, 0, Spec::safety, empty, empty, false, 1),
+            (std::vector<bool>{true, false, false, true}));
 }
 
 // The knowledge game of lost measurements (at most K in a row), built explicitly: the
