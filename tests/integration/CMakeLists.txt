@@ -13,9 +13,17 @@ add_dependencies(sense_cli_tests sense-engine sense-plant-robot sense-plant-di s
   sense-spec-safety sense-spec-reach sense-spec-persistence sense-spec-recurrence sense-spec-generalized_recurrence
   sense-rule-information sense-backend-c)
 # Label `cli`: these also run under the sanitizers (the asan preset), the other integration tests not.
+# `cli_release` (release only): the CLI on large abstractions (DC-DC), 35-45 s each under ASan; the
+# same commands run under ASan on small problems in the other tests.
+set(SENSE_CLI_RELEASE_ONLY "CliShards.ShardsMergeIntoTheSingleRunsPlantFile:Cli.TheDisturbedDcDcConverterStaysSafe")
 gtest_discover_tests(sense_cli_tests
   DISCOVERY_MODE PRE_TEST
+  TEST_FILTER "-${SENSE_CLI_RELEASE_ONLY}"
   PROPERTIES LABELS cli TIMEOUT 300)
+gtest_discover_tests(sense_cli_tests
+  DISCOVERY_MODE PRE_TEST
+  TEST_FILTER "${SENSE_CLI_RELEASE_ONLY}"
+  PROPERTIES LABELS cli_release TIMEOUT 300)
 
 # Tests that run the two-robots synthesis (about a minute each).
 add_executable(sense_cli_long_tests simulation_long_test.cpp)

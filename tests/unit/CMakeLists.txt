@@ -40,6 +40,15 @@ add_dependencies(sense_unit_tests sense-plant-di sense-plant-robot sense-plant-t
   sense-rule-prolonged sense-rule-time_varying sense-rule-information)
 # The sanitizers' options (LSAN_OPTIONS, UBSAN_OPTIONS) come from the asan test preset: a list
 # given through gtest_discover_tests' PROPERTIES would be split.
+# Label `unit` runs under the sanitizers too; `unit_release` (release only) holds the byte-for-byte
+# runs of large abstractions (DC-DC's 640,800 states, the vehicle), 40 s each under ASan: their
+# code paths (slabs, shards, merging) run under ASan on the small problems of the other tests.
+set(SENSE_UNIT_RELEASE_ONLY "Shards.SlabsChangeNothing:Shards.MergedShardsAreTheSingleRunByteForByte")
 gtest_discover_tests(sense_unit_tests
   DISCOVERY_MODE PRE_TEST
+  TEST_FILTER "-${SENSE_UNIT_RELEASE_ONLY}"
   PROPERTIES LABELS unit TIMEOUT 120)
+gtest_discover_tests(sense_unit_tests
+  DISCOVERY_MODE PRE_TEST
+  TEST_FILTER "${SENSE_UNIT_RELEASE_ONLY}"
+  PROPERTIES LABELS unit_release TIMEOUT 300)
