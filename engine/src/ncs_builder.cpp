@@ -7,9 +7,8 @@
 
 #include <fmt/format.h>
 
-#include <chrono>
-
 #include <algorithm>
+#include <chrono>
 #include <cstdlib>
 #include <memory>
 
@@ -108,8 +107,16 @@ NcsModel ncs_skeleton(const PlantModel& plant, const NcsLayoutSpec& spec, Contex
   }
   if (spec.interleave_inputs) b.interleave("x", "u");
   if (!spec.state_axis_order.empty()) b.axis_order("x", spec.state_axis_order);
-  b.slot("a", "U", {"u", false});
-  for (std::size_t i = 1; i <= m; ++i) b.slot("u" + std::to_string(i), "U", {"u", true});
+  if (spec.interleave_inputs) {
+    b.slot("a", "U", {"u", false});
+    for (std::size_t i = 1; i <= m; ++i) b.slot("u" + std::to_string(i), "U", {"u", true});
+  } else {
+    // Inputs below the states: the oldest first (uM, the applied one, which G reads with x1),
+    // each slot's bits together, a at the bottom (quantified last by the predecessor). Vehi's
+    // reach at (2,2) 4.1 s → 0.9 s against the inputs' bits interleaved (docs/performance.md).
+    for (std::size_t i = m; i >= 1; --i) b.slot("u" + std::to_string(i), "U", {"", true});
+    b.slot("a", "U", {"", false});
+  }
 
   NcsModel model;
   model.layout = b.build(context);
@@ -127,9 +134,12 @@ NcsModel ncs_skeleton(const PlantModel& plant, const NcsLayoutSpec& spec, Contex
   }
   model.input = idx("a");
   model.plant_state = x[0];
+  // The state's order (files, exports, generated interfaces): every slot as declared, the sent
+  // actions u1..uM last, whatever their place among the BDD variables.
   for (std::size_t s = 0; s < l.slots().size(); ++s) {
-    if (s != model.input) model.state.push_back(s);
+    if (s != model.input && std::find(u.begin(), u.end(), s) == u.end()) model.state.push_back(s);
   }
+  model.state.insert(model.state.end(), u.begin(), u.end());
   // The roles: x_i the plant state i-1 samples ago (x1 starts at x0, the older ones wait for
   // a packet in cell 0), q_i its flag (set at the start), u_i the action sent i steps ago
   // (u0 at the start), the delay codes at their maximum at the start.

@@ -684,8 +684,10 @@ TEST_F(Cli, RunFoldersAreNeverMixed) {
 // Regression (issue 19, finding 8): `--delays 30,30` on an 8 x 8 robot took 1 GB and never ended,
 // `time_varying 1:40` likewise, and `dump /dev/zero` read for ever. Now the model is refused at
 // once with its estimate, and a device is read no further than a sense header or 16 MiB of TOML.
+// (Since the sent actions' bits are no longer interleaved, the 8 x 8 robot's (30, 30) model is
+// 4,196 nodes; a 10 x 10 grid's 30 interleaved state slots are what cannot be built.)
 TEST_F(Cli, HopelessDelaysAndEndlessInputsAreRefusedAtOnce) {
-  std::ofstream(dir / "r8.toml") << "name = \"r8\"\ntau = 1.0\n[states]\nlb = [0, 0]\nub = [7, 7]\neta = [1, 1]\n"
+  std::ofstream(dir / "r8.toml") << "name = \"r10\"\ntau = 1.0\n[states]\nlb = [0, 0]\nub = [9, 9]\neta = [1, 1]\n"
                                     "[inputs]\nlb = [-1, -1]\nub = [1, 1]\neta = [1, 1]\n[plant]\nplugin = \"robot\"\n";
   ASSERT_EQ(run("-q abstract r8.toml -o r8.sense").code, 0);
   for (const std::string delays : {"--rule prolonged --sc 30 --ca 30", "--rule time_varying --sc 1:40 --ca 1:2"}) {
