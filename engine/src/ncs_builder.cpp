@@ -18,7 +18,8 @@ OptionSpec order_option() {
   return {"order",
           OptionType::text,
           std::string("inputs-below"),
-          "BDD variable order: inputs-below (all inputs below all states) or interleaved (each input axis after "
+          "BDD variable order: inputs-below (all inputs below all states, the oldest sent action first) or "
+          "interleaved (each input axis after "
           "the state axis of the same index: much faster synthesis when input i drives state axis i, as for the "
           "robots; slower construction otherwise)",
           false,
