@@ -134,6 +134,30 @@ class Codegen : public Cli {
   // targets T1 and T2, behind the network that `network` defines (remote_loop.c's macros):
   // 50 runs of 300 steps (seed `seed`) must each get an action at every step and visit both
   // targets twice.
+  // robot16 under rule information at (2,1) with `losses` (rule options): GF T1 ∧ GF T2 from
+  // (0,10) wins; 1,000 simulated runs with 30 % of `channel`'s packets lost within the model's
+  // bound violate nothing and see nothing the model cannot explain; runs beyond the bound
+  // (`beyond`: simulate's --dropouts and --loss-bound) violate. Leaves c.sense.
+  void expect_lossy_robot16(const std::string& losses, const std::string& channel, const std::string& beyond) {
+    const Result expand = run("expand plant.sense --rule information " + losses +
+                              " --rule-option order=interleaved --sc 2 --ca 1 --initial-input 1,1 -o lossy.sense -q");
+    ASSERT_EQ(expand.code, 0) << expand.err;
+    const Result synth = run(
+        "synthesize lossy.sense --spec generalized_recurrence --target T1 --target T2 --initial-state 0,10 -o c.sense "
+        "--json");
+    ASSERT_EQ(synth.code, 0) << synth.err;
+    EXPECT_NE(synth.out.find("\"initial_winning\": true"), std::string::npos) << synth.out;
+    const Result sim = run("simulate c.sense -o sim --runs 1000 --dropouts 0.3 --initial 0,10 --json");
+    ASSERT_EQ(sim.code, 0) << sim.out << sim.err;
+    const nlohmann::json j = nlohmann::json::parse(sim.out);
+    EXPECT_EQ(j["violations"], 0);
+    EXPECT_GT(j["lost_packets"][channel].get<int>(), 5000);
+    EXPECT_EQ(j["reconstruction_mismatches"], 0);
+    const Result out_of_bounds = run("simulate c.sense -o beyond " + beyond + " --initial 0,10 --json");
+    EXPECT_EQ(out_of_bounds.code, 1) << out_of_bounds.out;
+    EXPECT_GT(nlohmann::json::parse(out_of_bounds.out)["violations"].get<int>(), 0);
+  }
+
   void expect_robot16_remote_loop(const std::string& network, const std::string& seed) {
     const Result r = run("codegen c.sense --backend c --name ctrl -o out");
     ASSERT_EQ(r.code, 0) << r.err;
@@ -282,26 +306,9 @@ TEST_F(Codegen, CRemoteInformationControllerHoldsUnderLostActions) {
   ASSERT_EQ(run("abstract '" SENSE_EXAMPLES_DIR "/robot16.toml' -o plant.sense -q").code, 0);
   for (const std::string applied : {"any", "tracked"}) {
     SCOPED_TRACE("applied = " + applied);
-    const Result expand =
-        run("expand plant.sense --rule information --rule-option ca_losses=1 --rule-option order=interleaved "
-            "--rule-option applied=" +
-            applied + " --sc 2 --ca 1 --initial-input 1,1 -o lossy.sense -q");
-    ASSERT_EQ(expand.code, 0) << expand.err;
-    const Result synth = run(
-        "synthesize lossy.sense --spec generalized_recurrence --target T1 --target T2 --initial-state 0,10 -o c.sense "
-        "--json");
-    ASSERT_EQ(synth.code, 0) << synth.err;
-    EXPECT_NE(synth.out.find("\"initial_winning\": true"), std::string::npos) << synth.out;
-    const Result sim = run("simulate c.sense -o sim --runs 1000 --dropouts 0.3 --initial 0,10 --json");
-    ASSERT_EQ(sim.code, 0) << sim.out << sim.err;
-    const nlohmann::json j = nlohmann::json::parse(sim.out);
-    EXPECT_EQ(j["violations"], 0);
-    EXPECT_GT(j["lost_packets"]["actuator"].get<int>(), 5000);
-    EXPECT_EQ(j["reconstruction_mismatches"], 0);
-    const Result beyond =
-        run("simulate c.sense -o beyond --runs 200 --dropouts 0.5 --loss-bound 0,3 --initial 0,10 --json");
-    EXPECT_EQ(beyond.code, 1) << beyond.out;
-    EXPECT_GT(nlohmann::json::parse(beyond.out)["violations"].get<int>(), 0);
+    expect_lossy_robot16("--rule-option ca_losses=1 --rule-option applied=" + applied, "actuator",
+                         "--runs 200 --dropouts 0.5 --loss-bound 0,3");
+    if (HasFatalFailure()) return;
     fs::remove_all(dir / "out");
     expect_robot16_remote_loop("-DSENSOR_MAX_DELAY=1 -DACTUATOR_DELAY=1 -DACTUATOR_LOSSES=1 -DLOSS_PERCENT=30", "9");
   }
@@ -413,25 +420,8 @@ TEST_F(Codegen, CRemoteInformationControllerHoldsUnderLostMeasurements) {
     GTEST_SKIP() << "no C compiler (cc) on this machine";
   }
   ASSERT_EQ(run("abstract '" SENSE_EXAMPLES_DIR "/robot16.toml' -o plant.sense -q").code, 0);
-  const Result expand = run(
-      "expand plant.sense --rule information --rule-option sc_losses=1 --rule-option order=interleaved --sc 2 --ca 1 "
-      "--initial-input 1,1 -o lossy.sense -q");
-  ASSERT_EQ(expand.code, 0) << expand.err;
-  const Result synth = run(
-      "synthesize lossy.sense --spec generalized_recurrence --target T1 --target T2 --initial-state 0,10 -o c.sense "
-      "--json");
-  ASSERT_EQ(synth.code, 0) << synth.err;
-  EXPECT_NE(synth.out.find("\"initial_winning\": true"), std::string::npos) << synth.out;
-  const Result sim = run("simulate c.sense -o sim --runs 1000 --dropouts 0.3 --initial 0,10 --json");
-  ASSERT_EQ(sim.code, 0) << sim.out << sim.err;
-  const nlohmann::json j = nlohmann::json::parse(sim.out);
-  EXPECT_EQ(j["violations"], 0);
-  EXPECT_GT(j["lost_packets"]["sensor"].get<int>(), 5000);
-  EXPECT_EQ(j["reconstruction_mismatches"], 0);
-  const Result beyond =
-      run("simulate c.sense -o beyond --runs 100 --dropouts 0.6 --loss-bound 3,0 --initial 0,10 --json");
-  EXPECT_EQ(beyond.code, 1) << beyond.out;
-  EXPECT_GT(nlohmann::json::parse(beyond.out)["violations"].get<int>(), 0);
+  expect_lossy_robot16("--rule-option sc_losses=1", "sensor", "--runs 100 --dropouts 0.6 --loss-bound 3,0");
+  if (HasFatalFailure()) return;
   const Result r = run("codegen c.sense --backend c --name ctrl -o out");
   ASSERT_EQ(r.code, 0) << r.err;
   const std::string flags =

@@ -132,22 +132,26 @@ TEST(Information, WinsWhereProlongedWinsOnDeterministicPlantsAndNowhereElse) {
 // its action for 4 or 5 must already be sent: prolonged's controller, which
 // reads the current state, wins from 0; no remote controller can, and the
 // information rule says so. Without sensor delay both win.
-RandomPlant branching_plant() {
-  const Grid xg = test::box_grid({6}), ug = test::box_grid({2});
-  std::vector<Transition> t = {{0, 0, 1}, {0, 0, 2}, {0, 1, 1}, {0, 1, 2}, {1, 0, 4}, {1, 1, 4}, {2, 0, 5},
-                               {2, 1, 5}, {4, 0, 4}, {4, 1, 3}, {5, 1, 5}, {5, 0, 3}, {3, 0, 3}, {3, 1, 3}};
+// A plant of `states` cells and `inputs` inputs with the transitions t, every cell in the set.
+RandomPlant plant_of(std::uint64_t states, std::uint64_t inputs, const std::vector<Transition>& t) {
+  const Grid xg = test::box_grid({states}), ug = test::box_grid({inputs});
   const auto layout = test::plant_layout(xg, ug);
-  const ExplicitSystem sys = ExplicitSystem::from_transitions(6, 2, t);
-  RandomPlant p{PlantModel{layout,
-                           sys.to_relation(layout, 0, 1, 0),
-                           Set::all(layout, {{0, Copy::current}}),
-                           {},
-                           1.0,
-                           nullptr,
-                           nullptr,
-                           nullptr},
-                std::vector<bool>(6, true), xg, ug, t};
-  return p;
+  const ExplicitSystem sys = ExplicitSystem::from_transitions(states, inputs, t);
+  return RandomPlant{PlantModel{layout,
+                                sys.to_relation(layout, 0, 1, 0),
+                                Set::all(layout, {{0, Copy::current}}),
+                                {},
+                                1.0,
+                                nullptr,
+                                nullptr,
+                                nullptr},
+                     std::vector<bool>(states, true), xg, ug, t};
+}
+
+RandomPlant branching_plant() {
+  const std::vector<Transition> t = {{0, 0, 1}, {0, 0, 2}, {0, 1, 1}, {0, 1, 2}, {1, 0, 4}, {1, 1, 4}, {2, 0, 5},
+                                     {2, 1, 5}, {4, 0, 4}, {4, 1, 3}, {5, 1, 5}, {5, 0, 3}, {3, 0, 3}, {3, 1, 3}};
+  return plant_of(6, 2, t);
 }
 
 TEST(Information, GivesUpTheStartsThatNeedTheCurrentState) {
@@ -585,20 +589,9 @@ TEST(Information, LostActionsTrackedAreTheKnowledgeGame) {
 // sends 2. The cover lets the environment hold again at B (apply the 1 sent at A, which B has
 // no successor for), and no first action escapes both branches.
 TEST(Information, TheExactLossCounterKnowsAHoldIsFollowedByADelivery) {
-  const Grid xg = test::box_grid({4}), ug = test::box_grid({3});
-  const std::vector<Transition> t = {{0, 0, 1}, {0, 1, 2}, {0, 2, 2}, {1, 2, 3},
-                                     {2, 1, 3}, {3, 0, 3}, {3, 1, 3}, {3, 2, 3}};
-  const auto layout = test::plant_layout(xg, ug);
-  const ExplicitSystem sys = ExplicitSystem::from_transitions(4, 3, t);
-  const RandomPlant p{PlantModel{layout,
-                                 sys.to_relation(layout, 0, 1, 0),
-                                 Set::all(layout, {{0, Copy::current}}),
-                                 {},
-                                 1.0,
-                                 nullptr,
-                                 nullptr,
-                                 nullptr},
-                      std::vector<bool>(4, true), xg, ug, t};
+  const RandomPlant p =
+      plant_of(4, 3, {{0, 0, 1}, {0, 1, 2}, {0, 2, 2}, {1, 2, 3}, {2, 1, 3}, {3, 0, 3}, {3, 1, 3}, {3, 2, 3}});
+  const auto& layout = p.model.layout;
   const std::vector<std::uint64_t> u0{0};
   const Set none = Set::empty(layout, {{0, Copy::current}});
   const Sets sets{none, none, none};
