@@ -305,7 +305,8 @@ struct KnowledgeState {
 
 std::vector<bool> knowledge_winning_starts(const RandomPlant& p, int n, int c, int d, std::uint64_t u0, Spec spec,
                                            const std::vector<bool>& target, const std::vector<bool>& avoid,
-                                           bool acks = false, int losses = 0) {
+                                           bool acks = false, int losses = 0,
+                                           std::vector<std::pair<KnowledgeState, bool>>* every = nullptr) {
   const std::uint64_t nx = p.xg.points(), nu = p.ug.points();
   std::vector<std::vector<std::vector<std::uint64_t>>> f(nx, std::vector<std::vector<std::uint64_t>>(nu));
   for (const Transition& t : p.transitions) f[t.state][t.input].push_back(t.target);
@@ -424,6 +425,9 @@ std::vector<bool> knowledge_winning_starts(const RandomPlant& p, int n, int c, i
         changed = true;
       }
     }
+  }
+  if (every) {  // every knowledge state reached, and whether it wins
+    for (std::size_t s = 0; s < count_states; ++s) every->push_back({states[s], win[s] != 0});
   }
   std::vector<bool> out(nx, false);
   for (std::uint64_t x = 0; x < nx; ++x) out[x] = start[x] != SIZE_MAX && win[start[x]];
@@ -556,10 +560,24 @@ TEST(Information, LostActionsTrackedAreTheKnowledgeGame) {
       for (Spec spec : {Spec::safety, Spec::reach}) {
         const std::string label = fmt::format("{} n {} ca {} L {} seed {}", name(spec), n, mm, losses, seed);
         const std::vector<bool> target = members(sets.first, p), bad = members(sets.avoid, p);
-        const std::vector<bool> oracle = knowledge_winning_starts(p, n, mm, mm, u0, spec, target, bad, false, losses);
-        const std::vector<bool> wt =
-            winning_starts(tracked, p, solve(tracked, spec, sets), std::vector<std::uint64_t>{u0});
+        std::vector<std::pair<KnowledgeState, bool>> every;
+        const std::vector<bool> oracle =
+            knowledge_winning_starts(p, n, mm, mm, u0, spec, target, bad, false, losses, &every);
+        const SynthesisResult rt = solve(tracked, spec, sets);
+        const std::vector<bool> wt = winning_starts(tracked, p, rt, std::vector<std::uint64_t>{u0});
         EXPECT_EQ(wt, oracle) << label << ": tracked " << count(wt) << ", knowledge game " << count(oracle);
+        // Not only the starts: every knowledge state the game reaches is the model's state (y, the
+        // phase, h = the ages 1..L it cannot rule out, the sent actions), winning alike.
+        std::size_t differ = 0;
+        for (const auto& [k, wins] : every) {
+          std::vector<std::uint64_t> code{k.y};
+          if (n > 1) code.push_back(static_cast<std::uint64_t>(k.phase));
+          code.push_back(k.ages >> 1);
+          code.insert(code.end(), k.sent.begin(), k.sent.end());
+          const bdd state = Set::point(tracked.layout, tracked.state_space(), code).function();
+          differ += ((state & rt.winning) != bddfalse) != wins;
+        }
+        EXPECT_EQ(differ, 0u) << label << ": of " << every.size() << " knowledge states";
         const std::vector<bool> acked_oracle =
             knowledge_winning_starts(p, n, mm, mm, u0, spec, target, bad, true, losses);
         const std::vector<bool> wk = winning_starts(acked, p, solve(acked, spec, sets), std::vector<std::uint64_t>{u0});
