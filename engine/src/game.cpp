@@ -131,6 +131,9 @@ const detail::ExplicitArena* Game::arena_pays_off_by_probe(const bdd& z, const b
   const std::uint64_t points = model_.layout->slot(model_.plant_state).grid.axis(0).points;
   if (points < 16) return nullptr;
   if (probe_seconds_ > std::max(1.0, pre_seconds_)) return nullptr;
+  const double nodes = bdd_nodecount(z);
+  if (nodes < 1.25 * probe_nodes_) return nullptr;
+  probe_nodes_ = nodes;
   // A slab across the middle, where the sets of the fixed points are (safe sets are boxes inside the grid).
   const std::uint64_t lo = points / 2 - points / 32;
   const bdd slab = model_.layout->interval({model_.plant_state, Copy::current}, 0, lo, lo + points / 16 - 1);
@@ -234,7 +237,7 @@ bdd Game::pre(const bdd& z) const {
 }
 
 bdd Game::pre_states(const bdd& z) const {
-  if (!deterministic_) return states_of(pre(z));
+  if (!deterministic_) return states_with(step_, enabled_, z);
   const auto start = std::chrono::steady_clock::now();
   const bdd out = valid_ & bdd_appex(step_, to_successor_.apply(z), bddop_and, fresh_and_input_cube_);
   ++pre_calls_;
@@ -254,8 +257,18 @@ bdd Game::pre_within(const bdd& z, const bdd& care) const {
   return out;
 }
 
+bdd Game::states_with(const bdd& step, const bdd& enabled, const bdd& z) const {
+  const auto start = std::chrono::steady_clock::now();
+  // ∃a. enabled ∧ ∀s'_fresh. (step → z[σ]), the ∃ as one relational product: the pairs are never built.
+  const bdd out =
+      bdd_appex(enabled, bdd_appall(step, to_successor_.apply(z), bddop_imp, fresh_cube_), bddop_and, input_cube_);
+  ++pre_calls_;
+  pre_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return out;
+}
+
 bdd Game::pre_states_within(const bdd& z, const bdd& care) const {
-  if (!deterministic_) return states_of(pre_within(z, care));
+  if (!deterministic_) return states_with(step_ & care, enabled_ & care, z);
   const auto start = std::chrono::steady_clock::now();
   const bdd out = valid_ & bdd_appex(step_ & care, to_successor_.apply(z), bddop_and, fresh_and_input_cube_);
   ++pre_calls_;

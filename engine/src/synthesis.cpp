@@ -271,7 +271,8 @@ SynthesisResult solve_safety(const Game& game, const bdd& allowed_given) {
     const double spent = game.pre_seconds();
     const bdd next = z & game.pre_states(z);  // states only; the pairs once at the end
     run.track(next);
-    log::detail(fmt::format("safety: iteration {}, {} nodes", r.statistics.iterations, bdd_nodecount(next)));
+    log::detail(fmt::format("safety: iteration {}, {} nodes, {:.2f} s", r.statistics.iterations, bdd_nodecount(next),
+                            since(run.started())));
     done = next == z;
     z = next;
     if (done) break;

@@ -88,7 +88,10 @@ class SENSE_API Game {
   // would take long (Vehi safety's second: 20 s) so move before it. Null for small games, and
   // once the probes have taken more than the BDD predecessors themselves and over a second
   // (the probe makes pairs; a fixed point that needs only states can be far cheaper: dcdc-lossy's
-  // probes took 27 s of its 31 s safety fixed point, its 62 predecessors 4 s).
+  // probes took 27 s of its 31 s safety fixed point, its 62 predecessors 4 s). A probe that
+  // found no move is repeated only once z has grown by a quarter (in BDD nodes) since: what a
+  // predecessor costs follows z's size, and the full predecessor measured meanwhile can still
+  // move (Jet's `information` safety: 13 probes of 0.3 s on sets of about the same size).
   const detail::ExplicitArena* arena_pays_off_by_probe(const bdd& z, const bdd& care) const;
   // The cost per arena word beyond which arena_pays_off moves (tests: 0 moves at once).
   // Games below `min_words` (2^20: an explicit predecessor of ~30 ms) move only once their
@@ -138,6 +141,9 @@ class SENSE_API Game {
   GameEngine engine_;
   double arena_words() const;
   bool may_move() const;  // automatic, the arena not refused
+  // ∃a. enabled ∧ ∀s'_fresh. (step → z[σ]): pre_states of a nondeterministic game (step and
+  // enabled restricted alike to a care set, or not at all).
+  bdd states_with(const bdd& step, const bdd& enabled, const bdd& z) const;
   mutable std::unique_ptr<detail::ExplicitArena> arena_;
   mutable bool arena_tried_ = false;
   mutable bool moved_ = false;  // a fixed point moved to the arena
@@ -156,6 +162,7 @@ class SENSE_API Game {
   mutable std::size_t pre_calls_ = 0;
   mutable double pre_seconds_ = 0;
   mutable double probe_seconds_ = 0;  // spent in arena_pays_off_by_probe
+  mutable double probe_nodes_ = 0;  // the size of z at the last probe
 };
 
 }  // namespace sense
