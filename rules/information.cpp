@@ -163,24 +163,14 @@ bdd exact_loss_step(const Layout& l, std::size_t h, std::size_t losses, const st
 }
 
 // The layout's tail, shared by both measurement uses: the order options, then the action
-// and the sent actions w1..w(sent_count) below the states (DESIGN.md 4.0). Inputs below
-// (the default): the oldest sent action first, each slot's bits together, a at the bottom.
-// The plant step reads y with the oldest actions (y' ∈ F(y, wD)), so those sit next to y,
-// and the predecessor's ∃a ∀y' (G → Z(y', a, w1..)) quantifies a last, at the bottom:
-// Vehi's reach at (2,2) 46 s → 1.8 s, its safety over 60 s → 10.5 s, against the sent
-// actions' bits interleaved (one group, a first; docs/performance.md). Interleaved keeps
-// one group of actions, placed axis by axis with the state axes.
+// and the sent actions w1..w(sent_count) (DESIGN.md 4.0; LayoutBuilder::actions). Below the
+// states (the default) the plant step reads y with the oldest actions (y' ∈ F(y, wD)), so
+// those sit next to y, and the predecessor's ∃a ∀y' (G → Z(y', a, w1..)) quantifies a last.
 void add_order_and_actions(LayoutBuilder& b, const Options& o, std::size_t state_dimension, std::size_t sent_count) {
   const bool interleaved = interleaved_order(o, "information");
   if (interleaved) b.interleave("x", "u");
   if (const auto order = state_axis_order(o, "information", state_dimension); !order.empty()) b.axis_order("x", order);
-  if (interleaved) {
-    b.slot("a", "U", {"u", false});
-    for (std::size_t i = 1; i <= sent_count; ++i) b.slot("w" + std::to_string(i), "U", {"u", true});
-    return;
-  }
-  for (std::size_t i = sent_count; i >= 1; --i) b.slot("w" + std::to_string(i), "U", {"", true});
-  b.slot("a", "U", {"", false});
+  b.actions("U", "w", sent_count, interleaved);
 }
 
 // Option measurement = freshest: the controller acts on the newest measurement it holds,

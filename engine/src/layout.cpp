@@ -293,6 +293,17 @@ LayoutBuilder& LayoutBuilder::interleave(std::string host, std::string guest) {
   return *this;
 }
 
+LayoutBuilder& LayoutBuilder::actions(const std::string& grid_name, const std::string& prefix, std::size_t sent,
+                                      bool interleaved) {
+  if (interleaved) {
+    slot("a", grid_name, {"u", false});
+    for (std::size_t i = 1; i <= sent; ++i) slot(prefix + std::to_string(i), grid_name, {"u", true});
+    return *this;
+  }
+  for (std::size_t i = sent; i >= 1; --i) slot(prefix + std::to_string(i), grid_name, {"", true});
+  return slot("a", grid_name, {"", false});
+}
+
 LayoutBuilder& LayoutBuilder::axis_order(std::string group, std::vector<std::size_t> axes) {
   std::vector<std::size_t> sorted = axes;
   std::sort(sorted.begin(), sorted.end());

@@ -108,16 +108,9 @@ NcsModel ncs_skeleton(const PlantModel& plant, const NcsLayoutSpec& spec, Contex
   }
   if (spec.interleave_inputs) b.interleave("x", "u");
   if (!spec.state_axis_order.empty()) b.axis_order("x", spec.state_axis_order);
-  if (spec.interleave_inputs) {
-    b.slot("a", "U", {"u", false});
-    for (std::size_t i = 1; i <= m; ++i) b.slot("u" + std::to_string(i), "U", {"u", true});
-  } else {
-    // Inputs below the states: the oldest first (uM, the applied one, which G reads with x1),
-    // each slot's bits together, a at the bottom (quantified last by the predecessor). Vehi's
-    // reach at (2,2) 4.1 s → 0.9 s against the inputs' bits interleaved (docs/performance.md).
-    for (std::size_t i = m; i >= 1; --i) b.slot("u" + std::to_string(i), "U", {"", true});
-    b.slot("a", "U", {"", false});
-  }
+  // Inputs below the states: uM, the applied one, which G reads with x1, first (prolonged's
+  // Vehi reach at (2,2) 4.1 s → 0.9 s against the inputs' bits interleaved).
+  b.actions("U", "u", m, spec.interleave_inputs);
 
   NcsModel model;
   model.layout = b.build(context);

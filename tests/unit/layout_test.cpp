@@ -53,6 +53,29 @@ TEST(Layout, AnAxisOrderPermutesTheAxesOfAGroupAndItsGuests) {
   EXPECT_THROW(wrong.build(Context::get()), Error);
 }
 
+// The sent actions below the states: the oldest first, each slot's bits together, the action at
+// the bottom; interleaved: one group, placed axis by axis with the states.
+TEST(Layout, SentActionsGoOldestFirstAndTheActionLast) {
+  LayoutBuilder below;
+  below.grid("X", test::box_grid({2})).grid("U", test::box_grid({4}));
+  below.slot("y", "X", {"x", true}).actions("U", "w", 2, false);
+  const auto layout = below.build(Context::get());
+  std::vector<std::string> names;
+  for (std::size_t i = 0; i < layout->variables().size(); ++i) names.push_back(layout->variable_name(i));
+  const std::vector<std::string> expected = {"y'[0].0",  "y[0].0",  "w2'[0].1", "w2[0].1", "w2'[0].0", "w2[0].0",
+                                             "w1'[0].1", "w1[0].1", "w1'[0].0", "w1[0].0", "a[0].1",   "a[0].0"};
+  EXPECT_EQ(names, expected);
+  LayoutBuilder interleaved;
+  interleaved.grid("X", test::box_grid({2, 2})).grid("U", test::box_grid({2, 2}));
+  interleaved.slot("y", "X", {"x", false}).interleave("x", "u").actions("U", "w", 1, true);
+  const auto mixed = interleaved.build(Context::get());
+  names.clear();
+  for (std::size_t i = 0; i < mixed->variables().size(); ++i) names.push_back(mixed->variable_name(i));
+  const std::vector<std::string> axis_by_axis = {"y[0].0", "a[0].0", "w1'[0].0", "w1[0].0",
+                                                 "y[1].0", "a[1].0", "w1'[1].0", "w1[1].0"};
+  EXPECT_EQ(names, axis_by_axis);
+}
+
 TEST(Layout, DomainsMapBitsToVariablesLeastSignificantFirst) {
   const auto layout = test::plant_layout(test::box_grid({5}), test::box_grid({3}));
   const Domain& d = layout->slot(0).domains[0];

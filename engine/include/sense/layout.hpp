@@ -153,6 +153,14 @@ class SENSE_API LayoutBuilder {
   // E.g. (x_r1, y_r1, x_r2, y_r2) as 0, 2, 1, 3 puts the axes that obstacles
   // compare next to each other.
   LayoutBuilder& axis_order(std::string group, std::vector<std::size_t> axes);
+  // The action slot `a` and the sent actions <prefix>1 .. <prefix>sent (newest first) over
+  // grid `grid_name`, as every rule with sent actions places them. `interleaved`: one group
+  // "u" (interleave it with the states' group to place it axis by axis). Otherwise below
+  // everything declared before, the oldest first, each slot's bits together, `a` at the
+  // bottom: the plant step reads the state with the oldest action, and the controllable
+  // predecessor quantifies `a` last (Vehi's reach at (2,2): 46 s → 1.8 s against the slots'
+  // bits interleaved; docs/performance.md, "Sent actions oldest first").
+  LayoutBuilder& actions(const std::string& grid_name, const std::string& prefix, std::size_t sent, bool interleaved);
   // Computes the order and allocates the variables in `context`.
   std::shared_ptr<const Layout> build(Context& context) const;
   // The variable table the layout would have, without allocating anything.
