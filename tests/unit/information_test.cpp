@@ -63,6 +63,21 @@ struct Sets {
   Set first, second, avoid;
 };
 
+// A random game over six states: a plant with `inputs` inputs (deterministic, sparse or dense
+// by the seed) and its sets (avoid: 15 % of the states; first: 40 % outside avoid; second: 40 %).
+struct RandomCase {
+  RandomPlant plant;
+  Sets sets;
+};
+RandomCase random_case(std::mt19937_64& rng, std::uint64_t seed, std::uint64_t inputs) {
+  const Density density = seed % 3 == 0 ? Density::deterministic : seed % 3 == 1 ? Density::sparse : Density::dense;
+  RandomPlant p = test::random_plant(rng, {6}, {inputs}, density);
+  const Set avoid = random_set(rng, p, 15);
+  Set first = random_set(rng, p, 40) - avoid;
+  Set second = random_set(rng, p, 40);
+  return {std::move(p), {std::move(first), std::move(second), avoid}};
+}
+
 SynthesisResult solve(const NcsModel& m, Spec spec, const Sets& s) {
   const Game game(m);
   const bdd allowed = game.valid() & !game.lift(s.avoid);
@@ -453,11 +468,10 @@ TEST(Information, TrackedActuatorWindowsAreTheKnowledgeGame) {
     std::mt19937_64 rng(seed);
     for (const auto& [n, c, d] : std::vector<std::tuple<int, int, int>>{
              {1, 1, 2}, {2, 1, 2}, {1, 1, 3}, {2, 2, 3}, {1, 1, 4}, {1, 0, 1}, {2, 0, 2}}) {
-      const Density density = seed % 3 == 0 ? Density::deterministic : seed % 3 == 1 ? Density::sparse : Density::dense;
-      const RandomPlant p = test::random_plant(rng, {6}, {2}, density);
+      const RandomCase game_case = random_case(rng, seed, 2);
+      const RandomPlant& p = game_case.plant;
+      const Sets& sets = game_case.sets;
       const std::uint64_t u0 = 1;
-      const Set avoid = random_set(rng, p, 15);
-      const Sets sets{random_set(rng, p, 40) - avoid, random_set(rng, p, 40), avoid};
       const DelayBounds delays{n, n, c, d};
       const NcsModel tracked = expand(p.model, "information", delays, std::vector<std::uint64_t>{u0},
                                       {{"applied", OptionValue{std::string("tracked")}}});
@@ -497,11 +511,10 @@ TEST(Information, AcknowledgedActuatorWindowsAreTheKnowledgeGame) {
   for (std::uint64_t seed = 201; seed < 231; ++seed) {
     std::mt19937_64 rng(seed);
     for (const auto& [n, c, d] : std::vector<std::tuple<int, int, int>>{{1, 1, 2}, {1, 1, 3}, {2, 1, 3}, {1, 1, 4}}) {
-      const Density density = seed % 3 == 0 ? Density::deterministic : seed % 3 == 1 ? Density::sparse : Density::dense;
-      const RandomPlant p = test::random_plant(rng, {6}, {3}, density);
+      const RandomCase game_case = random_case(rng, seed, 3);
+      const RandomPlant& p = game_case.plant;
+      const Sets& sets = game_case.sets;
       const std::uint64_t u0 = 1;
-      const Set avoid = random_set(rng, p, 15);
-      const Sets sets{random_set(rng, p, 40) - avoid, random_set(rng, p, 40), avoid};
       const DelayBounds delays{n, n, c, d};
       const NcsModel acked =
           expand(p.model, "information", delays, std::vector<std::uint64_t>{u0}, {{"acks", OptionValue{true}}});
@@ -541,11 +554,10 @@ TEST(Information, LostActionsTrackedAreTheKnowledgeGame) {
     std::mt19937_64 rng(seed);
     for (const auto& [n, mm, losses] : std::vector<std::tuple<int, int, int>>{
              {1, 1, 1}, {2, 1, 1}, {1, 1, 2}, {2, 1, 2}, {1, 0, 1}, {1, 0, 2}, {1, 2, 1}, {1, 1, 3}}) {
-      const Density density = seed % 3 == 0 ? Density::deterministic : seed % 3 == 1 ? Density::sparse : Density::dense;
-      const RandomPlant p = test::random_plant(rng, {6}, {2}, density);
+      const RandomCase game_case = random_case(rng, seed, 2);
+      const RandomPlant& p = game_case.plant;
+      const Sets& sets = game_case.sets;
       const std::uint64_t u0 = 1;
-      const Set avoid = random_set(rng, p, 15);
-      const Sets sets{random_set(rng, p, 40) - avoid, random_set(rng, p, 40), avoid};
       const DelayBounds delays{n, n, mm, mm};
       const OptionValue l{std::int64_t{losses}};
       const NcsModel tracked = expand(p.model, "information", delays, std::vector<std::uint64_t>{u0},
@@ -764,11 +776,10 @@ TEST(Information, LostMeasurementsAreTheKnowledgeGame) {
                                                                                 {1, 1, 0, 1},
                                                                                 {1, 1, 0, 0},
                                                                                 {2, 1, 0, 0}}) {
-      const Density density = seed % 3 == 0 ? Density::deterministic : seed % 3 == 1 ? Density::sparse : Density::dense;
-      const RandomPlant p = test::random_plant(rng, {6}, {2}, density);
+      const RandomCase game_case = random_case(rng, seed, 2);
+      const RandomPlant& p = game_case.plant;
+      const Sets& sets = game_case.sets;
       const std::uint64_t u0 = 1;
-      const Set avoid = random_set(rng, p, 15);
-      const Sets sets{random_set(rng, p, 40) - avoid, random_set(rng, p, 40), avoid};
       const DelayBounds delays{n, n, c, d};
       const NcsModel lossy = expand(p.model, "information", delays, std::vector<std::uint64_t>{u0},
                                     {{"sc_losses", OptionValue{std::int64_t{k}}}});
@@ -934,11 +945,10 @@ TEST(Information, TheFreshestMeasurementIsTheKnowledgeGame) {
                                                                                         {1, 2, 0, 1, 2},
                                                                                         {1, 2, 0, 0, 1},
                                                                                         {1, 1, 1, 0, 0}}) {
-      const Density density = seed % 3 == 0 ? Density::deterministic : seed % 3 == 1 ? Density::sparse : Density::dense;
-      const RandomPlant p = test::random_plant(rng, {6}, {2}, density);
+      const RandomCase game_case = random_case(rng, seed, 2);
+      const RandomPlant& p = game_case.plant;
+      const Sets& sets = game_case.sets;
       const std::uint64_t u0 = 1;
-      const Set avoid = random_set(rng, p, 15);
-      const Sets sets{random_set(rng, p, 40) - avoid, random_set(rng, p, 40), avoid};
       const DelayBounds delays{a, n, c, d};
       const NcsModel fresh =
           expand(p.model, "information", delays, std::vector<std::uint64_t>{u0},
@@ -984,11 +994,10 @@ TEST(Information, AnActuatorDelayOfZeroIsThePlantsGameAndMovesADelayAcross) {
   std::size_t cases = 0, won = 0;
   for (std::uint64_t seed = 201; seed < 231; ++seed) {
     std::mt19937_64 rng(seed);
-    const Density density = seed % 3 == 0 ? Density::deterministic : seed % 3 == 1 ? Density::sparse : Density::dense;
-    const RandomPlant p = test::random_plant(rng, {6}, {3}, density);
+    const RandomCase game_case = random_case(rng, seed, 3);
+    const RandomPlant& p = game_case.plant;
+    const Sets& sets = game_case.sets;
     const std::vector<std::uint64_t> u0{1};
-    const Set sets_avoid = random_set(rng, p, 15);
-    const Sets sets{random_set(rng, p, 40) - sets_avoid, random_set(rng, p, 40), sets_avoid};
     const NcsModel plain = expand(p.model, "information", {1, 1, 0, 0}, u0);
     EXPECT_EQ(plain.state.size(), 1u) << "seed " << seed;
     EXPECT_TRUE(plain.shift.empty());
