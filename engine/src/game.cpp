@@ -227,9 +227,13 @@ Game::Game(const NcsModel& model, bool reduce, GameEngine engine) : model_(model
   }
 }
 
+bdd Game::all_successors_in(const bdd& step, const bdd& z) const {
+  return bdd_appall(step, to_successor_.apply(z), bddop_imp, fresh_cube_);
+}
+
 bdd Game::pre(const bdd& z) const {
   const auto start = std::chrono::steady_clock::now();
-  const bdd all_in_z = bdd_appall(step_, to_successor_.apply(z), bddop_imp, fresh_cube_);
+  const bdd all_in_z = all_successors_in(step_, z);
   const bdd out = enabled_ & all_in_z;
   ++pre_calls_;
   pre_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -249,9 +253,8 @@ bdd Game::pre_within(const bdd& z, const bdd& care) const {
   const auto start = std::chrono::steady_clock::now();
   const bdd restricted = step_ & care;  // implication from false is true: the ∀ skips the states outside care
   // Deterministic: the one successor lies in z; a relational product (∃) instead of the ∀.
-  const bdd out = deterministic_
-      ? care & valid_ & bdd_appex(restricted, to_successor_.apply(z), bddop_and, fresh_cube_)
-      : enabled_ & care & bdd_appall(restricted, to_successor_.apply(z), bddop_imp, fresh_cube_);
+  const bdd out = deterministic_ ? care & valid_ & bdd_appex(restricted, to_successor_.apply(z), bddop_and, fresh_cube_)
+                                 : enabled_ & care & all_successors_in(restricted, z);
   ++pre_calls_;
   pre_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return out;
@@ -260,8 +263,7 @@ bdd Game::pre_within(const bdd& z, const bdd& care) const {
 bdd Game::states_with(const bdd& step, const bdd& enabled, const bdd& z) const {
   const auto start = std::chrono::steady_clock::now();
   // ∃a. enabled ∧ ∀s'_fresh. (step → z[σ]), the ∃ as one relational product: the pairs are never built.
-  const bdd out =
-      bdd_appex(enabled, bdd_appall(step, to_successor_.apply(z), bddop_imp, fresh_cube_), bddop_and, input_cube_);
+  const bdd out = bdd_appex(enabled, all_successors_in(step, z), bddop_and, input_cube_);
   ++pre_calls_;
   pre_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return out;

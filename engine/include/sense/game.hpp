@@ -141,6 +141,9 @@ class SENSE_API Game {
   GameEngine engine_;
   double arena_words() const;
   bool may_move() const;  // automatic, the arena not refused
+  // ∀s'_fresh. (step → z[σ]): the pairs all of whose successors under step lie in z (true
+  // where step has none: callers meet it with the enabled pairs).
+  bdd all_successors_in(const bdd& step, const bdd& z) const;
   // ∃a. enabled ∧ ∀s'_fresh. (step → z[σ]): pre_states of a nondeterministic game (step and
   // enabled restricted alike to a care set, or not at all).
   bdd states_with(const bdd& step, const bdd& enabled, const bdd& z) const;
