@@ -280,6 +280,13 @@ bdd Game::pre_states_within(const bdd& z, const bdd& care) const {
 
 bdd Game::states_of(const bdd& pairs) const { return bdd_exist(pairs, input_cube_); }
 
+bdd Game::states_reaching(const bdd& z) const {
+  const auto start = std::chrono::steady_clock::now();
+  const bdd out = bdd_appex(step_, to_successor_.apply(z), bddop_and, fresh_and_input_cube_);
+  pre_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return out;
+}
+
 bdd Game::lift(const Set& plant_set) const { return model_.lift(plant_set).function() & valid_; }
 
 bdd Game::on_arena(const bdd& f, const char* what) const {

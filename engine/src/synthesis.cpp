@@ -162,58 +162,57 @@ ArenaRecurrence arena_recurrence(const Game& game, const detail::ExplicitArena& 
 // The layers of an attractor on the arena: the states of `inside` with an action into `reached`,
 // then into that, at most `max_layers` layers (counted in `layers`), each layer's pairs (pre of
 // what was reached before it, on the layer) added to `pairs`. Returns what is reached. The
-// pairs are made in constructions of as many layers as 2 GiB hold when the arena can make
-// them; else each layer's from one BDD pre restricted to exactly that layer (the same pairs as
-// pre_within(states, fresh): its states are the layer).
+// pairs are made in one construction from the order in which states were reached when the
+// arena can make them; else each layer's from one BDD pre restricted to exactly that layer
+// (the same pairs as pre_within(states, fresh): its states are the layer).
 Bits arena_attractor(const Game& game, const detail::ExplicitArena& arena, Bits reached_given, const Bits& inside,
                      std::size_t max_layers, bdd& pairs, std::size_t& layers_done, Run& run) {
-  std::vector<Bits> before, layers;
-  before.push_back(std::move(reached_given));
-  const std::uint64_t keep_limit = std::uint64_t{2} << 30;  // bytes of kept layers
-  const bool keep = arena.pairs_in_chunks();
-  // The pairs of the kept layers, added to pairs; then only the last reached set stays.
-  auto flush = [&] {
-    std::vector<const Bits*> z, l;
-    for (std::size_t k = 0; k < layers.size(); ++k) {
-      z.push_back(&before[k]);
-      l.push_back(&layers[k]);
-    }
-    pairs |= *arena.pairs(z, l);
-    before.erase(before.begin(), before.end() - 1);
-    layers.clear();
+  using Ranks = detail::ExplicitArena::Ranks;
+  Bits reached = std::move(reached_given);
+  // Two bytes a state; beyond 2 GiB of them, the layers' pairs on BDDs instead.
+  const bool ranked = arena.pairs_in_chunks() && arena.states() <= (std::uint64_t{1} << 30);
+  std::optional<Ranks> ranks;
+  std::uint16_t next_rank = 2;
+  auto restart_ranks = [&] {
+    if (!ranks)
+      ranks = arena.no_ranks();
+    else
+      std::fill(ranks->begin(), ranks->end(), 0);
+    arena.set_ranks(*ranks, reached, 1);
+    next_rank = 2;
   };
+  auto flush = [&] {
+    if (next_rank > 2) pairs |= *arena.attractor_pairs(*ranks);
+  };
+  if (ranked) restart_ranks();
   std::optional<Bits> last;  // the last layer
+  Bits fresh(inside.size());
   for (std::size_t done = 0; done < max_layers; ++done) {
-    const Bits& reached = before.back();
-    Bits fresh(inside.size());
     for (std::size_t w = 0; w < fresh.size(); ++w) fresh[w] = inside[w] & ~reached[w];
     if (detail::none_of(fresh)) break;
     within_frontier(arena, last, fresh);
     Bits layer = explicit_pre(game, arena, reached, &fresh);
     if (detail::none_of(layer)) break;
-    last = layer;
-    Bits next = reached;
-    for (std::size_t w = 0; w < next.size(); ++w) next[w] |= layer[w];
     ++layers_done;
-    if (!keep) {
-      const bdd layer_states = arena.to_bdd(layer);
-      pairs |= game.pre_within(arena.to_bdd(reached), layer_states);
-      before.back() = std::move(next);
+    if (!ranked) {
+      pairs |= game.pre_within(arena.to_bdd(reached), arena.to_bdd(layer));
     } else {
-      layers.push_back(std::move(layer));
-      before.push_back(std::move(next));
-      // As many as 2 GiB hold: their pairs in one construction, then the next layers kept
-      // again (one BDD pre per layer instead would cost seconds each on a vehicle).
-      if (16 * layers.size() * arena.words() > keep_limit) flush();
+      if (next_rank == detail::ExplicitArena::max_rank) {
+        flush();
+        restart_ranks();
+      }
+      arena.set_ranks(*ranks, layer, next_rank++);
     }
-    const std::uint64_t reached_states = detail::count_of(before.back());
+    for (std::size_t w = 0; w < reached.size(); ++w) reached[w] |= layer[w];
+    last = std::move(layer);
+    const std::uint64_t reached_states = detail::count_of(reached);
     run.track_states(reached_states);
     log::detail(fmt::format("  layer {}: {} states reached, {} pre calls, {:.2f} s in pre", layers_done, reached_states,
                             game.pre_calls(), game.pre_seconds()));
   }
   log::detail(fmt::format("reach: {} layers on the explicit arena", layers_done));
-  if (!layers.empty()) flush();
-  return std::move(before.back());
+  if (ranked) flush();
+  return reached;
 }
 
 }  // namespace
@@ -230,15 +229,19 @@ LayeredReach layered_reach(const Game& game, const bdd& base, const bdd& base_pa
   LayeredReach out{base, base_pairs, 0};
   // On BDDs until a layer shows that the arena pays off (at once when it is asked for).
   const detail::ExplicitArena* arena = game.arena_in_use();
+  bdd last = bddfalse;  // the last layer's states (false: none yet)
   while (!arena && out.layers < max_layers) {
-    const bdd fresh = within & !out.states;
+    bdd fresh = within & !out.states;
     if (fresh == bddfalse) return out;
     if ((arena = game.arena_pays_off_by_probe(out.states, fresh))) break;
     const double spent = game.pre_seconds();
+    // A state that enters now has a successor in the last layer: z grew by it alone.
+    if (last != bddfalse) fresh &= game.states_reaching(last);
     const bdd step = game.pre_within(out.states, fresh);  // pairs of states not reached yet
     if (step == bddfalse) return out;
     out.pairs |= step;
-    out.states |= game.states_of(step);
+    last = game.states_of(step);
+    out.states |= last;
     ++out.layers;
     run.track(out.states);
     if (log::level() >= log::Level::verbose) {

@@ -19,6 +19,7 @@ add_executable(sense_unit_tests
   problem_test.cpp
   set_test.cpp
   synthesis_test.cpp
+  truth_table_test.cpp
   explicit_oracle.hpp
   information_test.cpp
   remote_tracking_test.cpp

@@ -120,6 +120,8 @@ class SENSE_API Game {
 
   // The states of a set of pairs (∃a).
   bdd states_of(const bdd& pairs) const;
+  // The states with an action and a successor in `z` under it (counted as a predecessor).
+  bdd states_reaching(const bdd& z) const;
   // A plant set (over x1, as NcsModel::lift gives it) as valid states.
   bdd lift(const Set& plant_set) const;
   // f as a set of the arena. A set over the model's full state (a SynthesisResult's

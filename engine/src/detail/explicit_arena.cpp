@@ -9,6 +9,10 @@
 
 #include <fmt/format.h>
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 #include <algorithm>
 #include <atomic>
 #include <bit>
@@ -299,10 +303,57 @@ std::vector<bdd> parts_of(const bdd& step, const Layout& layout, const bdd& fres
 
 }  // namespace
 
-std::uint64_t count_of(const ExplicitArena::Bits& a) {
+namespace {
+
+// Bit i for each i < n with ranks[i] − 1 below `below` (a rank of 0 wraps around: never below).
+// Reads up to 15 entries past n: the rank arrays are padded.
+std::uint64_t ranks_below(const std::uint16_t* ranks, std::uint64_t n, std::uint16_t below) {
+  std::uint64_t out = 0;
+#if defined(__SSE2__)
+  // Sixteen at a time: SSE2 compares signed, so both sides move by 2^15.
+  const __m128i one = _mm_set1_epi16(1), flip = _mm_set1_epi16(static_cast<short>(0x8000));
+  const __m128i limit = _mm_xor_si128(_mm_set1_epi16(static_cast<short>(below)), flip);
+  for (std::uint64_t i = 0; i < n; i += 16) {
+    const __m128i* at = reinterpret_cast<const __m128i*>(ranks + i);
+    const __m128i lo = _mm_xor_si128(_mm_sub_epi16(_mm_loadu_si128(at), one), flip);
+    const __m128i hi = _mm_xor_si128(_mm_sub_epi16(_mm_loadu_si128(at + 1), one), flip);
+    const __m128i bytes = _mm_packs_epi16(_mm_cmplt_epi16(lo, limit), _mm_cmplt_epi16(hi, limit));
+    out |= static_cast<std::uint64_t>(static_cast<unsigned>(_mm_movemask_epi8(bytes))) << i;
+  }
+  return n >= 64 ? out : out & ((std::uint64_t{1} << n) - 1);
+#else
+  for (std::uint64_t i = 0; i < n; ++i) out |= std::uint64_t{static_cast<std::uint16_t>(ranks[i] - 1) < below} << i;
+  return out;
+#endif
+}
+
+std::uint64_t count_bits(const ExplicitArena::Bits& a) {
   std::uint64_t n = 0;
-  for (std::uint64_t w : a) n += static_cast<std::uint64_t>(std::popcount(w));
+  for (std::uint64_t w : a) {
+    if (w) n += static_cast<std::uint64_t>(std::popcount(w));
+  }
   return n;
+}
+
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+// The build targets baseline x86-64, where std::popcount is a library call; the fixed points
+// count their sets every iteration (a tenth of a reach on a converter), so the CPU's
+// instruction is used where it has one.
+__attribute__((target("popcnt"))) std::uint64_t count_bits_popcnt(const ExplicitArena::Bits& a) {
+  std::uint64_t n = 0;
+  for (std::uint64_t w : a) n += static_cast<std::uint64_t>(__builtin_popcountll(w));
+  return n;
+}
+#endif
+
+}  // namespace
+
+std::uint64_t count_of(const ExplicitArena::Bits& a) {
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+  static const bool has_popcnt = __builtin_cpu_supports("popcnt");
+  if (has_popcnt) return count_bits_popcnt(a);
+#endif
+  return count_bits(a);
 }
 
 std::unique_ptr<ExplicitArena> ExplicitArena::make(const Game& game, std::uint64_t max_bytes, std::string& why_not) {
@@ -881,8 +932,9 @@ bdd ExplicitArena::to_bdd(const Bits& states) const {
   return bdd_of(t);
 }
 
-std::uint64_t ExplicitArena::winning_actions(const Bits& z, const Keys& key_w, std::uint64_t base_w,
-                                             std::uint64_t admit_w, std::uint64_t r, std::uint64_t among) const {
+template <class ZWord>
+std::uint64_t ExplicitArena::winning_actions_in(ZWord&& z_word, const Keys& key_w, std::uint64_t base_w,
+                                                std::uint64_t admit_w, std::uint64_t r, std::uint64_t among) const {
   const std::uint64_t base = base_w + r * receiver_.successor_coefficient;
   std::uint64_t actions = among & admit_[admit_w + r * receiver_.admit_coefficient];
   for (std::size_t p = 0; p < parts_.size(); ++p) {
@@ -893,12 +945,13 @@ std::uint64_t ExplicitArena::winning_actions(const Bits& z, const Keys& key_w, s
       if (action_.radix < 64) actions &= (std::uint64_t{1} << action_.radix) - 1;
       for (std::uint64_t left = actions; left; left &= left - 1) {
         const auto act = static_cast<std::uint64_t>(std::countr_zero(left));
+        const std::uint64_t bit = std::uint64_t{1} << act;
         const std::uint64_t k = key + act * per_action;
         const std::uint64_t* s = part.succ.data() + part.offsets[k];
         const std::uint64_t* end = part.succ.data() + part.offsets[k + 1];
         bool wins = s != end;  // no successor in this part: not enabled
-        for (; s != end && wins; ++s) wins = (z[base + *s] >> act) & 1;
-        if (!wins) actions &= ~(std::uint64_t{1} << act);
+        for (; s != end && wins; ++s) wins = z_word(base + *s, bit) != 0;
+        if (!wins) actions &= ~bit;
       }
       if (!actions) return 0;
       continue;
@@ -906,9 +959,15 @@ std::uint64_t ExplicitArena::winning_actions(const Bits& z, const Keys& key_w, s
     const std::uint64_t* s = part.succ.data() + part.offsets[key];
     const std::uint64_t* end = part.succ.data() + part.offsets[key + 1];
     if (s == end) return 0;  // no successor in this part: not enabled
-    for (; s != end && actions; ++s) actions &= z[base + *s];
+    for (; s != end && actions; ++s) actions = z_word(base + *s, actions);
   }
   return actions;
+}
+
+std::uint64_t ExplicitArena::winning_actions(const Bits& z, const Keys& key_w, std::uint64_t base_w,
+                                             std::uint64_t admit_w, std::uint64_t r, std::uint64_t among) const {
+  return winning_actions_in([&z](std::uint64_t w, std::uint64_t among_here) { return z[w] & among_here; }, key_w,
+                            base_w, admit_w, r, among);
 }
 
 std::uint64_t ExplicitArena::transitions() const noexcept {
@@ -1092,8 +1151,8 @@ std::vector<std::uint64_t> ExplicitArena::values_within(const Digit& d, const st
   return out;
 }
 
-std::optional<bdd> ExplicitArena::pairs(std::span<const Bits* const> z, std::span<const Bits* const> layers,
-                                        int chunk_variables) const {
+template <class ActionsOf>
+std::optional<bdd> ExplicitArena::pairs_of(const Bits& candidates, int chunk_variables, ActionsOf&& actions_of) const {
   if (!pairs_in_chunks_) return std::nullopt;
   const int n = static_cast<int>(pair_vars_.size());
   const int c = std::min(n, chunk_variables);
@@ -1118,14 +1177,11 @@ std::optional<bdd> ExplicitArena::pairs(std::span<const Bits* const> z, std::spa
     }
     return true;
   };
-  Bits any_layer = valid_;  // the states that have pairs to give, at most
-  {
-    Bits in_layers(words_, 0);
-    for (const Bits* l : layers) {
-      for (std::size_t w = 0; w < words_; ++w) in_layers[w] |= (*l)[w];
-    }
-    for (std::size_t w = 0; w < words_; ++w) any_layer[w] &= in_layers[w];
-  }
+  // The action's values at the bottom of the pair space, in their own order: the entries of one
+  // state's actions are the bits of one word, set at once (a state has dozens of actions).
+  bool actions_in_one_word = action_.radix <= 64 && c >= 6;
+  for (std::uint64_t a = 0; a < action_.radix && actions_in_one_word; ++a)
+    actions_in_one_word = action_.pair_bits[a] == a;
   std::vector<std::vector<std::uint64_t>> lists(digits_.size());
   std::vector<std::uint64_t> lo, hi;
   return bdd_of_chunks(pair_vars_, c, [&](std::uint64_t p, TableChunk& chunk) {
@@ -1152,14 +1208,14 @@ std::optional<bdd> ExplicitArena::pairs(std::span<const Bits* const> z, std::spa
         base_w += v * digits_[i].successor_coefficient;
         bits_w |= digits_[i].pair_bits[v];
       }
-      std::uint64_t todo = any_layer[w] & receivers;
-      for (; todo; todo &= todo - 1) {
+      for (std::uint64_t todo = candidates[w] & receivers; todo; todo &= todo - 1) {
         const auto r = static_cast<std::uint64_t>(std::countr_zero(todo));
-        std::size_t k = 0;
-        while (k < layers.size() && !(((*layers[k])[w] >> r) & 1)) ++k;
-        if (k == layers.size()) continue;
-        std::uint64_t actions = winning_actions(*z[k], key_w, base_w, admit_w, r, actions_here);
+        std::uint64_t actions = actions_of(w, r, key_w, base_w, admit_w, actions_here);
         const std::uint64_t bits_s = bits_w | receiver_.pair_bits[r];
+        if (actions_in_one_word) {
+          if (actions) chunk.set_bits(bits_s & local, actions);
+          continue;
+        }
         for (; actions; actions &= actions - 1) {
           const std::uint64_t e = (bits_s | action_.pair_bits[static_cast<std::size_t>(std::countr_zero(actions))]) &
               local;
@@ -1174,6 +1230,53 @@ std::optional<bdd> ExplicitArena::pairs(std::span<const Bits* const> z, std::spa
       if (i == digits_.size()) break;
     }
   });
+}
+
+std::optional<bdd> ExplicitArena::pairs(std::span<const Bits* const> z, std::span<const Bits* const> layers,
+                                        int chunk_variables) const {
+  Bits any_layer = valid_;  // the states that have pairs to give, at most
+  {
+    Bits in_layers(words_, 0);
+    for (const Bits* l : layers) {
+      for (std::size_t w = 0; w < words_; ++w) in_layers[w] |= (*l)[w];
+    }
+    for (std::size_t w = 0; w < words_; ++w) any_layer[w] &= in_layers[w];
+  }
+  return pairs_of(any_layer, chunk_variables,
+                  [&](std::uint64_t w, std::uint64_t r, const Keys& key_w, std::uint64_t base_w, std::uint64_t admit_w,
+                      std::uint64_t among) {
+                    std::size_t k = 0;
+                    while (!(((*layers[k])[w] >> r) & 1)) ++k;  // in one layer: any_layer says so
+                    return winning_actions(*z[k], key_w, base_w, admit_w, r, among);
+                  });
+}
+
+void ExplicitArena::set_ranks(Ranks& ranks, const Bits& states, std::uint16_t rank) const {
+  const std::uint64_t radix = receiver_.radix;
+  for (std::size_t w = 0; w < words_; ++w) {
+    for (std::uint64_t todo = states[w]; todo; todo &= todo - 1)
+      ranks[w * radix + static_cast<std::uint64_t>(std::countr_zero(todo))] = rank;
+  }
+}
+
+std::optional<bdd> ExplicitArena::attractor_pairs(const Ranks& ranks, int chunk_variables) const {
+  const std::uint64_t radix = receiver_.radix;
+  Bits layered(words_, 0);  // the states of rank 2 and more
+  for (std::size_t w = 0; w < words_; ++w) {
+    std::uint64_t bits = 0;
+    for (std::uint64_t r = 0; r < radix; ++r) bits |= std::uint64_t{ranks[w * radix + r] > 1} << r;
+    layered[w] = bits & valid_[w];
+  }
+  return pairs_of(layered, chunk_variables,
+                  [&](std::uint64_t w, std::uint64_t r, const Keys& key_w, std::uint64_t base_w, std::uint64_t admit_w,
+                      std::uint64_t among) {
+                    // Reached before: rank 1..k−1, that is rank − 1 below k − 1 (rank 0 wraps around).
+                    const std::uint16_t below = static_cast<std::uint16_t>(ranks[w * radix + r] - 1);
+                    auto reached_before = [&](std::uint64_t t, std::uint64_t among_here) {
+                      return ranks_below(ranks.data() + t * radix, radix, below) & among_here;
+                    };
+                    return winning_actions_in(reached_before, key_w, base_w, admit_w, r, among);
+                  });
 }
 
 }  // namespace sense::detail

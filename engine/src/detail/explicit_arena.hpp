@@ -70,6 +70,16 @@ class SENSE_API ExplicitArena {
   // chunk_variables: the bottom variables of one chunk (tests make chunks small).
   std::optional<bdd> pairs(std::span<const Bits* const> z, std::span<const Bits* const> layers,
                            int chunk_variables = 24) const;
+  // An attractor's layers as the order in which its states were reached, one number per state
+  // (2 bytes, where keeping every layer's reached set would take a word per word and layer):
+  // 0 never, 1 before the first layer, k + 1 in layer k. The pairs of pre(reached before it) ∧
+  // the layer of every layer at once: a state of rank k > 1 with the actions all of whose
+  // successors have a rank in 1..k−1. Null as pairs() is.
+  using Ranks = std::vector<std::uint16_t>;
+  static constexpr std::uint16_t max_rank = 0xffff;
+  Ranks no_ranks() const { return Ranks(states_ + 16, 0); }  // padded: words are read sixteen at a time
+  void set_ranks(Ranks& ranks, const Bits& states, std::uint16_t rank) const;
+  std::optional<bdd> attractor_pairs(const Ranks& ranks, int chunk_variables = 24) const;
   // The states with a successor in a word where `changed` has a state: a superset of the
   // states whose pre differs between two sets that differ on `changed` only, so that a fixed
   // point recomputes only those (the frontier). Null when the arena keeps no index of
@@ -98,6 +108,14 @@ class SENSE_API ExplicitArena {
   // and that exist (0 when the state has no successor); *_w: the word's parts of the keys.
   std::uint64_t winning_actions(const Bits& z, const Keys& key_w, std::uint64_t base_w, std::uint64_t admit_w,
                                 std::uint64_t r, std::uint64_t among) const;
+  // The same with z given by z_word(word, among): the receivers of `among` that z holds in the word.
+  template <class ZWord>
+  std::uint64_t winning_actions_in(ZWord&& z_word, const Keys& key_w, std::uint64_t base_w, std::uint64_t admit_w,
+                                   std::uint64_t r, std::uint64_t among) const;
+  // The pairs over the pair space of the states of `candidates`, each with the actions
+  // actions_of(w, r, key_w, base_w, admit_w, among) of the chunk's actions `among`.
+  template <class ActionsOf>
+  std::optional<bdd> pairs_of(const Bits& candidates, int chunk_variables, ActionsOf&& actions_of) const;
   template <class Visit>
   void for_each_word(std::size_t begin, std::size_t end, Visit&& visit) const;
 

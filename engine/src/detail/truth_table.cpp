@@ -7,6 +7,8 @@
 
 #include <fmt/format.h>
 
+#include <array>
+#include <future>
 #include <string>
 #include <unordered_map>
 
@@ -95,20 +97,22 @@ class Builder {
     for (const auto& [key, node] : block_memo_) bdd_delref(node);
   }
 
-  int build() {
+  int build() { return build(words_); }
+  int build(const std::vector<std::uint64_t>& words) {
     const int k = std::min(n_, 6);  // variables per word
     const int top = n_ - k;  // position of the word's top variable
     const std::uint64_t width = std::uint64_t{1} << k;
     const std::uint64_t mask = width == 64 ? ~0ULL : (std::uint64_t{1} << width) - 1;
     row_.clear();
-    row_.reserve(words_.size());
-    for (std::uint64_t w : words_) row_.push_back(word_node(w & mask, top, k));
+    row_.reserve(words.size());
+    for (std::uint64_t w : words) row_.push_back(word_node(w & mask, top, k));
     return fold(row_, top);
   }
 
   // The same for a chunk of at least 2^12 entries, reading only its touched blocks of 64 words.
   int build(const TableChunk& chunk) {
-    if (n_ < 12) return build();
+    const std::vector<std::uint64_t>& words = chunk.words();
+    if (n_ < 12) return build(words);
     row_.clear();
     for (std::size_t b = 0; b < chunk.touched().size(); ++b) {
       if (!chunk.touched()[b]) {
@@ -117,14 +121,14 @@ class Builder {
       }
       // Blocks repeat (the same function of the bottom twelve variables under many
       // prefixes): one lookup instead of 63 nodes.
-      const std::string key(reinterpret_cast<const char*>(words_.data() + 64 * b), 64 * sizeof(std::uint64_t));
+      const std::string key(reinterpret_cast<const char*>(words.data() + 64 * b), 64 * sizeof(std::uint64_t));
       if (const auto it = block_memo_.find(key); it != block_memo_.end()) {
         bdd_addref(it->second);
         row_.push_back(it->second);
         continue;
       }
       block_.clear();
-      for (std::size_t i = 0; i < 64; ++i) block_.push_back(word_node(words_[64 * b + i], n_ - 6, 6));
+      for (std::size_t i = 0; i < 64; ++i) block_.push_back(word_node(words[64 * b + i], n_ - 6, 6));
       const int node = fold_range(block_, n_ - 6, n_ - 12);
       bdd_addref(node);  // the memo's reference
       block_memo_.emplace(key, node);
@@ -243,20 +247,35 @@ bdd bdd_of_chunks(std::span<const int> sorted_vars, int chunk_variables,
   const int c = std::min(n, chunk_variables);
   const int top = n - c;
   if (top > 30) throw Error("a chunked truth table of more than 2^30 chunks was asked for", ErrorCategory::internal);
-  TableChunk chunk(c);
-  Builder builder(chunk.words(), sorted_vars.subspan(static_cast<std::size_t>(top)));
+  const std::uint64_t count = std::uint64_t{1} << top;
+  // Two chunks: the next one is filled on another thread while this one becomes a BDD (the
+  // fill reads no BDD; BuDDy stays on this thread). Small chunks are not worth a thread.
+  const bool ahead = count > 1 && c >= 16;
+  std::array<TableChunk, 2> chunks{TableChunk(c), TableChunk(ahead ? c : 0)};
+  const std::vector<std::uint64_t> none;
+  Builder builder(none, sorted_vars.subspan(static_cast<std::size_t>(top)));
   HeldNodes roots;
-  roots.nodes.reserve(std::size_t{1} << top);
-  for (std::uint64_t p = 0; p < (std::uint64_t{1} << top); ++p) {
-    fill(p, chunk);
+  roots.nodes.reserve(count);
+  fill(0, chunks[0]);
+  for (std::uint64_t p = 0; p < count; ++p) {
+    TableChunk& chunk = chunks[ahead ? p & 1 : 0];
+    std::future<void> next;  // waited for on the way out, an exception included
+    if (ahead && p + 1 < count) {
+      TableChunk& later = chunks[(p + 1) & 1];
+      next = std::async(std::launch::async, [&fill, &later, p] { fill(p + 1, later); });
+    }
     if (chunk.empty()) {
       roots.nodes.push_back(0);
-      continue;
+    } else {
+      roots.nodes.push_back(builder.build(chunk));
+      chunk.clear();
     }
-    roots.nodes.push_back(builder.build(chunk));
-    chunk.clear();
+    if (next.valid()) {
+      next.get();
+    } else if (!ahead && p + 1 < count) {
+      fill(p + 1, chunk);
+    }
   }
-  const std::vector<std::uint64_t> none;
   Builder upper(none, sorted_vars.first(static_cast<std::size_t>(top)));
   const int root = upper.fold(roots.nodes, top);
   bdd out = adopt(root);
