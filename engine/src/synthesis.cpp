@@ -231,13 +231,11 @@ LayeredReach layered_reach(const Game& game, const bdd& base, const bdd& base_pa
   const detail::ExplicitArena* arena = game.arena_in_use();
   bdd last = bddfalse;  // the last layer's states (false: none yet)
   while (!arena && out.layers < max_layers) {
-    bdd fresh = within & !out.states;
+    const bdd fresh = within & !out.states;
     if (fresh == bddfalse) return out;
     if ((arena = game.arena_pays_off_by_probe(out.states, fresh))) break;
     const double spent = game.pre_seconds();
-    // A state that enters now has a successor in the last layer: z grew by it alone.
-    if (last != bddfalse) fresh &= game.states_reaching(last);
-    const bdd step = game.pre_within(out.states, fresh);  // pairs of states not reached yet
+    const bdd step = game.pre_within_grown(out.states, fresh, last);  // pairs of states not reached yet
     if (step == bddfalse) return out;
     out.pairs |= step;
     last = game.states_of(step);

@@ -712,6 +712,12 @@ TEST(Synthesis, TheExplicitEngineEqualsTheBddEngine) {
         same(safety, solve_safety(mixed, allowed), "safety, moving");
         same(reach, solve_reach(explicit_game_, target, allowed), "reach");
         same(reach, solve_reach(mixed, target, allowed), "reach, moving");
+        // Every BDD layer narrowed to the last layer's predecessors, or none: the same pairs.
+        for (const Game::Narrowing n : {Game::Narrowing::always, Game::Narrowing::never}) {
+          Game narrowed(m, reduce, GameEngine::bdd);
+          narrowed.set_narrowing(n);
+          same(reach, solve_reach(narrowed, target, allowed), "reach, narrowed or not");
+        }
         same(solve_reach(bdd_game, target, allowed, 1), solve_reach(explicit_game_, target, allowed, 1), "reach 1");
         same(solve_reach(bdd_game, target, allowed, 2), solve_reach(*moving(), target, allowed, 2), "reach 2, moving");
         const SynthesisResult persistence = solve_persistence(bdd_game, target, allowed);
@@ -739,7 +745,7 @@ TEST(Synthesis, TheExplicitEngineEqualsTheBddEngine) {
   EXPECT_GE(frontiers, 3 * 150) << "too few arenas index their predecessors";
   // An eighth of the words changed: their predecessors are far from every state.
   EXPECT_LT(frontier_states, arena_states / 2);
-  EXPECT_EQ(solved, 14 * arenas);
+  EXPECT_EQ(solved, 16 * arenas);
   EXPECT_GE(nontrivial_persistences, 10) << "the persistences are too seldom more than the safe part of the target";
   EXPECT_GE(nontrivial_recurrences, 40) << "the recurrences are too often decided in one iteration";
 }
