@@ -287,14 +287,10 @@ bdd Game::states_reaching(const bdd& z) const {
   return out;
 }
 
-bdd Game::pre_within_grown(const bdd& z, const bdd& care, const bdd& grown) const {
-  if (grown == bddfalse) {
-    layers_grown_ = 0;  // a new attractor
-    return pre_within(z, care);
-  }
-  ++layers_grown_;
-  const bool narrow = narrowing_ == Narrowing::always ||
-      (narrowing_ == Narrowing::after_layers && layers_grown_ >= narrow_after_layers);
+bdd Game::pre_within_grown(const bdd& z, const bdd& care, const bdd& grown, std::size_t layers_done) const {
+  const bool narrow = layers_done > 0 &&
+      (narrowing_ == Narrowing::always ||
+       (narrowing_ == Narrowing::after_layers && layers_done >= narrow_after_layers));
   return narrow ? pre_within(z, care & states_reaching(grown)) : pre_within(z, care);
 }
 

@@ -235,7 +235,7 @@ LayeredReach layered_reach(const Game& game, const bdd& base, const bdd& base_pa
     if (fresh == bddfalse) return out;
     if ((arena = game.arena_pays_off_by_probe(out.states, fresh))) break;
     const double spent = game.pre_seconds();
-    const bdd step = game.pre_within_grown(out.states, fresh, last);  // pairs of states not reached yet
+    const bdd step = game.pre_within_grown(out.states, fresh, last, out.layers);  // pairs of states not reached yet
     if (step == bddfalse) return out;
     out.pairs |= step;
     last = game.states_of(step);

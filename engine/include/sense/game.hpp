@@ -64,9 +64,9 @@ class SENSE_API Game {
   // care), computed on G ∧ care: outside care nothing is evaluated, which is
   // what the layered attractors need (the states not reached yet).
   bdd pre_within(const bdd& z, const bdd& care) const;
-  // pre_within(z, care) for a z that grew by `grown` alone since the last layer (false: the
-  // first layer of an attractor): a state of care that enters now has a successor in `grown`,
-  // so from the 8th layer of an attractor on, care is narrowed to the predecessors of `grown`
+  // pre_within(z, care) for the layer after `layers_done` layers of an attractor, z having
+  // grown by `grown` alone in the last of them: a state of care that enters now has a successor
+  // in `grown`, so from the 8th layer on, care is narrowed to the predecessors of `grown`
   // (one relational product with the layer). Layers that late are thin beside what is left to
   // reach (DC-DC: 102 layers, 6.2 s -> 2.8 s under `information`); the first ones are thick,
   // and narrowing them costs more than it saves (Vehi under `information`, 10 layers: 0.33 s
@@ -74,7 +74,7 @@ class SENSE_API Game {
   // statistics on every machine (the pairs are the same either way).
   enum class Narrowing { after_layers, always, never };  // tests: always, never
   static constexpr std::size_t narrow_after_layers = 8;
-  bdd pre_within_grown(const bdd& z, const bdd& care, const bdd& grown) const;
+  bdd pre_within_grown(const bdd& z, const bdd& care, const bdd& grown, std::size_t layers_done) const;
   void set_narrowing(Narrowing n) noexcept { narrowing_ = n; }
   bdd pre_states_within(const bdd& z, const bdd& care) const;
   // G on the arena (the history slots quantified away in a reduced game).
@@ -179,7 +179,6 @@ class SENSE_API Game {
   mutable double probe_seconds_ = 0;  // spent in arena_pays_off_by_probe
   mutable double probe_nodes_ = 0;  // the size of z at the last probe
   Narrowing narrowing_ = Narrowing::after_layers;
-  mutable std::size_t layers_grown_ = 0;  // of the attractor pre_within_grown is in
   bdd states_reaching(const bdd& z) const;  // with an action and a successor in z under it
 };
 
