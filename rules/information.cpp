@@ -30,14 +30,16 @@
 // tracked keeps that in a slot h (the oldest age the applied action may have), which
 // makes the model exact for the delays (tested against the explicit knowledge game). With a
 // constant actuator delay and losses, tracked makes h the set of hold lengths the actuator
-// may be in (exact_loss_step: the exact loss counter); with a window and losses it stays the
-// oldest age, a cover.
+// may be in (OffsetTracking::holds: the exact loss counter); with a window and losses it stays
+// the oldest age, a cover.
 // Option sc_losses = K: at most K measurements in a row are lost. y is then the newest
 // measurement at least N-1 old, c = 0..K samples older (observed: its time stamp), and the
 // specification holds on a hidden slot x, the state N-1 old, which no step reads: every
-// value the controller cannot rule out must meet it (lossy_sensor_step below).
+// value the controller cannot rule out must meet it (lossy_sensor_step below; with applied =
+// tracked or acks, tracked_lossy_sensor_step follows the actuator along the lost steps).
 // Option measurement = freshest: the controller acts on the newest measurement it holds
-// (any age; expand_freshest below), the specification on the current state, hidden.
+// (any age; expand_freshest below), the specification on the current state, hidden; with
+// applied = tracked a slot h follows the actuator along the steps (tracked_freshest_step).
 // Option acks = true: each measurement packet carries the input the actuator applied
 // before it was taken (a smart actuator beside the sensor), so the controller knows
 // which action moved y's predecessor to y. A slot v holds it (observed); the step picks
@@ -55,6 +57,8 @@
 #include <fmt/format.h>
 
 #include <cstdint>
+#include <functional>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -122,42 +126,100 @@ bdd lossy_sensor_step(const ExpansionRequest& r, const Layout& l, const LossySen
   return step;
 }
 
-// Up to L lost actions in a row behind a constant actuator delay, with the hold tracked exactly
-// (applied = tracked, or acks): offset j (0..L) applies w(D+j), the action due j steps ago, held
-// since; after it j' = 0 (the next due action arrives) or j' = j+1 <= L (it is lost too). h is
-// the set of offsets 1..L the controller cannot rule out (bit j-1), 0 always possible. Every
-// possible offset must move the plant; y' is explained by the offsets j with y' ∈ F(y, w(D+j))
-// (with acks: those whose action is the acknowledged v', which moved the plant), and h' holds
-// j+1 for each explaining j < L: the knowledge game's subset construction, exactly.
-bdd exact_loss_step(const Layout& l, std::size_t h, std::size_t losses, const std::vector<bdd>& branches,
-                    const std::vector<bdd>& moves, const std::vector<bdd>& applied_is) {
-  const std::size_t codes = std::size_t{1} << losses;
-  auto code = [&](Copy c, std::size_t k) {
-    return l.point({h, c}, std::vector<std::uint64_t>{static_cast<std::uint64_t>(k)});
-  };
-  std::vector<bdd> explains;
-  for (std::size_t j = 0; j <= losses; ++j)
-    explains.push_back(applied_is.empty() ? branches[j] : applied_is[j] & branches[j]);
-  // next_has[i]: h' holds offset i+1; a union of codes, so it reads h' whatever its encoding.
-  std::vector<bdd> next_has(losses, bddfalse);
-  bdd next_valid = bddfalse;
-  for (std::size_t k = 0; k < codes; ++k) {
-    const bdd c = code(Copy::next, k);
-    next_valid |= c;
-    for (std::size_t i = 0; i < losses; ++i)
-      if ((k >> i) & 1) next_has[i] |= c;
+// How the controller tracks which sent action the actuator applies (applied = tracked, or acks),
+// as an offset j: the action due first (w(N-1+ca_min)) is offset 0, j the one j steps older.
+// Window (the default): the newest-wins actuator never goes back to an older action, so after
+// offset j the next step applies one of 0..j+1 (at most W-1); the code k of slot h says "any of
+// 0..k". Holds (a constant actuator delay with up to L lost actions in a row: the exact loss
+// counter): j is how long the actuator has held its input; after j the next due action arrives
+// (0) or is lost too (j+1 <= L); the code is the set of offsets 1..L possible (bit j-1), 0
+// always. Either way the codes are the subsets the knowledge game can hold.
+struct OffsetTracking {
+  bool holds = false;
+  std::size_t offsets = 1;  // W, or L+1
+
+  std::size_t codes() const { return holds ? std::size_t{1} << (offsets - 1) : offsets; }
+  std::vector<std::size_t> possible(std::size_t k) const {
+    std::vector<std::size_t> out{0};
+    for (std::size_t j = 1; j < offsets; ++j)
+      if (holds ? ((k >> (j - 1)) & 1) != 0 : j <= k) out.push_back(j);
+    return out;
   }
-  bdd step = bddfalse;
-  for (std::size_t k = 0; k < codes; ++k) {
-    auto possible = [k](std::size_t j) { return j == 0 || ((k >> (j - 1)) & 1) != 0; };
-    bdd all_move = bddtrue, explained = bddfalse, next = next_valid;
-    for (std::size_t j = 0; j <= losses; ++j) {
-      if (!possible(j)) continue;
-      all_move &= moves[j];
-      explained |= explains[j];
+  std::vector<std::size_t> following(std::size_t j) const {
+    std::vector<std::size_t> out{0};
+    if (holds) {
+      if (j + 1 < offsets) out.push_back(j + 1);
+      return out;
     }
-    for (std::size_t i = 0; i < losses; ++i) next &= bdd_biimp(next_has[i], possible(i) ? explains[i] : bddfalse);
-    step |= code(Copy::current, k) & all_move & explained & next;
+    for (std::size_t next = 1; next <= std::min(j + 1, offsets - 1); ++next) out.push_back(next);
+    return out;
+  }
+};
+
+// Some offset explains what was observed (explains[j], over whatever it reads), and h' is the
+// code of the offsets that may follow an explaining one: the knowledge game's subset step.
+bdd next_code(const Layout& l, std::size_t h, const OffsetTracking& t, const std::vector<bdd>& explains) {
+  auto code = [&](std::size_t k) {
+    return l.point({h, Copy::next}, std::vector<std::uint64_t>{static_cast<std::uint64_t>(k)});
+  };
+  if (!t.holds) {  // the oldest explaining offset m decides: h' = min(m + 1, W - 1)
+    bdd out = bddfalse, older_not = bddtrue;
+    for (std::size_t m = t.offsets; m-- > 0;) {
+      out |= explains[m] & older_not & code(std::min(m + 1, t.offsets - 1));
+      older_not &= !explains[m];
+    }
+    return out;
+  }
+  // next_has[i]: h' holds offset i+1; a union of codes, so it reads h' whatever its encoding.
+  const std::size_t losses = t.offsets - 1;
+  std::vector<bdd> next_has(losses, bddfalse);
+  bdd next_valid = bddfalse, some = bddfalse;
+  for (std::size_t k = 0; k < t.codes(); ++k) {
+    next_valid |= code(k);
+    for (std::size_t i = 0; i < losses; ++i)
+      if ((k >> i) & 1) next_has[i] |= code(k);
+  }
+  for (const bdd& e : explains) some |= e;
+  bdd out = some & next_valid;
+  for (std::size_t i = 0; i < losses; ++i) out &= bdd_biimp(next_has[i], explains[i]);
+  return out;
+}
+
+// Lost measurements with the applied action tracked: as lossy_sensor_step, the c+1 plant steps
+// from y now follow the offsets h allows at y's step and what may follow each along the path
+// (h and v stay those of y's step while measurements are lost). When the measurement arrives
+// (y' = x'), the offsets of the last step that explain it (with acks: whose action is the
+// acknowledged v') give h'. The knowledge game of lost measurements and a tracked actuator.
+bdd tracked_lossy_sensor_step(const ExpansionRequest& r, const Layout& l, const LossySensor& s,
+                              const std::vector<std::size_t>& by_age, const OffsetTracking& t, std::size_t h,
+                              std::optional<std::size_t> v) {
+  const auto ca_min = static_cast<std::size_t>(s.delays.ca_min);
+  const std::size_t first_due = s.n - 1 + ca_min;
+  auto code = [&](SlotRef slot, std::size_t k) {
+    return l.point(slot, std::vector<std::uint64_t>{static_cast<std::uint64_t>(k)});
+  };
+  bdd kept = slots_equal(l, {s.y, Copy::next}, {s.y, Copy::current}) &
+      slots_equal(l, {h, Copy::next}, {h, Copy::current});
+  if (v) kept &= slots_equal(l, {*v, Copy::next}, {*v, Copy::current});
+  const bdd arrives = slots_equal(l, {s.y, Copy::next}, {s.x, Copy::next});
+  bdd step = bddfalse;
+  for (std::size_t k = 0; k < t.codes(); ++k) {
+    for (std::size_t c = 0; c <= s.losses; ++c) {
+      const rules::TrackedChain chain = rules::tracked_chain(
+          r, l, {s.y, Copy::current}, {s.x, Copy::next}, c + 1, [&](std::size_t i) { return s.n - 1 + c - i + ca_min; },
+          t.possible(k), [&](std::size_t j) { return t.following(j); }, t.offsets, by_age, {s.x, Copy::current},
+          {s.y, Copy::next});
+      std::vector<bdd> explains;
+      bdd reached = bddfalse;
+      for (std::size_t j = 0; j < t.offsets; ++j) {
+        reached |= chain.ends[j];
+        explains.push_back(v ? chain.ends[j] & slots_equal(l, {*v, Copy::next}, {by_age[first_due + j], Copy::current})
+                             : chain.ends[j]);
+      }
+      bdd next = arrives & code({s.c, Copy::next}, 0) & next_code(l, h, t, explains);
+      if (c < s.losses) next |= kept & code({s.c, Copy::next}, c + 1) & reached;
+      step |= code({h, Copy::current}, k) & code({s.c, Copy::current}, c) & !chain.dead & next;
+    }
   }
   return step;
 }
@@ -173,6 +235,69 @@ void add_order_and_actions(LayoutBuilder& b, const Options& o, std::size_t state
   b.actions("U", "w", sent_count, interleaved);
 }
 
+// The slots and bounds of the freshest measurement's step with the actuator tracked.
+struct FreshestSlots {
+  std::size_t y, x, e, h;  // the measurement, the current state, its age, the tracked offsets
+  std::size_t oldest, youngest, n;  // E, the least age a measurement arrives at, N
+  std::size_t ca_min;
+};
+
+// measurement = freshest with applied = tracked: the e+1 steps from y follow the actuator from
+// the offsets h allows at y's step (as tracked_lossy_sensor_step). A measurement arriving j
+// steps after y gives h' from the offsets of its last step that explain it, and the steps from
+// it to x' start from those h' allows; none arriving keeps y and h.
+bdd tracked_freshest_step(const ExpansionRequest& r, const Layout& l, const FreshestSlots& s,
+                          const std::vector<std::size_t>& by_age, const OffsetTracking& t) {
+  // Step i of the e+1 moves the state at y's time + i, under w(e - i + delay).
+  auto sent_at = [&](std::size_t now, std::size_t offset) {
+    return [now, offset, ca_min = s.ca_min](std::size_t i) { return now - i - offset + ca_min; };
+  };
+  auto code = [&](std::size_t slot, Copy copy, std::size_t k) {
+    return l.point({slot, copy}, std::vector<std::uint64_t>{static_cast<std::uint64_t>(k)});
+  };
+  auto chain = [&](SlotRef from, SlotRef to, std::size_t steps,
+                   const std::function<std::size_t(std::size_t)>& first_sent, std::size_t k, SlotRef temp_a,
+                   SlotRef temp_b) {
+    return rules::tracked_chain(
+        r, l, from, to, steps, first_sent, t.possible(k), [&](std::size_t j) { return t.following(j); }, t.offsets,
+        by_age, temp_a, temp_b);
+  };
+  auto reached = [](const rules::TrackedChain& c) {
+    bdd out = bddfalse;
+    for (const bdd& end : c.ends) out |= end;
+    return out;
+  };
+  const bdd kept = slots_equal(l, {s.y, Copy::next}, {s.y, Copy::current}) &
+      slots_equal(l, {s.h, Copy::next}, {s.h, Copy::current});
+  bdd step = bddfalse;
+  for (std::size_t k = 0; k < t.codes(); ++k) {
+    for (std::size_t now = 0; now <= s.oldest; ++now) {
+      const rules::TrackedChain all = chain({s.y, Copy::current}, {s.x, Copy::next}, now + 1, sent_at(now, 0), k,
+                                            {s.x, Copy::current}, {s.y, Copy::next});
+      bdd next = bddfalse;
+      if (now + 1 <= s.oldest) next |= kept & reached(all) & code(s.e, Copy::next, now + 1);
+      for (std::size_t fresh_age = s.youngest; fresh_age <= std::min(now, s.n - 1); ++fresh_age) {
+        const std::size_t j = now + 1 - fresh_age;  // the steps from y to the arriving measurement
+        const rules::TrackedChain to_y = chain({s.y, Copy::current}, {s.y, Copy::next}, j, sent_at(now, 0), k,
+                                               {s.x, Copy::current}, {s.x, Copy::next});
+        const bdd h_next = next_code(l, s.h, t, to_y.ends);
+        for (std::size_t k2 = 0; k2 < t.codes(); ++k2) {
+          const bdd here = h_next & code(s.h, Copy::next, k2);
+          if (here == bddfalse) continue;
+          // From y' on, step i is step j + i of the whole run; the current copies of x and y are free.
+          const bdd to_x = fresh_age == 0
+              ? slots_equal(l, {s.y, Copy::next}, {s.x, Copy::next})
+              : reached(chain({s.y, Copy::next}, {s.x, Copy::next}, fresh_age, sent_at(now, j), k2,
+                              {s.x, Copy::current}, {s.y, Copy::current}));
+          next |= here & to_x & code(s.e, Copy::next, fresh_age);
+        }
+      }
+      step |= code(s.h, Copy::current, k) & code(s.e, Copy::current, now) & !all.dead & next;
+    }
+  }
+  return step;
+}
+
 // Option measurement = freshest: the controller acts on the newest measurement it holds,
 // whatever its age (docs/rules.md). State (y, e, x, w1..wS): y that measurement (x0 at the
 // start, which it knows), e its age (0..E, E = N-1+K: with at most K lost in a row the newest
@@ -184,7 +309,7 @@ void add_order_and_actions(LayoutBuilder& b, const Options& o, std::size_t state
 // (e+1 <= E: y' = y, e' = e+1); x' the state after all e+1. A path along which an input that
 // may be applied has no successor makes the action unavailable.
 NcsModel expand_freshest(const ExpansionRequest& r, std::size_t sensor_losses, std::size_t actuator_losses,
-                         const Options& o, Context& context) {
+                         const std::optional<OffsetTracking>& tracking, const Options& o, Context& context) {
   const DelayBounds& d = r.delays;
   const auto n = static_cast<std::size_t>(d.sc_max);
   const auto youngest = static_cast<std::size_t>(d.sc_min) - 1;  // the least age a measurement arrives at
@@ -197,9 +322,11 @@ NcsModel expand_freshest(const ExpansionRequest& r, std::size_t sensor_losses, s
   const std::size_t px = pl.slot_index("x"), pu = pl.slot_index("u");
   LayoutBuilder b;
   b.grid("X", pl.slot(px).grid).grid("U", pl.slot(pu).grid).grid("E", Grid::discrete(oldest + 1));
+  if (tracking) b.grid("H", Grid::discrete(tracking->codes()));
   b.slot("y", "X", {"x", true});
   b.slot("x", "X", {"x", true});
   b.slot("e", "E", {"e", true});
+  if (tracking) b.slot("h", "H", {"h", true});
   add_order_and_actions(b, o, pl.slot(px).grid.dimension(), sent_count);
   NcsModel m;
   m.layout = b.build(context);
@@ -207,10 +334,14 @@ NcsModel expand_freshest(const ExpansionRequest& r, std::size_t sensor_losses, s
   const std::size_t y = l.slot_index("y"), x = l.slot_index("x"), e = l.slot_index("e"), a = l.slot_index("a");
   std::vector<std::size_t> w;
   for (std::size_t i = 1; i <= sent_count; ++i) w.push_back(l.slot_index("w" + std::to_string(i)));
+  // h: the offsets the applied action may have at y's step (applied = tracked), all to start.
+  const std::optional<std::size_t> h = tracking ? std::optional<std::size_t>(l.slot_index("h")) : std::nullopt;
   m.state = {y, x, e};
+  if (h) m.state.push_back(*h);
   m.state.insert(m.state.end(), w.begin(), w.end());
   m.input = a;
   m.fresh = {y, x, e};
+  if (h) m.fresh.push_back(*h);
   m.shift = sent_shift(a, w);
   m.plant_state = x;
   m.closed = true;
@@ -224,6 +355,14 @@ NcsModel expand_freshest(const ExpansionRequest& r, std::size_t sensor_losses, s
               {InitialValue::Kind::plant_state, {}}},
              {x, SlotRole::plant_state, 0, std::nullopt, Channel::none, {InitialValue::Kind::plant_state, {}}},
              {e, SlotRole::memory, 0, std::nullopt, Channel::sensor, {InitialValue::Kind::code, {0}}}};
+  if (h) {
+    m.slots.push_back({*h,
+                       SlotRole::memory,
+                       0,
+                       std::nullopt,
+                       Channel::none,
+                       {InitialValue::Kind::code, {static_cast<std::uint64_t>(tracking->codes() - 1)}}});
+  }
   for (std::size_t i = 0; i < sent_count; ++i)
     m.slots.push_back({w[i], SlotRole::sent_action, static_cast<int>(i + 1), std::nullopt, Channel::none, sent_before});
   ExecutionSemantics ex;
@@ -243,6 +382,11 @@ NcsModel expand_freshest(const ExpansionRequest& r, std::size_t sensor_losses, s
     return l.point({e, copy}, std::vector<std::uint64_t>{static_cast<std::uint64_t>(k)});
   };
   const std::vector<std::size_t> by_age = actions_by_age(a, w);
+  if (tracking) {
+    m.step =
+        step_relation(m, tracked_freshest_step(r, l, {y, x, e, *h, oldest, youngest, n, ca_min}, by_age, *tracking));
+    return m;
+  }
   bdd g = bddfalse;
   for (std::size_t now = 0; now <= oldest; ++now) {  // the current age e
     // Step i of the e+1 moves the state at y's time + i, under w(now - i + delay).
@@ -331,25 +475,22 @@ class Information final : public Rule {
     // With a constant actuator delay the only freedom is the losses, and h is exact: the set of
     // hold lengths 1..L the actuator may be in (one bit each; 0, a delivered action, is always
     // possible). With a window and losses h keeps the oldest age (a cover).
-    const bool exact_losses = tracked && d.ca_min == d.ca_max && losses > 0;
-    const std::size_t h_codes = exact_losses ? std::size_t{1} << losses : window;
+    const OffsetTracking tracking{tracked && d.ca_min == d.ca_max && losses > 0, window};
+    const std::size_t h_codes = tracking.codes();
     const std::int64_t sc_losses = o.integer("sc_losses");
     if (sc_losses < 0 || sc_losses > 8)
       throw Error(fmt::format("rule 'information': option sc_losses must be between 0 and 8, not {}", sc_losses));
     // Lost measurements: the newest measurement y at least N-1 old may be K older, so the
     // controller keeps K more sent actions (those that drove the plant since y).
     const auto sensor_losses = static_cast<std::size_t>(sc_losses);
-    if (sensor_losses > 0 && window > 1 && (o.boolean("acks") || o.text("applied") == "tracked")) {
-      throw Error(
-          "rule 'information': option sc_losses works with applied = any (with tracked or acks it is not built)");
-    }
     if (o.text("measurement") == "freshest") {
-      if (window > 1 && (o.boolean("acks") || o.text("applied") == "tracked")) {
+      if (acks) {
         throw Error(
-            "rule 'information': measurement = freshest works with applied = any (with tracked or acks it is not "
+            "rule 'information': measurement = freshest works with applied = any or tracked (with acks it is not "
             "built)");
       }
-      return expand_freshest(r, sensor_losses, losses, o, context);
+      return expand_freshest(r, sensor_losses, losses, tracked ? std::optional<OffsetTracking>(tracking) : std::nullopt,
+                             o, context);
     }
     const std::size_t sent_count = depth + sensor_losses;
     if (sent_count > 64) {
@@ -487,8 +628,12 @@ class Information final : public Rule {
         applied_is.push_back(slots_equal(l, {v_slot, Copy::next}, {by_age[first_due + j], Copy::current}));
     }
     bdd plant_step = bddfalse;
-    if (sensor_losses > 0) {
-      plant_step = lossy_sensor_step(r, l, {y, x_slot, c_slot, sensor_losses, n, d, losses}, by_age);
+    const LossySensor sensor{y, x_slot, c_slot, sensor_losses, n, d, losses};
+    if (sensor_losses > 0 && tracked) {
+      plant_step = tracked_lossy_sensor_step(r, l, sensor, by_age, tracking, h_slot,
+                                             acks ? std::optional<std::size_t>(v_slot) : std::nullopt);
+    } else if (sensor_losses > 0) {
+      plant_step = lossy_sensor_step(r, l, sensor, by_age);
     } else if (!tracked) {
       bdd every_branch_moves = bddtrue;
       for (std::size_t j = 0; j < window; ++j) {
@@ -496,27 +641,20 @@ class Information final : public Rule {
         if (window > 1) every_branch_moves &= moves[j];
       }
       plant_step &= every_branch_moves;
-    } else if (exact_losses) {
-      plant_step = exact_loss_step(l, h_slot, losses, branches, moves, applied_is);
     } else {
-      // h = k: the applied action is one of offsets 0..k. The observed y' tells which
-      // offsets explain it; the newest-wins rule lets the next one be at most one older
-      // than the oldest of them: h' = min(m + 1, W - 1), m the largest offset <= k with
-      // y' ∈ F(y, w(first_due + m)). Exact for the delays; a cover with a window and losses.
-      auto code = [&](Copy c, std::size_t k) {
-        return l.point({h_slot, c}, std::vector<std::uint64_t>{static_cast<std::uint64_t>(k)});
-      };
-      // With acks the applied value v' is observed instead: the offsets that explain it are
-      // those holding v', the plant moves under v', and m is the largest offset <= k holding it.
-      for (std::size_t k = 0; k < window; ++k) {
-        bdd all_move = bddtrue, explained = bddfalse, newer_not = bddtrue;
-        for (std::size_t j = 0; j <= k; ++j) all_move &= moves[j];
-        for (std::size_t m = k + 1; m-- > 0;) {  // m = k, k-1, ..., 0: the largest explaining offset
-          const bdd explains = acks ? applied_is[m] & branches[m] : branches[m];
-          explained |= explains & newer_not & code(Copy::next, std::min(m + 1, window - 1));
-          newer_not &= acks ? !applied_is[m] : !branches[m];
+      // h = k: the applied action is one of the offsets k allows. Every one of them must move
+      // the plant; the observed y' (with acks: the acknowledged v' that moved it) tells which
+      // explain it, and h' follows from those (next_code). Exact for the delays, and for
+      // losses behind a constant actuator delay; a cover with a window and losses.
+      for (std::size_t k = 0; k < h_codes; ++k) {
+        bdd all_move = bddtrue;
+        std::vector<bdd> explains(window, bddfalse);
+        for (std::size_t j : tracking.possible(k)) {
+          all_move &= moves[j];
+          explains[j] = acks ? applied_is[j] & branches[j] : branches[j];
         }
-        plant_step |= code(Copy::current, k) & all_move & explained;
+        plant_step |= l.point({h_slot, Copy::current}, std::vector<std::uint64_t>{static_cast<std::uint64_t>(k)}) &
+            all_move & next_code(l, h_slot, tracking, explains);
       }
     }
     bdd g = plant_step;

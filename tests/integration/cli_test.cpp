@@ -462,6 +462,54 @@ TEST_F(Cli, InformationControllersHoldUnderTimeVaryingDelays) {
   }
 }
 
+// The actuator tracked (rule information, applied = tracked or acks) where the controller's
+// measurement ages vary: robot16 reaching T1 behind actuator delays 1..2 (newest wins), with up
+// to one measurement lost in a row (sc_losses = 1), also behind a constant delay with up to one
+// lost action in a row (the hold counter), and acting on the freshest measurement behind sensor
+// delays 1..2. Each controller wins from (0,10), more states than applied = any's where the
+// delays vary, verifies, and holds in 200 runs with 30 % of the packets lost (where the model
+// allows it) and the delays drawn within the bounds; losing more measurements in a row than the
+// model allows is caught.
+TEST_F(Cli, InformationControllersTrackTheActuatorBehindALossySensor) {
+  ASSERT_EQ(run("-q abstract '" SENSE_EXAMPLES_DIR "/robot16.toml' -o plant.sense").code, 0);
+  auto winning = [&](const std::string& options, const std::string& name) -> long long {
+    const Result e =
+        run("-q expand plant.sense --rule information " + options + " --initial-input 1,1 -o " + name + ".sense");
+    EXPECT_EQ(e.code, 0) << e.err;
+    const Result s = run("synthesize " + name + ".sense --spec reach --target T1 --initial-state 0,10 -o " + name +
+                         "-c.sense --json");
+    EXPECT_EQ(s.code, 0) << s.err;
+    if (s.code != 0) return -1;
+    const nlohmann::json j = nlohmann::json::parse(s.out);
+    EXPECT_TRUE(j["initial_winning"].get<bool>()) << options;
+    EXPECT_EQ(s.err.find("cannot observe"), std::string::npos) << s.err;
+    const Result v = run("verify " + name + "-c.sense " + name + ".sense --json");
+    EXPECT_EQ(v.code, 0) << options << v.out << v.err;
+    const Result sim = run("simulate " + name + "-c.sense --initial 0,10 -o " + name +
+                           "-sim --runs 200 --dropouts 0.3 --delays uniform --json");
+    EXPECT_EQ(sim.code, 0) << options << sim.out << sim.err;
+    if (sim.code == 0) {
+      const nlohmann::json r = nlohmann::json::parse(sim.out);
+      EXPECT_EQ(r["violations"], 0) << options;
+      EXPECT_EQ(r["reconstruction_mismatches"], 0) << options;
+      if (options.find("sc_losses") != std::string::npos)
+        EXPECT_GT(r["lost_packets"]["sensor"].get<int>(), 300) << options;
+    }
+    return j["winning_states"].get<long long>();
+  };
+  const std::string lossy = "--rule-option sc_losses=1 --sc 1 ";
+  const long long any = winning(lossy + "--ca 1:2", "any");
+  EXPECT_GT(winning(lossy + "--ca 1:2 --rule-option applied=tracked", "tracked"), any);
+  EXPECT_GT(winning(lossy + "--ca 1:2 --rule-option acks=true", "acks"), any);
+  winning(lossy + "--ca 1 --rule-option applied=tracked --rule-option ca_losses=1", "holds");
+  const std::string freshest = "--rule-option measurement=freshest --sc 1:2 --ca 1:2 ";
+  EXPECT_GT(winning(freshest + "--rule-option applied=tracked", "fresh-tracked"), winning(freshest, "fresh-any"));
+  const Result beyond =
+      run("simulate tracked-c.sense --initial 0,10 -o beyond --runs 50 --dropouts 0.8 --loss-bound 3,0 --json");
+  EXPECT_EQ(beyond.code, 1) << beyond.out;
+  EXPECT_GT(nlohmann::json::parse(beyond.out)["violations"].get<int>(), 0);
+}
+
 // The disturbed DC-DC converter (examples/dcdc-disturbed.toml): time-varying sensor delays
 // 1..3, a disturbance in the growth bound, rule information, safety. Its controller holds in
 // 200 runs with the disturbance drawn uniformly and 200 at the bound's corners.

@@ -25,6 +25,7 @@
 #include <map>
 #include <optional>
 #include <random>
+#include <set>
 #include <string>
 #include <tuple>
 #include <vector>
@@ -639,45 +640,96 @@ TEST(Information, TheExactLossCounterKnowsAHoldIsFollowedByADelivery) {
 // The knowledge game of lost measurements (at most K in a row), built explicitly: the
 // controller holds y, the newest measurement at least N-1 samples old, c = 0..K samples
 // older than that, and its belief of the state N-1 samples old is B = F^c(y) under the
-// actions applied since (each step any of its actuator window c_min..c_max). One step under
-// action a: the next such state is any of Y = F^(c+1)(y) (an action along which some path
-// has no successor is unavailable); its measurement arrives (y' in Y, c' = 0) or, with c < K,
-// is lost (y kept, c' = c + 1). Safety: B never meets the avoid set; reach: B inside the
-// target at some step.
+// actions applied since. The applied action is one sent N-1+c-i+ca_min+j steps before now at
+// step i after y's, j an offset 0..ca_max-ca_min+L: with `how` = any, each step any of them
+// (the cover of applied = any); with `window`, the newest-wins actuator: after offset j the
+// next step's is at most j+1; with `holds` (ca_min = ca_max, L lost actions in a row): j is the
+// hold length, and after j comes 0 (delivered) or j+1 <= L (lost). The controller then knows
+// the set J of offsets possible at y's step (all at the start), which the belief follows.
+// One step under action a: the paths of c+1 steps from y; an action along which some path
+// reaches a state where the input applied has no successor is unavailable; the measurement of
+// the path's end y' arrives (c' = 0, J' the offsets that may follow the last offset of a path
+// ending at y'; with acks the packet also tells the input v' applied at that last step, and
+// only paths applying it count) or, with c < K, is lost (y, J, v kept, c' = c + 1). Safety: B
+// never meets the avoid set; reach: B inside the target at some step.
+enum class Applied { any, window, holds };
+
 struct LossyKnowledge {
   std::uint64_t y = 0;
   int phase = 0, c = 0;
   std::vector<std::uint64_t> sent;  // newest first
+  unsigned offsets = 0;  // J, bit j
+  std::uint64_t acked = 0;  // v
   auto operator<=>(const LossyKnowledge&) const = default;
 };
 
+// The ends of the paths of `steps` plant steps from y (the lossy and freshest knowledge games):
+// step 0 applies any offset of `first` (bit j), and after offset j the next step any of
+// following(j); offset j at step i applies input(i, j). Each end: the state, the last step's
+// offset and its input; dead: some path reaches a state without a successor under its input.
+struct OffsetEnd {
+  std::uint64_t x;
+  int offset;
+  std::uint64_t input;
+  auto operator<=>(const OffsetEnd&) const = default;
+};
+
+std::set<OffsetEnd> offset_paths(const std::vector<std::vector<std::vector<std::uint64_t>>>& f, std::uint64_t y,
+                                 unsigned first, int width, int steps, const std::function<unsigned(int)>& following,
+                                 const std::function<std::uint64_t(int, int)>& input, bool& dead) {
+  std::set<std::pair<std::uint64_t, int>> at;  // (state before step i, offset applied at step i)
+  for (int j = 0; j < width; ++j) {
+    if (first >> j & 1) at.insert({y, j});
+  }
+  std::set<OffsetEnd> ends;
+  dead = false;
+  for (int i = 0; i < steps; ++i) {
+    std::set<std::pair<std::uint64_t, int>> next;
+    ends.clear();
+    for (const auto& [x, j] : at) {
+      const std::uint64_t u = input(i, j);
+      const auto& succ = f[x][u];
+      if (succ.empty()) dead = true;
+      for (std::uint64_t t : succ) {
+        ends.insert({t, j, u});
+        for (int j2 = 0; j2 < width; ++j2) {
+          if (following(j) >> j2 & 1) next.insert({t, j2});
+        }
+      }
+    }
+    at = std::move(next);
+  }
+  return ends;
+}
+
+// The offsets that may follow offset j under `how` (offsets 0..width-1).
+unsigned following_offsets(Applied how, int width, int j) {
+  if (how == Applied::any) return (1u << width) - 1;
+  if (how == Applied::holds) return 1u | (j + 1 < width ? 1u << (j + 1) : 0u);
+  return (1u << std::min(j + 2, width)) - 1;  // newest wins: 0..min(j+1, width-1)
+}
+
 std::vector<bool> lossy_knowledge_winning_starts(const RandomPlant& p, int n, int losses, int ca_min, int ca_max,
                                                  std::uint64_t u0, Spec spec, const std::vector<bool>& target,
-                                                 const std::vector<bool>& avoid) {
+                                                 const std::vector<bool>& avoid, Applied how = Applied::any,
+                                                 bool acks = false, int actuator_losses = 0) {
   const std::uint64_t nx = p.xg.points(), nu = p.ug.points();
   std::vector<std::vector<std::vector<std::uint64_t>>> f(nx, std::vector<std::vector<std::uint64_t>>(nu));
   for (const Transition& t : p.transitions) f[t.state][t.input].push_back(t.target);
-  const std::size_t depth = static_cast<std::size_t>(n - 1 + ca_max + losses);
-  // The states after `steps` steps from y (steps <= c + 1), and whether some path dies; `current`:
-  // the action being chosen, which acts at once with an actuator delay of 0 (age 0).
-  auto image = [&](const LossyKnowledge& k, int steps, bool& dead, std::uint64_t current) {
-    std::vector<bool> now(nx, false);
-    now[k.y] = true;
-    dead = false;
-    for (int i = 0; i < steps; ++i) {
-      std::vector<bool> next(nx, false);
-      for (std::uint64_t x = 0; x < nx; ++x) {
-        if (!now[x]) continue;
-        for (int d = ca_min; d <= ca_max; ++d) {
-          const int age = n - 1 + k.c - i + d;
-          const auto& succ = f[x][age == 0 ? current : k.sent[static_cast<std::size_t>(age - 1)]];
-          if (succ.empty()) dead = true;
-          for (std::uint64_t t : succ) next[t] = true;
-        }
-      }
-      now = next;
-    }
-    return now;
+  EXPECT_TRUE(how != Applied::holds || ca_min == ca_max) << "the hold counter is behind a constant delay";
+  const int width = ca_max - ca_min + 1 + actuator_losses;  // offsets 0..width-1
+  const unsigned all_offsets = (1u << width) - 1;
+  const std::size_t depth = static_cast<std::size_t>(n - 1 + ca_max + actuator_losses + losses);
+  auto following = [&](int j) { return following_offsets(how, width, j); };
+  // `current`: the action being chosen, which acts at once with an actuator delay of 0 (age 0).
+  auto paths = [&](const LossyKnowledge& k, int steps, bool& dead, std::uint64_t current) {
+    return offset_paths(
+        f, k.y, k.offsets, width, steps, following,
+        [&](int i, int j) {
+          const int age = n - 1 + k.c - i + ca_min + j;
+          return age == 0 ? current : k.sent[static_cast<std::size_t>(age - 1)];
+        },
+        dead);
   };
   std::map<LossyKnowledge, std::size_t> id;
   std::vector<LossyKnowledge> states;
@@ -689,13 +741,18 @@ std::vector<bool> lossy_knowledge_winning_starts(const RandomPlant& p, int n, in
   };
   std::vector<std::size_t> start(nx, SIZE_MAX);
   for (std::uint64_t x = 0; x < nx; ++x) {
-    if (p.in_set[x]) start[x] = intern({x, 0, 0, std::vector<std::uint64_t>(depth, u0)});
+    if (p.in_set[x]) start[x] = intern({x, 0, 0, std::vector<std::uint64_t>(depth, u0), all_offsets, u0});
   }
   std::vector<char> meets_avoid, inside_target;
   for (std::size_t i = 0; i < states.size(); ++i) {
     const LossyKnowledge k = states[i];
     bool dead = false;
-    const std::vector<bool> belief = k.phase < n - 1 ? image(k, 0, dead, u0) : image(k, k.c, dead, u0);
+    std::vector<bool> belief(nx, false);
+    if (k.phase < n - 1 || k.c == 0) {
+      belief[k.y] = true;
+    } else {
+      for (const OffsetEnd& e : paths(k, k.c, dead, u0)) belief[e.x] = true;
+    }
     bool meets = false, inside = true;
     for (std::uint64_t x = 0; x < nx; ++x) {
       if (!belief[x]) continue;
@@ -715,19 +772,25 @@ std::vector<bool> lossy_knowledge_winning_starts(const RandomPlant& p, int n, in
         per_action[a].push_back(intern(next));
         continue;
       }
-      const std::vector<bool> ys = image(k, k.c + 1, dead, a);
-      if (dead || std::find(ys.begin(), ys.end(), true) == ys.end()) {
+      const std::set<OffsetEnd> ends = paths(k, k.c + 1, dead, a);
+      if (dead || ends.empty()) {
         per_action[a].push_back(SIZE_MAX);
         continue;
       }
-      for (std::uint64_t y2 = 0; y2 < nx; ++y2) {
-        if (!ys[y2]) continue;
-        next.y = y2;
+      // Arrivals: per (y', v') with acks, per y' without, the offsets that may follow.
+      std::map<std::pair<std::uint64_t, std::uint64_t>, unsigned> arrived;
+      for (const OffsetEnd& e : ends) arrived[{e.x, acks ? e.input : k.acked}] |= following(e.offset);
+      for (const auto& [seen, offsets] : arrived) {
+        next.y = seen.first;
+        next.acked = seen.second;
         next.c = 0;
+        next.offsets = how == Applied::any ? all_offsets : offsets;
         per_action[a].push_back(intern(next));
       }
       if (k.c < losses) {
         next.y = k.y;
+        next.acked = k.acked;
+        next.offsets = k.offsets;
         next.c = k.c + 1;
         per_action[a].push_back(intern(next));
       }
@@ -810,6 +873,78 @@ TEST(Information, LostMeasurementsAreTheKnowledgeGame) {
   RecordProperty("losses_cost_starts", static_cast<int>(losses_cost));
 }
 
+// Lost measurements with the actuator tracked (applied = tracked, or acks): the model follows
+// the offsets along the lost steps and wins exactly where the explicit knowledge game does, for
+// actuator delay windows (newest wins) and for lost actions behind a constant delay (the hold
+// counter); applied = any wins a subset, and the test counts where it gives starts up.
+TEST(Information, LostMeasurementsWithATrackedActuatorAreTheKnowledgeGame) {
+  std::size_t cases = 0, won = 0, cover_lost = 0;
+  for (std::uint64_t seed = 421; seed < 441; ++seed) {
+    std::mt19937_64 rng(seed);
+    for (const auto& [n, k, c, d, l] : std::vector<std::tuple<int, int, int, int, int>>{{1, 1, 1, 2, 0},
+                                                                                        {2, 1, 1, 2, 0},
+                                                                                        {1, 2, 1, 2, 0},
+                                                                                        {1, 1, 0, 1, 0},
+                                                                                        {1, 1, 1, 3, 0},
+                                                                                        {1, 1, 1, 1, 1},
+                                                                                        {2, 1, 1, 1, 1},
+                                                                                        {1, 1, 0, 0, 1},
+                                                                                        {1, 2, 1, 1, 1},
+                                                                                        {1, 1, 1, 1, 2}}) {
+      const RandomCase game_case = random_case(rng, seed, 2);
+      const RandomPlant& p = game_case.plant;
+      const Sets& sets = game_case.sets;
+      const std::uint64_t u0 = 1;
+      const DelayBounds delays{n, n, c, d};
+      const std::map<std::string, OptionValue> lossy{{"sc_losses", OptionValue{std::int64_t{k}}},
+                                                     {"ca_losses", OptionValue{std::int64_t{l}}}};
+      auto with = [&](const std::string& key, OptionValue value) {
+        std::map<std::string, OptionValue> v = lossy;
+        v.emplace(key, std::move(value));
+        return v;
+      };
+      const NcsModel tracked = expand(p.model, "information", delays, std::vector<std::uint64_t>{u0},
+                                      with("applied", OptionValue{std::string("tracked")}));
+      const NcsModel acked =
+          expand(p.model, "information", delays, std::vector<std::uint64_t>{u0}, with("acks", OptionValue{true}));
+      const NcsModel any = expand(p.model, "information", delays, std::vector<std::uint64_t>{u0}, lossy);
+      ASSERT_EQ(tracked.state.size(), any.state.size() + 1);  // the slot h
+      ASSERT_EQ(acked.state.size(), any.state.size() + 2);  // h and v
+      const std::size_t x = tracked.layout->slot_index("x");
+      for (const NcsModel* m : {&tracked, &acked}) {
+        const std::vector<std::size_t> unread = unread_hidden_slots(*m);
+        EXPECT_NE(std::find(unread.begin(), unread.end(), x), unread.end());
+        EXPECT_TRUE(unobservable_slots(*m).empty());
+      }
+      const Applied how = l > 0 ? Applied::holds : Applied::window;
+      for (Spec spec : {Spec::safety, Spec::reach}) {
+        const std::string label = fmt::format("{} n {} K {} ca {}:{} L {} seed {}", name(spec), n, k, c, d, l, seed);
+        const std::vector<bool> target = members(sets.first, p), bad = members(sets.avoid, p);
+        const std::vector<bool> oracle =
+            lossy_knowledge_winning_starts(p, n, k, c, d, u0, spec, target, bad, how, false, l);
+        const std::vector<bool> acked_oracle =
+            lossy_knowledge_winning_starts(p, n, k, c, d, u0, spec, target, bad, how, true, l);
+        const std::vector<bool> wt =
+            winning_starts(tracked, p, solve(tracked, spec, sets), std::vector<std::uint64_t>{u0});
+        const std::vector<bool> wk = winning_starts(acked, p, solve(acked, spec, sets), std::vector<std::uint64_t>{u0});
+        const std::vector<bool> wa = winning_starts(any, p, solve(any, spec, sets), std::vector<std::uint64_t>{u0});
+        EXPECT_EQ(wt, oracle) << label << ": tracked " << count(wt) << ", knowledge game " << count(oracle);
+        EXPECT_EQ(wk, acked_oracle) << label << ": acks " << count(wk) << ", knowledge game " << count(acked_oracle);
+        for (std::size_t s = 0; s < wa.size(); ++s) EXPECT_TRUE(!wa[s] || wt[s]) << label << " start " << s;
+        ++cases;
+        won += count(oracle) > 0;
+        cover_lost += count(wa) < count(wt);
+      }
+    }
+  }
+  EXPECT_EQ(cases, 20u * 10 * 2);
+  EXPECT_GE(won, cases / 3) << "the random instances are too often lost everywhere";
+  // The cover rarely costs a start (11 of 4,000 such cases over seeds 401..600; seeds 425 and 434
+  // here, windows and holds both).
+  EXPECT_GE(cover_lost, 2u) << "applied = any never lost a start: the comparison shows nothing";
+  RecordProperty("cover_loses_starts", static_cast<int>(cover_lost));
+}
+
 // The knowledge game of the freshest measurement (option measurement = freshest), explicitly:
 // the controller holds y, the newest measurement it has, e samples old (x0 at age 0 to start),
 // and believes the current state is in B = F^e(y) (each step any input of its actuator window).
@@ -819,37 +954,32 @@ TEST(Information, LostMeasurementsAreTheKnowledgeGame) {
 // the avoid set; reach: B inside the target at some step.
 std::vector<bool> freshest_knowledge_winning_starts(const RandomPlant& p, int sc_min, int n, int losses, int ca_min,
                                                     int ca_max, std::uint64_t u0, Spec spec,
-                                                    const std::vector<bool>& target, const std::vector<bool>& avoid) {
+                                                    const std::vector<bool>& target, const std::vector<bool>& avoid,
+                                                    Applied how = Applied::any, int actuator_losses = 0) {
   const std::uint64_t nx = p.xg.points(), nu = p.ug.points();
   std::vector<std::vector<std::vector<std::uint64_t>>> f(nx, std::vector<std::vector<std::uint64_t>>(nu));
   for (const Transition& t : p.transitions) f[t.state][t.input].push_back(t.target);
   const int oldest = n - 1 + losses;
-  const std::size_t depth = static_cast<std::size_t>(oldest + ca_max);
+  const std::size_t depth = static_cast<std::size_t>(oldest + ca_max + actuator_losses);
+  const int width = ca_max - ca_min + 1 + actuator_losses;
+  const unsigned all_offsets = (1u << width) - 1;
   struct State {
     std::uint64_t y = 0;
     int e = 0;
     std::vector<std::uint64_t> sent;
+    unsigned offsets = 0;  // J: the offsets possible at y's step
     auto operator<=>(const State&) const = default;
   };
-  // The states `steps` steps after y, with the inputs of state k's sent list; dead: a path dies.
-  auto image = [&](const State& k, int steps, bool& dead, std::uint64_t current) {
-    std::vector<bool> now(nx, false);
-    now[k.y] = true;
-    dead = false;
-    for (int i = 0; i < steps; ++i) {
-      std::vector<bool> next(nx, false);
-      for (std::uint64_t x = 0; x < nx; ++x) {
-        if (!now[x]) continue;
-        for (int d = ca_min; d <= ca_max; ++d) {
-          const int age = k.e - i + d;  // 0: the action being chosen, acting at once (actuator delay 0)
-          const auto& succ = f[x][age == 0 ? current : k.sent[static_cast<std::size_t>(age - 1)]];
-          if (succ.empty()) dead = true;
-          for (std::uint64_t t : succ) next[t] = true;
-        }
-      }
-      now = next;
-    }
-    return now;
+  auto following = [&](int j) { return following_offsets(how, width, j); };
+  // The ends of the paths `steps` steps after y, with the inputs of state k's sent list.
+  auto paths = [&](const State& k, int steps, bool& dead, std::uint64_t current) {
+    return offset_paths(
+        f, k.y, k.offsets, width, steps, following,
+        [&](int i, int j) {
+          const int age = k.e - i + ca_min + j;  // 0: the action being chosen, acting at once (actuator delay 0)
+          return age == 0 ? current : k.sent[static_cast<std::size_t>(age - 1)];
+        },
+        dead);
   };
   std::map<State, std::size_t> id;
   std::vector<State> states;
@@ -860,14 +990,18 @@ std::vector<bool> freshest_knowledge_winning_starts(const RandomPlant& p, int sc
   };
   std::vector<std::size_t> start(nx, SIZE_MAX);
   for (std::uint64_t x = 0; x < nx; ++x) {
-    if (p.in_set[x]) start[x] = intern({x, 0, std::vector<std::uint64_t>(depth, u0)});
+    if (p.in_set[x]) start[x] = intern({x, 0, std::vector<std::uint64_t>(depth, u0), all_offsets});
   }
   std::vector<std::vector<std::vector<std::size_t>>> succ;
   std::vector<char> meets_avoid, inside_target;
   for (std::size_t i = 0; i < states.size(); ++i) {
     const State k = states[i];
     bool dead = false;
-    const std::vector<bool> belief = image(k, k.e, dead, u0);
+    std::vector<bool> belief(nx, false);
+    belief[k.y] = k.e == 0;
+    if (k.e > 0) {
+      for (const OffsetEnd& end : paths(k, k.e, dead, u0)) belief[end.x] = true;
+    }
     bool meets = false, inside = true;
     for (std::uint64_t x = 0; x < nx; ++x) {
       if (!belief[x]) continue;
@@ -878,7 +1012,7 @@ std::vector<bool> freshest_knowledge_winning_starts(const RandomPlant& p, int sc
     inside_target.push_back(inside);
     std::vector<std::vector<std::size_t>> per_action(nu);
     for (std::uint64_t a = 0; a < nu; ++a) {
-      image(k, k.e + 1, dead, a);
+      paths(k, k.e + 1, dead, a);
       if (dead) {
         per_action[a].push_back(SIZE_MAX);
         continue;
@@ -888,17 +1022,19 @@ std::vector<bool> freshest_knowledge_winning_starts(const RandomPlant& p, int sc
       next.sent.pop_back();
       for (int fresh = sc_min - 1; fresh <= std::min(k.e, n - 1); ++fresh) {
         bool unused = false;
-        const std::vector<bool> ys = image(k, k.e + 1 - fresh, unused, a);
-        for (std::uint64_t y2 = 0; y2 < nx; ++y2) {
-          if (!ys[y2]) continue;
+        std::map<std::uint64_t, unsigned> arrived;  // y' and the offsets that may follow at its step
+        for (const OffsetEnd& end : paths(k, k.e + 1 - fresh, unused, a)) arrived[end.x] |= following(end.offset);
+        for (const auto& [y2, offsets] : arrived) {
           next.y = y2;
           next.e = fresh;
+          next.offsets = how == Applied::any ? all_offsets : offsets;
           per_action[a].push_back(intern(next));
         }
       }
       if (k.e + 1 <= oldest) {
         next.y = k.y;
         next.e = k.e + 1;
+        next.offsets = k.offsets;
         per_action[a].push_back(intern(next));
       }
       if (per_action[a].empty()) per_action[a].push_back(SIZE_MAX);
@@ -970,6 +1106,75 @@ TEST(Information, TheFreshestMeasurementIsTheKnowledgeGame) {
   }
   EXPECT_EQ(cases, 30u * 8 * 2);
   EXPECT_GE(won, cases / 3) << "the random instances are too often lost everywhere";
+}
+
+// measurement = freshest with applied = tracked: h follows the actuator from y's step along the
+// steps to the arriving measurement, and the model wins exactly where the knowledge game that
+// follows the actual offset along each path does (windows, and lost actions behind a constant
+// delay); applied = any wins a subset. With acks the option is refused with one line.
+TEST(Information, TheFreshestMeasurementWithATrackedActuatorIsTheKnowledgeGame) {
+  std::size_t cases = 0, won = 0, cover_lost = 0;
+  // Three inputs: with two the cover almost never loses a start here (6 of 3,960 cases over seeds
+  // 451..670, windows only); with three 14 of 3,960, seeds 480 (holds) and 482 (a window) here.
+  for (std::uint64_t seed = 478; seed < 486; ++seed) {
+    std::mt19937_64 rng(seed);
+    for (const auto& [a, n, k, c, d, l] : std::vector<std::tuple<int, int, int, int, int, int>>{{1, 2, 0, 1, 2, 0},
+                                                                                                {1, 2, 1, 1, 2, 0},
+                                                                                                {1, 3, 0, 1, 2, 0},
+                                                                                                {2, 3, 0, 1, 2, 0},
+                                                                                                {1, 2, 0, 0, 1, 0},
+                                                                                                {1, 1, 1, 1, 3, 0},
+                                                                                                {1, 2, 0, 1, 1, 1},
+                                                                                                {1, 2, 1, 1, 1, 1},
+                                                                                                {1, 1, 1, 0, 0, 1}}) {
+      const RandomCase game_case = random_case(rng, seed, 3);
+      const RandomPlant& p = game_case.plant;
+      const Sets& sets = game_case.sets;
+      const std::uint64_t u0 = 1;
+      const DelayBounds delays{a, n, c, d};
+      const std::map<std::string, OptionValue> options{{"measurement", OptionValue{std::string("freshest")}},
+                                                       {"sc_losses", OptionValue{std::int64_t{k}}},
+                                                       {"ca_losses", OptionValue{std::int64_t{l}}}};
+      std::map<std::string, OptionValue> tracked_options = options;
+      tracked_options.emplace("applied", OptionValue{std::string("tracked")});
+      const NcsModel tracked = expand(p.model, "information", delays, std::vector<std::uint64_t>{u0}, tracked_options);
+      const NcsModel any = expand(p.model, "information", delays, std::vector<std::uint64_t>{u0}, options);
+      ASSERT_EQ(tracked.state.size(), any.state.size() + 1);  // the slot h
+      const std::size_t x = tracked.layout->slot_index("x");
+      const std::vector<std::size_t> unread = unread_hidden_slots(tracked);
+      EXPECT_NE(std::find(unread.begin(), unread.end(), x), unread.end());
+      EXPECT_TRUE(unobservable_slots(tracked).empty());
+      const Applied how = l > 0 ? Applied::holds : Applied::window;
+      for (Spec spec : {Spec::safety, Spec::reach}) {
+        const std::string label =
+            fmt::format("{} sc {}:{} K {} ca {}:{} L {} seed {}", name(spec), a, n, k, c, d, l, seed);
+        const std::vector<bool> oracle = freshest_knowledge_winning_starts(
+            p, a, n, k, c, d, u0, spec, members(sets.first, p), members(sets.avoid, p), how, l);
+        const std::vector<bool> wt =
+            winning_starts(tracked, p, solve(tracked, spec, sets), std::vector<std::uint64_t>{u0});
+        const std::vector<bool> wa = winning_starts(any, p, solve(any, spec, sets), std::vector<std::uint64_t>{u0});
+        EXPECT_EQ(wt, oracle) << label << ": tracked " << count(wt) << ", knowledge game " << count(oracle);
+        for (std::size_t s = 0; s < wa.size(); ++s) EXPECT_TRUE(!wa[s] || wt[s]) << label << " start " << s;
+        ++cases;
+        won += count(oracle) > 0;
+        cover_lost += count(wa) < count(wt);
+      }
+    }
+  }
+  EXPECT_EQ(cases, 8u * 9 * 2);
+  EXPECT_GE(won, cases / 3) << "the random instances are too often lost everywhere";
+  EXPECT_GE(cover_lost, 2u) << "applied = any never lost a start: the comparison shows nothing";
+  const RandomCase one = [] {
+    std::mt19937_64 rng(478);
+    return random_case(rng, 478, 2);
+  }();
+  try {
+    expand(one.plant.model, "information", DelayBounds{1, 2, 1, 2}, std::vector<std::uint64_t>{1},
+           {{"measurement", OptionValue{std::string("freshest")}}, {"acks", OptionValue{true}}});
+    ADD_FAILURE() << "freshest with acks was built";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("with acks it is not built"), std::string::npos) << e.what();
+  }
 }
 
 // A window of one (constant delays, no losses): the applied action is known without
