@@ -39,7 +39,8 @@
 // tracked or acks, tracked_lossy_sensor_step follows the actuator along the lost steps).
 // Option measurement = freshest: the controller acts on the newest measurement it holds
 // (any age; expand_freshest below), the specification on the current state, hidden; with
-// applied = tracked a slot h follows the actuator along the steps (tracked_freshest_step).
+// applied = tracked a slot h follows the actuator along the steps, and with acks a slot v the
+// input acknowledged by the packet of y (tracked_freshest_step).
 // Option acks = true: each measurement packet carries the input the actuator applied
 // before it was taken (a smart actuator beside the sensor), so the controller knows
 // which action moved y's predecessor to y. A slot v holds it (observed); the step picks
@@ -240,12 +241,14 @@ struct FreshestSlots {
   std::size_t y, x, e, h;  // the measurement, the current state, its age, the tracked offsets
   std::size_t oldest, youngest, n;  // E, the least age a measurement arrives at, N
   std::size_t ca_min;
+  std::optional<std::size_t> v;  // with acks: the input applied over the period before y was taken
 };
 
 // measurement = freshest with applied = tracked: the e+1 steps from y follow the actuator from
 // the offsets h allows at y's step (as tracked_lossy_sensor_step). A measurement arriving j
 // steps after y gives h' from the offsets of its last step that explain it, and the steps from
-// it to x' start from those h' allows; none arriving keeps y and h.
+// it to x' start from those h' allows; none arriving keeps y and h. With acks the arriving packet
+// also carries v', the input its last step applied: only the offsets applying it explain it.
 bdd tracked_freshest_step(const ExpansionRequest& r, const Layout& l, const FreshestSlots& s,
                           const std::vector<std::size_t>& by_age, const OffsetTracking& t) {
   // Step i of the e+1 moves the state at y's time + i, under w(e - i + delay).
@@ -267,8 +270,9 @@ bdd tracked_freshest_step(const ExpansionRequest& r, const Layout& l, const Fres
     for (const bdd& end : c.ends) out |= end;
     return out;
   };
-  const bdd kept = slots_equal(l, {s.y, Copy::next}, {s.y, Copy::current}) &
+  bdd kept = slots_equal(l, {s.y, Copy::next}, {s.y, Copy::current}) &
       slots_equal(l, {s.h, Copy::next}, {s.h, Copy::current});
+  if (s.v) kept &= slots_equal(l, {*s.v, Copy::next}, {*s.v, Copy::current});
   bdd step = bddfalse;
   for (std::size_t k = 0; k < t.codes(); ++k) {
     for (std::size_t now = 0; now <= s.oldest; ++now) {
@@ -280,7 +284,13 @@ bdd tracked_freshest_step(const ExpansionRequest& r, const Layout& l, const Fres
         const std::size_t j = now + 1 - fresh_age;  // the steps from y to the arriving measurement
         const rules::TrackedChain to_y = chain({s.y, Copy::current}, {s.y, Copy::next}, j, sent_at(now, 0), k,
                                                {s.x, Copy::current}, {s.x, Copy::next});
-        const bdd h_next = next_code(l, s.h, t, to_y.ends);
+        std::vector<bdd> explains = to_y.ends;
+        if (s.v) {
+          const std::size_t last = sent_at(now, 0)(j - 1);  // the last step's offset 0
+          for (std::size_t o = 0; o < t.offsets; ++o)
+            explains[o] &= slots_equal(l, {*s.v, Copy::next}, {by_age[last + o], Copy::current});
+        }
+        const bdd h_next = next_code(l, s.h, t, explains);
         for (std::size_t k2 = 0; k2 < t.codes(); ++k2) {
           const bdd here = h_next & code(s.h, Copy::next, k2);
           if (here == bddfalse) continue;
@@ -309,7 +319,7 @@ bdd tracked_freshest_step(const ExpansionRequest& r, const Layout& l, const Fres
 // (e+1 <= E: y' = y, e' = e+1); x' the state after all e+1. A path along which an input that
 // may be applied has no successor makes the action unavailable.
 NcsModel expand_freshest(const ExpansionRequest& r, std::size_t sensor_losses, std::size_t actuator_losses,
-                         const std::optional<OffsetTracking>& tracking, const Options& o, Context& context) {
+                         const std::optional<OffsetTracking>& tracking, bool acks, const Options& o, Context& context) {
   const DelayBounds& d = r.delays;
   const auto n = static_cast<std::size_t>(d.sc_max);
   const auto youngest = static_cast<std::size_t>(d.sc_min) - 1;  // the least age a measurement arrives at
@@ -327,6 +337,7 @@ NcsModel expand_freshest(const ExpansionRequest& r, std::size_t sensor_losses, s
   b.slot("x", "X", {"x", true});
   b.slot("e", "E", {"e", true});
   if (tracking) b.slot("h", "H", {"h", true});
+  if (acks) b.slot("v", "U", {"u", true});
   add_order_and_actions(b, o, pl.slot(px).grid.dimension(), sent_count);
   NcsModel m;
   m.layout = b.build(context);
@@ -336,12 +347,17 @@ NcsModel expand_freshest(const ExpansionRequest& r, std::size_t sensor_losses, s
   for (std::size_t i = 1; i <= sent_count; ++i) w.push_back(l.slot_index("w" + std::to_string(i)));
   // h: the offsets the applied action may have at y's step (applied = tracked), all to start.
   const std::optional<std::size_t> h = tracking ? std::optional<std::size_t>(l.slot_index("h")) : std::nullopt;
+  const std::optional<std::size_t> v = acks ? std::optional<std::size_t>(l.slot_index("v")) : std::nullopt;
   m.state = {y, x, e};
-  if (h) m.state.push_back(*h);
+  for (const auto& slot : {h, v}) {
+    if (slot) m.state.push_back(*slot);
+  }
   m.state.insert(m.state.end(), w.begin(), w.end());
   m.input = a;
   m.fresh = {y, x, e};
-  if (h) m.fresh.push_back(*h);
+  for (const auto& slot : {h, v}) {
+    if (slot) m.fresh.push_back(*slot);
+  }
   m.shift = sent_shift(a, w);
   m.plant_state = x;
   m.closed = true;
@@ -363,6 +379,8 @@ NcsModel expand_freshest(const ExpansionRequest& r, std::size_t sensor_losses, s
                        Channel::none,
                        {InitialValue::Kind::code, {static_cast<std::uint64_t>(tracking->codes() - 1)}}});
   }
+  // v: the input applied before y was taken (u0 for x0), from y's packet.
+  if (v) m.slots.push_back({*v, SlotRole::held_input, 1, std::nullopt, Channel::none, sent_before});
   for (std::size_t i = 0; i < sent_count; ++i)
     m.slots.push_back({w[i], SlotRole::sent_action, static_cast<int>(i + 1), std::nullopt, Channel::none, sent_before});
   ExecutionSemantics ex;
@@ -372,6 +390,10 @@ NcsModel expand_freshest(const ExpansionRequest& r, std::size_t sensor_losses, s
   ex.observations = {{Observation::Kind::measurement, y, 0}, {Observation::Kind::measurement_age, e, 0}};
   for (std::size_t i = 0; i < sent_count; ++i)
     ex.observations.push_back({Observation::Kind::sent_action, w[i], int(i + 1)});
+  // With the freshest measurement the acknowledgement is the one its packet carries (any age up
+  // to E; the age here bounds how far back the remote controller keeps them).
+  ex.acknowledgements = acks;
+  if (v) ex.observations.push_back({Observation::Kind::applied_action, *v, static_cast<int>(oldest + 1)});
   m.execution = ex;
   const bdd states = r.plant.states.function();
   m.valid_parts = {Set(m.layout, m.state_space(),
@@ -384,7 +406,7 @@ NcsModel expand_freshest(const ExpansionRequest& r, std::size_t sensor_losses, s
   const std::vector<std::size_t> by_age = actions_by_age(a, w);
   if (tracking) {
     m.step =
-        step_relation(m, tracked_freshest_step(r, l, {y, x, e, *h, oldest, youngest, n, ca_min}, by_age, *tracking));
+        step_relation(m, tracked_freshest_step(r, l, {y, x, e, *h, oldest, youngest, n, ca_min, v}, by_age, *tracking));
     return m;
   }
   bdd g = bddfalse;
@@ -484,13 +506,8 @@ class Information final : public Rule {
     // controller keeps K more sent actions (those that drove the plant since y).
     const auto sensor_losses = static_cast<std::size_t>(sc_losses);
     if (o.text("measurement") == "freshest") {
-      if (acks) {
-        throw Error(
-            "rule 'information': measurement = freshest works with applied = any or tracked (with acks it is not "
-            "built)");
-      }
       return expand_freshest(r, sensor_losses, losses, tracked ? std::optional<OffsetTracking>(tracking) : std::nullopt,
-                             o, context);
+                             acks, o, context);
     }
     const std::size_t sent_count = depth + sensor_losses;
     if (sent_count > 64) {

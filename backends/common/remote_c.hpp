@@ -358,8 +358,15 @@ static int r_observed(const @p@_remote* r, const uint32_t* b) {
       case 2: /* an action it sent */
         if (!r_slot_is(b, slot, r_sent(r, t))) return 0;
         break;
-      default: /* an acknowledged action */
-        if (t < 0) {
+      default: /* an acknowledged action: with the freshest measurement, the one its packet carries */
+        if (R_FRESHEST) {
+          const int64_t before = (int64_t)r->newest - 2; /* the instant the acknowledged input began */
+          if (before < 0) {
+            if (!r_slot_is(b, slot, r->u0)) return 0;
+          } else if (r->applied_at[(uint64_t)before % @P@_REMOTE_HISTORY] == (uint64_t)before + 1) {
+            if (!r_slot_is(b, slot, r->applied[(uint64_t)before % @P@_REMOTE_HISTORY])) return 0;
+          }
+        } else if (t < 0) {
           if (!r_slot_is(b, slot, r->u0)) return 0;
         } else if (r->applied_at[(uint64_t)t % @P@_REMOTE_HISTORY] == (uint64_t)t + 1) {
           if (!r_slot_is(b, slot, r->applied[(uint64_t)t % @P@_REMOTE_HISTORY])) return 0;

@@ -497,7 +497,15 @@ class RemoteCore {
         }
         case Observation::Kind::sent_action: facts.push_back(s_.fact(w.o.slot, issued_or_u0(now - w.o.age))); break;
         case Observation::Kind::applied_action: {
-          // Acknowledged by the measurement taken after it was applied.
+          // Acknowledged by the measurement taken after it was applied: with the freshest
+          // measurement, by the packet the controller acts on (x0's at the start: u0).
+          if (freshest_) {
+            if (!newest || *newest == 0)
+              facts.push_back(s_.fact(w.o.slot, s_.u0));
+            else if (const auto a = acks_.find(*newest); a != acks_.end())
+              facts.push_back(s_.fact(w.o.slot, a->second));
+            break;
+          }
           const std::ptrdiff_t carrier = now - w.o.age + 1;
           if (now - w.o.age < 0)
             facts.push_back(s_.fact(w.o.slot, s_.u0));

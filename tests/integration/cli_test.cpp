@@ -466,7 +466,7 @@ TEST_F(Cli, InformationControllersHoldUnderTimeVaryingDelays) {
 // measurement ages vary: robot16 reaching T1 behind actuator delays 1..2 (newest wins), with up
 // to one measurement lost in a row (sc_losses = 1), also behind a constant delay with up to one
 // lost action in a row (the hold counter), and acting on the freshest measurement behind sensor
-// delays 1..2. Each controller wins from (0,10), more states than applied = any's where the
+// delays 1..2 (tracked, and with acknowledgements). Each controller wins from (0,10), more states than applied = any's where the
 // delays vary, verifies, and holds in 200 runs with 30 % of the packets lost (where the model
 // allows it) and the delays drawn within the bounds; losing more measurements in a row than the
 // model allows is caught.
@@ -502,8 +502,12 @@ TEST_F(Cli, InformationControllersTrackTheActuatorBehindALossySensor) {
   EXPECT_GT(winning(lossy + "--ca 1:2 --rule-option applied=tracked", "tracked"), any);
   EXPECT_GT(winning(lossy + "--ca 1:2 --rule-option acks=true", "acks"), any);
   winning(lossy + "--ca 1 --rule-option applied=tracked --rule-option ca_losses=1", "holds");
+  // The freshest measurement: the acknowledgement comes with the packet the controller acts on,
+  // whatever its age (a model that expected another input would show as contradictions).
   const std::string freshest = "--rule-option measurement=freshest --sc 1:2 --ca 1:2 ";
-  EXPECT_GT(winning(freshest + "--rule-option applied=tracked", "fresh-tracked"), winning(freshest, "fresh-any"));
+  const long long fresh_any = winning(freshest, "fresh-any");
+  EXPECT_GT(winning(freshest + "--rule-option applied=tracked", "fresh-tracked"), fresh_any);
+  EXPECT_GT(winning(freshest + "--rule-option acks=true", "fresh-acks"), fresh_any);
   const Result beyond =
       run("simulate tracked-c.sense --initial 0,10 -o beyond --runs 50 --dropouts 0.8 --loss-bound 3,0 --json");
   EXPECT_EQ(beyond.code, 1) << beyond.out;

@@ -408,6 +408,47 @@ TEST_F(Codegen, CRemoteInformationControllerUsesAcknowledgements) {
   }
 }
 
+// Acknowledgements with the freshest measurement (rule information, measurement = freshest, acks
+// = true): robot16 behind sensor delays 0..1 and actuator delays 0..1 periods, visiting T1 again
+// and again. The acknowledgement the controller reads is the one carried by the packet it acts
+// on, whatever its age. Simulated with random delays: no violation, no contradiction; the
+// generated C remote controller in the C loop over the same network acts at every step and keeps
+// visiting T1, and packets that acknowledge the input of the wrong period contradict it.
+TEST_F(Codegen, CRemoteInformationControllerReadsTheFreshestMeasurementsAcknowledgement) {
+  if (!have("cc")) {
+    GTEST_SKIP() << "no C compiler (cc) on this machine";
+  }
+  ASSERT_EQ(run("abstract '" SENSE_EXAMPLES_DIR "/robot16.toml' -o plant.sense -q").code, 0);
+  const Result expand =
+      run("expand plant.sense --rule information --rule-option measurement=freshest --rule-option acks=true "
+          "--sc 1:2 --ca 0:1 --initial-input 1,1 -o fresh.sense -q");
+  ASSERT_EQ(expand.code, 0) << expand.err;
+  const Result synth =
+      run("synthesize fresh.sense --spec recurrence --target T1 --initial-state 0,10 -o c.sense --json");
+  ASSERT_EQ(synth.code, 0) << synth.err;
+  EXPECT_NE(synth.out.find("\"initial_winning\": true"), std::string::npos) << synth.out;
+  const Result sim = run("simulate c.sense -o sim --runs 300 --delays uniform --initial 0,10 --json");
+  ASSERT_EQ(sim.code, 0) << sim.out << sim.err;
+  const nlohmann::json j = nlohmann::json::parse(sim.out);
+  EXPECT_EQ(j["violations"], 0);
+  EXPECT_EQ(j["reconstruction_mismatches"], 0);
+  const Result r = run("codegen c.sense --backend c --name ctrl -o out");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const std::string flags =
+      "-Iout -DPLANT_VALUES=2 -DACTION_VALUES=2 '-DPLANT_STEP(x,u)=((x)[0]+=(u)[0],(x)[1]+=(u)[1])' '-DX0={0,10}' "
+      "'-DU0={1,1}' -DSENSOR_MAX_DELAY=1 -DACTUATOR_MIN_DELAY=0 -DACTUATOR_MAX_DELAY=1 -DACTUATOR_LOSSES=0 "
+      "-DLOSS_PERCENT=0 -DACKS -DTARGETS=1 '-DTARGET_LO={{12,12}}' '-DTARGET_HI={{13,13}}' '" SENSE_CODEGEN_DIR
+      "/remote_loop.c' out/ctrl_remote.c -lm";
+  const Result build = shell(dir, "cc -std=c99 -O2 -Wall -Wextra -Werror -pedantic -o loop " + flags);
+  ASSERT_EQ(build.code, 0) << build.out;
+  const Result loop = shell(dir, "./loop 50 300 2 17");
+  EXPECT_EQ(loop.code, 0) << loop.out;
+  EXPECT_NE(loop.out.find("0 without an action, 0 with too few visits"), std::string::npos) << loop.out;
+  const Result wrong =
+      shell(dir, "cc -std=c99 -O2 '-DACK_OF(t)=(t)' -o wrong " + flags + " 2>&1 && ./wrong 20 300 2 17");
+  EXPECT_NE(wrong.out.find("the remote controller answered -1"), std::string::npos) << wrong.out;
+}
+
 // Lost measurements: robot16 under rule information with delays (2,1) and up to one
 // measurement lost in a row (rule option sc_losses = 1): the controller acts on the newest
 // measurement at least one period old, one period older when the last was lost. Simulated

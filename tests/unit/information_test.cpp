@@ -19,6 +19,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <bit>
 
 #include <cstdint>
 #include <iostream>
@@ -945,6 +946,19 @@ TEST(Information, LostMeasurementsWithATrackedActuatorAreTheKnowledgeGame) {
   RecordProperty("cover_loses_starts", static_cast<int>(cover_lost));
 }
 
+// A knowledge state of the freshest measurement's game, its belief of the current state, and
+// whether it wins.
+struct FreshestKnowledge {
+  std::uint64_t y = 0;
+  int e = 0;
+  std::vector<std::uint64_t> sent;
+  unsigned offsets = 0;
+  std::uint64_t acked = 0;
+  std::vector<bool> belief;
+  bool wins = false;
+  std::vector<bool> keeps_winning;  // per action: every successor wins (safety: the admissible ones)
+};
+
 // The knowledge game of the freshest measurement (option measurement = freshest), explicitly:
 // the controller holds y, the newest measurement it has, e samples old (x0 at age 0 to start),
 // and believes the current state is in B = F^e(y) (each step any input of its actuator window).
@@ -955,7 +969,9 @@ TEST(Information, LostMeasurementsWithATrackedActuatorAreTheKnowledgeGame) {
 std::vector<bool> freshest_knowledge_winning_starts(const RandomPlant& p, int sc_min, int n, int losses, int ca_min,
                                                     int ca_max, std::uint64_t u0, Spec spec,
                                                     const std::vector<bool>& target, const std::vector<bool>& avoid,
-                                                    Applied how = Applied::any, int actuator_losses = 0) {
+                                                    Applied how = Applied::any, int actuator_losses = 0,
+                                                    bool acks = false,
+                                                    std::vector<FreshestKnowledge>* every = nullptr) {
   const std::uint64_t nx = p.xg.points(), nu = p.ug.points();
   std::vector<std::vector<std::vector<std::uint64_t>>> f(nx, std::vector<std::vector<std::uint64_t>>(nu));
   for (const Transition& t : p.transitions) f[t.state][t.input].push_back(t.target);
@@ -968,6 +984,7 @@ std::vector<bool> freshest_knowledge_winning_starts(const RandomPlant& p, int sc
     int e = 0;
     std::vector<std::uint64_t> sent;
     unsigned offsets = 0;  // J: the offsets possible at y's step
+    std::uint64_t acked = 0;  // v: with acks, the input applied before y was taken
     auto operator<=>(const State&) const = default;
   };
   auto following = [&](int j) { return following_offsets(how, width, j); };
@@ -990,10 +1007,11 @@ std::vector<bool> freshest_knowledge_winning_starts(const RandomPlant& p, int sc
   };
   std::vector<std::size_t> start(nx, SIZE_MAX);
   for (std::uint64_t x = 0; x < nx; ++x) {
-    if (p.in_set[x]) start[x] = intern({x, 0, std::vector<std::uint64_t>(depth, u0), all_offsets});
+    if (p.in_set[x]) start[x] = intern({x, 0, std::vector<std::uint64_t>(depth, u0), all_offsets, u0});
   }
   std::vector<std::vector<std::vector<std::size_t>>> succ;
   std::vector<char> meets_avoid, inside_target;
+  std::vector<std::vector<bool>> beliefs;
   for (std::size_t i = 0; i < states.size(); ++i) {
     const State k = states[i];
     bool dead = false;
@@ -1009,6 +1027,7 @@ std::vector<bool> freshest_knowledge_winning_starts(const RandomPlant& p, int sc
       inside = inside && target[x];
     }
     meets_avoid.push_back(meets);
+    beliefs.push_back(belief);
     inside_target.push_back(inside);
     std::vector<std::vector<std::size_t>> per_action(nu);
     for (std::uint64_t a = 0; a < nu; ++a) {
@@ -1022,10 +1041,13 @@ std::vector<bool> freshest_knowledge_winning_starts(const RandomPlant& p, int sc
       next.sent.pop_back();
       for (int fresh = sc_min - 1; fresh <= std::min(k.e, n - 1); ++fresh) {
         bool unused = false;
-        std::map<std::uint64_t, unsigned> arrived;  // y' and the offsets that may follow at its step
-        for (const OffsetEnd& end : paths(k, k.e + 1 - fresh, unused, a)) arrived[end.x] |= following(end.offset);
-        for (const auto& [y2, offsets] : arrived) {
-          next.y = y2;
+        // y' (with acks: and the input its packet acknowledges) and the offsets that may follow.
+        std::map<std::pair<std::uint64_t, std::uint64_t>, unsigned> arrived;
+        for (const OffsetEnd& end : paths(k, k.e + 1 - fresh, unused, a))
+          arrived[{end.x, acks ? end.input : k.acked}] |= following(end.offset);
+        for (const auto& [seen, offsets] : arrived) {
+          next.y = seen.first;
+          next.acked = seen.second;
           next.e = fresh;
           next.offsets = how == Applied::any ? all_offsets : offsets;
           per_action[a].push_back(intern(next));
@@ -1035,6 +1057,7 @@ std::vector<bool> freshest_knowledge_winning_starts(const RandomPlant& p, int sc
         next.y = k.y;
         next.e = k.e + 1;
         next.offsets = k.offsets;
+        next.acked = k.acked;
         per_action[a].push_back(intern(next));
       }
       if (per_action[a].empty()) per_action[a].push_back(SIZE_MAX);
@@ -1060,6 +1083,17 @@ std::vector<bool> freshest_knowledge_winning_starts(const RandomPlant& p, int sc
         win[s] = now;
         changed = true;
       }
+    }
+  }
+  if (every) {  // every knowledge state reached, its belief, and whether it wins
+    for (std::size_t s = 0; s < states.size(); ++s) {
+      const State& k = states[s];
+      std::vector<bool> keeps(nu, false);
+      for (std::uint64_t a = 0; a < nu; ++a) {
+        keeps[a] = !succ[s][a].empty();
+        for (std::size_t t : succ[s][a]) keeps[a] = keeps[a] && t != SIZE_MAX && win[t];
+      }
+      every->push_back({k.y, k.e, k.sent, k.offsets, k.acked, beliefs[s], win[s] != 0, keeps});
     }
   }
   std::vector<bool> out(nx, false);
@@ -1111,7 +1145,8 @@ TEST(Information, TheFreshestMeasurementIsTheKnowledgeGame) {
 // measurement = freshest with applied = tracked: h follows the actuator from y's step along the
 // steps to the arriving measurement, and the model wins exactly where the knowledge game that
 // follows the actual offset along each path does (windows, and lost actions behind a constant
-// delay); applied = any wins a subset. With acks the option is refused with one line.
+// delay), with acks too (the game that also learns the input the arriving packet acknowledges);
+// applied = any wins a subset.
 TEST(Information, TheFreshestMeasurementWithATrackedActuatorIsTheKnowledgeGame) {
   std::size_t cases = 0, won = 0, cover_lost = 0;
   // Three inputs: with two the cover almost never loses a start here (6 of 3,960 cases over seeds
@@ -1135,11 +1170,15 @@ TEST(Information, TheFreshestMeasurementWithATrackedActuatorIsTheKnowledgeGame) 
       const std::map<std::string, OptionValue> options{{"measurement", OptionValue{std::string("freshest")}},
                                                        {"sc_losses", OptionValue{std::int64_t{k}}},
                                                        {"ca_losses", OptionValue{std::int64_t{l}}}};
-      std::map<std::string, OptionValue> tracked_options = options;
+      std::map<std::string, OptionValue> tracked_options = options, acked_options = options;
       tracked_options.emplace("applied", OptionValue{std::string("tracked")});
+      acked_options.emplace("acks", OptionValue{true});
       const NcsModel tracked = expand(p.model, "information", delays, std::vector<std::uint64_t>{u0}, tracked_options);
+      const NcsModel acked = expand(p.model, "information", delays, std::vector<std::uint64_t>{u0}, acked_options);
       const NcsModel any = expand(p.model, "information", delays, std::vector<std::uint64_t>{u0}, options);
       ASSERT_EQ(tracked.state.size(), any.state.size() + 1);  // the slot h
+      ASSERT_EQ(acked.state.size(), any.state.size() + 2);  // h and v
+      EXPECT_TRUE(unobservable_slots(acked).empty());
       const std::size_t x = tracked.layout->slot_index("x");
       const std::vector<std::size_t> unread = unread_hidden_slots(tracked);
       EXPECT_NE(std::find(unread.begin(), unread.end(), x), unread.end());
@@ -1155,6 +1194,46 @@ TEST(Information, TheFreshestMeasurementWithATrackedActuatorIsTheKnowledgeGame) 
         const std::vector<bool> wa = winning_starts(any, p, solve(any, spec, sets), std::vector<std::uint64_t>{u0});
         EXPECT_EQ(wt, oracle) << label << ": tracked " << count(wt) << ", knowledge game " << count(oracle);
         for (std::size_t s = 0; s < wa.size(); ++s) EXPECT_TRUE(!wa[s] || wt[s]) << label << " start " << s;
+        std::vector<FreshestKnowledge> every;
+        const std::vector<bool> acked_oracle = freshest_knowledge_winning_starts(
+            p, a, n, k, c, d, u0, spec, members(sets.first, p), members(sets.avoid, p), how, l, true, &every);
+        // Not only the starts (acknowledgements win no more of them: the environment may apply the
+        // action whose acknowledgement tells least): every knowledge state the game reaches wins
+        // exactly where all the model's states (y, x, e, h, v, sent) with x in its belief win (h: the
+        // largest offset possible in a window, the hold lengths 1..L as bits), and for safety, where
+        // it wins, the controller admits exactly the actions after which every successor wins:
+        // what the acknowledgement buys, a more permissive controller. (Which input v' says is
+        // checked where it shows, by simulate's contradictions in
+        // Cli.InformationControllersTrackTheActuatorBehindALossySensor.)
+        const SynthesisResult rk = solve(acked, spec, sets);
+        Space pair_space = acked.state_space();
+        pair_space.push_back({acked.input, Copy::current});
+        std::size_t differ = 0, actions_differ = 0;
+        for (const FreshestKnowledge& kn : every) {
+          const std::uint64_t h = how == Applied::holds ? kn.offsets >> 1
+                                                        : static_cast<std::uint64_t>(std::bit_width(kn.offsets) - 1);
+          bool all_win = true;
+          for (std::uint64_t xb = 0; xb < kn.belief.size(); ++xb) {
+            if (!kn.belief[xb]) continue;
+            std::vector<std::uint64_t> code{kn.y, xb, static_cast<std::uint64_t>(kn.e), h, kn.acked};
+            code.insert(code.end(), kn.sent.begin(), kn.sent.end());
+            all_win = all_win &&
+                (Set::point(acked.layout, acked.state_space(), code).function() & rk.winning) != bddfalse;
+            if (spec != Spec::safety || !kn.wins) continue;
+            for (std::uint64_t act = 0; act < kn.keeps_winning.size(); ++act) {
+              code.push_back(act);
+              const bool admitted = (Set::point(acked.layout, pair_space, code).function() & rk.modes.at(0).pairs) !=
+                  bddfalse;
+              actions_differ += admitted != kn.keeps_winning[act];
+              code.pop_back();
+            }
+          }
+          differ += all_win != kn.wins;
+        }
+        EXPECT_EQ(differ, 0u) << label << ": of " << every.size() << " knowledge states with acks";
+        EXPECT_EQ(actions_differ, 0u) << label << ": admissible actions with acks";
+        const std::vector<bool> wk = winning_starts(acked, p, rk, std::vector<std::uint64_t>{u0});
+        EXPECT_EQ(wk, acked_oracle) << label << ": acks " << count(wk) << ", knowledge game " << count(acked_oracle);
         ++cases;
         won += count(oracle) > 0;
         cover_lost += count(wa) < count(wt);
@@ -1164,17 +1243,6 @@ TEST(Information, TheFreshestMeasurementWithATrackedActuatorIsTheKnowledgeGame) 
   EXPECT_EQ(cases, 8u * 9 * 2);
   EXPECT_GE(won, cases / 3) << "the random instances are too often lost everywhere";
   EXPECT_GE(cover_lost, 2u) << "applied = any never lost a start: the comparison shows nothing";
-  const RandomCase one = [] {
-    std::mt19937_64 rng(478);
-    return random_case(rng, 478, 2);
-  }();
-  try {
-    expand(one.plant.model, "information", DelayBounds{1, 2, 1, 2}, std::vector<std::uint64_t>{1},
-           {{"measurement", OptionValue{std::string("freshest")}}, {"acks", OptionValue{true}}});
-    ADD_FAILURE() << "freshest with acks was built";
-  } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("with acks it is not built"), std::string::npos) << e.what();
-  }
 }
 
 // A window of one (constant delays, no losses): the applied action is known without
