@@ -28,10 +28,9 @@
 // Option applied = any (default) lets it be any of them each step, a named cover that
 // forgets that the newest-wins actuator never goes back to an older action; applied =
 // tracked keeps that in a slot h (the oldest age the applied action may have), which
-// makes the model exact for the delays (tested against the explicit knowledge game). With a
-// constant actuator delay and losses, tracked makes h the set of hold lengths the actuator
-// may be in (OffsetTracking::holds: the exact loss counter); with a window and losses it stays
-// the oldest age, a cover.
+// makes the model exact for the delays (tested against the explicit knowledge game). With an
+// actuator delay window and losses, tracked makes h the set of offsets the applied action may
+// have (OffsetTracking: behind a constant delay the set of hold lengths, the exact loss counter).
 // Option sc_losses = K: at most K measurements in a row are lost. y is then the newest
 // measurement at least N-1 old, c = 0..K samples older (observed: its time stamp), and the
 // specification holds on a hidden slot x, the state N-1 old, which no step reads: every
@@ -128,31 +127,32 @@ bdd lossy_sensor_step(const ExpansionRequest& r, const Layout& l, const LossySen
 }
 
 // How the controller tracks which sent action the actuator applies (applied = tracked, or acks),
-// as an offset j: the action due first (w(N-1+ca_min)) is offset 0, j the one j steps older.
-// Window (the default): the newest-wins actuator never goes back to an older action, so after
-// offset j the next step applies one of 0..j+1 (at most W-1); the code k of slot h says "any of
-// 0..k". Holds (a constant actuator delay with up to L lost actions in a row: the exact loss
-// counter): j is how long the actuator has held its input; after j the next due action arrives
-// (0) or is lost too (j+1 <= L); the code is the set of offsets 1..L possible (bit j-1), 0
-// always. Either way the codes are the subsets the knowledge game can hold.
+// as an offset j: the action due first (w(N-1+ca_min)) is offset 0, j the one j steps older;
+// offsets 0..W-1, W = ca_max - ca_min + L + 1, and D = ca_max - ca_min of them within the delays.
+// After offset j the next step applies one of 0..min(j+1, D) (a newer action arrives, or none
+// does and j+1 is within the delays: the newest-wins actuator never goes back to an older one)
+// or j+1 <= W-1 (every action newer than it and at least ca_max old was lost: j+1-D of them in a
+// row, at most L). Without losses (W-1 = D) that is 0..j+1 and the code k of slot h says "any of
+// 0..k" (intervals). With losses the offsets the controller cannot rule out need not be an
+// interval ({0..D} and D+2 after D+1), so the code is the set of offsets 1..W-1 possible (bit
+// j-1), 0 always: behind a constant delay (D = 0) the set of hold lengths, the exact loss
+// counter. Either way the codes are the subsets the knowledge game can hold.
 struct OffsetTracking {
-  bool holds = false;
-  std::size_t offsets = 1;  // W, or L+1
+  bool sets = false;  // codes are sets of offsets (with losses), else intervals 0..k
+  std::size_t offsets = 1;  // W
+  std::size_t spread = 0;  // D
 
-  std::size_t codes() const { return holds ? std::size_t{1} << (offsets - 1) : offsets; }
+  std::size_t codes() const { return sets ? std::size_t{1} << (offsets - 1) : offsets; }
   std::vector<std::size_t> possible(std::size_t k) const {
     std::vector<std::size_t> out{0};
     for (std::size_t j = 1; j < offsets; ++j)
-      if (holds ? ((k >> (j - 1)) & 1) != 0 : j <= k) out.push_back(j);
+      if (sets ? ((k >> (j - 1)) & 1) != 0 : j <= k) out.push_back(j);
     return out;
   }
   std::vector<std::size_t> following(std::size_t j) const {
-    std::vector<std::size_t> out{0};
-    if (holds) {
-      if (j + 1 < offsets) out.push_back(j + 1);
-      return out;
-    }
-    for (std::size_t next = 1; next <= std::min(j + 1, offsets - 1); ++next) out.push_back(next);
+    std::vector<std::size_t> out;
+    for (std::size_t next = 0; next <= std::min(j + 1, spread); ++next) out.push_back(next);
+    if (j + 1 > spread && j + 1 < offsets) out.push_back(j + 1);
     return out;
   }
 };
@@ -163,7 +163,7 @@ bdd next_code(const Layout& l, std::size_t h, const OffsetTracking& t, const std
   auto code = [&](std::size_t k) {
     return l.point({h, Copy::next}, std::vector<std::uint64_t>{static_cast<std::uint64_t>(k)});
   };
-  if (!t.holds) {  // the oldest explaining offset m decides: h' = min(m + 1, W - 1)
+  if (!t.sets) {  // the oldest explaining offset m decides: h' = min(m + 1, W - 1)
     bdd out = bddfalse, older_not = bddtrue;
     for (std::size_t m = t.offsets; m-- > 0;) {
       out |= explains[m] & older_not & code(std::min(m + 1, t.offsets - 1));
@@ -172,17 +172,22 @@ bdd next_code(const Layout& l, std::size_t h, const OffsetTracking& t, const std
     return out;
   }
   // next_has[i]: h' holds offset i+1; a union of codes, so it reads h' whatever its encoding.
-  const std::size_t losses = t.offsets - 1;
-  std::vector<bdd> next_has(losses, bddfalse);
+  // Offset o >= 1 may follow j when o <= min(j+1, D) or o = j+1: within the delays, some
+  // explaining j >= o-1; beyond them, o-1 explaining.
+  const std::size_t bits = t.offsets - 1;
+  std::vector<bdd> next_has(bits, bddfalse);
   bdd next_valid = bddfalse, some = bddfalse;
   for (std::size_t k = 0; k < t.codes(); ++k) {
     next_valid |= code(k);
-    for (std::size_t i = 0; i < losses; ++i)
+    for (std::size_t i = 0; i < bits; ++i)
       if ((k >> i) & 1) next_has[i] |= code(k);
   }
   for (const bdd& e : explains) some |= e;
-  bdd out = some & next_valid;
-  for (std::size_t i = 0; i < losses; ++i) out &= bdd_biimp(next_has[i], explains[i]);
+  bdd out = some & next_valid, older = explains[bits];  // older: some explaining offset >= i
+  for (std::size_t i = bits; i-- > 0;) {
+    older |= explains[i];
+    out &= bdd_biimp(next_has[i], i + 1 <= t.spread ? older : explains[i]);
+  }
   return out;
 }
 
@@ -451,8 +456,9 @@ class Information final : public Rule {
              std::string("any"),
              "which sent action the actuator may apply, with time-varying actuator delays or losses: any (any in the "
              "window: a cover) or tracked (a slot h keeps the oldest age it may have, since the newest-wins actuator "
-             "never goes back to an older action: exact for the delays, about twice the synthesis time; with a "
-             "constant actuator delay and losses h is the set of hold lengths: exact for the losses)",
+             "never goes back to an older action: exact for the delays, about twice the synthesis time; with "
+             "losses h is the set of ages it may have, behind a constant delay the hold lengths: exact for the "
+             "losses too)",
              false,
              {"tracked", "any"}},
             {"sc_losses", OptionType::integer, std::int64_t{0},
@@ -494,10 +500,10 @@ class Information final : public Rule {
     // With acknowledgements the applied action is observed, so its age is tracked from it.
     const bool acks = window > 1 && o.boolean("acks");
     const bool tracked = window > 1 && (acks || o.text("applied") == "tracked");
-    // With a constant actuator delay the only freedom is the losses, and h is exact: the set of
-    // hold lengths 1..L the actuator may be in (one bit each; 0, a delivered action, is always
-    // possible). With a window and losses h keeps the oldest age (a cover).
-    const OffsetTracking tracking{tracked && d.ca_min == d.ca_max && losses > 0, window};
+    // Without losses h is the oldest offset the applied action may have; with losses the set of
+    // offsets 1..W-1 it may have (one bit each; 0, the newest due action, is always possible),
+    // behind a constant delay the hold lengths (OffsetTracking).
+    const OffsetTracking tracking{tracked && losses > 0, window, static_cast<std::size_t>(d.ca_max - d.ca_min)};
     const std::size_t h_codes = tracking.codes();
     const std::int64_t sc_losses = o.integer("sc_losses");
     if (sc_losses < 0 || sc_losses > 8)
@@ -661,8 +667,7 @@ class Information final : public Rule {
     } else {
       // h = k: the applied action is one of the offsets k allows. Every one of them must move
       // the plant; the observed y' (with acks: the acknowledged v' that moved it) tells which
-      // explain it, and h' follows from those (next_code). Exact for the delays, and for
-      // losses behind a constant actuator delay; a cover with a window and losses.
+      // explain it, and h' follows from those (next_code). Exact for the delays and the losses.
       for (std::size_t k = 0; k < h_codes; ++k) {
         bdd all_move = bddtrue;
         std::vector<bdd> explains(window, bddfalse);

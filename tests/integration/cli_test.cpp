@@ -502,6 +502,10 @@ TEST_F(Cli, InformationControllersTrackTheActuatorBehindALossySensor) {
   EXPECT_GT(winning(lossy + "--ca 1:2 --rule-option applied=tracked", "tracked"), any);
   EXPECT_GT(winning(lossy + "--ca 1:2 --rule-option acks=true", "acks"), any);
   winning(lossy + "--ca 1 --rule-option applied=tracked --rule-option ca_losses=1", "holds");
+  // Lost actions behind a window of actuator delays: h is the set of ages the applied one may have.
+  const std::string window_losses = "--sc 1 --ca 1:2 --rule-option ca_losses=1 ";
+  EXPECT_GT(winning(window_losses + "--rule-option applied=tracked", "window-losses"),
+            winning(window_losses, "window-losses-any"));
   // The freshest measurement: the acknowledgement comes with the packet the controller acts on,
   // whatever its age (a model that expected another input would show as contradictions).
   const std::string freshest = "--rule-option measurement=freshest --sc 1:2 --ca 1:2 ";

@@ -309,9 +309,10 @@ TEST(Information, SensorDelayRangesAreTheConstantModelOfTheirBound) {
 // the set B of ages that explain what it observed: B' = {b' in c..d : b' <= b + 1 for some b in
 // B with y' ∈ F(y, w(b))}. States (y, phase, sent actions, B), reached from the initial ones.
 // With acknowledgements the controller also learns the applied value v (y' ∈ F(y, v)):
-// B' = {b' <= b + 1 : b in B with w(b) = v}. With up to L lost actions in a row behind a
-// constant delay c = d (losses = L) the ages are c..c+L, and a held action ages by one or the
-// next due one arrives: B' = {c} ∪ {b + 1 <= c + L : b in B explaining y'}.
+// B' = {b' <= b + 1 : b in B with w(b) = v}. With up to L lost actions in a row (losses = L)
+// the ages are c..d+L: after age b a newer action that arrived (c..min(b+1, d)) or the same one,
+// one older, when every newer one at least d old was lost (b + 1 <= d + L; behind a constant
+// delay c = d that is the hold counter: B' = {c} ∪ {b + 1 <= c + L : b in B explaining y'}).
 struct KnowledgeState {
   std::uint64_t y = 0;
   int phase = 0;
@@ -333,19 +334,15 @@ std::vector<bool> knowledge_winning_starts(const RandomPlant& p, int n, int c, i
       s.erase(std::unique(s.begin(), s.end()), s.end());
     }
   }
-  EXPECT_TRUE(losses == 0 || c == d) << "the oracle's losses are behind a constant delay";
   const int oldest = d + losses;
   const std::size_t depth = static_cast<std::size_t>(n - 1 + oldest);
   const unsigned all_ages = (1u << (oldest - c + 1)) - 1;
   // The ages the action applied next may have after one of age b was applied.
   auto following = [&](int b) {
-    unsigned ages = 0;
-    if (losses > 0) {
-      ages = 1u;  // the next due action arrives
-      if (b + 1 <= oldest) ages |= 1u << (b + 1 - c);  // or it is lost too
-      return ages;
-    }
+    unsigned ages = 0;  // a newer action that arrived: c..min(b+1, d) (the one d old surely did, unless lost)
     for (int b2 = c; b2 <= d && b2 <= b + 1; ++b2) ages |= 1u << (b2 - c);
+    // or the one of age b, one older, when every newer one at least d old was lost (at most L)
+    if (b + 1 <= oldest) ages |= 1u << (b + 1 - c);
     return ages;
   };
   std::map<KnowledgeState, std::size_t> id;
@@ -545,22 +542,33 @@ TEST(Information, AcknowledgedActuatorWindowsAreTheKnowledgeGame) {
   EXPECT_EQ(acks_differ, 0u);
 }
 
-// Up to L lost actions in a row behind a constant actuator delay M: with applied = tracked the
-// slot h is the set of hold lengths the controller cannot rule out, and the model wins exactly
-// where the explicit knowledge game does (with acks too, the game that also learns the applied
-// value); applied = any (the named cover information/ca_losses: any of the L+1 due actions each
-// step) wins a subset, and the test counts the starts it gives up.
+// Up to L lost actions in a row behind an actuator delay c..d: with applied = tracked the slot
+// h is the set of ages the applied action may have (behind a constant delay the hold lengths),
+// and the model wins exactly where the explicit knowledge game does (with acks too, the game
+// that also learns the applied value); applied = any (the named cover information/ca_losses:
+// any of the due actions each step) wins a subset, and the test counts the starts it gives up.
 TEST(Information, LostActionsTrackedAreTheKnowledgeGame) {
   std::size_t cases = 0, won = 0, cover_lost = 0, starts_given_up = 0, starts_won = 0;
   for (std::uint64_t seed = 301; seed < 331; ++seed) {
     std::mt19937_64 rng(seed);
-    for (const auto& [n, mm, losses] : std::vector<std::tuple<int, int, int>>{
-             {1, 1, 1}, {2, 1, 1}, {1, 1, 2}, {2, 1, 2}, {1, 0, 1}, {1, 0, 2}, {1, 2, 1}, {1, 1, 3}}) {
+    for (const auto& [n, c, d, losses] : std::vector<std::tuple<int, int, int, int>>{{1, 1, 1, 1},
+                                                                                     {2, 1, 1, 1},
+                                                                                     {1, 1, 1, 2},
+                                                                                     {2, 1, 1, 2},
+                                                                                     {1, 0, 0, 1},
+                                                                                     {1, 0, 0, 2},
+                                                                                     {1, 2, 2, 1},
+                                                                                     {1, 1, 1, 3},
+                                                                                     {1, 1, 2, 1},
+                                                                                     {2, 1, 2, 1},
+                                                                                     {1, 0, 1, 1},
+                                                                                     {1, 1, 2, 2},
+                                                                                     {1, 1, 3, 1}}) {
       const RandomCase game_case = random_case(rng, seed, 2);
       const RandomPlant& p = game_case.plant;
       const Sets& sets = game_case.sets;
       const std::uint64_t u0 = 1;
-      const DelayBounds delays{n, n, mm, mm};
+      const DelayBounds delays{n, n, c, d};
       const OptionValue l{std::int64_t{losses}};
       const NcsModel tracked = expand(p.model, "information", delays, std::vector<std::uint64_t>{u0},
                                       {{"ca_losses", l}, {"applied", OptionValue{std::string("tracked")}}});
@@ -568,15 +576,17 @@ TEST(Information, LostActionsTrackedAreTheKnowledgeGame) {
                                     {{"ca_losses", l}, {"acks", OptionValue{true}}});
       const NcsModel any = expand(p.model, "information", delays, std::vector<std::uint64_t>{u0}, {{"ca_losses", l}});
       ASSERT_EQ(tracked.state.size(), any.state.size() + 1);  // the slot h
-      ASSERT_EQ(tracked.layout->slot(tracked.layout->slot_index("h")).grid.points(), std::uint64_t{1} << losses);
+      // h: the set of offsets 1..W-1 the applied action may have, W = d - c + L + 1.
+      ASSERT_EQ(tracked.layout->slot(tracked.layout->slot_index("h")).grid.points(),
+                std::uint64_t{1} << (d - c + losses));
       ASSERT_TRUE(hidden_branching_slots(tracked).empty());
       ASSERT_TRUE(hidden_branching_slots(acked).empty());
       for (Spec spec : {Spec::safety, Spec::reach}) {
-        const std::string label = fmt::format("{} n {} ca {} L {} seed {}", name(spec), n, mm, losses, seed);
+        const std::string label = fmt::format("{} n {} ca {}:{} L {} seed {}", name(spec), n, c, d, losses, seed);
         const std::vector<bool> target = members(sets.first, p), bad = members(sets.avoid, p);
         std::vector<std::pair<KnowledgeState, bool>> every;
         const std::vector<bool> oracle =
-            knowledge_winning_starts(p, n, mm, mm, u0, spec, target, bad, false, losses, &every);
+            knowledge_winning_starts(p, n, c, d, u0, spec, target, bad, false, losses, &every);
         const SynthesisResult rt = solve(tracked, spec, sets);
         const std::vector<bool> wt = winning_starts(tracked, p, rt, std::vector<std::uint64_t>{u0});
         EXPECT_EQ(wt, oracle) << label << ": tracked " << count(wt) << ", knowledge game " << count(oracle);
@@ -593,7 +603,7 @@ TEST(Information, LostActionsTrackedAreTheKnowledgeGame) {
         }
         EXPECT_EQ(differ, 0u) << label << ": of " << every.size() << " knowledge states";
         const std::vector<bool> acked_oracle =
-            knowledge_winning_starts(p, n, mm, mm, u0, spec, target, bad, true, losses);
+            knowledge_winning_starts(p, n, c, d, u0, spec, target, bad, true, losses);
         const std::vector<bool> wk = winning_starts(acked, p, solve(acked, spec, sets), std::vector<std::uint64_t>{u0});
         EXPECT_EQ(wk, acked_oracle) << label << ": acks " << count(wk) << ", knowledge game " << count(acked_oracle);
         const std::vector<bool> wa = winning_starts(any, p, solve(any, spec, sets), std::vector<std::uint64_t>{u0});
@@ -606,7 +616,7 @@ TEST(Information, LostActionsTrackedAreTheKnowledgeGame) {
       }
     }
   }
-  EXPECT_EQ(cases, 30u * 8 * 2);
+  EXPECT_EQ(cases, 30u * 13 * 2);
   EXPECT_GE(won, cases / 3) << "the random instances are too often lost everywhere";
   EXPECT_GE(cover_lost, 2u) << "the cover never lost a start: the comparison shows nothing";
   std::cout << fmt::format("ca_losses cover: {} of {} cases lose starts, {} of {} winning starts given up\n",
@@ -643,17 +653,16 @@ TEST(Information, TheExactLossCounterKnowsAHoldIsFollowedByADelivery) {
 // older than that, and its belief of the state N-1 samples old is B = F^c(y) under the
 // actions applied since. The applied action is one sent N-1+c-i+ca_min+j steps before now at
 // step i after y's, j an offset 0..ca_max-ca_min+L: with `how` = any, each step any of them
-// (the cover of applied = any); with `window`, the newest-wins actuator: after offset j the
-// next step's is at most j+1; with `holds` (ca_min = ca_max, L lost actions in a row): j is the
-// hold length, and after j comes 0 (delivered) or j+1 <= L (lost). The controller then knows
-// the set J of offsets possible at y's step (all at the start), which the belief follows.
+// (the cover of applied = any); with `tracked`, the newest-wins actuator with at most L lost
+// actions in a row (following_offsets). The controller then knows the set J of offsets
+// possible at y's step (all at the start), which the belief follows.
 // One step under action a: the paths of c+1 steps from y; an action along which some path
 // reaches a state where the input applied has no successor is unavailable; the measurement of
 // the path's end y' arrives (c' = 0, J' the offsets that may follow the last offset of a path
 // ending at y'; with acks the packet also tells the input v' applied at that last step, and
 // only paths applying it count) or, with c < K, is lost (y, J, v kept, c' = c + 1). Safety: B
 // never meets the avoid set; reach: B inside the target at some step.
-enum class Applied { any, window, holds };
+enum class Applied { any, tracked };
 
 struct LossyKnowledge {
   std::uint64_t y = 0;
@@ -703,11 +712,16 @@ std::set<OffsetEnd> offset_paths(const std::vector<std::vector<std::vector<std::
   return ends;
 }
 
-// The offsets that may follow offset j under `how` (offsets 0..width-1).
-unsigned following_offsets(Applied how, int width, int j) {
+// The offsets that may follow offset j under `how` (offsets 0..width-1, spread = ca_max -
+// ca_min of them within the delays): tracked, the newest-wins actuator applies a newer action
+// that arrived (0..min(j+1, spread): the one of offset spread surely did unless lost) or keeps
+// the one of offset j, one older, when every action newer than it and at least ca_max old was
+// lost (j+1 <= width-1: at most L of them in a row).
+unsigned following_offsets(Applied how, int width, int spread, int j) {
   if (how == Applied::any) return (1u << width) - 1;
-  if (how == Applied::holds) return 1u | (j + 1 < width ? 1u << (j + 1) : 0u);
-  return (1u << std::min(j + 2, width)) - 1;  // newest wins: 0..min(j+1, width-1)
+  unsigned out = (1u << (std::min(j + 1, spread) + 1)) - 1;
+  if (j + 1 < width) out |= 1u << (j + 1);
+  return out;
 }
 
 std::vector<bool> lossy_knowledge_winning_starts(const RandomPlant& p, int n, int losses, int ca_min, int ca_max,
@@ -717,11 +731,10 @@ std::vector<bool> lossy_knowledge_winning_starts(const RandomPlant& p, int n, in
   const std::uint64_t nx = p.xg.points(), nu = p.ug.points();
   std::vector<std::vector<std::vector<std::uint64_t>>> f(nx, std::vector<std::vector<std::uint64_t>>(nu));
   for (const Transition& t : p.transitions) f[t.state][t.input].push_back(t.target);
-  EXPECT_TRUE(how != Applied::holds || ca_min == ca_max) << "the hold counter is behind a constant delay";
   const int width = ca_max - ca_min + 1 + actuator_losses;  // offsets 0..width-1
   const unsigned all_offsets = (1u << width) - 1;
   const std::size_t depth = static_cast<std::size_t>(n - 1 + ca_max + actuator_losses + losses);
-  auto following = [&](int j) { return following_offsets(how, width, j); };
+  auto following = [&](int j) { return following_offsets(how, width, ca_max - ca_min, j); };
   // `current`: the action being chosen, which acts at once with an actuator delay of 0 (age 0).
   auto paths = [&](const LossyKnowledge& k, int steps, bool& dead, std::uint64_t current) {
     return offset_paths(
@@ -880,7 +893,7 @@ TEST(Information, LostMeasurementsAreTheKnowledgeGame) {
 // counter); applied = any wins a subset, and the test counts where it gives starts up.
 TEST(Information, LostMeasurementsWithATrackedActuatorAreTheKnowledgeGame) {
   std::size_t cases = 0, won = 0, cover_lost = 0;
-  for (std::uint64_t seed = 421; seed < 441; ++seed) {
+  for (std::uint64_t seed = 425; seed < 453; ++seed) {
     std::mt19937_64 rng(seed);
     for (const auto& [n, k, c, d, l] : std::vector<std::tuple<int, int, int, int, int>>{{1, 1, 1, 2, 0},
                                                                                         {2, 1, 1, 2, 0},
@@ -891,7 +904,8 @@ TEST(Information, LostMeasurementsWithATrackedActuatorAreTheKnowledgeGame) {
                                                                                         {2, 1, 1, 1, 1},
                                                                                         {1, 1, 0, 0, 1},
                                                                                         {1, 2, 1, 1, 1},
-                                                                                        {1, 1, 1, 1, 2}}) {
+                                                                                        {1, 1, 1, 1, 2},
+                                                                                        {1, 1, 1, 2, 1}}) {
       const RandomCase game_case = random_case(rng, seed, 2);
       const RandomPlant& p = game_case.plant;
       const Sets& sets = game_case.sets;
@@ -917,7 +931,7 @@ TEST(Information, LostMeasurementsWithATrackedActuatorAreTheKnowledgeGame) {
         EXPECT_NE(std::find(unread.begin(), unread.end(), x), unread.end());
         EXPECT_TRUE(unobservable_slots(*m).empty());
       }
-      const Applied how = l > 0 ? Applied::holds : Applied::window;
+      const Applied how = Applied::tracked;
       for (Spec spec : {Spec::safety, Spec::reach}) {
         const std::string label = fmt::format("{} n {} K {} ca {}:{} L {} seed {}", name(spec), n, k, c, d, l, seed);
         const std::vector<bool> target = members(sets.first, p), bad = members(sets.avoid, p);
@@ -938,10 +952,11 @@ TEST(Information, LostMeasurementsWithATrackedActuatorAreTheKnowledgeGame) {
       }
     }
   }
-  EXPECT_EQ(cases, 20u * 10 * 2);
+  EXPECT_EQ(cases, 28u * 11 * 2);
   EXPECT_GE(won, cases / 3) << "the random instances are too often lost everywhere";
   // The cover rarely costs a start (11 of 4,000 such cases over seeds 401..600; seeds 425 and 434
-  // here, windows and holds both).
+  // here, windows and holds both). Seed 452: a hold right after a delivery matters (the chain's
+  // offsets after offset 0 include 1).
   EXPECT_GE(cover_lost, 2u) << "applied = any never lost a start: the comparison shows nothing";
   RecordProperty("cover_loses_starts", static_cast<int>(cover_lost));
 }
@@ -987,7 +1002,7 @@ std::vector<bool> freshest_knowledge_winning_starts(const RandomPlant& p, int sc
     std::uint64_t acked = 0;  // v: with acks, the input applied before y was taken
     auto operator<=>(const State&) const = default;
   };
-  auto following = [&](int j) { return following_offsets(how, width, j); };
+  auto following = [&](int j) { return following_offsets(how, width, ca_max - ca_min, j); };
   // The ends of the paths `steps` steps after y, with the inputs of state k's sent list.
   auto paths = [&](const State& k, int steps, bool& dead, std::uint64_t current) {
     return offset_paths(
@@ -1161,7 +1176,8 @@ TEST(Information, TheFreshestMeasurementWithATrackedActuatorIsTheKnowledgeGame) 
                                                                                                 {1, 1, 1, 1, 3, 0},
                                                                                                 {1, 2, 0, 1, 1, 1},
                                                                                                 {1, 2, 1, 1, 1, 1},
-                                                                                                {1, 1, 1, 0, 0, 1}}) {
+                                                                                                {1, 1, 1, 0, 0, 1},
+                                                                                                {1, 2, 0, 1, 2, 1}}) {
       const RandomCase game_case = random_case(rng, seed, 3);
       const RandomPlant& p = game_case.plant;
       const Sets& sets = game_case.sets;
@@ -1183,7 +1199,7 @@ TEST(Information, TheFreshestMeasurementWithATrackedActuatorIsTheKnowledgeGame) 
       const std::vector<std::size_t> unread = unread_hidden_slots(tracked);
       EXPECT_NE(std::find(unread.begin(), unread.end(), x), unread.end());
       EXPECT_TRUE(unobservable_slots(tracked).empty());
-      const Applied how = l > 0 ? Applied::holds : Applied::window;
+      const Applied how = Applied::tracked;
       for (Spec spec : {Spec::safety, Spec::reach}) {
         const std::string label =
             fmt::format("{} sc {}:{} K {} ca {}:{} L {} seed {}", name(spec), a, n, k, c, d, l, seed);
@@ -1210,8 +1226,7 @@ TEST(Information, TheFreshestMeasurementWithATrackedActuatorIsTheKnowledgeGame) 
         pair_space.push_back({acked.input, Copy::current});
         std::size_t differ = 0, actions_differ = 0;
         for (const FreshestKnowledge& kn : every) {
-          const std::uint64_t h = how == Applied::holds ? kn.offsets >> 1
-                                                        : static_cast<std::uint64_t>(std::bit_width(kn.offsets) - 1);
+          const std::uint64_t h = l > 0 ? kn.offsets >> 1 : static_cast<std::uint64_t>(std::bit_width(kn.offsets) - 1);
           bool all_win = true;
           for (std::uint64_t xb = 0; xb < kn.belief.size(); ++xb) {
             if (!kn.belief[xb]) continue;
@@ -1240,7 +1255,7 @@ TEST(Information, TheFreshestMeasurementWithATrackedActuatorIsTheKnowledgeGame) 
       }
     }
   }
-  EXPECT_EQ(cases, 8u * 9 * 2);
+  EXPECT_EQ(cases, 8u * 10 * 2);
   EXPECT_GE(won, cases / 3) << "the random instances are too often lost everywhere";
   EXPECT_GE(cover_lost, 2u) << "applied = any never lost a start: the comparison shows nothing";
 }
