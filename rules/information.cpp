@@ -67,6 +67,9 @@ namespace {
 
 using namespace sense;
 
+// The states whose slot holds the code k (a single-axis slot: a counter, a phase, a set of offsets).
+bdd code_of(const Layout& l, SlotRef slot, std::uint64_t k) { return l.point(slot, std::vector<std::uint64_t>{k}); }
+
 // The slots and bounds of the lossy-sensor step.
 struct LossySensor {
   std::size_t y, x, c;  // the newest measurement at least N-1 old, the state N-1 old, how much older y is
@@ -107,9 +110,7 @@ bdd lossy_sensor_step(const ExpansionRequest& r, const Layout& l, const LossySen
                       const std::vector<std::size_t>& by_age) {
   const auto ca_min = static_cast<std::size_t>(s.delays.ca_min);
   const std::size_t window = static_cast<std::size_t>(s.delays.ca_max) + s.actuator_losses - ca_min + 1;
-  auto code = [&](Copy copy, std::size_t k) {
-    return l.point({s.c, copy}, std::vector<std::uint64_t>{static_cast<std::uint64_t>(k)});
-  };
+  auto code = [&](Copy copy, std::size_t k) { return code_of(l, {s.c, copy}, k); };
   bdd step = bddfalse;
   for (std::size_t c = 0; c <= s.losses; ++c) {
     // Step i (0..c) moves the plant from the state at y's time + i; the action applied then
@@ -160,9 +161,7 @@ struct OffsetTracking {
 // Some offset explains what was observed (explains[j], over whatever it reads), and h' is the
 // code of the offsets that may follow an explaining one: the knowledge game's subset step.
 bdd next_code(const Layout& l, std::size_t h, const OffsetTracking& t, const std::vector<bdd>& explains) {
-  auto code = [&](std::size_t k) {
-    return l.point({h, Copy::next}, std::vector<std::uint64_t>{static_cast<std::uint64_t>(k)});
-  };
+  auto code = [&](std::size_t k) { return code_of(l, {h, Copy::next}, k); };
   if (!t.sets) {  // the oldest explaining offset m decides: h' = min(m + 1, W - 1)
     bdd out = bddfalse, older_not = bddtrue;
     for (std::size_t m = t.offsets; m-- > 0;) {
@@ -201,9 +200,6 @@ bdd tracked_lossy_sensor_step(const ExpansionRequest& r, const Layout& l, const 
                               std::optional<std::size_t> v) {
   const auto ca_min = static_cast<std::size_t>(s.delays.ca_min);
   const std::size_t first_due = s.n - 1 + ca_min;
-  auto code = [&](SlotRef slot, std::size_t k) {
-    return l.point(slot, std::vector<std::uint64_t>{static_cast<std::uint64_t>(k)});
-  };
   bdd kept = slots_equal(l, {s.y, Copy::next}, {s.y, Copy::current}) &
       slots_equal(l, {h, Copy::next}, {h, Copy::current});
   if (v) kept &= slots_equal(l, {*v, Copy::next}, {*v, Copy::current});
@@ -222,9 +218,9 @@ bdd tracked_lossy_sensor_step(const ExpansionRequest& r, const Layout& l, const 
         explains.push_back(v ? chain.ends[j] & slots_equal(l, {*v, Copy::next}, {by_age[first_due + j], Copy::current})
                              : chain.ends[j]);
       }
-      bdd next = arrives & code({s.c, Copy::next}, 0) & next_code(l, h, t, explains);
-      if (c < s.losses) next |= kept & code({s.c, Copy::next}, c + 1) & reached;
-      step |= code({h, Copy::current}, k) & code({s.c, Copy::current}, c) & !chain.dead & next;
+      bdd next = arrives & code_of(l, {s.c, Copy::next}, 0) & next_code(l, h, t, explains);
+      if (c < s.losses) next |= kept & code_of(l, {s.c, Copy::next}, c + 1) & reached;
+      step |= code_of(l, {h, Copy::current}, k) & code_of(l, {s.c, Copy::current}, c) & !chain.dead & next;
     }
   }
   return step;
@@ -260,9 +256,6 @@ bdd tracked_freshest_step(const ExpansionRequest& r, const Layout& l, const Fres
   auto sent_at = [&](std::size_t now, std::size_t offset) {
     return [now, offset, ca_min = s.ca_min](std::size_t i) { return now - i - offset + ca_min; };
   };
-  auto code = [&](std::size_t slot, Copy copy, std::size_t k) {
-    return l.point({slot, copy}, std::vector<std::uint64_t>{static_cast<std::uint64_t>(k)});
-  };
   auto chain = [&](SlotRef from, SlotRef to, std::size_t steps,
                    const std::function<std::size_t(std::size_t)>& first_sent, std::size_t k, SlotRef temp_a,
                    SlotRef temp_b) {
@@ -284,7 +277,7 @@ bdd tracked_freshest_step(const ExpansionRequest& r, const Layout& l, const Fres
       const rules::TrackedChain all = chain({s.y, Copy::current}, {s.x, Copy::next}, now + 1, sent_at(now, 0), k,
                                             {s.x, Copy::current}, {s.y, Copy::next});
       bdd next = bddfalse;
-      if (now + 1 <= s.oldest) next |= kept & reached(all) & code(s.e, Copy::next, now + 1);
+      if (now + 1 <= s.oldest) next |= kept & reached(all) & code_of(l, {s.e, Copy::next}, now + 1);
       for (std::size_t fresh_age = s.youngest; fresh_age <= std::min(now, s.n - 1); ++fresh_age) {
         const std::size_t j = now + 1 - fresh_age;  // the steps from y to the arriving measurement
         const rules::TrackedChain to_y = chain({s.y, Copy::current}, {s.y, Copy::next}, j, sent_at(now, 0), k,
@@ -297,17 +290,17 @@ bdd tracked_freshest_step(const ExpansionRequest& r, const Layout& l, const Fres
         }
         const bdd h_next = next_code(l, s.h, t, explains);
         for (std::size_t k2 = 0; k2 < t.codes(); ++k2) {
-          const bdd here = h_next & code(s.h, Copy::next, k2);
+          const bdd here = h_next & code_of(l, {s.h, Copy::next}, k2);
           if (here == bddfalse) continue;
           // From y' on, step i is step j + i of the whole run; the current copies of x and y are free.
           const bdd to_x = fresh_age == 0
               ? slots_equal(l, {s.y, Copy::next}, {s.x, Copy::next})
               : reached(chain({s.y, Copy::next}, {s.x, Copy::next}, fresh_age, sent_at(now, j), k2,
                               {s.x, Copy::current}, {s.y, Copy::current}));
-          next |= here & to_x & code(s.e, Copy::next, fresh_age);
+          next |= here & to_x & code_of(l, {s.e, Copy::next}, fresh_age);
         }
       }
-      step |= code(s.h, Copy::current, k) & code(s.e, Copy::current, now) & !all.dead & next;
+      step |= code_of(l, {s.h, Copy::current}, k) & code_of(l, {s.e, Copy::current}, now) & !all.dead & next;
     }
   }
   return step;
@@ -405,9 +398,7 @@ NcsModel expand_freshest(const ExpansionRequest& r, std::size_t sensor_losses, s
                        transfer(states, pl, l, {{{px, Copy::current}, {y, Copy::current}}}) &
                            transfer(states, pl, l, {{{px, Copy::current}, {x, Copy::current}}}))
                        .function()};
-  auto age = [&](Copy copy, std::size_t k) {
-    return l.point({e, copy}, std::vector<std::uint64_t>{static_cast<std::uint64_t>(k)});
-  };
+  auto age = [&](Copy copy, std::size_t k) { return code_of(l, {e, copy}, k); };
   const std::vector<std::size_t> by_age = actions_by_age(a, w);
   if (tracking) {
     m.step =
@@ -675,14 +666,13 @@ class Information final : public Rule {
           all_move &= moves[j];
           explains[j] = acks ? applied_is[j] & branches[j] : branches[j];
         }
-        plant_step |= l.point({h_slot, Copy::current}, std::vector<std::uint64_t>{static_cast<std::uint64_t>(k)}) &
-            all_move & next_code(l, h_slot, tracking, explains);
+        plant_step |= code_of(l, {h_slot, Copy::current}, k) & all_move & next_code(l, h_slot, tracking, explains);
       }
     }
     bdd g = plant_step;
     if (p) {
       const auto last = static_cast<std::uint64_t>(n - 1);
-      auto phase = [&](Copy c, std::uint64_t k) { return l.point({*p, c}, std::vector<std::uint64_t>{k}); };
+      auto phase = [&](Copy c, std::uint64_t k) { return code_of(l, {*p, c}, k); };
       const bdd measuring = phase(Copy::current, last);
       bdd advance = measuring & phase(Copy::next, last);
       for (std::uint64_t k = 0; k < last; ++k) advance |= phase(Copy::current, k) & phase(Copy::next, k + 1);
